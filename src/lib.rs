@@ -1,15 +1,34 @@
 //! # versor
 //!
-//! Quaternion and 3-D rotation math as a service. One exact core, two front doors.
+//! Quaternion and 3-D rotation math as a service: one exact core behind two front doors.
 //!
-//! Modules:
+//! The core (no I/O):
 //! - [`error`]: the typed error and the contract's error codes.
 //! - [`quaternion`]: the `Quaternion` type, its algebra, and batch `Layout`s.
-//! - [`rotation`]: unit quaternions as rotations and the conversions between representations.
+//! - [`rotation`]: unit quaternions as rotations; axis-angle, rotation vectors, MRPs, slerp.
+//! - [`matrix`]: rotation matrices (Shepperd's method, validation, nearest rotation).
+//! - [`euler`]: the 24 Euler sequences (Bernardes & Viollet 2022).
+//! - [`stats`]: the mean rotation (Markley 2007) and Wahba's problem (`align_vectors`).
+//! - [`random`]: reproducible uniform rotations (SplitMix64 + Shoemake).
+//! - `linalg`: the small SVD and symmetric eigen decompositions, through faer.
+//! - [`ops`]: the operation table, one validated function per operation of the contract.
+//!
+//! Around it:
+//! - [`corpus`]: the test-vector corpus and the rules that judge an answer.
+//! - [`http`]: the axum HTTP JSON front door and its OpenAPI document.
+//! - [`server`]: `run`, which serves the front doors until shutdown.
 
+pub mod conformance;
+pub mod corpus;
 pub mod error;
+pub mod euler;
+pub mod http;
+pub mod matrix;
+pub mod ops;
 pub mod quaternion;
 pub mod rotation;
+pub mod server;
+pub mod stats;
 
 pub use error::{Error, ErrorCode, Result};
 pub use quaternion::{Layout, Quaternion};

@@ -1,1 +1,189 @@
-fn main() {}
+//! The `versor` command: `versor serve` (the default) runs the service; `versor openapi` prints
+//! the OpenAPI document that `openapi.yaml` holds.
+
+use std::net::SocketAddr;
+use std::process::ExitCode;
+use std::time::Duration;
+
+use clap::{Args, Parser, Subcommand};
+use tracing_subscriber::EnvFilter;
+
+use versor::http::HttpConfig;
+use versor::ops::Limits;
+use versor::server::{self, ServerConfig};
+
+#[derive(Parser)]
+#[command(name = "versor", version, about = "Quaternion and 3-D rotation math as a service")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    serve: ServeArgs,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the HTTP and gRPC servers (the default).
+    Serve(ServeArgs),
+    /// Print the OpenAPI 3.1 document (YAML) to standard output.
+    Openapi,
+    /// Run the test-vector corpus against a running server and report per operation.
+    Conformance(ConformanceArgs),
+}
+
+#[derive(Args, Clone)]
+struct ConformanceArgs {
+    /// Base URL of the HTTP API under test, e.g. http://127.0.0.1:8080.
+    #[arg(long)]
+    http: Option<String>,
+    /// Read the vectors from this directory instead of the copy built into the binary.
+    #[arg(long)]
+    vectors: Option<std::path::PathBuf>,
+    /// Only these operations (repeatable).
+    #[arg(long = "op")]
+    ops: Vec<String>,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "text")]
+    format: Format,
+    /// Seconds allowed per request.
+    #[arg(long, default_value_t = 10.0)]
+    timeout: f64,
+    /// Requests in flight at once.
+    #[arg(long, default_value_t = 8)]
+    concurrency: usize,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Format {
+    Text,
+    Json,
+    Junit,
+}
+
+#[derive(Args, Clone)]
+struct ServeArgs {
+    /// Address of the HTTP JSON API.
+    #[arg(long, env = "VERSOR_HTTP_ADDR", default_value = "127.0.0.1:8080")]
+    http_addr: SocketAddr,
+    /// Largest request body in bytes.
+    #[arg(long, env = "VERSOR_MAX_BODY_BYTES", default_value_t = 64 * 1024 * 1024)]
+    max_body_bytes: usize,
+    /// Most items (list entries, batch items, `count`) in one request.
+    #[arg(long, env = "VERSOR_MAX_ITEMS", default_value_t = 10_000_000)]
+    max_items: usize,
+    /// Seconds one request may take.
+    #[arg(long, env = "VERSOR_REQUEST_TIMEOUT_SECS", default_value_t = 30)]
+    request_timeout_secs: u64,
+    /// Requests served at once before load is shed with 503.
+    #[arg(long, env = "VERSOR_MAX_CONCURRENCY", default_value_t = 512)]
+    max_concurrency: usize,
+    /// Log as JSON lines instead of text.
+    #[arg(long, env = "VERSOR_LOG_JSON")]
+    log_json: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Some(Command::Openapi) => match versor::http::openapi::openapi_yaml() {
+            Ok(yaml) => {
+                print!("{yaml}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("versor openapi: {e}");
+                ExitCode::FAILURE
+            }
+        },
+        Some(Command::Serve(args)) => serve(&args),
+        Some(Command::Conformance(args)) => conformance(&args),
+        None => serve(&cli.serve),
+    }
+}
+
+fn serve(args: &ServeArgs) -> ExitCode {
+    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
+    if args.log_json {
+        tracing_subscriber::fmt().json().with_env_filter(filter).init();
+    } else {
+        tracing_subscriber::fmt().with_env_filter(filter).init();
+    }
+    // The decompositions are 3×3 and 4×4: threads would cost more than they save. The batch
+    // engine chooses its own parallelism per call.
+    faer::set_global_parallelism(faer::Par::Seq);
+    let config = ServerConfig {
+        http: HttpConfig {
+            max_body_bytes: args.max_body_bytes,
+            request_timeout: Duration::from_secs(args.request_timeout_secs),
+            max_concurrency: args.max_concurrency,
+            limits: Limits { max_items: args.max_items },
+        },
+    };
+    let runtime = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
+        Ok(rt) => rt,
+        Err(e) => {
+            eprintln!("versor: cannot start the runtime: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let result = runtime.block_on(async {
+        let http = tokio::net::TcpListener::bind(args.http_addr).await?;
+        server::run(http, config, server::shutdown_signal()).await
+    });
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("versor: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn conformance(args: &ConformanceArgs) -> ExitCode {
+    use versor::conformance::{self, Options};
+    let loaded = match &args.vectors {
+        Some(dir) => versor::corpus::load_dir(dir),
+        None => versor::corpus::load_embedded(),
+    };
+    let cases = match loaded {
+        Ok(c) => conformance::select(c, &args.ops),
+        Err(e) => {
+            eprintln!("versor conformance: cannot read the vectors: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let Some(http) = &args.http else {
+        eprintln!("versor conformance: name a server with --http URL");
+        return ExitCode::from(2);
+    };
+    if cases.is_empty() {
+        eprintln!("versor conformance: no vectors selected");
+        return ExitCode::from(2);
+    }
+    let opts = Options {
+        timeout: Duration::from_secs_f64(args.timeout.max(0.001)),
+        concurrency: args.concurrency,
+        ops: args.ops.clone(),
+        progress: true,
+    };
+    let runtime = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
+        Ok(rt) => rt,
+        Err(e) => {
+            eprintln!("versor conformance: cannot start the runtime: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let report = runtime.block_on(conformance::run(
+        http,
+        cases,
+        &opts,
+        conformance::http_transport(http),
+    ));
+    let text = match args.format {
+        Format::Text => conformance::format_text(&report),
+        Format::Json => serde_json::to_string_pretty(&report).unwrap_or_default() + "\n",
+        Format::Junit => conformance::format_junit(&report),
+    };
+    print!("{text}");
+    if report.passed() { ExitCode::SUCCESS } else { ExitCode::FAILURE }
+}

@@ -1,0 +1,275 @@
+//! `versor conformance`: runs the corpus against a running server — versor or any other
+//! implementation of the API — and gives a verdict per operation and per vector.
+//!
+//! The judging is [`crate::corpus::check`], the same code the project's own contract tests use.
+//! Every vector gets one of three outcomes: passed, failed (an answer that breaks the vector's
+//! rule or carries the wrong error code) or errored (no usable answer: a transport failure, a
+//! timeout, a 5xx, a body that is not JSON, an error without a problem+json `code`).
+
+use std::collections::BTreeMap;
+use std::io::{IsTerminal, Write};
+use std::sync::Arc;
+use std::time::Duration;
+
+use serde::Serialize;
+use serde_json::Value;
+use tokio::sync::Semaphore;
+
+use crate::corpus::{self, Case};
+
+/// How one vector came out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    Passed,
+    Failed,
+    Errored,
+}
+
+/// The verdict on one vector.
+#[derive(Debug, Clone, Serialize)]
+pub struct VectorResult {
+    pub id: String,
+    pub op: String,
+    pub outcome: Outcome,
+    /// The vector's rule, or `error` for invalid vectors.
+    pub rule: String,
+    /// What the vector expects (a body or an error code).
+    pub expected: Value,
+    /// What came back (a body, an error code, or the transport error).
+    pub received: Value,
+    /// Why it failed or errored.
+    pub reason: String,
+}
+
+/// A transport's answer to one request: a judged answer, or no usable answer at all.
+pub type Reply = Result<corpus::Answer, String>;
+
+/// The result of a whole run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    pub target: String,
+    pub results: Vec<VectorResult>,
+}
+
+impl Report {
+    #[must_use]
+    pub fn passed(&self) -> bool {
+        self.results.iter().all(|r| r.outcome == Outcome::Passed)
+    }
+
+    /// Per operation: (passed, failed, errored).
+    #[must_use]
+    pub fn by_op(&self) -> BTreeMap<&str, [usize; 3]> {
+        let mut m: BTreeMap<&str, [usize; 3]> = BTreeMap::new();
+        for r in &self.results {
+            let e = m.entry(r.op.as_str()).or_default();
+            e[r.outcome as usize] += 1;
+        }
+        m
+    }
+
+    /// The ids of every vector that did not pass.
+    #[must_use]
+    pub fn not_passed(&self) -> Vec<&str> {
+        self.results.iter().filter(|r| r.outcome != Outcome::Passed).map(|r| r.id.as_str()).collect()
+    }
+}
+
+/// Settings of a run.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Time allowed for one request; a server that hangs is errored, not waited for.
+    pub timeout: Duration,
+    /// Requests in flight at once.
+    pub concurrency: usize,
+    /// Only these operations (all when empty).
+    pub ops: Vec<String>,
+    /// Draw a progress bar on standard error (only when it is a terminal).
+    pub progress: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options { timeout: Duration::from_secs(10), concurrency: 8, ops: vec![], progress: false }
+    }
+}
+
+/// Selects the cases to run.
+#[must_use]
+pub fn select(cases: Vec<Case>, ops: &[String]) -> Vec<Case> {
+    if ops.is_empty() { cases } else { cases.into_iter().filter(|c| ops.contains(&c.op)).collect() }
+}
+
+fn judge(case: &Case, reply: Reply) -> VectorResult {
+    let t = &case.test;
+    let (rule, expected) = if t.result == "valid" {
+        (t.rule.clone().unwrap_or_else(|| "abs".into()), t.expected.clone().unwrap_or(Value::Null))
+    } else {
+        ("error".to_string(), Value::String(t.error.clone().unwrap_or_default()))
+    };
+    let base = |outcome, received, reason| VectorResult {
+        id: t.id.clone(),
+        op: case.op.clone(),
+        outcome,
+        rule: rule.clone(),
+        expected: expected.clone(),
+        received,
+        reason,
+    };
+    match reply {
+        Err(why) => base(Outcome::Errored, Value::Null, why),
+        Ok(answer) => {
+            let received = match &answer {
+                Ok(body) => body.clone(),
+                Err(code) => Value::String(format!("error {code}")),
+            };
+            match corpus::check(case, &answer) {
+                Ok(()) => base(Outcome::Passed, received, String::new()),
+                Err(why) => base(Outcome::Failed, received, why),
+            }
+        }
+    }
+}
+
+/// Runs every case through `call` (a transport), `concurrency` at a time.
+pub async fn run<F, Fut>(target: &str, cases: Vec<Case>, opts: &Options, call: F) -> Report
+where
+    F: Fn(Case) -> Fut + Send + Sync + 'static,
+    Fut: std::future::Future<Output = Reply> + Send + 'static,
+{
+    let total = cases.len();
+    let permits = Arc::new(Semaphore::new(opts.concurrency.max(1)));
+    let call = Arc::new(call);
+    let mut set = tokio::task::JoinSet::new();
+    for (i, case) in cases.into_iter().enumerate() {
+        let permits = permits.clone();
+        let call = call.clone();
+        let timeout = opts.timeout;
+        set.spawn(async move {
+            let _permit = permits.acquire_owned().await;
+            let reply = match tokio::time::timeout(timeout, call(case.clone())).await {
+                Ok(r) => r,
+                Err(_) => Err(format!("no answer within {timeout:?}")),
+            };
+            (i, judge(&case, reply))
+        });
+    }
+    let mut results: Vec<Option<VectorResult>> = vec![None; total];
+    let tty = opts.progress && std::io::stderr().is_terminal();
+    let mut done = 0;
+    while let Some(joined) = set.join_next().await {
+        if let Ok((i, r)) = joined {
+            results[i] = Some(r);
+        }
+        done += 1;
+        if tty && (done % 16 == 0 || done == total) {
+            let width = 40;
+            let filled = done * width / total.max(1);
+            eprint!("\r[{}{}] {done}/{total}", "#".repeat(filled), " ".repeat(width - filled));
+            let _ = std::io::stderr().flush();
+        }
+    }
+    if tty {
+        eprintln!();
+    }
+    Report { target: target.to_string(), results: results.into_iter().flatten().collect() }
+}
+
+/// The HTTP transport: `POST {base}/v1/{op}` with the vector's input as the body.
+pub fn http_transport(
+    base: &str,
+) -> impl Fn(Case) -> std::pin::Pin<Box<dyn std::future::Future<Output = Reply> + Send>> + Send + Sync + 'static
+{
+    let base = base.trim_end_matches('/').to_string();
+    let client = reqwest::Client::new();
+    move |case: Case| {
+        let url = format!("{base}/v1/{}", case.op);
+        let client = client.clone();
+        Box::pin(async move {
+            let resp = client.post(&url).json(&case.test.input).send().await.map_err(|e| e.to_string())?;
+            let status = resp.status();
+            let text = resp.text().await.map_err(|e| e.to_string())?;
+            let body: Value = serde_json::from_str(&text)
+                .map_err(|_| format!("HTTP {status}: the body is not JSON: {}", truncate(&text)))?;
+            if status.is_success() {
+                Ok(Ok(body))
+            } else if status.is_client_error() {
+                match body.get("code").and_then(Value::as_str) {
+                    Some(code) => Ok(Err(code.to_string())),
+                    None => Err(format!("HTTP {status} without a problem+json code: {}", truncate(&text))),
+                }
+            } else {
+                Err(format!("HTTP {status}: {}", truncate(&text)))
+            }
+        })
+    }
+}
+
+fn truncate(s: &str) -> String {
+    if s.len() <= 200 {
+        s.to_string()
+    } else {
+        let mut end = 200;
+        while !s.is_char_boundary(end) {
+            end -= 1;
+        }
+        format!("{}…", &s[..end])
+    }
+}
+
+/// Human-readable summary: a line per operation, then every vector that did not pass.
+#[must_use]
+pub fn format_text(report: &Report) -> String {
+    let mut out = format!("versor conformance against {}\n\n", report.target);
+    out += &format!("{:<22} {:>7} {:>7} {:>8}\n", "operation", "passed", "failed", "errored");
+    let mut totals = [0usize; 3];
+    for (op, [p, f, e]) in report.by_op() {
+        out += &format!("{op:<22} {p:>7} {f:>7} {e:>8}\n");
+        totals[0] += p;
+        totals[1] += f;
+        totals[2] += e;
+    }
+    out += &format!("{:<22} {:>7} {:>7} {:>8}\n", "total", totals[0], totals[1], totals[2]);
+    for r in report.results.iter().filter(|r| r.outcome != Outcome::Passed) {
+        out += &format!(
+            "\n{:?} {} (rule {}): {}\n  expected: {}\n  received: {}\n",
+            r.outcome, r.id, r.rule, r.reason, r.expected, r.received
+        );
+    }
+    out += &format!("\n{} passed, {} failed\n", totals[0], totals[1] + totals[2]);
+    out
+}
+
+/// JUnit XML, one test case per vector, one suite per operation.
+#[must_use]
+pub fn format_junit(report: &Report) -> String {
+    fn esc(s: &str) -> String {
+        s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    }
+    let mut out = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"versor-conformance\">\n");
+    for (op, [p, f, e]) in report.by_op() {
+        out += &format!(
+            "  <testsuite name=\"{op}\" tests=\"{}\" failures=\"{f}\" errors=\"{e}\">\n",
+            p + f + e
+        );
+        for r in report.results.iter().filter(|r| r.op == op) {
+            out += &format!("    <testcase classname=\"{op}\" name=\"{}\"", esc(&r.id));
+            match r.outcome {
+                Outcome::Passed => out += "/>\n",
+                Outcome::Failed | Outcome::Errored => {
+                    let tag = if r.outcome == Outcome::Failed { "failure" } else { "error" };
+                    out += &format!(
+                        ">\n      <{tag} message=\"{}\">expected: {}\nreceived: {}</{tag}>\n    </testcase>\n",
+                        esc(&r.reason),
+                        esc(&r.expected.to_string()),
+                        esc(&r.received.to_string())
+                    );
+                }
+            }
+        }
+        out += "  </testsuite>\n";
+    }
+    out += "</testsuites>\n";
+    out
+}

@@ -1,0 +1,385 @@
+//! The test-vector corpus (`vectors/`): loading it and judging a response by a vector's rule.
+//!
+//! One implementation of the rules serves the core's tests, the HTTP and gRPC contract tests and
+//! `versor conformance`, so they cannot drift apart. The rules are specified in
+//! `vectors/README.md`; a runner in another language reimplements that text. The checks here
+//! deliberately use none of the core's conversions (the Euler rule rebuilds rotations from
+//! elementary axis rotations), so a bug in the core cannot vouch for itself.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use include_dir::{Dir, include_dir};
+use serde::Deserialize;
+use serde_json::Value;
+
+/// The corpus as it was when this binary was built, so the conformance tool works anywhere.
+static EMBEDDED: Dir<'_> = include_dir!("$CARGO_MANIFEST_DIR/vectors");
+
+/// One file of the corpus.
+#[derive(Debug, Clone, Deserialize)]
+pub struct VectorFile {
+    /// The operation of every test in the file; absent where each test names its own.
+    #[serde(default)]
+    pub op: Option<String>,
+    #[serde(rename = "numberOfTests")]
+    pub number_of_tests: usize,
+    pub tests: Vec<TestVector>,
+}
+
+/// One test vector.
+#[derive(Debug, Clone, Deserialize)]
+pub struct TestVector {
+    pub id: String,
+    /// Set in files that mix operations (the lecture's examples).
+    #[serde(default)]
+    pub op: Option<String>,
+    #[serde(default)]
+    pub comment: String,
+    #[serde(default)]
+    pub flags: Vec<String>,
+    /// Exactly the request body of `POST /v1/{op}`.
+    pub input: Value,
+    /// `"valid"` or `"invalid"`.
+    pub result: String,
+    #[serde(default)]
+    pub expected: Option<Value>,
+    #[serde(default)]
+    pub rule: Option<String>,
+    #[serde(default)]
+    pub tol: Option<f64>,
+    /// The error code an invalid vector must produce.
+    #[serde(default)]
+    pub error: Option<String>,
+}
+
+/// A test with the operation it exercises resolved.
+#[derive(Debug, Clone)]
+pub struct Case {
+    pub op: String,
+    pub test: TestVector,
+}
+
+/// What an implementation answered: a response body, or an error code.
+pub type Answer = std::result::Result<Value, String>;
+
+/// Parses every `*.json` file of a corpus directory's top level, in name order.
+pub fn load_dir(dir: &Path) -> Result<Vec<Case>, String> {
+    let mut names: Vec<_> = std::fs::read_dir(dir)
+        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    names.sort();
+    let mut files = Vec::new();
+    for path in names {
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        files.push((path.display().to_string(), text));
+    }
+    cases(files.iter().map(|(n, t)| (n.as_str(), t.as_str())))
+}
+
+/// The corpus compiled into this binary.
+pub fn load_embedded() -> Result<Vec<Case>, String> {
+    let mut files: Vec<_> = EMBEDDED
+        .files()
+        .filter(|f| f.path().extension().is_some_and(|x| x == "json"))
+        .filter_map(|f| Some((f.path().display().to_string(), f.contents_utf8()?)))
+        .collect();
+    files.sort();
+    cases(files.iter().map(|(n, t)| (n.as_str(), *t)))
+}
+
+fn cases<'a>(files: impl Iterator<Item = (&'a str, &'a str)>) -> Result<Vec<Case>, String> {
+    let mut out = Vec::new();
+    for (name, text) in files {
+        let file: VectorFile = serde_json::from_str(text).map_err(|e| format!("{name}: {e}"))?;
+        if file.number_of_tests != file.tests.len() {
+            return Err(format!(
+                "{name}: numberOfTests is {} but there are {} tests",
+                file.number_of_tests,
+                file.tests.len()
+            ));
+        }
+        for test in file.tests {
+            let op = test
+                .op
+                .clone()
+                .or_else(|| file.op.clone().filter(|o| o != "mixed"))
+                .ok_or_else(|| format!("{name}: test {} names no op", test.id))?;
+            out.push(Case { op, test });
+        }
+    }
+    Ok(out)
+}
+
+/// Judges one answer: `Ok(())` when it satisfies the vector, else why not.
+pub fn check(case: &Case, answer: &Answer) -> Result<(), String> {
+    let t = &case.test;
+    match (t.result.as_str(), answer) {
+        ("invalid", Err(code)) => {
+            let want = t.error.as_deref().unwrap_or("");
+            if code == want { Ok(()) } else { Err(format!("expected error {want}, got {code}")) }
+        }
+        ("invalid", Ok(body)) => Err(format!(
+            "expected error {}, got a result: {body}",
+            t.error.as_deref().unwrap_or("?")
+        )),
+        ("valid", Err(code)) => Err(format!("expected a result, got error {code}")),
+        ("valid", Ok(body)) => {
+            let expected = t.expected.as_ref().ok_or("valid vector without expected")?;
+            let tol = t.tol.unwrap_or(0.0);
+            let rule = t.rule.as_deref().unwrap_or("abs");
+            judge(rule, tol, case, expected, body)
+                .map_err(|why| format!("rule {rule} (tol {tol:e}): {why}; expected {expected}, got {body}"))
+        }
+        (other, _) => Err(format!("unknown result kind {other:?}")),
+    }
+}
+
+fn judge(rule: &str, tol: f64, case: &Case, exp: &Value, got: &Value) -> Result<(), String> {
+    match rule {
+        "abs" => compare(exp, got, tol, "$"),
+        "rel" => compare(exp, got, tol * scale(exp), "$"),
+        "rotation" => rotation_rule(exp, got, tol),
+        "euler" => euler_rule(case, exp, got, tol),
+        "axis_angle" => axis_angle_rule(exp, got, tol),
+        "align_single" => align_single_rule(case, exp, got, tol),
+        "haar_statistics" => haar_rule(exp, got, tol),
+        _ => Err(format!("unknown rule {rule:?}")),
+    }
+}
+
+/// Same structure, every number within `tol`.
+fn compare(exp: &Value, got: &Value, tol: f64, at: &str) -> Result<(), String> {
+    match (exp, got) {
+        (Value::Number(e), Value::Number(g)) => {
+            let (e, g) = (e.as_f64().unwrap_or(f64::NAN), g.as_f64().unwrap_or(f64::NAN));
+            let d = (g - e).abs();
+            if d <= tol { Ok(()) } else { Err(format!("{at}: |{g} − {e}| = {d:e}")) }
+        }
+        (Value::Array(e), Value::Array(g)) => {
+            if e.len() != g.len() {
+                return Err(format!("{at}: length {} instead of {}", g.len(), e.len()));
+            }
+            e.iter().zip(g).enumerate().try_for_each(|(i, (e, g))| compare(e, g, tol, &format!("{at}[{i}]")))
+        }
+        (Value::Object(e), Value::Object(g)) => {
+            for k in g.keys() {
+                if !e.contains_key(k) {
+                    return Err(format!("{at}: unexpected field {k:?}"));
+                }
+            }
+            e.iter().try_for_each(|(k, ev)| match g.get(k) {
+                Some(gv) => compare(ev, gv, tol, &format!("{at}.{k}")),
+                None => Err(format!("{at}: missing field {k:?}")),
+            })
+        }
+        (e, g) if e == g => Ok(()),
+        (e, g) => Err(format!("{at}: {g} instead of {e}")),
+    }
+}
+
+/// The largest magnitude in the expected body, the yardstick of the `rel` rule.
+fn scale(v: &Value) -> f64 {
+    fn walk(v: &Value, m: &mut f64) {
+        match v {
+            Value::Number(n) => *m = m.max(n.as_f64().unwrap_or(0.0).abs()),
+            Value::Array(a) => a.iter().for_each(|x| walk(x, m)),
+            Value::Object(o) => o.values().for_each(|x| walk(x, m)),
+            _ => {}
+        }
+    }
+    let mut m = 0.0;
+    walk(v, &mut m);
+    if m == 0.0 { 1.0 } else { m }
+}
+
+type Q = [f64; 4];
+
+fn quat(v: &Value) -> Result<Q, String> {
+    let c = |k: &str| v.get(k).and_then(Value::as_f64).ok_or(format!("no number {k} in {v}"));
+    Ok([c("w")?, c("x")?, c("y")?, c("z")?])
+}
+
+fn vec3(v: &Value) -> Result<[f64; 3], String> {
+    let a = v.as_array().filter(|a| a.len() == 3).ok_or(format!("not a 3-vector: {v}"))?;
+    let n = |i: usize| a[i].as_f64().ok_or(format!("not a number: {}", a[i]));
+    Ok([n(0)?, n(1)?, n(2)?])
+}
+
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+/// Quaternions equal up to overall sign (q and −q are one rotation).
+fn same_rotation(e: Q, g: Q, tol: f64) -> Result<(), String> {
+    let neg = g.map(|x| -x);
+    let d = max_diff(&e, &g).min(max_diff(&e, &neg));
+    if d <= tol { Ok(()) } else { Err(format!("quaternions differ (up to sign) by {d:e}")) }
+}
+
+/// Every field other than `quaternion` by `abs`; the quaternion up to sign.
+fn rotation_rule(exp: &Value, got: &Value, tol: f64) -> Result<(), String> {
+    let strip = |v: &Value| {
+        let mut v = v.clone();
+        if let Some(o) = v.as_object_mut() {
+            o.insert("quaternion".into(), Value::Null);
+        }
+        v
+    };
+    compare(&strip(exp), &strip(got), tol, "$")?;
+    let e = exp.get("quaternion").ok_or("expected has no quaternion")?;
+    let g = got.get("quaternion").ok_or("response has no quaternion")?;
+    same_rotation(quat(e)?, quat(g)?, tol)
+}
+
+fn hamilton(a: Q, b: Q) -> Q {
+    [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ]
+}
+
+/// Intrinsic "XYZ" (a, b, c) is qX(a)·qY(b)·qZ(c); extrinsic "xyz" is qz(c)·qy(b)·qx(a).
+fn euler_to_quaternion(seq: &str, angles: [f64; 3]) -> Result<Q, String> {
+    let intrinsic = seq.chars().all(|c| c.is_ascii_uppercase());
+    let mut q = [1.0, 0.0, 0.0, 0.0];
+    for (c, a) in seq.to_ascii_lowercase().chars().zip(angles) {
+        let axis = match c {
+            'x' => 1,
+            'y' => 2,
+            'z' => 3,
+            _ => return Err(format!("bad sequence {seq:?}")),
+        };
+        let mut e = [(a / 2.0).cos(), 0.0, 0.0, 0.0];
+        e[axis] = (a / 2.0).sin();
+        q = if intrinsic { hamilton(q, e) } else { hamilton(e, q) };
+    }
+    Ok(q)
+}
+
+fn euler_rule(case: &Case, exp: &Value, got: &Value, tol: f64) -> Result<(), String> {
+    let input = &case.test.input;
+    let seq = input.get("seq").and_then(Value::as_str).ok_or("input has no seq")?;
+    let degrees = input.get("degrees").and_then(Value::as_bool).unwrap_or(false);
+    let unit = if degrees { 180.0 / std::f64::consts::PI } else { 1.0 };
+    let e = vec3(exp.get("angles").ok_or("expected has no angles")?)?;
+    let g = vec3(got.get("angles").ok_or("response has no angles")?)?;
+    let (pi, half) = (std::f64::consts::PI * unit, std::f64::consts::FRAC_PI_2 * unit);
+    let slack = tol * unit;
+    let proper = {
+        let b = seq.as_bytes();
+        b.len() == 3 && b[0].eq_ignore_ascii_case(&b[2])
+    };
+    let (lo, hi) = if proper { (0.0, pi) } else { (-half, half) };
+    for (i, (a, (lo, hi))) in g.iter().zip([(-pi, pi), (lo, hi), (-pi, pi)]).enumerate() {
+        if *a < lo - slack || *a > hi + slack {
+            return Err(format!("angle {i} = {a} is outside [{lo}, {hi}]"));
+        }
+    }
+    let to_rad = |v: [f64; 3]| v.map(|x| x / unit);
+    same_rotation(euler_to_quaternion(seq, to_rad(e))?, euler_to_quaternion(seq, to_rad(g))?, tol)?;
+    let flag = got.get("gimbal_lock").and_then(Value::as_bool).ok_or("no gimbal_lock flag")?;
+    let want = exp.get("gimbal_lock").and_then(Value::as_bool).unwrap_or(false);
+    if flag != want && !case.test.flags.iter().any(|f| f == "GimbalThreshold") {
+        return Err(format!("gimbal_lock is {flag}, expected {want}"));
+    }
+    let mut rest_e = exp.clone();
+    let mut rest_g = got.clone();
+    for v in [&mut rest_e, &mut rest_g] {
+        if let Some(o) = v.as_object_mut() {
+            o.remove("angles");
+            o.remove("gimbal_lock");
+        }
+    }
+    compare(&rest_e, &rest_g, tol, "$")
+}
+
+fn axis_angle_rule(exp: &Value, got: &Value, tol: f64) -> Result<(), String> {
+    let ea = exp.get("angle").and_then(Value::as_f64).ok_or("expected has no angle")?;
+    let ga = got.get("angle").and_then(Value::as_f64).ok_or("response has no angle")?;
+    if (ea - ga).abs() > tol {
+        return Err(format!("angle {ga} instead of {ea}"));
+    }
+    let e = vec3(exp.get("axis").ok_or("expected has no axis")?)?;
+    let g = vec3(got.get("axis").ok_or("response has no axis")?)?;
+    let len = g.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if (len - 1.0).abs() > tol.max(4.0 * f64::EPSILON) {
+        return Err(format!("axis is not unit (|axis| = {len})"));
+    }
+    if ea == 0.0 {
+        return Ok(());
+    }
+    let half_turn = (ea - std::f64::consts::PI).abs() <= tol || (ea - 180.0).abs() <= tol;
+    let d = if half_turn { max_diff(&e, &g).min(max_diff(&e, &g.map(|x| -x))) } else { max_diff(&e, &g) };
+    if d <= tol { Ok(()) } else { Err(format!("axis differs by {d:e}")) }
+}
+
+fn rotate(q: Q, v: [f64; 3]) -> [f64; 3] {
+    let p = hamilton(hamilton(q, [0.0, v[0], v[1], v[2]]), [q[0], -q[1], -q[2], -q[3]]);
+    [p[1], p[2], p[3]]
+}
+
+fn unit(v: [f64; 3]) -> [f64; 3] {
+    let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    v.map(|x| x / n)
+}
+
+fn align_single_rule(case: &Case, exp: &Value, got: &Value, tol: f64) -> Result<(), String> {
+    let input = &case.test.input;
+    let a = vec3(input.pointer("/a/0").ok_or("input has no a[0]")?)?;
+    let b = vec3(input.pointer("/b/0").ok_or("input has no b[0]")?)?;
+    let q = quat(got.get("quaternion").ok_or("response has no quaternion")?)?;
+    let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let rb = rotate(q.map(|x| x / n), unit(b));
+    let d = max_diff(&rb, &unit(a));
+    if d > tol {
+        return Err(format!("R(q)·b̂ misses â by {d:e}"));
+    }
+    let strip = |v: &Value| {
+        let mut v = v.clone();
+        if let Some(o) = v.as_object_mut() {
+            o.remove("quaternion");
+        }
+        v
+    };
+    compare(&strip(exp), &strip(got), tol, "$")
+}
+
+/// Uniformity of `random`: unit quaternions whose second moment is I/4 (see vectors/README.md).
+fn haar_rule(exp: &Value, got: &Value, tol: f64) -> Result<(), String> {
+    let qs = got.get("quaternions").and_then(Value::as_array).ok_or("no quaternions")?;
+    let want = exp.get("count").and_then(Value::as_u64).map(|c| c as usize);
+    if let Some(n) = want.filter(|n| *n != qs.len()) {
+        return Err(format!("{} quaternions instead of {n}", qs.len()));
+    }
+    let mut m = [[0.0f64; 4]; 4];
+    for v in qs {
+        let q = quat(v)?;
+        let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if (n - 1.0).abs() > 1e-15 {
+            return Err(format!("|q| = {n} is not 1"));
+        }
+        for (i, row) in m.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x += q[i] * q[j];
+            }
+        }
+    }
+    let count = qs.len().max(1) as f64;
+    let mut worst: BTreeMap<String, f64> = BTreeMap::new();
+    for (i, row) in m.iter().enumerate() {
+        for (j, x) in row.iter().enumerate() {
+            let target = if i == j { 0.25 } else { 0.0 };
+            let d = (x / count - target).abs();
+            if d > tol {
+                worst.insert(format!("m[{i}][{j}]"), d);
+            }
+        }
+    }
+    if worst.is_empty() { Ok(()) } else { Err(format!("second moment off I/4: {worst:?}")) }
+}

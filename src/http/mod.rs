@@ -1,0 +1,300 @@
+//! The HTTP JSON front door: `POST /v1/{op}` for every operation of [`crate::ops`], plus health,
+//! readiness, the OpenAPI document and its Swagger UI. Handlers are thin: read the body, parse
+//! it with the core's parser, call the core's function, write JSON. No math, no checks.
+
+pub mod openapi;
+pub mod problem;
+
+use std::future::Future;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::Duration;
+
+use axum::Router;
+use axum::body::Body;
+use axum::error_handling::HandleErrorLayer;
+use axum::extract::{Request, State};
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use tower::{BoxError, ServiceBuilder};
+use tower_http::compression::CompressionLayer;
+use tower_http::compression::predicate::{Predicate, SizeAbove};
+use tower_http::request_id::{MakeRequestId, PropagateRequestIdLayer, RequestId, SetRequestIdLayer};
+use tower_http::trace::TraceLayer;
+
+use crate::error::{Error, ErrorCode, Result};
+use crate::ops::{self, Limits};
+use problem::Problem;
+
+/// Settings of the HTTP server; every one is a documented, configurable limit.
+#[derive(Debug, Clone)]
+pub struct HttpConfig {
+    /// Largest accepted request body, in bytes (default 64 MiB). Larger → 413 `batch_too_large`.
+    pub max_body_bytes: usize,
+    /// Time one request may take before it is answered 503 `timeout` (default 30 s).
+    pub request_timeout: Duration,
+    /// Requests served at once; beyond this, load is shed with 503 `overloaded` and
+    /// `Retry-After` instead of queueing without bound (default 512).
+    pub max_concurrency: usize,
+    /// The core's limits (items per request).
+    pub limits: Limits,
+}
+
+impl Default for HttpConfig {
+    fn default() -> Self {
+        HttpConfig {
+            max_body_bytes: 64 * 1024 * 1024,
+            request_timeout: Duration::from_secs(30),
+            max_concurrency: 512,
+            limits: Limits::default(),
+        }
+    }
+}
+
+/// What every handler can see.
+#[derive(Clone)]
+pub struct AppState {
+    config: Arc<HttpConfig>,
+    /// Set when shutdown begins, so `/readyz` tells load balancers to stop sending traffic
+    /// while the requests in flight finish.
+    draining: Arc<AtomicBool>,
+}
+
+impl AppState {
+    #[must_use]
+    pub fn new(config: HttpConfig, draining: Arc<AtomicBool>) -> Self {
+        AppState { config: Arc::new(config), draining }
+    }
+}
+
+/// Bodies above this size are parsed and computed on the blocking pool, so one large batch
+/// cannot stall the async workers that serve everyone else.
+const BLOCKING_THRESHOLD: usize = 64 * 1024;
+
+async fn handle<Req, Resp>(
+    state: AppState,
+    request: Request,
+    op: fn(Req, &Limits) -> Result<Resp>,
+    always_blocking: bool,
+) -> Response
+where
+    Req: DeserializeOwned + Send + 'static,
+    Resp: Serialize + Send + 'static,
+{
+    if let Err(p) = check_json_content_type(&request) {
+        return p.into_response();
+    }
+    let limit = state.config.max_body_bytes;
+    let body = match axum::body::to_bytes(request.into_body(), limit).await {
+        Ok(b) => b,
+        Err(e) => return body_error(&e, limit).into_response(),
+    };
+    let limits = state.config.limits;
+    let blocking = always_blocking || body.len() > BLOCKING_THRESHOLD;
+    let work = move || -> Result<Vec<u8>> {
+        let req: Req = ops::parse_json(&body)?;
+        let resp = op(req, &limits)?;
+        serde_json::to_vec(&resp)
+            .map_err(|e| Error::new(ErrorCode::Overflow, format!("response not serialisable: {e}")))
+    };
+    let result = if blocking {
+        run_blocking(work).await
+    } else {
+        work()
+    };
+    match result {
+        Ok(bytes) => json_response(bytes),
+        Err(e) => e.into_response(),
+    }
+}
+
+async fn run_blocking(work: impl FnOnce() -> Result<Vec<u8>> + Send + 'static) -> Result<Vec<u8>> {
+    tokio::task::spawn_blocking(work).await.unwrap_or_else(|e| {
+        Err(Error::new(ErrorCode::MalformedRequest, format!("request could not be completed: {e}")))
+    })
+}
+
+fn json_response(bytes: Vec<u8>) -> Response {
+    let mut resp = Response::new(Body::from(bytes));
+    resp.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static("application/json"));
+    resp
+}
+
+/// Only JSON is spoken; anything else is 415, so a form post is not mistaken for a request.
+fn check_json_content_type(request: &Request) -> std::result::Result<(), Problem> {
+    let ok = request
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.split(';').next())
+        .map(|v| v.trim().eq_ignore_ascii_case("application/json"))
+        .unwrap_or(false);
+    if ok {
+        Ok(())
+    } else {
+        Err(Problem::new(
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            "unsupported_media_type",
+            "The request body must be JSON",
+            "send Content-Type: application/json",
+        ))
+    }
+}
+
+fn body_error(e: &axum::Error, limit: usize) -> Problem {
+    let too_large = std::error::Error::source(e)
+        .and_then(|s| s.downcast_ref::<http_body_util::LengthLimitError>())
+        .is_some()
+        || e.to_string().contains("length limit");
+    if too_large {
+        Problem::from(Error::new(
+            ErrorCode::BatchTooLarge,
+            format!("the request body exceeds the limit of {limit} bytes"),
+        ))
+    } else {
+        Problem::from(Error::new(
+            ErrorCode::MalformedRequest,
+            format!("the request body could not be read: {e}"),
+        ))
+    }
+}
+
+macro_rules! handlers {
+    ($(($name:ident, $pascal:ident, $req:ident, $resp:ident, $family:ident, $summary:literal)),* $(,)?) => {
+        mod handlers {
+            use super::*;
+            $(
+                pub(super) async fn $name(State(state): State<AppState>, request: Request) -> Response {
+                    // `random` decides its own size from `count`, not from the body.
+                    let blocking = stringify!($name) == "random";
+                    handle::<ops::$req, ops::$resp>(state, request, ops::$name, blocking).await
+                }
+            )*
+        }
+
+        fn op_routes() -> Router<AppState> {
+            Router::new()
+                $(.route(concat!("/v1/", stringify!($name)), post(handlers::$name)))*
+        }
+    };
+}
+crate::for_each_op!(handlers);
+
+/// The whole HTTP application, ready for `axum::serve` or `tower::ServiceExt::oneshot`.
+pub fn app(state: AppState) -> Router {
+    let config = state.config.clone();
+    let ops = op_routes()
+        .method_not_allowed_fallback(method_not_allowed)
+        .layer(
+            ServiceBuilder::new()
+                .layer(HandleErrorLayer::new(middleware_error))
+                .load_shed()
+                .concurrency_limit(config.max_concurrency)
+                .timeout(config.request_timeout),
+        );
+    Router::new()
+        .merge(ops)
+        .route("/healthz", get(healthz))
+        .route("/readyz", get(readyz))
+        .merge(openapi::routes())
+        .fallback(not_found)
+        .with_state(state)
+        .layer(
+            ServiceBuilder::new()
+                .layer(SetRequestIdLayer::x_request_id(Counter::default()))
+                .layer(
+                    TraceLayer::new_for_http().make_span_with(|req: &Request<Body>| {
+                        let id = req
+                            .headers()
+                            .get("x-request-id")
+                            .and_then(|v| v.to_str().ok())
+                            .unwrap_or("-");
+                        tracing::info_span!("http", method = %req.method(), path = %req.uri().path(), request_id = %id)
+                    }),
+                )
+                .layer(PropagateRequestIdLayer::x_request_id())
+                .layer(CompressionLayer::new().compress_when(SizeAbove::new(1024).and(
+                    tower_http::compression::predicate::NotForContentType::GRPC,
+                ))),
+        )
+}
+
+/// Request ids are a process-wide counter: unique per server run, cheap, and readable in logs.
+#[derive(Clone, Default)]
+struct Counter(Arc<AtomicU64>);
+
+impl MakeRequestId for Counter {
+    fn make_request_id<B>(&mut self, _: &axum::http::Request<B>) -> Option<RequestId> {
+        let n = self.0.fetch_add(1, Ordering::Relaxed);
+        HeaderValue::from_str(&format!("req-{n:016x}")).ok().map(RequestId::new)
+    }
+}
+
+async fn middleware_error(err: BoxError) -> Problem {
+    if err.is::<tower::timeout::error::Elapsed>() {
+        Problem::new(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "timeout",
+            "The request took too long",
+            "the request exceeded the server's time limit",
+        )
+    } else if err.is::<tower::load_shed::error::Overloaded>() {
+        let mut p = Problem::new(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "overloaded",
+            "The server is busy",
+            "too many requests in flight; retry shortly",
+        );
+        p.retry_after = Some(1);
+        p
+    } else {
+        Problem::new(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "unavailable",
+            "The request could not be served",
+            err.to_string(),
+        )
+    }
+}
+
+async fn not_found(request: Request) -> Problem {
+    Problem::new(
+        StatusCode::NOT_FOUND,
+        "not_found",
+        "No such route",
+        format!("{} is not a versor route; operations are POST /v1/{{op}}", request.uri().path()),
+    )
+}
+
+async fn method_not_allowed(request: Request) -> Problem {
+    Problem::new(
+        StatusCode::METHOD_NOT_ALLOWED,
+        "method_not_allowed",
+        "Method not allowed",
+        format!("{} {} is not served; operations take POST", request.method(), request.uri().path()),
+    )
+}
+
+async fn healthz() -> &'static str {
+    "ok"
+}
+
+async fn readyz(State(state): State<AppState>) -> Response {
+    if state.draining.load(Ordering::Relaxed) {
+        (StatusCode::SERVICE_UNAVAILABLE, "draining").into_response()
+    } else {
+        "ready".into_response()
+    }
+}
+
+/// Serves until `shutdown` resolves, then finishes the requests in flight.
+pub async fn serve(
+    listener: tokio::net::TcpListener,
+    state: AppState,
+    shutdown: impl Future<Output = ()> + Send + 'static,
+) -> std::io::Result<()> {
+    axum::serve(listener, app(state)).with_graceful_shutdown(shutdown).await
+}

@@ -1,0 +1,62 @@
+//! JSON in and out of the operation table, shared by the HTTP front door, the corpus runner and
+//! the conformance tool, so a body is parsed, and its errors are worded, one way only.
+
+use serde::de::DeserializeOwned;
+use serde_json::Value;
+
+use super::*;
+
+/// Parses a request body. Syntax and type errors are `malformed_request` naming the offending
+/// field; a number too large for an f64 (`1e999`) is `non_finite_input`, which is what it is.
+pub fn parse_json<T: DeserializeOwned>(body: &[u8]) -> Result<T> {
+    let mut de = serde_json::Deserializer::from_slice(body);
+    let value = serde_path_to_error::deserialize(&mut de).map_err(path_error)?;
+    de.end().map_err(|e| malformed(&e, None))?;
+    Ok(value)
+}
+
+/// As [`parse_json`], from an already parsed JSON value.
+pub fn from_value<T: DeserializeOwned>(value: &Value) -> Result<T> {
+    serde_path_to_error::deserialize(value).map_err(path_error)
+}
+
+fn path_error(e: serde_path_to_error::Error<serde_json::Error>) -> Error {
+    let path = e.path().to_string();
+    let field = (path != "." && !path.is_empty()).then_some(path);
+    malformed(e.inner(), field)
+}
+
+fn malformed(e: &serde_json::Error, field: Option<String>) -> Error {
+    let text = e.to_string();
+    let code = if text.starts_with("number out of range") {
+        ErrorCode::NonFiniteInput
+    } else {
+        ErrorCode::MalformedRequest
+    };
+    let mut err = Error::new(code, text);
+    err.field = field;
+    err
+}
+
+macro_rules! dispatch {
+    ($(($name:ident, $pascal:ident, $req:ident, $resp:ident, $family:ident, $summary:literal)),* $(,)?) => {
+        /// Runs operation `op` on a JSON request body and returns the JSON response body: the
+        /// whole contract of `POST /v1/{op}` without the HTTP.
+        pub fn call_json(op: &str, input: &Value, limits: &Limits) -> Result<Value> {
+            match op {
+                $(stringify!($name) => {
+                    let req: $req = from_value(input)?;
+                    let resp: $resp = $name(req, limits)?;
+                    serde_json::to_value(resp).map_err(|e| {
+                        Error::new(ErrorCode::Overflow, format!("response not serialisable: {e}"))
+                    })
+                })*
+                _ => Err(Error::new(
+                    ErrorCode::MalformedRequest,
+                    format!("unknown operation {op:?}"),
+                )),
+            }
+        }
+    };
+}
+crate::for_each_op!(dispatch);

@@ -1,0 +1,744 @@
+//! The operation table: every operation of the contract as one function from a request struct to
+//! a response struct, with all validation done here, once. The HTTP and gRPC front doors are
+//! adapters over these functions and hold no math or checks of their own.
+//!
+//! Each operation has one canonical snake_case name: the corpus `op`, the HTTP path
+//! `POST /v1/{op}` and the gRPC method (PascalCase). [`for_each_op!`] lists them all; the
+//! front doors and [`call_json`] expand it, so an operation added here appears everywhere.
+
+pub mod json;
+pub mod wire;
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use crate::error::{Error, ErrorCode, Result};
+use crate::euler::EulerSequence;
+use crate::matrix::MatrixOptions;
+use crate::quaternion::Quaternion;
+use crate::rotation::{Mat3, Rotation, Vec3};
+use wire::{AllFinite, WireQuaternion, mat3, num, num_list_opt, num_opt, vec3, vec3_list};
+
+pub use json::{call_json, parse_json};
+
+/// Limits that protect the service. They live in the core so that both front doors enforce the
+/// same ones with the same error (`batch_too_large`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// The most items one request may carry: list lengths, batch items, `random`'s `count`.
+    pub max_items: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits { max_items: 10_000_000 }
+    }
+}
+
+impl Limits {
+    fn check(&self, n: usize, field: &str) -> Result<()> {
+        if n > self.max_items {
+            return Err(Error::new(
+                ErrorCode::BatchTooLarge,
+                format!("{n} items exceed the limit of {} per request", self.max_items),
+            )
+            .at(field));
+        }
+        Ok(())
+    }
+}
+
+/// The operation families of the contract's table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Family {
+    Algebra,
+    Rotation,
+    Conversion,
+    Batch,
+}
+
+/// One row of the operation table, for documentation, routing and the corpus.
+#[derive(Debug, Clone, Copy)]
+pub struct OpInfo {
+    /// The canonical snake_case name.
+    pub name: &'static str,
+    /// The gRPC method name.
+    pub pascal: &'static str,
+    pub family: Family,
+    /// One line for the OpenAPI summary and `--help`.
+    pub summary: &'static str,
+}
+
+/// Invokes `$m!` with the whole operation table:
+/// `(name, Pascal, RequestType, ResponseType, Family, "summary")` per operation.
+#[macro_export]
+macro_rules! for_each_op {
+    ($m:ident) => {
+        $m! {
+            (add, Add, PairRequest, QuaternionResponse, Algebra, "Sum a + b"),
+            (subtract, Subtract, PairRequest, QuaternionResponse, Algebra, "Difference a − b"),
+            (multiply, Multiply, PairRequest, QuaternionResponse, Algebra, "Hamilton product a·b"),
+            (conjugate, Conjugate, QuaternionRequest, QuaternionResponse, Algebra, "Conjugate q*"),
+            (norm, Norm, QuaternionRequest, NormResponse, Algebra, "Norm |q|"),
+            (normalize, Normalize, QuaternionRequest, QuaternionResponse, Algebra, "Unit quaternion q/|q| (sign kept)"),
+            (inverse, Inverse, QuaternionRequest, QuaternionResponse, Algebra, "Inverse q*/|q|²"),
+            (divide_left, DivideLeft, PairRequest, QuaternionResponse, Algebra, "Left division a⁻¹·b"),
+            (divide_right, DivideRight, PairRequest, QuaternionResponse, Algebra, "Right division a·b⁻¹"),
+            (dot, Dot, PairRequest, DotResponse, Algebra, "4-D dot product a·b"),
+            (exp, Exp, QuaternionRequest, QuaternionResponse, Algebra, "Quaternion exponential"),
+            (log, Log, QuaternionRequest, QuaternionResponse, Algebra, "Principal quaternion logarithm"),
+            (power, Power, PowerRequest, QuaternionResponse, Algebra, "Power exp(t·log(q/|q|))"),
+            (rotate_vector, RotateVector, RotateVectorRequest, VectorResponse, Rotation, "Rotate a vector: R(q) v"),
+            (relative, Relative, PairRequest, QuaternionResponse, Rotation, "Relative rotation â⁻¹·b̂"),
+            (angular_distance, AngularDistance, AngularDistanceRequest, AngleResponse, Rotation, "Angle between two rotations"),
+            (slerp, Slerp, SlerpRequest, QuaternionResponse, Rotation, "Spherical linear interpolation"),
+            (mean, Mean, MeanRequest, MeanResponse, Rotation, "Weighted mean rotation (Markley 2007)"),
+            (align_vectors, AlignVectors, AlignVectorsRequest, AlignVectorsResponse, Rotation, "Rotation best aligning b to a (Wahba)"),
+            (random, Random, RandomRequest, QuaternionsResponse, Rotation, "Uniform random rotations from a seed"),
+            (from_axis_angle, FromAxisAngle, FromAxisAngleRequest, QuaternionResponse, Conversion, "Axis-angle to quaternion"),
+            (to_axis_angle, ToAxisAngle, QuaternionDegreesRequest, AxisAngleResponse, Conversion, "Quaternion to axis-angle"),
+            (from_rotation_vector, FromRotationVector, FromRotationVectorRequest, QuaternionResponse, Conversion, "Rotation vector to quaternion"),
+            (to_rotation_vector, ToRotationVector, QuaternionDegreesRequest, RotationVectorResponse, Conversion, "Quaternion to rotation vector"),
+            (from_matrix, FromMatrix, FromMatrixRequest, QuaternionResponse, Conversion, "Rotation matrix to quaternion (Shepperd)"),
+            (to_matrix, ToMatrix, QuaternionRequest, MatrixResponse, Conversion, "Quaternion to rotation matrix"),
+            (from_euler, FromEuler, FromEulerRequest, QuaternionResponse, Conversion, "Euler angles to quaternion"),
+            (to_euler, ToEuler, ToEulerRequest, EulerResponse, Conversion, "Quaternion to Euler angles"),
+            (from_mrp, FromMrp, FromMrpRequest, QuaternionResponse, Conversion, "Modified Rodrigues parameters to quaternion"),
+            (to_mrp, ToMrp, QuaternionRequest, MrpResponse, Conversion, "Quaternion to modified Rodrigues parameters"),
+        }
+    };
+}
+
+macro_rules! op_table {
+    ($(($name:ident, $pascal:ident, $req:ident, $resp:ident, $family:ident, $summary:literal)),* $(,)?) => {
+        /// Every operation, in the contract's order.
+        pub const OPS: &[OpInfo] = &[
+            $(OpInfo {
+                name: stringify!($name),
+                pascal: stringify!($pascal),
+                family: Family::$family,
+                summary: $summary,
+            }),*
+        ];
+    };
+}
+for_each_op!(op_table);
+
+/// Looks an operation up by its canonical name.
+#[must_use]
+pub fn op_info(name: &str) -> Option<&'static OpInfo> {
+    OPS.iter().find(|op| op.name == name)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Requests. Unknown fields are refused: a mistyped option must not silently take its default.
+
+fn yes() -> bool {
+    true
+}
+
+/// Two quaternions `a` and `b`.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PairRequest {
+    pub a: WireQuaternion,
+    pub b: WireQuaternion,
+}
+
+/// One quaternion `q`.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct QuaternionRequest {
+    pub q: WireQuaternion,
+}
+
+/// One quaternion `q`, and whether angles come back in degrees.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct QuaternionDegreesRequest {
+    pub q: WireQuaternion,
+    #[serde(default)]
+    pub degrees: bool,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PowerRequest {
+    pub q: WireQuaternion,
+    /// The exponent, any finite real.
+    #[serde(deserialize_with = "num")]
+    pub t: f64,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RotateVectorRequest {
+    pub q: WireQuaternion,
+    /// The vector [x, y, z] to rotate.
+    #[serde(deserialize_with = "vec3")]
+    #[schema(value_type = wire::Vector3)]
+    pub v: Vec3,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AngularDistanceRequest {
+    pub a: WireQuaternion,
+    pub b: WireQuaternion,
+    #[serde(default)]
+    pub degrees: bool,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SlerpRequest {
+    pub q0: WireQuaternion,
+    pub q1: WireQuaternion,
+    /// The interpolation parameter: 0 gives q0, 1 gives q1; any real (extrapolation allowed).
+    #[serde(deserialize_with = "num")]
+    pub t: f64,
+    /// Take the shorter arc (negate q1 when q0·q1 < 0). Default true.
+    #[serde(default = "yes")]
+    pub shortest: bool,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MeanRequest {
+    #[schema(min_items = 1)]
+    pub quaternions: Vec<WireQuaternion>,
+    /// One non-negative weight per quaternion, not all zero. Default: all 1.
+    #[serde(default, deserialize_with = "num_list_opt", skip_serializing_if = "Option::is_none")]
+    pub weights: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AlignVectorsRequest {
+    /// The target vectors aᵢ.
+    #[serde(deserialize_with = "vec3_list")]
+    #[schema(min_items = 1)]
+    #[schema(value_type = Vec<wire::Vector3>)]
+    pub a: Vec<Vec3>,
+    /// The vectors bᵢ to rotate onto aᵢ.
+    #[serde(deserialize_with = "vec3_list")]
+    #[schema(min_items = 1)]
+    #[schema(value_type = Vec<wire::Vector3>)]
+    pub b: Vec<Vec3>,
+    #[serde(default, deserialize_with = "num_list_opt", skip_serializing_if = "Option::is_none")]
+    pub weights: Option<Vec<f64>>,
+}
+
+fn one() -> u64 {
+    1
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RandomRequest {
+    /// The SplitMix64 seed; the same seed always gives the same rotations.
+    pub seed: u64,
+    /// How many rotations, default 1.
+    #[serde(default = "one")]
+    #[schema(minimum = 1)]
+    pub count: u64,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FromAxisAngleRequest {
+    /// The rotation axis; normalised by the service. Zero only with angle 0.
+    #[serde(deserialize_with = "vec3")]
+    #[schema(value_type = wire::Vector3)]
+    pub axis: Vec3,
+    #[serde(deserialize_with = "num")]
+    pub angle: f64,
+    #[serde(default)]
+    pub degrees: bool,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FromRotationVectorRequest {
+    /// axis · angle.
+    #[serde(deserialize_with = "vec3")]
+    #[schema(value_type = wire::Vector3)]
+    pub rotation_vector: Vec3,
+    #[serde(default)]
+    pub degrees: bool,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FromMatrixRequest {
+    /// Row-major 3×3.
+    #[serde(deserialize_with = "mat3")]
+    #[schema(value_type = wire::Matrix3)]
+    pub matrix: Mat3,
+    /// Use the nearest rotation (SVD polar factor) instead of refusing a non-orthogonal matrix.
+    #[serde(default)]
+    pub orthonormalize: bool,
+    /// The largest accepted max|RᵀR − I|, default 1e-6.
+    #[serde(default, deserialize_with = "num_opt", skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FromEulerRequest {
+    /// scipy syntax: "ZYX" intrinsic, "zyx" extrinsic; 24 sequences.
+    #[schema(pattern = "^([XYZ]{3}|[xyz]{3})$")]
+    pub seq: String,
+    /// The three angles, in sequence order.
+    #[serde(deserialize_with = "vec3")]
+    #[schema(value_type = wire::Vector3)]
+    pub angles: Vec3,
+    #[serde(default)]
+    pub degrees: bool,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ToEulerRequest {
+    pub q: WireQuaternion,
+    #[schema(pattern = "^([XYZ]{3}|[xyz]{3})$")]
+    pub seq: String,
+    #[serde(default)]
+    pub degrees: bool,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FromMrpRequest {
+    /// Modified Rodrigues parameters p = â·tan(θ/4).
+    #[serde(deserialize_with = "vec3")]
+    #[schema(value_type = wire::Vector3)]
+    pub mrp: Vec3,
+}
+
+// ---------------------------------------------------------------------------------------------
+// Responses.
+
+macro_rules! all_finite {
+    ($ty:ident { $($field:ident),* }) => {
+        impl AllFinite for $ty {
+            fn all_finite(&self) -> bool {
+                true $(&& self.$field.all_finite())*
+            }
+        }
+    };
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct QuaternionResponse {
+    pub quaternion: WireQuaternion,
+}
+all_finite!(QuaternionResponse { quaternion });
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct NormResponse {
+    pub norm: f64,
+}
+all_finite!(NormResponse { norm });
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct DotResponse {
+    pub dot: f64,
+}
+all_finite!(DotResponse { dot });
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct AngleResponse {
+    /// In [0, π] (or [0, 180] with `degrees`).
+    pub angle: f64,
+}
+all_finite!(AngleResponse { angle });
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct VectorResponse {
+    #[schema(value_type = wire::Vector3)]
+    pub vector: Vec3,
+}
+all_finite!(VectorResponse { vector });
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct RotationVectorResponse {
+    #[schema(value_type = wire::Vector3)]
+    pub rotation_vector: Vec3,
+}
+all_finite!(RotationVectorResponse { rotation_vector });
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct MatrixResponse {
+    #[schema(value_type = wire::Matrix3)]
+    pub matrix: Mat3,
+}
+all_finite!(MatrixResponse { matrix });
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct AxisAngleResponse {
+    /// Unit axis; [1, 0, 0] for the identity.
+    #[schema(value_type = wire::Vector3)]
+    pub axis: Vec3,
+    /// In [0, π] (or [0, 180] with `degrees`).
+    pub angle: f64,
+}
+all_finite!(AxisAngleResponse { axis, angle });
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct EulerResponse {
+    /// In sequence order: first and third in [−π, π], second in [−π/2, π/2] (Tait–Bryan) or
+    /// [0, π] (proper Euler).
+    #[schema(value_type = wire::Vector3)]
+    pub angles: Vec3,
+    /// The middle angle is within 1e-7 rad of a singular value; the angles still reproduce the
+    /// rotation, but the first and third are then poorly separated.
+    pub gimbal_lock: bool,
+}
+all_finite!(EulerResponse { angles, gimbal_lock });
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct MrpResponse {
+    #[schema(value_type = wire::Vector3)]
+    pub mrp: Vec3,
+}
+all_finite!(MrpResponse { mrp });
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct MeanResponse {
+    pub quaternion: WireQuaternion,
+    /// `mean_not_unique` when the largest eigenvalue is repeated.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
+}
+all_finite!(MeanResponse { quaternion });
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct AlignVectorsResponse {
+    pub quaternion: WireQuaternion,
+    /// √(Σ wᵢ‖aᵢ − R bᵢ‖²), as scipy's `rssd`.
+    pub rssd: f64,
+    /// `rotation_not_unique` when the pairs do not determine the rotation.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
+}
+all_finite!(AlignVectorsResponse { quaternion, rssd });
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct QuaternionsResponse {
+    pub quaternions: Vec<WireQuaternion>,
+}
+all_finite!(QuaternionsResponse { quaternions });
+
+// ---------------------------------------------------------------------------------------------
+// Validation helpers: the field names here are the wire names, so errors point at the request.
+
+fn finite(x: f64, field: &str) -> Result<f64> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(Error::new(ErrorCode::NonFiniteInput, format!("{x} is not a finite number")).at(field))
+    }
+}
+
+fn finite3(v: Vec3, field: &str) -> Result<Vec3> {
+    for (i, x) in v.iter().enumerate() {
+        finite(*x, &format!("{field}[{i}]"))?;
+    }
+    Ok(v)
+}
+
+/// A quaternion as four numbers (algebra): only finiteness is required.
+fn algebraic(q: WireQuaternion, field: &str) -> Result<Quaternion> {
+    let q = Quaternion::from(q);
+    if !q.is_finite() {
+        return Err(Error::new(
+            ErrorCode::NonFiniteInput,
+            "every component of the quaternion must be finite",
+        )
+        .at(field));
+    }
+    Ok(q)
+}
+
+/// A quaternion used as a rotation: normalised; zero or non-finite is `invalid_quaternion`.
+fn rotation(q: WireQuaternion, field: &str) -> Result<Rotation> {
+    Rotation::new(q.into()).map_err(|e| e.at(field))
+}
+
+fn seq(s: &str) -> Result<EulerSequence> {
+    s.parse::<EulerSequence>().map_err(|e: Error| e.at("seq"))
+}
+
+fn angle_in(x: f64, degrees: bool, field: &str) -> Result<f64> {
+    let x = finite(x, field)?;
+    Ok(if degrees { x.to_radians() } else { x })
+}
+
+fn angle_out(x: f64, degrees: bool) -> f64 {
+    if degrees { x.to_degrees() } else { x }
+}
+
+fn angles_out(v: Vec3, degrees: bool) -> Vec3 {
+    v.map(|x| angle_out(x, degrees))
+}
+
+/// The last guard before a response leaves the core.
+fn finished<T: AllFinite>(resp: T) -> Result<T> {
+    if resp.all_finite() {
+        Ok(resp)
+    } else {
+        Err(Error::new(ErrorCode::Overflow, "the result is not representable as a finite number"))
+    }
+}
+
+fn quaternion_response(q: Quaternion) -> Result<QuaternionResponse> {
+    finished(QuaternionResponse { quaternion: q.into() })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Algebra.
+
+pub fn add(req: PairRequest, _: &Limits) -> Result<QuaternionResponse> {
+    quaternion_response(algebraic(req.a, "a")?.add(algebraic(req.b, "b")?)?)
+}
+
+pub fn subtract(req: PairRequest, _: &Limits) -> Result<QuaternionResponse> {
+    quaternion_response(algebraic(req.a, "a")?.sub(algebraic(req.b, "b")?)?)
+}
+
+pub fn multiply(req: PairRequest, _: &Limits) -> Result<QuaternionResponse> {
+    quaternion_response(algebraic(req.a, "a")?.mul(algebraic(req.b, "b")?)?)
+}
+
+pub fn conjugate(req: QuaternionRequest, _: &Limits) -> Result<QuaternionResponse> {
+    quaternion_response(algebraic(req.q, "q")?.conjugate()?)
+}
+
+pub fn norm(req: QuaternionRequest, _: &Limits) -> Result<NormResponse> {
+    finished(NormResponse { norm: algebraic(req.q, "q")?.norm()? })
+}
+
+pub fn normalize(req: QuaternionRequest, _: &Limits) -> Result<QuaternionResponse> {
+    let q = algebraic(req.q, "q")?;
+    quaternion_response(q.normalize().map_err(|e| e.at("q"))?)
+}
+
+pub fn inverse(req: QuaternionRequest, _: &Limits) -> Result<QuaternionResponse> {
+    let q = algebraic(req.q, "q")?;
+    quaternion_response(q.inverse().map_err(|e| e.at("q"))?)
+}
+
+pub fn divide_left(req: PairRequest, _: &Limits) -> Result<QuaternionResponse> {
+    let (a, b) = (algebraic(req.a, "a")?, algebraic(req.b, "b")?);
+    quaternion_response(a.divide_left(b).map_err(|e| at_if(e, ErrorCode::InvalidQuaternion, "a"))?)
+}
+
+pub fn divide_right(req: PairRequest, _: &Limits) -> Result<QuaternionResponse> {
+    let (a, b) = (algebraic(req.a, "a")?, algebraic(req.b, "b")?);
+    quaternion_response(a.divide_right(b).map_err(|e| at_if(e, ErrorCode::InvalidQuaternion, "b"))?)
+}
+
+/// Names the field only for the error that concerns it (a zero divisor), not for an overflow
+/// of the result, which belongs to no one field.
+fn at_if(e: Error, code: ErrorCode, field: &str) -> Error {
+    if e.code == code { e.at(field) } else { e }
+}
+
+pub fn dot(req: PairRequest, _: &Limits) -> Result<DotResponse> {
+    finished(DotResponse { dot: algebraic(req.a, "a")?.dot(algebraic(req.b, "b")?)? })
+}
+
+pub fn exp(req: QuaternionRequest, _: &Limits) -> Result<QuaternionResponse> {
+    quaternion_response(algebraic(req.q, "q")?.exp()?)
+}
+
+pub fn log(req: QuaternionRequest, _: &Limits) -> Result<QuaternionResponse> {
+    let q = algebraic(req.q, "q")?;
+    quaternion_response(q.ln().map_err(|e| at_if(e, ErrorCode::InvalidQuaternion, "q"))?)
+}
+
+pub fn power(req: PowerRequest, _: &Limits) -> Result<QuaternionResponse> {
+    let q = algebraic(req.q, "q")?;
+    let t = finite(req.t, "t")?;
+    quaternion_response(q.powf(t).map_err(|e| at_if(e, ErrorCode::InvalidQuaternion, "q"))?)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Rotations.
+
+pub fn rotate_vector(req: RotateVectorRequest, _: &Limits) -> Result<VectorResponse> {
+    let q = rotation(req.q, "q")?;
+    let v = finite3(req.v, "v")?;
+    finished(VectorResponse { vector: q.rotate(v)? })
+}
+
+pub fn relative(req: PairRequest, _: &Limits) -> Result<QuaternionResponse> {
+    let (a, b) = (rotation(req.a, "a")?, rotation(req.b, "b")?);
+    quaternion_response(a.relative(b).quaternion())
+}
+
+pub fn angular_distance(req: AngularDistanceRequest, _: &Limits) -> Result<AngleResponse> {
+    let (a, b) = (rotation(req.a, "a")?, rotation(req.b, "b")?);
+    finished(AngleResponse { angle: angle_out(a.angle_to(b), req.degrees) })
+}
+
+pub fn slerp(req: SlerpRequest, _: &Limits) -> Result<QuaternionResponse> {
+    let (q0, q1) = (rotation(req.q0, "q0")?, rotation(req.q1, "q1")?);
+    let t = finite(req.t, "t")?;
+    quaternion_response(q0.slerp(q1, t, req.shortest)?.quaternion())
+}
+
+fn weights_of(weights: Option<Vec<f64>>, n: usize) -> Result<Option<Vec<f64>>> {
+    if let Some(w) = &weights {
+        if w.len() != n {
+            return Err(Error::new(
+                ErrorCode::ShapeMismatch,
+                format!("{} weights for {n} items", w.len()),
+            )
+            .at("weights"));
+        }
+        for (i, x) in w.iter().enumerate() {
+            finite(*x, &format!("weights[{i}]"))?;
+        }
+    }
+    Ok(weights)
+}
+
+pub fn mean(req: MeanRequest, limits: &Limits) -> Result<MeanResponse> {
+    let n = req.quaternions.len();
+    limits.check(n, "quaternions")?;
+    if n == 0 {
+        return Err(Error::new(ErrorCode::ShapeMismatch, "the mean of no rotations is undefined")
+            .at("quaternions"));
+    }
+    let weights = weights_of(req.weights, n)?;
+    let qs: Vec<Quaternion> = req.quaternions.into_iter().map(Quaternion::from).collect();
+    let m = Rotation::mean(&qs, weights.as_deref())?;
+    let warnings = if m.unique { vec![] } else { vec!["mean_not_unique".to_string()] };
+    finished(MeanResponse { quaternion: m.rotation.quaternion().into(), warnings })
+}
+
+pub fn align_vectors(req: AlignVectorsRequest, limits: &Limits) -> Result<AlignVectorsResponse> {
+    limits.check(req.a.len().max(req.b.len()), "a")?;
+    if req.a.len() != req.b.len() {
+        return Err(Error::new(
+            ErrorCode::ShapeMismatch,
+            format!("{} vectors in a but {} in b", req.a.len(), req.b.len()),
+        )
+        .at("b"));
+    }
+    if req.a.is_empty() {
+        return Err(Error::new(ErrorCode::ShapeMismatch, "at least one pair of vectors is needed")
+            .at("a"));
+    }
+    for (name, list) in [("a", &req.a), ("b", &req.b)] {
+        for (i, v) in list.iter().enumerate() {
+            finite3(*v, &format!("{name}[{i}]"))?;
+        }
+    }
+    let weights = weights_of(req.weights, req.a.len())?;
+    let al = Rotation::align_vectors(&req.a, &req.b, weights.as_deref())?;
+    let warnings = if al.unique { vec![] } else { vec!["rotation_not_unique".to_string()] };
+    finished(AlignVectorsResponse {
+        quaternion: al.rotation.quaternion().into(),
+        rssd: al.rssd,
+        warnings,
+    })
+}
+
+pub fn random(req: RandomRequest, limits: &Limits) -> Result<QuaternionsResponse> {
+    let count = usize::try_from(req.count).unwrap_or(usize::MAX);
+    limits.check(count, "count")?;
+    if count == 0 {
+        return Err(Error::new(ErrorCode::ShapeMismatch, "count must be at least 1").at("count"));
+    }
+    let quaternions =
+        Rotation::random(req.seed, count).into_iter().map(|r| r.quaternion().into()).collect();
+    finished(QuaternionsResponse { quaternions })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Conversions.
+
+pub fn from_axis_angle(req: FromAxisAngleRequest, _: &Limits) -> Result<QuaternionResponse> {
+    let axis = finite3(req.axis, "axis")?;
+    let angle = angle_in(req.angle, req.degrees, "angle")?;
+    let r = Rotation::from_axis_angle(axis, angle).map_err(|e| e.at("axis"))?;
+    quaternion_response(r.quaternion())
+}
+
+pub fn to_axis_angle(req: QuaternionDegreesRequest, _: &Limits) -> Result<AxisAngleResponse> {
+    let (axis, angle) = rotation(req.q, "q")?.to_axis_angle();
+    finished(AxisAngleResponse { axis, angle: angle_out(angle, req.degrees) })
+}
+
+pub fn from_rotation_vector(
+    req: FromRotationVectorRequest,
+    _: &Limits,
+) -> Result<QuaternionResponse> {
+    let v = finite3(req.rotation_vector, "rotation_vector")?;
+    let v = if req.degrees { v.map(f64::to_radians) } else { v };
+    quaternion_response(Rotation::from_rotation_vector(v)?.quaternion())
+}
+
+pub fn to_rotation_vector(
+    req: QuaternionDegreesRequest,
+    _: &Limits,
+) -> Result<RotationVectorResponse> {
+    let v = rotation(req.q, "q")?.to_rotation_vector();
+    finished(RotationVectorResponse { rotation_vector: angles_out(v, req.degrees) })
+}
+
+/// The `tolerance` and `orthonormalize` options of every matrix input, checked once.
+pub(crate) fn matrix_options(orthonormalize: bool, tolerance: Option<f64>) -> Result<MatrixOptions> {
+    let mut opts = MatrixOptions { orthonormalize, ..MatrixOptions::default() };
+    if let Some(tol) = tolerance {
+        if !(tol.is_finite() && tol > 0.0) {
+            return Err(Error::new(
+                ErrorCode::MalformedRequest,
+                format!("tolerance must be a finite number > 0, not {tol}"),
+            )
+            .at("tolerance"));
+        }
+        opts.tolerance = tol;
+    }
+    Ok(opts)
+}
+
+pub fn from_matrix(req: FromMatrixRequest, _: &Limits) -> Result<QuaternionResponse> {
+    let opts = matrix_options(req.orthonormalize, req.tolerance)?;
+    for (i, row) in req.matrix.iter().enumerate() {
+        finite3(*row, &format!("matrix[{i}]"))?;
+    }
+    let r = Rotation::from_matrix(&req.matrix, opts).map_err(|e| e.at("matrix"))?;
+    quaternion_response(r.quaternion())
+}
+
+pub fn to_matrix(req: QuaternionRequest, _: &Limits) -> Result<MatrixResponse> {
+    finished(MatrixResponse { matrix: rotation(req.q, "q")?.to_matrix() })
+}
+
+pub fn from_euler(req: FromEulerRequest, _: &Limits) -> Result<QuaternionResponse> {
+    let seq = seq(&req.seq)?;
+    let mut angles = finite3(req.angles, "angles")?;
+    if req.degrees {
+        angles = angles.map(f64::to_radians);
+    }
+    quaternion_response(Rotation::from_euler(seq, angles)?.quaternion())
+}
+
+pub fn to_euler(req: ToEulerRequest, _: &Limits) -> Result<EulerResponse> {
+    let seq = seq(&req.seq)?;
+    let e = rotation(req.q, "q")?.to_euler(seq);
+    finished(EulerResponse { angles: angles_out(e.angles, req.degrees), gimbal_lock: e.gimbal_lock })
+}
+
+pub fn from_mrp(req: FromMrpRequest, _: &Limits) -> Result<QuaternionResponse> {
+    let p = finite3(req.mrp, "mrp")?;
+    quaternion_response(Rotation::from_mrp(p)?.quaternion())
+}
+
+pub fn to_mrp(req: QuaternionRequest, _: &Limits) -> Result<MrpResponse> {
+    finished(MrpResponse { mrp: rotation(req.q, "q")?.to_mrp() })
+}

@@ -1,0 +1,212 @@
+//! Wire shapes shared by the operations: the JSON number rule and the quaternion object.
+//!
+//! JSON has no NaN or infinity, yet a client must be able to send one and be told it is wrong
+//! (rather than have its request fail as unparseable, which hides the real problem). So wherever
+//! a number goes, the strings `"NaN"`, `"Infinity"` and `"-Infinity"` are accepted too, as the
+//! proto3 JSON mapping does for doubles; the operations then refuse them with a typed error.
+
+use std::fmt;
+
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use crate::quaternion::Quaternion;
+
+/// One JSON number (or one of the three proto3 strings for non-finite doubles).
+#[derive(Clone, Copy)]
+pub(crate) struct Num(pub(crate) f64);
+
+impl<'de> Deserialize<'de> for Num {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = Num;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a number")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Num, E> {
+                Ok(Num(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Num, E> {
+                Ok(Num(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Num, E> {
+                Ok(Num(v as f64))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Num, E> {
+                match v {
+                    "NaN" => Ok(Num(f64::NAN)),
+                    "Infinity" => Ok(Num(f64::INFINITY)),
+                    "-Infinity" => Ok(Num(f64::NEG_INFINITY)),
+                    _ => Err(E::invalid_value(de::Unexpected::Str(v), &self)),
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+pub(crate) fn num<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Num::deserialize(d).map(|n| n.0)
+}
+
+pub(crate) fn num_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+    Option::<Num>::deserialize(d).map(|n| n.map(|n| n.0))
+}
+
+pub(crate) fn vec3<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+    <[Num; 3]>::deserialize(d).map(|v| v.map(|n| n.0))
+}
+
+pub(crate) fn mat3<'de, D: Deserializer<'de>>(d: D) -> Result<[[f64; 3]; 3], D::Error> {
+    <[[Num; 3]; 3]>::deserialize(d).map(|m| m.map(|r| r.map(|n| n.0)))
+}
+
+pub(crate) fn vec3_list<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<[f64; 3]>, D::Error> {
+    Vec::<[Num; 3]>::deserialize(d).map(|l| l.into_iter().map(|v| v.map(|n| n.0)).collect())
+}
+
+pub(crate) fn num_list_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<f64>>, D::Error> {
+    Option::<NumList>::deserialize(d).map(|l| l.map(|l| l.0))
+}
+
+/// A flat list of numbers read straight into a `Vec<f64>`: batches are long, so no per-item
+/// wrapper allocation or second copy.
+struct NumList(Vec<f64>);
+
+impl<'de> Deserialize<'de> for NumList {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = NumList;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("an array of numbers")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<NumList, A::Error> {
+                // The size hint comes from the client; cap the pre-allocation so a lying hint
+                // cannot reserve memory the body does not back.
+                let mut out = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1 << 16));
+                while let Some(Num(v)) = seq.next_element()? {
+                    out.push(v);
+                }
+                Ok(NumList(out))
+            }
+        }
+        d.deserialize_seq(V)
+    }
+}
+
+/// A quaternion on the wire: named fields, so scalar-first / scalar-last cannot be confused.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(as = Quaternion, example = json!({"w": 1.0, "x": 0.0, "y": 0.0, "z": 0.0}))]
+pub struct WireQuaternion {
+    #[serde(deserialize_with = "num")]
+    pub w: f64,
+    #[serde(deserialize_with = "num")]
+    pub x: f64,
+    #[serde(deserialize_with = "num")]
+    pub y: f64,
+    #[serde(deserialize_with = "num")]
+    pub z: f64,
+}
+
+impl From<WireQuaternion> for Quaternion {
+    fn from(q: WireQuaternion) -> Self {
+        Quaternion::from_wxyz(q.w, q.x, q.y, q.z)
+    }
+}
+
+impl From<Quaternion> for WireQuaternion {
+    fn from(q: Quaternion) -> Self {
+        WireQuaternion { w: q.w, x: q.x, y: q.y, z: q.z }
+    }
+}
+
+/// Implemented by every response: the last guard that no NaN or infinity reaches a client
+/// (serde_json would print it as `null`, and a gRPC client would get it silently).
+pub(crate) trait AllFinite {
+    fn all_finite(&self) -> bool;
+}
+
+impl AllFinite for f64 {
+    fn all_finite(&self) -> bool {
+        self.is_finite()
+    }
+}
+
+impl AllFinite for bool {
+    fn all_finite(&self) -> bool {
+        true
+    }
+}
+
+impl AllFinite for String {
+    fn all_finite(&self) -> bool {
+        true
+    }
+}
+
+impl AllFinite for WireQuaternion {
+    fn all_finite(&self) -> bool {
+        Quaternion::from(*self).is_finite()
+    }
+}
+
+impl<T: AllFinite, const N: usize> AllFinite for [T; N] {
+    fn all_finite(&self) -> bool {
+        self.iter().all(AllFinite::all_finite)
+    }
+}
+
+impl<T: AllFinite> AllFinite for Vec<T> {
+    fn all_finite(&self) -> bool {
+        self.iter().all(AllFinite::all_finite)
+    }
+}
+
+impl<T: AllFinite> AllFinite for Option<T> {
+    fn all_finite(&self) -> bool {
+        self.as_ref().is_none_or(AllFinite::all_finite)
+    }
+}
+
+/// OpenAPI schema of a 3-vector `[x, y, z]` (the Rust type is `[f64; 3]`).
+pub struct Vector3;
+
+impl utoipa::PartialSchema for Vector3 {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        use utoipa::openapi::schema::{ArrayBuilder, ObjectBuilder, Type};
+        ArrayBuilder::new()
+            .items(ObjectBuilder::new().schema_type(Type::Number))
+            .min_items(Some(3))
+            .max_items(Some(3))
+            .description(Some("[x, y, z]"))
+            .into()
+    }
+}
+
+impl ToSchema for Vector3 {}
+
+/// OpenAPI schema of a row-major 3×3 matrix (the Rust type is `[[f64; 3]; 3]`).
+pub struct Matrix3;
+
+impl utoipa::PartialSchema for Matrix3 {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        use utoipa::openapi::schema::ArrayBuilder;
+        use utoipa::openapi::schema::{ObjectBuilder, Type};
+        let row = ArrayBuilder::new()
+            .items(ObjectBuilder::new().schema_type(Type::Number))
+            .min_items(Some(3))
+            .max_items(Some(3));
+        ArrayBuilder::new()
+            .items(row)
+            .min_items(Some(3))
+            .max_items(Some(3))
+            .description(Some("row-major [[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]]"))
+            .into()
+    }
+}
+
+impl ToSchema for Matrix3 {}

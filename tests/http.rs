@@ -1,0 +1,180 @@
+//! The HTTP front door, through a real socket: the real server on a loopback port and a real
+//! client (reqwest). Every corpus vector, then the inputs a hostile or careless client sends.
+
+mod common;
+
+use std::net::SocketAddr;
+
+use reqwest::StatusCode;
+use serde_json::{Value, json};
+use tokio::sync::oneshot;
+use versor::http::HttpConfig;
+use versor::ops::Limits;
+use versor::server::{self, ServerConfig};
+
+struct Server {
+    addr: SocketAddr,
+    stop: Option<oneshot::Sender<()>>,
+    task: tokio::task::JoinHandle<std::io::Result<()>>,
+}
+
+impl Server {
+    async fn start(http: HttpConfig) -> Server {
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let addr = listener.local_addr().unwrap();
+        let (stop, stopped) = oneshot::channel::<()>();
+        let config = ServerConfig { http, ..ServerConfig::default() };
+        let task = tokio::spawn(server::run(listener, config, async {
+            let _ = stopped.await;
+        }));
+        Server { addr, stop: Some(stop), task }
+    }
+
+    fn url(&self, path: &str) -> String {
+        format!("http://{}{path}", self.addr)
+    }
+
+    async fn stop(mut self) {
+        let _ = self.stop.take().unwrap().send(());
+        self.task.await.unwrap().unwrap();
+    }
+}
+
+fn status_for(code: &str) -> StatusCode {
+    match code {
+        "malformed_request" => StatusCode::BAD_REQUEST,
+        "batch_too_large" => StatusCode::PAYLOAD_TOO_LARGE,
+        _ => StatusCode::UNPROCESSABLE_ENTITY,
+    }
+}
+
+/// Checks the problem+json shape and returns its `code`.
+async fn problem(resp: reqwest::Response) -> (StatusCode, String, Value) {
+    let status = resp.status();
+    let ctype = resp.headers().get("content-type").and_then(|v| v.to_str().ok()).unwrap_or("").to_string();
+    let body: Value = resp.json().await.expect("a JSON error body");
+    assert_eq!(ctype, "application/problem+json", "error without problem+json: {body}");
+    for field in ["type", "title", "status", "detail", "code"] {
+        assert!(body.get(field).is_some(), "problem without {field}: {body}");
+    }
+    assert_eq!(body["status"].as_u64(), Some(u64::from(status.as_u16())), "{body}");
+    (status, body["code"].as_str().unwrap_or("").to_string(), body)
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_vector_over_http() {
+    let server = Server::start(HttpConfig::default()).await;
+    let client = reqwest::Client::new();
+    let cases = common::cases();
+    let mut answers = Vec::with_capacity(cases.len());
+    for case in &cases {
+        let resp = client
+            .post(server.url(&format!("/v1/{}", case.op)))
+            .json(&case.test.input)
+            .send()
+            .await
+            .unwrap_or_else(|e| panic!("{}: request failed: {e}", case.test.id));
+        let answer = if resp.status() == StatusCode::OK {
+            Ok(resp.json::<Value>().await.unwrap())
+        } else {
+            let (status, code, body) = problem(resp).await;
+            assert_eq!(status, status_for(&code), "{}: status {status} for {code}: {body}", case.test.id);
+            Err(code)
+        };
+        answers.push(answer);
+    }
+    let mut it = answers.into_iter();
+    common::run_all(&cases, |_| it.next().unwrap());
+    server.stop().await;
+}
+
+async fn post_raw(client: &reqwest::Client, url: &str, ctype: &str, body: Vec<u8>) -> reqwest::Response {
+    client.post(url).header("content-type", ctype).body(body).send().await.unwrap()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_input_is_a_typed_4xx_and_the_server_stays_up() {
+    let config = HttpConfig {
+        max_body_bytes: 1 << 20,
+        limits: Limits { max_items: 1000 },
+        ..HttpConfig::default()
+    };
+    let server = Server::start(config).await;
+    let client = reqwest::Client::new();
+    let multiply = server.url("/v1/multiply");
+    let q = json!({"w": 1, "x": 0, "y": 0, "z": 0});
+    let deep = format!("{}{}", "[".repeat(100_000), "]".repeat(100_000));
+    let cases: Vec<(&str, String, Vec<u8>, StatusCode, &str)> = vec![
+        ("truncated", multiply.clone(), br#"{"a": {"w": 1, "x": 0"#.to_vec(), StatusCode::BAD_REQUEST, "malformed_request"),
+        ("empty body", multiply.clone(), vec![], StatusCode::BAD_REQUEST, "malformed_request"),
+        ("wrong type", multiply.clone(), br#"{"a": "one", "b": 2}"#.to_vec(), StatusCode::BAD_REQUEST, "malformed_request"),
+        ("missing field", multiply.clone(), serde_json::to_vec(&json!({"a": q})).unwrap(), StatusCode::BAD_REQUEST, "malformed_request"),
+        ("extra field", multiply.clone(), serde_json::to_vec(&json!({"a": q, "b": q, "c": q})).unwrap(), StatusCode::BAD_REQUEST, "malformed_request"),
+        ("extra field in a quaternion", multiply.clone(), br#"{"a": {"w":1,"x":0,"y":0,"z":0,"v":1}, "b": {"w":1,"x":0,"y":0,"z":0}}"#.to_vec(), StatusCode::BAD_REQUEST, "malformed_request"),
+        ("deeply nested", multiply.clone(), deep.into_bytes(), StatusCode::BAD_REQUEST, "malformed_request"),
+        ("1e999", multiply.clone(), br#"{"a": {"w": 1e999, "x": 0, "y": 0, "z": 0}, "b": {"w":1,"x":0,"y":0,"z":0}}"#.to_vec(), StatusCode::UNPROCESSABLE_ENTITY, "non_finite_input"),
+        ("trailing garbage", multiply.clone(), br#"{"a": {"w":1,"x":0,"y":0,"z":0}, "b": {"w":1,"x":0,"y":0,"z":0}} x"#.to_vec(), StatusCode::BAD_REQUEST, "malformed_request"),
+        ("just over the body limit", multiply.clone(), vec![b' '; (1 << 20) + 1], StatusCode::PAYLOAD_TOO_LARGE, "batch_too_large"),
+        ("too many items", server.url("/v1/random"), br#"{"seed": 1, "count": 1001}"#.to_vec(), StatusCode::PAYLOAD_TOO_LARGE, "batch_too_large"),
+        ("10^7 items", server.url("/v1/random"), br#"{"seed": 1, "count": 10000000}"#.to_vec(), StatusCode::PAYLOAD_TOO_LARGE, "batch_too_large"),
+        ("negative count", server.url("/v1/random"), br#"{"seed": 1, "count": -1}"#.to_vec(), StatusCode::BAD_REQUEST, "malformed_request"),
+    ];
+    for (what, url, body, want_status, want_code) in cases {
+        let resp = post_raw(&client, &url, "application/json", body).await;
+        let (status, code, body) = problem(resp).await;
+        assert_eq!((status, code.as_str()), (want_status, want_code), "{what}: {body}");
+    }
+
+    // -0 is a number like any other.
+    let resp = post_raw(&client, &multiply, "application/json",
+        br#"{"a": {"w": -0, "x": 0, "y": 0, "z": 0}, "b": {"w": 1, "x": 0, "y": 0, "z": 0}}"#.to_vec()).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+
+    let resp = post_raw(&client, &multiply, "text/plain", b"{}".to_vec()).await;
+    let (status, code, _) = problem(resp).await;
+    assert_eq!((status, code.as_str()), (StatusCode::UNSUPPORTED_MEDIA_TYPE, "unsupported_media_type"));
+
+    let (status, code, _) = problem(client.get(&multiply).send().await.unwrap()).await;
+    assert_eq!((status, code.as_str()), (StatusCode::METHOD_NOT_ALLOWED, "method_not_allowed"));
+
+    let (status, code, _) = problem(client.post(server.url("/v1/nope")).send().await.unwrap()).await;
+    assert_eq!((status, code.as_str()), (StatusCode::NOT_FOUND, "not_found"));
+
+    let health = client.get(server.url("/healthz")).send().await.unwrap();
+    assert_eq!(health.status(), StatusCode::OK, "the server went down");
+    server.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn lecture_multiply_and_service_routes() {
+    let server = Server::start(HttpConfig::default()).await;
+    let client = reqwest::Client::new();
+    let s3 = 3f64.sqrt();
+    let body = json!({"a": {"w": 1, "x": 1, "y": 0, "z": 0}, "b": {"w": 2, "x": 0, "y": -2.0 * s3, "z": 0}});
+    let resp = client.post(server.url("/v1/multiply")).json(&body).send().await.unwrap();
+    assert_eq!(resp.status(), StatusCode::OK);
+    assert!(resp.headers().get("x-request-id").is_some(), "no request id");
+    let got: Value = resp.json().await.unwrap();
+    // (1 + i)(2 − 2√3 j) = 2 + 2i − 2√3 j − 2√3 k
+    let want = [2.0, 2.0, -2.0 * s3, -2.0 * s3];
+    for (k, w) in ["w", "x", "y", "z"].iter().zip(want) {
+        let g = got["quaternion"][k].as_f64().unwrap();
+        assert!((g - w).abs() <= 1e-15 * 4.0, "{k}: {g} vs {w}");
+    }
+    for path in ["/readyz", "/openapi.json", "/openapi.yaml", "/docs/"] {
+        let resp = client.get(server.url(path)).send().await.unwrap();
+        assert_eq!(resp.status(), StatusCode::OK, "{path}");
+    }
+    server.stop().await;
+}
+
+#[test]
+fn committed_openapi_yaml_is_what_the_code_generates() {
+    let committed = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/openapi.yaml"))
+        .expect("openapi.yaml is committed");
+    let generated = versor::http::openapi::openapi_yaml().expect("the spec generates");
+    assert!(
+        committed == generated,
+        "openapi.yaml is stale: regenerate it with `cargo run --release -- openapi > openapi.yaml`"
+    );
+}
