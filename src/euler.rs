@@ -1,0 +1,347 @@
+//! Euler angles in scipy's conventions: a sequence of three axes from x, y, z with no two
+//! adjacent equal; UPPERCASE = intrinsic (about the rotating axes), lowercase = extrinsic (about
+//! the fixed axes). Angles are listed in sequence order. Intrinsic "XYZ" with angles (a, b, c)
+//! is the same rotation as extrinsic "zyx" with (c, b, a): R = Rx(a) Ry(b) Rz(c).
+
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use std::fmt;
+use std::str::FromStr;
+
+use crate::error::{Error, ErrorCode};
+use crate::quaternion::Quaternion;
+use crate::rotation::{Rotation, Vec3};
+
+/// Within this many radians of a singular middle angle (±π/2 Tait–Bryan, 0 or π proper), the
+/// result is flagged `gimbal_lock` (the contract's threshold, as scipy's).
+pub const GIMBAL_THRESHOLD: f64 = 1e-7;
+
+/// One of the 24 Euler sequences. The fields are private so that every value is a valid
+/// sequence: build one with [`str::parse`] (`"ZYX".parse()`) or take it from
+/// [`EulerSequence::all`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct EulerSequence {
+    /// The three axes in sequence order, 0 = x, 1 = y, 2 = z; no two adjacent equal.
+    axes: [usize; 3],
+    /// true: about the rotating axes (UPPERCASE); false: about the fixed axes (lowercase).
+    intrinsic: bool,
+}
+
+impl EulerSequence {
+    /// All 24 sequences: the 6 Tait–Bryan then the 6 proper orders, intrinsic then extrinsic.
+    #[must_use]
+    pub const fn all() -> [EulerSequence; 24] {
+        const ORDERS: [[usize; 3]; 12] = [
+            [0, 1, 2],
+            [0, 2, 1],
+            [1, 0, 2],
+            [1, 2, 0],
+            [2, 0, 1],
+            [2, 1, 0],
+            [0, 1, 0],
+            [0, 2, 0],
+            [1, 0, 1],
+            [1, 2, 1],
+            [2, 0, 2],
+            [2, 1, 2],
+        ];
+        let mut out = [EulerSequence { axes: [0, 1, 2], intrinsic: true }; 24];
+        let mut n = 0;
+        while n < 24 {
+            out[n] = EulerSequence { axes: ORDERS[n % 12], intrinsic: n < 12 };
+            n += 1;
+        }
+        out
+    }
+
+    /// The axes in sequence order (0 = x, 1 = y, 2 = z).
+    #[must_use]
+    pub const fn axes(self) -> [usize; 3] {
+        self.axes
+    }
+
+    /// true for UPPERCASE (rotating axes), false for lowercase (fixed axes).
+    #[must_use]
+    pub const fn is_intrinsic(self) -> bool {
+        self.intrinsic
+    }
+
+    /// Proper Euler (first axis = third axis, e.g. "ZYZ") rather than Tait–Bryan ("ZYX").
+    #[must_use]
+    pub const fn is_proper(self) -> bool {
+        self.axes[0] == self.axes[2]
+    }
+}
+
+impl FromStr for EulerSequence {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<Self, Error> {
+        let bad = |why: String| Error::new(ErrorCode::InvalidEulerSequence, why).at("seq");
+        let chars: Vec<char> = s.chars().collect();
+        if chars.len() != 3 {
+            return Err(bad(format!(
+                "an Euler sequence is 3 letters from x, y, z (e.g. \"ZYX\" or \"zyx\"), not {s:?}"
+            )));
+        }
+        let mut axes = [0; 3];
+        for (slot, c) in axes.iter_mut().zip(&chars) {
+            *slot = match c.to_ascii_lowercase() {
+                'x' => 0,
+                'y' => 1,
+                'z' => 2,
+                _ => {
+                    return Err(bad(format!(
+                        "{s:?}: {c:?} is not an axis (the letters are x, y, z)"
+                    )));
+                }
+            };
+        }
+        let upper = chars.iter().filter(|c| c.is_ascii_uppercase()).count();
+        let intrinsic = match upper {
+            3 => true,
+            0 => false,
+            _ => {
+                return Err(bad(format!(
+                    "{s:?} mixes cases: use all UPPERCASE (intrinsic, rotating axes) or all \
+                     lowercase (extrinsic, fixed axes)"
+                )));
+            }
+        };
+        if axes[0] == axes[1] || axes[1] == axes[2] {
+            return Err(bad(format!("{s:?}: two adjacent axes are equal")));
+        }
+        Ok(EulerSequence { axes, intrinsic })
+    }
+}
+
+impl fmt::Display for EulerSequence {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let letters = if self.intrinsic { ['X', 'Y', 'Z'] } else { ['x', 'y', 'z'] };
+        for a in self.axes {
+            write!(f, "{}", letters[a])?;
+        }
+        Ok(())
+    }
+}
+
+/// Euler angles in sequence order, and whether the middle angle is within
+/// [`GIMBAL_THRESHOLD`] of a singular value (then the first and third angles are not
+/// individually determined; only their sum or difference is).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EulerAngles {
+    /// Radians, in sequence order: first and third in [−π, π], second in [−π/2, π/2]
+    /// (Tait–Bryan) or [0, π] (proper Euler).
+    pub angles: Vec3,
+    /// The middle angle is within 1e-7 rad of ±π/2 (Tait–Bryan) or of 0 or π (proper).
+    pub gimbal_lock: bool,
+}
+
+impl Rotation {
+    /// The rotation of Euler angles (radians, in sequence order), canonical. Extrinsic "xyz"
+    /// (a, b, c) is R = Rz(c) Ry(b) Rx(a); intrinsic "XYZ" (a, b, c) is R = Rx(a) Ry(b) Rz(c).
+    pub fn from_euler(seq: EulerSequence, angles: Vec3) -> crate::error::Result<Rotation> {
+        if !angles.iter().all(|a| a.is_finite()) {
+            return Err(
+                Error::new(ErrorCode::NonFiniteInput, "Euler angles must be finite").at("angles")
+            );
+        }
+        let e = |k: usize| elementary(seq.axes[k], angles[k]);
+        let q = if seq.intrinsic {
+            hamilton(hamilton(e(0), e(1)), e(2))
+        } else {
+            hamilton(hamilton(e(2), e(1)), e(0))
+        };
+        // A product of unit quaternions is unit to rounding.
+        Ok(Rotation::from_unit_unchecked(q.canonical()))
+    }
+
+    /// The Euler angles of the rotation in `seq`, by the method of E. Bernardes and S. Viollet,
+    /// "Quaternion to Euler angles conversion: a direct, general and computationally efficient
+    /// method", PLoS ONE 17(11): e0276302 (2022), as scipy implements it: the quaternion's
+    /// components are permuted (and, for Tait–Bryan sequences, rotated by 45°) into (a, b, c, d)
+    /// so that the middle angle is 2·atan2(|(c, d)|, |(a, b)|), and the half sum and half
+    /// difference of the outer angles are atan2(b, a) and atan2(d, c).
+    ///
+    /// Unlike scipy, the outer angles are never zeroed inside the gimbal threshold: both half
+    /// angles are computed whenever they are defined, so the angles reproduce the rotation to
+    /// rounding error. Only at an exact singularity, where (a, b) or (c, d) is exactly zero and
+    /// its atan2 undefined, is the third angle set to 0 and the first given the whole rotation.
+    #[must_use]
+    pub fn to_euler(self, seq: EulerSequence) -> EulerAngles {
+        let q = self.quaternion();
+        let extrinsic = !seq.intrinsic;
+        // Work in extrinsic order: intrinsic ABC is extrinsic cba with the angles reversed.
+        let [i, j, third] =
+            if extrinsic { seq.axes } else { [seq.axes[2], seq.axes[1], seq.axes[0]] };
+        let proper = i == third;
+        let k = if proper { 3 - i - j } else { third };
+        // The parity of (i, j, k): +1 for a cyclic order, −1 otherwise.
+        let sign = if (j + 3 - i) % 3 == 1 { 1.0 } else { -1.0 };
+        let v = [q.x, q.y, q.z];
+        let (a, b, c, d) = if proper {
+            (q.w, v[i], v[j], v[k] * sign)
+        } else {
+            (q.w - v[j], v[i] + v[k] * sign, v[j] + q.w, v[k] * sign - v[i])
+        };
+        let mut middle = 2.0 * f64::atan2(c.hypot(d), a.hypot(b));
+        let ab_undefined = a == 0.0 && b == 0.0; // middle angle exactly π (before the shift)
+        let cd_undefined = c == 0.0 && d == 0.0; // middle angle exactly 0
+        let mut half_sum = if ab_undefined { 0.0 } else { f64::atan2(b, a) };
+        let mut half_diff = if cd_undefined { 0.0 } else { f64::atan2(d, c) };
+        // At an exact singularity only one combination of the outer angles is defined: choose
+        // the undefined half angle so that the third angle (in sequence order) is 0.
+        if cd_undefined {
+            half_diff = if extrinsic { -half_sum } else { half_sum };
+        }
+        if ab_undefined {
+            half_sum = if extrinsic { -half_diff } else { half_diff };
+        }
+        let about_i = half_sum - half_diff;
+        let mut about_k = half_sum + half_diff;
+        if !proper {
+            about_k *= sign;
+            middle -= FRAC_PI_2;
+        }
+        let gimbal_lock = if proper {
+            middle <= GIMBAL_THRESHOLD || middle >= PI - GIMBAL_THRESHOLD
+        } else {
+            middle.abs() >= FRAC_PI_2 - GIMBAL_THRESHOLD
+        };
+        let (first, last) = if extrinsic { (about_i, about_k) } else { (about_k, about_i) };
+        EulerAngles { angles: [wrap(first), middle + 0.0, wrap(last)], gimbal_lock }
+    }
+}
+
+/// Into [−π, π] (the input is within [−2π, 2π]). +0 for −0, so that outputs are unique.
+fn wrap(x: f64) -> f64 {
+    let y = if x > PI {
+        x - TAU
+    } else if x < -PI {
+        x + TAU
+    } else {
+        x
+    };
+    y + 0.0
+}
+
+/// [cos(θ/2), sin(θ/2)·e_axis].
+fn elementary(axis: usize, angle: f64) -> Quaternion {
+    let (s, c) = (0.5 * angle).sin_cos();
+    let mut v = [0.0; 3];
+    v[axis] = s;
+    Quaternion::from_wxyz(c, v[0], v[1], v[2])
+}
+
+/// The Hamilton product a·b (kept local: the algebra module is another engineer's).
+fn hamilton(a: Quaternion, b: Quaternion) -> Quaternion {
+    Quaternion::from_wxyz(
+        a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+        a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+        a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+        a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn seq(s: &str) -> EulerSequence {
+        s.parse().unwrap()
+    }
+
+    /// The outer angles are compared modulo 2π (π and −π are the same angle).
+    fn assert_angles(got: Vec3, expected: Vec3, tol: f64) {
+        for k in 0..3 {
+            let mut d = (got[k] - expected[k]).abs();
+            if k != 1 {
+                d = d.min((d - TAU).abs());
+            }
+            assert!(d <= tol, "expected {expected:?}, got {got:?}");
+        }
+    }
+
+    #[test]
+    fn parse_and_display() {
+        for s in EulerSequence::all() {
+            let text = s.to_string();
+            assert_eq!(text.parse::<EulerSequence>().unwrap(), s);
+        }
+        assert_eq!(EulerSequence::all().iter().filter(|s| s.is_proper()).count(), 12);
+        assert!(seq("ZYZ").is_proper() && !seq("zyx").is_proper());
+        assert!(seq("ZYX").is_intrinsic() && !seq("zyx").is_intrinsic());
+        assert_eq!(seq("zyx").axes(), [2, 1, 0]);
+        for bad in ["", "xy", "xyzx", "Zyx", "xxy", "xyy", "abc", "xé", "XY Z", "x\u{0}z"] {
+            let e = bad.parse::<EulerSequence>().unwrap_err();
+            assert_eq!(e.code, ErrorCode::InvalidEulerSequence, "{bad:?}");
+        }
+        assert!("Zyx".parse::<EulerSequence>().unwrap_err().message.contains("mixes cases"));
+    }
+
+    #[test]
+    fn intrinsic_is_extrinsic_reversed() {
+        let angles = [0.3, -1.1, 2.5];
+        for s in EulerSequence::all().into_iter().filter(|s| s.is_intrinsic()) {
+            let mut rev = s.to_string().to_lowercase().chars().collect::<Vec<_>>();
+            rev.reverse();
+            let ext: EulerSequence = rev.into_iter().collect::<String>().parse().unwrap();
+            let a = Rotation::from_euler(s, angles).unwrap().quaternion();
+            let b =
+                Rotation::from_euler(ext, [angles[2], angles[1], angles[0]]).unwrap().quaternion();
+            assert_eq!(a, b, "{s} vs {ext}");
+        }
+    }
+
+    #[test]
+    fn qb_euler_angles() {
+        // qb = [2, 0, −2√3, 0]/4: a rotation of −120° about y.
+        let s3 = 3.0_f64.sqrt();
+        let qb = Rotation::new(Quaternion::from_wxyz(0.5, 0.0, -s3 / 2.0, 0.0)).unwrap();
+        let zyx = qb.to_euler(seq("ZYX"));
+        // Tait–Bryan middle angle in [−π/2, π/2]: −120° about y = (180°, −60°, 180°).
+        assert_angles(zyx.angles, [PI, -PI / 3.0, PI], 1e-15);
+        assert!(!zyx.gimbal_lock);
+        let ext = qb.to_euler(seq("zyx"));
+        assert_angles(ext.angles, [PI, -PI / 3.0, PI], 1e-15);
+        let zyz = qb.to_euler(seq("ZYZ"));
+        // proper: middle in [0, π]: (π, 2π/3, π) — or equivalently (0, −2π/3, 0) out of range.
+        assert_angles(zyz.angles, [PI, 2.0 * PI / 3.0, PI], 1e-15);
+        for s in ["ZYX", "zyx", "ZYZ"] {
+            let back = Rotation::from_euler(seq(s), qb.to_euler(seq(s)).angles).unwrap();
+            let d = back.quaternion();
+            let e = qb.quaternion().canonical();
+            assert!((d.w - e.w).abs() < 1e-15 && (d.y - e.y).abs() < 1e-15, "{s}: {d:?}");
+        }
+    }
+
+    #[test]
+    fn exact_gimbal_lock_puts_everything_in_the_first_angle() {
+        // ZYZ with middle 0 exactly: a pure rotation about z.
+        let r = Rotation::new(Quaternion::from_wxyz(0.8, 0.0, 0.0, 0.6)).unwrap();
+        let e = r.to_euler(seq("ZYZ"));
+        assert!(e.gimbal_lock);
+        assert_angles(e.angles, [2.0 * 0.6_f64.atan2(0.8), 0.0, 0.0], 1e-15);
+        let e = r.to_euler(seq("zyz"));
+        assert_angles(e.angles, [2.0 * 0.6_f64.atan2(0.8), 0.0, 0.0], 1e-15);
+        // ZYZ with middle π exactly: w = z = 0.
+        let r = Rotation::new(Quaternion::from_wxyz(0.0, 0.6, 0.8, 0.0)).unwrap();
+        for s in ["ZYZ", "zyz"] {
+            let e = r.to_euler(seq(s));
+            assert!(e.gimbal_lock && e.angles[2] == 0.0 && e.angles[1] == PI, "{s}: {e:?}");
+            let back = Rotation::from_euler(seq(s), e.angles).unwrap().quaternion();
+            let d = (back.x - 0.6).abs().max((back.y - 0.8).abs()).max(back.w.abs());
+            assert!(d < 1e-15, "{s}: {back:?}");
+        }
+    }
+
+    #[test]
+    fn identity_and_non_finite() {
+        for s in EulerSequence::all() {
+            let e = Rotation::IDENTITY.to_euler(s);
+            assert_eq!(e.angles, [0.0; 3], "{s}");
+            assert_eq!(e.gimbal_lock, s.is_proper());
+            let err = Rotation::from_euler(s, [0.0, f64::NAN, 0.0]).unwrap_err();
+            assert_eq!(err.code, ErrorCode::NonFiniteInput);
+        }
+    }
+}

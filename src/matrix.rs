@@ -1,0 +1,332 @@
+//! Rotation matrices: quaternion → matrix by the contract's formula, and matrix → quaternion by
+//! Shepperd's method, with an optional orthonormalisation (the polar factor from the SVD).
+//!
+//! Matrices are row-major, `m[row][col]`, and act on column vectors: v' = R v.
+
+use crate::error::{Error, ErrorCode, Result};
+use crate::linalg::{det3, mul_abt, scale_for, svd3};
+use crate::quaternion::Quaternion;
+use crate::rotation::{Mat3, Rotation};
+
+/// How [`Rotation::from_matrix`] treats a matrix that is not exactly orthogonal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MatrixOptions {
+    /// The largest accepted max|RᵀR − I|; must be finite and > 0. Ignored when
+    /// `orthonormalize` is set (the nearest rotation is used whatever the error).
+    pub tolerance: f64,
+    /// Replace the matrix by the nearest rotation (the polar factor U Vᵀ of its SVD) instead of
+    /// rejecting it. A reflection or a rank-deficient matrix is still rejected.
+    pub orthonormalize: bool,
+}
+
+impl Default for MatrixOptions {
+    fn default() -> Self {
+        MatrixOptions { tolerance: 1e-6, orthonormalize: false }
+    }
+}
+
+impl Rotation {
+    /// The rotation matrix of the contract: for the unit q = (w, x, y, z),
+    /// R = [[1−2(y²+z²), 2(xy−wz), 2(xz+wy)], [2(xy+wz), 1−2(x²+z²), 2(yz−wx)],
+    /// [2(xz−wy), 2(yz+wx), 1−2(x²+y²)]], so that R v = q v q*.
+    #[must_use]
+    pub fn to_matrix(self) -> Mat3 {
+        let Quaternion { w, x, y, z } = self.quaternion();
+        let (xx, yy, zz) = (x * x, y * y, z * z);
+        let (xy, xz, yz) = (x * y, x * z, y * z);
+        let (wx, wy, wz) = (w * x, w * y, w * z);
+        [
+            [1.0 - 2.0 * (yy + zz), 2.0 * (xy - wz), 2.0 * (xz + wy)],
+            [2.0 * (xy + wz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - wx)],
+            [2.0 * (xz - wy), 2.0 * (yz + wx), 1.0 - 2.0 * (xx + yy)],
+        ]
+    }
+
+    /// The rotation of a 3×3 matrix, as a canonical quaternion.
+    ///
+    /// The matrix is accepted when it is finite, max|RᵀR − I| ≤ `opts.tolerance` and det R > 0;
+    /// otherwise `not_a_rotation`, with both measured figures in the message. With
+    /// `opts.orthonormalize` the nearest rotation (the polar factor U Vᵀ of the SVD
+    /// R = U Σ Vᵀ) is used instead; a reflection (det < 0) or a rank-deficient matrix is still
+    /// `not_a_rotation`. The quaternion is then extracted by Shepperd's method (see
+    /// [`quaternion_from_matrix`]).
+    pub fn from_matrix(m: &Mat3, opts: MatrixOptions) -> Result<Rotation> {
+        if !m.iter().flatten().all(|v| v.is_finite()) {
+            return Err(
+                Error::new(ErrorCode::NonFiniteInput, "the matrix must be finite").at("matrix")
+            );
+        }
+        if !opts.tolerance.is_finite() || opts.tolerance <= 0.0 {
+            return Err(Error::new(
+                ErrorCode::MalformedRequest,
+                format!("tolerance must be a finite number > 0, not {}", opts.tolerance),
+            )
+            .at("tolerance"));
+        }
+        let err = orthogonality_error(m);
+        let det = det3(m);
+        let figures = || format!("max|RᵀR − I| = {}; det R = {}", fmt_figure(err), fmt_figure(det));
+        let r = if opts.orthonormalize {
+            nearest_rotation(m).map_err(|why| {
+                Error::new(ErrorCode::NotARotation, format!("{why} ({})", figures())).at("matrix")
+            })?
+        } else if !(err <= opts.tolerance) {
+            return Err(Error::new(
+                ErrorCode::NotARotation,
+                format!(
+                    "max|RᵀR − I| = {} exceeds tolerance {}; det R = {}",
+                    fmt_figure(err),
+                    opts.tolerance,
+                    fmt_figure(det)
+                ),
+            )
+            .at("matrix"));
+        } else if !(det > 0.0) {
+            return Err(Error::new(
+                ErrorCode::NotARotation,
+                format!(
+                    "det R = {} is not positive (a reflection); {}",
+                    fmt_figure(det),
+                    figures()
+                ),
+            )
+            .at("matrix"));
+        } else {
+            *m
+        };
+        quaternion_from_matrix(&r).map_err(|_| {
+            Error::new(ErrorCode::NotARotation, format!("no rotation found ({})", figures()))
+                .at("matrix")
+        })
+    }
+}
+
+/// Shepperd's method (S. W. Shepperd, "Quaternion from rotation matrix", Journal of Guidance
+/// and Control 1(3), 1978, pp. 223–224), in the unnormalised form scipy uses: of 4w², 4x², 4y²,
+/// 4z² = 1 + tr, 1 + r00 − r11 − r22, 1 − r00 + r11 − r22, 1 − r00 − r11 + r22, the largest is
+/// found by comparing tr, r00, r11, r22; that component is computed from the diagonal and the
+/// other three from sums or differences of off-diagonal pairs, so every division is by a number
+/// ≥ 1/2 (after normalisation) and the result is exact to rounding everywhere, 180° included.
+/// The four numbers are then normalised (by [`Rotation::new`]) and given the canonical sign.
+pub(crate) fn quaternion_from_matrix(r: &Mat3) -> Result<Rotation> {
+    let tr = r[0][0] + r[1][1] + r[2][2];
+    let q = if tr >= r[0][0] && tr >= r[1][1] && tr >= r[2][2] {
+        Quaternion::from_wxyz(1.0 + tr, r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1])
+    } else if r[0][0] >= r[1][1] && r[0][0] >= r[2][2] {
+        Quaternion::from_wxyz(
+            r[2][1] - r[1][2],
+            1.0 + r[0][0] - r[1][1] - r[2][2],
+            r[0][1] + r[1][0],
+            r[0][2] + r[2][0],
+        )
+    } else if r[1][1] >= r[2][2] {
+        Quaternion::from_wxyz(
+            r[0][2] - r[2][0],
+            r[0][1] + r[1][0],
+            1.0 - r[0][0] + r[1][1] - r[2][2],
+            r[1][2] + r[2][1],
+        )
+    } else {
+        Quaternion::from_wxyz(
+            r[1][0] - r[0][1],
+            r[0][2] + r[2][0],
+            r[1][2] + r[2][1],
+            1.0 - r[0][0] - r[1][1] + r[2][2],
+        )
+    };
+    let unit = Rotation::new(q)?.quaternion().canonical();
+    Ok(Rotation::from_unit_unchecked(unit))
+}
+
+/// max over i, j of |(RᵀR − I)ᵢⱼ|; +∞ when that overflows (never NaN).
+fn orthogonality_error(m: &Mat3) -> f64 {
+    let mut e: f64 = 0.0;
+    for i in 0..3 {
+        for j in i..3 {
+            let g = m[0][i] * m[0][j] + m[1][i] * m[1][j] + m[2][i] * m[2][j];
+            let d = (g - if i == j { 1.0 } else { 0.0 }).abs();
+            if d.is_nan() || d > e {
+                e = if d.is_nan() { f64::INFINITY } else { d };
+            }
+        }
+    }
+    e
+}
+
+/// The polar factor U Vᵀ of m = U Σ Vᵀ: the rotation nearest to m in the Frobenius norm, when
+/// m has full rank and a positive determinant. The matrix is first scaled by a power of two
+/// (exactly), so that the SVD sees entries of order 1 whatever the input's magnitude.
+fn nearest_rotation(m: &Mat3) -> std::result::Result<Mat3, &'static str> {
+    let max = m.iter().flatten().fold(0.0_f64, |a, v| a.max(v.abs()));
+    if max == 0.0 {
+        return Err("the zero matrix has no nearest rotation");
+    }
+    let s = scale_for(max);
+    let scaled: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| m[i][j] * s));
+    let (u, sv, v) = svd3(&scaled).map_err(|_| "the SVD did not converge")?;
+    // Rank-deficient (to the SVD's backward error): the nearest rotation is not determined,
+    // nor is the sign of the determinant.
+    if !(sv[2] > 16.0 * f64::EPSILON * sv[0]) {
+        return Err("the matrix is rank-deficient, so its nearest rotation is not determined");
+    }
+    if det3(&u) * det3(&v) < 0.0 {
+        return Err("the nearest orthogonal matrix is a reflection (det < 0), not a rotation");
+    }
+    Ok(mul_abt(&u, &v))
+}
+
+fn fmt_figure(x: f64) -> String {
+    if x.is_finite() { format!("{x:.3e}") } else { "an overflowing value".to_owned() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rot(w: f64, x: f64, y: f64, z: f64) -> Rotation {
+        Rotation::new(Quaternion::from_wxyz(w, x, y, z)).unwrap()
+    }
+
+    fn assert_q_close(a: Quaternion, b: Quaternion, tol: f64) {
+        let d =
+            (a.w - b.w).abs().max((a.x - b.x).abs()).max((a.y - b.y).abs()).max((a.z - b.z).abs());
+        assert!(d <= tol, "expected {b:?}, got {a:?}, max diff {d:e}");
+    }
+
+    fn assert_m_close(a: &Mat3, b: &Mat3, tol: f64) {
+        for i in 0..3 {
+            for j in 0..3 {
+                let d = (a[i][j] - b[i][j]).abs();
+                assert!(d <= tol, "expected {b:?}, got {a:?}: [{i}][{j}] differs by {d:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn half_turns_about_the_axes() {
+        let cases = [
+            (
+                [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]],
+                Quaternion::from_wxyz(0.0, 1.0, 0.0, 0.0),
+            ),
+            (
+                [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]],
+                Quaternion::from_wxyz(0.0, 0.0, 1.0, 0.0),
+            ),
+            (
+                [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]],
+                Quaternion::from_wxyz(0.0, 0.0, 0.0, 1.0),
+            ),
+            (
+                [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]],
+                Quaternion::from_wxyz(0.0, 0.5_f64.sqrt(), 0.5_f64.sqrt(), 0.0),
+            ),
+        ];
+        for (m, q) in cases {
+            for orthonormalize in [false, true] {
+                let r = Rotation::from_matrix(
+                    &m,
+                    MatrixOptions { orthonormalize, ..Default::default() },
+                )
+                .unwrap();
+                assert_q_close(r.quaternion(), q, 2e-16);
+            }
+            assert_m_close(&Rotation::new(q).unwrap().to_matrix(), &m, 5e-16);
+        }
+    }
+
+    #[test]
+    fn qb_to_matrix() {
+        let s3 = 3.0_f64.sqrt();
+        let qb = rot(2.0 / 4.0, 0.0, -2.0 * s3 / 4.0, 0.0);
+        let m = qb.to_matrix();
+        let expected = [[-0.5, 0.0, -s3 / 2.0], [0.0, 1.0, 0.0], [s3 / 2.0, 0.0, -0.5]];
+        assert_m_close(&m, &expected, 5e-16);
+        let back = Rotation::from_matrix(&m, MatrixOptions::default()).unwrap();
+        assert_q_close(back.quaternion(), qb.quaternion(), 3e-16);
+    }
+
+    #[test]
+    fn nalgebra_bug_matrix_is_a_half_turn() {
+        // nalgebra issue: this matrix was once converted to the identity. It is a 180° rotation
+        // (trace −1), orthogonal only to ~1e-8.
+        let m = [[-1.0, 0.0, 0.0], [0.0, -0.98495889, -0.17278871], [0.0, -0.17278871, 0.98495889]];
+        assert!(orthogonality_error(&m) > 1e-9 && orthogonality_error(&m) < 1e-6);
+        let r = Rotation::from_matrix(&m, MatrixOptions::default()).unwrap().quaternion();
+        assert!(r.w.abs() < 1e-8, "{r:?}");
+        // axis ±(0, 0.0868, −0.9962): canonical puts y > 0
+        assert!(r.x.abs() < 1e-8 && r.y > 0.08 && r.y < 0.09 && r.z < -0.99, "{r:?}");
+        let strict = MatrixOptions { tolerance: 1e-12, orthonormalize: false };
+        let e = Rotation::from_matrix(&m, strict).unwrap_err();
+        assert_eq!(e.code, ErrorCode::NotARotation);
+        assert!(
+            e.message.contains("exceeds tolerance") && e.message.contains("det R"),
+            "{}",
+            e.message
+        );
+        let fixed =
+            Rotation::from_matrix(&m, MatrixOptions { orthonormalize: true, ..strict }).unwrap();
+        assert_q_close(fixed.quaternion(), r, 1e-8);
+    }
+
+    #[test]
+    fn reflections_and_singular_matrices_are_refused() {
+        let refl = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]];
+        let minus_i = [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]];
+        let zero = [[0.0; 3]; 3];
+        let rank2 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]];
+        for m in [refl, minus_i, zero, rank2] {
+            for orthonormalize in [false, true] {
+                let e = Rotation::from_matrix(
+                    &m,
+                    MatrixOptions { orthonormalize, ..Default::default() },
+                )
+                .unwrap_err();
+                assert_eq!(e.code, ErrorCode::NotARotation, "{m:?}: {e}");
+                assert!(e.message.contains("det R"), "{}", e.message);
+            }
+        }
+        let e = Rotation::from_matrix(&refl, MatrixOptions::default()).unwrap_err();
+        assert!(e.message.contains("-1.000e0"), "{}", e.message);
+    }
+
+    #[test]
+    fn orthonormalize_finds_the_polar_factor() {
+        // M = R · diag(s) · 1e200 is a polar form R·P (P symmetric positive definite): the polar
+        // factor is R itself, whatever the scale.
+        let r = rot(0.9, 0.1, -0.3, 0.2);
+        let m = r.to_matrix();
+        let stretched: Mat3 = std::array::from_fn(|i| {
+            std::array::from_fn(|j| {
+                let s = [3.0, 2.0, 0.5];
+                m[i][j] * s[j] * 1e200
+            })
+        });
+        let back = Rotation::from_matrix(
+            &stretched,
+            MatrixOptions { orthonormalize: true, ..Default::default() },
+        )
+        .unwrap();
+        assert_q_close(back.quaternion(), r.quaternion().canonical(), 1e-15);
+        let e = Rotation::from_matrix(&stretched, MatrixOptions::default()).unwrap_err();
+        assert_eq!(e.code, ErrorCode::NotARotation);
+    }
+
+    #[test]
+    fn bad_input_and_options() {
+        let mut m = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        for t in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let e =
+                Rotation::from_matrix(&m, MatrixOptions { tolerance: t, orthonormalize: false })
+                    .unwrap_err();
+            assert_eq!(e.code, ErrorCode::MalformedRequest);
+        }
+        m[1][2] = f64::NAN;
+        let e = Rotation::from_matrix(&m, MatrixOptions::default()).unwrap_err();
+        assert_eq!(e.code, ErrorCode::NonFiniteInput);
+        let huge = [[1e308, -1e308, 1e308], [1e308, 1e308, -1e308], [-1e308, 1e308, 1e308]];
+        let e = Rotation::from_matrix(&huge, MatrixOptions::default()).unwrap_err();
+        assert_eq!(e.code, ErrorCode::NotARotation);
+        assert!(!e.message.contains("NaN"), "{}", e.message);
+    }
+}

@@ -1,0 +1,426 @@
+//! Statistics of rotations: the weighted mean of unit quaternions (Markley et al. 2007) and
+//! Wahba's problem, the rotation that best aligns two sets of vectors (as scipy's
+//! `Rotation.align_vectors`).
+
+use crate::error::{Error, ErrorCode, Result};
+use crate::linalg::{det3, mul_abt, mul_vec, scale_for, svd3, sym_eig4};
+use crate::matrix::quaternion_from_matrix;
+use crate::quaternion::Quaternion;
+use crate::rotation::{Mat3, Rotation, Vec3};
+
+/// Two eigenvalues (or singular-value sums) closer than this, relative to the largest, are
+/// treated as equal: the answer is then not determined by the data.
+const DEGENERACY: f64 = 1e-12;
+
+/// The result of [`Rotation::mean`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mean {
+    /// The mean rotation, canonical.
+    pub rotation: Rotation,
+    /// false when the largest eigenvalue is repeated (to a relative 1e-12): then every unit
+    /// quaternion in its eigenspace is an equally good mean and the one returned is arbitrary
+    /// (e.g. the mean of two rotations 180° apart). The service warns `mean_not_unique`.
+    pub unique: bool,
+}
+
+/// The result of [`Rotation::align_vectors`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Alignment {
+    /// The R minimising Σ wᵢ‖aᵢ − R bᵢ‖², canonical.
+    pub rotation: Rotation,
+    /// √(Σ wᵢ‖aᵢ − R bᵢ‖²), from the residuals of the returned R.
+    pub rssd: f64,
+    /// false when the data do not determine R (the cross-covariance has rank < 2, or the
+    /// reflection correction leaves two equal singular values); the service warns
+    /// `rotation_not_unique`. A single pair is unique unless its vectors are anti-parallel.
+    pub unique: bool,
+}
+
+impl Rotation {
+    /// The weighted mean of rotations, by F. L. Markley, Y. Cheng, J. L. Crassidis and
+    /// Y. Oshman, "Averaging Quaternions", Journal of Guidance, Control, and Dynamics 30(4),
+    /// 2007, pp. 1193–1197: the unit eigenvector of the largest eigenvalue of M = Σ wᵢ q̂ᵢ q̂ᵢᵀ,
+    /// which maximises Σ wᵢ (q̂ᵢ · q)², the weighted sum of squared cosines of the half angles
+    /// between q and the members.
+    ///
+    /// Because each member enters as the outer product q̂ᵢ q̂ᵢᵀ, q and −q (the same rotation)
+    /// contribute identically: the mean is invariant to the sign of every member, and the
+    /// eigenvector's own sign is then fixed by the canonical form. Members are normalised first
+    /// ([`Rotation::new`]); weights default to 1, must be finite, ≥ 0 and not all zero, and are
+    /// scaled by their maximum (which does not change the eigenvectors) so that M cannot
+    /// overflow.
+    pub fn mean(quaternions: &[Quaternion], weights: Option<&[f64]>) -> Result<Mean> {
+        if quaternions.is_empty() {
+            return Err(Error::new(
+                ErrorCode::ShapeMismatch,
+                "the mean of an empty list of quaternions is not defined",
+            )
+            .at("quaternions"));
+        }
+        let w = checked_weights(weights, quaternions.len(), "quaternions")?;
+        let mut m = [[0.0; 4]; 4];
+        for (i, (q, wi)) in quaternions.iter().zip(&w).enumerate() {
+            let field = format!("quaternions[{i}]");
+            let r = Rotation::new(*q)
+                .map_err(|e| Error::new(e.code, format!("{field}: {}", e.message)).at(field))?;
+            let v = r.quaternion().to_wxyz();
+            for (row, vr) in m.iter_mut().zip(v) {
+                for (cell, vc) in row.iter_mut().zip(v) {
+                    *cell += wi * vr * vc;
+                }
+            }
+        }
+        let (vals, vecs) = sym_eig4(&m)?;
+        let top = Quaternion::from_wxyz(vecs[0][3], vecs[1][3], vecs[2][3], vecs[3][3]);
+        let rotation = canonical_rotation(top)?;
+        let unique = vals[3] - vals[2] > DEGENERACY * vals[3];
+        Ok(Mean { rotation, unique })
+    }
+
+    /// The rotation R minimising Σ wᵢ‖aᵢ − R bᵢ‖² (Wahba's problem), as scipy's
+    /// `Rotation.align_vectors(a, b, weights)` (scipy ≥ 1.11), with the root sum of squared
+    /// distances rssd = √(Σ wᵢ‖aᵢ − R bᵢ‖²).
+    ///
+    /// Two or more pairs: the Kabsch solution. With B = Σ wᵢ aᵢ bᵢᵀ = U Σ Vᵀ (SVD),
+    /// R = U diag(1, 1, d) Vᵀ with d = det(U) det(V) = ±1, the correction that keeps R a
+    /// rotation rather than a reflection. `unique` is false when σ₂ + d·σ₃ ≤ 1e-12 σ₁ (scipy's
+    /// criterion for "not uniquely or poorly defined", with a tolerance that sees rounding):
+    /// rank < 2, e.g. all vectors collinear.
+    ///
+    /// One pair: the shortest-arc rotation taking b̂ to â (the vectors' lengths are ignored,
+    /// as in scipy). If b̂ = −â that arc is not unique: versor returns the 180° rotation about
+    /// the unit axis e_k × â, where k is the index of the smallest |âₖ| (the first on ties),
+    /// the axis scipy chooses, and reports `unique = false`. A zero vector in a single pair
+    /// is `invalid_axis`.
+    ///
+    /// rssd is computed from the residuals aᵢ − R bᵢ of the returned R (not from the
+    /// cancellation-prone Σ wᵢ(|aᵢ|² + |bᵢ|²) − 2 Σ σ), on inputs scaled by a power of two.
+    pub fn align_vectors(a: &[Vec3], b: &[Vec3], weights: Option<&[f64]>) -> Result<Alignment> {
+        if a.len() != b.len() {
+            return Err(Error::new(
+                ErrorCode::ShapeMismatch,
+                format!("a has {} vectors and b has {}: they must pair up", a.len(), b.len()),
+            )
+            .at("b"));
+        }
+        if a.is_empty() {
+            return Err(Error::new(
+                ErrorCode::ShapeMismatch,
+                "at least one pair of vectors is needed",
+            )
+            .at("a"));
+        }
+        let w = checked_weights(weights, a.len(), "a")?;
+        for (name, vs) in [("a", a), ("b", b)] {
+            if let Some(i) = vs.iter().position(|v| !v.iter().all(|x| x.is_finite())) {
+                return Err(Error::new(ErrorCode::NonFiniteInput, "vectors must be finite")
+                    .at(format!("{name}[{i}]")));
+            }
+        }
+        let (rotation, unique) =
+            if a.len() == 1 { shortest_arc(&a[0], &b[0])? } else { kabsch(a, b, &w)? };
+        let rssd = rssd(a, b, &w, weights, &rotation.to_matrix())?;
+        Ok(Alignment { rotation, rssd, unique })
+    }
+}
+
+/// Weights checked and scaled by their maximum (so every one is in [0, 1] and the largest is
+/// 1); ones when absent.
+fn checked_weights(weights: Option<&[f64]>, n: usize, list: &str) -> Result<Vec<f64>> {
+    let Some(w) = weights else {
+        return Ok(vec![1.0; n]);
+    };
+    if w.len() != n {
+        return Err(Error::new(
+            ErrorCode::ShapeMismatch,
+            format!("{} weights for {n} items of {list}: one weight per item is needed", w.len()),
+        )
+        .at("weights"));
+    }
+    for (i, &wi) in w.iter().enumerate() {
+        let field = format!("weights[{i}]");
+        if !wi.is_finite() {
+            return Err(
+                Error::new(ErrorCode::NonFiniteInput, format!("{field} is not finite")).at(field)
+            );
+        }
+        if wi < 0.0 {
+            return Err(Error::new(
+                ErrorCode::InvalidWeights,
+                format!("{field} = {wi} is negative"),
+            )
+            .at(field));
+        }
+    }
+    let max = w.iter().fold(0.0_f64, |m, &x| m.max(x));
+    if max == 0.0 {
+        return Err(Error::new(ErrorCode::InvalidWeights, "the weights are all zero").at("weights"));
+    }
+    Ok(w.iter().map(|x| x / max).collect())
+}
+
+fn canonical_rotation(q: Quaternion) -> Result<Rotation> {
+    Ok(Rotation::from_unit_unchecked(Rotation::new(q)?.quaternion().canonical()))
+}
+
+/// v scaled exactly by a power of two and then normalised; None for the zero vector.
+fn unit(v: &Vec3) -> Option<Vec3> {
+    let max = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    if max == 0.0 {
+        return None;
+    }
+    let s = scale_for(max);
+    let p = v.map(|x| x * s);
+    let n = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+    Some(p.map(|x| x / n))
+}
+
+fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+fn dot(a: &Vec3, b: &Vec3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The shortest-arc rotation taking b̂ to â: angle atan2(|b̂ × â|, â·b̂) (accurate at every
+/// angle), about (b̂ × â)/|b̂ × â|.
+fn shortest_arc(a: &Vec3, b: &Vec3) -> Result<(Rotation, bool)> {
+    let zero = |name: &str| {
+        Error::new(ErrorCode::InvalidAxis, "a single pair with a zero vector has no rotation")
+            .at(format!("{name}[0]"))
+    };
+    let ua = unit(a).ok_or_else(|| zero("a"))?;
+    let ub = unit(b).ok_or_else(|| zero("b"))?;
+    let c = cross(&ub, &ua);
+    let cn = dot(&c, &c).sqrt();
+    let d = dot(&ua, &ub);
+    if cn == 0.0 {
+        if d > 0.0 {
+            return Ok((Rotation::IDENTITY, true));
+        }
+        // Anti-parallel: 180° about e_k × â, k the index of the smallest |âₖ| (as scipy).
+        let mut k = 0;
+        for i in 1..3 {
+            if ua[i].abs() < ua[k].abs() {
+                k = i;
+            }
+        }
+        let mut e = [0.0; 3];
+        e[k] = 1.0;
+        let axis = unit(&cross(&e, &ua)).ok_or_else(|| zero("a"))?;
+        let q = Quaternion::from_wxyz(0.0, axis[0], axis[1], axis[2]);
+        return Ok((canonical_rotation(q)?, false));
+    }
+    let (s, co) = (0.5 * cn.atan2(d)).sin_cos();
+    let q = Quaternion::from_wxyz(co, s * c[0] / cn, s * c[1] / cn, s * c[2] / cn);
+    Ok((canonical_rotation(q)?, true))
+}
+
+/// Kabsch: R = U diag(1, 1, d) Vᵀ from the SVD of B = Σ wᵢ aᵢ bᵢᵀ. a and b are scaled
+/// separately by powers of two (which scales B and leaves U, V alone), so B cannot overflow.
+fn kabsch(a: &[Vec3], b: &[Vec3], w: &[f64]) -> Result<(Rotation, bool)> {
+    let max_abs = |vs: &[Vec3]| vs.iter().flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let (sa, sb) = (scale_for(max_abs(a)), scale_for(max_abs(b)));
+    let mut bm: Mat3 = [[0.0; 3]; 3];
+    for ((ai, bi), wi) in a.iter().zip(b).zip(w) {
+        for (row, x) in bm.iter_mut().zip(ai) {
+            let wx = wi * (x * sa);
+            for (cell, y) in row.iter_mut().zip(bi) {
+                *cell += wx * (y * sb);
+            }
+        }
+    }
+    let max_b = bm.iter().flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let sm = scale_for(max_b);
+    let bm: Mat3 = bm.map(|row| row.map(|x| x * sm));
+    let not_found = |e: Error| {
+        Error::new(ErrorCode::NotARotation, format!("no rotation found: {}", e.message)).at("a")
+    };
+    let (mut u, s, v) = svd3(&bm).map_err(not_found)?;
+    let d = if det3(&u) * det3(&v) < 0.0 { -1.0 } else { 1.0 };
+    for row in &mut u {
+        row[2] *= d;
+    }
+    let r = mul_abt(&u, &v);
+    let unique = s[1] + d * s[2] > DEGENERACY * s[0];
+    Ok((quaternion_from_matrix(&r).map_err(not_found)?, unique))
+}
+
+/// √(Σ wᵢ‖aᵢ − R bᵢ‖²) from the residuals, with a and b scaled by one power of two and the
+/// weights by their maximum, both undone at the end; `overflow` if the figure itself is not a
+/// finite f64.
+fn rssd(a: &[Vec3], b: &[Vec3], w: &[f64], raw: Option<&[f64]>, r: &Mat3) -> Result<f64> {
+    let max = a.iter().chain(b).flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let s = scale_for(max);
+    let mut sum = 0.0;
+    for ((ai, bi), wi) in a.iter().zip(b).zip(w) {
+        let rb = mul_vec(r, &bi.map(|x| x * s));
+        let e = [ai[0] * s - rb[0], ai[1] * s - rb[1], ai[2] * s - rb[2]];
+        sum += wi * dot(&e, &e);
+    }
+    let wmax = raw.map_or(1.0, |ws| ws.iter().fold(0.0_f64, |m, &x| m.max(x)));
+    let out = sum.sqrt() * wmax.sqrt() / s;
+    if out.is_finite() {
+        Ok(out)
+    } else {
+        Err(Error::new(ErrorCode::Overflow, "the rssd is too large for an f64").at("a"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn q(w: f64, x: f64, y: f64, z: f64) -> Quaternion {
+        Quaternion::from_wxyz(w, x, y, z)
+    }
+
+    fn close(a: Quaternion, b: Quaternion, tol: f64) -> bool {
+        (a.w - b.w).abs().max((a.x - b.x).abs()).max((a.y - b.y).abs()).max((a.z - b.z).abs())
+            <= tol
+    }
+
+    #[test]
+    fn mean_of_opposite_signs_is_the_rotation() {
+        let p = Rotation::new(q(0.3, -0.5, 0.1, 0.8)).unwrap().quaternion();
+        let m = Rotation::mean(&[p, p.scale(-1.0)], None).unwrap();
+        assert!(m.unique);
+        assert!(close(m.rotation.quaternion(), p.canonical(), 1e-15), "{m:?}");
+        let m = Rotation::mean(&[p.scale(-3.0)], Some(&[2.5])).unwrap();
+        assert!(close(m.rotation.quaternion(), p.canonical(), 1e-15), "{m:?}");
+    }
+
+    #[test]
+    fn mean_of_half_turn_apart_is_not_unique() {
+        // identity and 180° about z: M = diag(1, 0, 0, 1).
+        let m = Rotation::mean(&[Quaternion::IDENTITY, q(0.0, 0.0, 0.0, 1.0)], None).unwrap();
+        assert!(!m.unique);
+        let r = m.rotation.quaternion();
+        assert!((r.w * r.w + r.z * r.z - 1.0).abs() < 1e-15, "{r:?}");
+    }
+
+    #[test]
+    fn mean_of_two_small_rotations() {
+        // ±θ about x: the mean is the identity.
+        let t: f64 = 0.4;
+        let a = q((t / 2.0).cos(), (t / 2.0).sin(), 0.0, 0.0);
+        let b = q((t / 2.0).cos(), -(t / 2.0).sin(), 0.0, 0.0);
+        let m = Rotation::mean(&[a, b], Some(&[1e300, 1e300])).unwrap();
+        assert!(close(m.rotation.quaternion(), Quaternion::IDENTITY, 1e-15), "{m:?}");
+    }
+
+    #[test]
+    fn mean_errors() {
+        let id = Quaternion::IDENTITY;
+        let code = |r: Result<Mean>| {
+            let e = r.unwrap_err();
+            (e.code, e.field)
+        };
+        assert_eq!(code(Rotation::mean(&[], None)).0, ErrorCode::ShapeMismatch);
+        assert_eq!(code(Rotation::mean(&[id], Some(&[1.0, 2.0]))).0, ErrorCode::ShapeMismatch);
+        assert_eq!(
+            code(Rotation::mean(&[id, id], Some(&[1.0, -2.0]))),
+            (ErrorCode::InvalidWeights, Some("weights[1]".into()))
+        );
+        assert_eq!(
+            code(Rotation::mean(&[id, id], Some(&[0.0, 0.0]))),
+            (ErrorCode::InvalidWeights, Some("weights".into()))
+        );
+        assert_eq!(code(Rotation::mean(&[id], Some(&[f64::NAN]))).0, ErrorCode::NonFiniteInput);
+        let e = Rotation::mean(&[id, Quaternion::ZERO], None).unwrap_err();
+        assert_eq!(
+            (e.code, e.field.as_deref()),
+            (ErrorCode::InvalidQuaternion, Some("quaternions[1]"))
+        );
+        assert!(e.message.contains("quaternions[1]"));
+    }
+
+    #[test]
+    fn align_recovers_a_rotation() {
+        let r = Rotation::new(q(0.7, 0.2, -0.4, 0.5)).unwrap();
+        let m = r.to_matrix();
+        let b = [[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.3, -0.2, 5.0], [1.0, 1.0, 1.0]];
+        let a: Vec<Vec3> = b.iter().map(|v| mul_vec(&m, v)).collect();
+        let al = Rotation::align_vectors(&a, &b, None).unwrap();
+        assert!(al.unique);
+        assert!(close(al.rotation.quaternion(), r.quaternion().canonical(), 1e-15), "{al:?}");
+        assert!(al.rssd < 1e-14, "{al:?}");
+    }
+
+    #[test]
+    fn align_rssd_is_the_residual() {
+        // b = e_x, e_y; a = 2 e_x, 2 e_y: R = I, residual 1 + 1.
+        let al = Rotation::align_vectors(
+            &[[2.0, 0.0, 0.0], [0.0, 2.0, 0.0]],
+            &[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            Some(&[1.0, 3.0]),
+        )
+        .unwrap();
+        assert!(close(al.rotation.quaternion(), Quaternion::IDENTITY, 1e-16));
+        assert!((al.rssd - 2.0).abs() < 1e-15, "{al:?}");
+        assert!(al.unique);
+    }
+
+    #[test]
+    fn align_collinear_is_not_unique() {
+        let al = Rotation::align_vectors(
+            &[[0.0, 0.0, 1.0], [0.0, 0.0, 2.0]],
+            &[[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]],
+            None,
+        )
+        .unwrap();
+        assert!(!al.unique);
+        // still takes b to a
+        let m = al.rotation.to_matrix();
+        let v = mul_vec(&m, &[1.0, 0.0, 0.0]);
+        assert!((v[2] - 1.0).abs() < 1e-15, "{v:?}");
+        assert!(al.rssd < 1e-15);
+    }
+
+    #[test]
+    fn single_pair() {
+        let al = Rotation::align_vectors(&[[0.0, 3.0, 0.0]], &[[1.0, 0.0, 0.0]], None).unwrap();
+        let h = 0.5_f64.sqrt();
+        assert!(close(al.rotation.quaternion(), q(h, 0.0, 0.0, h), 2e-16), "{al:?}");
+        assert!(al.unique);
+        assert!((al.rssd - 2.0).abs() < 1e-15, "{al:?}");
+        // anti-parallel: axis e_k × â with k = argmin |âₖ|: â = (1, 0, 0), k = 1: e_y × e_x = −e_z.
+        let al = Rotation::align_vectors(&[[1.0, 0.0, 0.0]], &[[-1.0, 0.0, 0.0]], None).unwrap();
+        assert!(!al.unique);
+        assert!(close(al.rotation.quaternion(), q(0.0, 0.0, 0.0, 1.0), 0.0), "{al:?}");
+        let al = Rotation::align_vectors(&[[1.0, 2.0, 3.0]], &[[1.0, 2.0, 3.0]], None).unwrap();
+        assert_eq!(al.rotation, Rotation::IDENTITY);
+        let e = Rotation::align_vectors(&[[0.0; 3]], &[[1.0, 0.0, 0.0]], None).unwrap_err();
+        assert_eq!(e.code, ErrorCode::InvalidAxis);
+    }
+
+    #[test]
+    fn align_errors() {
+        let v = [1.0, 0.0, 0.0];
+        let code = |r: Result<Alignment>| r.unwrap_err().code;
+        assert_eq!(code(Rotation::align_vectors(&[v], &[v, v], None)), ErrorCode::ShapeMismatch);
+        assert_eq!(code(Rotation::align_vectors(&[], &[], None)), ErrorCode::ShapeMismatch);
+        assert_eq!(code(Rotation::align_vectors(&[v], &[v], Some(&[]))), ErrorCode::ShapeMismatch);
+        assert_eq!(
+            code(Rotation::align_vectors(&[v], &[v], Some(&[-1.0]))),
+            ErrorCode::InvalidWeights
+        );
+        assert_eq!(
+            code(Rotation::align_vectors(&[v], &[v], Some(&[0.0]))),
+            ErrorCode::InvalidWeights
+        );
+        assert_eq!(
+            code(Rotation::align_vectors(&[[f64::NAN, 0.0, 0.0]], &[v], None)),
+            ErrorCode::NonFiniteInput
+        );
+        assert_eq!(
+            code(Rotation::align_vectors(
+                &[v, v],
+                &[v, [1e308, -1e308, 0.0]],
+                Some(&[1e308, 1e308])
+            )),
+            ErrorCode::Overflow
+        );
+    }
+}
