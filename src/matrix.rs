@@ -49,7 +49,7 @@ impl Rotation {
     /// `opts.orthonormalize` the nearest rotation (the polar factor U Vᵀ of the SVD
     /// R = U Σ Vᵀ) is used instead; a reflection (det < 0) or a rank-deficient matrix is still
     /// `not_a_rotation`. The quaternion is then extracted by Shepperd's method (see
-    /// [`quaternion_from_matrix`]).
+    /// `quaternion_from_matrix` in this module).
     pub fn from_matrix(m: &Mat3, opts: MatrixOptions) -> Result<Rotation> {
         if !m.iter().flatten().all(|v| v.is_finite()) {
             return Err(
@@ -70,7 +70,7 @@ impl Rotation {
             nearest_rotation(m).map_err(|why| {
                 Error::new(ErrorCode::NotARotation, format!("{why} ({})", figures())).at("matrix")
             })?
-        } else if !(err <= opts.tolerance) {
+        } else if err > opts.tolerance {
             return Err(Error::new(
                 ErrorCode::NotARotation,
                 format!(
@@ -81,7 +81,7 @@ impl Rotation {
                 ),
             )
             .at("matrix"));
-        } else if !(det > 0.0) {
+        } else if det.is_nan() || det <= 0.0 {
             return Err(Error::new(
                 ErrorCode::NotARotation,
                 format!(
@@ -166,7 +166,7 @@ fn nearest_rotation(m: &Mat3) -> std::result::Result<Mat3, &'static str> {
     let (u, sv, v) = svd3(&scaled).map_err(|_| "the SVD did not converge")?;
     // Rank-deficient (to the SVD's backward error): the nearest rotation is not determined,
     // nor is the sign of the determinant.
-    if !(sv[2] > 16.0 * f64::EPSILON * sv[0]) {
+    if sv[2] <= 16.0 * f64::EPSILON * sv[0] {
         return Err("the matrix is rank-deficient, so its nearest rotation is not determined");
     }
     if det3(&u) * det3(&v) < 0.0 {
