@@ -292,6 +292,46 @@ mod tests {
         }
     }
 
+    /// The active elementary rotation matrix about axis k.
+    fn elementary_matrix(k: usize, t: f64) -> crate::rotation::Mat3 {
+        let (s, c) = t.sin_cos();
+        let mut m = [[0.0; 3]; 3];
+        m[k][k] = 1.0;
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        m[i][i] = c;
+        m[j][j] = c;
+        m[i][j] = -s;
+        m[j][i] = s;
+        m
+    }
+
+    fn mat_mul(a: &crate::rotation::Mat3, b: &crate::rotation::Mat3) -> crate::rotation::Mat3 {
+        std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum()))
+    }
+
+    #[test]
+    fn matches_products_of_elementary_matrices() {
+        // scipy: extrinsic "xyz" (a, b, c) is Rz(c) Ry(b) Rx(a); intrinsic "XYZ" is Rx(a) Ry(b) Rz(c).
+        let angles = [0.7, -0.4, 2.9];
+        for s in EulerSequence::all() {
+            let m: Vec<_> = (0..3).map(|k| elementary_matrix(s.axes()[k], angles[k])).collect();
+            let expected = if s.is_intrinsic() {
+                mat_mul(&mat_mul(&m[0], &m[1]), &m[2])
+            } else {
+                mat_mul(&mat_mul(&m[2], &m[1]), &m[0])
+            };
+            let got = Rotation::from_euler(s, angles).unwrap().to_matrix();
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert!(
+                        (got[i][j] - expected[i][j]).abs() < 1e-15,
+                        "{s}: {got:?} vs {expected:?}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn qb_euler_angles() {
         // qb = [2, 0, −2√3, 0]/4: a rotation of −120° about y.
