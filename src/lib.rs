@@ -6,15 +6,18 @@
 //! - [`error`]: the typed error and the contract's error codes.
 //! - [`quaternion`]: the `Quaternion` type, its algebra, and batch `Layout`s.
 //! - [`rotation`]: unit quaternions as rotations; axis-angle, rotation vectors, MRPs, slerp.
-//! - [`matrix`]: rotation matrices (Shepperd's method, validation, nearest rotation).
-//! - [`euler`]: the 24 Euler sequences (Bernardes & Viollet 2022).
-//! - [`stats`]: the mean rotation (Markley 2007) and Wahba's problem (`align_vectors`).
-//! - [`random`]: reproducible uniform rotations (SplitMix64 + Shoemake).
-//! - `linalg`: the small SVD and symmetric eigen decompositions, through faer.
+//! - [`matrix`]: rotation matrices (the contract's formula; Shepperd's method back, with an
+//!   optional orthonormalisation).
+//! - [`euler`]: Euler angles in all 24 sequences (scipy's syntax; Bernardes & Viollet 2022).
+//! - [`stats`]: the mean of rotations (Markley et al. 2007) and Wahba's problem
+//!   (`align_vectors`).
+//! - [`random`]: reproducible uniform rotations (SplitMix64 + Shoemake 1992).
+//! - `linalg` (private): the SVD and symmetric eigendecomposition, the only user of faer.
 //! - [`ops`]: the operation table, one validated function per operation of the contract.
 //!
 //! Around it:
 //! - [`corpus`]: the test-vector corpus and the rules that judge an answer.
+//! - [`conformance`]: running the corpus against any server.
 //! - [`http`]: the axum HTTP JSON front door and its OpenAPI document.
 //! - [`server`]: `run`, which serves the front doors until shutdown.
 
@@ -23,13 +26,18 @@ pub mod corpus;
 pub mod error;
 pub mod euler;
 pub mod http;
+mod linalg;
 pub mod matrix;
 pub mod ops;
 pub mod quaternion;
+pub mod random;
 pub mod rotation;
 pub mod server;
 pub mod stats;
 
 pub use error::{Error, ErrorCode, Result};
+pub use euler::{EulerAngles, EulerSequence};
+pub use matrix::MatrixOptions;
 pub use quaternion::{Layout, Quaternion};
 pub use rotation::{Mat3, Rotation, Vec3};
+pub use stats::{Alignment, Mean};
