@@ -9,6 +9,7 @@
 
 pub mod error;
 pub mod quaternion;
+pub mod random;
 pub mod rotation;
 
 pub use error::{Error, ErrorCode, Result};

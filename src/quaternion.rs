@@ -1,6 +1,12 @@
 //! The quaternion q = w + x i + y j + z k (Hamilton: i² = j² = k² = ijk = −1, so ij = k) and its
 //! algebra. Nothing here normalises: a quaternion is four numbers until it is used as a rotation
 //! (see [`crate::rotation::Rotation`]).
+//!
+//! Every operation checks its inputs (non-finite → `non_finite_input`) and its result (not
+//! finite → `overflow`), so no NaN or infinity ever leaves this module.
+
+use crate::error::{Error, ErrorCode, Result};
+use crate::rotation::Rotation;
 
 /// A quaternion with named components, so scalar-first / scalar-last order cannot be confused.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -70,6 +76,347 @@ impl Quaternion {
     }
 }
 
+// ---------------------------------------------------------------------------------------------
+// Exact power-of-two scaling. Every routine below that squares or multiplies components first
+// brings the largest one into [1, 2) by a power of two (an exact operation), so inputs from
+// 1e-300 to 1e300 neither overflow nor underflow in intermediate steps, and only a result that
+// truly is not representable is refused.
+// ---------------------------------------------------------------------------------------------
+
+/// 2^e for e in the normal exponent range [-1022, 1023], built from its bits (exact).
+fn pow2(e: i32) -> f64 {
+    debug_assert!((-1022..=1023).contains(&e));
+    f64::from_bits(((e + 1023) as u64) << 52)
+}
+
+/// x · 2^e, in steps that each stay within the normal range of a power of two. The steps move
+/// monotonically from x to the result, so an intermediate can only underflow if the result does.
+#[must_use]
+pub(crate) fn ldexp(mut x: f64, mut e: i32) -> f64 {
+    while e > 1000 {
+        x *= pow2(1000);
+        e -= 1000;
+    }
+    while e < -1000 {
+        x *= pow2(-1000);
+        e += 1000;
+    }
+    x * pow2(e)
+}
+
+/// floor(log2 m) for a finite m > 0, subnormals included.
+fn exponent(m: f64) -> i32 {
+    debug_assert!(m.is_finite() && m > 0.0);
+    if m < f64::MIN_POSITIVE {
+        exponent(m * pow2(64)) - 64
+    } else {
+        ((m.to_bits() >> 52) & 0x7ff) as i32 - 1023
+    }
+}
+
+/// Splits the finite, non-zero values `c` into `p · 2^e` with max |p_i| in [1, 2). `None` when
+/// all are zero.
+#[must_use]
+pub(crate) fn split<const N: usize>(c: [f64; N]) -> Option<([f64; N], i32)> {
+    let m = c.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    if m == 0.0 {
+        return None;
+    }
+    let e = exponent(m);
+    Some((c.map(|x| ldexp(x, -e)), e))
+}
+
+/// The Euclidean norm, scaled. May be +∞ only when the true norm exceeds f64::MAX.
+#[must_use]
+pub(crate) fn norm_of<const N: usize>(c: [f64; N]) -> f64 {
+    match split(c) {
+        None => 0.0,
+        Some((p, e)) => ldexp(sum_sq(p).sqrt(), e),
+    }
+}
+
+/// The unit vector c/|c| and |c| as (mantissa-part norm, exponent); `None` for the zero vector.
+/// The direction is computed in the scaled frame, so it is accurate even when |c| itself would
+/// underflow or overflow.
+#[must_use]
+pub(crate) fn direction<const N: usize>(c: [f64; N]) -> Option<([f64; N], f64, i32)> {
+    let (p, e) = split(c)?;
+    let n = sum_sq(p).sqrt();
+    Some((p.map(|x| x / n), n, e))
+}
+
+fn sum_sq<const N: usize>(p: [f64; N]) -> f64 {
+    p.iter().map(|x| x * x).sum()
+}
+
+fn non_finite(field: &str) -> Error {
+    Error::new(ErrorCode::NonFiniteInput, "input numbers must be finite").at(field)
+}
+
+fn check(q: Quaternion, field: &str) -> Result<()> {
+    if q.is_finite() { Ok(()) } else { Err(non_finite(field)) }
+}
+
+fn overflow(what: &str) -> Error {
+    Error::new(ErrorCode::Overflow, format!("the {what} is not representable as a finite f64"))
+}
+
+fn finite(q: Quaternion, what: &str) -> Result<Quaternion> {
+    if q.is_finite() { Ok(q) } else { Err(overflow(what)) }
+}
+
+fn zero_quaternion(field: &str) -> Error {
+    Error::new(ErrorCode::InvalidQuaternion, "the quaternion is zero").at(field)
+}
+
+/// The Hamilton product without any checks (ij = k, so the cross product enters with +).
+#[must_use]
+pub(crate) fn hamilton(a: Quaternion, b: Quaternion) -> Quaternion {
+    Quaternion {
+        w: a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+        x: a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+        y: a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+        z: a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
+    }
+}
+
+fn ldexp_q(q: Quaternion, e: i32) -> Quaternion {
+    Quaternion { w: ldexp(q.w, e), x: ldexp(q.x, e), y: ldexp(q.y, e), z: ldexp(q.z, e) }
+}
+
+fn split_q(q: Quaternion) -> Option<(Quaternion, i32)> {
+    split(q.to_wxyz()).map(|(p, e)| (Quaternion::from_wxyz(p[0], p[1], p[2], p[3]), e))
+}
+
+/// sin(x)/x, with its Taylor series where the division would lose nothing but is not needed.
+fn sinc(x: f64) -> f64 {
+    if x.abs() < 1e-4 {
+        // The next term, x⁶/5040, is below 2e-28: far under half an ulp of 1.
+        let x2 = x * x;
+        1.0 - x2 / 6.0 + x2 * x2 / 120.0
+    } else {
+        x.sin() / x
+    }
+}
+
+/// (x0 + x1) as an unevaluated sum, exactly (Knuth's TwoSum).
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
+/// ln|q| for a finite, non-zero q. Near |q| = 1 it is computed as ½·ln_1p(|q|² − 1), with
+/// |q|² − 1 formed from exact squares (fma) and exact sums, so that ln|q| keeps its relative
+/// accuracy where it is tiny; elsewhere in the scaled frame, ln|q| = ½ ln|p|² + e ln 2, which
+/// is accurate for 1e±300.
+fn ln_norm(q: Quaternion) -> f64 {
+    let Some((p, e)) = split_q(q) else {
+        return f64::NEG_INFINITY;
+    };
+    let m = q.max_abs();
+    if (0.25..=2.0).contains(&m) {
+        let (mut s, mut err) = (-1.0_f64, 0.0_f64);
+        for c in q.to_wxyz() {
+            let hi = c * c;
+            let lo = c.mul_add(c, -hi);
+            let (s2, e2) = two_sum(s, hi);
+            s = s2;
+            err += e2 + lo;
+        }
+        let d = s + err;
+        if d.abs() < 0.5 {
+            return 0.5 * d.ln_1p();
+        }
+    }
+    0.5 * sum_sq(p.to_wxyz()).ln() + f64::from(e) * std::f64::consts::LN_2
+}
+
+impl Quaternion {
+    /// The vector part [x, y, z].
+    #[must_use]
+    pub const fn vector(self) -> [f64; 3] {
+        [self.x, self.y, self.z]
+    }
+
+    /// a + b, component-wise. Overflow only when the exact sum is beyond f64::MAX.
+    #[allow(clippy::should_implement_trait)] // fallible: `std::ops` cannot return Result
+    pub fn add(self, b: Quaternion) -> Result<Quaternion> {
+        check(self, "a")?;
+        check(b, "b")?;
+        let r = Quaternion::from_wxyz(self.w + b.w, self.x + b.x, self.y + b.y, self.z + b.z);
+        finite(r, "sum")
+    }
+
+    /// a − b, component-wise.
+    #[allow(clippy::should_implement_trait)] // fallible: `std::ops` cannot return Result
+    pub fn sub(self, b: Quaternion) -> Result<Quaternion> {
+        check(self, "a")?;
+        check(b, "b")?;
+        let r = Quaternion::from_wxyz(self.w - b.w, self.x - b.x, self.y - b.y, self.z - b.z);
+        finite(r, "difference")
+    }
+
+    /// The Hamilton product self·b. Computed in the scaled frame: a single term a_i·b_j can
+    /// overflow while the product is finite (|a_i b_j| ≤ |a||b| = |ab|, but the largest
+    /// component of ab may be as small as |ab|/2), and tiny factors must not underflow to zero early.
+    #[allow(clippy::should_implement_trait)] // fallible: `std::ops` cannot return Result
+    pub fn mul(self, b: Quaternion) -> Result<Quaternion> {
+        check(self, "a")?;
+        check(b, "b")?;
+        match (split_q(self), split_q(b)) {
+            (Some((pa, ea)), Some((pb, eb))) => {
+                finite(ldexp_q(hamilton(pa, pb), ea + eb), "product")
+            }
+            // One factor is zero: the plain product is exact (signed zeros).
+            _ => Ok(hamilton(self, b)),
+        }
+    }
+
+    /// q* = [w, −v].
+    pub fn conjugate(self) -> Result<Quaternion> {
+        check(self, "q")?;
+        Ok(Quaternion::from_wxyz(self.w, -self.x, -self.y, -self.z))
+    }
+
+    /// |q|, scaled: 1e300 components give 2e300, not infinity.
+    pub fn norm(self) -> Result<f64> {
+        check(self, "q")?;
+        let n = norm_of(self.to_wxyz());
+        if n.is_finite() { Ok(n) } else { Err(overflow("norm")) }
+    }
+
+    /// q / |q|, the sign kept. Zero and subnormal-only quaternions are `invalid_quaternion`,
+    /// as for every quaternion used as a rotation.
+    pub fn normalize(self) -> Result<Quaternion> {
+        check(self, "q")?;
+        Rotation::new(self).map(Rotation::quaternion).map_err(|e| e.at("q"))
+    }
+
+    /// q⁻¹ = q*/|q|². With q = p·2^e: q⁻¹ = (p*/|p|²)·2^−e, so 1e-200 and 1e200 invert without
+    /// their squares underflowing or overflowing.
+    pub fn inverse(self) -> Result<Quaternion> {
+        check(self, "q")?;
+        let (p, e) = split_q(self).ok_or_else(|| zero_quaternion("q"))?;
+        let n2 = sum_sq(p.to_wxyz());
+        let r = Quaternion::from_wxyz(p.w / n2, -p.x / n2, -p.y / n2, -p.z / n2);
+        finite(ldexp_q(r, -e), "inverse")
+    }
+
+    /// self⁻¹·b = self*·b / |self|², all in the scaled frame, so that a⁻¹ need not be
+    /// representable on its own for the quotient to be.
+    pub fn divide_left(self, b: Quaternion) -> Result<Quaternion> {
+        check(self, "a")?;
+        check(b, "b")?;
+        let (pa, ea) = split_q(self).ok_or_else(|| zero_quaternion("a"))?;
+        let Some((pb, eb)) = split_q(b) else {
+            return Ok(Quaternion::ZERO);
+        };
+        let n2 = sum_sq(pa.to_wxyz());
+        let r = hamilton(conj(pa), pb).scale(1.0 / n2);
+        finite(ldexp_q(r, eb - ea), "quotient")
+    }
+
+    /// self·b⁻¹ = self·b* / |b|², scaled as [`Quaternion::divide_left`].
+    pub fn divide_right(self, b: Quaternion) -> Result<Quaternion> {
+        check(self, "a")?;
+        check(b, "b")?;
+        let (pb, eb) = split_q(b).ok_or_else(|| zero_quaternion("b"))?;
+        let Some((pa, ea)) = split_q(self) else {
+            return Ok(Quaternion::ZERO);
+        };
+        let n2 = sum_sq(pb.to_wxyz());
+        let r = hamilton(pa, conj(pb)).scale(1.0 / n2);
+        finite(ldexp_q(r, ea - eb), "quotient")
+    }
+
+    /// The 4-D dot product, scaled like [`Quaternion::mul`].
+    pub fn dot(self, b: Quaternion) -> Result<f64> {
+        check(self, "a")?;
+        check(b, "b")?;
+        let (Some((pa, ea)), Some((pb, eb))) = (split_q(self), split_q(b)) else {
+            return Ok(0.0);
+        };
+        let d = pa.w * pb.w + pa.x * pb.x + pa.y * pb.y + pa.z * pb.z;
+        let d = ldexp(d, ea + eb);
+        if d.is_finite() { Ok(d) } else { Err(overflow("dot product")) }
+    }
+
+    /// e^q = e^w [cos|v|, sin|v|·v/|v|]. For |v| < 1 the vector part is v·sinc|v| (v is exact,
+    /// sinc needs no division near 0); for |v| ≥ 1 it is (v/|v|)·sin|v|, which avoids forming
+    /// sin|v|/|v| when that would be subnormal (|v| near 1e308).
+    pub fn exp(self) -> Result<Quaternion> {
+        check(self, "q")?;
+        let v = self.vector();
+        let n = norm_of(v);
+        if !n.is_finite() {
+            return Err(overflow("angle |v|"));
+        }
+        let (c, s) = if n < 1.0 {
+            let k = sinc(n);
+            (n.cos(), v.map(|x| x * k))
+        } else {
+            let sn = n.sin();
+            (n.cos(), v.map(|x| x / n * sn))
+        };
+        // e^w overflows for w > 709.78, yet e^w·cos|v| may still be finite; e^w = (e^{w/2})².
+        let ew = |x: f64| {
+            if self.w > 709.0 {
+                let h = (0.5 * self.w).exp();
+                h * (h * x)
+            } else {
+                self.w.exp() * x
+            }
+        };
+        finite(Quaternion::from_wxyz(ew(c), ew(s[0]), ew(s[1]), ew(s[2])), "exponential")
+    }
+
+    /// The principal logarithm [ln|q|, atan2(|v|, w)·v/|v|], so exp(ln q) = q. atan2 keeps the
+    /// angle accurate both near 0 and near π, where acos(w/|q|) would lose half the digits.
+    /// A negative real q has no unique axis; the i axis is used: [ln|w|, π, 0, 0].
+    pub fn ln(self) -> Result<Quaternion> {
+        check(self, "q")?;
+        if self.max_abs() == 0.0 {
+            return Err(zero_quaternion("q"));
+        }
+        let lw = ln_norm(self);
+        let Some((u, n, e)) = direction(self.vector()) else {
+            return Ok(if self.w > 0.0 {
+                Quaternion::from_wxyz(lw, 0.0, 0.0, 0.0)
+            } else {
+                Quaternion::from_wxyz(lw, std::f64::consts::PI, 0.0, 0.0)
+            });
+        };
+        // atan2 is invariant under scaling both arguments by the same power of two, so the
+        // angle can be taken in v's scaled frame even when |v| is not representable.
+        let ex = exponent(self.w.abs().max(f64::MIN_POSITIVE)).max(e);
+        let a = f64::atan2(ldexp(n, e - ex), ldexp(self.w, -ex));
+        finite(Quaternion::from_wxyz(lw, a * u[0], a * u[1], a * u[2]), "logarithm")
+    }
+
+    /// q^t = exp(t·ln(q/|q|)). The scalar part of ln(q/|q|) is 0 exactly (|q/|q|| = 1), and is
+    /// set so: its rounding residue multiplied by a large t would otherwise scale the result.
+    pub fn powf(self, t: f64) -> Result<Quaternion> {
+        check(self, "q")?;
+        if !t.is_finite() {
+            return Err(non_finite("t"));
+        }
+        if self.max_abs() == 0.0 {
+            return Err(zero_quaternion("q"));
+        }
+        let l = self.ln()?;
+        let tv = Quaternion::from_wxyz(0.0, t * l.x, t * l.y, t * l.z);
+        if !tv.is_finite() {
+            return Err(overflow("angle t·θ"));
+        }
+        tv.exp()
+    }
+}
+
+fn conj(q: Quaternion) -> Quaternion {
+    Quaternion::from_wxyz(q.w, -q.x, -q.y, -q.z)
+}
+
 /// Layouts of a flat batch of quaternions: `[w, x, y, z, ...]` by default, or scalar-last.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Layout {
@@ -101,5 +448,170 @@ impl Layout {
             Layout::Wxyz => q.to_wxyz(),
             Layout::Xyzw => q.to_xyzw(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rotation::tests::{assert_close, assert_q};
+    use std::f64::consts::{FRAC_1_SQRT_2, LN_2, PI};
+
+    const EPS: f64 = 4.0 * f64::EPSILON;
+    const S3: f64 = 1.732_050_807_568_877_2; // √3
+
+    fn q(w: f64, x: f64, y: f64, z: f64) -> Quaternion {
+        Quaternion::from_wxyz(w, x, y, z)
+    }
+
+    fn qa() -> Quaternion {
+        q(1.0, 1.0, 0.0, 0.0)
+    }
+
+    fn qb() -> Quaternion {
+        q(2.0, 0.0, -2.0 * S3, 0.0)
+    }
+
+    #[test]
+    fn lecture_norms_and_units() {
+        assert_close([qa().norm().unwrap()], [2f64.sqrt()], EPS);
+        // |qb|² = 4 + 12 = 16.
+        assert_close([qb().norm().unwrap()], [4.0], EPS);
+        // The units are the lecture's rotations: 90° about x and −120° about y.
+        let h = FRAC_1_SQRT_2;
+        assert_q(qa().normalize().unwrap(), [h, h, 0.0, 0.0], EPS);
+        assert_q(qb().normalize().unwrap(), [0.5, 0.0, -S3 / 2.0, 0.0], EPS);
+        // The sign is kept.
+        assert_q(qa().scale(-3.0).normalize().unwrap(), [-h, -h, 0.0, 0.0], EPS);
+    }
+
+    #[test]
+    fn lecture_products() {
+        // qa·qb: w = 1·2 − (1,0,0)·(0,−2√3,0) = 2;
+        // v = 1·(0,−2√3,0) + 2·(1,0,0) + (1,0,0)×(0,−2√3,0) = (0,−2√3,0) + (2,0,0) + (0,0,−2√3).
+        assert_q(qa().mul(qb()).unwrap(), [2.0, 2.0, -2.0 * S3, -2.0 * S3], EPS);
+        // qb·qa: the cross product changes sign: (0,−2√3,0)×(1,0,0) = (0,0,2√3).
+        assert_q(qb().mul(qa()).unwrap(), [2.0, 2.0, -2.0 * S3, 2.0 * S3], EPS);
+        // qa⁻¹ = [1,−1,0,0]/2. qa⁻¹·qb = ([2, −2, −2√3, 0] + (−1,0,0)×(0,−2√3,0) = (0,0,2√3))/2.
+        assert_q(qa().inverse().unwrap(), [0.5, -0.5, 0.0, 0.0], 0.0);
+        assert_q(qa().divide_left(qb()).unwrap(), [1.0, -1.0, -S3, S3], EPS);
+        // qb·qa⁻¹ = ([2, −2, −2√3, 0] + (0,−2√3,0)×(−1,0,0) = (0,0,−2√3))/2.
+        assert_q(qb().divide_right(qa()).unwrap(), [1.0, -1.0, -S3, -S3], EPS);
+        // Multiplying back recovers qb.
+        assert_q(qa().mul(qa().divide_left(qb()).unwrap()).unwrap(), qb().to_wxyz(), 4.0 * EPS);
+        // qa·qb = 2 + (0,0,0)...: dot = 1·2 + 1·0 + 0 + 0.
+        assert_eq!(qa().dot(qb()).unwrap(), 2.0);
+        assert_q(qb().conjugate().unwrap(), [2.0, 0.0, 2.0 * S3, 0.0], 0.0);
+        assert_q(qa().add(qb()).unwrap(), [3.0, 1.0, -2.0 * S3, 0.0], 0.0);
+        assert_q(qa().sub(qb()).unwrap(), [-1.0, 1.0, 2.0 * S3, 0.0], 0.0);
+    }
+
+    #[test]
+    fn hamilton_units() {
+        let (i, j, k) = (q(0.0, 1.0, 0.0, 0.0), q(0.0, 0.0, 1.0, 0.0), q(0.0, 0.0, 0.0, 1.0));
+        assert_q(i.mul(j).unwrap(), k.to_wxyz(), 0.0);
+        assert_q(j.mul(k).unwrap(), i.to_wxyz(), 0.0);
+        assert_q(k.mul(i).unwrap(), j.to_wxyz(), 0.0);
+        assert_q(i.mul(j).unwrap().mul(k).unwrap(), [-1.0, 0.0, 0.0, 0.0], 0.0);
+    }
+
+    #[test]
+    fn extreme_magnitudes() {
+        let big = q(1e300, 1e300, 1e300, 1e300);
+        assert_close([big.norm().unwrap()], [2e300], 2e300 * EPS);
+        assert_q(q(1e-200, 0.0, 0.0, 0.0).inverse().unwrap(), [1e200, 0.0, 0.0, 0.0], 1e200 * EPS);
+        assert_q(
+            q(0.0, 1e200, 0.0, 0.0).inverse().unwrap(),
+            [0.0, -1e-200, 0.0, 0.0],
+            1e-200 * EPS,
+        );
+        // A finite inverse of a subnormal quaternion.
+        let inv = q(1e-308, 0.0, 0.0, 0.0).inverse().unwrap();
+        assert_close([inv.w / 1e308], [1.0], 1e-15);
+        assert_eq!(q(1e-310, 0.0, 0.0, 0.0).inverse().unwrap_err().code, ErrorCode::Overflow);
+        // a⁻¹ overflows on its own, yet a⁻¹·b is finite.
+        let r = q(1e-310, 0.0, 0.0, 0.0).divide_left(q(1e-310, 0.0, 0.0, 0.0)).unwrap();
+        assert_q(r, [1.0, 0.0, 0.0, 0.0], 1e-9);
+        assert_q(big.mul(q(1e-300, 0.0, 0.0, 0.0)).unwrap(), [1.0; 4], EPS);
+        assert_eq!(big.mul(big).unwrap_err().code, ErrorCode::Overflow);
+        assert_eq!(
+            q(f64::MAX, 0., 0., 0.).add(q(f64::MAX, 0., 0., 0.)).unwrap_err().code,
+            ErrorCode::Overflow
+        );
+        assert_eq!(q(f64::MAX, f64::MAX, 0., 0.).norm().unwrap_err().code, ErrorCode::Overflow);
+        assert_eq!(big.dot(big).unwrap_err().code, ErrorCode::Overflow);
+        assert_eq!(q(1e-310, 0.0, 0.0, 0.0).norm().unwrap(), 1e-310);
+        assert_eq!(Quaternion::ZERO.norm().unwrap(), 0.0);
+    }
+
+    #[test]
+    fn errors() {
+        let nan = q(f64::NAN, 0.0, 0.0, 0.0);
+        assert_eq!(nan.add(qa()).unwrap_err().code, ErrorCode::NonFiniteInput);
+        assert_eq!(qa().mul(nan).unwrap_err().field.as_deref(), Some("b"));
+        assert_eq!(nan.normalize().unwrap_err().code, ErrorCode::NonFiniteInput);
+        let z = Quaternion::ZERO;
+        for e in [
+            z.normalize().unwrap_err(),
+            q(1e-310, 0.0, 0.0, 0.0).normalize().unwrap_err(),
+            z.inverse().unwrap_err(),
+            z.ln().unwrap_err(),
+            z.powf(0.5).unwrap_err(),
+        ] {
+            assert_eq!(e.code, ErrorCode::InvalidQuaternion);
+        }
+        let e = z.divide_left(qa()).unwrap_err();
+        assert_eq!((e.code, e.field.as_deref()), (ErrorCode::InvalidQuaternion, Some("a")));
+        let e = qa().divide_right(z).unwrap_err();
+        assert_eq!((e.code, e.field.as_deref()), (ErrorCode::InvalidQuaternion, Some("b")));
+        assert_eq!(qa().powf(f64::INFINITY).unwrap_err().code, ErrorCode::NonFiniteInput);
+        assert_eq!(q(1000.0, 0.0, 0.0, 0.0).exp().unwrap_err().code, ErrorCode::Overflow);
+    }
+
+    #[test]
+    fn exp_and_ln() {
+        // exp of a pure quaternion [0, θ/2·â] is the rotation by θ about â.
+        let e = q(0.0, PI / 4.0, 0.0, 0.0).exp().unwrap();
+        assert_q(e, [FRAC_1_SQRT_2, FRAC_1_SQRT_2, 0.0, 0.0], EPS);
+        // e^(1 + 0) = e.
+        assert_q(q(1.0, 0.0, 0.0, 0.0).exp().unwrap(), [std::f64::consts::E, 0.0, 0.0, 0.0], EPS);
+        // ln qa = [ln √2, (π/4)·x̂].
+        assert_q(qa().ln().unwrap(), [0.5 * LN_2, PI / 4.0, 0.0, 0.0], EPS);
+        // ln(−2) = [ln 2, π, 0, 0], and exp gives −2 back.
+        let l = q(-2.0, 0.0, 0.0, 0.0).ln().unwrap();
+        assert_q(l, [LN_2, PI, 0.0, 0.0], EPS);
+        assert_q(l.exp().unwrap(), [-2.0, 0.0, 0.0, 0.0], 2.0 * EPS);
+        assert_q(q(3.0, 0.0, 0.0, 0.0).ln().unwrap(), [3f64.ln(), 0.0, 0.0, 0.0], EPS);
+        // Near |q| = 1: ln|q| = ½ ln(1 + 2δ + δ²) ≈ δ, to relative accuracy.
+        let d = 1e-12;
+        let l = q(1.0 + d, 0.0, 0.0, 0.0).ln().unwrap();
+        assert!((l.w - (1.0 + d).ln()).abs() <= 1e-12 * EPS, "{}", l.w);
+        let l = q(0.6, 0.8, 0.0, 0.0).ln().unwrap();
+        assert!(l.w.abs() <= 1e-16, "{}", l.w);
+        // Far from 1: ln(1e150·√2) = 150 ln 10 + ½ ln 2.
+        let l = q(1e150, 1e150, 0.0, 0.0).ln().unwrap();
+        let want = 150.0 * std::f64::consts::LN_10 + 0.5 * LN_2;
+        assert!((l.w - want).abs() <= want * EPS);
+        assert_close([l.x], [PI / 4.0], EPS);
+        let l = q(1e-150, 1e-150, 0.0, 0.0).ln().unwrap();
+        assert!((l.w + want - LN_2).abs() <= want * EPS);
+        // Tiny vector parts: atan2(|v|, w)·v/|v| ≈ v/w.
+        let l = q(2.0, 1e-200, 0.0, 0.0).ln().unwrap();
+        assert_close([l.x], [0.5e-200], 0.5e-200 * EPS);
+        assert_q(q(0.0, 1e-200, 0.0, 0.0).exp().unwrap(), [1.0, 1e-200, 0.0, 0.0], 0.0);
+    }
+
+    #[test]
+    fn powers() {
+        let r = qa().normalize().unwrap();
+        // (90° about x)^½ = 45° about x.
+        let h = r.powf(0.5).unwrap();
+        assert_q(h, [(PI / 8.0).cos(), (PI / 8.0).sin(), 0.0, 0.0], EPS);
+        assert_q(qa().powf(0.5).unwrap(), h.to_wxyz(), EPS);
+        assert_q(r.powf(0.0).unwrap(), [1.0, 0.0, 0.0, 0.0], 0.0);
+        assert_q(r.powf(1.0).unwrap(), r.to_wxyz(), EPS);
+        assert_q(r.powf(2.0).unwrap(), [0.0, 1.0, 0.0, 0.0], EPS);
+        // (−1)^½ = i with the principal logarithm's axis choice.
+        assert_q(q(-1.0, 0.0, 0.0, 0.0).powf(0.5).unwrap(), [0.0, 1.0, 0.0, 0.0], EPS);
     }
 }

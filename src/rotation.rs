@@ -2,7 +2,7 @@
 //! vectors, v' = q v q* = R v; R(a·b) = R(a) R(b)).
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::quaternion::Quaternion;
+use crate::quaternion::{Quaternion, direction, hamilton, ldexp, norm_of, split};
 
 pub type Vec3 = [f64; 3];
 /// Row-major: `m[row][col]`.
@@ -62,4 +62,413 @@ pub(crate) fn pow2_scale(m: f64) -> f64 {
     // 2^-exp may itself be out of range for exp = -1022 ... 1023 only at the ends; split it.
     let half = -exp / 2;
     f64::powi(2.0, half) * f64::powi(2.0, -exp - half)
+}
+
+fn non_finite(field: &str) -> Error {
+    Error::new(ErrorCode::NonFiniteInput, "input numbers must be finite").at(field)
+}
+
+fn check_vec(v: Vec3, field: &str) -> Result<()> {
+    if v.iter().all(|x| x.is_finite()) { Ok(()) } else { Err(non_finite(field)) }
+}
+
+fn cross(a: Vec3, b: Vec3) -> Vec3 {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+/// The angle θ ∈ [0, π] of a unit quaternion as a rotation, with the sign of q already chosen
+/// so that w ≥ 0. atan2(|v|, w) rather than acos(w): near θ = 0, w = cos(θ/2) ≈ 1 − θ²/8 keeps
+/// only about half of θ's digits, and acos's slope is infinite there; |v| = sin(θ/2) keeps them
+/// all. (Near θ = π the roles swap, and atan2 again uses the accurate one.)
+fn half_angle(q: Quaternion) -> f64 {
+    f64::atan2(norm_of(q.vector()), q.w)
+}
+
+impl Rotation {
+    /// The same rotation with the canonical sign ([`Quaternion::canonical`]).
+    #[must_use]
+    pub fn canonical(self) -> Rotation {
+        Rotation { q: self.q.canonical() }
+    }
+
+    /// For a unit quaternion the inverse is the conjugate.
+    #[must_use]
+    pub fn inverse(self) -> Rotation {
+        let q = self.q;
+        Rotation { q: Quaternion::from_wxyz(q.w, -q.x, -q.y, -q.z) }
+    }
+
+    /// self·b: b is applied first, R(self·b) = R(self) R(b). Not renormalised: the product of
+    /// two unit quaternions is unit to a few ulps, and callers of `multiply` expect the plain
+    /// Hamilton product.
+    #[must_use]
+    pub fn compose(self, b: Rotation) -> Rotation {
+        Rotation { q: hamilton(self.q, b.q) }
+    }
+
+    /// self⁻¹·b, the rotation taking frame self to frame b; the sign is left as computed.
+    #[must_use]
+    pub fn relative(self, b: Rotation) -> Rotation {
+        self.inverse().compose(b)
+    }
+
+    /// The rotation angle in [0, π]. |w| makes q and −q give the same angle.
+    #[must_use]
+    pub fn angle(self) -> f64 {
+        2.0 * f64::atan2(norm_of(self.q.vector()), self.q.w.abs())
+    }
+
+    /// The angle of self⁻¹·b, in [0, π].
+    #[must_use]
+    pub fn angle_to(self, b: Rotation) -> f64 {
+        self.relative(b).angle()
+    }
+
+    /// v' = q v q*, as v + w·t + u × t with t = 2 u × v (u the vector part): one cross product
+    /// fewer than the sandwich and accurate to a few ulps of |v|. v is first brought to the
+    /// scaled frame, so 1e300 vectors do not overflow in 2 u × v and subnormal ones keep their
+    /// digits.
+    pub fn rotate(self, v: Vec3) -> Result<Vec3> {
+        check_vec(v, "v")?;
+        let Some((p, e)) = split(v) else {
+            return Ok(v);
+        };
+        let q = self.q;
+        let u = q.vector();
+        let t = cross(u, p).map(|c| 2.0 * c);
+        let ut = cross(u, t);
+        let r = [0, 1, 2].map(|i| ldexp(p[i] + q.w * t[i] + ut[i], e));
+        if r.iter().all(|x| x.is_finite()) {
+            Ok(r)
+        } else {
+            Err(Error::new(ErrorCode::Overflow, "the rotated vector is not representable"))
+        }
+    }
+
+    /// Spherical linear interpolation self·(self⁻¹·b)^t, for any real t.
+    ///
+    /// q and −q are the same rotation, but the great arcs from self to b and to −b are not the
+    /// same path: their angles θ and 2π − θ (as rotations) add up to a full turn. With
+    /// `shortest`, b is negated when self·b < 0, which picks the arc of at most π.
+    ///
+    /// The textbook form (sin((1−t)θ)·q0 + sin(tθ)·q1)/sin θ divides by sin θ ≈ 0 when the ends
+    /// are close. Here the power of the relative rotation r = exp(t·ln r) is used instead: ln r
+    /// is [0, atan2(|v|, w)·v/|v|] and exp uses sinc, so nothing is divided by a small number.
+    pub fn slerp(self, b: Rotation, t: f64, shortest: bool) -> Result<Rotation> {
+        if !t.is_finite() {
+            return Err(non_finite("t"));
+        }
+        let d = self.q.w * b.q.w + self.q.x * b.q.x + self.q.y * b.q.y + self.q.z * b.q.z;
+        let b = if shortest && d < 0.0 { Rotation { q: b.q.scale(-1.0) } } else { b };
+        // The endpoints exactly, rather than to the rounding of self·(self⁻¹·b).
+        if t == 0.0 {
+            return Ok(self);
+        }
+        if t == 1.0 {
+            return Ok(b);
+        }
+        let r = self.relative(b).q;
+        let p = r.powf(t).map_err(|e| e.at("t"))?;
+        Ok(self.compose(Rotation { q: p }))
+    }
+
+    /// Exactly [cos(θ/2), sin(θ/2)·â], not canonicalised. The axis is normalised in the scaled
+    /// frame (1e-200 and 1e200 axes are fine). A zero axis has no direction: an error unless
+    /// θ = 0, which is the identity whatever the axis. A subnormal-only axis is treated as zero,
+    /// as a subnormal-only quaternion is by [`Rotation::new`]: its digits are not worth trusting.
+    pub fn from_axis_angle(axis: Vec3, angle: f64) -> Result<Rotation> {
+        check_vec(axis, "axis")?;
+        if !angle.is_finite() {
+            return Err(non_finite("angle"));
+        }
+        let m = axis.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        if m < f64::MIN_POSITIVE {
+            if angle == 0.0 {
+                return Ok(Rotation::IDENTITY);
+            }
+            return Err(Error::new(
+                ErrorCode::InvalidAxis,
+                "a zero (or subnormal-only) axis has no direction",
+            )
+            .at("axis"));
+        }
+        let (u, _, _) = direction(axis).ok_or_else(|| non_finite("axis"))?;
+        let (s, c) = (0.5 * angle).sin_cos();
+        Ok(Rotation { q: Quaternion::from_wxyz(c, s * u[0], s * u[1], s * u[2]) })
+    }
+
+    /// The axis and the angle θ ∈ [0, π]. The canonical sign is taken first (w ≥ 0, so θ ≤ π;
+    /// where w = 0, θ = π and the axis has its first non-zero component positive). The
+    /// identity has no axis; [1, 0, 0] is returned with angle 0.
+    #[must_use]
+    pub fn to_axis_angle(self) -> (Vec3, f64) {
+        let q = self.q.canonical();
+        match direction(q.vector()) {
+            None => ([1.0, 0.0, 0.0], 0.0),
+            Some((u, _, _)) => (u, 2.0 * half_angle(q)),
+        }
+    }
+
+    /// θ = |v|, q = [cos(θ/2), sin(θ/2)·v/θ]. Not canonicalised: θ > π gives w < 0, as scipy.
+    /// For θ < 1 the vector part is v·(sin(θ/2)/θ), with the Taylor series of that factor near
+    /// 0 (no 0/0); for θ ≥ 1 it is (v/θ)·sin(θ/2), so that the factor is never subnormal.
+    pub fn from_rotation_vector(v: Vec3) -> Result<Rotation> {
+        check_vec(v, "rotation_vector")?;
+        let theta = norm_of(v);
+        if !theta.is_finite() {
+            return Err(Error::new(ErrorCode::Overflow, "the angle |v| is not representable")
+                .at("rotation_vector"));
+        }
+        let h = 0.5 * theta;
+        let x = if theta < 1e-4 {
+            // sin(θ/2)/θ = ½ − θ²/48 + θ⁴/3840 − …; the next term is below 1e-28.
+            let t2 = theta * theta;
+            v.map(|c| c * (0.5 - t2 / 48.0 + t2 * t2 / 3840.0))
+        } else if theta < 1.0 {
+            let k = h.sin() / theta;
+            v.map(|c| c * k)
+        } else {
+            let s = h.sin();
+            v.map(|c| c / theta * s)
+        };
+        Ok(Rotation { q: Quaternion::from_wxyz(h.cos(), x[0], x[1], x[2]) })
+    }
+
+    /// axis·angle with angle ∈ [0, π] (see [`Rotation::to_axis_angle`]). The direction is taken
+    /// in the scaled frame, so tiny angles keep their relative accuracy.
+    #[must_use]
+    pub fn to_rotation_vector(self) -> Vec3 {
+        let q = self.q.canonical();
+        match direction(q.vector()) {
+            None => [0.0; 3],
+            Some((u, _, _)) => {
+                let a = 2.0 * half_angle(q);
+                u.map(|c| c * a)
+            }
+        }
+    }
+
+    /// Modified Rodrigues parameters to a rotation: q = [1 − |p|², 2p]/(1 + |p|²), canonical.
+    /// With s = |p| and û = p/s this is [(1 − s)(1 + s), 2s·û]/(1 + s²) for s ≤ 1 (the factored
+    /// 1 − s² keeps w accurate near s = 1) and, dividing through by s², [r² − 1, 2r·û]/(r² + 1)
+    /// with r = 1/s for s > 1, which cannot overflow: |p| → ∞ tends to q = −1, the identity.
+    pub fn from_mrp(p: Vec3) -> Result<Rotation> {
+        check_vec(p, "mrp")?;
+        let Some((u, n, e)) = direction(p) else {
+            return Ok(Rotation::IDENTITY);
+        };
+        let s = ldexp(n, e);
+        let q = if s <= 1.0 {
+            let d = 1.0 + s * s;
+            let w = (1.0 - s) * (1.0 + s) / d;
+            let k = 2.0 * s / d;
+            Quaternion::from_wxyz(w, k * u[0], k * u[1], k * u[2])
+        } else {
+            let r = ldexp(1.0 / n, -e);
+            let d = r * r + 1.0;
+            let w = (r * r - 1.0) / d;
+            let k = 2.0 * r / d;
+            Quaternion::from_wxyz(w, k * u[0], k * u[1], k * u[2])
+        };
+        Ok(Rotation { q: q.canonical() })
+    }
+
+    /// p = v/(1 + w) after negating q when w < 0, so |p| ≤ 1 (tan(θ/4) with θ ≤ π), as scipy's
+    /// `as_mrp`. At w = 0 the sign is kept, again as scipy.
+    #[must_use]
+    pub fn to_mrp(self) -> Vec3 {
+        let q = if self.q.w < 0.0 { self.q.scale(-1.0) } else { self.q };
+        let d = 1.0 + q.w;
+        q.vector().map(|c| c / d)
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, PI};
+
+    /// Asserts |expected − actual| ≤ tol component-wise, printing both and the difference.
+    #[track_caller]
+    pub(crate) fn assert_close<const N: usize>(actual: [f64; N], expected: [f64; N], tol: f64) {
+        let diff: [f64; N] = std::array::from_fn(|i| actual[i] - expected[i]);
+        assert!(
+            diff.iter().all(|d| d.abs() <= tol),
+            "\n expected {expected:?}\n   actual {actual:?}\n     diff {diff:?} (tol {tol:e})"
+        );
+    }
+
+    #[track_caller]
+    pub(crate) fn assert_q(actual: Quaternion, expected: [f64; 4], tol: f64) {
+        assert_close(actual.to_wxyz(), expected, tol);
+    }
+
+    /// Compares rotations up to sign, where the sign is not part of the contract.
+    #[track_caller]
+    pub(crate) fn assert_rot(actual: Rotation, expected: [f64; 4], tol: f64) {
+        let a = actual.quaternion().to_wxyz();
+        let d: f64 = (0..4).map(|i| a[i] * expected[i]).sum();
+        let e = if d < 0.0 { expected.map(|c| -c) } else { expected };
+        assert_close(a, e, tol);
+    }
+
+    fn rot(w: f64, x: f64, y: f64, z: f64) -> Rotation {
+        Rotation::new(Quaternion::from_wxyz(w, x, y, z)).unwrap()
+    }
+
+    const EPS: f64 = 4.0 * f64::EPSILON;
+
+    #[test]
+    fn lecture_axis_angle_examples() {
+        let h = FRAC_1_SQRT_2;
+        let r = Rotation::from_axis_angle([1.0, 0.0, 0.0], FRAC_PI_2).unwrap();
+        assert_q(r.quaternion(), [h, h, 0.0, 0.0], EPS);
+        // cos(−60°) = ½, sin(−60°) = −√¾.
+        let r = Rotation::from_axis_angle([0.0, 1.0, 0.0], -120f64.to_radians()).unwrap();
+        assert_q(r.quaternion(), [0.5, 0.0, -0.75f64.sqrt(), 0.0], EPS);
+        // The axis is normalised first; an unnormalised one gives the same quaternion.
+        let r2 = Rotation::from_axis_angle([0.0, 7.0, 0.0], -120f64.to_radians()).unwrap();
+        assert_eq!(r, r2);
+    }
+
+    #[test]
+    fn axis_angle_edge_cases() {
+        assert_eq!(Rotation::from_axis_angle([0.0; 3], 0.0).unwrap(), Rotation::IDENTITY);
+        let e = Rotation::from_axis_angle([0.0; 3], 1.0).unwrap_err();
+        assert_eq!(e.code, ErrorCode::InvalidAxis);
+        let e = Rotation::from_axis_angle([1e-310, 0.0, 0.0], 1.0).unwrap_err();
+        assert_eq!(e.code, ErrorCode::InvalidAxis);
+        let e = Rotation::from_axis_angle([f64::NAN, 0.0, 0.0], 1.0).unwrap_err();
+        assert_eq!(e.code, ErrorCode::NonFiniteInput);
+        let e = Rotation::from_axis_angle([1.0, 0.0, 0.0], f64::INFINITY).unwrap_err();
+        assert_eq!(e.code, ErrorCode::NonFiniteInput);
+        for s in [1e-200, 1e-150, 1e150, 1e300] {
+            let r = Rotation::from_axis_angle([3.0 * s, 4.0 * s, 0.0], 2.0).unwrap();
+            let (sn, c) = 1f64.sin_cos();
+            assert_q(r.quaternion(), [c, 0.6 * sn, 0.8 * sn, 0.0], EPS);
+        }
+        // Half a turn about z, and back.
+        let r = Rotation::from_axis_angle([0.0, 0.0, 1.0], PI).unwrap();
+        let (axis, angle) = r.to_axis_angle();
+        assert_close(axis, [0.0, 0.0, 1.0], 0.0);
+        assert_eq!(angle, PI);
+        assert_eq!(Rotation::IDENTITY.to_axis_angle(), ([1.0, 0.0, 0.0], 0.0));
+    }
+
+    #[test]
+    fn to_axis_angle_negates_when_w_negative() {
+        // −[cos 0.5, sin 0.5·z] is the same rotation by 1 rad about z.
+        let r = rot(-0.5f64.cos(), 0.0, 0.0, -0.5f64.sin());
+        let (axis, angle) = r.to_axis_angle();
+        assert_close(axis, [0.0, 0.0, 1.0], EPS);
+        assert_close([angle], [1.0], EPS);
+        assert_close([r.angle()], [1.0], EPS);
+    }
+
+    #[test]
+    fn tiny_angles_keep_relative_accuracy() {
+        for theta in [1e-12, 1e-9, 1e-6, 1e-300] {
+            let r = Rotation::from_axis_angle([0.0, 1.0, 0.0], theta).unwrap();
+            let (_, a) = r.to_axis_angle();
+            assert!((a - theta).abs() <= 2.0 * f64::EPSILON * theta, "{a} vs {theta}");
+            assert!((r.angle() - theta).abs() <= 2.0 * f64::EPSILON * theta);
+            let v = r.to_rotation_vector();
+            assert!((v[1] - theta).abs() <= 2.0 * f64::EPSILON * theta);
+            let back = Rotation::from_rotation_vector(v).unwrap();
+            assert_q(back.quaternion(), r.quaternion().to_wxyz(), EPS * theta);
+        }
+    }
+
+    #[test]
+    fn rotation_vector_is_not_canonicalised() {
+        // θ = 3π/2 about x: w = cos(3π/4) < 0, as scipy's from_rotvec.
+        let r = Rotation::from_rotation_vector([1.5 * PI, 0.0, 0.0]).unwrap();
+        let h = FRAC_1_SQRT_2;
+        assert_q(r.quaternion(), [-h, h, 0.0, 0.0], EPS);
+        // Its rotation vector is the same rotation by π/2 about −x.
+        assert_close(r.to_rotation_vector(), [-FRAC_PI_2, 0.0, 0.0], 2.0 * EPS);
+        assert_eq!(Rotation::from_rotation_vector([0.0; 3]).unwrap(), Rotation::IDENTITY);
+        let e = Rotation::from_rotation_vector([f64::MAX; 3]).unwrap_err();
+        assert_eq!(e.code, ErrorCode::Overflow);
+    }
+
+    #[test]
+    fn rotate_lecture_example() {
+        // 90° about x takes y to z and z to −y.
+        let r = Rotation::from_axis_angle([1.0, 0.0, 0.0], FRAC_PI_2).unwrap();
+        assert_close(r.rotate([0.0, 1.0, 0.0]).unwrap(), [0.0, 0.0, 1.0], EPS);
+        assert_close(r.rotate([0.0, 0.0, 1.0]).unwrap(), [0.0, -1.0, 0.0], EPS);
+        assert_close(r.rotate([1e300, 0.0, 0.0]).unwrap(), [1e300, 0.0, 0.0], 0.0);
+        let big = r.rotate([0.0, 1e300, 0.0]).unwrap();
+        assert_close(big.map(|c| c / 1e300), [0.0, 0.0, 1.0], EPS);
+        let e = r.rotate([0.0, f64::NAN, 0.0]).unwrap_err();
+        assert_eq!(e.code, ErrorCode::NonFiniteInput);
+        // 45° about z takes [MAX, MAX, 0] to [0, √2·MAX, 0], which does not exist.
+        let r = Rotation::from_axis_angle([0.0, 0.0, 1.0], PI / 4.0).unwrap();
+        let e = r.rotate([f64::MAX, f64::MAX, 0.0]).unwrap_err();
+        assert_eq!(e.code, ErrorCode::Overflow);
+    }
+
+    #[test]
+    fn compose_relative_inverse() {
+        let a = Rotation::from_axis_angle([1.0, 0.0, 0.0], FRAC_PI_2).unwrap();
+        let b = Rotation::from_axis_angle([0.0, 0.0, 1.0], FRAC_PI_2).unwrap();
+        // b first (x → y), then a (y → z): x → z.
+        let ab = a.compose(b);
+        assert_close(ab.rotate([1.0, 0.0, 0.0]).unwrap(), [0.0, 0.0, 1.0], EPS);
+        assert_rot(a.compose(a.relative(ab)), ab.quaternion().to_wxyz(), EPS);
+        assert_rot(a.compose(a.inverse()), [1.0, 0.0, 0.0, 0.0], EPS);
+        assert_close([a.angle_to(b)], [2.0 * PI / 3.0], 2.0 * EPS);
+        assert_eq!(a.angle_to(a), 0.0);
+        // The sign does not matter to the angle.
+        let na = Rotation::new(a.quaternion().scale(-1.0)).unwrap();
+        assert_close([na.angle_to(a)], [0.0], EPS);
+        assert_eq!(na.canonical(), a);
+    }
+
+    #[test]
+    fn slerp_examples() {
+        let a = Rotation::IDENTITY;
+        let b = Rotation::from_axis_angle([0.0, 0.0, 1.0], FRAC_PI_2).unwrap();
+        let m = a.slerp(b, 0.5, true).unwrap();
+        assert_rot(m, [(PI / 8.0).cos(), 0.0, 0.0, (PI / 8.0).sin()], EPS);
+        assert_eq!(a.slerp(b, 0.0, true).unwrap(), a);
+        assert_eq!(a.slerp(b, 1.0, true).unwrap(), b);
+        // Extrapolation: t = 2 is 180°.
+        let e = a.slerp(b, 2.0, true).unwrap();
+        assert_rot(e, [0.0, 0.0, 0.0, 1.0], EPS);
+        // −b: the shortest path still goes through +45°, the long one through −135°.
+        let nb = Rotation::new(b.quaternion().scale(-1.0)).unwrap();
+        let s = a.slerp(nb, 0.5, true).unwrap();
+        assert_rot(s, m.quaternion().to_wxyz(), EPS);
+        let l = a.slerp(nb, 0.5, false).unwrap();
+        assert_close([l.angle()], [3.0 * PI / 4.0], 2.0 * EPS);
+        let err = a.slerp(b, f64::NAN, true).unwrap_err();
+        assert_eq!(err.code, ErrorCode::NonFiniteInput);
+        // Nearly equal ends.
+        let c = Rotation::from_axis_angle([0.0, 0.0, 1.0], 1e-15).unwrap();
+        let h = a.slerp(c, 0.5, true).unwrap();
+        assert_close([h.quaternion().z], [0.25e-15], 1e-31);
+    }
+
+    #[test]
+    fn mrp_examples() {
+        // 90° about x: p = tan(θ/4)·x̂ = tan(π/8)·x̂.
+        let r = Rotation::from_axis_angle([1.0, 0.0, 0.0], FRAC_PI_2).unwrap();
+        assert_close(r.to_mrp(), [(PI / 8.0).tan(), 0.0, 0.0], EPS);
+        assert_rot(Rotation::from_mrp(r.to_mrp()).unwrap(), r.quaternion().to_wxyz(), EPS);
+        // |p| = 1 is half a turn; |p| → ∞ is the identity, canonical.
+        assert_rot(Rotation::from_mrp([0.0, 1.0, 0.0]).unwrap(), [0.0, 0.0, 1.0, 0.0], EPS);
+        assert_q(
+            Rotation::from_mrp([f64::MAX; 3]).unwrap().quaternion(),
+            [1.0, 0.0, 0.0, 0.0],
+            EPS,
+        );
+        let q = Rotation::from_mrp([0.0, 0.0, -1e200]).unwrap().quaternion();
+        assert_q(q, [1.0, 0.0, 0.0, 2e-200], EPS);
+        assert_eq!(Rotation::from_mrp([0.0; 3]).unwrap(), Rotation::IDENTITY);
+        // w < 0 is negated first, so |p| ≤ 1.
+        let n = rot(-0.5f64.cos(), 0.0, -0.5f64.sin(), 0.0);
+        assert_close(n.to_mrp(), [0.0, 0.25f64.tan(), 0.0], EPS);
+    }
 }
