@@ -1,0 +1,235 @@
+"""Comparison rules of the versor corpus (vectors/README.md, "Rules", says the same in prose).
+
+`check(test, got)` returns None when the response body `got` satisfies the test, else a string
+saying why not. Pure Python, no third-party packages: a runner in another language reimplements
+exactly this.
+"""
+
+import math
+
+RULES = ("abs", "rel", "rotation", "euler", "axis_angle", "align_single", "haar_statistics")
+GIMBAL_THRESHOLD = 1e-7
+
+
+class Mismatch(Exception):
+    pass
+
+
+def _num(x):
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def numbers(body):
+    """All numbers of a JSON value, in document order."""
+    if isinstance(body, dict):
+        return [n for k in body for n in numbers(body[k])]
+    if isinstance(body, list):
+        return [n for v in body for n in numbers(v)]
+    return [body] if _num(body) else []
+
+
+def same_structure(exp, got, path="$"):
+    """Same keys, array lengths, strings and booleans; yields (path, expected, got) numbers."""
+    if isinstance(exp, dict):
+        if not isinstance(got, dict) or set(exp) != set(got):
+            raise Mismatch(f"{path}: keys {sorted(got) if isinstance(got, dict) else got!r}, "
+                           f"expected {sorted(exp)}")
+        for k in exp:
+            yield from same_structure(exp[k], got[k], f"{path}.{k}")
+    elif isinstance(exp, list):
+        if not isinstance(got, list) or len(got) != len(exp):
+            raise Mismatch(f"{path}: expected a list of {len(exp)}, got {got!r}")
+        for i, (e, g) in enumerate(zip(exp, got)):
+            yield from same_structure(e, g, f"{path}[{i}]")
+    elif _num(exp):
+        if not _num(got) or not math.isfinite(got):
+            raise Mismatch(f"{path}: expected a finite number, got {got!r}")
+        yield path, exp, got
+    else:  # string, bool, null
+        if type(exp) is not type(got) or exp != got:
+            raise Mismatch(f"{path}: expected {exp!r}, got {got!r}")
+
+
+def cmp_abs(exp, got, tol, scale=1.0):
+    for path, e, g in same_structure(exp, got):
+        if not abs(g - e) <= tol * scale:
+            raise Mismatch(f"{path}: got {g!r}, expected {e!r}, |diff| {abs(g - e):.3g} > "
+                           f"{tol * scale:.3g}")
+
+
+def rel_scale(exp):
+    s = max((abs(n) for n in numbers(exp)), default=0.0)
+    return s if s != 0 else 1.0
+
+
+def quat_list(q):
+    return [q["w"], q["x"], q["y"], q["z"]]
+
+
+def up_to_sign(e, g):
+    return min(max(abs(a - b) for a, b in zip(e, g)), max(abs(a + b) for a, b in zip(e, g)))
+
+
+def cmp_quat_sign(exp_q, got_q, tol, path):
+    list(same_structure(exp_q, got_q, path))  # structure
+    d = up_to_sign(quat_list(exp_q), quat_list(got_q))
+    if not d <= tol:
+        raise Mismatch(f"{path}: got {got_q}, expected ±{exp_q}, diff {d:.3g} > {tol:.3g}")
+
+
+def cmp_rest(exp, got, tol, skip):
+    e = {k: v for k, v in exp.items() if k not in skip}
+    g = {k: v for k, v in got.items() if k not in skip}
+    cmp_abs(e, g, tol)
+
+
+def _keys(exp, got):
+    if not isinstance(got, dict) or set(exp) != set(got):
+        raise Mismatch(f"$: keys {sorted(got) if isinstance(got, dict) else got!r}, "
+                       f"expected {sorted(exp)}")
+
+
+# ------------------------------------------------------------ f64 helpers for the runner
+def qmul(a, b):
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return [aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw]
+
+
+def euler_to_quat(seq, angles, degrees):
+    """f64: intrinsic 'XYZ' -> qX(a1) qY(a2) qZ(a3); extrinsic 'xyz' -> qz(a3) qy(a2) qx(a1)."""
+    qs = []
+    for ch, a in zip(seq, angles):
+        if degrees:
+            a = math.radians(a)
+        q = [math.cos(a / 2), 0.0, 0.0, 0.0]
+        q[1 + "xyz".index(ch.lower())] = math.sin(a / 2)
+        qs.append(q)
+    if seq.isupper():
+        return qmul(qmul(qs[0], qs[1]), qs[2])
+    return qmul(qmul(qs[2], qs[1]), qs[0])
+
+
+def rotate(q, v):
+    n = math.sqrt(sum(c * c for c in q))
+    w, x, y, z = (c / n for c in q)
+    return [(1 - 2 * (y * y + z * z)) * v[0] + 2 * (x * y - w * z) * v[1] + 2 * (x * z + w * y) * v[2],
+            2 * (x * y + w * z) * v[0] + (1 - 2 * (x * x + z * z)) * v[1] + 2 * (y * z - w * x) * v[2],
+            2 * (x * z - w * y) * v[0] + 2 * (y * z + w * x) * v[1] + (1 - 2 * (x * x + y * y)) * v[2]]
+
+
+def unit(v):
+    m = max(abs(c) for c in v)
+    s = [c / m for c in v]
+    n = math.sqrt(sum(c * c for c in s))
+    return [c / n for c in s]
+
+
+# ------------------------------------------------------------ the rules
+def check(test, got):
+    """None if `got` (a response body) passes `test` (a valid vector), else the reason."""
+    try:
+        _check(test, got)
+        return None
+    except Mismatch as e:
+        return str(e)
+
+
+def _check(test, got):
+    rule, tol, exp, inp = test["rule"], test["tol"], test["expected"], test["input"]
+    if rule == "abs":
+        cmp_abs(exp, got, tol)
+    elif rule == "rel":
+        cmp_abs(exp, got, tol, rel_scale(exp))
+    elif rule == "rotation":
+        _keys(exp, got)
+        cmp_quat_sign(exp["quaternion"], got["quaternion"], tol, "$.quaternion")
+        cmp_rest(exp, got, tol, {"quaternion"})
+    elif rule == "euler":
+        _keys(exp, got)
+        list(same_structure(exp["angles"], got["angles"], "$.angles"))
+        deg = bool(inp.get("degrees", False))
+        seq = inp["seq"]
+        ge = euler_to_quat(seq, exp["angles"], deg)
+        gg = euler_to_quat(seq, got["angles"], deg)
+        d = up_to_sign(ge, gg)
+        if not d <= tol:
+            raise Mismatch(f"$.angles: {got['angles']} is not the rotation of {exp['angles']} "
+                           f"(quaternion diff {d:.3g} > {tol:.3g})")
+        unit_ = 180 / math.pi if deg else 1.0
+        pi = math.pi * unit_
+        slack = tol * unit_
+        a1, a2, a3 = got["angles"]
+        proper = seq[0].lower() == seq[2].lower()
+        lo, hi = (0.0, pi) if proper else (-pi / 2, pi / 2)
+        for name, a, l, h in (("first", a1, -pi, pi), ("second", a2, lo, hi), ("third", a3, -pi, pi)):
+            if not (l - slack <= a <= h + slack):
+                raise Mismatch(f"$.angles: {name} angle {a!r} outside [{l}, {h}]")
+        if "GimbalThreshold" not in test["flags"]:
+            if got["gimbal_lock"] is not exp["gimbal_lock"]:
+                raise Mismatch(f"$.gimbal_lock: got {got['gimbal_lock']!r}, expected "
+                               f"{exp['gimbal_lock']!r}")
+        elif not isinstance(got["gimbal_lock"], bool):
+            raise Mismatch("$.gimbal_lock: not a boolean")
+        cmp_rest(exp, got, tol, {"angles", "gimbal_lock"})
+    elif rule == "axis_angle":
+        _keys(exp, got)
+        cmp_abs(exp["angle"], got["angle"], tol)
+        list(same_structure(exp["axis"], got["axis"], "$.axis"))
+        half_turn = 180.0 if inp.get("degrees", False) else math.pi
+        ga = got["axis"]
+        if abs(exp["angle"]) <= tol:
+            n = math.sqrt(sum(c * c for c in ga))
+            if not abs(n - 1) <= tol:
+                raise Mismatch(f"$.axis: {ga} is not a unit vector")
+        elif abs(exp["angle"] - half_turn) <= tol:
+            d = up_to_sign(exp["axis"], ga)
+            if not d <= tol:
+                raise Mismatch(f"$.axis: got {ga}, expected ±{exp['axis']}, diff {d:.3g}")
+        else:
+            cmp_abs(exp["axis"], ga, tol)
+        cmp_rest(exp, got, tol, {"axis", "angle"})
+    elif rule == "align_single":
+        _keys(exp, got)
+        list(same_structure(exp["quaternion"], got["quaternion"], "$.quaternion"))
+        q = quat_list(got["quaternion"])
+        if not abs(math.sqrt(sum(c * c for c in q)) - 1) <= tol:
+            raise Mismatch(f"$.quaternion: {q} is not unit")
+        weights = inp.get("weights") or [1.0] * len(inp["a"])
+        for i, (a, b, w) in enumerate(zip(inp["a"], inp["b"], weights)):
+            if w == 0:
+                continue
+            rb = rotate(q, unit(b))
+            ah = unit(a)
+            d = max(abs(x - y) for x, y in zip(rb, ah))
+            if not d <= tol:
+                raise Mismatch(f"$.quaternion: R(q) b[{i}] = {rb} is not a[{i}]/|a| = {ah} "
+                               f"(diff {d:.3g} > {tol:.3g})")
+        cmp_rest(exp, got, tol, {"quaternion"})
+    elif rule == "haar_statistics":
+        _keys({"quaternions": 0}, got)
+        qs = got["quaternions"]
+        if not isinstance(qs, list) or len(qs) != exp["count"]:
+            raise Mismatch(f"$.quaternions: expected {exp['count']} quaternions")
+        acc = [[0.0] * 4 for _ in range(4)]
+        for i, qd in enumerate(qs):
+            list(same_structure({"w": 0.0, "x": 0.0, "y": 0.0, "z": 0.0}, qd,
+                                f"$.quaternions[{i}]"))
+            q = quat_list(qd)
+            n = math.sqrt(sum(c * c for c in q))
+            if not abs(n - 1) <= exp["unit_tol"]:
+                raise Mismatch(f"$.quaternions[{i}]: norm {n!r} is not 1 within {exp['unit_tol']}")
+            for r in range(4):
+                for c in range(4):
+                    acc[r][c] += q[r] * q[c]
+        for r in range(4):
+            for c in range(4):
+                m = acc[r][c] / len(qs)
+                e = exp["mean_outer"][r][c]
+                if not abs(m - e) <= tol:
+                    raise Mismatch(f"mean of q q^T [{r}][{c}] = {m:.6g}, expected {e} ± {tol}")
+    else:
+        raise Mismatch(f"unknown rule {rule!r}")
