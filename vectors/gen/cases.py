@@ -1045,7 +1045,7 @@ def c_to_euler():
                 q = Q(*rules.euler_to_quat(seq, [a1, m, a3], False))
                 side = ["at", "pos", "neg"]
                 out.append(case(f"{seq}-lock-{k}-{off_name}",
-                                f"{seq}, middle angle {off_name} from the singular value {mid:.4g}",
+                                (f"{seq}, middle angle at the singular value {mid:.4g}" if off == 0 else f"{seq}, middle angle {off_name} from the singular value {mid:.4g}"),
                                 {"q": q, "seq": seq}, ["ScipyGimbalZeroing"]))
         q = rand_unit(r)
         out.append(case(f"{seq}-random", f"{seq}, a random rotation", {"q": q, "seq": seq},
