@@ -100,8 +100,19 @@ HEADERS = {
 }
 
 
+def floats(x, key=None):
+    """JSON numbers of an input as floats (1 -> 1.0), except the integers seed and count."""
+    if isinstance(x, dict):
+        return {k: floats(v, k) for k, v in x.items()}
+    if isinstance(x, list):
+        return [floats(v, key) for v in x]
+    if isinstance(x, int) and not isinstance(x, bool) and key not in ("seed", "count"):
+        return float(x)
+    return x
+
+
 def build_test(op, c, tid):
-    inp = c["input"]
+    inp = c["input"] = floats(c["input"])
     t = {"id": tid}
     if op is None:
         t["op"] = c["op"]
