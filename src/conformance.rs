@@ -72,7 +72,11 @@ impl Report {
     /// The ids of every vector that did not pass.
     #[must_use]
     pub fn not_passed(&self) -> Vec<&str> {
-        self.results.iter().filter(|r| r.outcome != Outcome::Passed).map(|r| r.id.as_str()).collect()
+        self.results
+            .iter()
+            .filter(|r| r.outcome != Outcome::Passed)
+            .map(|r| r.id.as_str())
+            .collect()
     }
 }
 
@@ -179,15 +183,18 @@ where
 /// The HTTP transport: `POST {base}/v1/{op}` with the vector's input as the body.
 pub fn http_transport(
     base: &str,
-) -> impl Fn(Case) -> std::pin::Pin<Box<dyn std::future::Future<Output = Reply> + Send>> + Send + Sync + 'static
-{
+) -> impl Fn(Case) -> std::pin::Pin<Box<dyn std::future::Future<Output = Reply> + Send>>
++ Send
++ Sync
++ 'static {
     let base = base.trim_end_matches('/').to_string();
     let client = reqwest::Client::new();
     move |case: Case| {
         let url = format!("{base}/v1/{}", case.op);
         let client = client.clone();
         Box::pin(async move {
-            let resp = client.post(&url).json(&case.test.input).send().await.map_err(|e| e.to_string())?;
+            let resp =
+                client.post(&url).json(&case.test.input).send().await.map_err(|e| e.to_string())?;
             let status = resp.status();
             let text = resp.text().await.map_err(|e| e.to_string())?;
             let body: Value = serde_json::from_str(&text)
@@ -197,7 +204,10 @@ pub fn http_transport(
             } else if status.is_client_error() {
                 match body.get("code").and_then(Value::as_str) {
                     Some(code) => Ok(Err(code.to_string())),
-                    None => Err(format!("HTTP {status} without a problem+json code: {}", truncate(&text))),
+                    None => Err(format!(
+                        "HTTP {status} without a problem+json code: {}",
+                        truncate(&text)
+                    )),
                 }
             } else {
                 Err(format!("HTTP {status}: {}", truncate(&text)))
@@ -247,7 +257,9 @@ pub fn format_junit(report: &Report) -> String {
     fn esc(s: &str) -> String {
         s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
     }
-    let mut out = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"versor-conformance\">\n");
+    let mut out = String::from(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"versor-conformance\">\n",
+    );
     for (op, [p, f, e]) in report.by_op() {
         out += &format!(
             "  <testsuite name=\"{op}\" tests=\"{}\" failures=\"{f}\" errors=\"{e}\">\n",

@@ -131,8 +131,9 @@ pub fn check(case: &Case, answer: &Answer) -> Result<(), String> {
             let expected = t.expected.as_ref().ok_or("valid vector without expected")?;
             let tol = t.tol.unwrap_or(0.0);
             let rule = t.rule.as_deref().unwrap_or("abs");
-            judge(rule, tol, case, expected, body)
-                .map_err(|why| format!("rule {rule} (tol {tol:e}): {why}; expected {expected}, got {body}"))
+            judge(rule, tol, case, expected, body).map_err(|why| {
+                format!("rule {rule} (tol {tol:e}): {why}; expected {expected}, got {body}")
+            })
         }
         (other, _) => Err(format!("unknown result kind {other:?}")),
     }
@@ -163,7 +164,10 @@ fn compare(exp: &Value, got: &Value, tol: f64, at: &str) -> Result<(), String> {
             if e.len() != g.len() {
                 return Err(format!("{at}: length {} instead of {}", g.len(), e.len()));
             }
-            e.iter().zip(g).enumerate().try_for_each(|(i, (e, g))| compare(e, g, tol, &format!("{at}[{i}]")))
+            e.iter()
+                .zip(g)
+                .enumerate()
+                .try_for_each(|(i, (e, g))| compare(e, g, tol, &format!("{at}[{i}]")))
         }
         (Value::Object(e), Value::Object(g)) => {
             for k in g.keys() {
@@ -315,7 +319,11 @@ fn axis_angle_rule(exp: &Value, got: &Value, tol: f64) -> Result<(), String> {
         return Ok(());
     }
     let half_turn = (ea - std::f64::consts::PI).abs() <= tol || (ea - 180.0).abs() <= tol;
-    let d = if half_turn { max_diff(&e, &g).min(max_diff(&e, &g.map(|x| -x))) } else { max_diff(&e, &g) };
+    let d = if half_turn {
+        max_diff(&e, &g).min(max_diff(&e, &g.map(|x| -x)))
+    } else {
+        max_diff(&e, &g)
+    };
     if d <= tol { Ok(()) } else { Err(format!("axis differs by {d:e}")) }
 }
 

@@ -173,12 +173,8 @@ fn conformance(args: &ConformanceArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let report = runtime.block_on(conformance::run(
-        http,
-        cases,
-        &opts,
-        conformance::http_transport(http),
-    ));
+    let report =
+        runtime.block_on(conformance::run(http, cases, &opts, conformance::http_transport(http)));
     let text = match args.format {
         Format::Text => conformance::format_text(&report),
         Format::Json => serde_json::to_string_pretty(&report).unwrap_or_default() + "\n",

@@ -18,7 +18,8 @@ fn every_operation_has_valid_and_invalid_vectors() {
     let cases = common::cases();
     for op in ops::OPS {
         let valid = cases.iter().filter(|c| c.op == op.name && c.test.result == "valid").count();
-        let invalid = cases.iter().filter(|c| c.op == op.name && c.test.result == "invalid").count();
+        let invalid =
+            cases.iter().filter(|c| c.op == op.name && c.test.result == "invalid").count();
         assert!(valid > 0 && invalid > 0, "{}: {valid} valid, {invalid} invalid vectors", op.name);
     }
     for case in &cases {
@@ -29,7 +30,10 @@ fn every_operation_has_valid_and_invalid_vectors() {
 #[test]
 fn embedded_corpus_matches_the_files() {
     let on_disk: Vec<String> = common::cases().into_iter().map(|c| c.test.id).collect();
-    let embedded: Vec<String> =
-        versor::corpus::load_embedded().expect("embedded corpus").into_iter().map(|c| c.test.id).collect();
+    let embedded: Vec<String> = versor::corpus::load_embedded()
+        .expect("embedded corpus")
+        .into_iter()
+        .map(|c| c.test.id)
+        .collect();
     assert_eq!(on_disk, embedded, "the embedded corpus differs from vectors/: rebuild");
 }

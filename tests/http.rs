@@ -23,7 +23,7 @@ impl Server {
         let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
         let addr = listener.local_addr().unwrap();
         let (stop, stopped) = oneshot::channel::<()>();
-        let config = ServerConfig { http, ..ServerConfig::default() };
+        let config = ServerConfig { http };
         let task = tokio::spawn(server::run(listener, config, async {
             let _ = stopped.await;
         }));
@@ -51,7 +51,8 @@ fn status_for(code: &str) -> StatusCode {
 /// Checks the problem+json shape and returns its `code`.
 async fn problem(resp: reqwest::Response) -> (StatusCode, String, Value) {
     let status = resp.status();
-    let ctype = resp.headers().get("content-type").and_then(|v| v.to_str().ok()).unwrap_or("").to_string();
+    let ctype =
+        resp.headers().get("content-type").and_then(|v| v.to_str().ok()).unwrap_or("").to_string();
     let body: Value = resp.json().await.expect("a JSON error body");
     assert_eq!(ctype, "application/problem+json", "error without problem+json: {body}");
     for field in ["type", "title", "status", "detail", "code"] {
@@ -78,7 +79,12 @@ async fn every_vector_over_http() {
             Ok(resp.json::<Value>().await.unwrap())
         } else {
             let (status, code, body) = problem(resp).await;
-            assert_eq!(status, status_for(&code), "{}: status {status} for {code}: {body}", case.test.id);
+            assert_eq!(
+                status,
+                status_for(&code),
+                "{}: status {status} for {code}: {body}",
+                case.test.id
+            );
             Err(code)
         };
         answers.push(answer);
@@ -88,7 +94,12 @@ async fn every_vector_over_http() {
     server.stop().await;
 }
 
-async fn post_raw(client: &reqwest::Client, url: &str, ctype: &str, body: Vec<u8>) -> reqwest::Response {
+async fn post_raw(
+    client: &reqwest::Client,
+    url: &str,
+    ctype: &str,
+    body: Vec<u8>,
+) -> reqwest::Response {
     client.post(url).header("content-type", ctype).body(body).send().await.unwrap()
 }
 
@@ -105,19 +116,92 @@ async fn bad_input_is_a_typed_4xx_and_the_server_stays_up() {
     let q = json!({"w": 1, "x": 0, "y": 0, "z": 0});
     let deep = format!("{}{}", "[".repeat(100_000), "]".repeat(100_000));
     let cases: Vec<(&str, String, Vec<u8>, StatusCode, &str)> = vec![
-        ("truncated", multiply.clone(), br#"{"a": {"w": 1, "x": 0"#.to_vec(), StatusCode::BAD_REQUEST, "malformed_request"),
+        (
+            "truncated",
+            multiply.clone(),
+            br#"{"a": {"w": 1, "x": 0"#.to_vec(),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
         ("empty body", multiply.clone(), vec![], StatusCode::BAD_REQUEST, "malformed_request"),
-        ("wrong type", multiply.clone(), br#"{"a": "one", "b": 2}"#.to_vec(), StatusCode::BAD_REQUEST, "malformed_request"),
-        ("missing field", multiply.clone(), serde_json::to_vec(&json!({"a": q})).unwrap(), StatusCode::BAD_REQUEST, "malformed_request"),
-        ("extra field", multiply.clone(), serde_json::to_vec(&json!({"a": q, "b": q, "c": q})).unwrap(), StatusCode::BAD_REQUEST, "malformed_request"),
-        ("extra field in a quaternion", multiply.clone(), br#"{"a": {"w":1,"x":0,"y":0,"z":0,"v":1}, "b": {"w":1,"x":0,"y":0,"z":0}}"#.to_vec(), StatusCode::BAD_REQUEST, "malformed_request"),
-        ("deeply nested", multiply.clone(), deep.into_bytes(), StatusCode::BAD_REQUEST, "malformed_request"),
-        ("1e999", multiply.clone(), br#"{"a": {"w": 1e999, "x": 0, "y": 0, "z": 0}, "b": {"w":1,"x":0,"y":0,"z":0}}"#.to_vec(), StatusCode::UNPROCESSABLE_ENTITY, "non_finite_input"),
-        ("trailing garbage", multiply.clone(), br#"{"a": {"w":1,"x":0,"y":0,"z":0}, "b": {"w":1,"x":0,"y":0,"z":0}} x"#.to_vec(), StatusCode::BAD_REQUEST, "malformed_request"),
-        ("just over the body limit", multiply.clone(), vec![b' '; (1 << 20) + 1], StatusCode::PAYLOAD_TOO_LARGE, "batch_too_large"),
-        ("too many items", server.url("/v1/random"), br#"{"seed": 1, "count": 1001}"#.to_vec(), StatusCode::PAYLOAD_TOO_LARGE, "batch_too_large"),
-        ("10^7 items", server.url("/v1/random"), br#"{"seed": 1, "count": 10000000}"#.to_vec(), StatusCode::PAYLOAD_TOO_LARGE, "batch_too_large"),
-        ("negative count", server.url("/v1/random"), br#"{"seed": 1, "count": -1}"#.to_vec(), StatusCode::BAD_REQUEST, "malformed_request"),
+        (
+            "wrong type",
+            multiply.clone(),
+            br#"{"a": "one", "b": 2}"#.to_vec(),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
+        (
+            "missing field",
+            multiply.clone(),
+            serde_json::to_vec(&json!({"a": q})).unwrap(),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
+        (
+            "extra field",
+            multiply.clone(),
+            serde_json::to_vec(&json!({"a": q, "b": q, "c": q})).unwrap(),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
+        (
+            "extra field in a quaternion",
+            multiply.clone(),
+            br#"{"a": {"w":1,"x":0,"y":0,"z":0,"v":1}, "b": {"w":1,"x":0,"y":0,"z":0}}"#.to_vec(),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
+        (
+            "deeply nested",
+            multiply.clone(),
+            deep.into_bytes(),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
+        (
+            "1e999",
+            multiply.clone(),
+            br#"{"a": {"w": 1e999, "x": 0, "y": 0, "z": 0}, "b": {"w":1,"x":0,"y":0,"z":0}}"#
+                .to_vec(),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "non_finite_input",
+        ),
+        (
+            "trailing garbage",
+            multiply.clone(),
+            br#"{"a": {"w":1,"x":0,"y":0,"z":0}, "b": {"w":1,"x":0,"y":0,"z":0}} x"#.to_vec(),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
+        (
+            "just over the body limit",
+            multiply.clone(),
+            vec![b' '; (1 << 20) + 1],
+            StatusCode::PAYLOAD_TOO_LARGE,
+            "batch_too_large",
+        ),
+        (
+            "too many items",
+            server.url("/v1/random"),
+            br#"{"seed": 1, "count": 1001}"#.to_vec(),
+            StatusCode::PAYLOAD_TOO_LARGE,
+            "batch_too_large",
+        ),
+        (
+            "10^7 items",
+            server.url("/v1/random"),
+            br#"{"seed": 1, "count": 10000000}"#.to_vec(),
+            StatusCode::PAYLOAD_TOO_LARGE,
+            "batch_too_large",
+        ),
+        (
+            "negative count",
+            server.url("/v1/random"),
+            br#"{"seed": 1, "count": -1}"#.to_vec(),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
     ];
     for (what, url, body, want_status, want_code) in cases {
         let resp = post_raw(&client, &url, "application/json", body).await;
@@ -126,18 +210,28 @@ async fn bad_input_is_a_typed_4xx_and_the_server_stays_up() {
     }
 
     // -0 is a number like any other.
-    let resp = post_raw(&client, &multiply, "application/json",
-        br#"{"a": {"w": -0, "x": 0, "y": 0, "z": 0}, "b": {"w": 1, "x": 0, "y": 0, "z": 0}}"#.to_vec()).await;
+    let resp = post_raw(
+        &client,
+        &multiply,
+        "application/json",
+        br#"{"a": {"w": -0, "x": 0, "y": 0, "z": 0}, "b": {"w": 1, "x": 0, "y": 0, "z": 0}}"#
+            .to_vec(),
+    )
+    .await;
     assert_eq!(resp.status(), StatusCode::OK);
 
     let resp = post_raw(&client, &multiply, "text/plain", b"{}".to_vec()).await;
     let (status, code, _) = problem(resp).await;
-    assert_eq!((status, code.as_str()), (StatusCode::UNSUPPORTED_MEDIA_TYPE, "unsupported_media_type"));
+    assert_eq!(
+        (status, code.as_str()),
+        (StatusCode::UNSUPPORTED_MEDIA_TYPE, "unsupported_media_type")
+    );
 
     let (status, code, _) = problem(client.get(&multiply).send().await.unwrap()).await;
     assert_eq!((status, code.as_str()), (StatusCode::METHOD_NOT_ALLOWED, "method_not_allowed"));
 
-    let (status, code, _) = problem(client.post(server.url("/v1/nope")).send().await.unwrap()).await;
+    let (status, code, _) =
+        problem(client.post(server.url("/v1/nope")).send().await.unwrap()).await;
     assert_eq!((status, code.as_str()), (StatusCode::NOT_FOUND, "not_found"));
 
     let health = client.get(server.url("/healthz")).send().await.unwrap();

@@ -22,7 +22,9 @@ use serde::de::DeserializeOwned;
 use tower::{BoxError, ServiceBuilder};
 use tower_http::compression::CompressionLayer;
 use tower_http::compression::predicate::{Predicate, SizeAbove};
-use tower_http::request_id::{MakeRequestId, PropagateRequestIdLayer, RequestId, SetRequestIdLayer};
+use tower_http::request_id::{
+    MakeRequestId, PropagateRequestIdLayer, RequestId, SetRequestIdLayer,
+};
 use tower_http::trace::TraceLayer;
 
 use crate::error::{Error, ErrorCode, Result};
@@ -84,8 +86,14 @@ where
     Req: DeserializeOwned + Send + 'static,
     Resp: Serialize + Send + 'static,
 {
-    if let Err(p) = check_json_content_type(&request) {
-        return p.into_response();
+    if !is_json(&request) {
+        return Problem::new(
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            "unsupported_media_type",
+            "The request body must be JSON",
+            "send Content-Type: application/json",
+        )
+        .into_response();
     }
     let limit = state.config.max_body_bytes;
     let body = match axum::body::to_bytes(request.into_body(), limit).await {
@@ -100,11 +108,7 @@ where
         serde_json::to_vec(&resp)
             .map_err(|e| Error::new(ErrorCode::Overflow, format!("response not serialisable: {e}")))
     };
-    let result = if blocking {
-        run_blocking(work).await
-    } else {
-        work()
-    };
+    let result = if blocking { run_blocking(work).await } else { work() };
     match result {
         Ok(bytes) => json_response(bytes),
         Err(e) => e.into_response(),
@@ -124,24 +128,13 @@ fn json_response(bytes: Vec<u8>) -> Response {
 }
 
 /// Only JSON is spoken; anything else is 415, so a form post is not mistaken for a request.
-fn check_json_content_type(request: &Request) -> std::result::Result<(), Problem> {
-    let ok = request
+fn is_json(request: &Request) -> bool {
+    request
         .headers()
         .get(header::CONTENT_TYPE)
         .and_then(|v| v.to_str().ok())
         .and_then(|v| v.split(';').next())
-        .map(|v| v.trim().eq_ignore_ascii_case("application/json"))
-        .unwrap_or(false);
-    if ok {
-        Ok(())
-    } else {
-        Err(Problem::new(
-            StatusCode::UNSUPPORTED_MEDIA_TYPE,
-            "unsupported_media_type",
-            "The request body must be JSON",
-            "send Content-Type: application/json",
-        ))
-    }
+        .is_some_and(|v| v.trim().eq_ignore_ascii_case("application/json"))
 }
 
 fn body_error(e: &axum::Error, limit: usize) -> Problem {
@@ -186,15 +179,13 @@ crate::for_each_op!(handlers);
 /// The whole HTTP application, ready for `axum::serve` or `tower::ServiceExt::oneshot`.
 pub fn app(state: AppState) -> Router {
     let config = state.config.clone();
-    let ops = op_routes()
-        .method_not_allowed_fallback(method_not_allowed)
-        .layer(
-            ServiceBuilder::new()
-                .layer(HandleErrorLayer::new(middleware_error))
-                .load_shed()
-                .concurrency_limit(config.max_concurrency)
-                .timeout(config.request_timeout),
-        );
+    let ops = op_routes().method_not_allowed_fallback(method_not_allowed).layer(
+        ServiceBuilder::new()
+            .layer(HandleErrorLayer::new(middleware_error))
+            .load_shed()
+            .concurrency_limit(config.max_concurrency)
+            .timeout(config.request_timeout),
+    );
     Router::new()
         .merge(ops)
         .route("/healthz", get(healthz))
@@ -274,7 +265,11 @@ async fn method_not_allowed(request: Request) -> Problem {
         StatusCode::METHOD_NOT_ALLOWED,
         "method_not_allowed",
         "Method not allowed",
-        format!("{} {} is not served; operations take POST", request.method(), request.uri().path()),
+        format!(
+            "{} {} is not served; operations take POST",
+            request.method(),
+            request.uri().path()
+        ),
     )
 }
 

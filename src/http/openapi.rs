@@ -109,8 +109,8 @@ pub fn openapi() -> Result<OpenApi, String> {
             let ex = || ExampleBuilder::new().summary(c.test.comment.clone());
             req_content = req_content
                 .examples_from_iter([(c.test.id.clone(), ex().value(Some(c.test.input.clone())))]);
-            ok_content =
-                ok_content.examples_from_iter([(c.test.id.clone(), ex().value(c.test.expected.clone()))]);
+            ok_content = ok_content
+                .examples_from_iter([(c.test.id.clone(), ex().value(c.test.expected.clone()))]);
         }
         let mut errors: BTreeMap<u16, ContentBuilder> = BTreeMap::new();
         for c in &invalid {
@@ -149,7 +149,9 @@ pub fn openapi() -> Result<OpenApi, String> {
             ))
             .response(
                 "200",
-                ResponseBuilder::new().description("The result").content("application/json", ok_content.build()),
+                ResponseBuilder::new()
+                    .description("The result")
+                    .content("application/json", ok_content.build()),
             );
         for (status, content) in errors {
             let what = match status {
@@ -179,7 +181,10 @@ pub fn openapi() -> Result<OpenApi, String> {
         )
         .paths(paths.build())
         .components(Some(components().build()))
-        .tags(Some(["algebra", "rotation", "conversion", "batch"].map(|t| TagBuilder::new().name(t).build())))
+        .tags(Some(
+            ["algebra", "rotation", "conversion", "batch"]
+                .map(|t| TagBuilder::new().name(t).build()),
+        ))
         .build();
     debug_assert!(op_info("multiply").is_some());
     Ok(doc)
@@ -210,7 +215,9 @@ pub(super) fn routes() -> Router<AppState> {
                 let e = e.clone();
                 async move { (axum::http::StatusCode::INTERNAL_SERVER_ERROR, e).into_response() }
             };
-            Router::new().route("/openapi.json", get(broken.clone())).route("/openapi.yaml", get(broken))
+            Router::new()
+                .route("/openapi.json", get(broken.clone()))
+                .route("/openapi.yaml", get(broken))
         }
     }
 }

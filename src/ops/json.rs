@@ -9,6 +9,10 @@ use super::*;
 /// Parses a request body. Syntax and type errors are `malformed_request` naming the offending
 /// field; a number too large for an f64 (`1e999`) is `non_finite_input`, which is what it is.
 pub fn parse_json<T: DeserializeOwned>(body: &[u8]) -> Result<T> {
+    // Every request is an object; serde would also read a struct from an array by position.
+    if body.iter().find(|b| !b.is_ascii_whitespace()).is_some_and(|b| *b == b'[') {
+        return Err(not_an_object());
+    }
     let mut de = serde_json::Deserializer::from_slice(body);
     let value = serde_path_to_error::deserialize(&mut de).map_err(path_error)?;
     de.end().map_err(|e| malformed(&e, None))?;
@@ -17,7 +21,14 @@ pub fn parse_json<T: DeserializeOwned>(body: &[u8]) -> Result<T> {
 
 /// As [`parse_json`], from an already parsed JSON value.
 pub fn from_value<T: DeserializeOwned>(value: &Value) -> Result<T> {
+    if value.is_array() {
+        return Err(not_an_object());
+    }
     serde_path_to_error::deserialize(value).map_err(path_error)
+}
+
+fn not_an_object() -> Error {
+    Error::new(ErrorCode::MalformedRequest, "the request body must be a JSON object")
 }
 
 fn path_error(e: serde_path_to_error::Error<serde_json::Error>) -> Error {

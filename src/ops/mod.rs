@@ -629,8 +629,9 @@ pub fn align_vectors(req: AlignVectorsRequest, limits: &Limits) -> Result<AlignV
         .at("b"));
     }
     if req.a.is_empty() {
-        return Err(Error::new(ErrorCode::ShapeMismatch, "at least one pair of vectors is needed")
-            .at("a"));
+        return Err(
+            Error::new(ErrorCode::ShapeMismatch, "at least one pair of vectors is needed").at("a")
+        );
     }
     for (name, list) in [("a", &req.a), ("b", &req.b)] {
         for (i, v) in list.iter().enumerate() {
@@ -691,7 +692,10 @@ pub fn to_rotation_vector(
 }
 
 /// The `tolerance` and `orthonormalize` options of every matrix input, checked once.
-pub(crate) fn matrix_options(orthonormalize: bool, tolerance: Option<f64>) -> Result<MatrixOptions> {
+pub(crate) fn matrix_options(
+    orthonormalize: bool,
+    tolerance: Option<f64>,
+) -> Result<MatrixOptions> {
     let mut opts = MatrixOptions { orthonormalize, ..MatrixOptions::default() };
     if let Some(tol) = tolerance {
         if !(tol.is_finite() && tol > 0.0) {
@@ -731,7 +735,10 @@ pub fn from_euler(req: FromEulerRequest, _: &Limits) -> Result<QuaternionRespons
 pub fn to_euler(req: ToEulerRequest, _: &Limits) -> Result<EulerResponse> {
     let seq = seq(&req.seq)?;
     let e = rotation(req.q, "q")?.to_euler(seq);
-    finished(EulerResponse { angles: angles_out(e.angles, req.degrees), gimbal_lock: e.gimbal_lock })
+    finished(EulerResponse {
+        angles: angles_out(e.angles, req.degrees),
+        gimbal_lock: e.gimbal_lock,
+    })
 }
 
 pub fn from_mrp(req: FromMrpRequest, _: &Limits) -> Result<QuaternionResponse> {

@@ -98,18 +98,45 @@ impl<'de> Deserialize<'de> for NumList {
 }
 
 /// A quaternion on the wire: named fields, so scalar-first / scalar-last cannot be confused.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
+/// Only a JSON object is accepted: serde would otherwise also read `[w, x, y, z]` by position,
+/// which is exactly the order confusion the named fields exist to prevent.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
 #[schema(as = Quaternion, example = json!({"w": 1.0, "x": 0.0, "y": 0.0, "z": 0.0}))]
 pub struct WireQuaternion {
-    #[serde(deserialize_with = "num")]
     pub w: f64,
-    #[serde(deserialize_with = "num")]
     pub x: f64,
-    #[serde(deserialize_with = "num")]
     pub y: f64,
-    #[serde(deserialize_with = "num")]
     pub z: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct QuaternionFields {
+    #[serde(deserialize_with = "num")]
+    w: f64,
+    #[serde(deserialize_with = "num")]
+    x: f64,
+    #[serde(deserialize_with = "num")]
+    y: f64,
+    #[serde(deserialize_with = "num")]
+    z: f64,
+}
+
+impl<'de> Deserialize<'de> for WireQuaternion {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = WireQuaternion;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a quaternion object {\"w\", \"x\", \"y\", \"z\"}")
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<WireQuaternion, A::Error> {
+                let q = QuaternionFields::deserialize(de::value::MapAccessDeserializer::new(map))?;
+                Ok(WireQuaternion { w: q.w, x: q.x, y: q.y, z: q.z })
+            }
+        }
+        d.deserialize_map(V)
+    }
 }
 
 impl From<WireQuaternion> for Quaternion {
