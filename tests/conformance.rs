@@ -91,10 +91,15 @@ async fn a_wrong_server_fails_exactly_the_right_vectors() {
     let got: BTreeSet<String> = report.not_passed().into_iter().map(String::from).collect();
     let missing: Vec<_> = want.difference(&got).collect();
     let extra: Vec<_> = got.difference(&want).collect();
-    assert!(missing.is_empty() && extra.is_empty(), "not flagged: {missing:?}; wrongly flagged: {extra:?}");
+    assert!(
+        missing.is_empty() && extra.is_empty(),
+        "not flagged: {missing:?}; wrongly flagged: {extra:?}"
+    );
     for r in &report.results {
         match r.op.as_str() {
-            "conjugate" if want.contains(&r.id) => assert_eq!(r.outcome, Outcome::Failed, "{}", r.id),
+            "conjugate" if want.contains(&r.id) => {
+                assert_eq!(r.outcome, Outcome::Failed, "{}", r.id)
+            }
             "norm" | "dot" => assert_eq!(r.outcome, Outcome::Errored, "{}", r.id),
             _ => assert_eq!(r.outcome, Outcome::Passed, "{}", r.id),
         }
@@ -123,7 +128,17 @@ async fn the_command_exits_non_zero_and_names_the_failures() {
     assert!(!text.contains("Failed add/") && !text.contains("Errored add/"), "{text}");
 
     let junit = tokio::process::Command::new(env!("CARGO_BIN_EXE_versor"))
-        .args(["conformance", "--http", &url, "--op", "norm", "--format", "junit", "--timeout", "0.5"])
+        .args([
+            "conformance",
+            "--http",
+            &url,
+            "--op",
+            "norm",
+            "--format",
+            "junit",
+            "--timeout",
+            "0.5",
+        ])
         .output()
         .await
         .unwrap();
