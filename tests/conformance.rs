@@ -30,10 +30,8 @@ async fn wrong(Path(op): Path<String>, body: axum::Json<Value>) -> Response {
         .unwrap()
         {
             Ok(mut v) => {
-                if op == "conjugate" {
-                    if let Some(w) = v.pointer_mut("/quaternion/w") {
-                        *w = json!(-w.as_f64().unwrap_or(0.0));
-                    }
+                if let Some(w) = v.pointer_mut("/quaternion/w").filter(|_| op == "conjugate") {
+                    *w = json!(-w.as_f64().unwrap_or(0.0));
                 }
                 axum::Json(v).into_response()
             }
