@@ -1,6 +1,6 @@
 //! The quaternion q = w + x i + y j + z k (Hamilton: i² = j² = k² = ijk = −1, so ij = k) and its
-//! algebra. Nothing here normalises: a quaternion is four numbers until it is used as a rotation
-//! (see [`crate::rotation::Rotation`]).
+//! algebra. Nothing here normalises except `normalize` and `powf` (which is defined on q/|q|): a
+//! quaternion is four numbers until it is used as a rotation (see [`crate::rotation::Rotation`]).
 //!
 //! Every operation checks its inputs (non-finite → `non_finite_input`) and its result (not
 //! finite → `overflow`), so no NaN or infinity ever leaves this module.
@@ -74,162 +74,6 @@ impl Quaternion {
     pub fn scale(self, s: f64) -> Self {
         Quaternion { w: self.w * s, x: self.x * s, y: self.y * s, z: self.z * s }
     }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Exact power-of-two scaling. Every routine below that squares or multiplies components first
-// brings the largest one into [1, 2) by a power of two (an exact operation), so inputs from
-// 1e-300 to 1e300 neither overflow nor underflow in intermediate steps, and only a result that
-// truly is not representable is refused.
-// ---------------------------------------------------------------------------------------------
-
-/// 2^e for e in the normal exponent range [-1022, 1023], built from its bits (exact).
-fn pow2(e: i32) -> f64 {
-    debug_assert!((-1022..=1023).contains(&e));
-    f64::from_bits(((e + 1023) as u64) << 52)
-}
-
-/// x · 2^e, in steps that each stay within the normal range of a power of two. The steps move
-/// monotonically from x to the result, so an intermediate can only underflow if the result does.
-#[must_use]
-pub(crate) fn ldexp(mut x: f64, mut e: i32) -> f64 {
-    while e > 1000 {
-        x *= pow2(1000);
-        e -= 1000;
-    }
-    while e < -1000 {
-        x *= pow2(-1000);
-        e += 1000;
-    }
-    x * pow2(e)
-}
-
-/// floor(log2 m) for a finite m > 0, subnormals included.
-fn exponent(m: f64) -> i32 {
-    debug_assert!(m.is_finite() && m > 0.0);
-    if m < f64::MIN_POSITIVE {
-        exponent(m * pow2(64)) - 64
-    } else {
-        ((m.to_bits() >> 52) & 0x7ff) as i32 - 1023
-    }
-}
-
-/// Splits the finite, non-zero values `c` into `p · 2^e` with max |p_i| in [1, 2). `None` when
-/// all are zero.
-#[must_use]
-pub(crate) fn split<const N: usize>(c: [f64; N]) -> Option<([f64; N], i32)> {
-    let m = c.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-    if m == 0.0 {
-        return None;
-    }
-    let e = exponent(m);
-    Some((c.map(|x| ldexp(x, -e)), e))
-}
-
-/// The Euclidean norm, scaled. May be +∞ only when the true norm exceeds f64::MAX.
-#[must_use]
-pub(crate) fn norm_of<const N: usize>(c: [f64; N]) -> f64 {
-    match split(c) {
-        None => 0.0,
-        Some((p, e)) => ldexp(sum_sq(p).sqrt(), e),
-    }
-}
-
-/// The unit vector c/|c| and |c| as (mantissa-part norm, exponent); `None` for the zero vector.
-/// The direction is computed in the scaled frame, so it is accurate even when |c| itself would
-/// underflow or overflow.
-#[must_use]
-pub(crate) fn direction<const N: usize>(c: [f64; N]) -> Option<([f64; N], f64, i32)> {
-    let (p, e) = split(c)?;
-    let n = sum_sq(p).sqrt();
-    Some((p.map(|x| x / n), n, e))
-}
-
-fn sum_sq<const N: usize>(p: [f64; N]) -> f64 {
-    p.iter().map(|x| x * x).sum()
-}
-
-fn non_finite(field: &str) -> Error {
-    Error::new(ErrorCode::NonFiniteInput, "input numbers must be finite").at(field)
-}
-
-fn check(q: Quaternion, field: &str) -> Result<()> {
-    if q.is_finite() { Ok(()) } else { Err(non_finite(field)) }
-}
-
-fn overflow(what: &str) -> Error {
-    Error::new(ErrorCode::Overflow, format!("the {what} is not representable as a finite f64"))
-}
-
-fn finite(q: Quaternion, what: &str) -> Result<Quaternion> {
-    if q.is_finite() { Ok(q) } else { Err(overflow(what)) }
-}
-
-fn zero_quaternion(field: &str) -> Error {
-    Error::new(ErrorCode::InvalidQuaternion, "the quaternion is zero").at(field)
-}
-
-/// The Hamilton product without any checks (ij = k, so the cross product enters with +).
-#[must_use]
-pub(crate) fn hamilton(a: Quaternion, b: Quaternion) -> Quaternion {
-    Quaternion {
-        w: a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
-        x: a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-        y: a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-        z: a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
-    }
-}
-
-fn ldexp_q(q: Quaternion, e: i32) -> Quaternion {
-    Quaternion { w: ldexp(q.w, e), x: ldexp(q.x, e), y: ldexp(q.y, e), z: ldexp(q.z, e) }
-}
-
-fn split_q(q: Quaternion) -> Option<(Quaternion, i32)> {
-    split(q.to_wxyz()).map(|(p, e)| (Quaternion::from_wxyz(p[0], p[1], p[2], p[3]), e))
-}
-
-/// sin(x)/x, with its Taylor series where the division would lose nothing but is not needed.
-fn sinc(x: f64) -> f64 {
-    if x.abs() < 1e-4 {
-        // The next term, x⁶/5040, is below 2e-28: far under half an ulp of 1.
-        let x2 = x * x;
-        1.0 - x2 / 6.0 + x2 * x2 / 120.0
-    } else {
-        x.sin() / x
-    }
-}
-
-/// (x0 + x1) as an unevaluated sum, exactly (Knuth's TwoSum).
-fn two_sum(a: f64, b: f64) -> (f64, f64) {
-    let s = a + b;
-    let bb = s - a;
-    (s, (a - (s - bb)) + (b - bb))
-}
-
-/// ln|q| for a finite, non-zero q. Near |q| = 1 it is computed as ½·ln_1p(|q|² − 1), with
-/// |q|² − 1 formed from exact squares (fma) and exact sums, so that ln|q| keeps its relative
-/// accuracy where it is tiny; elsewhere in the scaled frame, ln|q| = ½ ln|p|² + e ln 2, which
-/// is accurate for 1e±300.
-fn ln_norm(q: Quaternion) -> f64 {
-    let Some((p, e)) = split_q(q) else {
-        return f64::NEG_INFINITY;
-    };
-    let m = q.max_abs();
-    if (0.25..=2.0).contains(&m) {
-        let (mut s, mut err) = (-1.0_f64, 0.0_f64);
-        for c in q.to_wxyz() {
-            let hi = c * c;
-            let lo = c.mul_add(c, -hi);
-            let (s2, e2) = two_sum(s, hi);
-            s = s2;
-            err += e2 + lo;
-        }
-        let d = s + err;
-        if d.abs() < 0.5 {
-            return 0.5 * d.ln_1p();
-        }
-    }
-    0.5 * sum_sq(p.to_wxyz()).ln() + f64::from(e) * std::f64::consts::LN_2
 }
 
 impl Quaternion {
@@ -413,10 +257,6 @@ impl Quaternion {
     }
 }
 
-fn conj(q: Quaternion) -> Quaternion {
-    Quaternion::from_wxyz(q.w, -q.x, -q.y, -q.z)
-}
-
 /// Layouts of a flat batch of quaternions: `[w, x, y, z, ...]` by default, or scalar-last.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Layout {
@@ -449,6 +289,166 @@ impl Layout {
             Layout::Xyzw => q.to_xyzw(),
         }
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Exact power-of-two scaling. Every routine below that squares or multiplies components first
+// brings the largest one into [1, 2) by a power of two (an exact operation), so inputs from
+// 1e-300 to 1e300 neither overflow nor underflow in intermediate steps, and only a result that
+// truly is not representable is refused.
+// ---------------------------------------------------------------------------------------------
+
+/// 2^e for e in the normal exponent range [-1022, 1023], built from its bits (exact).
+fn pow2(e: i32) -> f64 {
+    debug_assert!((-1022..=1023).contains(&e));
+    f64::from_bits(((e + 1023) as u64) << 52)
+}
+
+/// x · 2^e, in steps that each stay within the normal range of a power of two. The steps move
+/// monotonically from x to the result, so an intermediate can only underflow if the result does.
+#[must_use]
+pub(crate) fn ldexp(mut x: f64, mut e: i32) -> f64 {
+    while e > 1000 {
+        x *= pow2(1000);
+        e -= 1000;
+    }
+    while e < -1000 {
+        x *= pow2(-1000);
+        e += 1000;
+    }
+    x * pow2(e)
+}
+
+/// floor(log2 m) for a finite m > 0, subnormals included.
+fn exponent(m: f64) -> i32 {
+    debug_assert!(m.is_finite() && m > 0.0);
+    if m < f64::MIN_POSITIVE {
+        exponent(m * pow2(64)) - 64
+    } else {
+        ((m.to_bits() >> 52) & 0x7ff) as i32 - 1023
+    }
+}
+
+/// Splits the finite, non-zero values `c` into `p · 2^e` with max |p_i| in [1, 2). `None` when
+/// all are zero.
+#[must_use]
+pub(crate) fn split<const N: usize>(c: [f64; N]) -> Option<([f64; N], i32)> {
+    let m = c.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    if m == 0.0 {
+        return None;
+    }
+    let e = exponent(m);
+    Some((c.map(|x| ldexp(x, -e)), e))
+}
+
+/// The Euclidean norm, scaled. May be +∞ only when the true norm exceeds f64::MAX.
+#[must_use]
+pub(crate) fn norm_of<const N: usize>(c: [f64; N]) -> f64 {
+    match split(c) {
+        None => 0.0,
+        Some((p, e)) => ldexp(sum_sq(p).sqrt(), e),
+    }
+}
+
+/// The unit vector c/|c| and |c| as (mantissa-part norm, exponent); `None` for the zero vector.
+/// The direction is computed in the scaled frame, so it is accurate even when |c| itself would
+/// underflow or overflow.
+#[must_use]
+pub(crate) fn direction<const N: usize>(c: [f64; N]) -> Option<([f64; N], f64, i32)> {
+    let (p, e) = split(c)?;
+    let n = sum_sq(p).sqrt();
+    Some((p.map(|x| x / n), n, e))
+}
+
+fn sum_sq<const N: usize>(p: [f64; N]) -> f64 {
+    p.iter().map(|x| x * x).sum()
+}
+
+fn non_finite(field: &str) -> Error {
+    Error::new(ErrorCode::NonFiniteInput, "input numbers must be finite").at(field)
+}
+
+fn check(q: Quaternion, field: &str) -> Result<()> {
+    if q.is_finite() { Ok(()) } else { Err(non_finite(field)) }
+}
+
+fn overflow(what: &str) -> Error {
+    Error::new(ErrorCode::Overflow, format!("the {what} is not representable as a finite f64"))
+}
+
+fn finite(q: Quaternion, what: &str) -> Result<Quaternion> {
+    if q.is_finite() { Ok(q) } else { Err(overflow(what)) }
+}
+
+fn zero_quaternion(field: &str) -> Error {
+    Error::new(ErrorCode::InvalidQuaternion, "the quaternion is zero").at(field)
+}
+
+/// The Hamilton product without any checks (ij = k, so the cross product enters with +).
+#[must_use]
+pub(crate) fn hamilton(a: Quaternion, b: Quaternion) -> Quaternion {
+    Quaternion {
+        w: a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+        x: a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+        y: a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+        z: a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
+    }
+}
+
+fn ldexp_q(q: Quaternion, e: i32) -> Quaternion {
+    Quaternion { w: ldexp(q.w, e), x: ldexp(q.x, e), y: ldexp(q.y, e), z: ldexp(q.z, e) }
+}
+
+fn split_q(q: Quaternion) -> Option<(Quaternion, i32)> {
+    split(q.to_wxyz()).map(|(p, e)| (Quaternion::from_wxyz(p[0], p[1], p[2], p[3]), e))
+}
+
+/// sin(x)/x, with its Taylor series where the division would lose nothing but is not needed.
+fn sinc(x: f64) -> f64 {
+    if x.abs() < 1e-4 {
+        // The next term, x⁶/5040, is below 2e-28: far under half an ulp of 1.
+        let x2 = x * x;
+        1.0 - x2 / 6.0 + x2 * x2 / 120.0
+    } else {
+        x.sin() / x
+    }
+}
+
+/// (x0 + x1) as an unevaluated sum, exactly (Knuth's TwoSum).
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
+/// ln|q| for a finite, non-zero q. Near |q| = 1 it is computed as ½·ln_1p(|q|² − 1), with
+/// |q|² − 1 formed from exact squares (fma) and exact sums, so that ln|q| keeps its relative
+/// accuracy where it is tiny; elsewhere in the scaled frame, ln|q| = ½ ln|p|² + e ln 2, which
+/// is accurate for 1e±300.
+fn ln_norm(q: Quaternion) -> f64 {
+    let Some((p, e)) = split_q(q) else {
+        return f64::NEG_INFINITY;
+    };
+    let m = q.max_abs();
+    if (0.25..=2.0).contains(&m) {
+        let (mut s, mut err) = (-1.0_f64, 0.0_f64);
+        for c in q.to_wxyz() {
+            let hi = c * c;
+            let lo = c.mul_add(c, -hi);
+            let (s2, e2) = two_sum(s, hi);
+            s = s2;
+            err += e2 + lo;
+        }
+        let d = s + err;
+        if d.abs() < 0.5 {
+            return 0.5 * d.ln_1p();
+        }
+    }
+    0.5 * sum_sq(p.to_wxyz()).ln() + f64::from(e) * std::f64::consts::LN_2
+}
+
+fn conj(q: Quaternion) -> Quaternion {
+    Quaternion::from_wxyz(q.w, -q.x, -q.y, -q.z)
 }
 
 #[cfg(test)]

@@ -147,9 +147,11 @@ impl Rotation {
 
     /// Spherical linear interpolation self·(self⁻¹·b)^t, for any real t.
     ///
-    /// q and −q are the same rotation, but the great arcs from self to b and to −b are not the
-    /// same path: their angles θ and 2π − θ (as rotations) add up to a full turn. With
-    /// `shortest`, b is negated when self·b < 0, which picks the arc of at most π.
+    /// q and −q are the same rotation (S³ double-covers SO(3)), but the great arcs on S³ from
+    /// self to b and from self to −b are different paths: if the first spans φ = acos(self·b),
+    /// the second spans π − φ, and as rotations they sweep 2φ and 2π − 2φ about opposite
+    /// senses of the same axis. With `shortest`, b is negated when self·b < 0, which picks the
+    /// arc that sweeps at most π; without it the arc to b as given is followed.
     ///
     /// The textbook form (sin((1−t)θ)·q0 + sin(tθ)·q1)/sin θ divides by sin θ ≈ 0 when the ends
     /// are close. Here the power of the relative rotation r = exp(t·ln r) is used instead: ln r
