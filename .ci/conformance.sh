@@ -4,7 +4,7 @@
 # Python example runner from docs/conformance.md). Both must pass.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bin=target/debug/versor
+bin="${CARGO_TARGET_DIR:-target}/debug/versor"
 [ -x "$bin" ] || cargo build --locked --bin versor
 port=${VERSOR_CI_HTTP_PORT:-18480}
 url="http://127.0.0.1:$port"
