@@ -10,6 +10,7 @@
 pub mod error;
 pub mod quaternion;
 pub mod rotation;
+pub mod grpc;
 
 pub use error::{Error, ErrorCode, Result};
 pub use quaternion::{Layout, Quaternion};

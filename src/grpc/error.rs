@@ -1,0 +1,68 @@
+//! The one place where [`versor::Error`](crate::Error) becomes a gRPC status: the gRPC twin of
+//! the HTTP problem+json mapping. The contract's error code travels in `google.rpc.ErrorInfo`
+//! (reason = the code, domain [`ERROR_DOMAIN`]), the field it concerns in `google.rpc.BadRequest`
+//! (and in the ErrorInfo metadata under `field`), both in `grpc-status-details-bin`.
+
+use std::collections::HashMap;
+
+use tonic::{Code, Status};
+use tonic_types::{ErrorDetails, StatusExt};
+
+use crate::error::{Error, ErrorCode};
+
+/// `google.rpc.ErrorInfo.domain` of every versor error.
+pub const ERROR_DOMAIN: &str = "versor";
+
+/// The gRPC status code of a contract error code: `RESOURCE_EXHAUSTED` for a request larger than
+/// the service accepts, `INVALID_ARGUMENT` for everything else (every versor error is caused by
+/// the input).
+#[must_use]
+pub fn grpc_code(code: ErrorCode) -> Code {
+    match code {
+        ErrorCode::BatchTooLarge => Code::ResourceExhausted,
+        _ => Code::InvalidArgument,
+    }
+}
+
+/// The status for a core error. The status message is the error's `Display`
+/// (`"invalid_quaternion (q): ..."`), so even a client that ignores the details sees the code.
+#[must_use]
+pub fn status(err: Error) -> Status {
+    let mut metadata = HashMap::new();
+    let mut details = ErrorDetails::new();
+    if let Some(field) = &err.field {
+        metadata.insert("field".to_owned(), field.clone());
+        details.add_bad_request_violation(field.clone(), err.message.clone());
+    }
+    details.set_error_info(err.code.as_str(), ERROR_DOMAIN, metadata);
+    Status::with_error_details(grpc_code(err.code), err.to_string(), details)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_code_maps_with_its_reason() {
+        for code in ErrorCode::ALL {
+            let st = status(Error::new(code, "boom").at("q"));
+            assert_eq!(st.code(), grpc_code(code));
+            let info = st.get_details_error_info().expect("ErrorInfo");
+            assert_eq!(info.reason, code.as_str());
+            assert_eq!(info.domain, ERROR_DOMAIN);
+            assert_eq!(info.metadata.get("field").map(String::as_str), Some("q"));
+            let bad = st.get_details_bad_request().expect("BadRequest");
+            assert_eq!(bad.field_violations[0].field, "q");
+            assert_eq!(bad.field_violations[0].description, "boom");
+        }
+        assert_eq!(grpc_code(ErrorCode::BatchTooLarge), Code::ResourceExhausted);
+        assert_eq!(grpc_code(ErrorCode::InvalidQuaternion), Code::InvalidArgument);
+    }
+
+    #[test]
+    fn no_field_means_no_bad_request() {
+        let st = status(Error::new(ErrorCode::ShapeMismatch, "empty"));
+        assert!(st.get_details_bad_request().is_none());
+        assert_eq!(st.get_details_error_info().unwrap().reason, "shape_mismatch");
+    }
+}
