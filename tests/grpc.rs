@@ -1,0 +1,234 @@
+//! The gRPC front door through a real socket: the server of `versor::grpc::serve` on
+//! `127.0.0.1:0`, driven by the generated tonic client, the health client and reflection.
+
+use std::net::SocketAddr;
+use std::time::Duration;
+
+use tokio::net::TcpListener;
+use tokio::sync::oneshot;
+use tokio::task::JoinHandle;
+use tokio_stream::StreamExt;
+use tonic::Code;
+use tonic::transport::Channel;
+use tonic_health::pb::HealthCheckRequest;
+use tonic_health::pb::health_check_response::ServingStatus;
+use tonic_health::pb::health_client::HealthClient;
+use tonic_types::StatusExt;
+
+use versor::grpc::pb::versor_service_client::VersorServiceClient;
+use versor::grpc::{GrpcConfig, pb};
+
+type ServerResult = Result<(), Box<dyn std::error::Error + Send + Sync>>;
+
+struct Server {
+    addr: SocketAddr,
+    shutdown: Option<oneshot::Sender<()>>,
+    task: JoinHandle<ServerResult>,
+}
+
+impl Server {
+    async fn start(config: GrpcConfig) -> Server {
+        let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let addr = listener.local_addr().unwrap();
+        let (tx, rx) = oneshot::channel::<()>();
+        let task = tokio::spawn(versor::grpc::serve(listener, config, async {
+            let _ = rx.await;
+        }));
+        Server { addr, shutdown: Some(tx), task }
+    }
+
+    async fn channel(&self) -> Channel {
+        Channel::from_shared(format!("http://{}", self.addr)).unwrap().connect().await.unwrap()
+    }
+
+    async fn client(&self) -> VersorServiceClient<Channel> {
+        VersorServiceClient::new(self.channel().await)
+    }
+
+    async fn stop(mut self) {
+        let _ = self.shutdown.take().unwrap().send(());
+        tokio::time::timeout(Duration::from_secs(10), self.task)
+            .await
+            .expect("server stops")
+            .unwrap()
+            .unwrap();
+    }
+}
+
+fn q(w: f64, x: f64, y: f64, z: f64) -> Option<pb::Quaternion> {
+    Some(pb::Quaternion { w, x, y, z })
+}
+
+fn assert_close(got: &pb::Quaternion, want: [f64; 4]) {
+    let got = [got.w, got.x, got.y, got.z];
+    let d = got.iter().zip(want).map(|(g, w)| (g - w).abs()).fold(0.0, f64::max);
+    assert!(d <= 1e-15, "got {got:?}, want {want:?}, max difference {d:e}");
+}
+
+#[tokio::test]
+async fn lecture_multiply() {
+    let server = Server::start(GrpcConfig::default()).await;
+    let mut client = server.client().await;
+    let s3 = 3f64.sqrt();
+    let resp = client
+        .multiply(pb::MultiplyRequest { a: q(1.0, 1.0, 0.0, 0.0), b: q(2.0, 0.0, -2.0 * s3, 0.0) })
+        .await
+        .unwrap()
+        .into_inner();
+    // (1 + i)(2 − 2√3 j) = 2 + 2i − 2√3 j − 2√3 k
+    assert_close(&resp.quaternion.unwrap(), [2.0, 2.0, -2.0 * s3, -2.0 * s3]);
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn lecture_from_axis_angle_about_x_by_90_degrees() {
+    let server = Server::start(GrpcConfig::default()).await;
+    let mut client = server.client().await;
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let resp = client
+        .from_axis_angle(pb::FromAxisAngleRequest {
+            axis: Some(pb::Vector3 { x: 1.0, y: 0.0, z: 0.0 }),
+            angle: 90.0,
+            degrees: Some(true),
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_close(&resp.quaternion.unwrap(), [h, h, 0.0, 0.0]);
+    // The same in radians, the default when `degrees` is absent.
+    let resp = client
+        .from_axis_angle(pb::FromAxisAngleRequest {
+            axis: Some(pb::Vector3 { x: 1.0, y: 0.0, z: 0.0 }),
+            angle: std::f64::consts::FRAC_PI_2,
+            degrees: None,
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_close(&resp.quaternion.unwrap(), [h, h, 0.0, 0.0]);
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn zero_quaternion_is_invalid_argument_with_error_info() {
+    let server = Server::start(GrpcConfig::default()).await;
+    let mut client = server.client().await;
+    let st = client
+        .normalize(pb::NormalizeRequest { q: q(0.0, 0.0, 0.0, 0.0) })
+        .await
+        .expect_err("zero has no direction");
+    assert_eq!(st.code(), Code::InvalidArgument, "{st:?}");
+    let info = st.get_details_error_info().expect("ErrorInfo");
+    assert_eq!(info.reason, "invalid_quaternion");
+    assert_eq!(info.domain, "versor");
+    let bad = st.get_details_bad_request().expect("BadRequest");
+    assert_eq!(bad.field_violations[0].field, "q");
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn absent_required_field_is_malformed_request() {
+    let server = Server::start(GrpcConfig::default()).await;
+    let mut client = server.client().await;
+    let st = client
+        .multiply(pb::MultiplyRequest { a: None, b: q(1.0, 0.0, 0.0, 0.0) })
+        .await
+        .expect_err("a is required");
+    assert_eq!(st.code(), Code::InvalidArgument);
+    assert_eq!(st.get_details_error_info().unwrap().reason, "malformed_request");
+    assert_eq!(st.get_details_bad_request().unwrap().field_violations[0].field, "a");
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn non_finite_input_is_refused() {
+    let server = Server::start(GrpcConfig::default()).await;
+    let mut client = server.client().await;
+    let st = client
+        .add(pb::AddRequest { a: q(f64::NAN, 0.0, 0.0, 0.0), b: q(1.0, 0.0, 0.0, 0.0) })
+        .await
+        .expect_err("NaN is refused");
+    assert_eq!(st.get_details_error_info().unwrap().reason, "non_finite_input");
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn message_over_the_limit_is_resource_exhausted() {
+    let config = GrpcConfig { max_message_bytes: 1024, ..GrpcConfig::default() };
+    let server = Server::start(config).await;
+    let mut client = server.client().await;
+    let quaternions = vec![pb::Quaternion { w: 1.0, x: 0.0, y: 0.0, z: 0.0 }; 100];
+    let st = client
+        .mean(pb::MeanRequest { quaternions, weights: vec![] })
+        .await
+        .expect_err("4 KiB is over 1 KiB");
+    assert_eq!(st.code(), Code::ResourceExhausted, "{st:?}");
+    assert_eq!(st.get_details_error_info().unwrap().reason, "batch_too_large");
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn batch_rpcs_answer_unimplemented_until_the_batch_engine_lands() {
+    let server = Server::start(GrpcConfig::default()).await;
+    let mut client = server.client().await;
+    let st = client.convert(pb::ConvertRequest::default()).await.expect_err("no batch engine");
+    assert_eq!(st.code(), Code::Unimplemented);
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn health_is_serving_then_not_serving_while_draining() {
+    let config = GrpcConfig { drain_timeout: Duration::from_millis(300), ..GrpcConfig::default() };
+    let server = Server::start(config).await;
+    let mut health = HealthClient::new(server.channel().await);
+    for service in ["", "versor.v1.VersorService"] {
+        let resp = health
+            .check(HealthCheckRequest { service: service.into() })
+            .await
+            .unwrap()
+            .into_inner();
+        assert_eq!(resp.status(), ServingStatus::Serving, "service {service:?}");
+    }
+    let mut watch = health
+        .watch(HealthCheckRequest { service: "versor.v1.VersorService".into() })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(watch.next().await.unwrap().unwrap().status(), ServingStatus::Serving);
+    // The open Watch stream never ends by itself: the server must still stop, after the drain
+    // timeout, and report NOT_SERVING first.
+    let Server { shutdown, task, .. } = server;
+    shutdown.unwrap().send(()).unwrap();
+    let next = tokio::time::timeout(Duration::from_secs(5), watch.next()).await.unwrap();
+    assert_eq!(next.unwrap().unwrap().status(), ServingStatus::NotServing);
+    tokio::time::timeout(Duration::from_secs(5), task).await.unwrap().unwrap().unwrap();
+}
+
+#[tokio::test]
+async fn reflection_lists_the_services() {
+    use tonic_reflection::pb::v1::ServerReflectionRequest;
+    use tonic_reflection::pb::v1::server_reflection_client::ServerReflectionClient;
+    use tonic_reflection::pb::v1::server_reflection_request::MessageRequest;
+    use tonic_reflection::pb::v1::server_reflection_response::MessageResponse;
+
+    let server = Server::start(GrpcConfig::default()).await;
+    let mut reflection = ServerReflectionClient::new(server.channel().await);
+    let request = ServerReflectionRequest {
+        host: String::new(),
+        message_request: Some(MessageRequest::ListServices(String::new())),
+    };
+    let mut answers = reflection
+        .server_reflection_info(tokio_stream::iter([request]))
+        .await
+        .unwrap()
+        .into_inner();
+    let answer = answers.next().await.unwrap().unwrap();
+    let Some(MessageResponse::ListServicesResponse(list)) = answer.message_response else {
+        panic!("not a list of services: {answer:?}");
+    };
+    let names: Vec<_> = list.service.into_iter().map(|s| s.name).collect();
+    for want in ["versor.v1.VersorService", "grpc.health.v1.Health"] {
+        assert!(names.iter().any(|n| n == want), "{want} not in {names:?}");
+    }
+    server.stop().await;
+}
