@@ -8,6 +8,7 @@ use std::time::Duration;
 use clap::{Args, Parser, Subcommand};
 use tracing_subscriber::EnvFilter;
 
+use versor::grpc::GrpcConfig;
 use versor::http::HttpConfig;
 use versor::ops::Limits;
 use versor::server::{self, ServerConfig};
@@ -65,6 +66,9 @@ struct ServeArgs {
     /// Address of the HTTP JSON API.
     #[arg(long, env = "VERSOR_HTTP_ADDR", default_value = "127.0.0.1:8080")]
     http_addr: SocketAddr,
+    /// Address of the gRPC API (versor.v1.VersorService, health, reflection).
+    #[arg(long, env = "VERSOR_GRPC_ADDR", default_value = versor::grpc::DEFAULT_GRPC_ADDR)]
+    grpc_addr: SocketAddr,
     /// Largest request body in bytes.
     #[arg(long, env = "VERSOR_MAX_BODY_BYTES", default_value_t = 64 * 1024 * 1024)]
     max_body_bytes: usize,
@@ -118,6 +122,13 @@ fn serve(args: &ServeArgs) -> ExitCode {
             max_concurrency: args.max_concurrency,
             limits: Limits { max_items: args.max_items },
         },
+        // One set of limits for both doors: the body limit is the gRPC message limit too.
+        grpc: GrpcConfig {
+            limits: Limits { max_items: args.max_items },
+            max_message_bytes: args.max_body_bytes,
+            request_timeout: Duration::from_secs(args.request_timeout_secs),
+            ..GrpcConfig::default()
+        },
     };
     let runtime = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
         Ok(rt) => rt,
@@ -128,7 +139,8 @@ fn serve(args: &ServeArgs) -> ExitCode {
     };
     let result = runtime.block_on(async {
         let http = tokio::net::TcpListener::bind(args.http_addr).await?;
-        server::run(http, config, server::shutdown_signal()).await
+        let grpc = tokio::net::TcpListener::bind(args.grpc_addr).await?;
+        server::run(http, Some(grpc), config, server::shutdown_signal()).await
     });
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -10,12 +10,15 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use tokio::net::TcpListener;
 use tokio::sync::watch;
 
+use crate::grpc::{self, GrpcConfig};
 use crate::http::{self, AppState, HttpConfig};
 
 /// Everything `run` needs besides the listeners.
 #[derive(Debug, Clone, Default)]
 pub struct ServerConfig {
     pub http: HttpConfig,
+    /// The gRPC front door's settings (used when `run` is given a gRPC listener).
+    pub grpc: GrpcConfig,
 }
 
 /// A future that resolves when the process is asked to stop: Ctrl-C or SIGTERM.
@@ -40,10 +43,12 @@ pub async fn shutdown_signal() {
     }
 }
 
-/// Serves HTTP on `http_listener` until `shutdown` resolves, then stops accepting, marks the
-/// service not ready, and finishes the requests in flight.
+/// Serves HTTP on `http_listener` (and gRPC on `grpc_listener`, when given) until `shutdown`
+/// resolves, then stops accepting, marks the service not ready (HTTP readiness and gRPC health
+/// NOT_SERVING), and finishes the requests in flight.
 pub async fn run(
     http_listener: TcpListener,
+    grpc_listener: Option<TcpListener>,
     config: ServerConfig,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
@@ -67,5 +72,13 @@ pub async fn run(
     };
     let state = AppState::new(config.http.clone(), draining);
     tracing::info!(addr = %http_listener.local_addr()?, "HTTP listening");
-    http::serve(http_listener, state, stopped()).await
+    let http = http::serve(http_listener, state, stopped());
+    let Some(grpc_listener) = grpc_listener else {
+        return http.await;
+    };
+    tracing::info!(addr = %grpc_listener.local_addr()?, "gRPC listening");
+    let grpc = async {
+        grpc::serve(grpc_listener, config.grpc, stopped()).await.map_err(std::io::Error::other)
+    };
+    tokio::try_join!(http, grpc).map(|_| ())
 }

@@ -24,7 +24,7 @@ impl Server {
         let addr = listener.local_addr().unwrap();
         let (stop, stopped) = oneshot::channel::<()>();
         let config = ServerConfig { http, ..ServerConfig::default() };
-        let task = tokio::spawn(server::run(listener, config, async {
+        let task = tokio::spawn(server::run(listener, None, config, async {
             let _ = stopped.await;
         }));
         Server { addr, stop: Some(stop), task }
