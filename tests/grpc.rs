@@ -232,3 +232,20 @@ async fn reflection_lists_the_services() {
     }
     server.stop().await;
 }
+
+#[test]
+fn every_operation_has_its_rpc_with_request_and_response_messages() {
+    use prost::Message as _;
+    let fds = prost_types::FileDescriptorSet::decode(pb::FILE_DESCRIPTOR_SET).unwrap();
+    let file = fds.file.iter().find(|f| f.package() == "versor.v1").expect("versor.v1");
+    let service = file.service.iter().find(|s| s.name() == "VersorService").expect("service");
+    for op in versor::ops::OPS {
+        let rpc = service.method.iter().find(|m| m.name() == op.pascal);
+        let rpc = rpc.unwrap_or_else(|| panic!("no RPC {} for op {}", op.pascal, op.name));
+        assert_eq!(rpc.input_type(), format!(".versor.v1.{}Request", op.pascal));
+        assert_eq!(rpc.output_type(), format!(".versor.v1.{}Response", op.pascal));
+    }
+    for batch in ["Convert", "ConvertStream", "RotateVectors", "Compose"] {
+        assert!(service.method.iter().any(|m| m.name() == batch), "no RPC {batch}");
+    }
+}
