@@ -19,12 +19,14 @@
 //! - [`corpus`]: the test-vector corpus and the rules that judge an answer.
 //! - [`conformance`]: running the corpus against any server.
 //! - [`http`]: the axum HTTP JSON front door and its OpenAPI document.
+//! - [`grpc`]: the tonic gRPC front door (`versor.v1.VersorService`), health and reflection.
 //! - [`server`]: `run`, which serves the front doors until shutdown.
 
 pub mod conformance;
 pub mod corpus;
 pub mod error;
 pub mod euler;
+pub mod grpc;
 pub mod http;
 mod linalg;
 pub mod matrix;

@@ -23,8 +23,8 @@ impl Server {
         let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
         let addr = listener.local_addr().unwrap();
         let (stop, stopped) = oneshot::channel::<()>();
-        let config = ServerConfig { http };
-        let task = tokio::spawn(server::run(listener, config, async {
+        let config = ServerConfig { http, ..ServerConfig::default() };
+        let task = tokio::spawn(server::run(listener, None, config, async {
             let _ = stopped.await;
         }));
         Server { addr, stop: Some(stop), task }
