@@ -24,6 +24,9 @@ pub enum Outcome {
     Passed,
     Failed,
     Errored,
+    /// The vector cannot be sent over this transport (a JSON-level malformation has no
+    /// protobuf form); counted apart, never as a pass.
+    Skipped,
 }
 
 /// The verdict on one vector.
@@ -42,8 +45,19 @@ pub struct VectorResult {
     pub reason: String,
 }
 
-/// A transport's answer to one request: a judged answer, or no usable answer at all.
-pub type Reply = Result<corpus::Answer, String>;
+/// A transport's answer to one request.
+#[derive(Debug, Clone)]
+pub enum Reply {
+    /// A response body or an error code, to be judged.
+    Answer(corpus::Answer),
+    /// No usable answer: why.
+    Errored(String),
+    /// The vector cannot be expressed on this transport: why.
+    Skipped(String),
+}
+
+/// A transport: sends one case, returns its reply.
+pub type BoxReply = std::pin::Pin<Box<dyn std::future::Future<Output = Reply> + Send>>;
 
 /// The result of a whole run.
 #[derive(Debug, Clone, Serialize)]
@@ -55,13 +69,13 @@ pub struct Report {
 impl Report {
     #[must_use]
     pub fn passed(&self) -> bool {
-        self.results.iter().all(|r| r.outcome == Outcome::Passed)
+        self.results.iter().all(|r| matches!(r.outcome, Outcome::Passed | Outcome::Skipped))
     }
 
-    /// Per operation: (passed, failed, errored).
+    /// Per operation: (passed, failed, errored, skipped).
     #[must_use]
-    pub fn by_op(&self) -> BTreeMap<&str, [usize; 3]> {
-        let mut m: BTreeMap<&str, [usize; 3]> = BTreeMap::new();
+    pub fn by_op(&self) -> BTreeMap<&str, [usize; 4]> {
+        let mut m: BTreeMap<&str, [usize; 4]> = BTreeMap::new();
         for r in &self.results {
             let e = m.entry(r.op.as_str()).or_default();
             e[r.outcome as usize] += 1;
@@ -74,7 +88,7 @@ impl Report {
     pub fn not_passed(&self) -> Vec<&str> {
         self.results
             .iter()
-            .filter(|r| r.outcome != Outcome::Passed)
+            .filter(|r| matches!(r.outcome, Outcome::Failed | Outcome::Errored))
             .map(|r| r.id.as_str())
             .collect()
     }
@@ -122,8 +136,9 @@ fn judge(case: &Case, reply: Reply) -> VectorResult {
         reason,
     };
     match reply {
-        Err(why) => base(Outcome::Errored, Value::Null, why),
-        Ok(answer) => {
+        Reply::Errored(why) => base(Outcome::Errored, Value::Null, why),
+        Reply::Skipped(why) => base(Outcome::Skipped, Value::Null, why),
+        Reply::Answer(answer) => {
             let received = match &answer {
                 Ok(body) => body.clone(),
                 Err(code) => Value::String(format!("error {code}")),
@@ -154,7 +169,7 @@ where
             let _permit = permits.acquire_owned().await;
             let reply = match tokio::time::timeout(timeout, call(case.clone())).await {
                 Ok(r) => r,
-                Err(_) => Err(format!("no answer within {timeout:?}")),
+                Err(_) => Reply::Errored(format!("no answer within {timeout:?}")),
             };
             (i, judge(&case, reply))
         });
@@ -181,39 +196,62 @@ where
 }
 
 /// The HTTP transport: `POST {base}/v1/{op}` with the vector's input as the body.
-pub fn http_transport(
-    base: &str,
-) -> impl Fn(Case) -> std::pin::Pin<Box<dyn std::future::Future<Output = Reply> + Send>>
-+ Send
-+ Sync
-+ 'static {
+pub fn http_transport(base: &str) -> impl Fn(Case) -> BoxReply + Send + Sync + 'static {
     let base = base.trim_end_matches('/').to_string();
     let client = reqwest::Client::new();
     move |case: Case| {
         let url = format!("{base}/v1/{}", case.op);
         let client = client.clone();
         Box::pin(async move {
-            let resp =
-                client.post(&url).json(&case.test.input).send().await.map_err(|e| e.to_string())?;
+            let resp = match client.post(&url).json(&case.test.input).send().await {
+                Ok(r) => r,
+                Err(e) => return Reply::Errored(e.to_string()),
+            };
             let status = resp.status();
-            let text = resp.text().await.map_err(|e| e.to_string())?;
-            let body: Value = serde_json::from_str(&text)
-                .map_err(|_| format!("HTTP {status}: the body is not JSON: {}", truncate(&text)))?;
+            let text = match resp.text().await {
+                Ok(t) => t,
+                Err(e) => return Reply::Errored(e.to_string()),
+            };
+            let Ok(body) = serde_json::from_str::<Value>(&text) else {
+                return Reply::Errored(format!("HTTP {status}: not JSON: {}", truncate(&text)));
+            };
             if status.is_success() {
-                Ok(Ok(body))
+                Reply::Answer(Ok(body))
             } else if status.is_client_error() {
                 match body.get("code").and_then(Value::as_str) {
-                    Some(code) => Ok(Err(code.to_string())),
-                    None => Err(format!(
+                    Some(code) => Reply::Answer(Err(code.to_string())),
+                    None => Reply::Errored(format!(
                         "HTTP {status} without a problem+json code: {}",
                         truncate(&text)
                     )),
                 }
             } else {
-                Err(format!("HTTP {status}: {}", truncate(&text)))
+                Reply::Errored(format!("HTTP {status}: {}", truncate(&text)))
             }
         })
     }
+}
+
+/// The gRPC transport: each vector's input, read as the core reads JSON, sent as the op's RPC
+/// to `addr` (`host:port` or a URL). Inputs that have no protobuf form are skipped, by name.
+pub async fn grpc_transport(
+    addr: &str,
+) -> Result<impl Fn(Case) -> BoxReply + Send + Sync + 'static, String> {
+    use crate::grpc::client::{Client, GrpcAnswer, call};
+    let url = if addr.contains("://") { addr.to_string() } else { format!("http://{addr}") };
+    let client = Client::connect(url.clone()).await.map_err(|e| format!("{url}: {e}"))?;
+    Ok(move |case: Case| -> BoxReply {
+        let mut client = client.clone();
+        Box::pin(async move {
+            match call(&mut client, &case.op, &case.test.input).await {
+                GrpcAnswer::Answer(a) => Reply::Answer(a),
+                GrpcAnswer::Broken(why) => Reply::Errored(why),
+                GrpcAnswer::JsonOnly(code) => {
+                    Reply::Skipped(format!("no protobuf form: the JSON reader refuses it ({code})"))
+                }
+            }
+        })
+    })
 }
 
 fn truncate(s: &str) -> String {
@@ -232,22 +270,32 @@ fn truncate(s: &str) -> String {
 #[must_use]
 pub fn format_text(report: &Report) -> String {
     let mut out = format!("versor conformance against {}\n\n", report.target);
-    out += &format!("{:<22} {:>7} {:>7} {:>8}\n", "operation", "passed", "failed", "errored");
-    let mut totals = [0usize; 3];
-    for (op, [p, f, e]) in report.by_op() {
-        out += &format!("{op:<22} {p:>7} {f:>7} {e:>8}\n");
-        totals[0] += p;
-        totals[1] += f;
-        totals[2] += e;
+    out += &format!(
+        "{:<22} {:>7} {:>7} {:>8} {:>8}\n",
+        "operation", "passed", "failed", "errored", "skipped"
+    );
+    let mut totals = [0usize; 4];
+    for (op, counts) in report.by_op() {
+        let [p, f, e, s] = counts;
+        out += &format!("{op:<22} {p:>7} {f:>7} {e:>8} {s:>8}\n");
+        for (t, c) in totals.iter_mut().zip(counts) {
+            *t += c;
+        }
     }
-    out += &format!("{:<22} {:>7} {:>7} {:>8}\n", "total", totals[0], totals[1], totals[2]);
-    for r in report.results.iter().filter(|r| r.outcome != Outcome::Passed) {
+    let [p, f, e, s] = totals;
+    out += &format!("{:<22} {p:>7} {f:>7} {e:>8} {s:>8}\n", "total");
+    for r in
+        report.results.iter().filter(|r| matches!(r.outcome, Outcome::Failed | Outcome::Errored))
+    {
         out += &format!(
             "\n{:?} {} (rule {}): {}\n  expected: {}\n  received: {}\n",
             r.outcome, r.id, r.rule, r.reason, r.expected, r.received
         );
     }
-    out += &format!("\n{} passed, {} failed\n", totals[0], totals[1] + totals[2]);
+    if s > 0 {
+        out += &format!("\n{s} vectors skipped: they have no form on this transport\n");
+    }
+    out += &format!("\n{p} passed, {} failed\n", f + e);
     out
 }
 
@@ -260,15 +308,21 @@ pub fn format_junit(report: &Report) -> String {
     let mut out = String::from(
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"versor-conformance\">\n",
     );
-    for (op, [p, f, e]) in report.by_op() {
+    for (op, [p, f, e, s]) in report.by_op() {
         out += &format!(
-            "  <testsuite name=\"{op}\" tests=\"{}\" failures=\"{f}\" errors=\"{e}\">\n",
-            p + f + e
+            "  <testsuite name=\"{op}\" tests=\"{}\" failures=\"{f}\" errors=\"{e}\" skipped=\"{s}\">\n",
+            p + f + e + s
         );
         for r in report.results.iter().filter(|r| r.op == op) {
             out += &format!("    <testcase classname=\"{op}\" name=\"{}\"", esc(&r.id));
             match r.outcome {
                 Outcome::Passed => out += "/>\n",
+                Outcome::Skipped => {
+                    out += &format!(
+                        ">\n      <skipped message=\"{}\"/>\n    </testcase>\n",
+                        esc(&r.reason)
+                    );
+                }
                 Outcome::Failed | Outcome::Errored => {
                     let tag = if r.outcome == Outcome::Failed { "failure" } else { "error" };
                     out += &format!(

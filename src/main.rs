@@ -37,6 +37,9 @@ struct ConformanceArgs {
     /// Base URL of the HTTP API under test, e.g. http://127.0.0.1:8080.
     #[arg(long)]
     http: Option<String>,
+    /// Address of the gRPC API under test, e.g. 127.0.0.1:50051.
+    #[arg(long)]
+    grpc: Option<String>,
     /// Read the vectors from this directory instead of the copy built into the binary.
     #[arg(long)]
     vectors: Option<std::path::PathBuf>,
@@ -164,10 +167,10 @@ fn conformance(args: &ConformanceArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let Some(http) = &args.http else {
-        eprintln!("versor conformance: name a server with --http URL");
+    if args.http.is_none() && args.grpc.is_none() {
+        eprintln!("versor conformance: name a server with --http URL and/or --grpc ADDR");
         return ExitCode::from(2);
-    };
+    }
     if cases.is_empty() {
         eprintln!("versor conformance: no vectors selected");
         return ExitCode::from(2);
@@ -185,13 +188,34 @@ fn conformance(args: &ConformanceArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let report =
-        runtime.block_on(conformance::run(http, cases, &opts, conformance::http_transport(http)));
-    let text = match args.format {
-        Format::Text => conformance::format_text(&report),
-        Format::Json => serde_json::to_string_pretty(&report).unwrap_or_default() + "\n",
-        Format::Junit => conformance::format_junit(&report),
-    };
-    print!("{text}");
-    if report.passed() { ExitCode::SUCCESS } else { ExitCode::FAILURE }
+    let mut reports = Vec::new();
+    if let Some(http) = &args.http {
+        let transport = conformance::http_transport(http);
+        reports.push(runtime.block_on(conformance::run(http, cases.clone(), &opts, transport)));
+    }
+    if let Some(grpc) = &args.grpc {
+        let target = format!("grpc://{grpc}");
+        match runtime.block_on(conformance::grpc_transport(grpc)) {
+            Ok(transport) => {
+                reports.push(runtime.block_on(conformance::run(&target, cases, &opts, transport)));
+            }
+            Err(e) => {
+                eprintln!("versor conformance: cannot connect to {grpc}: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+    }
+    for report in &reports {
+        let text = match args.format {
+            Format::Text => conformance::format_text(report),
+            Format::Json => serde_json::to_string_pretty(report).unwrap_or_default() + "\n",
+            Format::Junit => conformance::format_junit(report),
+        };
+        print!("{text}");
+    }
+    if reports.iter().all(conformance::Report::passed) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
 }

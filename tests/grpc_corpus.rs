@@ -16,91 +16,13 @@ mod common;
 
 use tokio::net::TcpListener;
 use tokio::sync::oneshot;
-use tonic::transport::Channel;
-use tonic_types::StatusExt;
 
-use versor::corpus::{self, Answer, Case};
-use versor::grpc::pb::versor_service_client::VersorServiceClient;
-use versor::grpc::{GrpcConfig, pb};
-use versor::ops;
+use versor::corpus;
+use versor::grpc::GrpcConfig;
+use versor::grpc::client::{Client, GrpcAnswer, call};
 
 /// Vectors the gRPC door is known to answer differently, with the reason.
 const GRPC_GAPS: &[(&str, &str)] = &[];
-
-type Client = VersorServiceClient<Channel>;
-
-enum Outcome {
-    /// The vector cannot be expressed as a protobuf message; the JSON reader's error code.
-    JsonOnly(String),
-    Answer(Answer),
-}
-
-fn reason(st: &tonic::Status) -> String {
-    match st.get_details_error_info() {
-        Some(info) => info.reason,
-        None => format!("grpc status {:?} without ErrorInfo: {}", st.code(), st.message()),
-    }
-}
-
-fn to_json<T: serde::Serialize>(resp: T) -> Answer {
-    serde_json::to_value(resp).map_err(|e| format!("response not serialisable: {e}"))
-}
-
-/// `(op: CoreRequest => PbRequest, CoreResponse)`: the op name is also the client method.
-macro_rules! dispatch {
-    ($($op:ident: $req:ident => $pb:ident, $resp:ident;)*) => {
-        async fn answer(client: &mut Client, case: &Case) -> Outcome {
-            match case.op.as_str() {
-                $(stringify!($op) => {
-                    let req: ops::$req = match ops::json::from_value(&case.test.input) {
-                        Ok(req) => req,
-                        Err(e) => return Outcome::JsonOnly(e.code.as_str().to_string()),
-                    };
-                    Outcome::Answer(match client.$op(pb::$pb::from(req)).await {
-                        Ok(resp) => ops::$resp::try_from(resp.into_inner())
-                            .map_err(|e| format!("bad response message: {e:?}"))
-                            .and_then(to_json),
-                        Err(st) => Err(reason(&st)),
-                    })
-                })*
-                other => Outcome::Answer(Err(format!("no gRPC dispatch for op {other:?}"))),
-            }
-        }
-    };
-}
-
-dispatch! {
-    add: PairRequest => AddRequest, QuaternionResponse;
-    subtract: PairRequest => SubtractRequest, QuaternionResponse;
-    multiply: PairRequest => MultiplyRequest, QuaternionResponse;
-    conjugate: QuaternionRequest => ConjugateRequest, QuaternionResponse;
-    norm: QuaternionRequest => NormRequest, NormResponse;
-    normalize: QuaternionRequest => NormalizeRequest, QuaternionResponse;
-    inverse: QuaternionRequest => InverseRequest, QuaternionResponse;
-    divide_left: PairRequest => DivideLeftRequest, QuaternionResponse;
-    divide_right: PairRequest => DivideRightRequest, QuaternionResponse;
-    dot: PairRequest => DotRequest, DotResponse;
-    exp: QuaternionRequest => ExpRequest, QuaternionResponse;
-    log: QuaternionRequest => LogRequest, QuaternionResponse;
-    power: PowerRequest => PowerRequest, QuaternionResponse;
-    rotate_vector: RotateVectorRequest => RotateVectorRequest, VectorResponse;
-    relative: PairRequest => RelativeRequest, QuaternionResponse;
-    angular_distance: AngularDistanceRequest => AngularDistanceRequest, AngleResponse;
-    slerp: SlerpRequest => SlerpRequest, QuaternionResponse;
-    mean: MeanRequest => MeanRequest, MeanResponse;
-    align_vectors: AlignVectorsRequest => AlignVectorsRequest, AlignVectorsResponse;
-    random: RandomRequest => RandomRequest, QuaternionsResponse;
-    from_axis_angle: FromAxisAngleRequest => FromAxisAngleRequest, QuaternionResponse;
-    to_axis_angle: QuaternionDegreesRequest => ToAxisAngleRequest, AxisAngleResponse;
-    from_rotation_vector: FromRotationVectorRequest => FromRotationVectorRequest, QuaternionResponse;
-    to_rotation_vector: QuaternionDegreesRequest => ToRotationVectorRequest, RotationVectorResponse;
-    from_matrix: FromMatrixRequest => FromMatrixRequest, QuaternionResponse;
-    to_matrix: QuaternionRequest => ToMatrixRequest, MatrixResponse;
-    from_euler: FromEulerRequest => FromEulerRequest, QuaternionResponse;
-    to_euler: ToEulerRequest => ToEulerRequest, EulerResponse;
-    from_mrp: FromMrpRequest => FromMrpRequest, QuaternionResponse;
-    to_mrp: QuaternionRequest => ToMrpRequest, MrpResponse;
-}
 
 #[tokio::test]
 async fn every_vector_passes_through_grpc() {
@@ -116,8 +38,8 @@ async fn every_vector_passes_through_grpc() {
     let (mut failures, mut stale, mut json_only) = (Vec::new(), Vec::new(), Vec::new());
     for case in &cases {
         let id = case.test.id.as_str();
-        let result = match answer(&mut client, case).await {
-            Outcome::JsonOnly(code) => {
+        let result = match call(&mut client, &case.op, &case.test.input).await {
+            GrpcAnswer::JsonOnly(code) => {
                 let expected = case.test.error.as_deref();
                 if case.test.result == "invalid" && expected == Some(code.as_str()) {
                     json_only.push(id);
@@ -125,7 +47,8 @@ async fn every_vector_passes_through_grpc() {
                 }
                 Err(format!("the JSON reader refused the input ({code}), expected {expected:?}"))
             }
-            Outcome::Answer(answer) => corpus::check(case, &answer),
+            GrpcAnswer::Answer(answer) => corpus::check(case, &answer),
+            GrpcAnswer::Broken(why) => Err(why),
         };
         match (result, GRPC_GAPS.iter().find(|(gap, _)| *gap == id)) {
             (Ok(()), Some(_)) => stale.push(id),

@@ -27,6 +27,7 @@ use tonic::codegen::http;
 use tonic::transport::server::TcpIncoming;
 use tonic_health::ServingStatus;
 
+pub mod client;
 pub use error::{ERROR_DOMAIN, grpc_code, status};
 pub use service::Versor;
 
