@@ -21,7 +21,7 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use tower::{BoxError, ServiceBuilder};
 use tower_http::compression::CompressionLayer;
-use tower_http::compression::predicate::{Predicate, SizeAbove};
+use tower_http::compression::predicate::SizeAbove;
 use tower_http::request_id::{
     MakeRequestId, PropagateRequestIdLayer, RequestId, SetRequestIdLayer,
 };
@@ -169,8 +169,17 @@ macro_rules! handlers {
         }
 
         fn op_routes() -> Router<AppState> {
-            Router::new()
-                $(.route(concat!("/v1/", stringify!($name)), post(handlers::$name)))*
+            let mut router = Router::new();
+            $(
+                let route = post(handlers::$name);
+                let route = if large_response(stringify!($name)) {
+                    route.layer(compression())
+                } else {
+                    route
+                };
+                router = router.route(concat!("/v1/", stringify!($name)), route);
+            )*
+            router
         }
     };
 }
@@ -190,7 +199,7 @@ pub fn app(state: AppState) -> Router {
         .merge(ops)
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
-        .merge(openapi::routes())
+        .merge(openapi::routes().layer(compression()))
         .fallback(not_found)
         .with_state(state)
         .layer(
@@ -203,14 +212,25 @@ pub fn app(state: AppState) -> Router {
                             .get("x-request-id")
                             .and_then(|v| v.to_str().ok())
                             .unwrap_or("-");
-                        tracing::info_span!("http", method = %req.method(), path = %req.uri().path(), request_id = %id)
+                        // DEBUG: per-request spans and lines cost more than the math at these
+                        // request rates, so they are there when asked for (RUST_LOG=debug).
+                        tracing::debug_span!("http", method = %req.method(), path = %req.uri().path(), request_id = %id)
                     }),
                 )
-                .layer(PropagateRequestIdLayer::x_request_id())
-                .layer(CompressionLayer::new().compress_when(SizeAbove::new(1024).and(
-                    tower_http::compression::predicate::NotForContentType::GRPC,
-                ))),
+                .layer(PropagateRequestIdLayer::x_request_id()),
         )
+}
+
+/// Operations whose answers can be long (many items): only these pay for the compression
+/// layer, which costs a measurable share of a small request's time even when it compresses
+/// nothing.
+fn large_response(op: &str) -> bool {
+    op == "random" || ops::op_info(op).is_some_and(|o| o.family == ops::Family::Batch)
+}
+
+/// gzip (when the client accepts it) for responses over 1 KiB.
+fn compression() -> CompressionLayer<SizeAbove> {
+    CompressionLayer::new().compress_when(SizeAbove::new(1024))
 }
 
 /// Request ids are a process-wide counter: unique per server run, cheap, and readable in logs.

@@ -13,10 +13,16 @@ pub fn parse_json<T: DeserializeOwned>(body: &[u8]) -> Result<T> {
     if body.iter().find(|b| !b.is_ascii_whitespace()).is_some_and(|b| *b == b'[') {
         return Err(not_an_object());
     }
-    let mut de = serde_json::Deserializer::from_slice(body);
-    let value = serde_path_to_error::deserialize(&mut de).map_err(path_error)?;
-    de.end().map_err(|e| malformed(&e, None))?;
-    Ok(value)
+    // The fast path; only a body that fails is read again, to name the field that failed.
+    match serde_json::from_slice(body) {
+        Ok(value) => Ok(value),
+        Err(_) => {
+            let mut de = serde_json::Deserializer::from_slice(body);
+            let value = serde_path_to_error::deserialize(&mut de).map_err(path_error)?;
+            de.end().map_err(|e| malformed(&e, None))?;
+            Ok(value)
+        }
+    }
 }
 
 /// As [`parse_json`], from an already parsed JSON value.
