@@ -85,9 +85,9 @@ impl Rotation {
             return Err(Error::new(
                 ErrorCode::NotARotation,
                 format!(
-                    "det R = {} is not positive (a reflection); {}",
+                    "det R = {} is not positive (a reflection); max|RᵀR − I| = {}",
                     fmt_figure(det),
-                    figures()
+                    fmt_figure(err)
                 ),
             )
             .at("matrix"));
