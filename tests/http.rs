@@ -272,3 +272,88 @@ fn committed_openapi_yaml_is_what_the_code_generates() {
         "openapi.yaml is stale: regenerate it with `cargo run --release -- openapi > openapi.yaml`"
     );
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn long_answers_are_gzipped_when_asked_for() {
+    let server = Server::start(HttpConfig::default()).await;
+    let client = reqwest::Client::new();
+    let resp = client
+        .post(server.url("/v1/random"))
+        .header("accept-encoding", "gzip")
+        .json(&json!({"seed": 7, "count": 200}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), StatusCode::OK);
+    assert_eq!(resp.headers().get("content-encoding").and_then(|v| v.to_str().ok()), Some("gzip"));
+    let resp = client
+        .post(server.url("/v1/random"))
+        .json(&json!({"seed": 7, "count": 200}))
+        .send()
+        .await
+        .unwrap();
+    assert!(resp.headers().get("content-encoding").is_none(), "gzip only when accepted");
+    server.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn slow_requests_time_out_and_excess_load_is_shed() {
+    // A request timeout of 1 ms: a million random rotations cannot be produced and sent in it.
+    let server = Server::start(HttpConfig {
+        request_timeout: std::time::Duration::from_millis(1),
+        ..HttpConfig::default()
+    })
+    .await;
+    let client = reqwest::Client::new();
+    let resp = client
+        .post(server.url("/v1/random"))
+        .json(&json!({"seed": 1, "count": 1_000_000}))
+        .send()
+        .await
+        .unwrap();
+    let (status, code, _) = problem(resp).await;
+    assert_eq!((status, code.as_str()), (StatusCode::SERVICE_UNAVAILABLE, "timeout"));
+    server.stop().await;
+
+    // One request at a time: while a long one runs, the next is refused at once.
+    let server = Server::start(HttpConfig { max_concurrency: 1, ..HttpConfig::default() }).await;
+    let slow = {
+        let (client, url) = (client.clone(), server.url("/v1/random"));
+        tokio::spawn(async move {
+            client
+                .post(url)
+                .json(&json!({"seed": 1, "count": 2_000_000}))
+                .send()
+                .await
+                .unwrap()
+                .status()
+        })
+    };
+    // Give the long request a head start so that it, not a probe, holds the one slot.
+    tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+    let mut shed = None;
+    for _ in 0..200 {
+        tokio::time::sleep(std::time::Duration::from_millis(5)).await;
+        let resp = client
+            .post(server.url("/v1/norm"))
+            .json(&json!({"q": {"w": 1, "x": 0, "y": 0, "z": 0}}))
+            .send()
+            .await
+            .unwrap();
+        if resp.status() == StatusCode::SERVICE_UNAVAILABLE {
+            let retry =
+                resp.headers().get("retry-after").and_then(|v| v.to_str().ok()).map(String::from);
+            let (_, code, _) = problem(resp).await;
+            shed = Some((code, retry));
+            break;
+        }
+        if slow.is_finished() {
+            break;
+        }
+    }
+    assert_eq!(slow.await.unwrap(), StatusCode::OK);
+    let (code, retry) = shed.expect("a request beyond the concurrency limit was not shed");
+    assert_eq!(code, "overloaded");
+    assert_eq!(retry.as_deref(), Some("1"));
+    server.stop().await;
+}

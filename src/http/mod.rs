@@ -19,6 +19,7 @@ use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
+use tower::limit::GlobalConcurrencyLimitLayer;
 use tower::{BoxError, ServiceBuilder};
 use tower_http::compression::CompressionLayer;
 use tower_http::compression::predicate::SizeAbove;
@@ -192,7 +193,9 @@ pub fn app(state: AppState) -> Router {
         ServiceBuilder::new()
             .layer(HandleErrorLayer::new(middleware_error))
             .load_shed()
-            .concurrency_limit(config.max_concurrency)
+            // Global: `Router::layer` wraps each route separately, and a per-route semaphore
+            // would let every route have max_concurrency requests in flight.
+            .layer(GlobalConcurrencyLimitLayer::new(config.max_concurrency))
             .timeout(config.request_timeout),
     );
     Router::new()
