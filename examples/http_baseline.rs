@@ -4,6 +4,11 @@
 //! cost of everything versor does beyond moving bytes.
 
 use axum::Router;
+
+/// The same allocator as versor's binary, so the ratio compares the work, not the allocators.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use axum::body::Bytes;
 use axum::http::header;
 use axum::response::IntoResponse;
@@ -27,5 +32,10 @@ async fn main() -> std::io::Result<()> {
         .route("/v1/multiply", post(|b: Bytes| fixed(b, MULTIPLY)))
         .route("/v1/from_matrix", post(|b: Bytes| fixed(b, FROM_MATRIX)));
     let listener = tokio::net::TcpListener::bind(&addr).await?;
-    axum::serve(listener, app).await
+    // Ctrl-C ends it cleanly, so profilers (callgrind) get to write their output.
+    axum::serve(listener, app)
+        .with_graceful_shutdown(async {
+            let _ = tokio::signal::ctrl_c().await;
+        })
+        .await
 }
