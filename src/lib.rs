@@ -12,6 +12,8 @@
 //! - [`stats`]: the mean of rotations (Markley et al. 2007) and Wahba's problem
 //!   (`align_vectors`).
 //! - [`random`]: reproducible uniform rotations (SplitMix64 + Shoemake 1992).
+//! - [`batch`]: the batch engine (convert, rotate_vectors, compose over N items), SoA kernels
+//!   over faer views, split across cores when large.
 //! - `linalg` (private): the SVD and symmetric eigendecomposition, the only user of faer.
 //! - [`ops`]: the operation table, one validated function per operation of the contract.
 //!
@@ -21,6 +23,7 @@
 //! - [`http`]: the axum HTTP JSON front door and its OpenAPI document.
 //! - [`server`]: `run`, which serves the front doors until shutdown.
 
+pub mod batch;
 pub mod conformance;
 pub mod corpus;
 pub mod error;

@@ -1,0 +1,212 @@
+//! Every item of a batch is the single operation's answer, bit for bit: random rotations,
+//! half turns, tiny and huge magnitudes, across chunk and piece boundaries.
+
+use super::*;
+
+fn lcg(seed: &mut u64) -> f64 {
+    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    ((*seed >> 11) as f64) * (1.0 / (1u64 << 53) as f64) * 2.0 - 1.0
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+fn quaternions(n: usize) -> Vec<f64> {
+    let mut s = 7;
+    let mut out = Vec::with_capacity(4 * n);
+    for i in 0..n {
+        let mut q = [lcg(&mut s), lcg(&mut s), lcg(&mut s), lcg(&mut s)];
+        match i % 7 {
+            0 => q[0] = 0.0,                         // half turns
+            1 => q = q.map(|c| c * 1e-200),          // tiny
+            2 => q = q.map(|c| c * 1e200),           // huge
+            3 => q = [0.0, 0.0, q[2], q[3]],          // w = x = 0
+            _ => {}
+        }
+        out.extend_from_slice(&q);
+    }
+    out
+}
+
+#[test]
+fn quaternion_to_every_representation_and_back() {
+    let n = 3 * CHUNK + 17;
+    let qs = quaternions(n);
+    let seq: EulerSequence = "ZYX".parse().unwrap();
+    let reps = [
+        Representation::Quaternion(Layout::Wxyz),
+        Representation::Quaternion(Layout::Xyzw),
+        Representation::Matrix,
+        Representation::AxisAngle,
+        Representation::RotationVector,
+        Representation::Euler(seq),
+        Representation::Mrp,
+    ];
+    for degrees in [false, true] {
+        let opts = ConvertOptions { degrees, ..Default::default() };
+        for to in reps {
+            let from = Representation::Quaternion(Layout::Wxyz);
+            let got = convert(from, to, &qs, &opts).unwrap();
+            let w = to.width();
+            let mut expected = vec![0.0; n * w];
+            let mut locks = vec![];
+            for i in 0..n {
+                let r = item::from_item(from, &qs[4 * i..4 * i + 4], &opts).unwrap();
+                if item::to_item(to, r, degrees, &mut expected[w * i..w * i + w]) {
+                    locks.push(i);
+                }
+            }
+            assert_eq!(bits(&got.data), bits(&expected), "{to:?}");
+            assert_eq!(got.gimbal_lock, locks);
+            // and back to quaternions, as from_X of each item
+            for back in reps {
+                let b = convert(to, back, &got.data, &opts).unwrap();
+                let wb = back.width();
+                for i in (0..n).step_by(13) {
+                    let r = item::from_item(to, &got.data[w * i..w * i + w], &opts).unwrap();
+                    let mut e = vec![0.0; wb];
+                    item::to_item(back, r, degrees, &mut e);
+                    assert_eq!(bits(&b.data[wb * i..wb * i + wb]), bits(&e), "{to:?} → {back:?}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn matrices_validate_in_the_kernel_and_name_the_first_bad_item() {
+    let n = 2 * CHUNK + 5;
+    let qs = quaternions(n);
+    let m = convert(
+        Representation::Quaternion(Layout::Wxyz),
+        Representation::Matrix,
+        &qs,
+        &ConvertOptions::default(),
+    )
+    .unwrap()
+    .data;
+    let to = Representation::Quaternion(Layout::Wxyz);
+    let ok = convert(Representation::Matrix, to, &m, &ConvertOptions::default()).unwrap();
+    for i in 0..n {
+        let r = Rotation::from_matrix(
+            &[[m[9 * i], m[9 * i + 1], m[9 * i + 2]], [m[9 * i + 3], m[9 * i + 4], m[9 * i + 5]], [
+                m[9 * i + 6],
+                m[9 * i + 7],
+                m[9 * i + 8],
+            ]],
+            MatrixOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(bits(&ok.data[4 * i..4 * i + 4]), bits(&r.quaternion().to_wxyz()), "item {i}");
+    }
+    for (bad, code) in [
+        (f64::NAN, ErrorCode::NonFiniteInput),
+        (2.0, ErrorCode::NotARotation),
+        (1e300, ErrorCode::NotARotation),
+    ] {
+        let mut m2 = m.clone();
+        m2[9 * 300 + 4] = bad;
+        m2[9 * 400 + 1] = bad;
+        let e = convert(Representation::Matrix, to, &m2, &ConvertOptions::default()).unwrap_err();
+        assert_eq!(e.code, code);
+        assert!(e.message.starts_with("item 300: "), "{}", e.message);
+        assert_eq!(e.field.as_deref(), Some("data"));
+    }
+    // a reflection
+    let mut m3 = m.clone();
+    for k in 0..3 {
+        m3[9 * 7 + 6 + k] = -m3[9 * 7 + 6 + k];
+    }
+    let e = convert(Representation::Matrix, to, &m3, &ConvertOptions::default()).unwrap_err();
+    assert!(e.message.starts_with("item 7: ") && e.message.contains("det"), "{}", e.message);
+    // orthonormalize, per item through the SVD path
+    let opts = ConvertOptions {
+        matrix: MatrixOptions { orthonormalize: true, ..Default::default() },
+        ..Default::default()
+    };
+    let orth = convert(Representation::Matrix, to, &m, &opts).unwrap();
+    let r = item::from_item(Representation::Matrix, &m[9 * 5..9 * 6], &opts).unwrap();
+    assert_eq!(bits(&orth.data[20..24]), bits(&r.quaternion().to_wxyz()));
+}
+
+#[test]
+fn half_turns_stay_exact() {
+    // 10,000 matrices within 1e-9 of a half turn about random axes: Shepperd's selected
+    // candidate, not a copysign, so w ≥ 0 and the axis is right to rounding.
+    let mut s = 3;
+    let n = 10_000;
+    let mut m = Vec::with_capacity(9 * n);
+    let mut axes = Vec::new();
+    for _ in 0..n {
+        let a = [lcg(&mut s), lcg(&mut s), lcg(&mut s)];
+        let angle = std::f64::consts::PI - 1e-9 * lcg(&mut s).abs();
+        let r = Rotation::from_axis_angle(a, angle).unwrap();
+        axes.push(r);
+        for row in r.to_matrix() {
+            m.extend_from_slice(&row);
+        }
+    }
+    let q = convert(
+        Representation::Matrix,
+        Representation::Quaternion(Layout::Wxyz),
+        &m,
+        &ConvertOptions::default(),
+    )
+    .unwrap();
+    for (i, r) in axes.iter().enumerate() {
+        let e = r.quaternion().canonical().to_wxyz();
+        let g = &q.data[4 * i..4 * i + 4];
+        let d = (0..4).map(|k| (g[k] - e[k]).abs()).fold(0.0, f64::max);
+        assert!(d < 1e-15, "item {i}: {g:?} vs {e:?}");
+    }
+}
+
+#[test]
+fn rotate_and_compose_match_the_single_operations_with_broadcast() {
+    let n = 2 * CHUNK + 3;
+    let qs = quaternions(n);
+    let mut s = 11;
+    let mut vs: Vec<f64> = (0..3 * n).map(|_| lcg(&mut s)).collect();
+    vs[3 * 10..3 * 11].copy_from_slice(&[0.0, -0.0, 0.0]);
+    vs[3 * 11..3 * 12].copy_from_slice(&[1e300, -1e300, 1e-310]);
+    let got = rotate_vectors(&qs, Layout::Wxyz, &vs).unwrap();
+    for i in 0..n {
+        let r = item::rotate_item(Layout::Wxyz.read(qs[4 * i..4 * i + 4].try_into().unwrap()), &vs[3 * i..3 * i + 3]);
+        assert_eq!(bits(&got[3 * i..3 * i + 3]), bits(&r.unwrap()), "item {i}");
+    }
+    let one = rotate_vectors(&qs[..4], Layout::Xyzw, &vs).unwrap();
+    let q0 = Layout::Xyzw.read(qs[..4].try_into().unwrap());
+    assert_eq!(bits(&one[30..33]), bits(&item::rotate_item(q0, &vs[30..33]).unwrap()));
+    let c = compose(&qs, &qs[4..8], Layout::Wxyz).unwrap();
+    let b = Quaternion::from_wxyz(qs[4], qs[5], qs[6], qs[7]);
+    for i in 0..n {
+        let a = Quaternion::from_wxyz(qs[4 * i], qs[4 * i + 1], qs[4 * i + 2], qs[4 * i + 3]);
+        assert_eq!(bits(&c[4 * i..4 * i + 4]), bits(&a.mul(b).unwrap().to_wxyz()), "item {i}");
+    }
+    let e = compose(&qs[..8], &qs[..12], Layout::Wxyz).unwrap_err();
+    assert_eq!(e.code, ErrorCode::ShapeMismatch);
+    let mut bad = qs.clone();
+    bad[4 * 9] = f64::INFINITY;
+    let e = rotate_vectors(&bad, Layout::Wxyz, &vs).unwrap_err();
+    assert_eq!((e.code, e.field.as_deref()), (ErrorCode::InvalidQuaternion, Some("quaternions")));
+    assert!(e.message.starts_with("item 9: "));
+}
+
+#[test]
+fn large_batches_split_across_cores_with_the_same_answer() {
+    let n = PAR_MIN_ITEMS + 3 * CHUNK + 1;
+    let qs = quaternions(n);
+    let to = Representation::Matrix;
+    let from = Representation::Quaternion(Layout::Wxyz);
+    let opts = ConvertOptions::default();
+    let par = convert(from, to, &qs, &opts).unwrap();
+    let mut seq = vec![0.0; 9 * n];
+    convert_into(from, to, &qs, &mut seq, &opts, false).unwrap();
+    assert_eq!(bits(&par.data), bits(&seq));
+    let mut m = par.data.clone();
+    m[9 * (n - 5)] = f64::NAN;
+    m[9 * (n / 2)] = 7.0;
+    let e = convert(to, from, &m, &opts).unwrap_err();
+    assert!(e.message.starts_with(&format!("item {}: ", n / 2)), "{}", e.message);
+}
