@@ -368,6 +368,167 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/compose:
+    post:
+      tags:
+      - batch
+      summary: Many Hamilton products aᵢ·bᵢ at once
+      operationId: compose
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/ComposeRequest'
+            examples:
+              compose/random-1:
+                summary: 1 random products
+                value:
+                  a:
+                  - 0.9763881898149305
+                  - -0.09675412544549633
+                  - 0.16920758004701497
+                  - -0.0931318251396038
+                  b:
+                  - 0.14429429026532495
+                  - 0.610369892663769
+                  - -0.7625330336137921
+                  - -0.15865410355295773
+              compose/random-3:
+                summary: 3 random products
+                value:
+                  a:
+                  - 0.699079188391569
+                  - -0.10894796685138981
+                  - -0.6489421104446039
+                  - 0.2798084454916209
+                  - 0.25881117591116526
+                  - 0.5052371372114817
+                  - 0.6514752830125882
+                  - 0.5033211360846023
+                  - 0.17756488085176994
+                  - -0.4218713616747497
+                  - -0.3822781629316433
+                  - 0.8027195484304573
+                  b:
+                  - 0.8537299387056922
+                  - 0.1139814833472384
+                  - 0.4929531059686187
+                  - -0.12308797068531904
+                  - -0.0256989802190765
+                  - -0.8946961120429275
+                  - -0.42905229948106904
+                  - 0.12154239515895565
+                  - 0.03704704474002942
+                  - -0.09301037302990052
+                  - 0.05390963733196894
+                  - 0.9935141357764391
+              compose/shape-count:
+                summary: 2 and 3 items → shape_mismatch
+                value:
+                  a:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  b:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+              compose/shape-width:
+                summary: 5 numbers → shape_mismatch
+                value:
+                  a:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  - 1.0
+                  b:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ComposeResponse'
+              examples:
+                compose/random-1:
+                  summary: 1 random products
+                  value:
+                    quaternions:
+                    - 0.31419366912965946
+                    - 0.4841353166776949
+                    - -0.7923078618455073
+                    - -0.1978473792650053
+                compose/random-3:
+                  summary: 3 random products
+                  value:
+                    quaternions:
+                    - 0.9635819661990217
+                    - -0.07138553300656325
+                    - -0.19092525341757832
+                    - 0.17309375407804314
+                    - 0.6637246308503768
+                    - 0.05059152506261269
+                    - -0.639512975911303
+                    - 0.38462093759367744
+                    - -0.8095648999409901
+                    - -0.45521754142193877
+                    - 0.3398840987895567
+                    - 0.14785283952400508
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Too large (`batch_too_large`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                compose/shape-count:
+                  summary: 2 and 3 items → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
+                compose/shape-width:
+                  summary: 5 numbers → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
   /v1/conjugate:
     post:
       tags:
@@ -467,6 +628,212 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/convert:
+    post:
+      tags:
+      - batch
+      summary: Convert many rotations between any two representations
+      operationId: convert
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/ConvertRequest'
+            examples:
+              convert/quaternion-to-matrix:
+                summary: quaternion -> matrix, 5 random rotations
+                value:
+                  data:
+                  - 0.3377863008790907
+                  - -0.0900403006839656
+                  - 0.8824798092593187
+                  - 0.31467847946880334
+                  - 0.4476826679758539
+                  - 0.820717069875126
+                  - 0.11957219195990923
+                  - -0.33422479100077435
+                  - 0.2765228558806978
+                  - 0.9208247014527534
+                  - -0.0415738208055279
+                  - 0.27182456988591064
+                  - 0.5003794316662202
+                  - 0.11029904962174902
+                  - -0.5547208777167292
+                  - 0.6555450341838546
+                  - 0.5575651473679067
+                  - -0.038505276845269824
+                  - 0.5582864461163405
+                  - 0.6131514447332405
+                  from: quaternion
+                  to: matrix
+              convert/quaternion-to-quaternion:
+                summary: quaternion -> quaternion, 5 random rotations
+                value:
+                  data:
+                  - 0.5966720452411844
+                  - -0.24960492803165568
+                  - -0.7053115644877586
+                  - -0.2901989788573426
+                  - 0.5023029001920047
+                  - 0.8454032149599982
+                  - -0.17156709385012162
+                  - -0.05958131336101566
+                  - 0.2175365865104699
+                  - -0.14957637444025407
+                  - 0.7488587172401415
+                  - -0.6078777536249632
+                  - 0.17203409801373448
+                  - 0.08564895891652158
+                  - -0.9079547792803567
+                  - 0.3724065570570363
+                  - 0.5946294077503366
+                  - 0.45849045482642065
+                  - 0.30542878961918674
+                  - -0.5855899800571255
+                  from: quaternion
+                  to: quaternion
+              convert/shape-matrix-10:
+                summary: 10 numbers are not whole matrices → shape_mismatch
+                value:
+                  data:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  - 1.0
+                  - 1.0
+                  from: matrix
+                  to: quaternion
+              convert/shape-quaternion-3:
+                summary: 3 numbers are not a quaternion → shape_mismatch
+                value:
+                  data:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  from: quaternion
+                  to: matrix
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ConvertResponse'
+              examples:
+                convert/quaternion-to-matrix:
+                  summary: quaternion -> matrix, 5 random rotations
+                  value:
+                    data:
+                    - -0.755586318382323
+                    - -0.37150565383852324
+                    - 0.5395116909200932
+                    - 0.0536706643455726
+                    - 0.7857403976238859
+                    - 0.6162235692754395
+                    - -0.6528466705606698
+                    - 0.4945660488831284
+                    - -0.5737557389952447
+                    - 0.7479925599807826
+                    - 0.4955231703255633
+                    - -0.4415471864748977
+                    - -0.10298341423003203
+                    - -0.5705654394078479
+                    - -0.8147695967246539
+                    - -0.6556687781242302
+                    - 0.6549136332554333
+                    - -0.37574803574902005
+                    - 0.848766041259939
+                    - -0.22689581498978964
+                    - 0.4776133335073996
+                    - 0.07376701046378767
+                    - -0.8436134551984253
+                    - -0.5318597243403657
+                    - 0.5235977801434674
+                    - 0.4866565805044595
+                    - -0.6992930267638451
+                    - -0.4749090880358588
+                    - -0.7784128745080554
+                    - -0.4105298465410953
+                    - 0.5336721320380647
+                    - 0.11618965561885584
+                    - -0.837671785016732
+                    - 0.6997538235600398
+                    - -0.616906281964512
+                    - 0.36023773495544115
+                    - -0.37527690019134713
+                    - -0.7267376996164113
+                    - 0.5753429969496634
+                    - 0.6407498029497253
+                    - 0.24512529895321822
+                    - 0.727566682739791
+                    - -0.6697812614597858
+                    - 0.6416898813050913
+                    - 0.37366717547571116
+                convert/quaternion-to-quaternion:
+                  summary: quaternion -> quaternion, 5 random rotations
+                  value:
+                    data:
+                    - 0.5966720452411844
+                    - -0.24960492803165568
+                    - -0.7053115644877586
+                    - -0.2901989788573426
+                    - 0.5023029001920047
+                    - 0.8454032149599982
+                    - -0.17156709385012162
+                    - -0.05958131336101566
+                    - 0.2175365865104699
+                    - -0.14957637444025407
+                    - 0.7488587172401415
+                    - -0.6078777536249632
+                    - 0.17203409801373448
+                    - 0.08564895891652158
+                    - -0.9079547792803566
+                    - 0.3724065570570363
+                    - 0.5946294077503366
+                    - 0.4584904548264206
+                    - 0.30542878961918674
+                    - -0.5855899800571255
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Too large (`batch_too_large`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                convert/shape-matrix-10:
+                  summary: 10 numbers are not whole matrices → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
+                convert/shape-quaternion-3:
+                  summary: 3 numbers are not a quaternion → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
   /v1/divide_left:
     post:
       tags:
@@ -2473,6 +2840,143 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/rotate_vectors:
+    post:
+      tags:
+      - batch
+      summary: Rotate many vectors (N by N, or all by one)
+      operationId: rotate_vectors
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/RotateVectorsRequest'
+            examples:
+              rotate_vectors/random-1:
+                summary: 1 random rotations and vectors
+                value:
+                  quaternions:
+                  - 0.016780128305428084
+                  - 0.1156055875210596
+                  - 0.1966173181529628
+                  - -0.9734964846522562
+                  vectors:
+                  - -0.4894693770149372
+                  - -0.9821434770236759
+                  - 0.6031213221440106
+              rotate_vectors/random-2:
+                summary: 2 random rotations and vectors
+                value:
+                  quaternions:
+                  - 0.9379000962378649
+                  - -0.15826814414496845
+                  - -0.250987494023793
+                  - 0.17972167890816024
+                  - 0.05409477957346932
+                  - 0.4570569282359954
+                  - 0.8454718220857762
+                  - -0.27083226771072083
+                  vectors:
+                  - 0.263527811998562
+                  - 0.5508304341933816
+                  - 0.3513906454277127
+                  - 0.5492880146486876
+                  - -0.7337928188906346
+                  - 0.3444087889427976
+              rotate_vectors/shape-count:
+                summary: 2 quaternions, 3 vectors → shape_mismatch
+                value:
+                  quaternions:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  vectors:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 1.0
+                  - 0.0
+                  - 0.0
+              rotate_vectors/shape-width:
+                summary: a vector of 2 → shape_mismatch
+                value:
+                  quaternions:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  vectors:
+                  - 1.0
+                  - 0.0
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/RotateVectorsResponse'
+              examples:
+                rotate_vectors/random-1:
+                  summary: 1 random rotations and vectors
+                  value:
+                    vectors:
+                    - 0.2676019880488432
+                    - 0.66617190614581
+                    - 1.0259364391494488
+                rotate_vectors/random-2:
+                  summary: 2 random rotations and vectors
+                  value:
+                    vectors:
+                    - -0.11405876674347165
+                    - 0.6700487092667925
+                    - 0.1853693220664815
+                    - -0.9589602753424236
+                    - -0.08589529543562913
+                    - -0.178336273737045
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Too large (`batch_too_large`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                rotate_vectors/shape-count:
+                  summary: 2 quaternions, 3 vectors → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
+                rotate_vectors/shape-width:
+                  summary: a vector of 2 → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
   /v1/slerp:
     post:
       tags:
@@ -3303,6 +3807,104 @@ components:
           type: number
           format: double
           description: In [0, π] (or [0, 180] with `degrees`).
+    ComposeRequest:
+      type: object
+      required:
+      - a
+      - b
+      properties:
+        a:
+          type: array
+          items:
+            type: number
+            format: double
+          description: Flat quaternions (4 numbers each, in `layout` order).
+        b:
+          type: array
+          items:
+            type: number
+            format: double
+        layout:
+          $ref: '#/components/schemas/WireLayout'
+      additionalProperties: false
+    ComposeResponse:
+      type: object
+      required:
+      - quaternions
+      properties:
+        quaternions:
+          type: array
+          items:
+            type: number
+            format: double
+          description: aᵢ·bᵢ (Hamilton, not normalised), flat, in `layout` order.
+    ConvertRequest:
+      type: object
+      required:
+      - from
+      - to
+      - data
+      properties:
+        from:
+          $ref: '#/components/schemas/RepresentationName'
+        to:
+          $ref: '#/components/schemas/RepresentationName'
+        data:
+          type: array
+          items:
+            type: number
+            format: double
+          description: 'The items, flat: `width(from)` numbers each.'
+        layout:
+          $ref: '#/components/schemas/WireLayout'
+          description: Quaternion order of the input (and of the output unless `to_layout`), default "wxyz".
+        to_layout:
+          oneOf:
+          - $ref: '#/components/schemas/WireLayout'
+            description: Quaternion order of the output, default `layout`.
+          - type: 'null'
+        seq:
+          type:
+          - string
+          - 'null'
+          description: The Euler sequence of the input (and of the output unless `to_seq`).
+          pattern: ^([XYZ]{3}|[xyz]{3})$
+        to_seq:
+          type:
+          - string
+          - 'null'
+          description: The Euler sequence of the output, default `seq`.
+          pattern: ^([XYZ]{3}|[xyz]{3})$
+        degrees:
+          type: boolean
+          description: Angles (Euler, axis-angle, rotation vector) in degrees, in and out.
+        orthonormalize:
+          type: boolean
+          description: 'Matrices: use the nearest rotation (SVD polar factor) of each.'
+        tolerance:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: 'Matrices: the largest accepted max|RᵀR − I|, default 1e-6.'
+      additionalProperties: false
+    ConvertResponse:
+      type: object
+      required:
+      - data
+      properties:
+        data:
+          type: array
+          items:
+            type: number
+            format: double
+          description: 'The items, flat: `width(to)` numbers each.'
+        gimbal_lock:
+          type: array
+          items:
+            type: integer
+            minimum: 0
+          description: Indices of the items whose Euler angles are in gimbal lock; absent when none is.
     DotResponse:
       type: object
       required:
@@ -3598,6 +4200,38 @@ components:
           $ref: '#/components/schemas/Vector3'
           description: The vector [x, y, z] to rotate.
       additionalProperties: false
+    RotateVectorsRequest:
+      type: object
+      required:
+      - quaternions
+      - vectors
+      properties:
+        quaternions:
+          type: array
+          items:
+            type: number
+            format: double
+          description: Flat quaternions (4 numbers each, in `layout` order), used as rotations.
+        vectors:
+          type: array
+          items:
+            type: number
+            format: double
+          description: Flat vectors, 3 numbers each.
+        layout:
+          $ref: '#/components/schemas/WireLayout'
+      additionalProperties: false
+    RotateVectorsResponse:
+      type: object
+      required:
+      - vectors
+      properties:
+        vectors:
+          type: array
+          items:
+            type: number
+            format: double
+          description: R(qᵢ) vᵢ, flat.
     RotationVectorResponse:
       type: object
       required:

@@ -148,6 +148,8 @@ fn judge(rule: &str, tol: f64, case: &Case, exp: &Value, got: &Value) -> Result<
         "axis_angle" => axis_angle_rule(exp, got, tol),
         "align_single" => align_single_rule(case, exp, got, tol),
         "haar_statistics" => haar_rule(exp, got, tol),
+        "rotation_items" => rotation_items_rule(exp, got, tol),
+        "euler_items" => euler_items_rule(case, exp, got, tol),
         _ => Err(format!("unknown rule {rule:?}")),
     }
 }
@@ -301,6 +303,76 @@ fn euler_rule(case: &Case, exp: &Value, got: &Value, tol: f64) -> Result<(), Str
         }
     }
     compare(&rest_e, &rest_g, tol, "$")
+}
+
+/// The numbers of a batch response's `field`, checked finite, in groups of `w`.
+fn flat_items(v: &Value, field: &str, w: usize) -> Result<Vec<Vec<f64>>, String> {
+    let a = v.get(field).and_then(Value::as_array).ok_or(format!("no list {field} in {v}"))?;
+    let nums: Vec<f64> = a
+        .iter()
+        .map(|x| x.as_f64().filter(|x| x.is_finite()).ok_or(format!("not a finite number: {x}")))
+        .collect::<Result<_, _>>()?;
+    if nums.len() % w != 0 {
+        return Err(format!("{field}: {} numbers are not items of {w}", nums.len()));
+    }
+    Ok(nums.chunks(w).map(<[f64]>::to_vec).collect())
+}
+
+fn same_keys(exp: &Value, got: &Value) -> Result<(), String> {
+    let keys = |v: &Value| v.as_object().map(|o| o.keys().cloned().collect::<Vec<_>>());
+    if keys(exp) == keys(got) { Ok(()) } else { Err(format!("keys differ: {got}")) }
+}
+
+/// Batch quaternions (`data`, 4 numbers per item) each equal to expected up to its sign.
+fn rotation_items_rule(exp: &Value, got: &Value, tol: f64) -> Result<(), String> {
+    same_keys(exp, got)?;
+    let (e, g) = (flat_items(exp, "data", 4)?, flat_items(got, "data", 4)?);
+    if e.len() != g.len() {
+        return Err(format!("{} items instead of {}", g.len(), e.len()));
+    }
+    for (i, (e, g)) in e.iter().zip(&g).enumerate() {
+        let q = |v: &[f64]| [v[0], v[1], v[2], v[3]];
+        same_rotation(q(e), q(g), tol).map_err(|why| format!("item {i}: {why}"))?;
+    }
+    Ok(())
+}
+
+/// Batch Euler angles (`data`, 3 per item, sequence `to_seq` or `seq`): each item the same
+/// rotation as expected and in range; `gimbal_lock` (absent = empty) equal.
+fn euler_items_rule(case: &Case, exp: &Value, got: &Value, tol: f64) -> Result<(), String> {
+    same_keys(exp, got)?;
+    let input = &case.test.input;
+    let seq = input
+        .get("to_seq")
+        .or_else(|| input.get("seq"))
+        .and_then(Value::as_str)
+        .ok_or("input has no seq")?;
+    let degrees = input.get("degrees").and_then(Value::as_bool).unwrap_or(false);
+    let unit = if degrees { 180.0 / std::f64::consts::PI } else { 1.0 };
+    let (e, g) = (flat_items(exp, "data", 3)?, flat_items(got, "data", 3)?);
+    if e.len() != g.len() {
+        return Err(format!("{} items instead of {}", g.len(), e.len()));
+    }
+    let b = seq.as_bytes();
+    let proper = b.len() == 3 && b[0].eq_ignore_ascii_case(&b[2]);
+    let (pi, half) = (std::f64::consts::PI * unit, std::f64::consts::FRAC_PI_2 * unit);
+    let (lo, hi) = if proper { (0.0, pi) } else { (-half, half) };
+    let slack = tol * unit;
+    for (i, (e, g)) in e.iter().zip(&g).enumerate() {
+        for (k, (a, (lo, hi))) in g.iter().zip([(-pi, pi), (lo, hi), (-pi, pi)]).enumerate() {
+            if *a < lo - slack || *a > hi + slack {
+                return Err(format!("item {i}: angle {k} = {a} is outside [{lo}, {hi}]"));
+            }
+        }
+        let rad = |v: &[f64]| [v[0] / unit, v[1] / unit, v[2] / unit];
+        same_rotation(euler_to_quaternion(seq, rad(e))?, euler_to_quaternion(seq, rad(g))?, tol)
+            .map_err(|why| format!("item {i}: {why}"))?;
+    }
+    let locks = |v: &Value| v.get("gimbal_lock").cloned().unwrap_or(Value::Array(vec![]));
+    if locks(exp) != locks(got) {
+        return Err(format!("gimbal_lock {} instead of {}", locks(got), locks(exp)));
+    }
+    Ok(())
 }
 
 fn axis_angle_rule(exp: &Value, got: &Value, tol: f64) -> Result<(), String> {

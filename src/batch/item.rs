@@ -29,7 +29,11 @@ fn angle_out(x: f64, degrees: bool) -> f64 {
 
 /// `from_X` of one item (`c` holds its `width()` numbers): the rotation, or the single
 /// operation's error.
-pub(crate) fn from_item(from: Representation, c: &[f64], opts: &ConvertOptions) -> Result<Rotation> {
+pub(crate) fn from_item(
+    from: Representation,
+    c: &[f64],
+    opts: &ConvertOptions,
+) -> Result<Rotation> {
     match from {
         Representation::Quaternion(layout) => Rotation::new(layout.read([c[0], c[1], c[2], c[3]])),
         Representation::Matrix => {
@@ -65,7 +69,9 @@ pub(crate) fn from_item(from: Representation, c: &[f64], opts: &ConvertOptions) 
 /// angles in gimbal lock.
 pub(crate) fn to_item(to: Representation, r: Rotation, degrees: bool, out: &mut [f64]) -> bool {
     match to {
-        Representation::Quaternion(layout) => out[..4].copy_from_slice(&layout.write(r.quaternion())),
+        Representation::Quaternion(layout) => {
+            out[..4].copy_from_slice(&layout.write(r.quaternion()))
+        }
         Representation::Matrix => {
             let m = r.to_matrix();
             for (i, row) in m.iter().enumerate() {
@@ -93,14 +99,20 @@ pub(crate) fn to_item(to: Representation, r: Rotation, degrees: bool, out: &mut 
 
 /// `rotate_vector` of one pair: the quaternion as a rotation, the vector finite, then
 /// [`Rotation::rotate`].
-pub(crate) fn rotate_item(q: Quaternion, v: &[f64]) -> std::result::Result<Vec3, (Error, &'static str)> {
+pub(crate) fn rotate_item(
+    q: Quaternion,
+    v: &[f64],
+) -> std::result::Result<Vec3, (Error, &'static str)> {
     let r = Rotation::new(q).map_err(|e| (e, "quaternions"))?;
     let v = finite3(v).map_err(|e| (e, "vectors"))?;
     r.rotate(v).map_err(|e| (e, "vectors"))
 }
 
 /// `multiply` of one pair: both finite, then the scaled Hamilton product.
-pub(crate) fn compose_item(a: Quaternion, b: Quaternion) -> std::result::Result<Quaternion, (Error, &'static str)> {
+pub(crate) fn compose_item(
+    a: Quaternion,
+    b: Quaternion,
+) -> std::result::Result<Quaternion, (Error, &'static str)> {
     if !a.is_finite() {
         return Err((non_finite_q(), "a"));
     }

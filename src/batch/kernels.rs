@@ -74,7 +74,12 @@ fn canonical(a: f64, b: f64, c: f64, d: f64) -> [f64; 4] {
 /// does, half turns included (no copysign: near 180° the signs of the small components would
 /// be rounding noise).
 #[inline(always)]
-pub(super) fn matrix_to_quaternion(m: [&[f64]; 9], tol: f64, q: [&mut [f64]; 4], slow: &mut [bool]) {
+pub(super) fn matrix_to_quaternion(
+    m: [&[f64]; 9],
+    tol: f64,
+    q: [&mut [f64]; 4],
+    slow: &mut [bool],
+) {
     let [qw, qx, qy, qz] = q;
     let n = qw.len();
     let (qx, qy, qz, slow) = (&mut qx[..n], &mut qy[..n], &mut qz[..n], &mut slow[..n]);
@@ -202,11 +207,7 @@ pub(super) fn rotate(q: [&[f64]; 4], v: [&mut [f64]; 3], slow: &mut [bool]) {
             2.0 * (u[2] * p[0] - u[0] * p[2]),
             2.0 * (u[0] * p[1] - u[1] * p[0]),
         ];
-        let ut = [
-            u[1] * t[2] - u[2] * t[1],
-            u[2] * t[0] - u[0] * t[2],
-            u[0] * t[1] - u[1] * t[0],
-        ];
+        let ut = [u[1] * t[2] - u[2] * t[1], u[2] * t[0] - u[0] * t[2], u[0] * t[1] - u[1] * t[0]];
         let up = pow2(e);
         let r = [0, 1, 2].map(|k| (p[k] + w[i] * t[k] + ut[k]) * up);
         ok &= r[0].is_finite() & r[1].is_finite() & r[2].is_finite();

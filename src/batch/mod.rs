@@ -285,11 +285,8 @@ fn run_pieces<T: Send>(
     }
     // Collected in order first: rayon's own Result collection may return any error, not the
     // first item's.
-    let results: Vec<Result<T>> = output
-        .par_chunks_mut(per * width)
-        .enumerate()
-        .map(|(k, o)| block(o, k * per))
-        .collect();
+    let results: Vec<Result<T>> =
+        output.par_chunks_mut(per * width).enumerate().map(|(k, o)| block(o, k * per)).collect();
     results.into_iter().collect()
 }
 
@@ -528,9 +525,7 @@ pub fn compose_into(
     let nb = shape("b", b.len(), 4)?;
     let n = broadcast(na, nb, ("a", "b"))?;
     assert_eq!(out.len(), 4 * n, "output buffer of the wrong length");
-    run_pieces(n, parallel, out, 4, |o, base| {
-        compose_block(a, na, b, nb, layout, o, base)
-    })?;
+    run_pieces(n, parallel, out, 4, |o, base| compose_block(a, na, b, nb, layout, o, base))?;
     Ok(())
 }
 

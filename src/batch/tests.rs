@@ -18,10 +18,10 @@ fn quaternions(n: usize) -> Vec<f64> {
     for i in 0..n {
         let mut q = [lcg(&mut s), lcg(&mut s), lcg(&mut s), lcg(&mut s)];
         match i % 7 {
-            0 => q[0] = 0.0,                         // half turns
-            1 => q = q.map(|c| c * 1e-200),          // tiny
-            2 => q = q.map(|c| c * 1e200),           // huge
-            3 => q = [0.0, 0.0, q[2], q[3]],          // w = x = 0
+            0 => q[0] = 0.0,                 // half turns
+            1 => q = q.map(|c| c * 1e-200),  // tiny
+            2 => q = q.map(|c| c * 1e200),   // huge
+            3 => q = [0.0, 0.0, q[2], q[3]], // w = x = 0
             _ => {}
         }
         out.extend_from_slice(&q);
@@ -90,11 +90,11 @@ fn matrices_validate_in_the_kernel_and_name_the_first_bad_item() {
     let ok = convert(Representation::Matrix, to, &m, &ConvertOptions::default()).unwrap();
     for i in 0..n {
         let r = Rotation::from_matrix(
-            &[[m[9 * i], m[9 * i + 1], m[9 * i + 2]], [m[9 * i + 3], m[9 * i + 4], m[9 * i + 5]], [
-                m[9 * i + 6],
-                m[9 * i + 7],
-                m[9 * i + 8],
-            ]],
+            &[
+                [m[9 * i], m[9 * i + 1], m[9 * i + 2]],
+                [m[9 * i + 3], m[9 * i + 4], m[9 * i + 5]],
+                [m[9 * i + 6], m[9 * i + 7], m[9 * i + 8]],
+            ],
             MatrixOptions::default(),
         )
         .unwrap();
@@ -172,7 +172,10 @@ fn rotate_and_compose_match_the_single_operations_with_broadcast() {
     vs[3 * 11..3 * 12].copy_from_slice(&[1e300, -1e300, 1e-310]);
     let got = rotate_vectors(&qs, Layout::Wxyz, &vs).unwrap();
     for i in 0..n {
-        let r = item::rotate_item(Layout::Wxyz.read(qs[4 * i..4 * i + 4].try_into().unwrap()), &vs[3 * i..3 * i + 3]);
+        let r = item::rotate_item(
+            Layout::Wxyz.read(qs[4 * i..4 * i + 4].try_into().unwrap()),
+            &vs[3 * i..3 * i + 3],
+        );
         assert_eq!(bits(&got[3 * i..3 * i + 3]), bits(&r.unwrap()), "item {i}");
     }
     let one = rotate_vectors(&qs[..4], Layout::Xyzw, &vs).unwrap();

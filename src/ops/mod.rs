@@ -6,6 +6,7 @@
 //! `POST /v1/{op}` and the gRPC method (PascalCase). [`for_each_op!`] lists them all; the
 //! front doors and [`call_json`] expand it, so an operation added here appears everywhere.
 
+pub mod batch;
 pub mod json;
 pub mod wire;
 
@@ -19,6 +20,10 @@ use crate::quaternion::Quaternion;
 use crate::rotation::{Mat3, Rotation, Vec3};
 use wire::{AllFinite, WireQuaternion, mat3, num, num_list_opt, num_opt, vec3, vec3_list};
 
+pub use batch::{
+    ComposeRequest, ComposeResponse, ConvertRequest, ConvertResponse, RotateVectorsRequest,
+    RotateVectorsResponse, compose, convert, rotate_vectors,
+};
 pub use json::{call_json, parse_json};
 
 /// Limits that protect the service. They live in the core so that both front doors enforce the
@@ -105,6 +110,9 @@ macro_rules! for_each_op {
             (to_euler, ToEuler, ToEulerRequest, EulerResponse, Conversion, "Quaternion to Euler angles"),
             (from_mrp, FromMrp, FromMrpRequest, QuaternionResponse, Conversion, "Modified Rodrigues parameters to quaternion"),
             (to_mrp, ToMrp, QuaternionRequest, MrpResponse, Conversion, "Quaternion to modified Rodrigues parameters"),
+            (convert, Convert, ConvertRequest, ConvertResponse, Batch, "Convert many rotations between any two representations"),
+            (rotate_vectors, RotateVectors, RotateVectorsRequest, RotateVectorsResponse, Batch, "Rotate many vectors (N by N, or all by one)"),
+            (compose, Compose, ComposeRequest, ComposeResponse, Batch, "Many Hamilton products aᵢ·bᵢ at once"),
         }
     };
 }

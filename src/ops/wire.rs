@@ -71,6 +71,10 @@ pub(crate) fn num_list_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec
     Option::<NumList>::deserialize(d).map(|l| l.map(|l| l.0))
 }
 
+pub(crate) fn num_list<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    NumList::deserialize(d).map(|l| l.0)
+}
+
 /// A flat list of numbers read straight into a `Vec<f64>`: batches are long, so no per-item
 /// wrapper allocation or second copy.
 struct NumList(Vec<f64>);

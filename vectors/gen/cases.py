@@ -1143,3 +1143,18 @@ def c_lecture():
         lec(f"to-euler-qb-{seq}-degrees", "to_euler", {"q": QB, "seq": seq, "degrees": True},
             {"angles": ang, "gimbal_lock": False}, f"Euler {seq} of qb in degrees: {ang}")
     return L
+
+
+def c_convert():
+    import batch
+    return batch.c_convert()
+
+
+def c_rotate_vectors():
+    import batch
+    return batch.c_rotate_vectors()
+
+
+def c_compose():
+    import batch
+    return batch.c_compose()

@@ -558,3 +558,19 @@ def e_to_mrp(p, flags):
     m2 = [c * mp.tan(ang / 4) for c in axis]
     assert mpq.maxdiff(mrp, m2) < mpq.EPS_CHECK
     return {"mrp": Vd(mrp)}, "abs", 8 * U
+
+
+# ------------------------------------------------------------------ batch (batch.py)
+def e_convert(p, flags):
+    import batch
+    return batch.e_convert(p, flags)
+
+
+def e_rotate_vectors(p, flags):
+    import batch
+    return batch.e_rotate_vectors(p, flags)
+
+
+def e_compose(p, flags):
+    import batch
+    return batch.e_compose(p, flags)

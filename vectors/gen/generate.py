@@ -87,6 +87,9 @@ FLAGS = {
     "BadWeights": "A negative weight, or all weights zero.",
     "InvalidAxis": "A zero axis or vector where a direction is needed.",
     "BadSequence": "Not one of the 24 Euler sequences.",
+    "Layout": "Flat quaternions in an explicit \"layout\" (\"wxyz\" or \"xyzw\"), or \"to_layout\".",
+    "Broadcast": "One quaternion (or vector) for N of the other operand.",
+    "GimbalLock": "Some items are Euler angles in gimbal lock: their indices are in gimbal_lock.",
     "BatchTooLarge": "More items than the service's limit (default 10,000,000).",
 }
 for k, v in scipy_check.REASONS.items():
@@ -97,6 +100,8 @@ HEADERS = {
     "rotation": "Rotations: every quaternion is normalised first; zero, subnormal-only or "
                 "non-finite ones are invalid_quaternion.",
     "conversion": "Conversions between rotation representations (docs/conventions.md).",
+    "batch": "Batches: flat arrays of N items; each item is exactly the single operation's answer "
+             "(convert: to_Y(from_X(item)); rotate_vectors: rotate_vector; compose: multiply).",
 }
 
 

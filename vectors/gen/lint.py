@@ -40,6 +40,11 @@ def shape_ok(t, v):
         return isinstance(v, list) and len(v) == 3 and all(shape_ok("V", r) for r in v)
     if t == "listQ":
         return isinstance(v, list) and all(shape_ok("Q", q) for q in v)
+    if t == "listnum":
+        return isinstance(v, list) and all(num(c) for c in v)
+    if t == "listint":
+        return isinstance(v, list) and v and all(isinstance(c, int) and not isinstance(c, bool)
+                                                 and c >= 0 for c in v)
     if t == "liststr":
         return isinstance(v, list) and v and all(isinstance(s, str) for s in v)
     return False

@@ -7,7 +7,8 @@ exactly this.
 
 import math
 
-RULES = ("abs", "rel", "rotation", "euler", "axis_angle", "align_single", "haar_statistics")
+RULES = ("abs", "rel", "rotation", "euler", "axis_angle", "align_single", "haar_statistics",
+         "rotation_items", "euler_items")
 GIMBAL_THRESHOLD = 1e-7
 
 
@@ -128,6 +129,39 @@ def unit(v):
     return [c / n for c in s]
 
 
+def euler_seq(inp):
+    """The output sequence of a convert request: to_seq, else seq."""
+    return inp.get("to_seq", inp.get("seq"))
+
+
+def groups(xs, w):
+    return [xs[i:i + w] for i in range(0, len(xs), w)]
+
+
+def items_max_diff(rule, exp, got, inp):
+    """The largest per-item difference under a batch rule (quaternions up to sign)."""
+    if rule == "rotation_items":
+        pairs = zip(groups(exp["data"], 4), groups(got["data"], 4))
+    else:
+        deg = bool(inp.get("degrees", False))
+        seq = euler_seq(inp)
+        pairs = ((euler_to_quat(seq, e, deg), euler_to_quat(seq, g, deg))
+                 for e, g in zip(groups(exp["data"], 3), groups(got["data"], 3)))
+    return max((up_to_sign(e, g) for e, g in pairs), default=0.0)
+
+
+def check_euler_range(seq, angles, deg, tol, path):
+    unit_ = 180 / math.pi if deg else 1.0
+    pi = math.pi * unit_
+    slack = tol * unit_
+    a1, a2, a3 = angles
+    proper = seq[0].lower() == seq[2].lower()
+    lo, hi = (0.0, pi) if proper else (-pi / 2, pi / 2)
+    for name, a, l, h in (("first", a1, -pi, pi), ("second", a2, lo, hi), ("third", a3, -pi, pi)):
+        if not (l - slack <= a <= h + slack):
+            raise Mismatch(f"{path}: {name} angle {a!r} outside [{l}, {h}]")
+
+
 # ------------------------------------------------------------ the rules
 def check(test, got):
     """None if `got` (a response body) passes `test` (a valid vector), else the reason."""
@@ -209,6 +243,29 @@ def _check(test, got):
                 raise Mismatch(f"$.quaternion: R(q) b[{i}] = {rb} is not a[{i}]/|a| = {ah} "
                                f"(diff {d:.3g} > {tol:.3g})")
         cmp_rest(exp, got, tol, {"quaternion"})
+    elif rule == "rotation_items":
+        _keys(exp, got)
+        list(same_structure(exp["data"], got["data"], "$.data"))
+        for i, (e, g) in enumerate(zip(groups(exp["data"], 4), groups(got["data"], 4))):
+            d = up_to_sign(e, g)
+            if not d <= tol:
+                raise Mismatch(f"$.data item {i}: got {g}, expected ±{e}, diff {d:.3g} > {tol:.3g}")
+        cmp_rest(exp, got, tol, {"data"})
+    elif rule == "euler_items":
+        _keys(exp, got)
+        list(same_structure(exp["data"], got["data"], "$.data"))
+        deg = bool(inp.get("degrees", False))
+        seq = euler_seq(inp)
+        for i, (e, g) in enumerate(zip(groups(exp["data"], 3), groups(got["data"], 3))):
+            d = up_to_sign(euler_to_quat(seq, e, deg), euler_to_quat(seq, g, deg))
+            if not d <= tol:
+                raise Mismatch(f"$.data item {i}: {g} is not the rotation of {e} "
+                               f"(quaternion diff {d:.3g} > {tol:.3g})")
+            check_euler_range(seq, g, deg, tol, f"$.data item {i}")
+        if exp.get("gimbal_lock", []) != got.get("gimbal_lock", []):
+            raise Mismatch(f"$.gimbal_lock: got {got.get('gimbal_lock')!r}, expected "
+                           f"{exp.get('gimbal_lock')!r}")
+        cmp_rest(exp, got, tol, {"data", "gimbal_lock"})
     elif rule == "haar_statistics":
         _keys({"quaternions": 0}, got)
         qs = got["quaternions"]

@@ -49,6 +49,9 @@ def rot(q):
 
 def scipy_body(op, p, expected):
     """scipy's answer in versor's response shape, or None if scipy has no such operation."""
+    if op in ("convert", "rotate_vectors", "compose"):
+        import batch
+        return batch.scipy_body(op, p, expected)
     if op == "normalize":
         return {"quaternion": qd(rot(p["q"]).as_quat())}
     if op == "inverse" and is_unit(p["q"]):
@@ -161,6 +164,8 @@ def compare(op, body, expected, rule, tol, flags):
             crule = "rotation"  # scipy's composition keeps no particular sign
         if op == "align_vectors" and "NonUniqueAlignment" in flags:
             crule = "align_single"
+        if op == "convert" and rule == "abs" and body["to"] == "quaternion":
+            crule = "rotation_items"  # scipy keeps no particular sign
         test = {"rule": crule, "tol": tol, "expected": expected, "input": body, "flags": flags}
         why = rules.check(test, got)
         md = max_diff(expected, got, crule in ("rotation", "align_single") or rule == "euler")
@@ -168,6 +173,8 @@ def compare(op, body, expected, rule, tol, flags):
             ge = rules.euler_to_quat(body["seq"], expected["angles"], body.get("degrees", False))
             gg = rules.euler_to_quat(body["seq"], got["angles"], body.get("degrees", False))
             md = rules.up_to_sign(ge, gg)
+        if crule in ("rotation_items", "euler_items"):
+            md = rules.items_max_diff(crule, expected, got, body)
         if rule == "axis_angle" or crule == "align_single":
             md = md if why is None else md
         if why is None:

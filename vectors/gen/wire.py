@@ -61,6 +61,10 @@ OPS = {
     "to_mrp": ("conversion", ALGEBRA1, {}, ("q",), {"mrp": "V"}),
 }
 
+import batch  # noqa: E402
+
+OPS.update(batch.WIRE)
+
 SPECIAL = {"NaN": math.nan, "Infinity": math.inf, "-Infinity": -math.inf}
 U64_MAX = 2**64 - 1
 
@@ -87,6 +91,14 @@ def parse_value(t, x, where):
     if t == "bool":
         if not isinstance(x, bool):
             bad(f"{where}: not a boolean")
+        return x
+    if t == "repr":
+        if x not in batch.REPRS:
+            bad(f"{where}: not a representation")
+        return x
+    if t == "layout":
+        if x not in batch.LAYOUTS:
+            bad(f"{where}: not a layout")
         return x
     if t == "seq":
         if not isinstance(x, str):
@@ -137,7 +149,7 @@ def parse(op, body):
             bad(f"missing field {k!r}")
     p = {k: parse_value(t, body[k], k) for k, t in {**req, **opt}.items() if k in body}
     for k in list(req) + list(opt):
-        if k in p and nonfinite(p[k]):
+        if k in p and nonfinite(p[k]) and not (OPS[op][0] == "batch" and k in batch.PER_ITEM):
             if k in rotq:
                 raise Refused("invalid_quaternion", f"{k}: non-finite")
             if k == "tolerance":

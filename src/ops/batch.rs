@@ -1,0 +1,213 @@
+//! The batch family of the contract: `convert`, `rotate_vectors`, `compose`. Flat arrays of
+//! numbers in, flat arrays out; the work is done by [`crate::batch`], whose every item is the
+//! answer of the single operation.
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use super::wire::{AllFinite, num_list, num_opt};
+use super::{Limits, finished, matrix_options};
+use crate::batch::{self, ConvertOptions, Representation};
+use crate::error::{Error, ErrorCode, Result};
+use crate::euler::EulerSequence;
+use crate::quaternion::Layout;
+
+/// The order of the four numbers of each quaternion in a flat array.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum WireLayout {
+    /// `[w, x, y, z]` (the default).
+    #[default]
+    Wxyz,
+    /// `[x, y, z, w]`: scipy, ROS, Eigen's storage.
+    Xyzw,
+}
+
+impl From<WireLayout> for Layout {
+    fn from(l: WireLayout) -> Layout {
+        match l {
+            WireLayout::Wxyz => Layout::Wxyz,
+            WireLayout::Xyzw => Layout::Xyzw,
+        }
+    }
+}
+
+/// A rotation representation; its numbers per item are given beside each.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum RepresentationName {
+    /// 4: in `layout` order (default w, x, y, z).
+    Quaternion,
+    /// 9: row-major.
+    Matrix,
+    /// 4: axis x, y, z, then the angle.
+    AxisAngle,
+    /// 3: axis · angle.
+    RotationVector,
+    /// 3: angles in the order of `seq` (`to_seq` for the output).
+    Euler,
+    /// 3: modified Rodrigues parameters.
+    Mrp,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ConvertRequest {
+    pub from: RepresentationName,
+    pub to: RepresentationName,
+    /// The items, flat: `width(from)` numbers each.
+    #[serde(deserialize_with = "num_list")]
+    pub data: Vec<f64>,
+    /// Quaternion order of the input (and of the output unless `to_layout`), default "wxyz".
+    #[serde(default)]
+    pub layout: WireLayout,
+    /// Quaternion order of the output, default `layout`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub to_layout: Option<WireLayout>,
+    /// The Euler sequence of the input (and of the output unless `to_seq`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(pattern = "^([XYZ]{3}|[xyz]{3})$")]
+    pub seq: Option<String>,
+    /// The Euler sequence of the output, default `seq`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(pattern = "^([XYZ]{3}|[xyz]{3})$")]
+    pub to_seq: Option<String>,
+    /// Angles (Euler, axis-angle, rotation vector) in degrees, in and out.
+    #[serde(default)]
+    pub degrees: bool,
+    /// Matrices: use the nearest rotation (SVD polar factor) of each.
+    #[serde(default)]
+    pub orthonormalize: bool,
+    /// Matrices: the largest accepted max|RᵀR − I|, default 1e-6.
+    #[serde(default, deserialize_with = "num_opt", skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct ConvertResponse {
+    /// The items, flat: `width(to)` numbers each.
+    pub data: Vec<f64>,
+    /// Indices of the items whose Euler angles are in gimbal lock; absent when none is.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gimbal_lock: Vec<usize>,
+}
+
+impl AllFinite for ConvertResponse {
+    fn all_finite(&self) -> bool {
+        self.data.iter().all(|x| x.is_finite())
+    }
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RotateVectorsRequest {
+    /// Flat quaternions (4 numbers each, in `layout` order), used as rotations.
+    #[serde(deserialize_with = "num_list")]
+    pub quaternions: Vec<f64>,
+    /// Flat vectors, 3 numbers each.
+    #[serde(deserialize_with = "num_list")]
+    pub vectors: Vec<f64>,
+    #[serde(default)]
+    pub layout: WireLayout,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct RotateVectorsResponse {
+    /// R(qᵢ) vᵢ, flat.
+    pub vectors: Vec<f64>,
+}
+
+impl AllFinite for RotateVectorsResponse {
+    fn all_finite(&self) -> bool {
+        self.vectors.iter().all(|x| x.is_finite())
+    }
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ComposeRequest {
+    /// Flat quaternions (4 numbers each, in `layout` order).
+    #[serde(deserialize_with = "num_list")]
+    pub a: Vec<f64>,
+    #[serde(deserialize_with = "num_list")]
+    pub b: Vec<f64>,
+    #[serde(default)]
+    pub layout: WireLayout,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct ComposeResponse {
+    /// aᵢ·bᵢ (Hamilton, not normalised), flat, in `layout` order.
+    pub quaternions: Vec<f64>,
+}
+
+impl AllFinite for ComposeResponse {
+    fn all_finite(&self) -> bool {
+        self.quaternions.iter().all(|x| x.is_finite())
+    }
+}
+
+fn sequence(s: Option<&str>, field: &str, side: &str) -> Result<EulerSequence> {
+    let s = s.ok_or_else(|| {
+        Error::new(
+            ErrorCode::MalformedRequest,
+            format!("`seq` is required when {side} is \"euler\""),
+        )
+        .at(field)
+    })?;
+    s.parse::<EulerSequence>().map_err(|e: Error| {
+        let mut e = e;
+        e.field = Some(field.to_owned());
+        e
+    })
+}
+
+fn representation(
+    name: RepresentationName,
+    layout: WireLayout,
+    seq: Option<&str>,
+    seq_field: &str,
+    side: &str,
+) -> Result<Representation> {
+    Ok(match name {
+        RepresentationName::Quaternion => Representation::Quaternion(layout.into()),
+        RepresentationName::Matrix => Representation::Matrix,
+        RepresentationName::AxisAngle => Representation::AxisAngle,
+        RepresentationName::RotationVector => Representation::RotationVector,
+        RepresentationName::Euler => Representation::Euler(sequence(seq, seq_field, side)?),
+        RepresentationName::Mrp => Representation::Mrp,
+    })
+}
+
+fn items(len: usize, width: usize, limits: &Limits, field: &str) -> Result<()> {
+    limits.check(len / width, field)
+}
+
+pub fn convert(req: ConvertRequest, limits: &Limits) -> Result<ConvertResponse> {
+    let from = representation(req.from, req.layout, req.seq.as_deref(), "seq", "`from`")?;
+    let to_seq = req.to_seq.as_deref().or(req.seq.as_deref());
+    let to_seq_field = if req.to_seq.is_some() { "to_seq" } else { "seq" };
+    let to_layout = req.to_layout.unwrap_or(req.layout);
+    let to = representation(req.to, to_layout, to_seq, to_seq_field, "`to`")?;
+    items(req.data.len(), from.width(), limits, "data")?;
+    let opts = ConvertOptions {
+        degrees: req.degrees,
+        matrix: matrix_options(req.orthonormalize, req.tolerance)?,
+    };
+    let out = batch::convert(from, to, &req.data, &opts)?;
+    finished(ConvertResponse { data: out.data, gimbal_lock: out.gimbal_lock })
+}
+
+pub fn rotate_vectors(req: RotateVectorsRequest, limits: &Limits) -> Result<RotateVectorsResponse> {
+    items(req.quaternions.len(), 4, limits, "quaternions")?;
+    items(req.vectors.len(), 3, limits, "vectors")?;
+    let vectors = batch::rotate_vectors(&req.quaternions, req.layout.into(), &req.vectors)?;
+    finished(RotateVectorsResponse { vectors })
+}
+
+pub fn compose(req: ComposeRequest, limits: &Limits) -> Result<ComposeResponse> {
+    items(req.a.len(), 4, limits, "a")?;
+    items(req.b.len(), 4, limits, "b")?;
+    let quaternions = batch::compose(&req.a, &req.b, req.layout.into())?;
+    finished(ComposeResponse { quaternions })
+}
