@@ -4188,6 +4188,16 @@ components:
           description: How many rotations, default 1.
           minimum: 1
       additionalProperties: false
+    RepresentationName:
+      type: string
+      description: A rotation representation; its numbers per item are given beside each.
+      enum:
+      - quaternion
+      - matrix
+      - axis_angle
+      - rotation_vector
+      - euler
+      - mrp
     RotateVectorRequest:
       type: object
       required:
@@ -4279,6 +4289,12 @@ components:
       properties:
         vector:
           $ref: '#/components/schemas/Vector3'
+    WireLayout:
+      type: string
+      description: The order of the four numbers of each quaternion in a flat array.
+      enum:
+      - wxyz
+      - xyzw
 tags:
 - name: algebra
 - name: rotation

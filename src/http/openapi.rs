@@ -74,7 +74,9 @@ macro_rules! spec {
         fn components() -> ComponentsBuilder {
             let mut c = ComponentsBuilder::new()
                 .schema_from::<Problem>()
-                .schema_from::<ops::wire::WireQuaternion>();
+                .schema_from::<ops::wire::WireQuaternion>()
+                .schema_from::<ops::batch::RepresentationName>()
+                .schema_from::<ops::batch::WireLayout>();
             $( c = c.schema_from::<ops::$req>().schema_from::<ops::$resp>(); )*
             c
         }
