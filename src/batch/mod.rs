@@ -128,11 +128,13 @@ macro_rules! multiversion {
 }
 
 /// Column slices of a SoA chunk (faer views over our own buffers, column-major, no padding).
+#[inline(always)]
 fn cols<const W: usize>(m: MatRef<'_, f64>) -> [&[f64]; W] {
     let m = m.try_as_col_major().expect("column-major chunk");
     std::array::from_fn(|j| m.col(j).try_as_col_major().expect("contiguous column").as_slice())
 }
 
+#[inline(always)]
 fn cols_mut<const W: usize>(m: MatMut<'_, f64>) -> [&mut [f64]; W] {
     let mut rest = Some(m);
     std::array::from_fn(|_| {
@@ -147,10 +149,13 @@ fn cols_mut<const W: usize>(m: MatMut<'_, f64>) -> [&mut [f64]; W] {
 #[inline(always)]
 fn load<const W: usize>(src: &[f64], dst: MatMut<'_, f64>, perm: [usize; W]) {
     let n = src.len() / W;
-    let c = cols_mut::<W>(dst);
-    for (i, item) in src.chunks_exact(W).enumerate().take(n) {
-        for j in 0..W {
-            c[perm[j]][i] = item[j];
+    let mut c = cols_mut::<W>(dst).map(Some);
+    let mut c: [&mut [f64]; W] = perm.map(|p| c[p].take().expect("a permutation"));
+    for j in 0..W {
+        // A strided gather per column: each pass is a simple loop LLVM unrolls.
+        let col = &mut c[j][..n];
+        for (x, item) in col.iter_mut().zip(src.chunks_exact(W)) {
+            *x = item[j];
         }
     }
 }
@@ -159,9 +164,12 @@ fn load<const W: usize>(src: &[f64], dst: MatMut<'_, f64>, perm: [usize; W]) {
 #[inline(always)]
 fn store<const W: usize>(src: MatRef<'_, f64>, dst: &mut [f64], perm: [usize; W]) {
     let c = cols::<W>(src);
-    for (i, item) in dst.chunks_exact_mut(W).enumerate() {
-        for j in 0..W {
-            item[j] = c[perm[j]][i];
+    let c: [&[f64]; W] = perm.map(|p| c[p]);
+    let n = dst.len() / W;
+    for j in 0..W {
+        let col = &c[j][..n];
+        for (item, x) in dst.chunks_exact_mut(W).zip(col) {
+            item[j] = *x;
         }
     }
 }

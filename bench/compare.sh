@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Every benchmark of the batch engine in one go (docs/performance.md):
+#   1. the core (benches/batch.rs, divan): versor single-thread and on all cores, and the
+#      data-movement floor, N = 1e3 … 1e7;
+#   2. scipy.spatial.transform.Rotation on the same conversions (bench/scipy_bench.py);
+#   3. end to end: 1e6 matrices through POST /v1/convert over HTTP JSON, beside scipy
+#      in-process (bench/http_e2e.py); the server is started here with --max-body-bytes raised
+#      to 512 MiB (the default 64 MiB is below the ~170 MB body of 1e6 matrices);
+#   4. (slot) gRPC end to end: the gRPC front door is being built on branch grpc.
+# then prints the tables with the ratios (bench/report.py).
+#
+#   bench/compare.sh            SAMPLES=15 by default (divan samples per benchmark)
+#
+# Do not run it while other builds are busy (pgrep rustc): the timings would be garbage.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$ROOT/target}
+PY=${PY:-$ROOT/.venv/bin/python}
+SAMPLES=${SAMPLES:-15}
+E2E_N=${E2E_N:-1000000}
+if [ ! -x "$PY" ]; then
+    python3 -m venv .venv && .venv/bin/pip install -q -r vectors/gen/requirements.txt
+fi
+cargo build -q --release --bin versor
+cargo bench -q --bench batch --no-run
+busy=$(pgrep -c rustc || true)
+if [ "${busy:-0}" -gt 0 ]; then
+    echo "warning: $busy rustc processes are running: the timings are not trustworthy" >&2
+fi
+OUT=$(mktemp -d)
+echo "# machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores, $(free -g | awk '/Mem/{print $2}') GiB" >&2
+echo "# 1/3 core benchmarks (divan, $SAMPLES samples each)" >&2
+cargo bench -q --bench batch -- --sample-count "$SAMPLES" --min-time 0 --max-time 3 > "$OUT/divan.txt"
+echo "# 2/3 scipy" >&2
+(unset OPENBLAS_CORETYPE OPENBLAS_L2_SIZE; "$PY" bench/scipy_bench.py > "$OUT/scipy.txt")
+echo "# 3/3 end to end over HTTP ($E2E_N matrices)" >&2
+PORT=${PORT:-18977}
+"$CARGO_TARGET_DIR/release/versor" serve --http-addr "127.0.0.1:$PORT" \
+    --max-body-bytes 536870912 --request-timeout-secs 120 > "$OUT/server.log" 2>&1 &
+SERVER=$!
+trap 'kill $SERVER 2>/dev/null || true' EXIT
+for _ in $(seq 50); do
+    curl -sf "http://127.0.0.1:$PORT/healthz" > /dev/null && break
+    sleep 0.2
+done
+(unset OPENBLAS_CORETYPE OPENBLAS_L2_SIZE; "$PY" bench/http_e2e.py "http://127.0.0.1:$PORT" "$E2E_N" > "$OUT/e2e.txt")
+kill $SERVER
+# gRPC end to end: slot for the grpc branch (same 1e6 matrices through versor.v1.Versor/Convert).
+"$PY" bench/report.py "$OUT"
+echo "# raw outputs in $OUT" >&2
