@@ -312,7 +312,7 @@ fn flat_items(v: &Value, field: &str, w: usize) -> Result<Vec<Vec<f64>>, String>
         .iter()
         .map(|x| x.as_f64().filter(|x| x.is_finite()).ok_or(format!("not a finite number: {x}")))
         .collect::<Result<_, _>>()?;
-    if nums.len() % w != 0 {
+    if !nums.len().is_multiple_of(w) {
         return Err(format!("{field}: {} numbers are not items of {w}", nums.len()));
     }
     Ok(nums.chunks(w).map(<[f64]>::to_vec).collect())

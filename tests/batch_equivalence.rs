@@ -14,6 +14,12 @@ use versor::ops::{self, Limits};
 /// (docs/performance.md). Empty: every item is bit-identical.
 const EXPLAINED: &[(&str, &str)] = &[];
 
+/// The data fields of a batch request, by name.
+type Fields = Vec<(&'static str, Vec<Value>)>;
+
+/// A valid vector in a group: id, request without data, data, the single answer, its lock.
+type Member = (String, Value, Fields, Vec<f64>, bool);
+
 const OPS: &[&str] = &[
     "from_matrix",
     "to_matrix",
@@ -51,10 +57,7 @@ fn flat_matrix(m: &Value) -> Option<Vec<Value>> {
 
 /// The batch request of one single-op input as (batch op, request without the data, the data
 /// fields), or None when the input cannot be expressed (a malformed single request).
-fn batch_of(
-    op: &str,
-    input: &Value,
-) -> Option<(&'static str, Value, Vec<(&'static str, Vec<Value>)>)> {
+fn batch_of(op: &str, input: &Value) -> Option<(&'static str, Value, Fields)> {
     let o = input.as_object()?;
     let opt = |k: &str| o.get(k).cloned();
     let allowed: &[&str] = match op {
@@ -135,9 +138,7 @@ fn single_as_item(op: &str, resp: &Value) -> (Vec<f64>, bool) {
     let q = |v: &Value| ["w", "x", "y", "z"].iter().map(|k| num(&v[*k])).collect::<Vec<_>>();
     let v3 = |v: &Value| v.as_array().expect("a list").iter().map(num).collect::<Vec<_>>();
     match op {
-        "to_matrix" => {
-            (resp["matrix"].as_array().unwrap().iter().flat_map(|r| v3(r)).collect(), false)
-        }
+        "to_matrix" => (resp["matrix"].as_array().unwrap().iter().flat_map(&v3).collect(), false),
         "to_euler" => (v3(&resp["angles"]), resp["gimbal_lock"].as_bool().unwrap()),
         "to_axis_angle" => {
             let mut a = v3(&resp["axis"]);
@@ -178,10 +179,7 @@ fn every_single_vector_gives_the_same_bits_through_the_batch_path() {
     let mut failures = Vec::new();
     let (mut compared, mut skipped) = (0, 0);
     // valid inputs grouped by batch op and options, for the batches of many
-    let mut groups: std::collections::BTreeMap<
-        String,
-        Vec<(String, Value, Vec<(&str, Vec<Value>)>, Vec<f64>, bool)>,
-    > = Default::default();
+    let mut groups: std::collections::BTreeMap<String, Vec<Member>> = Default::default();
     for case in cases.iter().filter(|c| OPS.contains(&c.op.as_str())) {
         let id = case.test.id.clone();
         let Some((bop, base, fields)) = batch_of(&case.op, &case.test.input) else {

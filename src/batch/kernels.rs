@@ -197,7 +197,7 @@ pub(super) fn rotate(q: [&[f64]; 4], v: [&mut [f64]; 3], slow: &mut [bool]) {
         let finite = c[0].is_finite() & c[1].is_finite() & c[2].is_finite();
         let m = 0.0_f64.max(c[0].abs()).max(c[1].abs()).max(c[2].abs());
         let e = exponent(m);
-        let mut ok = finite & (m >= f64::MIN_POSITIVE) & (e >= -1000) & (e <= 1000);
+        let mut ok = finite & (m >= f64::MIN_POSITIVE) & (-1000..=1000).contains(&e);
         let e = if ok { e } else { 0 };
         let down = pow2(-e);
         let p = c.map(|v| v * down);
@@ -240,10 +240,8 @@ pub(super) fn compose(a: [&mut [f64]; 4], b: [&[f64]; 4], slow: &mut [bool]) {
         let mut ok = finite
             & (ma >= f64::MIN_POSITIVE)
             & (mb >= f64::MIN_POSITIVE)
-            & (ea >= -500)
-            & (ea <= 500)
-            & (eb >= -500)
-            & (eb <= 500);
+            & (-500..=500).contains(&ea)
+            & (-500..=500).contains(&eb);
         let (ea, eb) = if ok { (ea, eb) } else { (0, 0) };
         let (sa, sb) = (pow2(-ea), pow2(-eb));
         let p = qa.map(|c| c * sa);

@@ -88,7 +88,7 @@ fn item_error(i: usize, e: Error, field: &str) -> Error {
 }
 
 fn shape(field: &str, len: usize, width: usize) -> Result<usize> {
-    if len % width == 0 {
+    if len.is_multiple_of(width) {
         return Ok(len / width);
     }
     Err(Error::new(
@@ -150,7 +150,7 @@ fn cols_mut<const W: usize>(m: MatMut<'_, f64>) -> [&mut [f64]; W] {
 fn load<const W: usize>(src: &[f64], dst: MatMut<'_, f64>, perm: [usize; W]) {
     let n = src.len() / W;
     let mut c = cols_mut::<W>(dst).map(Some);
-    let mut c: [&mut [f64]; W] = perm.map(|p| c[p].take().expect("a permutation"));
+    let c: [&mut [f64]; W] = perm.map(|p| c[p].take().expect("a permutation"));
     for j in 0..W {
         // A strided gather per column: each pass is a simple loop LLVM unrolls.
         let col = &mut c[j][..n];
