@@ -14,7 +14,8 @@
 //! - [`random`]: reproducible uniform rotations (SplitMix64 + Shoemake 1992).
 //! - [`batch`]: the batch engine (convert, rotate_vectors, compose over N items), SoA kernels
 //!   over faer views, split across cores when large.
-//! - `linalg` (private): the SVD and symmetric eigendecomposition, the only user of faer.
+//! - `linalg` (private): the SVD and symmetric eigendecomposition; with [`batch`], the only
+//!   users of faer.
 //! - [`ops`]: the operation table, one validated function per operation of the contract.
 //!
 //! Around it:

@@ -1,4 +1,4 @@
-//! The small dense decompositions the core needs, and the only module that talks to faer:
+//! The small dense decompositions the core needs (with `batch`, the only users of faer):
 //! the SVD of a 3×3 (the nearest rotation for `from_matrix` with `orthonormalize`, and Wahba's
 //! problem in `align_vectors`) and the self-adjoint eigendecomposition of a 4×4 (Markley's
 //! quaternion mean).
