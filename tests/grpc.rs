@@ -168,11 +168,74 @@ async fn message_over_the_limit_is_resource_exhausted() {
 }
 
 #[tokio::test]
-async fn batch_rpcs_answer_unimplemented_until_the_batch_engine_lands() {
+async fn convert_packed_doubles_both_ways() {
     let server = Server::start(GrpcConfig::default()).await;
     let mut client = server.client().await;
-    let st = client.convert(pb::ConvertRequest::default()).await.expect_err("no batch engine");
-    assert_eq!(st.code(), Code::Unimplemented);
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    // 90° about x, then the identity, as matrices → quaternions in xyzw order.
+    let data = vec![
+        1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0, //
+        1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0,
+    ];
+    let resp = client
+        .convert(pb::ConvertRequest {
+            from: pb::Representation::Matrix.into(),
+            to: pb::Representation::Quaternion.into(),
+            data,
+            to_layout: Some(pb::Layout::Xyzw.into()),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let want = [h, 0.0, 0.0, h, 0.0, 0.0, 0.0, 1.0];
+    for (g, w) in resp.data.iter().zip(want) {
+        assert!((g - w).abs() <= 1e-15, "got {:?}, want {want:?}", resp.data);
+    }
+    assert_eq!(resp.data.len(), 8);
+    assert!(resp.gimbal_lock.is_empty());
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn convert_unspecified_representation_is_malformed_request() {
+    let server = Server::start(GrpcConfig::default()).await;
+    let mut client = server.client().await;
+    let st = client.convert(pb::ConvertRequest::default()).await.expect_err("from is required");
+    assert_eq!(st.code(), Code::InvalidArgument);
+    assert_eq!(st.get_details_error_info().unwrap().reason, "malformed_request");
+    assert_eq!(st.get_details_bad_request().unwrap().field_violations[0].field, "from");
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn large_batches_go_through_the_blocking_pool_with_the_same_answer() {
+    let server = Server::start(GrpcConfig::default()).await;
+    let mut client = server.client().await;
+    // 40,000 products (1.25 MiB): above the blocking threshold and the parallel threshold.
+    let n = 40_000;
+    let a: Vec<f64> = (0..4 * n).map(|i| f64::from(i % 7) - 3.0).collect();
+    let b = vec![0.0, 1.0, 0.0, 0.0];
+    let resp = client
+        .compose(pb::ComposeRequest { a: a.clone(), b: b.clone(), layout: 0 })
+        .await
+        .unwrap()
+        .into_inner();
+    let want = versor::ops::compose(
+        versor::ops::ComposeRequest { a, b, layout: Default::default() },
+        &versor::ops::Limits::default(),
+    )
+    .unwrap();
+    assert_eq!(resp.quaternions, want.quaternions);
+    let st = client
+        .rotate_vectors(pb::RotateVectorsRequest {
+            quaternions: vec![1.0, 0.0, 0.0, 0.0, 0.0],
+            vectors: vec![1.0, 2.0, 3.0],
+            layout: 0,
+        })
+        .await
+        .expect_err("5 numbers are not whole quaternions");
+    assert_eq!(st.get_details_error_info().unwrap().reason, "shape_mismatch");
     server.stop().await;
 }
 

@@ -56,7 +56,9 @@ macro_rules! client_dispatch {
                             Ok(req) => req,
                             Err(e) => return GrpcAnswer::JsonOnly(e.code.as_str().to_string()),
                         };
-                        match client.$name(pb::[<$pascal Request>]::from(req)).await {
+                        // `<_ as From>` spelled out: prost gives ConvertRequest a getter named `from`.
+                        let message = <pb::[<$pascal Request>] as From<ops::$req>>::from(req);
+                        match client.$name(message).await {
                             Ok(resp) => match ops::$resp::try_from(resp.into_inner()) {
                                 Ok(r) => json_answer(r),
                                 Err(e) => GrpcAnswer::Broken(format!("bad response message: {e:?}")),

@@ -12,6 +12,7 @@
 //! proto3 cannot tell an empty repeated field from an absent one, so empty `weights` means absent.
 
 use crate::error::{Error, ErrorCode, Result};
+use crate::ops::batch::{RepresentationName, WireLayout};
 use crate::ops::wire::WireQuaternion;
 use crate::ops::{
     AlignVectorsRequest, AlignVectorsResponse, AngleResponse, AngularDistanceRequest,
@@ -20,6 +21,10 @@ use crate::ops::{
     MeanResponse, MrpResponse, NormResponse, PairRequest, PowerRequest, QuaternionDegreesRequest,
     QuaternionRequest, QuaternionResponse, QuaternionsResponse, RandomRequest, RotateVectorRequest,
     RotationVectorResponse, SlerpRequest, ToEulerRequest, VectorResponse,
+};
+use crate::ops::{
+    ComposeRequest, ComposeResponse, ConvertRequest, ConvertResponse, RotateVectorsRequest,
+    RotateVectorsResponse,
 };
 use crate::rotation::{Mat3, Vec3};
 
@@ -601,6 +606,176 @@ impl TryFrom<pb::ToMrpResponse> for MrpResponse {
     }
 }
 
+// ---------------------------------------------------------------------------------------------
+// Batch: flat packed doubles move through untouched (no copy); the enums map one to one, and
+// an enum number the proto does not define is `malformed_request`, as an unknown JSON name is.
+
+fn representation(value: i32, field: &str) -> Result<RepresentationName> {
+    use pb::Representation as P;
+    let name = match P::try_from(value) {
+        Ok(P::Quaternion) => RepresentationName::Quaternion,
+        Ok(P::Matrix) => RepresentationName::Matrix,
+        Ok(P::AxisAngle) => RepresentationName::AxisAngle,
+        Ok(P::RotationVector) => RepresentationName::RotationVector,
+        Ok(P::Euler) => RepresentationName::Euler,
+        Ok(P::Mrp) => RepresentationName::Mrp,
+        Ok(P::Unspecified) => {
+            return Err(Error::new(
+                ErrorCode::MalformedRequest,
+                format!("`{field}` is required (REPRESENTATION_UNSPECIFIED)"),
+            )
+            .at(field));
+        }
+        Err(_) => {
+            return Err(Error::new(
+                ErrorCode::MalformedRequest,
+                format!("unknown representation {value} in `{field}`"),
+            )
+            .at(field));
+        }
+    };
+    Ok(name)
+}
+
+impl From<RepresentationName> for pb::Representation {
+    fn from(r: RepresentationName) -> Self {
+        match r {
+            RepresentationName::Quaternion => pb::Representation::Quaternion,
+            RepresentationName::Matrix => pb::Representation::Matrix,
+            RepresentationName::AxisAngle => pb::Representation::AxisAngle,
+            RepresentationName::RotationVector => pb::Representation::RotationVector,
+            RepresentationName::Euler => pb::Representation::Euler,
+            RepresentationName::Mrp => pb::Representation::Mrp,
+        }
+    }
+}
+
+/// `LAYOUT_UNSPECIFIED` is the default order, wxyz (the proto says so).
+fn layout(value: i32, field: &str) -> Result<WireLayout> {
+    match pb::Layout::try_from(value) {
+        Ok(pb::Layout::Unspecified | pb::Layout::Wxyz) => Ok(WireLayout::Wxyz),
+        Ok(pb::Layout::Xyzw) => Ok(WireLayout::Xyzw),
+        Err(_) => Err(Error::new(
+            ErrorCode::MalformedRequest,
+            format!("unknown layout {value} in `{field}`"),
+        )
+        .at(field)),
+    }
+}
+
+impl From<WireLayout> for pb::Layout {
+    fn from(l: WireLayout) -> Self {
+        match l {
+            WireLayout::Wxyz => pb::Layout::Wxyz,
+            WireLayout::Xyzw => pb::Layout::Xyzw,
+        }
+    }
+}
+
+fn layout_number(l: WireLayout) -> i32 {
+    pb::Layout::from(l).into()
+}
+
+impl TryFrom<pb::ConvertRequest> for ConvertRequest {
+    type Error = Error;
+    fn try_from(r: pb::ConvertRequest) -> Result<Self> {
+        Ok(ConvertRequest {
+            from: representation(r.from, "from")?,
+            to: representation(r.to, "to")?,
+            data: r.data,
+            layout: layout(r.layout, "layout")?,
+            to_layout: r.to_layout.map(|l| layout(l, "to_layout")).transpose()?,
+            seq: r.seq,
+            to_seq: r.to_seq,
+            degrees: r.degrees.unwrap_or(false),
+            orthonormalize: r.orthonormalize.unwrap_or(false),
+            tolerance: r.tolerance,
+        })
+    }
+}
+
+impl From<ConvertRequest> for pb::ConvertRequest {
+    fn from(r: ConvertRequest) -> Self {
+        pb::ConvertRequest {
+            from: pb::Representation::from(r.from).into(),
+            to: pb::Representation::from(r.to).into(),
+            data: r.data,
+            layout: layout_number(r.layout),
+            seq: r.seq,
+            to_seq: r.to_seq,
+            degrees: Some(r.degrees),
+            orthonormalize: Some(r.orthonormalize),
+            tolerance: r.tolerance,
+            to_layout: r.to_layout.map(layout_number),
+        }
+    }
+}
+
+impl From<ConvertResponse> for pb::ConvertResponse {
+    fn from(r: ConvertResponse) -> Self {
+        pb::ConvertResponse {
+            data: r.data,
+            gimbal_lock: r.gimbal_lock.into_iter().map(|i| i as u64).collect(),
+        }
+    }
+}
+
+impl TryFrom<pb::ConvertResponse> for ConvertResponse {
+    type Error = Error;
+    fn try_from(r: pb::ConvertResponse) -> Result<Self> {
+        let gimbal_lock = r
+            .gimbal_lock
+            .into_iter()
+            .map(|i| {
+                usize::try_from(i).map_err(|_| {
+                    Error::new(ErrorCode::MalformedRequest, format!("gimbal_lock index {i}"))
+                        .at("gimbal_lock")
+                })
+            })
+            .collect::<Result<_>>()?;
+        Ok(ConvertResponse { data: r.data, gimbal_lock })
+    }
+}
+
+impl TryFrom<pb::RotateVectorsRequest> for RotateVectorsRequest {
+    type Error = Error;
+    fn try_from(r: pb::RotateVectorsRequest) -> Result<Self> {
+        Ok(RotateVectorsRequest {
+            quaternions: r.quaternions,
+            vectors: r.vectors,
+            layout: layout(r.layout, "layout")?,
+        })
+    }
+}
+
+impl From<RotateVectorsRequest> for pb::RotateVectorsRequest {
+    fn from(r: RotateVectorsRequest) -> Self {
+        pb::RotateVectorsRequest {
+            quaternions: r.quaternions,
+            vectors: r.vectors,
+            layout: layout_number(r.layout),
+        }
+    }
+}
+
+impl TryFrom<pb::ComposeRequest> for ComposeRequest {
+    type Error = Error;
+    fn try_from(r: pb::ComposeRequest) -> Result<Self> {
+        Ok(ComposeRequest { a: r.a, b: r.b, layout: layout(r.layout, "layout")? })
+    }
+}
+
+impl From<ComposeRequest> for pb::ComposeRequest {
+    fn from(r: ComposeRequest) -> Self {
+        pb::ComposeRequest { a: r.a, b: r.b, layout: layout_number(r.layout) }
+    }
+}
+
+plain_responses!(
+    RotateVectorsResponse => RotateVectorsResponse { vectors },
+    ComposeResponse => ComposeResponse { quaternions },
+);
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -633,6 +808,38 @@ mod tests {
         let m = MeanRequest::try_from(pb::MeanRequest { quaternions: vec![], weights: vec![] })
             .unwrap();
         assert_eq!(m.weights, None);
+    }
+
+    #[test]
+    fn batch_enums_map_and_unspecified_representation_is_malformed() {
+        let req = pb::ConvertRequest {
+            from: pb::Representation::Matrix.into(),
+            to: pb::Representation::Unspecified.into(),
+            ..pb::ConvertRequest::default()
+        };
+        let err = ConvertRequest::try_from(req).unwrap_err();
+        assert_eq!(err.code, ErrorCode::MalformedRequest);
+        assert_eq!(err.field.as_deref(), Some("to"));
+
+        let req = pb::ConvertRequest {
+            from: pb::Representation::Quaternion.into(),
+            to: pb::Representation::Euler.into(),
+            layout: pb::Layout::Unspecified.into(),
+            to_layout: Some(pb::Layout::Xyzw.into()),
+            ..pb::ConvertRequest::default()
+        };
+        let core = ConvertRequest::try_from(req).unwrap();
+        assert_eq!(
+            (core.from, core.to),
+            (RepresentationName::Quaternion, RepresentationName::Euler)
+        );
+        assert_eq!((core.layout, core.to_layout), (WireLayout::Wxyz, Some(WireLayout::Xyzw)));
+        let back: pb::ConvertRequest = core.into();
+        assert_eq!(back.to_layout, Some(pb::Layout::Xyzw.into()));
+
+        let err = ComposeRequest::try_from(pb::ComposeRequest { layout: 7, ..Default::default() })
+            .unwrap_err();
+        assert_eq!((err.code, err.field.as_deref()), (ErrorCode::MalformedRequest, Some("layout")));
     }
 
     #[test]

@@ -28,7 +28,25 @@ pub fn grpc_code(code: ErrorCode) -> Code {
 /// (`"invalid_quaternion (q): ..."`), so even a client that ignores the details sees the code.
 #[must_use]
 pub fn status(err: Error) -> Status {
-    let mut metadata = HashMap::new();
+    status_with(err, HashMap::new())
+}
+
+/// The status that ends a `ConvertStream` call when chunk `chunk` (0-based) fails: the status of
+/// [`status`] with the message prefixed `"chunk {chunk}: "` and `ErrorInfo.metadata` carrying
+/// `chunk` and, when the core's message names the failing item (`"item 17: ..."`), `item`: the
+/// index within the chunk.
+#[must_use]
+pub fn chunk_status(mut err: Error, chunk: usize) -> Status {
+    let mut metadata = HashMap::from([("chunk".to_owned(), chunk.to_string())]);
+    let item = err.message.strip_prefix("item ").and_then(|rest| rest.split_once(':'));
+    if let Some(item) = item.and_then(|(n, _)| n.parse::<usize>().ok()) {
+        metadata.insert("item".to_owned(), item.to_string());
+    }
+    err.message = format!("chunk {chunk}: {}", err.message);
+    status_with(err, metadata)
+}
+
+fn status_with(err: Error, mut metadata: HashMap<String, String>) -> Status {
     let mut details = ErrorDetails::new();
     if let Some(field) = &err.field {
         metadata.insert("field".to_owned(), field.clone());
@@ -57,6 +75,20 @@ mod tests {
         }
         assert_eq!(grpc_code(ErrorCode::BatchTooLarge), Code::ResourceExhausted);
         assert_eq!(grpc_code(ErrorCode::InvalidQuaternion), Code::InvalidArgument);
+    }
+
+    #[test]
+    fn chunk_status_names_the_chunk_and_the_item() {
+        let st =
+            chunk_status(Error::new(ErrorCode::NotARotation, "item 17: det R = -1").at("data"), 3);
+        assert_eq!(st.message(), "not_a_rotation (data): chunk 3: item 17: det R = -1");
+        let info = st.get_details_error_info().unwrap();
+        assert_eq!(info.reason, "not_a_rotation");
+        assert_eq!(info.metadata.get("chunk").map(String::as_str), Some("3"));
+        assert_eq!(info.metadata.get("item").map(String::as_str), Some("17"));
+        assert_eq!(info.metadata.get("field").map(String::as_str), Some("data"));
+        let st = chunk_status(Error::new(ErrorCode::MalformedRequest, "no chunk"), 0);
+        assert!(!st.get_details_error_info().unwrap().metadata.contains_key("item"));
     }
 
     #[test]

@@ -28,7 +28,7 @@ use tonic::transport::server::TcpIncoming;
 use tonic_health::ServingStatus;
 
 pub mod client;
-pub use error::{ERROR_DOMAIN, grpc_code, status};
+pub use error::{ERROR_DOMAIN, chunk_status, grpc_code, status};
 pub use service::Versor;
 
 use crate::error::{Error, ErrorCode};

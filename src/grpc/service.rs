@@ -2,14 +2,25 @@
 //! calls the core operation of the same name in [`crate::ops`], and converts the answer back;
 //! a core error becomes a status in one place ([`super::status`]).
 
+use tokio::sync::mpsc;
+use tokio_stream::wrappers::ReceiverStream;
 use tonic::codegen::BoxStream;
-use tonic::{Request, Response, Status, Streaming};
+use tonic::{Code, Request, Response, Status, Streaming};
 
-use crate::error::Error;
+use crate::error::{Error, ErrorCode};
 use crate::ops::{self, Limits};
 
 use super::pb::versor_service_server::VersorService;
-use super::{pb, status};
+use super::{chunk_status, pb, status};
+
+/// Messages above this encoded size are converted and computed on the blocking pool, so one
+/// large batch cannot stall the async workers that serve everyone else (the HTTP door's
+/// threshold for bodies).
+const BLOCKING_THRESHOLD: usize = 64 * 1024;
+
+/// Response chunks of a `ConvertStream` computed ahead of the client reading them: enough to
+/// overlap the client's sending with the server's converting, few enough to bound memory.
+const STREAM_AHEAD: usize = 2;
 
 /// The service implementation: the core's operations with the server's limits.
 #[derive(Debug, Clone, Default)]
@@ -34,16 +45,84 @@ impl Versor {
         C: TryFrom<P, Error = Error>,
         Q: From<R>,
     {
-        let req = C::try_from(request.into_inner()).map_err(status)?;
-        op(req, &self.limits).map(|resp| Response::new(Q::from(resp))).map_err(status)
+        run(request.into_inner(), op, &self.limits).map(Response::new).map_err(status)
+    }
+
+    /// [`Versor::call`] for the batch RPCs: a message above [`BLOCKING_THRESHOLD`] is handled
+    /// on the blocking pool.
+    async fn call_batch<P, C, R, Q>(
+        &self,
+        request: Request<P>,
+        op: fn(C, &Limits) -> crate::Result<R>,
+    ) -> Result<Response<Q>, Status>
+    where
+        P: prost::Message + Send + 'static,
+        C: TryFrom<P, Error = Error> + 'static,
+        R: 'static,
+        Q: From<R> + Send + 'static,
+    {
+        run_sized(request.into_inner(), op, self.limits).await.map(Response::new).map_err(status)
     }
 }
 
-/// The batch operations belong to the batch engine, which `crate::ops` does not have yet.
-fn batch_unimplemented(op: &str) -> Status {
-    Status::unimplemented(format!(
-        "{op} is not implemented yet: the batch engine has not landed in versor::ops"
-    ))
+fn run<P, C, R, Q>(
+    message: P,
+    op: fn(C, &Limits) -> crate::Result<R>,
+    limits: &Limits,
+) -> crate::Result<Q>
+where
+    C: TryFrom<P, Error = Error>,
+    Q: From<R>,
+{
+    op(C::try_from(message)?, limits).map(Q::from)
+}
+
+async fn run_sized<P, C, R, Q>(
+    message: P,
+    op: fn(C, &Limits) -> crate::Result<R>,
+    limits: Limits,
+) -> crate::Result<Q>
+where
+    P: prost::Message + Send + 'static,
+    C: TryFrom<P, Error = Error> + 'static,
+    R: 'static,
+    Q: From<R> + Send + 'static,
+{
+    if message.encoded_len() <= BLOCKING_THRESHOLD {
+        return run(message, op, &limits);
+    }
+    tokio::task::spawn_blocking(move || run(message, op, &limits)).await.unwrap_or_else(|e| {
+        Err(Error::new(ErrorCode::MalformedRequest, format!("request could not be completed: {e}")))
+    })
+}
+
+/// One chunk of a `ConvertStream`: exactly a `Convert` call, or the status that ends the stream.
+async fn convert_chunk(
+    message: Result<Option<pb::ConvertStreamRequest>, Status>,
+    index: usize,
+    limits: Limits,
+) -> Option<Result<pb::ConvertStreamResponse, Status>> {
+    let chunk = match message {
+        Ok(None) => return None,
+        Ok(Some(pb::ConvertStreamRequest { chunk: Some(chunk) })) => chunk,
+        Ok(Some(pb::ConvertStreamRequest { chunk: None })) => {
+            let err = Error::new(ErrorCode::MalformedRequest, "missing field `chunk`").at("chunk");
+            return Some(Err(chunk_status(err, index)));
+        }
+        // tonic refuses a message above the decoding limit with OUT_OF_RANGE: the contract
+        // says RESOURCE_EXHAUSTED, batch_too_large, as for a unary call.
+        Err(st) if st.code() == Code::OutOfRange => {
+            let err = Error::new(ErrorCode::BatchTooLarge, st.message().to_owned());
+            return Some(Err(chunk_status(err, index)));
+        }
+        Err(st) => return Some(Err(st)),
+    };
+    let answer =
+        run_sized::<_, ops::ConvertRequest, _, pb::ConvertResponse>(chunk, ops::convert, limits)
+            .await
+            .map(|resp| pb::ConvertStreamResponse { chunk: Some(resp) })
+            .map_err(|e| chunk_status(e, index));
+    Some(answer)
 }
 
 type R<T> = Result<Response<T>, Status>;
@@ -164,26 +243,47 @@ impl VersorService for Versor {
         self.call(r, ops::to_mrp)
     }
 
-    async fn convert(&self, _: Request<pb::ConvertRequest>) -> R<pb::ConvertResponse> {
-        Err(batch_unimplemented("convert"))
+    async fn convert(&self, r: Request<pb::ConvertRequest>) -> R<pb::ConvertResponse> {
+        self.call_batch(r, ops::convert).await
     }
 
     type ConvertStreamStream = BoxStream<pb::ConvertStreamResponse>;
 
+    /// Each request chunk is converted on its own, exactly as a `Convert` call (no options are
+    /// carried from one chunk to the next), and answered by one response chunk, in order. The
+    /// first failing chunk ends the stream with its status (`chunk_status`: which chunk, which
+    /// item). Chunks are converted one after another, at most [`STREAM_AHEAD`] answers ahead of
+    /// the client.
     async fn convert_stream(
         &self,
-        _: Request<Streaming<pb::ConvertStreamRequest>>,
+        r: Request<Streaming<pb::ConvertStreamRequest>>,
     ) -> R<Self::ConvertStreamStream> {
-        Err(batch_unimplemented("convert"))
+        let mut inbound = r.into_inner();
+        let limits = self.limits;
+        let (tx, rx) = mpsc::channel(STREAM_AHEAD);
+        tokio::spawn(async move {
+            for index in 0.. {
+                let Some(answer) = convert_chunk(inbound.message().await, index, limits).await
+                else {
+                    break;
+                };
+                let failed = answer.is_err();
+                // The client hung up: nothing more to do.
+                if tx.send(answer).await.is_err() || failed {
+                    break;
+                }
+            }
+        });
+        Ok(Response::new(Box::pin(ReceiverStream::new(rx))))
     }
 
     async fn rotate_vectors(
         &self,
-        _: Request<pb::RotateVectorsRequest>,
+        r: Request<pb::RotateVectorsRequest>,
     ) -> R<pb::RotateVectorsResponse> {
-        Err(batch_unimplemented("rotate_vectors"))
+        self.call_batch(r, ops::rotate_vectors).await
     }
-    async fn compose(&self, _: Request<pb::ComposeRequest>) -> R<pb::ComposeResponse> {
-        Err(batch_unimplemented("compose"))
+    async fn compose(&self, r: Request<pb::ComposeRequest>) -> R<pb::ComposeResponse> {
+        self.call_batch(r, ops::compose).await
     }
 }
