@@ -239,6 +239,126 @@ async fn large_batches_go_through_the_blocking_pool_with_the_same_answer() {
     server.stop().await;
 }
 
+fn matrices_to_quaternions(data: Vec<f64>) -> pb::ConvertStreamRequest {
+    pb::ConvertStreamRequest {
+        chunk: Some(pb::ConvertRequest {
+            from: pb::Representation::Matrix.into(),
+            to: pb::Representation::Quaternion.into(),
+            data,
+            ..Default::default()
+        }),
+    }
+}
+
+/// Rotations about z by `k` degrees, k in `range`, as row-major matrices.
+fn z_matrices(range: std::ops::Range<u32>) -> Vec<f64> {
+    range
+        .flat_map(|k| {
+            let (s, c) = f64::from(k).to_radians().sin_cos();
+            [c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0]
+        })
+        .collect()
+}
+
+#[tokio::test]
+async fn convert_stream_answers_each_chunk_in_order_as_convert_does() {
+    // Each chunk (1,000 matrices, 72 KB) is under the 100 KB message limit; the stream is not.
+    let config = GrpcConfig { max_message_bytes: 100_000, ..GrpcConfig::default() };
+    let server = Server::start(config).await;
+    let mut client = server.client().await;
+    let chunks: Vec<Vec<f64>> = (0..5).map(|c| z_matrices(c * 1000..(c + 1) * 1000)).collect();
+    let requests: Vec<_> = chunks.iter().cloned().map(matrices_to_quaternions).collect();
+    let mut answers =
+        client.convert_stream(tokio_stream::iter(requests)).await.unwrap().into_inner();
+    for (i, data) in chunks.into_iter().enumerate() {
+        let got = answers.next().await.unwrap().unwrap().chunk.unwrap();
+        let want = client
+            .convert(matrices_to_quaternions(data).chunk.unwrap())
+            .await
+            .unwrap()
+            .into_inner();
+        assert_eq!(got.data.len(), 4000, "chunk {i}");
+        assert_eq!(got, want, "chunk {i}");
+    }
+    assert!(answers.next().await.is_none(), "one answer per chunk");
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn convert_stream_error_names_the_chunk_and_item_and_ends_the_stream() {
+    let server = Server::start(GrpcConfig::default()).await;
+    let mut client = server.client().await;
+    let mut bad = z_matrices(0..10);
+    bad[7 * 9] = 2.0; // item 7 of chunk 1 is not orthogonal
+    let requests = vec![
+        matrices_to_quaternions(z_matrices(0..10)),
+        matrices_to_quaternions(bad),
+        matrices_to_quaternions(z_matrices(0..10)),
+    ];
+    let mut answers =
+        client.convert_stream(tokio_stream::iter(requests)).await.unwrap().into_inner();
+    assert_eq!(answers.next().await.unwrap().unwrap().chunk.unwrap().data.len(), 40);
+    let st = answers.next().await.unwrap().expect_err("chunk 1 fails");
+    assert_eq!(st.code(), Code::InvalidArgument, "{st:?}");
+    let info = st.get_details_error_info().unwrap();
+    assert_eq!(info.reason, "not_a_rotation");
+    assert_eq!(info.metadata.get("chunk").map(String::as_str), Some("1"));
+    assert_eq!(info.metadata.get("item").map(String::as_str), Some("7"));
+    assert!(st.message().contains("chunk 1: item 7:"), "{}", st.message());
+    assert!(answers.next().await.is_none(), "the error ends the stream");
+
+    // A chunk without its ConvertRequest, or with no representations, is malformed_request.
+    let requests = vec![pb::ConvertStreamRequest { chunk: None }];
+    let mut answers =
+        client.convert_stream(tokio_stream::iter(requests)).await.unwrap().into_inner();
+    let st = answers.next().await.unwrap().expect_err("chunk is required");
+    assert_eq!(st.get_details_error_info().unwrap().reason, "malformed_request");
+    let requests = vec![pb::ConvertStreamRequest { chunk: Some(pb::ConvertRequest::default()) }];
+    let mut answers =
+        client.convert_stream(tokio_stream::iter(requests)).await.unwrap().into_inner();
+    let st = answers.next().await.unwrap().expect_err("no options are inherited");
+    assert_eq!(st.get_details_error_info().unwrap().reason, "malformed_request");
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn convert_stream_chunk_over_the_limit_is_resource_exhausted() {
+    let config = GrpcConfig { max_message_bytes: 10_000, ..GrpcConfig::default() };
+    let server = Server::start(config).await;
+    let mut client = server.client().await;
+    let requests = vec![
+        matrices_to_quaternions(z_matrices(0..10)),
+        matrices_to_quaternions(z_matrices(0..200)),
+    ];
+    let mut answers =
+        client.convert_stream(tokio_stream::iter(requests)).await.unwrap().into_inner();
+    assert_eq!(answers.next().await.unwrap().unwrap().chunk.unwrap().data.len(), 40);
+    let st = answers.next().await.unwrap().expect_err("14 KB is over 10 KB");
+    assert_eq!(st.code(), Code::ResourceExhausted, "{st:?}");
+    let info = st.get_details_error_info().unwrap();
+    assert_eq!(info.reason, "batch_too_large");
+    assert_eq!(info.metadata.get("chunk").map(String::as_str), Some("1"));
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn convert_stream_of_nothing_answers_nothing() {
+    let server = Server::start(GrpcConfig::default()).await;
+    let mut client = server.client().await;
+    let none: Vec<pb::ConvertStreamRequest> = vec![];
+    let mut answers = client.convert_stream(tokio_stream::iter(none)).await.unwrap().into_inner();
+    assert!(answers.next().await.is_none());
+    // An empty chunk is a valid conversion of zero items.
+    let mut answers = client
+        .convert_stream(tokio_stream::iter([matrices_to_quaternions(vec![])]))
+        .await
+        .unwrap()
+        .into_inner();
+    assert!(answers.next().await.unwrap().unwrap().chunk.unwrap().data.is_empty());
+    assert!(answers.next().await.is_none());
+    server.stop().await;
+}
+
 #[tokio::test]
 async fn health_is_serving_then_not_serving_while_draining() {
     let config = GrpcConfig { drain_timeout: Duration::from_millis(300), ..GrpcConfig::default() };
