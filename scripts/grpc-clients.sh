@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The gRPC client checks, for .ci/run: buf lint of proto/, then the Python (grpcio) and Node
-# (@grpc/grpc-js) client suites against one `versor serve`, which must then stop cleanly on
-# SIGTERM. Needs only Rust, Python 3.11 + pip and Node 20 (no system protoc: grpcio-tools and
-# @grpc/proto-loader read the protos, buf comes from npm).
+# (@grpc/grpc-js) client suites against one `versor serve` (both doors: the batch checks compare
+# gRPC answers with HTTP ones), which must then stop cleanly on SIGTERM. Needs only Rust,
+# Python 3.11 + pip and Node 20 (no system protoc: grpcio-tools and @grpc/proto-loader read the
+# protos, buf comes from npm).
 #
 # Environment:
 #   CARGO_TARGET_DIR   where cargo builds (default ./target)
@@ -35,12 +36,19 @@ if [ -z "${VERSOR_BIN:-}" ]; then
     VERSOR_BIN=${CARGO_TARGET_DIR:-$ROOT/target}/debug/versor
 fi
 
-PORT=$("$VENV/bin/python" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+# Two free ports: gRPC, and HTTP (the batch checks compare the two doors' answers).
+read -r PORT HTTP_PORT < <("$VENV/bin/python" -c '
+import socket
+socks = [socket.socket() for _ in range(2)]
+for s in socks:
+    s.bind(("127.0.0.1", 0))
+print(*(s.getsockname()[1] for s in socks))')
 export VERSOR_GRPC_TARGET=127.0.0.1:$PORT
+export VERSOR_HTTP_URL=http://127.0.0.1:$HTTP_PORT
 LOG=$(mktemp -t versor-grpc-clients.XXXXXX.log)
 
-step "versor serve (gRPC on $VERSOR_GRPC_TARGET, log $LOG)"
-"$VERSOR_BIN" serve --http-addr 127.0.0.1:0 --grpc-addr "$VERSOR_GRPC_TARGET" >"$LOG" 2>&1 &
+step "versor serve (gRPC on $VERSOR_GRPC_TARGET, HTTP on $VERSOR_HTTP_URL, log $LOG)"
+"$VERSOR_BIN" serve --http-addr "127.0.0.1:$HTTP_PORT" --grpc-addr "$VERSOR_GRPC_TARGET" >"$LOG" 2>&1 &
 SERVER=$!
 stop_server() {
     if kill -0 "$SERVER" 2>/dev/null; then

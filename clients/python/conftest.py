@@ -6,6 +6,8 @@
   (``scripts/grpc-clients.sh`` starts one server for both client suites); otherwise this suite
   starts ``versor serve`` itself (``$VERSOR_BIN``, default ``$CARGO_TARGET_DIR/debug/versor`` or
   ``target/debug/versor``) on a free port and stops it afterwards.
+* ``http_url`` — the HTTP door of the same server: ``$VERSOR_HTTP_URL`` (required with
+  ``$VERSOR_GRPC_TARGET``), or the one the suite started.
 """
 
 import importlib
@@ -77,22 +79,38 @@ def _wait_serving(target, timeout=30.0):
 
 
 @pytest.fixture(scope="session")
-def target():
+def endpoints():
+    """(gRPC target ``host:port``, HTTP base URL) of one ``versor serve`` serving both doors."""
     if os.environ.get("VERSOR_GRPC_TARGET"):
         t = os.environ["VERSOR_GRPC_TARGET"]
+        http = os.environ.get("VERSOR_HTTP_URL")
+        if not http:
+            raise RuntimeError(
+                "VERSOR_GRPC_TARGET is set but VERSOR_HTTP_URL is not: the batch checks compare "
+                "the gRPC answers with the HTTP ones of the same server"
+            )
         _wait_serving(t)
-        yield t
+        yield t, http.rstrip("/")
         return
     t = f"127.0.0.1:{_free_port()}"
-    proc = subprocess.Popen(
-        [_versor_bin(), "serve", "--http-addr", "127.0.0.1:0", "--grpc-addr", t]
-    )
+    h = f"127.0.0.1:{_free_port()}"
+    proc = subprocess.Popen([_versor_bin(), "serve", "--http-addr", h, "--grpc-addr", t])
     try:
         _wait_serving(t)
-        yield t
+        yield t, f"http://{h}"
     finally:
         proc.terminate()
         proc.wait(timeout=30)
+
+
+@pytest.fixture(scope="session")
+def target(endpoints):
+    return endpoints[0]
+
+
+@pytest.fixture(scope="session")
+def http_url(endpoints):
+    return endpoints[1]
 
 
 @pytest.fixture(scope="session")

@@ -2,9 +2,12 @@
 // one call of several operations, invalid inputs with their google.rpc.ErrorInfo reasons, and
 // the health check. Run with `node --test` (npm test).
 //
-// The server is $VERSOR_GRPC_TARGET (host:port) when set (scripts/grpc-clients.sh starts one);
-// otherwise this suite starts `versor serve` ($VERSOR_BIN, default
-// $CARGO_TARGET_DIR/debug/versor or target/debug/versor) on a free port itself.
+// The batch RPCs: a unary Convert of 10⁵ matrices checked against the HTTP door's answer for
+// the same input, and ConvertStream (chunks in order, an error chunk, an empty stream).
+//
+// The server is $VERSOR_GRPC_TARGET (host:port) with its HTTP door at $VERSOR_HTTP_URL when set
+// (scripts/grpc-clients.sh starts one); otherwise this suite starts `versor serve` ($VERSOR_BIN,
+// default $CARGO_TARGET_DIR/debug/versor or target/debug/versor) on free ports itself.
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -36,7 +39,10 @@ const Health = grpc.loadPackageDefinition(healthDef).grpc.health.v1.Health;
 
 let server = null;
 let target = process.env.VERSOR_GRPC_TARGET;
+let httpUrl = process.env.VERSOR_HTTP_URL;
 let client;
+// For the batch checks: answers of 10⁵ quaternions (3.2 MB) are near grpc-js's 4 MB default.
+let bigClient;
 let health;
 
 function freePort() {
@@ -80,18 +86,29 @@ async function waitServing(h, seconds = 30) {
 before(async () => {
   if (!target) {
     target = `127.0.0.1:${await freePort()}`;
-    server = spawn(versorBin(), ['serve', '--http-addr', '127.0.0.1:0', '--grpc-addr', target], {
+    const http = `127.0.0.1:${await freePort()}`;
+    httpUrl = `http://${http}`;
+    server = spawn(versorBin(), ['serve', '--http-addr', http, '--grpc-addr', target], {
       stdio: ['ignore', 'inherit', 'inherit'],
     });
+  } else if (!httpUrl) {
+    throw new Error('VERSOR_GRPC_TARGET is set but VERSOR_HTTP_URL is not: the batch checks ' +
+      'compare the gRPC answers with the HTTP ones of the same server');
   }
+  httpUrl = httpUrl.replace(/\/$/, '');
   const creds = grpc.credentials.createInsecure();
   client = new VersorService(target, creds);
+  bigClient = new VersorService(target, creds, {
+    'grpc.max_receive_message_length': 64 << 20,
+    'grpc.max_send_message_length': 64 << 20,
+  });
   health = new Health(target, creds);
   await waitServing(health);
 });
 
 after(() => {
   client?.close();
+  bigClient?.close();
   health?.close();
   if (server) server.kill('SIGTERM');
 });
@@ -168,4 +185,131 @@ test('health: SERVING overall and for the service', async () => {
     const resp = await call(health, 'Check', { service });
     assert.equal(resp.status, 'SERVING', service);
   }
+});
+
+// ---------------------------------------------------------------------------------------------
+// Batch.
+
+const N = 100_000;
+const CHUNK = 10_000;
+
+// mulberry32: a small seeded PRNG, so every run converts the same rotations.
+function rng(seed) {
+  let a = seed >>> 0;
+  return () => {
+    a = (a + 0x6d2b79f5) >>> 0;
+    let t = a;
+    t = Math.imul(t ^ (t >>> 15), t | 1);
+    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
+    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
+  };
+}
+
+// n random unit quaternions, flat w, x, y, z (Gaussian components by Box–Muller).
+function unitQuaternions(n, seed) {
+  const u = rng(seed);
+  const gauss = () => Math.sqrt(-2 * Math.log(1 - u())) * Math.cos(2 * Math.PI * u());
+  const out = new Float64Array(4 * n);
+  for (let i = 0; i < n; ) {
+    const q = [gauss(), gauss(), gauss(), gauss()];
+    const norm = Math.hypot(...q);
+    if (norm < 1e-3) continue;
+    for (let k = 0; k < 4; k++) out[4 * i + k] = q[k] / norm;
+    i++;
+  }
+  return out;
+}
+
+// The contract's formula R(q), row-major.
+function toMatrices(qs) {
+  const n = qs.length / 4;
+  const out = new Array(9 * n);
+  for (let i = 0; i < n; i++) {
+    const [w, x, y, z] = qs.subarray(4 * i, 4 * i + 4);
+    out.splice(9 * i, 9,
+      1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+      2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+      2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y));
+  }
+  return out;
+}
+
+const QUATERNIONS = unitQuaternions(N, 20240611);
+const MATRICES = toMatrices(QUATERNIONS);
+const matrixRequest = (data) => ({
+  from: 'REPRESENTATION_MATRIX',
+  to: 'REPRESENTATION_QUATERNION',
+  data,
+});
+
+// Runs a ConvertStream: resolves { answers, error } once the stream ends either way.
+function convertStream(chunks) {
+  return new Promise((resolve) => {
+    const answers = [];
+    const call = bigClient.ConvertStream({ deadline: Date.now() + 120_000 });
+    call.on('data', (resp) => answers.push(resp.chunk));
+    call.on('error', (error) => resolve({ answers, error }));
+    call.on('end', () => resolve({ answers, error: null }));
+    for (const data of chunks) call.write({ chunk: matrixRequest(data) });
+    call.end();
+  });
+}
+
+test('batch: Convert of 1e5 matrices equals the HTTP answer, number for number', async () => {
+  const resp = await call(bigClient, 'Convert', matrixRequest(MATRICES), {
+    deadline: Date.now() + 120_000,
+  });
+  assert.equal(resp.data.length, 4 * N);
+  const http = await fetch(`${httpUrl}/v1/convert`, {
+    method: 'POST',
+    headers: { 'content-type': 'application/json' },
+    body: JSON.stringify({ from: 'matrix', to: 'quaternion', data: MATRICES }),
+  });
+  assert.equal(http.status, 200, await http.clone().text());
+  const want = (await http.json()).data;
+  // The same core behind both doors, and JSON numbers round-trip: identical doubles.
+  assert.deepEqual(resp.data, want);
+  // And it is the rotation we started from, up to the sign (canonical: w > 0).
+  let worst = 0;
+  for (let i = 0; i < N; i++) {
+    const a = resp.data.slice(4 * i, 4 * i + 4);
+    const b = QUATERNIONS.subarray(4 * i, 4 * i + 4);
+    const sign = a.reduce((s, x, k) => s + x * b[k], 0) >= 0 ? 1 : -1;
+    for (let k = 0; k < 4; k++) worst = Math.max(worst, Math.abs(a[k] - sign * b[k]));
+    assert.ok(a[0] >= 0);
+  }
+  assert.ok(worst <= 1e-12, `max difference ${worst}`);
+});
+
+test('batch: ConvertStream in chunks equals the unary answer', async () => {
+  const unary = await call(bigClient, 'Convert', matrixRequest(MATRICES), {
+    deadline: Date.now() + 120_000,
+  });
+  const chunks = [];
+  for (let s = 0; s < N; s += CHUNK) chunks.push(MATRICES.slice(9 * s, 9 * (s + CHUNK)));
+  const { answers, error } = await convertStream(chunks);
+  assert.equal(error, null);
+  assert.equal(answers.length, N / CHUNK);
+  assert.deepEqual(answers.flatMap((a) => a.data), unary.data);
+});
+
+test('batch: a bad chunk ends ConvertStream, naming the chunk and the item', async () => {
+  const good = MATRICES.slice(0, 900);
+  const bad = good.slice();
+  bad[9 * 42 + 4] += 0.5; // item 42 of chunk 2 is not orthogonal
+  const { answers, error } = await convertStream([good, good, bad, good]);
+  assert.equal(answers.length, 2, 'the chunks before the bad one are answered');
+  assert.ok(error, 'the stream fails');
+  assert.equal(error.code, grpc.status.INVALID_ARGUMENT, error.details);
+  const { errorInfo } = decodeStatusDetails(error.metadata.get('grpc-status-details-bin')[0]);
+  assert.equal(errorInfo.reason, 'not_a_rotation');
+  assert.equal(errorInfo.metadata.chunk, '2');
+  assert.equal(errorInfo.metadata.item, '42');
+  assert.match(error.details, /chunk 2: item 42:/);
+});
+
+test('batch: an empty ConvertStream answers nothing', async () => {
+  const { answers, error } = await convertStream([]);
+  assert.equal(error, null);
+  assert.equal(answers.length, 0);
 });
