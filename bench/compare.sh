@@ -6,7 +6,9 @@
 #   3. end to end: 1e6 matrices through POST /v1/convert over HTTP JSON, beside scipy
 #      in-process (bench/http_e2e.py); the server is started here with --max-body-bytes raised
 #      to 512 MiB (the default 64 MiB is below the ~170 MB body of 1e6 matrices);
-#   4. (slot) gRPC end to end: the gRPC front door is being built on branch grpc.
+#   4. gRPC end to end: the same 1e6 matrices through versor.v1.VersorService/Convert (one
+#      unary message of 72 MB, packed doubles) and through ConvertStream (chunks of 50,000), by
+#      examples/grpc_load.rs against the same server (bench/grpc.sh has the Multiply RPC rate).
 # then prints the tables with the ratios (bench/report.py).
 #
 #   bench/compare.sh            SAMPLES=15 by default (divan samples per benchmark)
@@ -22,7 +24,7 @@ E2E_N=${E2E_N:-1000000}
 if [ ! -x "$PY" ]; then
     python3 -m venv .venv && .venv/bin/pip install -q -r vectors/gen/requirements.txt
 fi
-cargo build -q --release --bin versor
+cargo build -q --release --bin versor --example grpc_load
 cargo bench -q --bench batch --no-run
 busy=$(pgrep -c rustc || true)
 if [ "${busy:-0}" -gt 0 ]; then
@@ -34,9 +36,11 @@ echo "# 1/3 core benchmarks (divan, $SAMPLES samples each)" >&2
 cargo bench -q --bench batch -- --sample-count "$SAMPLES" --min-time 0 --max-time 3 > "$OUT/divan.txt"
 echo "# 2/3 scipy" >&2
 (unset OPENBLAS_CORETYPE OPENBLAS_L2_SIZE; "$PY" bench/scipy_bench.py > "$OUT/scipy.txt")
-echo "# 3/3 end to end over HTTP ($E2E_N matrices)" >&2
+echo "# 3/3 end to end over HTTP and gRPC ($E2E_N matrices)" >&2
 PORT=${PORT:-18977}
+GRPC_PORT=${GRPC_PORT:-18978}
 "$CARGO_TARGET_DIR/release/versor" serve --http-addr "127.0.0.1:$PORT" \
+    --grpc-addr "127.0.0.1:$GRPC_PORT" \
     --max-body-bytes 536870912 --request-timeout-secs 120 > "$OUT/server.log" 2>&1 &
 SERVER=$!
 trap 'kill $SERVER 2>/dev/null || true' EXIT
@@ -45,7 +49,10 @@ for _ in $(seq 50); do
     sleep 0.2
 done
 (unset OPENBLAS_CORETYPE OPENBLAS_L2_SIZE; "$PY" bench/http_e2e.py "http://127.0.0.1:$PORT" "$E2E_N" > "$OUT/e2e.txt")
+for mode in convert stream; do
+    "$CARGO_TARGET_DIR/release/examples/grpc_load" "$mode" "http://127.0.0.1:$GRPC_PORT" \
+        --n "$E2E_N" >> "$OUT/e2e.txt"
+done
 kill $SERVER
-# gRPC end to end: slot for the grpc branch (same 1e6 matrices through versor.v1.Versor/Convert).
 "$PY" bench/report.py "$OUT"
 echo "# raw outputs in $OUT" >&2

@@ -81,7 +81,6 @@ def main():
     print("|---|---:|---:|")
     for _, name, n, rate in e2e:
         print(f"| {name} | {int(n):.0e} | {float(rate):.3g} |")
-    print("| grpc_convert_matrix_to_quaternion | 1e+06 | (slot: the gRPC front door is on branch grpc) |")
     for n in notes:
         print(n)
 
