@@ -12,7 +12,10 @@
 //! - [`stats`]: the mean of rotations (Markley et al. 2007) and Wahba's problem
 //!   (`align_vectors`).
 //! - [`random`]: reproducible uniform rotations (SplitMix64 + Shoemake 1992).
-//! - `linalg` (private): the SVD and symmetric eigendecomposition, the only user of faer.
+//! - [`batch`]: the batch engine (convert, rotate_vectors, compose over N items), SoA kernels
+//!   over faer views, split across cores when large.
+//! - `linalg` (private): the SVD and symmetric eigendecomposition; with [`batch`], the only
+//!   users of faer.
 //! - [`ops`]: the operation table, one validated function per operation of the contract.
 //!
 //! Around it:
@@ -22,6 +25,7 @@
 //! - [`grpc`]: the tonic gRPC front door (`versor.v1.VersorService`), health and reflection.
 //! - [`server`]: `run`, which serves the front doors until shutdown.
 
+pub mod batch;
 pub mod conformance;
 pub mod corpus;
 pub mod error;

@@ -168,11 +168,194 @@ async fn message_over_the_limit_is_resource_exhausted() {
 }
 
 #[tokio::test]
-async fn batch_rpcs_answer_unimplemented_until_the_batch_engine_lands() {
+async fn convert_packed_doubles_both_ways() {
     let server = Server::start(GrpcConfig::default()).await;
     let mut client = server.client().await;
-    let st = client.convert(pb::ConvertRequest::default()).await.expect_err("no batch engine");
-    assert_eq!(st.code(), Code::Unimplemented);
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    // 90° about x, then the identity, as matrices → quaternions in xyzw order.
+    let data = vec![
+        1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0, //
+        1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0,
+    ];
+    let resp = client
+        .convert(pb::ConvertRequest {
+            from: pb::Representation::Matrix.into(),
+            to: pb::Representation::Quaternion.into(),
+            data,
+            to_layout: Some(pb::Layout::Xyzw.into()),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let want = [h, 0.0, 0.0, h, 0.0, 0.0, 0.0, 1.0];
+    for (g, w) in resp.data.iter().zip(want) {
+        assert!((g - w).abs() <= 1e-15, "got {:?}, want {want:?}", resp.data);
+    }
+    assert_eq!(resp.data.len(), 8);
+    assert!(resp.gimbal_lock.is_empty());
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn convert_unspecified_representation_is_malformed_request() {
+    let server = Server::start(GrpcConfig::default()).await;
+    let mut client = server.client().await;
+    let st = client.convert(pb::ConvertRequest::default()).await.expect_err("from is required");
+    assert_eq!(st.code(), Code::InvalidArgument);
+    assert_eq!(st.get_details_error_info().unwrap().reason, "malformed_request");
+    assert_eq!(st.get_details_bad_request().unwrap().field_violations[0].field, "from");
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn large_batches_go_through_the_blocking_pool_with_the_same_answer() {
+    let server = Server::start(GrpcConfig::default()).await;
+    let mut client = server.client().await;
+    // 40,000 products (1.25 MiB): above the blocking threshold and the parallel threshold.
+    let n = 40_000;
+    let a: Vec<f64> = (0..4 * n).map(|i| f64::from(i % 7) - 3.0).collect();
+    let b = vec![0.0, 1.0, 0.0, 0.0];
+    let resp = client
+        .compose(pb::ComposeRequest { a: a.clone(), b: b.clone(), layout: 0 })
+        .await
+        .unwrap()
+        .into_inner();
+    let want = versor::ops::compose(
+        versor::ops::ComposeRequest { a, b, layout: Default::default() },
+        &versor::ops::Limits::default(),
+    )
+    .unwrap();
+    assert_eq!(resp.quaternions, want.quaternions);
+    let st = client
+        .rotate_vectors(pb::RotateVectorsRequest {
+            quaternions: vec![1.0, 0.0, 0.0, 0.0, 0.0],
+            vectors: vec![1.0, 2.0, 3.0],
+            layout: 0,
+        })
+        .await
+        .expect_err("5 numbers are not whole quaternions");
+    assert_eq!(st.get_details_error_info().unwrap().reason, "shape_mismatch");
+    server.stop().await;
+}
+
+fn matrices_to_quaternions(data: Vec<f64>) -> pb::ConvertStreamRequest {
+    pb::ConvertStreamRequest {
+        chunk: Some(pb::ConvertRequest {
+            from: pb::Representation::Matrix.into(),
+            to: pb::Representation::Quaternion.into(),
+            data,
+            ..Default::default()
+        }),
+    }
+}
+
+/// Rotations about z by `k` degrees, k in `range`, as row-major matrices.
+fn z_matrices(range: std::ops::Range<u32>) -> Vec<f64> {
+    range
+        .flat_map(|k| {
+            let (s, c) = f64::from(k).to_radians().sin_cos();
+            [c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0]
+        })
+        .collect()
+}
+
+#[tokio::test]
+async fn convert_stream_answers_each_chunk_in_order_as_convert_does() {
+    // Each chunk (1,000 matrices, 72 KB) is under the 100 KB message limit; the stream is not.
+    let config = GrpcConfig { max_message_bytes: 100_000, ..GrpcConfig::default() };
+    let server = Server::start(config).await;
+    let mut client = server.client().await;
+    let chunks: Vec<Vec<f64>> = (0..5).map(|c| z_matrices(c * 1000..(c + 1) * 1000)).collect();
+    let requests: Vec<_> = chunks.iter().cloned().map(matrices_to_quaternions).collect();
+    let mut answers =
+        client.convert_stream(tokio_stream::iter(requests)).await.unwrap().into_inner();
+    for (i, data) in chunks.into_iter().enumerate() {
+        let got = answers.next().await.unwrap().unwrap().chunk.unwrap();
+        let want = client
+            .convert(matrices_to_quaternions(data).chunk.unwrap())
+            .await
+            .unwrap()
+            .into_inner();
+        assert_eq!(got.data.len(), 4000, "chunk {i}");
+        assert_eq!(got, want, "chunk {i}");
+    }
+    assert!(answers.next().await.is_none(), "one answer per chunk");
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn convert_stream_error_names_the_chunk_and_item_and_ends_the_stream() {
+    let server = Server::start(GrpcConfig::default()).await;
+    let mut client = server.client().await;
+    let mut bad = z_matrices(0..10);
+    bad[7 * 9] = 2.0; // item 7 of chunk 1 is not orthogonal
+    let requests = vec![
+        matrices_to_quaternions(z_matrices(0..10)),
+        matrices_to_quaternions(bad),
+        matrices_to_quaternions(z_matrices(0..10)),
+    ];
+    let mut answers =
+        client.convert_stream(tokio_stream::iter(requests)).await.unwrap().into_inner();
+    assert_eq!(answers.next().await.unwrap().unwrap().chunk.unwrap().data.len(), 40);
+    let st = answers.next().await.unwrap().expect_err("chunk 1 fails");
+    assert_eq!(st.code(), Code::InvalidArgument, "{st:?}");
+    let info = st.get_details_error_info().unwrap();
+    assert_eq!(info.reason, "not_a_rotation");
+    assert_eq!(info.metadata.get("chunk").map(String::as_str), Some("1"));
+    assert_eq!(info.metadata.get("item").map(String::as_str), Some("7"));
+    assert!(st.message().contains("chunk 1: item 7:"), "{}", st.message());
+    assert!(answers.next().await.is_none(), "the error ends the stream");
+
+    // A chunk without its ConvertRequest, or with no representations, is malformed_request.
+    let requests = vec![pb::ConvertStreamRequest { chunk: None }];
+    let mut answers =
+        client.convert_stream(tokio_stream::iter(requests)).await.unwrap().into_inner();
+    let st = answers.next().await.unwrap().expect_err("chunk is required");
+    assert_eq!(st.get_details_error_info().unwrap().reason, "malformed_request");
+    let requests = vec![pb::ConvertStreamRequest { chunk: Some(pb::ConvertRequest::default()) }];
+    let mut answers =
+        client.convert_stream(tokio_stream::iter(requests)).await.unwrap().into_inner();
+    let st = answers.next().await.unwrap().expect_err("no options are inherited");
+    assert_eq!(st.get_details_error_info().unwrap().reason, "malformed_request");
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn convert_stream_chunk_over_the_limit_is_resource_exhausted() {
+    let config = GrpcConfig { max_message_bytes: 10_000, ..GrpcConfig::default() };
+    let server = Server::start(config).await;
+    let mut client = server.client().await;
+    let requests = vec![
+        matrices_to_quaternions(z_matrices(0..10)),
+        matrices_to_quaternions(z_matrices(0..200)),
+    ];
+    let mut answers =
+        client.convert_stream(tokio_stream::iter(requests)).await.unwrap().into_inner();
+    assert_eq!(answers.next().await.unwrap().unwrap().chunk.unwrap().data.len(), 40);
+    let st = answers.next().await.unwrap().expect_err("14 KB is over 10 KB");
+    assert_eq!(st.code(), Code::ResourceExhausted, "{st:?}");
+    let info = st.get_details_error_info().unwrap();
+    assert_eq!(info.reason, "batch_too_large");
+    assert_eq!(info.metadata.get("chunk").map(String::as_str), Some("1"));
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn convert_stream_of_nothing_answers_nothing() {
+    let server = Server::start(GrpcConfig::default()).await;
+    let mut client = server.client().await;
+    let none: Vec<pb::ConvertStreamRequest> = vec![];
+    let mut answers = client.convert_stream(tokio_stream::iter(none)).await.unwrap().into_inner();
+    assert!(answers.next().await.is_none());
+    // An empty chunk is a valid conversion of zero items.
+    let mut answers = client
+        .convert_stream(tokio_stream::iter([matrices_to_quaternions(vec![])]))
+        .await
+        .unwrap()
+        .into_inner();
+    assert!(answers.next().await.unwrap().unwrap().chunk.unwrap().data.is_empty());
+    assert!(answers.next().await.is_none());
     server.stop().await;
 }
 
