@@ -16,6 +16,8 @@
 //! Batches of at least [`PAR_MIN_ITEMS`] items are split across the rayon pool; smaller ones run
 //! on the calling thread. The threshold was chosen by `benches/batch.rs` (docs/performance.md).
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
 mod item;
 mod kernels;
 
@@ -335,9 +337,13 @@ pub fn convert_into(
     let (wi, wo) = (from.width(), to.width());
     let pieces = run_pieces(n, parallel, out, wo, |o, base| {
         let m = o.len() / wo;
+        let input = &data[base * wi..(base + m) * wi];
         let mut locks = Vec::new();
-        convert_block(from, to, &data[base * wi..(base + m) * wi], o, base, opts, &mut locks)
-            .map(|()| locks)
+        #[cfg(target_arch = "x86_64")]
+        if avx2::has(from, to, opts) {
+            return avx2::convert(from, to, input, o, base, opts).map(|()| locks);
+        }
+        convert_block(from, to, input, o, base, opts, &mut locks).map(|()| locks)
     })?;
     Ok(pieces.concat())
 }

@@ -213,3 +213,65 @@ fn large_batches_split_across_cores_with_the_same_answer() {
     let e = convert(to, from, &m, &opts).unwrap_err();
     assert!(e.message.starts_with(&format!("item {}: ", n / 2)), "{}", e.message);
 }
+
+/// Every item through the scalar code, as `expected` for `convert(from, to, data)`.
+fn one_by_one(from: Representation, to: Representation, data: &[f64]) -> Result<Vec<f64>> {
+    let (wi, wo) = (from.width(), to.width());
+    let opts = ConvertOptions::default();
+    let mut out = vec![0.0; data.len() / wi * wo];
+    for (i, (c, o)) in data.chunks_exact(wi).zip(out.chunks_exact_mut(wo)).enumerate() {
+        let r = item::from_item(from, c, &opts).map_err(|e| item_error(i, e, "data"))?;
+        item::to_item(to, r, false, o);
+    }
+    Ok(out)
+}
+
+#[test]
+fn fused_paths_agree_in_every_lane_and_tail() {
+    // Shepperd's ties and half turns about the coordinate axes and diagonals, matrices just
+    // inside and just outside the tolerance, and random rotations, in every lane position.
+    let mut m: Vec<[f64; 9]> = vec![
+        [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        [1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0],
+        [-1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0],
+        [-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0],
+        [0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0],
+        [0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+        [0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0],
+        [1.0 + 0.9e-6, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        [1.0 + 0.6e-6, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+    ];
+    let mut s = 5;
+    for i in 0..40 {
+        let a = [lcg(&mut s), lcg(&mut s), lcg(&mut s)];
+        let angle = if i % 2 == 0 { std::f64::consts::PI } else { 3.0 * lcg(&mut s) };
+        let r = Rotation::from_axis_angle(a, angle).unwrap().to_matrix();
+        m.push(std::array::from_fn(|k| r[k / 3][k % 3]));
+    }
+    let flat: Vec<f64> = m.iter().flatten().copied().collect();
+    let qs = quaternions(57);
+    for layout in [Layout::Wxyz, Layout::Xyzw] {
+        let q = Representation::Quaternion(layout);
+        for n in [1, 2, 3, 4, 5, 7, 8, 9, m.len()] {
+            for (from, to, data) in [
+                (Representation::Matrix, q, &flat[..9 * n]),
+                (q, Representation::Matrix, &qs[..4 * n]),
+                (q, Representation::Quaternion(Layout::Xyzw), &qs[..4 * n]),
+            ] {
+                let got = convert(from, to, data, &ConvertOptions::default());
+                match one_by_one(from, to, data) {
+                    Ok(e) => assert_eq!(bits(&got.unwrap().data), bits(&e), "{from:?} → {to:?}"),
+                    Err(e) => assert_eq!(got.unwrap_err(), e, "{from:?} → {to:?}, n = {n}"),
+                }
+            }
+        }
+        // a bad item in each lane of a group, and in the tail: the first bad one is named
+        for bad in 0..9 {
+            let mut d = flat[..9 * 9].to_vec();
+            d[9 * bad + 3] = f64::NAN;
+            d[9 * 8 + 3] = 5.0;
+            let e = convert(Representation::Matrix, q, &d, &ConvertOptions::default());
+            assert_eq!(e.unwrap_err(), one_by_one(Representation::Matrix, q, &d).unwrap_err());
+        }
+    }
+}

@@ -1,0 +1,412 @@
+//! Fused AVX2 paths: the interleaved wire data is read and written directly, four items per
+//! step, transposed in registers (128-bit pair loads + unpacks), so nothing goes through a
+//! structure-of-arrays buffer and every number is loaded and stored once.
+//!
+//! The arithmetic is that of [`super::kernels`] operation for operation (same formulas, same
+//! order of additions, separate multiplies and adds: intrinsics are never contracted into
+//! FMAs), so a lane gives the bits of the single operation. A lane the kernel would mark slow
+//! (validation failed, non-finite, out-of-range magnitude) is recomputed, in item order, by the
+//! scalar code of [`super::item`], which also words the error; items past the last whole group
+//! of four are done there too. Branch-free decisions (Shepperd's case, the canonical sign) are
+//! blends.
+//!
+//! Used for validated matrix → quaternion, quaternion → matrix and quaternion → quaternion
+//! (both layouts); every other conversion keeps the chunked SoA path.
+
+use std::arch::x86_64::*;
+
+use crate::error::Result;
+use crate::quaternion::Layout;
+
+use super::{ConvertOptions, Representation, item, item_error};
+
+type V = __m256d;
+
+/// 2^1023: a finite m has exponent ≤ 1022 iff m < 2^1023.
+const P1023: f64 = f64::from_bits(2046 << 52);
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn splat(x: f64) -> V {
+    _mm256_set1_pd(x)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn add(a: V, b: V) -> V {
+    _mm256_add_pd(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn sub(a: V, b: V) -> V {
+    _mm256_sub_pd(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn mul(a: V, b: V) -> V {
+    _mm256_mul_pd(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn div(a: V, b: V) -> V {
+    _mm256_div_pd(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn and(a: V, b: V) -> V {
+    _mm256_and_pd(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn or(a: V, b: V) -> V {
+    _mm256_or_pd(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn abs(a: V) -> V {
+    _mm256_andnot_pd(splat(-0.0), a)
+}
+
+/// max of non-negative, non-NaN lanes (as `f64::max` there; other lanes end up slow).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn max(a: V, b: V) -> V {
+    _mm256_max_pd(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn ge(a: V, b: V) -> V {
+    _mm256_cmp_pd::<_CMP_GE_OQ>(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn gt(a: V, b: V) -> V {
+    _mm256_cmp_pd::<_CMP_GT_OQ>(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn lt(a: V, b: V) -> V {
+    _mm256_cmp_pd::<_CMP_LT_OQ>(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn le(a: V, b: V) -> V {
+    _mm256_cmp_pd::<_CMP_LE_OQ>(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn eq(a: V, b: V) -> V {
+    _mm256_cmp_pd::<_CMP_EQ_OQ>(a, b)
+}
+
+/// `if m { a } else { b }` per lane.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn sel(m: V, a: V, b: V) -> V {
+    _mm256_blendv_pd(b, a, m)
+}
+
+/// Lanes that are finite (|x| < ∞; false for NaN).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn finite(a: V) -> V {
+    lt(abs(a), splat(f64::INFINITY))
+}
+
+/// 2^-e, e = floor(log2 m), on the lanes of `ok` (m normal, below 2^1023: exact, as
+/// `kernels::pow2(-kernels::exponent(m))`), 1 = 2^0 elsewhere.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn pow2_neg_exponent(m: V, ok: V) -> V {
+    let biased = _mm256_and_si256(
+        _mm256_srli_epi64::<52>(_mm256_castpd_si256(m)),
+        _mm256_set1_epi64x(0x7ff),
+    );
+    // (-e + 1023) << 52 with e = biased - 1023.
+    let bits = _mm256_slli_epi64::<52>(_mm256_sub_epi64(_mm256_set1_epi64x(2046), biased));
+    sel(ok, _mm256_castsi256_pd(bits), splat(1.0))
+}
+
+/// `normalize` of the kernels on four lanes: q / |q| in the frame scaled by 2^-e; the mask of
+/// the lanes it is exact for (finite, max|qᵢ| in [2^-1022, 2^1023)).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn normalize(q: [V; 4]) -> ([V; 4], V) {
+    let [a, b, c, d] = q;
+    let fin = and(and(finite(a), finite(b)), and(finite(c), finite(d)));
+    let m = max(max(max(abs(a), abs(b)), abs(c)), abs(d));
+    let ok = and(fin, and(ge(m, splat(f64::MIN_POSITIVE)), lt(m, splat(P1023))));
+    let s = pow2_neg_exponent(m, ok);
+    let (pa, pb, pc, pd) = (mul(a, s), mul(b, s), mul(c, s), mul(d, s));
+    let norm = _mm256_sqrt_pd(add(add(add(mul(pa, pa), mul(pb, pb)), mul(pc, pc)), mul(pd, pd)));
+    ([div(pa, norm), div(pb, norm), div(pc, norm), div(pd, norm)], ok)
+}
+
+/// `kernels::canonical` on four lanes.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn canonical(q: [V; 4]) -> [V; 4] {
+    let [a, b, c, d] = q;
+    let z = _mm256_setzero_pd();
+    let neg = or(
+        lt(a, z),
+        and(eq(a, z), or(lt(b, z), and(eq(b, z), or(lt(c, z), and(eq(c, z), lt(d, z)))))),
+    );
+    let s = sel(neg, splat(-1.0), splat(1.0));
+    q.map(|x| add(mul(x, s), z))
+}
+
+/// `kernels::matrix_to_quaternion` on four lanes (`r` = the nine row-major components): the
+/// canonical quaternion w, x, y, z and the mask of the lanes that are valid and exact.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn matrix_to_quaternion(r: [V; 9], tol: f64) -> ([V; 4], V) {
+    let one = splat(1.0);
+    let z = _mm256_setzero_pd();
+    let m = [[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]];
+    let mut ok = finite(r[0]);
+    for v in &r[1..] {
+        ok = and(ok, finite(*v));
+    }
+    let tol = splat(tol);
+    for a in 0..3 {
+        for b in a..3 {
+            let g = add(add(mul(m[0][a], m[0][b]), mul(m[1][a], m[1][b])), mul(m[2][a], m[2][b]));
+            let d = abs(sub(g, if a == b { one } else { z }));
+            ok = and(ok, le(d, tol));
+        }
+    }
+    let det = add(
+        sub(
+            mul(m[0][0], sub(mul(m[1][1], m[2][2]), mul(m[1][2], m[2][1]))),
+            mul(m[0][1], sub(mul(m[1][0], m[2][2]), mul(m[1][2], m[2][0]))),
+        ),
+        mul(m[0][2], sub(mul(m[1][0], m[2][1]), mul(m[1][1], m[2][0]))),
+    );
+    ok = and(ok, gt(det, z));
+    let (r00, r11, r22) = (m[0][0], m[1][1], m[2][2]);
+    let tr = add(add(r00, r11), r22);
+    let d21 = sub(m[2][1], m[1][2]);
+    let d02 = sub(m[0][2], m[2][0]);
+    let d10 = sub(m[1][0], m[0][1]);
+    let s01 = add(m[0][1], m[1][0]);
+    let s02 = add(m[0][2], m[2][0]);
+    let s12 = add(m[1][2], m[2][1]);
+    // Shepperd's case: the later blends win, so the priority is that of the scalar if chain.
+    let c0 = and(and(ge(tr, r00), ge(tr, r11)), ge(tr, r22));
+    let c1 = and(ge(r00, r11), ge(r00, r22));
+    let c2 = ge(r11, r22);
+    let pick = |a: V, b: V, c: V, d: V| sel(c0, a, sel(c1, b, sel(c2, c, d)));
+    let t0 = add(one, tr);
+    let t1 = sub(sub(add(one, r00), r11), r22);
+    let t2 = sub(add(sub(one, r00), r11), r22);
+    let t3 = add(sub(sub(one, r00), r11), r22);
+    let a = pick(t0, d21, d02, d10);
+    let b = pick(d21, t1, s01, s02);
+    let c = pick(d02, s01, t2, s12);
+    let d = pick(d10, s02, s12, t3);
+    let mx = max(max(max(abs(a), abs(b)), abs(c)), abs(d));
+    // mx ≥ 2^-1022, finite and exponent ≤ 1022, i.e. mx < 2^1023.
+    ok = and(ok, and(ge(mx, splat(f64::MIN_POSITIVE)), lt(mx, splat(P1023))));
+    let s = pow2_neg_exponent(mx, ok);
+    let (pa, pb, pc, pd) = (mul(a, s), mul(b, s), mul(c, s), mul(d, s));
+    let norm = _mm256_sqrt_pd(add(add(add(mul(pa, pa), mul(pb, pb)), mul(pc, pc)), mul(pd, pd)));
+    (canonical([div(pa, norm), div(pb, norm), div(pc, norm), div(pd, norm)]), ok)
+}
+
+/// `kernels::quaternion_to_matrix` on four lanes of unit w, x, y, z.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn quaternion_to_matrix(q: [V; 4]) -> [V; 9] {
+    let [w, x, y, z] = q;
+    let (one, two) = (splat(1.0), splat(2.0));
+    let (xx, yy, zz) = (mul(x, x), mul(y, y), mul(z, z));
+    let (xy, xz, yz) = (mul(x, y), mul(x, z), mul(y, z));
+    let (wx, wy, wz) = (mul(w, x), mul(w, y), mul(w, z));
+    [
+        sub(one, mul(two, add(yy, zz))),
+        mul(two, sub(xy, wz)),
+        mul(two, add(xz, wy)),
+        mul(two, add(xy, wz)),
+        sub(one, mul(two, add(xx, zz))),
+        mul(two, sub(yz, wx)),
+        mul(two, sub(xz, wy)),
+        mul(two, add(yz, wx)),
+        sub(one, mul(two, add(xx, yy))),
+    ]
+}
+
+/// Numbers `k`, `k + 1` of four items of `W` numbers each, as two lane vectors (items in lane
+/// order): a pair load per item, two unpacks.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn load_pair<const W: usize>(p: &[f64], k: usize) -> (V, V) {
+    assert!(p.len() >= 4 * W && k + 2 <= W);
+    let p = p.as_ptr();
+    // SAFETY: items 0..4 of W numbers are in bounds (asserted), and k + 1 < W.
+    let (ac, bd) = unsafe {
+        (
+            _mm256_loadu2_m128d(p.add(2 * W + k), p.add(k)),
+            _mm256_loadu2_m128d(p.add(3 * W + k), p.add(W + k)),
+        )
+    };
+    (_mm256_unpacklo_pd(ac, bd), _mm256_unpackhi_pd(ac, bd))
+}
+
+/// The inverse of [`load_pair`]: numbers `k`, `k + 1` of four items from two lane vectors.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn store_pair<const W: usize>(p: &mut [f64], k: usize, a: V, b: V) {
+    assert!(p.len() >= 4 * W && k + 2 <= W);
+    let (ac, bd) = (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b));
+    let p = p.as_mut_ptr();
+    // SAFETY: as in load_pair.
+    unsafe {
+        _mm256_storeu2_m128d(p.add(2 * W + k), p.add(k), ac);
+        _mm256_storeu2_m128d(p.add(3 * W + k), p.add(W + k), bd);
+    }
+}
+
+/// Four interleaved matrices (36 numbers) → nine component vectors.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn load9(p: &[f64]) -> [V; 9] {
+    let (c0, c1) = load_pair::<9>(p, 0);
+    let (c2, c3) = load_pair::<9>(p, 2);
+    let (c4, c5) = load_pair::<9>(p, 4);
+    let (c6, c7) = load_pair::<9>(p, 6);
+    let (_, c8) = load_pair::<9>(p, 7);
+    [c0, c1, c2, c3, c4, c5, c6, c7, c8]
+}
+
+/// Nine component vectors → four interleaved matrices (number 7 is written twice, the same).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn store9(p: &mut [f64], c: [V; 9]) {
+    store_pair::<9>(p, 0, c[0], c[1]);
+    store_pair::<9>(p, 2, c[2], c[3]);
+    store_pair::<9>(p, 4, c[4], c[5]);
+    store_pair::<9>(p, 6, c[6], c[7]);
+    store_pair::<9>(p, 7, c[7], c[8]);
+}
+
+/// Four interleaved quaternions in `layout` → w, x, y, z vectors.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn load4(p: &[f64], layout: Layout) -> [V; 4] {
+    let (c0, c1) = load_pair::<4>(p, 0);
+    let (c2, c3) = load_pair::<4>(p, 2);
+    match layout {
+        Layout::Wxyz => [c0, c1, c2, c3],
+        Layout::Xyzw => [c3, c0, c1, c2],
+    }
+}
+
+/// w, x, y, z vectors → four interleaved quaternions in `layout`.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn store4(p: &mut [f64], q: [V; 4], layout: Layout) {
+    let [w, x, y, z] = q;
+    let c = match layout {
+        Layout::Wxyz => [w, x, y, z],
+        Layout::Xyzw => [x, y, z, w],
+    };
+    store_pair::<4>(p, 0, c[0], c[1]);
+    store_pair::<4>(p, 2, c[2], c[3]);
+}
+
+/// The fused conversions this module has, for the CPU it runs on.
+pub(super) fn has(from: Representation, to: Representation, opts: &ConvertOptions) -> bool {
+    use Representation::{Matrix, Quaternion};
+    let pair = matches!(
+        (from, to),
+        (Matrix, Quaternion(_)) | (Quaternion(_), Matrix) | (Quaternion(_), Quaternion(_))
+    );
+    let pair = pair && !(from == Matrix && opts.matrix.orthonormalize);
+    pair && std::arch::is_x86_feature_detected!("avx2")
+}
+
+/// The given items by the scalar code, in order: the first bad one's error wins.
+fn scalar(
+    from: Representation,
+    to: Representation,
+    input: &[f64],
+    output: &mut [f64],
+    items: impl Iterator<Item = usize>,
+    base: usize,
+    opts: &ConvertOptions,
+) -> Result<()> {
+    let (wi, wo) = (from.width(), to.width());
+    for i in items {
+        let r = item::from_item(from, &input[i * wi..(i + 1) * wi], opts)
+            .map_err(|e| item_error(base + i, e, "data"))?;
+        item::to_item(to, r, opts.degrees, &mut output[i * wo..(i + 1) * wo]);
+    }
+    Ok(())
+}
+
+/// `convert_block` for a pair [`has`] accepts (the caller checked it, AVX2 included).
+pub(super) fn convert(
+    from: Representation,
+    to: Representation,
+    input: &[f64],
+    output: &mut [f64],
+    base: usize,
+    opts: &ConvertOptions,
+) -> Result<()> {
+    assert!(has(from, to, opts));
+    // SAFETY: `has` checked that the CPU has AVX2.
+    unsafe { convert_avx2(from, to, input, output, base, opts) }
+}
+
+#[target_feature(enable = "avx2")]
+fn convert_avx2(
+    from: Representation,
+    to: Representation,
+    input: &[f64],
+    output: &mut [f64],
+    base: usize,
+    opts: &ConvertOptions,
+) -> Result<()> {
+    let (wi, wo) = (from.width(), to.width());
+    let n = input.len() / wi;
+    for g in 0..n / 4 {
+        let inp = &input[4 * wi * g..4 * wi * (g + 1)];
+        let out = &mut output[4 * wo * g..4 * wo * (g + 1)];
+        let ok = match (from, to) {
+            (Representation::Matrix, Representation::Quaternion(layout)) => {
+                let (q, ok) = matrix_to_quaternion(load9(inp), opts.matrix.tolerance);
+                store4(out, q, layout);
+                ok
+            }
+            (Representation::Quaternion(layout), Representation::Matrix) => {
+                let (q, ok) = normalize(load4(inp, layout));
+                store9(out, quaternion_to_matrix(q));
+                ok
+            }
+            (Representation::Quaternion(a), Representation::Quaternion(b)) => {
+                let (q, ok) = normalize(load4(inp, a));
+                store4(out, q, b);
+                ok
+            }
+            _ => unreachable!("checked by has()"),
+        };
+        let slow = !_mm256_movemask_pd(ok) & 0xf;
+        if slow != 0 {
+            let lanes = (0..4).filter(|l| slow & (1 << l) != 0).map(|l| 4 * g + l);
+            scalar(from, to, input, output, lanes, base, opts)?;
+        }
+    }
+    scalar(from, to, input, output, n / 4 * 4..n, base, opts)
+}
