@@ -10,8 +10,8 @@
 //! of four are done there too. Branch-free decisions (Shepperd's case, the canonical sign) are
 //! blends.
 //!
-//! Used for validated matrix → quaternion, quaternion → matrix and quaternion → quaternion
-//! (both layouts); every other conversion keeps the chunked SoA path.
+//! Used for validated matrix → quaternion, quaternion → matrix, quaternion → quaternion (both
+//! layouts) and rotate vectors; every other conversion keeps the chunked SoA path.
 
 use std::arch::x86_64::*;
 
@@ -24,6 +24,10 @@ type V = __m256d;
 
 /// 2^1023: a finite m has exponent ≤ 1022 iff m < 2^1023.
 const P1023: f64 = f64::from_bits(2046 << 52);
+
+/// 2^1001 and 2^-1000: a normal m has exponent in [-1000, 1000] iff 2^-1000 ≤ m < 2^1001.
+const P1001: f64 = f64::from_bits(2024 << 52);
+const PM1000: f64 = f64::from_bits(23 << 52);
 
 #[inline]
 #[target_feature(enable = "avx2")]
@@ -409,4 +413,108 @@ fn convert_avx2(
         }
     }
     scalar(from, to, input, output, n / 4 * 4..n, base, opts)
+}
+
+/// `kernels::rotate` on four lanes: R(q) v for unit q, v scaled by 2^-e; the mask of the lanes
+/// it is exact for (v finite, max|vᵢ| in [2^-1000, 2^1001), a finite result).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn rotate_lanes(q: [V; 4], v: [V; 3]) -> ([V; 3], V) {
+    let [w, x, y, z] = q;
+    let fin = and(and(finite(v[0]), finite(v[1])), finite(v[2]));
+    let m = max(max(max(_mm256_setzero_pd(), abs(v[0])), abs(v[1])), abs(v[2]));
+    let mut ok = and(fin, and(ge(m, splat(PM1000)), lt(m, splat(P1001))));
+    let down = pow2_neg_exponent(m, ok);
+    // 2^e: the exponent bits of m alone.
+    let up = sel(ok, and(m, splat(f64::INFINITY)), splat(1.0));
+    let p = v.map(|c| mul(c, down));
+    let u = [x, y, z];
+    let two = splat(2.0);
+    let t = [
+        mul(two, sub(mul(u[1], p[2]), mul(u[2], p[1]))),
+        mul(two, sub(mul(u[2], p[0]), mul(u[0], p[2]))),
+        mul(two, sub(mul(u[0], p[1]), mul(u[1], p[0]))),
+    ];
+    let ut = [
+        sub(mul(u[1], t[2]), mul(u[2], t[1])),
+        sub(mul(u[2], t[0]), mul(u[0], t[2])),
+        sub(mul(u[0], t[1]), mul(u[1], t[0])),
+    ];
+    let r = [0, 1, 2].map(|k| mul(add(add(p[k], mul(w, t[k])), ut[k]), up));
+    ok = and(ok, and(and(finite(r[0]), finite(r[1])), finite(r[2])));
+    (r, ok)
+}
+
+/// `rotate_block` on AVX2 (the caller checked it): N quaternions with N vectors, or one of
+/// either (broadcast) with N of the other.
+pub(super) fn rotate(
+    quaternions: &[f64],
+    nq: usize,
+    layout: Layout,
+    vectors: &[f64],
+    nv: usize,
+    output: &mut [f64],
+    base: usize,
+) -> Result<()> {
+    assert!(std::arch::is_x86_feature_detected!("avx2"));
+    // SAFETY: the CPU has AVX2, asserted just above.
+    unsafe { rotate_avx2(quaternions, nq, layout, vectors, nv, output, base) }
+}
+
+#[target_feature(enable = "avx2")]
+fn rotate_avx2(
+    quaternions: &[f64],
+    nq: usize,
+    layout: Layout,
+    vectors: &[f64],
+    nv: usize,
+    output: &mut [f64],
+    base: usize,
+) -> Result<()> {
+    let n = output.len() / 3;
+    let slow_item = |output: &mut [f64], i: usize| -> Result<()> {
+        let g = base + i;
+        let c = super::operand(quaternions, 4, nq, g);
+        let qi = layout.read([c[0], c[1], c[2], c[3]]);
+        let r = item::rotate_item(qi, super::operand(vectors, 3, nv, g))
+            .map_err(|(e, field)| item_error(g, e, field))?;
+        output[3 * i..3 * i + 3].copy_from_slice(&r);
+        Ok(())
+    };
+    // A broadcast operand, in lanes once.
+    let one_q = (nq == 1).then(|| {
+        let c = layout.read([quaternions[0], quaternions[1], quaternions[2], quaternions[3]]);
+        normalize(c.to_wxyz().map(|x| splat(x)))
+    });
+    let one_v = (nv == 1).then(|| [vectors[0], vectors[1], vectors[2]].map(|x| splat(x)));
+    for k in 0..n / 4 {
+        let i = 4 * k;
+        let (q, okq) = match one_q {
+            Some(q) => q,
+            None => normalize(load4(&quaternions[4 * (base + i)..4 * (base + i + 4)], layout)),
+        };
+        let v = match one_v {
+            Some(v) => v,
+            None => {
+                let s = &vectors[3 * (base + i)..3 * (base + i + 4)];
+                let (v0, v1) = load_pair::<3>(s, 0);
+                let (_, v2) = load_pair::<3>(s, 1);
+                [v0, v1, v2]
+            }
+        };
+        let (r, ok) = rotate_lanes(q, v);
+        let out = &mut output[3 * i..3 * i + 12];
+        store_pair::<3>(out, 0, r[0], r[1]);
+        store_pair::<3>(out, 1, r[1], r[2]);
+        let slow = !_mm256_movemask_pd(and(ok, okq)) & 0xf;
+        if slow != 0 {
+            for l in (0..4).filter(|l| slow & (1 << l) != 0) {
+                slow_item(output, i + l)?;
+            }
+        }
+    }
+    for i in n / 4 * 4..n {
+        slow_item(output, i)?;
+    }
+    Ok(())
 }

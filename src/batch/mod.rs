@@ -461,6 +461,10 @@ pub fn rotate_vectors_into(
     assert_eq!(out.len(), 3 * n, "output buffer of the wrong length");
     // The pieces carry the output only; each block reads its operands by global index.
     run_pieces(n, parallel, out, 3, |o, base| {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return avx2::rotate(quaternions, nq, layout, vectors, nv, o, base);
+        }
         rotate_block(quaternions, nq, layout, vectors, nv, o, base)
     })?;
     Ok(())

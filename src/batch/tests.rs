@@ -275,3 +275,45 @@ fn fused_paths_agree_in_every_lane_and_tail() {
         }
     }
 }
+
+#[test]
+fn fused_rotate_agrees_in_every_lane_tail_and_broadcast() {
+    let n = 23;
+    let qs = quaternions(n);
+    let mut s = 13;
+    let mut vs: Vec<f64> = (0..3 * n).map(|_| lcg(&mut s)).collect();
+    // the edges of the one-step scaling, a zero vector and an overflow
+    let edges = [
+        [2f64.powi(-1000), 0.0, 0.0],
+        [2f64.powi(-1000) * 0.75, 0.0, 0.0],
+        [0.0, 2f64.powi(1000) * 1.9, 1.0],
+        [0.0, 0.0, 2f64.powi(1001)],
+        [0.0, -0.0, 0.0],
+        [1e308, 1e308, 1e308],
+        [f64::MIN_POSITIVE / 2.0, 0.0, 1e-300],
+    ];
+    for (k, e) in edges.iter().enumerate() {
+        vs[3 * (2 * k + 1)..3 * (2 * k + 2)].copy_from_slice(e);
+    }
+    let expect = |q: &[f64], nq: usize, v: &[f64], nv: usize, m: usize| -> Vec<u64> {
+        (0..m)
+            .flat_map(|i| {
+                let c = operand(q, 4, nq, i);
+                let r = item::rotate_item(
+                    Layout::Wxyz.read(c.try_into().unwrap()),
+                    operand(v, 3, nv, i),
+                );
+                r.unwrap()
+            })
+            .map(f64::to_bits)
+            .collect()
+    };
+    for m in 1..=n {
+        let got = rotate_vectors(&qs[..4 * m], Layout::Wxyz, &vs[..3 * m]).unwrap();
+        assert_eq!(bits(&got), expect(&qs, m, &vs, m, m), "m = {m}");
+        let got = rotate_vectors(&qs[..4 * m], Layout::Wxyz, &vs[..3]).unwrap();
+        assert_eq!(bits(&got), expect(&qs, m, &vs, 1, m), "m = {m}, one vector");
+        let got = rotate_vectors(&qs[4..8], Layout::Wxyz, &vs[..3 * m]).unwrap();
+        assert_eq!(bits(&got), expect(&qs[4..8], 1, &vs, m, m), "m = {m}, one quaternion");
+    }
+}
