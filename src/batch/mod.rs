@@ -8,6 +8,10 @@
 //! straight down contiguous columns and vectorise; the result is transposed back into the
 //! interleaved output. Memory: the input, the output and O(CHUNK) per thread.
 //!
+//! On AVX2 CPUs the hot conversions (validated matrix ↔ quaternion, quaternion → quaternion,
+//! rotate vectors) skip the chunk buffers: [`avx2`] reads four interleaved items, transposes them
+//! in registers, computes with the same arithmetic and writes them back (docs/performance.md).
+//!
 //! Every item gives exactly the answer of the single operation (`from_X`, `to_Y`, or
 //! `to_Y(from_X(…))`, `rotate_vector`, `multiply`), bit for bit: the kernels repeat the scalar
 //! arithmetic, and hand anything unusual to the scalar code ([`item`]). The first bad item
