@@ -8,6 +8,10 @@
 //! straight down contiguous columns and vectorise; the result is transposed back into the
 //! interleaved output. Memory: the input, the output and O(CHUNK) per thread.
 //!
+//! On AVX2 CPUs the hot conversions (validated matrix ↔ quaternion, quaternion → quaternion,
+//! rotate vectors) skip the chunk buffers: [`avx2`] reads four interleaved items, transposes them
+//! in registers, computes with the same arithmetic and writes them back (docs/performance.md).
+//!
 //! Every item gives exactly the answer of the single operation (`from_X`, `to_Y`, or
 //! `to_Y(from_X(…))`, `rotate_vector`, `multiply`), bit for bit: the kernels repeat the scalar
 //! arithmetic, and hand anything unusual to the scalar code ([`item`]). The first bad item
@@ -16,6 +20,8 @@
 //! Batches of at least [`PAR_MIN_ITEMS`] items are split across the rayon pool; smaller ones run
 //! on the calling thread. The threshold was chosen by `benches/batch.rs` (docs/performance.md).
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
 mod item;
 mod kernels;
 
@@ -335,9 +341,13 @@ pub fn convert_into(
     let (wi, wo) = (from.width(), to.width());
     let pieces = run_pieces(n, parallel, out, wo, |o, base| {
         let m = o.len() / wo;
+        let input = &data[base * wi..(base + m) * wi];
         let mut locks = Vec::new();
-        convert_block(from, to, &data[base * wi..(base + m) * wi], o, base, opts, &mut locks)
-            .map(|()| locks)
+        #[cfg(target_arch = "x86_64")]
+        if avx2::has(from, to, opts) {
+            return avx2::convert(from, to, input, o, base, opts).map(|()| locks);
+        }
+        convert_block(from, to, input, o, base, opts, &mut locks).map(|()| locks)
     })?;
     Ok(pieces.concat())
 }
@@ -455,6 +465,10 @@ pub fn rotate_vectors_into(
     assert_eq!(out.len(), 3 * n, "output buffer of the wrong length");
     // The pieces carry the output only; each block reads its operands by global index.
     run_pieces(n, parallel, out, 3, |o, base| {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return avx2::rotate(quaternions, nq, layout, vectors, nv, o, base);
+        }
         rotate_block(quaternions, nq, layout, vectors, nv, o, base)
     })?;
     Ok(())

@@ -213,3 +213,107 @@ fn large_batches_split_across_cores_with_the_same_answer() {
     let e = convert(to, from, &m, &opts).unwrap_err();
     assert!(e.message.starts_with(&format!("item {}: ", n / 2)), "{}", e.message);
 }
+
+/// Every item through the scalar code, as `expected` for `convert(from, to, data)`.
+fn one_by_one(from: Representation, to: Representation, data: &[f64]) -> Result<Vec<f64>> {
+    let (wi, wo) = (from.width(), to.width());
+    let opts = ConvertOptions::default();
+    let mut out = vec![0.0; data.len() / wi * wo];
+    for (i, (c, o)) in data.chunks_exact(wi).zip(out.chunks_exact_mut(wo)).enumerate() {
+        let r = item::from_item(from, c, &opts).map_err(|e| item_error(i, e, "data"))?;
+        item::to_item(to, r, false, o);
+    }
+    Ok(out)
+}
+
+#[test]
+fn fused_paths_agree_in_every_lane_and_tail() {
+    // Shepperd's ties and half turns about the coordinate axes and diagonals, matrices just
+    // inside and just outside the tolerance, and random rotations, in every lane position.
+    let mut m: Vec<[f64; 9]> = vec![
+        [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        [1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0],
+        [-1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0],
+        [-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0],
+        [0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0],
+        [0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+        [0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0],
+        [1.0 + 0.9e-6, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        [1.0 + 0.6e-6, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+    ];
+    let mut s = 5;
+    for i in 0..40 {
+        let a = [lcg(&mut s), lcg(&mut s), lcg(&mut s)];
+        let angle = if i % 2 == 0 { std::f64::consts::PI } else { 3.0 * lcg(&mut s) };
+        let r = Rotation::from_axis_angle(a, angle).unwrap().to_matrix();
+        m.push(std::array::from_fn(|k| r[k / 3][k % 3]));
+    }
+    let flat: Vec<f64> = m.iter().flatten().copied().collect();
+    let qs = quaternions(57);
+    for layout in [Layout::Wxyz, Layout::Xyzw] {
+        let q = Representation::Quaternion(layout);
+        for n in [1, 2, 3, 4, 5, 7, 8, 9, m.len()] {
+            for (from, to, data) in [
+                (Representation::Matrix, q, &flat[..9 * n]),
+                (q, Representation::Matrix, &qs[..4 * n]),
+                (q, Representation::Quaternion(Layout::Xyzw), &qs[..4 * n]),
+            ] {
+                let got = convert(from, to, data, &ConvertOptions::default());
+                match one_by_one(from, to, data) {
+                    Ok(e) => assert_eq!(bits(&got.unwrap().data), bits(&e), "{from:?} → {to:?}"),
+                    Err(e) => assert_eq!(got.unwrap_err(), e, "{from:?} → {to:?}, n = {n}"),
+                }
+            }
+        }
+        // a bad item in each lane of a group, and in the tail: the first bad one is named
+        for bad in 0..9 {
+            let mut d = flat[..9 * 9].to_vec();
+            d[9 * bad + 3] = f64::NAN;
+            d[9 * 8 + 3] = 5.0;
+            let e = convert(Representation::Matrix, q, &d, &ConvertOptions::default());
+            assert_eq!(e.unwrap_err(), one_by_one(Representation::Matrix, q, &d).unwrap_err());
+        }
+    }
+}
+
+#[test]
+fn fused_rotate_agrees_in_every_lane_tail_and_broadcast() {
+    let n = 23;
+    let qs = quaternions(n);
+    let mut s = 13;
+    let mut vs: Vec<f64> = (0..3 * n).map(|_| lcg(&mut s)).collect();
+    // the edges of the one-step scaling, a zero vector and an overflow
+    let edges = [
+        [2f64.powi(-1000), 0.0, 0.0],
+        [2f64.powi(-1000) * 0.75, 0.0, 0.0],
+        [0.0, 2f64.powi(1000) * 1.9, 1.0],
+        [0.0, 0.0, 2f64.powi(1001)],
+        [0.0, -0.0, 0.0],
+        [1e308, 1e308, 1e308],
+        [f64::MIN_POSITIVE / 2.0, 0.0, 1e-300],
+    ];
+    for (k, e) in edges.iter().enumerate() {
+        vs[3 * (2 * k + 1)..3 * (2 * k + 2)].copy_from_slice(e);
+    }
+    let expect = |q: &[f64], nq: usize, v: &[f64], nv: usize, m: usize| -> Vec<u64> {
+        (0..m)
+            .flat_map(|i| {
+                let c = operand(q, 4, nq, i);
+                let r = item::rotate_item(
+                    Layout::Wxyz.read(c.try_into().unwrap()),
+                    operand(v, 3, nv, i),
+                );
+                r.unwrap()
+            })
+            .map(f64::to_bits)
+            .collect()
+    };
+    for m in 1..=n {
+        let got = rotate_vectors(&qs[..4 * m], Layout::Wxyz, &vs[..3 * m]).unwrap();
+        assert_eq!(bits(&got), expect(&qs, m, &vs, m, m), "m = {m}");
+        let got = rotate_vectors(&qs[..4 * m], Layout::Wxyz, &vs[..3]).unwrap();
+        assert_eq!(bits(&got), expect(&qs, m, &vs, 1, m), "m = {m}, one vector");
+        let got = rotate_vectors(&qs[4..8], Layout::Wxyz, &vs[..3 * m]).unwrap();
+        assert_eq!(bits(&got), expect(&qs[4..8], 1, &vs, m, m), "m = {m}, one quaternion");
+    }
+}
