@@ -4,10 +4,11 @@
 
 pub mod openapi;
 pub mod problem;
+mod request_id;
 
 use std::future::Future;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use axum::Router;
@@ -23,9 +24,6 @@ use tower::limit::GlobalConcurrencyLimitLayer;
 use tower::{BoxError, ServiceBuilder};
 use tower_http::compression::CompressionLayer;
 use tower_http::compression::predicate::SizeAbove;
-use tower_http::request_id::{
-    MakeRequestId, PropagateRequestIdLayer, RequestId, SetRequestIdLayer,
-};
 use tower_http::trace::TraceLayer;
 
 use crate::error::{Error, ErrorCode, Result};
@@ -207,7 +205,7 @@ pub fn app(state: AppState) -> Router {
         .with_state(state)
         .layer(
             ServiceBuilder::new()
-                .layer(SetRequestIdLayer::x_request_id(Counter::default()))
+                .layer(request_id::RequestIdLayer::default())
                 .layer(
                     TraceLayer::new_for_http().make_span_with(|req: &Request<Body>| {
                         let id = req
@@ -220,7 +218,7 @@ pub fn app(state: AppState) -> Router {
                         tracing::debug_span!("http", method = %req.method(), path = %req.uri().path(), request_id = %id)
                     }),
                 )
-                .layer(PropagateRequestIdLayer::x_request_id()),
+
         )
 }
 
@@ -234,17 +232,6 @@ fn large_response(op: &str) -> bool {
 /// gzip (when the client accepts it) for responses over 1 KiB.
 fn compression() -> CompressionLayer<SizeAbove> {
     CompressionLayer::new().compress_when(SizeAbove::new(1024))
-}
-
-/// Request ids are a process-wide counter: unique per server run, cheap, and readable in logs.
-#[derive(Clone, Default)]
-struct Counter(Arc<AtomicU64>);
-
-impl MakeRequestId for Counter {
-    fn make_request_id<B>(&mut self, _: &axum::http::Request<B>) -> Option<RequestId> {
-        let n = self.0.fetch_add(1, Ordering::Relaxed);
-        HeaderValue::from_str(&format!("req-{n:016x}")).ok().map(RequestId::new)
-    }
 }
 
 async fn middleware_error(err: BoxError) -> Problem {
