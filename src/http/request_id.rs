@@ -3,8 +3,8 @@
 //!
 //! Hand-written rather than tower-http's SetRequestId + PropagateRequestId: those two cost
 //! about 5,500 instructions a request (string formatting, a typed `Extensions` entry, two
-//! wrappers), a seventh of a small request's whole cost; this costs an atomic add and two
-//! header inserts.
+//! wrappers), a seventh of a small request's whole cost; this one about 3,000 (callgrind), for
+//! an atomic add, two header inserts and one wrapper.
 
 use std::future::Future;
 use std::pin::Pin;
