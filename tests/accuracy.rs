@@ -4,9 +4,13 @@
 //!
 //! Run with `cargo test --test accuracy -- --nocapture` to see the measured maxima.
 
+mod common;
+
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use versor::{EulerSequence, Mat3, MatrixOptions, Quaternion, Rotation};
+
+use common::diff_up_to_sign;
 
 /// The bound the contract's "to rounding error" is held to here, absolute.
 const BOUND: f64 = 2e-15;
@@ -90,18 +94,6 @@ fn max_diff_m(a: &Mat3, b: &Mat3) -> f64 {
         }
     }
     d
-}
-
-/// max |a − b| over components, up to the sign of the quaternion.
-fn diff_up_to_sign(a: Quaternion, b: Quaternion) -> f64 {
-    let m = |s: f64| {
-        (a.w - s * b.w)
-            .abs()
-            .max((a.x - s * b.x).abs())
-            .max((a.y - s * b.y).abs())
-            .max((a.z - s * b.z).abs())
-    };
-    m(1.0).min(m(-1.0))
 }
 
 #[derive(Default)]

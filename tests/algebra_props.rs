@@ -2,8 +2,12 @@
 //! rounding, across magnitudes from 1e-150 to 1e150; and, for arbitrary f64 input (NaN, ±∞,
 //! subnormals, ±0, 1e308), no panic and never a non-finite result.
 
+mod common;
+
 use proptest::prelude::*;
 use versor::{ErrorCode, Quaternion, Result};
+
+use common::wild;
 
 const EPS: f64 = f64::EPSILON;
 
@@ -36,20 +40,6 @@ fn scaled() -> impl Strategy<Value = Quaternion> {
 
 fn unit() -> impl Strategy<Value = Quaternion> {
     moderate().prop_map(|q| q.normalize().unwrap())
-}
-
-/// Any f64, weighted towards the troublesome ones.
-fn wild() -> impl Strategy<Value = f64> {
-    prop_oneof![
-        4 => proptest::num::f64::ANY,
-        1 => Just(1e308),
-        1 => Just(-1e308),
-        1 => Just(1e-310),
-        1 => Just(f64::MAX),
-        1 => Just(-0.0),
-        1 => Just(f64::MIN_POSITIVE),
-        2 => -10.0..10.0f64,
-    ]
 }
 
 fn wild_q() -> impl Strategy<Value = Quaternion> {

@@ -1,9 +1,13 @@
 //! Properties of the matrix and Euler conversions, and robustness against arbitrary f64 input.
 
+mod common;
+
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use proptest::prelude::*;
 use versor::{ErrorCode, EulerSequence, Mat3, MatrixOptions, Quaternion, Rotation};
+
+use common::{diff_up_to_sign, is_canonical};
 
 const TOL: f64 = 4e-15;
 
@@ -32,22 +36,6 @@ fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
 
 fn max_diff_m(a: &Mat3, b: &Mat3) -> f64 {
     (0..9).map(|n| (a[n / 3][n % 3] - b[n / 3][n % 3]).abs()).fold(0.0, f64::max)
-}
-
-fn diff_up_to_sign(a: Quaternion, b: Quaternion) -> f64 {
-    let m = |s: f64| {
-        (a.w - s * b.w)
-            .abs()
-            .max((a.x - s * b.x).abs())
-            .max((a.y - s * b.y).abs())
-            .max((a.z - s * b.z).abs())
-    };
-    m(1.0).min(m(-1.0))
-}
-
-fn is_canonical(q: Quaternion) -> bool {
-    q.w > 0.0
-        || (q.w == 0.0 && (q.x > 0.0 || (q.x == 0.0 && (q.y > 0.0 || (q.y == 0.0 && q.z > 0.0)))))
 }
 
 proptest! {

@@ -3,9 +3,13 @@
 //! seeded random rotations are reproducible and Haar-uniform; and, for arbitrary f64 input, no
 //! public function panics or answers NaN or infinity.
 
+mod common;
+
 use proptest::prelude::*;
 use std::f64::consts::PI;
 use versor::{ErrorCode, Quaternion, Rotation, Vec3};
+
+use common::wild;
 
 const EPS: f64 = f64::EPSILON;
 
@@ -57,18 +61,6 @@ fn angle() -> impl Strategy<Value = f64> {
 fn vector() -> impl Strategy<Value = Vec3> {
     ([-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64], -100..=100i32)
         .prop_map(|(v, k)| v.map(|c| c * 10f64.powi(k)))
-}
-
-fn wild() -> impl Strategy<Value = f64> {
-    prop_oneof![
-        4 => proptest::num::f64::ANY,
-        1 => Just(1e308),
-        1 => Just(-1e308),
-        1 => Just(1e-310),
-        1 => Just(f64::MAX),
-        1 => Just(-0.0),
-        2 => -10.0..10.0f64,
-    ]
 }
 
 fn wild_v() -> impl Strategy<Value = Vec3> {

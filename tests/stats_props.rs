@@ -1,7 +1,11 @@
 //! Properties of the mean and of align_vectors, and robustness against arbitrary f64 input.
 
+mod common;
+
 use proptest::prelude::*;
 use versor::{ErrorCode, Quaternion, Rotation, Vec3};
+
+use common::{diff_up_to_sign, is_canonical};
 
 fn unit_quaternion() -> impl Strategy<Value = Rotation> {
     [-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64]
@@ -11,22 +15,6 @@ fn unit_quaternion() -> impl Strategy<Value = Rotation> {
 
 fn vector() -> impl Strategy<Value = Vec3> {
     [-10.0..10.0f64, -10.0..10.0f64, -10.0..10.0f64]
-}
-
-fn diff_up_to_sign(a: Quaternion, b: Quaternion) -> f64 {
-    let m = |s: f64| {
-        (a.w - s * b.w)
-            .abs()
-            .max((a.x - s * b.x).abs())
-            .max((a.y - s * b.y).abs())
-            .max((a.z - s * b.z).abs())
-    };
-    m(1.0).min(m(-1.0))
-}
-
-fn is_canonical(q: Quaternion) -> bool {
-    q.w > 0.0
-        || (q.w == 0.0 && (q.x > 0.0 || (q.x == 0.0 && (q.y > 0.0 || (q.y == 0.0 && q.z > 0.0)))))
 }
 
 fn rotate(r: Rotation, v: Vec3) -> Vec3 {
