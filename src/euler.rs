@@ -8,7 +8,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use crate::error::{Error, ErrorCode};
-use crate::quaternion::Quaternion;
+use crate::quaternion::{Quaternion, hamilton};
 use crate::rotation::{Rotation, Vec3};
 
 /// Within this many radians of a singular middle angle (±π/2 Tait–Bryan, 0 or π proper), the
@@ -230,16 +230,6 @@ fn elementary(axis: usize, angle: f64) -> Quaternion {
     let mut v = [0.0; 3];
     v[axis] = s;
     Quaternion::from_wxyz(c, v[0], v[1], v[2])
-}
-
-/// The Hamilton product a·b (kept local: the algebra module is another engineer's).
-fn hamilton(a: Quaternion, b: Quaternion) -> Quaternion {
-    Quaternion::from_wxyz(
-        a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
-        a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-        a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-        a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
-    )
 }
 
 #[cfg(test)]
