@@ -8,6 +8,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use crate::error::{Error, ErrorCode};
+use crate::lanes::{Lane, atan2, atan2_sqrt};
 use crate::quaternion::{Quaternion, hamilton};
 use crate::rotation::{Rotation, Vec3};
 
@@ -169,59 +170,78 @@ impl Rotation {
     #[must_use]
     pub fn to_euler(self, seq: EulerSequence) -> EulerAngles {
         let q = self.quaternion();
-        let extrinsic = !seq.intrinsic;
-        // Work in extrinsic order: intrinsic ABC is extrinsic cba with the angles reversed.
-        let [i, j, third] =
-            if extrinsic { seq.axes } else { [seq.axes[2], seq.axes[1], seq.axes[0]] };
-        let proper = i == third;
-        let k = if proper { 3 - i - j } else { third };
-        // The parity of (i, j, k): +1 for a cyclic order, −1 otherwise.
-        let sign = if (j + 3 - i) % 3 == 1 { 1.0 } else { -1.0 };
-        let v = [q.x, q.y, q.z];
-        let (a, b, c, d) = if proper {
-            (q.w, v[i], v[j], v[k] * sign)
-        } else {
-            (q.w - v[j], v[i] + v[k] * sign, v[j] + q.w, v[k] * sign - v[i])
-        };
-        let mut middle = 2.0 * f64::atan2(c.hypot(d), a.hypot(b));
-        let ab_undefined = a == 0.0 && b == 0.0; // middle angle exactly π (before the shift)
-        let cd_undefined = c == 0.0 && d == 0.0; // middle angle exactly 0
-        let mut half_sum = if ab_undefined { 0.0 } else { f64::atan2(b, a) };
-        let mut half_diff = if cd_undefined { 0.0 } else { f64::atan2(d, c) };
-        // At an exact singularity only one combination of the outer angles is defined: choose
-        // the undefined half angle so that the third angle (in sequence order) is 0.
-        if cd_undefined {
-            half_diff = if extrinsic { -half_sum } else { half_sum };
-        }
-        if ab_undefined {
-            half_sum = if extrinsic { -half_diff } else { half_diff };
-        }
-        let about_i = half_sum - half_diff;
-        let mut about_k = half_sum + half_diff;
-        if !proper {
-            about_k *= sign;
-            middle -= FRAC_PI_2;
-        }
-        let gimbal_lock = if proper {
-            middle <= GIMBAL_THRESHOLD || middle >= PI - GIMBAL_THRESHOLD
-        } else {
-            middle.abs() >= FRAC_PI_2 - GIMBAL_THRESHOLD
-        };
-        let (first, last) = if extrinsic { (about_i, about_k) } else { (about_k, about_i) };
-        EulerAngles { angles: [wrap(first), middle + 0.0, wrap(last)], gimbal_lock }
+        let (angles, gimbal_lock) = euler_angles([q.w, q.x, q.y, q.z], seq);
+        EulerAngles { angles, gimbal_lock }
     }
 }
 
-/// Into [−π, π] (the input is within [−2π, 2π]). +0 for −0, so that outputs are unique.
-fn wrap(x: f64) -> f64 {
-    let y = if x > PI {
-        x - TAU
-    } else if x < -PI {
-        x + TAU
+/// The Euler angles of the rotation of `q`, which need not be unit: `Rotation::new(q)`'s
+/// checks and errors, then [`euler_angles`] of q scaled by a power of two (exact) rather than
+/// normalised. The angles do not depend on |q|, so the normalisation's rounding (and its
+/// four divisions, in the batch engine) are skipped. This is the `to_euler` operation.
+pub fn quaternion_to_euler(q: Quaternion, seq: EulerSequence) -> crate::error::Result<EulerAngles> {
+    let p = Rotation::scaled(q)?;
+    let (angles, gimbal_lock) = euler_angles([p.w, p.x, p.y, p.z], seq);
+    Ok(EulerAngles { angles, gimbal_lock })
+}
+
+/// [`Rotation::to_euler`] of a quaternion (w, x, y, z), unit or scaled as above (w, x, y, z), on one number or on lanes: the
+/// angles in sequence order and whether they are in gimbal lock. The batch engine runs this
+/// very function on four AVX2 lanes, so its angles are the single operation's to the bit.
+/// Every decision is a select, and the middle angle is `atan2_sqrt(c² + d², a² + b²)`, not
+/// atan2 of two `hypot`s: the components (largest in [1, 2) or unit) cannot overflow, and only
+/// below 1e-154 would a square lose relative precision, in an angle below 1e-150.
+#[inline(always)]
+pub(crate) fn euler_angles<L: Lane>(q: [L; 4], seq: EulerSequence) -> ([L; 3], L::Mask) {
+    let s = L::splat;
+    let [w, x, y, z] = q;
+    let extrinsic = !seq.intrinsic;
+    // Work in extrinsic order: intrinsic ABC is extrinsic cba with the angles reversed.
+    let [i, j, third] = if extrinsic { seq.axes } else { [seq.axes[2], seq.axes[1], seq.axes[0]] };
+    let proper = i == third;
+    let k = if proper { 3 - i - j } else { third };
+    // The parity of (i, j, k): cyclic or not.
+    let odd = (j + 3 - i) % 3 != 1;
+    let v = [x, y, z];
+    let vk = v[k].neg_where(L::splat_mask(odd));
+    let (a, b, c, d) = if proper {
+        (w, v[i], v[j], vk)
     } else {
-        x
+        (w.sub(v[j]), v[i].add(vk), v[j].add(w), vk.sub(v[i]))
     };
-    y + 0.0
+    let mut middle = s(2.0).mul(atan2_sqrt(c.mul(c).add(d.mul(d)), a.mul(a).add(b.mul(b))));
+    let zero = s(0.0);
+    let ab_undefined = L::and(a.eq(zero), b.eq(zero)); // middle angle exactly π (before the shift)
+    let cd_undefined = L::and(c.eq(zero), d.eq(zero)); // middle angle exactly 0
+    let half_sum = L::select(ab_undefined, zero, atan2(b, a));
+    let half_diff = L::select(cd_undefined, zero, atan2(d, c));
+    // At an exact singularity only one combination of the outer angles is defined: choose
+    // the undefined half angle so that the third angle (in sequence order) is 0.
+    let flip = L::splat_mask(extrinsic);
+    let half_diff = L::select(cd_undefined, half_sum.neg_where(flip), half_diff);
+    let half_sum = L::select(ab_undefined, half_diff.neg_where(flip), half_sum);
+    let about_i = half_sum.sub(half_diff);
+    let mut about_k = half_sum.add(half_diff);
+    if !proper {
+        about_k = about_k.neg_where(L::splat_mask(odd));
+        middle = middle.sub(s(FRAC_PI_2));
+    }
+    let t = s(GIMBAL_THRESHOLD);
+    let gimbal_lock = if proper {
+        L::or(middle.le(t), middle.ge(s(PI).sub(t)))
+    } else {
+        middle.abs().ge(s(FRAC_PI_2).sub(t))
+    };
+    let (first, last) = if extrinsic { (about_i, about_k) } else { (about_k, about_i) };
+    ([wrap(first), middle.add(zero), wrap(last)], gimbal_lock)
+}
+
+/// Into [−π, π] (the input is within [−2π, 2π]). +0 for −0, so that outputs are unique.
+#[inline(always)]
+fn wrap<L: Lane>(x: L) -> L {
+    let s = L::splat;
+    let y = L::select(x.gt(s(PI)), x.sub(s(TAU)), L::select(x.lt(s(-PI)), x.add(s(TAU)), x));
+    y.add(s(0.0))
 }
 
 /// [cos(θ/2), sin(θ/2)·e_axis].

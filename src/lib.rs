@@ -14,6 +14,8 @@
 //! - [`random`]: reproducible uniform rotations (SplitMix64 + Shoemake 1992).
 //! - [`batch`]: the batch engine (convert, rotate_vectors, compose over N items), SoA kernels
 //!   over faer views, split across cores when large.
+//! - `lanes` (private): arithmetic written once for one number or four AVX2 lanes, so that
+//!   the batch engine's Euler angles are the single operation's to the bit.
 //! - `linalg` (private): the SVD and symmetric eigendecomposition; with [`batch`], the only
 //!   users of faer.
 //! - [`ops`]: the operation table, one validated function per operation of the contract.
@@ -32,6 +34,7 @@ pub mod error;
 pub mod euler;
 pub mod grpc;
 pub mod http;
+mod lanes;
 mod linalg;
 pub mod matrix;
 pub mod ops;

@@ -22,6 +22,14 @@ impl Rotation {
     /// they have no direction worth trusting. The scaling by a power of two is exact, so
     /// 1e-150 and 1e150 normalise as accurately as 1.
     pub fn new(q: Quaternion) -> Result<Rotation> {
+        let p = Rotation::scaled(q)?;
+        let n = (p.w * p.w + p.x * p.x + p.y * p.y + p.z * p.z).sqrt();
+        Ok(Rotation { q: Quaternion::from_wxyz(p.w / n, p.x / n, p.y / n, p.z / n) })
+    }
+
+    /// `new`'s checks, then q·2^-e with e = floor(log2 max|qᵢ|): exact, with the largest
+    /// component in [1, 2). The rotation is this over its norm.
+    pub(crate) fn scaled(q: Quaternion) -> Result<Quaternion> {
         if !q.is_finite() {
             return Err(Error::new(
                 ErrorCode::InvalidQuaternion,
@@ -35,10 +43,7 @@ impl Rotation {
                 "a zero (or subnormal-only) quaternion has no rotation",
             ));
         }
-        let s = pow2_scale(m);
-        let p = q.scale(s);
-        let n = (p.w * p.w + p.x * p.x + p.y * p.y + p.z * p.z).sqrt();
-        Ok(Rotation { q: Quaternion::from_wxyz(p.w / n, p.x / n, p.y / n, p.z / n) })
+        Ok(q.scale(pow2_scale(m)))
     }
 
     /// For constructors whose output is unit by construction (to rounding).

@@ -11,11 +11,14 @@
 //! blends.
 //!
 //! Used for validated matrix → quaternion, quaternion → matrix, quaternion → quaternion (both
-//! layouts) and rotate vectors; every other conversion keeps the chunked SoA path.
+//! layouts), quaternion or validated matrix → Euler angles (the Euler code is generic over
+//! [`crate::lanes::Lane`], so here it is the single operation's own function on lanes) and
+//! rotate vectors; every other conversion keeps the chunked SoA path.
 
 use std::arch::x86_64::*;
 
 use crate::error::Result;
+use crate::euler::{EulerSequence, euler_angles};
 use crate::quaternion::Layout;
 
 use super::{ConvertOptions, Representation, item, item_error};
@@ -155,6 +158,18 @@ fn normalize(q: [V; 4]) -> ([V; 4], V) {
     let (pa, pb, pc, pd) = (mul(a, s), mul(b, s), mul(c, s), mul(d, s));
     let norm = _mm256_sqrt_pd(add(add(add(mul(pa, pa), mul(pb, pb)), mul(pc, pc)), mul(pd, pd)));
     ([div(pa, norm), div(pb, norm), div(pc, norm), div(pd, norm)], ok)
+}
+
+/// `Rotation::scaled` on four lanes (q·2^-e, exact), with `normalize`'s mask.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn scale(q: [V; 4]) -> ([V; 4], V) {
+    let [a, b, c, d] = q;
+    let fin = and(and(finite(a), finite(b)), and(finite(c), finite(d)));
+    let m = max(max(max(abs(a), abs(b)), abs(c)), abs(d));
+    let ok = and(fin, and(ge(m, splat(f64::MIN_POSITIVE)), lt(m, splat(P1023))));
+    let s = pow2_neg_exponent(m, ok);
+    (q.map(|x| mul(x, s)), ok)
 }
 
 /// `kernels::canonical` on four lanes.
@@ -305,6 +320,14 @@ fn store9(p: &mut [f64], c: [V; 9]) {
     store_pair::<9>(p, 7, c[7], c[8]);
 }
 
+/// Three component vectors → four interleaved triples (number 1 is written twice, the same).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn store3(p: &mut [f64], c: [V; 3]) {
+    store_pair::<3>(p, 0, c[0], c[1]);
+    store_pair::<3>(p, 1, c[1], c[2]);
+}
+
 /// Four interleaved quaternions in `layout` → w, x, y, z vectors.
 #[inline]
 #[target_feature(enable = "avx2")]
@@ -332,16 +355,18 @@ fn store4(p: &mut [f64], q: [V; 4], layout: Layout) {
 
 /// The fused conversions this module has, for the CPU it runs on.
 pub(super) fn has(from: Representation, to: Representation, opts: &ConvertOptions) -> bool {
-    use Representation::{Matrix, Quaternion};
+    use Representation::{Euler, Matrix, Quaternion};
     let pair = matches!(
         (from, to),
-        (Matrix, Quaternion(_)) | (Quaternion(_), Matrix) | (Quaternion(_), Quaternion(_))
+        (Matrix, Quaternion(_) | Euler(_)) | (Quaternion(_), Matrix | Quaternion(_) | Euler(_))
     );
     let pair = pair && !(from == Matrix && opts.matrix.orthonormalize);
     pair && std::arch::is_x86_feature_detected!("avx2")
 }
 
-/// The given items by the scalar code, in order: the first bad one's error wins.
+/// The given items by the scalar code, in order: the first bad one's error wins; Euler
+/// outputs in gimbal lock are added to `locks`.
+#[allow(clippy::too_many_arguments)]
 fn scalar(
     from: Representation,
     to: Representation,
@@ -350,14 +375,29 @@ fn scalar(
     items: impl Iterator<Item = usize>,
     base: usize,
     opts: &ConvertOptions,
+    locks: &mut Vec<usize>,
 ) -> Result<()> {
     let (wi, wo) = (from.width(), to.width());
     for i in items {
-        let r = item::from_item(from, &input[i * wi..(i + 1) * wi], opts)
-            .map_err(|e| item_error(base + i, e, "data"))?;
-        item::to_item(to, r, opts.degrees, &mut output[i * wo..(i + 1) * wo]);
+        let (c, o) = (&input[i * wi..(i + 1) * wi], &mut output[i * wo..(i + 1) * wo]);
+        if item::convert_item(from, to, c, opts, o).map_err(|e| item_error(base + i, e, "data"))? {
+            locks.push(base + i);
+        }
     }
     Ok(())
+}
+
+/// Euler angles of four lanes of unit quaternions into four interleaved triples: the very
+/// function the single operation runs ([`crate::euler::euler_angles`]), on lanes; the mask
+/// of the lanes in gimbal lock.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn store_euler(out: &mut [f64], q: [V; 4], seq: EulerSequence, degrees: bool) -> V {
+    let (angles, lock) = euler_angles(q, seq);
+    // `f64::to_degrees` is the product with the rounded 180/π, as here.
+    let angles = if degrees { angles.map(|a| mul(a, splat(1f64.to_degrees()))) } else { angles };
+    store3(out, angles);
+    lock
 }
 
 /// `convert_block` for a pair [`has`] accepts (the caller checked it, AVX2 included).
@@ -368,10 +408,11 @@ pub(super) fn convert(
     output: &mut [f64],
     base: usize,
     opts: &ConvertOptions,
+    locks: &mut Vec<usize>,
 ) -> Result<()> {
     assert!(has(from, to, opts));
     // SAFETY: `has` checked that the CPU has AVX2.
-    unsafe { convert_avx2(from, to, input, output, base, opts) }
+    unsafe { convert_avx2(from, to, input, output, base, opts, locks) }
 }
 
 #[target_feature(enable = "avx2")]
@@ -382,37 +423,54 @@ fn convert_avx2(
     output: &mut [f64],
     base: usize,
     opts: &ConvertOptions,
+    locks: &mut Vec<usize>,
 ) -> Result<()> {
     let (wi, wo) = (from.width(), to.width());
     let n = input.len() / wi;
+    let none = _mm256_setzero_pd();
     for g in 0..n / 4 {
         let inp = &input[4 * wi * g..4 * wi * (g + 1)];
         let out = &mut output[4 * wo * g..4 * wo * (g + 1)];
-        let ok = match (from, to) {
+        let (ok, lock) = match (from, to) {
             (Representation::Matrix, Representation::Quaternion(layout)) => {
                 let (q, ok) = matrix_to_quaternion(load9(inp), opts.matrix.tolerance);
                 store4(out, q, layout);
-                ok
+                (ok, none)
+            }
+            (Representation::Matrix, Representation::Euler(seq)) => {
+                let (q, ok) = matrix_to_quaternion(load9(inp), opts.matrix.tolerance);
+                (ok, store_euler(out, q, seq, opts.degrees))
             }
             (Representation::Quaternion(layout), Representation::Matrix) => {
                 let (q, ok) = normalize(load4(inp, layout));
                 store9(out, quaternion_to_matrix(q));
-                ok
+                (ok, none)
             }
             (Representation::Quaternion(a), Representation::Quaternion(b)) => {
                 let (q, ok) = normalize(load4(inp, a));
                 store4(out, q, b);
-                ok
+                (ok, none)
+            }
+            (Representation::Quaternion(layout), Representation::Euler(seq)) => {
+                let (q, ok) = scale(load4(inp, layout));
+                (ok, store_euler(out, q, seq, opts.degrees))
             }
             _ => unreachable!("checked by has()"),
         };
         let slow = !_mm256_movemask_pd(ok) & 0xf;
-        if slow != 0 {
-            let lanes = (0..4).filter(|l| slow & (1 << l) != 0).map(|l| 4 * g + l);
-            scalar(from, to, input, output, lanes, base, opts)?;
+        let lock = _mm256_movemask_pd(lock) & !slow;
+        if (slow | lock) != 0 {
+            // In lane order, so that the gimbal-lock indices stay ascending.
+            for l in 0..4 {
+                if slow & (1 << l) != 0 {
+                    scalar(from, to, input, output, 4 * g + l..4 * g + l + 1, base, opts, locks)?;
+                } else if lock & (1 << l) != 0 {
+                    locks.push(base + 4 * g + l);
+                }
+            }
         }
     }
-    scalar(from, to, input, output, n / 4 * 4..n, base, opts)
+    scalar(from, to, input, output, n / 4 * 4..n, base, opts, locks)
 }
 
 /// `kernels::rotate` on four lanes: R(q) v for unit q, v scaled by 2^-e; the mask of the lanes

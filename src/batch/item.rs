@@ -5,6 +5,7 @@
 //! item of a batch gives the single operation's answer to the last bit.
 
 use crate::error::{Error, ErrorCode, Result};
+use crate::euler::quaternion_to_euler;
 use crate::quaternion::Quaternion;
 use crate::rotation::{Mat3, Rotation, Vec3};
 
@@ -95,6 +96,25 @@ pub(crate) fn to_item(to: Representation, r: Rotation, degrees: bool, out: &mut 
         Representation::Mrp => out[..3].copy_from_slice(&r.to_mrp()),
     }
     false
+}
+
+/// `convert` of one item: `to_Y(from_X(c))` into `out`, except that quaternion → Euler is the
+/// `to_euler` operation's own function (angles from the scaled, not normalised, quaternion);
+/// true when the output is Euler angles in gimbal lock. Every scalar path of the batch engine
+/// goes through here.
+pub(crate) fn convert_item(
+    from: Representation,
+    to: Representation,
+    c: &[f64],
+    opts: &ConvertOptions,
+    out: &mut [f64],
+) -> Result<bool> {
+    if let (Representation::Quaternion(layout), Representation::Euler(seq)) = (from, to) {
+        let e = quaternion_to_euler(layout.read([c[0], c[1], c[2], c[3]]), seq)?;
+        out[..3].copy_from_slice(&e.angles.map(|x| angle_out(x, opts.degrees)));
+        return Ok(e.gimbal_lock);
+    }
+    Ok(to_item(to, from_item(from, c, opts)?, opts.degrees, out))
 }
 
 /// `rotate_vector` of one pair: the quaternion as a rotation, the vector finite, then

@@ -212,6 +212,15 @@ fn convert_block(
     locks: &mut Vec<usize>,
 ) -> Result<()> {
     let (wi, wo) = (from.width(), to.width());
+    if let (Representation::Quaternion(_), Representation::Euler(_)) = (from, to) {
+        // The `to_euler` operation's own path (no normalisation), item by item.
+        for (i, (c, o)) in input.chunks_exact(wi).zip(output.chunks_exact_mut(wo)).enumerate() {
+            if item::convert_item(from, to, c, opts, o).map_err(|e| item_error(base + i, e, "data"))? {
+                locks.push(base + i);
+            }
+        }
+        return Ok(());
+    }
     let mut in_buf = [0.0_f64; 9 * CHUNK];
     let mut q_buf = [0.0_f64; 4 * CHUNK];
     let mut out_buf = [0.0_f64; 9 * CHUNK];
@@ -345,7 +354,7 @@ pub fn convert_into(
         let mut locks = Vec::new();
         #[cfg(target_arch = "x86_64")]
         if avx2::has(from, to, opts) {
-            return avx2::convert(from, to, input, o, base, opts).map(|()| locks);
+            return avx2::convert(from, to, input, o, base, opts, &mut locks).map(|()| locks);
         }
         convert_block(from, to, input, o, base, opts, &mut locks).map(|()| locks)
     })?;

@@ -2,6 +2,7 @@
 //! half turns, tiny and huge magnitudes, across chunk and piece boundaries.
 
 use super::*;
+use std::f64::consts::FRAC_PI_2;
 
 fn lcg(seed: &mut u64) -> f64 {
     *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -52,8 +53,8 @@ fn quaternion_to_every_representation_and_back() {
             let mut expected = vec![0.0; n * w];
             let mut locks = vec![];
             for i in 0..n {
-                let r = item::from_item(from, &qs[4 * i..4 * i + 4], &opts).unwrap();
-                if item::to_item(to, r, degrees, &mut expected[w * i..w * i + w]) {
+                let (c, o) = (&qs[4 * i..4 * i + 4], &mut expected[w * i..w * i + w]);
+                if item::convert_item(from, to, c, &opts, o).unwrap() {
                     locks.push(i);
                 }
             }
@@ -64,9 +65,9 @@ fn quaternion_to_every_representation_and_back() {
                 let b = convert(to, back, &got.data, &opts).unwrap();
                 let wb = back.width();
                 for i in (0..n).step_by(13) {
-                    let r = item::from_item(to, &got.data[w * i..w * i + w], &opts).unwrap();
                     let mut e = vec![0.0; wb];
-                    item::to_item(back, r, degrees, &mut e);
+                    item::convert_item(to, back, &got.data[w * i..w * i + w], &opts, &mut e)
+                        .unwrap();
                     assert_eq!(bits(&b.data[wb * i..wb * i + wb]), bits(&e), "{to:?} → {back:?}");
                 }
             }
@@ -220,8 +221,7 @@ fn one_by_one(from: Representation, to: Representation, data: &[f64]) -> Result<
     let opts = ConvertOptions::default();
     let mut out = vec![0.0; data.len() / wi * wo];
     for (i, (c, o)) in data.chunks_exact(wi).zip(out.chunks_exact_mut(wo)).enumerate() {
-        let r = item::from_item(from, c, &opts).map_err(|e| item_error(i, e, "data"))?;
-        item::to_item(to, r, false, o);
+        item::convert_item(from, to, c, &opts, o).map_err(|e| item_error(i, e, "data"))?;
     }
     Ok(out)
 }
@@ -315,5 +315,70 @@ fn fused_rotate_agrees_in_every_lane_tail_and_broadcast() {
         assert_eq!(bits(&got), expect(&qs, m, &vs, 1, m), "m = {m}, one vector");
         let got = rotate_vectors(&qs[4..8], Layout::Wxyz, &vs[..3 * m]).unwrap();
         assert_eq!(bits(&got), expect(&qs[4..8], 1, &vs, m, m), "m = {m}, one quaternion");
+    }
+}
+
+#[test]
+fn fused_euler_agrees_in_every_sequence_lane_and_tail() {
+    // Random rotations, the quaternions of exact and near gimbal lock of each sequence (the
+    // singular set differs per sequence, so every sequence sees locked and exactly singular
+    // lanes), the coordinate half turns, and unnormalised and extreme-magnitude inputs.
+    let mut base: Vec<[f64; 4]> =
+        quaternions(41).chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
+    base.extend([
+        [1.0, 0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]);
+    base.extend([[0.5, 0.5, 0.5, 0.5], [0.5, -0.5, 0.5, -0.5], [3.0, 0.0, 4.0, 0.0]]);
+    let mut s = 11;
+    for seq in EulerSequence::all() {
+        let lock =
+            if seq.is_proper() { [0.0, std::f64::consts::PI] } else { [FRAC_PI_2, -FRAC_PI_2] };
+        for middle in lock {
+            for eps in [0.0, 1e-9, -3e-8, 2e-7] {
+                let a = [3.0 * lcg(&mut s), middle + eps, 3.0 * lcg(&mut s)];
+                let q = Rotation::from_euler(seq, a).unwrap().quaternion();
+                base.push([q.w, q.x, q.y, q.z]);
+            }
+        }
+    }
+    let flat: Vec<f64> = base.iter().flatten().copied().collect();
+    let matrices: Vec<f64> = base
+        .iter()
+        .filter_map(|q| Rotation::new(Quaternion::from_wxyz(q[0], q[1], q[2], q[3])).ok())
+        .flat_map(|r| r.to_matrix().into_iter().flatten())
+        .collect();
+    for seq in EulerSequence::all() {
+        let to = Representation::Euler(seq);
+        for degrees in [false, true] {
+            let opts = ConvertOptions { degrees, ..Default::default() };
+            for (from, data) in [
+                (Representation::Quaternion(Layout::Wxyz), &flat[..]),
+                (Representation::Quaternion(Layout::Xyzw), &flat[..]),
+                (Representation::Matrix, &matrices[..]),
+            ] {
+                let (wi, wo) = (from.width(), to.width());
+                let n = data.len() / wi;
+                let mut expected = vec![0.0; n * wo];
+                let mut locks = vec![];
+                for i in 0..n {
+                    let (c, o) = (&data[wi * i..wi * i + wi], &mut expected[wo * i..wo * i + wo]);
+                    if item::convert_item(from, to, c, &opts, o).unwrap() {
+                        locks.push(i);
+                    }
+                }
+                assert!(locks.len() >= 8, "{seq}: only {} items in gimbal lock", locks.len());
+                // every lane position and a tail: the batch shifted by 0..4 items
+                for skip in 0..4 {
+                    let got = convert(from, to, &data[wi * skip..], &opts).unwrap();
+                    let want_locks: Vec<usize> =
+                        locks.iter().filter(|&&i| i >= skip).map(|i| i - skip).collect();
+                    assert_eq!(bits(&got.data), bits(&expected[wo * skip..]), "{from:?} → {seq}");
+                    assert_eq!(got.gimbal_lock, want_locks, "{from:?} → {seq}, skip {skip}");
+                }
+            }
+        }
     }
 }

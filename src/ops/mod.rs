@@ -742,7 +742,7 @@ pub fn from_euler(req: FromEulerRequest, _: &Limits) -> Result<QuaternionRespons
 
 pub fn to_euler(req: ToEulerRequest, _: &Limits) -> Result<EulerResponse> {
     let seq = seq(&req.seq)?;
-    let e = rotation(req.q, "q")?.to_euler(seq);
+    let e = crate::euler::quaternion_to_euler(req.q.into(), seq).map_err(|e| e.at("q"))?;
     finished(EulerResponse {
         angles: angles_out(e.angles, req.degrees),
         gimbal_lock: e.gimbal_lock,
