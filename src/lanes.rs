@@ -1,7 +1,7 @@
 //! Arithmetic written once for one number or for a vector of them.
 //!
-//! A function generic over [`Lane`] is compiled twice: for `f64` (the single operations) and
-//! for four AVX2 lanes (the batch engine). Both instantiations perform the same IEEE
+//! A function generic over [`Lane`] is compiled for `f64` (the single operations) and for
+//! four AVX2 or eight AVX-512 lanes (the batch engine). Both instantiations perform the same IEEE
 //! operations in the same order — no fused multiply-adds, no reassociation: Rust never
 //! contracts, and the intrinsics are separate instructions — and decide with selects rather
 //! than branches, so every lane of a batch gives the single operation's answer to the last bit
@@ -232,6 +232,110 @@ mod avx2 {
         #[inline(always)]
         fn select(m: Self, a: Self, b: Self) -> Self {
             unsafe { _mm256_blendv_pd(b, a, m) }
+        }
+    }
+}
+
+/// Eight AVX-512 lanes (F and DQ), with mask registers: a select is one instruction here,
+/// where AVX2's blend is three micro-ops. As for AVX2, only sound on a CPU that has them,
+/// inside a function compiled for them.
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    use std::arch::x86_64::*;
+
+    use super::Lane;
+
+    // SAFETY (every block below): reached only from AVX-512 code that checked the CPU.
+    impl Lane for __m512d {
+        type Mask = __mmask8;
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            unsafe { _mm512_set1_pd(x) }
+        }
+        #[inline(always)]
+        fn splat_mask(b: bool) -> __mmask8 {
+            if b { 0xff } else { 0 }
+        }
+        #[inline(always)]
+        fn add(self, b: Self) -> Self {
+            unsafe { _mm512_add_pd(self, b) }
+        }
+        #[inline(always)]
+        fn sub(self, b: Self) -> Self {
+            unsafe { _mm512_sub_pd(self, b) }
+        }
+        #[inline(always)]
+        fn mul(self, b: Self) -> Self {
+            unsafe { _mm512_mul_pd(self, b) }
+        }
+        #[inline(always)]
+        fn div(self, b: Self) -> Self {
+            unsafe { _mm512_div_pd(self, b) }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            unsafe { _mm512_sqrt_pd(self) }
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            unsafe { _mm512_abs_pd(self) }
+        }
+        // As vminpd / vmaxpd on AVX2: the second operand unless the first is strictly
+        // smaller / larger.
+        #[inline(always)]
+        fn min(self, b: Self) -> Self {
+            unsafe { _mm512_min_pd(b, self) }
+        }
+        #[inline(always)]
+        fn max(self, b: Self) -> Self {
+            unsafe { _mm512_max_pd(b, self) }
+        }
+        #[inline(always)]
+        fn neg_where(self, m: __mmask8) -> Self {
+            unsafe { _mm512_mask_xor_pd(self, m, self, _mm512_set1_pd(-0.0)) }
+        }
+        #[inline(always)]
+        fn copysign(self, s: Self) -> Self {
+            unsafe {
+                let sign = _mm512_set1_pd(-0.0);
+                _mm512_or_pd(_mm512_andnot_pd(sign, self), _mm512_and_pd(sign, s))
+            }
+        }
+        #[inline(always)]
+        fn sign_bit(self) -> __mmask8 {
+            unsafe { _mm512_movepi64_mask(_mm512_castpd_si512(self)) }
+        }
+        #[inline(always)]
+        fn lt(self, b: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self, b) }
+        }
+        #[inline(always)]
+        fn le(self, b: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self, b) }
+        }
+        #[inline(always)]
+        fn gt(self, b: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self, b) }
+        }
+        #[inline(always)]
+        fn ge(self, b: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_GE_OQ>(self, b) }
+        }
+        #[inline(always)]
+        fn eq(self, b: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(self, b) }
+        }
+        #[inline(always)]
+        fn and(a: __mmask8, b: __mmask8) -> __mmask8 {
+            a & b
+        }
+        #[inline(always)]
+        fn or(a: __mmask8, b: __mmask8) -> __mmask8 {
+            a | b
+        }
+        #[inline(always)]
+        fn select(m: __mmask8, a: Self, b: Self) -> Self {
+            unsafe { _mm512_mask_blend_pd(m, b, a) }
         }
     }
 }

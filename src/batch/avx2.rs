@@ -25,6 +25,9 @@ use super::{ConvertOptions, Representation, item, item_error};
 
 type V = __m256d;
 
+/// `f64::to_degrees` is the product with the rounded 180/π; so is every lane's.
+const DEGREES: f64 = 180.0 / std::f64::consts::PI;
+
 /// 2^1023: a finite m has exponent ≤ 1022 iff m < 2^1023.
 const P1023: f64 = f64::from_bits(2046 << 52);
 
@@ -394,8 +397,7 @@ fn scalar(
 #[target_feature(enable = "avx2")]
 fn store_euler(out: &mut [f64], q: [V; 4], seq: EulerSequence, degrees: bool) -> V {
     let (angles, lock) = euler_angles(q, seq);
-    // `f64::to_degrees` is the product with the rounded 180/π, as here.
-    let angles = if degrees { angles.map(|a| mul(a, splat(1f64.to_degrees()))) } else { angles };
+    let angles = if degrees { angles.map(|a| mul(a, splat(DEGREES))) } else { angles };
     store3(out, angles);
     lock
 }
@@ -410,9 +412,116 @@ pub(super) fn convert(
     opts: &ConvertOptions,
     locks: &mut Vec<usize>,
 ) -> Result<()> {
+    convert_lanes(from, to, input, output, base, opts, locks, has_avx512())
+}
+
+/// AVX-512 F and DQ, which the Euler conversions use for eight lanes at a time.
+pub(super) fn has_avx512() -> bool {
+    std::arch::is_x86_feature_detected!("avx512f")
+        && std::arch::is_x86_feature_detected!("avx512dq")
+}
+
+/// [`convert`], with the eight-lane Euler path only when `wide` (tests run both).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn convert_lanes(
+    from: Representation,
+    to: Representation,
+    input: &[f64],
+    output: &mut [f64],
+    base: usize,
+    opts: &ConvertOptions,
+    locks: &mut Vec<usize>,
+    wide: bool,
+) -> Result<()> {
     assert!(has(from, to, opts));
+    let mut done = 0;
+    if wide && matches!(to, Representation::Euler(_)) && has_avx512() {
+        // SAFETY: the CPU has AVX-512 F and DQ (checked just above), hence AVX2.
+        done = unsafe { euler_avx512(from, to, input, output, base, opts, locks)? };
+    }
+    let (wi, wo) = (from.width(), to.width());
+    let (input, output) = (&input[done * wi..], &mut output[done * wo..]);
     // SAFETY: `has` checked that the CPU has AVX2.
-    unsafe { convert_avx2(from, to, input, output, base, opts, locks) }
+    unsafe { convert_avx2(from, to, input, output, base + done, opts, locks) }
+}
+
+/// The lanes of `slow` by the scalar code and the other lanes of `lock` into `locks`, in lane
+/// order (so that the gimbal-lock indices stay ascending); `first` is the group's first item.
+#[allow(clippy::too_many_arguments)]
+fn finish_group(
+    from: Representation,
+    to: Representation,
+    input: &[f64],
+    output: &mut [f64],
+    (first, lanes, slow, lock): (usize, usize, u32, u32),
+    base: usize,
+    opts: &ConvertOptions,
+    locks: &mut Vec<usize>,
+) -> Result<()> {
+    let lock = lock & !slow;
+    if (slow | lock) == 0 {
+        return Ok(());
+    }
+    for l in 0..lanes {
+        let i = first + l;
+        if slow & (1 << l) != 0 {
+            scalar(from, to, input, output, i..i + 1, base, opts, locks)?;
+        } else if lock & (1 << l) != 0 {
+            locks.push(base + i);
+        }
+    }
+    Ok(())
+}
+
+/// Quaternion or matrix → Euler angles eight items at a time: each half of four is loaded
+/// (and scaled or validated) by the AVX2 code, then [`euler_angles`] runs on eight AVX-512
+/// lanes. Returns how many items it did (whole groups of eight).
+#[target_feature(enable = "avx2,avx512f,avx512dq")]
+fn euler_avx512(
+    from: Representation,
+    to: Representation,
+    input: &[f64],
+    output: &mut [f64],
+    base: usize,
+    opts: &ConvertOptions,
+    locks: &mut Vec<usize>,
+) -> Result<usize> {
+    let Representation::Euler(seq) = to else { unreachable!("checked by the caller") };
+    let (wi, wo) = (from.width(), to.width());
+    let n = input.len() / wi;
+    for g in 0..n / 8 {
+        let mut halves = [[_mm256_setzero_pd(); 4]; 2];
+        let mut slow = 0;
+        for (h, half) in halves.iter_mut().enumerate() {
+            let inp = &input[(8 * g + 4 * h) * wi..(8 * g + 4 * h + 4) * wi];
+            let (q, ok) = match from {
+                Representation::Quaternion(layout) => scale(load4(inp, layout)),
+                Representation::Matrix => matrix_to_quaternion(load9(inp), opts.matrix.tolerance),
+                _ => unreachable!("checked by has()"),
+            };
+            *half = q;
+            slow |= (!_mm256_movemask_pd(ok) as u32 & 0xf) << (4 * h);
+        }
+        let q: [__m512d; 4] = std::array::from_fn(|c| {
+            _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(halves[0][c]), halves[1][c])
+        });
+        let (angles, lock) = euler_angles(q, seq);
+        let angles = if opts.degrees {
+            angles.map(|a| _mm512_mul_pd(a, _mm512_set1_pd(DEGREES)))
+        } else {
+            angles
+        };
+        for h in 0..2 {
+            let part = |a: __m512d| {
+                if h == 0 { _mm512_castpd512_pd256(a) } else { _mm512_extractf64x4_pd::<1>(a) }
+            };
+            let out = &mut output[(8 * g + 4 * h) * wo..(8 * g + 4 * h + 4) * wo];
+            store3(out, angles.map(part));
+        }
+        let group = (8 * g, 8, slow, u32::from(lock));
+        finish_group(from, to, input, output, group, base, opts, locks)?;
+    }
+    Ok(n / 8 * 8)
 }
 
 #[target_feature(enable = "avx2")]
@@ -457,18 +566,9 @@ fn convert_avx2(
             }
             _ => unreachable!("checked by has()"),
         };
-        let slow = !_mm256_movemask_pd(ok) & 0xf;
-        let lock = _mm256_movemask_pd(lock) & !slow;
-        if (slow | lock) != 0 {
-            // In lane order, so that the gimbal-lock indices stay ascending.
-            for l in 0..4 {
-                if slow & (1 << l) != 0 {
-                    scalar(from, to, input, output, 4 * g + l..4 * g + l + 1, base, opts, locks)?;
-                } else if lock & (1 << l) != 0 {
-                    locks.push(base + 4 * g + l);
-                }
-            }
-        }
+        let slow = !_mm256_movemask_pd(ok) as u32 & 0xf;
+        let group = (4 * g, 4, slow, _mm256_movemask_pd(lock) as u32);
+        finish_group(from, to, input, output, group, base, opts, locks)?;
     }
     scalar(from, to, input, output, n / 4 * 4..n, base, opts, locks)
 }

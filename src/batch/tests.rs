@@ -377,6 +377,18 @@ fn fused_euler_agrees_in_every_sequence_lane_and_tail() {
                         locks.iter().filter(|&&i| i >= skip).map(|i| i - skip).collect();
                     assert_eq!(bits(&got.data), bits(&expected[wo * skip..]), "{from:?} → {seq}");
                     assert_eq!(got.gimbal_lock, want_locks, "{from:?} → {seq}, skip {skip}");
+                    // `convert` takes eight lanes where the CPU has AVX-512: the four-lane
+                    // path must agree too.
+                    #[cfg(target_arch = "x86_64")]
+                    if avx2::has(from, to, &opts) {
+                        let input = &data[wi * skip..];
+                        let mut out = vec![0.0; input.len() / wi * wo];
+                        let mut l = vec![];
+                        avx2::convert_lanes(from, to, input, &mut out, 0, &opts, &mut l, false)
+                            .unwrap();
+                        assert_eq!(bits(&out), bits(&expected[wo * skip..]), "4 lanes {seq}");
+                        assert_eq!(l, want_locks, "4 lanes {from:?} → {seq}, skip {skip}");
+                    }
                 }
             }
         }
