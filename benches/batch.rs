@@ -111,12 +111,16 @@ mod core_par {
     }
 }
 
-/// Reads `I` and writes `O` numbers per item and nothing else (the sums keep every read live).
+/// Reads `I` and writes `O` numbers per item and nothing else (the sums keep every read live),
+/// prefetching its input as far ahead as the batch engine's eight-lane loop does, so that the
+/// floor moves data at least as well as the kernels it bounds.
 fn floor<const I: usize, const O: usize>(b: Bencher, n: usize) {
     let data: Vec<f64> = (0..I * n).map(|i| (i % 13) as f64).collect();
     let mut out = vec![0.0; O * n];
     b.counter(ItemsCount::new(n)).bench_local(|| {
-        for (x, y) in black_box(&data).chunks_exact(I).zip(out.chunks_exact_mut(O)) {
+        let data = black_box(&data);
+        for (i, (x, y)) in data.chunks_exact(I).zip(out.chunks_exact_mut(O)).enumerate() {
+            prefetch(data, (i + 32) * I);
             let s: f64 = x.iter().sum();
             for (k, o) in y.iter_mut().enumerate() {
                 *o = s + x[k % I];
@@ -124,6 +128,17 @@ fn floor<const I: usize, const O: usize>(b: Bencher, n: usize) {
         }
         black_box(&out);
     });
+}
+
+/// The cache line holding `data[at]`, if any, on its way to L1.
+#[inline(always)]
+fn prefetch(data: &[f64], at: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if at < data.len() {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: a prefetch of an in-bounds address; it never faults and changes no data.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(data[at..].as_ptr().cast()) };
+    }
 }
 
 mod floor {

@@ -38,6 +38,9 @@ pub(crate) trait Lane: Copy {
     fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     /// `if m { a } else { b }`, per lane.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// 2^-e with e = floor(log2 self) where `ok` (self normal and below 2^1023: exact, from
+    /// the exponent bits), 1 elsewhere.
+    fn pow2_neg_exponent(self, ok: Self::Mask) -> Self;
 }
 
 impl Lane for f64 {
@@ -125,6 +128,11 @@ impl Lane for f64 {
     #[inline(always)]
     fn select(m: bool, a: Self, b: Self) -> Self {
         if m { a } else { b }
+    }
+    #[inline(always)]
+    fn pow2_neg_exponent(self, ok: bool) -> Self {
+        let biased = (self.to_bits() >> 52) & 0x7ff;
+        if ok { f64::from_bits((2046 - biased) << 52) } else { 1.0 }
     }
 }
 
@@ -233,6 +241,19 @@ mod avx2 {
         fn select(m: Self, a: Self, b: Self) -> Self {
             unsafe { _mm256_blendv_pd(b, a, m) }
         }
+        #[inline(always)]
+        fn pow2_neg_exponent(self, ok: Self) -> Self {
+            unsafe {
+                let biased = _mm256_and_si256(
+                    _mm256_srli_epi64::<52>(_mm256_castpd_si256(self)),
+                    _mm256_set1_epi64x(0x7ff),
+                );
+                // (-e + 1023) << 52 with e = biased - 1023.
+                let bits =
+                    _mm256_slli_epi64::<52>(_mm256_sub_epi64(_mm256_set1_epi64x(2046), biased));
+                _mm256_blendv_pd(_mm256_set1_pd(1.0), _mm256_castsi256_pd(bits), ok)
+            }
+        }
     }
 }
 
@@ -336,6 +357,18 @@ mod avx512 {
         #[inline(always)]
         fn select(m: __mmask8, a: Self, b: Self) -> Self {
             unsafe { _mm512_mask_blend_pd(m, b, a) }
+        }
+        #[inline(always)]
+        fn pow2_neg_exponent(self, ok: __mmask8) -> Self {
+            unsafe {
+                let biased = _mm512_and_si512(
+                    _mm512_srli_epi64::<52>(_mm512_castpd_si512(self)),
+                    _mm512_set1_epi64(0x7ff),
+                );
+                let bits =
+                    _mm512_slli_epi64::<52>(_mm512_sub_epi64(_mm512_set1_epi64(2046), biased));
+                _mm512_mask_blend_pd(ok, _mm512_set1_pd(1.0), _mm512_castsi512_pd(bits))
+            }
         }
     }
 }

@@ -4,6 +4,7 @@
 //! Matrices are row-major, `m[row][col]`, and act on column vectors: v' = R v.
 
 use crate::error::{Error, ErrorCode, Result};
+use crate::lanes::Lane;
 use crate::linalg::{det3, mul_abt, scale_for, svd3};
 use crate::quaternion::Quaternion;
 use crate::rotation::{Mat3, Rotation};
@@ -101,13 +102,102 @@ impl Rotation {
     }
 }
 
+/// Validated matrix → canonical quaternion on lanes (`Rotation::from_matrix` without
+/// orthonormalize, for the batch engine): `r` holds the nine row-major components; returns
+/// w, x, y, z and the mask of the lanes that are valid and exact. The validation is fused:
+/// finiteness, every |(RᵀR − I)ᵢⱼ| ≤ `tol` and det R > 0 are decided in the same pass, and a
+/// lane that fails is only left out of the mask (the scalar path then words the error with
+/// its figures). Operation for operation the scalar code's arithmetic ([`orthogonality_error`],
+/// [`det3`], [`quaternion_from_matrix`], `Rotation::new`, `canonical`), so a lane gives its bits.
+///
+/// Shepperd's case is selected without branches: the four candidates share their sums and
+/// differences, and each output component is a select among them, so the comparisons
+/// tr ≥ r00, r11, r22 / r00 ≥ r11, r22 / r11 ≥ r22 decide exactly as the scalar `if` chain
+/// does, half turns included (no copysign: near 180° the signs of the small components would
+/// be rounding noise).
+#[inline(always)]
+pub(crate) fn shepperd_lanes<L: Lane>(r: [L; 9], tol: f64) -> ([L; 4], L::Mask) {
+    let s = L::splat;
+    let (one, zero) = (s(1.0), s(0.0));
+    let m = [[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]];
+    let mut ok = r[0].abs().lt(s(f64::INFINITY));
+    for v in &r[1..] {
+        ok = L::and(ok, v.abs().lt(s(f64::INFINITY)));
+    }
+    let tol = s(tol);
+    for a in 0..3 {
+        for b in a..3 {
+            let g = m[0][a].mul(m[0][b]).add(m[1][a].mul(m[1][b])).add(m[2][a].mul(m[2][b]));
+            let d = g.sub(if a == b { one } else { zero }).abs();
+            ok = L::and(ok, d.le(tol));
+        }
+    }
+    // Expanded along the first row, as `det3` (no closures in lane code: they are not
+    // `inline(always)`).
+    let minor_00 = m[1][1].mul(m[2][2]).sub(m[1][2].mul(m[2][1]));
+    let minor_01 = m[1][0].mul(m[2][2]).sub(m[1][2].mul(m[2][0]));
+    let minor_02 = m[1][0].mul(m[2][1]).sub(m[1][1].mul(m[2][0]));
+    let det = m[0][0].mul(minor_00).sub(m[0][1].mul(minor_01)).add(m[0][2].mul(minor_02));
+    ok = L::and(ok, det.gt(zero));
+    let (r00, r11, r22) = (m[0][0], m[1][1], m[2][2]);
+    let tr = r00.add(r11).add(r22);
+    let d21 = m[2][1].sub(m[1][2]);
+    let d02 = m[0][2].sub(m[2][0]);
+    let d10 = m[1][0].sub(m[0][1]);
+    let s01 = m[0][1].add(m[1][0]);
+    let s02 = m[0][2].add(m[2][0]);
+    let s12 = m[1][2].add(m[2][1]);
+    // Shepperd's case: the later selects win, so the priority is that of the scalar if chain.
+    let c0 = L::and(L::and(tr.ge(r00), tr.ge(r11)), tr.ge(r22));
+    let c1 = L::and(r00.ge(r11), r00.ge(r22));
+    let c2 = r11.ge(r22);
+    let t0 = one.add(tr);
+    let t1 = one.add(r00).sub(r11).sub(r22);
+    let t2 = one.sub(r00).add(r11).sub(r22);
+    let t3 = one.sub(r00).sub(r11).add(r22);
+    let cases = (c0, c1, c2);
+    let a = pick(cases, [t0, d21, d02, d10]);
+    let b = pick(cases, [d21, t1, s01, s02]);
+    let c = pick(cases, [d02, s01, t2, s12]);
+    let d = pick(cases, [d10, s02, s12, t3]);
+    let mx = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
+    // mx ≥ 2^-1022, finite and exponent ≤ 1022, i.e. mx < 2^1023.
+    let p1023 = f64::from_bits(2046 << 52);
+    ok = L::and(ok, L::and(mx.ge(s(f64::MIN_POSITIVE)), mx.lt(s(p1023))));
+    let sc = mx.pow2_neg_exponent(ok);
+    let (pa, pb, pc, pd) = (a.mul(sc), b.mul(sc), c.mul(sc), d.mul(sc));
+    let inv = s(1.0).div(pa.mul(pa).add(pb.mul(pb)).add(pc.mul(pc)).add(pd.mul(pd)).sqrt());
+    (canonical_lanes([pa.mul(inv), pb.mul(inv), pc.mul(inv), pd.mul(inv)]), ok)
+}
+
+/// The candidate of Shepperd's case: the first whose condition holds, the last otherwise.
+#[inline(always)]
+fn pick<L: Lane>((c0, c1, c2): (L::Mask, L::Mask, L::Mask), v: [L; 4]) -> L {
+    L::select(c0, v[0], L::select(c1, v[1], L::select(c2, v[2], v[3])))
+}
+
+/// `Quaternion::canonical` on lanes: negated when w < 0, or w = 0 and the first non-zero of
+/// x, y, z is negative; then + 0 turns −0 into +0.
+#[inline(always)]
+pub(crate) fn canonical_lanes<L: Lane>(q: [L; 4]) -> [L; 4] {
+    let [a, b, c, d] = q;
+    let z = L::splat(0.0);
+    let neg = L::or(
+        a.lt(z),
+        L::and(a.eq(z), L::or(b.lt(z), L::and(b.eq(z), L::or(c.lt(z), L::and(c.eq(z), d.lt(z)))))),
+    );
+    let s = L::select(neg, L::splat(-1.0), L::splat(1.0));
+    [a.mul(s).add(z), b.mul(s).add(z), c.mul(s).add(z), d.mul(s).add(z)]
+}
+
 /// Shepperd's method (S. W. Shepperd, "Quaternion from rotation matrix", Journal of Guidance
 /// and Control 1(3), 1978, pp. 223–224), in the unnormalised form scipy uses: of 4w², 4x², 4y²,
 /// 4z² = 1 + tr, 1 + r00 − r11 − r22, 1 − r00 + r11 − r22, 1 − r00 − r11 + r22, the largest is
 /// found by comparing tr, r00, r11, r22; that component is computed from the diagonal and the
 /// other three from sums or differences of off-diagonal pairs, so every division is by a number
 /// ≥ 1/2 (after normalisation) and the result is exact to rounding everywhere, 180° included.
-/// The four numbers are then normalised (by [`Rotation::new`]) and given the canonical sign.
+/// The four numbers are then scaled as by [`Rotation::new`], normalised (by a reciprocal) and
+/// given the canonical sign.
 pub(crate) fn quaternion_from_matrix(r: &Mat3) -> Result<Rotation> {
     let tr = r[0][0] + r[1][1] + r[2][2];
     let q = if tr >= r[0][0] && tr >= r[1][1] && tr >= r[2][2] {
@@ -134,7 +224,13 @@ pub(crate) fn quaternion_from_matrix(r: &Mat3) -> Result<Rotation> {
             1.0 - r[0][0] - r[1][1] + r[2][2],
         )
     };
-    let unit = Rotation::new(q)?.quaternion().canonical();
+    let p = Rotation::scaled(q)?;
+    // One division and four products rather than four divisions: the divider is what limits
+    // the batch engine's throughput here, and the reciprocal costs at most half an ulp more
+    // per component (tests/accuracy.rs measures 6.7e-16 worst over 1.1 million rotations,
+    // 7.8e-16 with four divisions).
+    let inv = 1.0 / (p.w * p.w + p.x * p.x + p.y * p.y + p.z * p.z).sqrt();
+    let unit = Quaternion::from_wxyz(p.w * inv, p.x * inv, p.y * inv, p.z * inv).canonical();
     Ok(Rotation::from_unit_unchecked(unit))
 }
 

@@ -19,6 +19,7 @@ use std::arch::x86_64::*;
 
 use crate::error::Result;
 use crate::euler::{EulerSequence, euler_angles};
+use crate::matrix::shepperd_lanes;
 use crate::quaternion::Layout;
 
 use super::{ConvertOptions, Representation, item, item_error};
@@ -73,12 +74,6 @@ fn and(a: V, b: V) -> V {
 
 #[inline]
 #[target_feature(enable = "avx2")]
-fn or(a: V, b: V) -> V {
-    _mm256_or_pd(a, b)
-}
-
-#[inline]
-#[target_feature(enable = "avx2")]
 fn abs(a: V) -> V {
     _mm256_andnot_pd(splat(-0.0), a)
 }
@@ -98,26 +93,8 @@ fn ge(a: V, b: V) -> V {
 
 #[inline]
 #[target_feature(enable = "avx2")]
-fn gt(a: V, b: V) -> V {
-    _mm256_cmp_pd::<_CMP_GT_OQ>(a, b)
-}
-
-#[inline]
-#[target_feature(enable = "avx2")]
 fn lt(a: V, b: V) -> V {
     _mm256_cmp_pd::<_CMP_LT_OQ>(a, b)
-}
-
-#[inline]
-#[target_feature(enable = "avx2")]
-fn le(a: V, b: V) -> V {
-    _mm256_cmp_pd::<_CMP_LE_OQ>(a, b)
-}
-
-#[inline]
-#[target_feature(enable = "avx2")]
-fn eq(a: V, b: V) -> V {
-    _mm256_cmp_pd::<_CMP_EQ_OQ>(a, b)
 }
 
 /// `if m { a } else { b }` per lane.
@@ -175,76 +152,12 @@ fn scale(q: [V; 4]) -> ([V; 4], V) {
     (q.map(|x| mul(x, s)), ok)
 }
 
-/// `kernels::canonical` on four lanes.
-#[inline]
-#[target_feature(enable = "avx2")]
-fn canonical(q: [V; 4]) -> [V; 4] {
-    let [a, b, c, d] = q;
-    let z = _mm256_setzero_pd();
-    let neg = or(
-        lt(a, z),
-        and(eq(a, z), or(lt(b, z), and(eq(b, z), or(lt(c, z), and(eq(c, z), lt(d, z)))))),
-    );
-    let s = sel(neg, splat(-1.0), splat(1.0));
-    q.map(|x| add(mul(x, s), z))
-}
-
-/// `kernels::matrix_to_quaternion` on four lanes (`r` = the nine row-major components): the
-/// canonical quaternion w, x, y, z and the mask of the lanes that are valid and exact.
+/// Validated matrix → canonical quaternion on four lanes: [`shepperd_lanes`], the code the
+/// eight-lane path runs too.
 #[inline]
 #[target_feature(enable = "avx2")]
 fn matrix_to_quaternion(r: [V; 9], tol: f64) -> ([V; 4], V) {
-    let one = splat(1.0);
-    let z = _mm256_setzero_pd();
-    let m = [[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]];
-    let mut ok = finite(r[0]);
-    for v in &r[1..] {
-        ok = and(ok, finite(*v));
-    }
-    let tol = splat(tol);
-    for a in 0..3 {
-        for b in a..3 {
-            let g = add(add(mul(m[0][a], m[0][b]), mul(m[1][a], m[1][b])), mul(m[2][a], m[2][b]));
-            let d = abs(sub(g, if a == b { one } else { z }));
-            ok = and(ok, le(d, tol));
-        }
-    }
-    let det = add(
-        sub(
-            mul(m[0][0], sub(mul(m[1][1], m[2][2]), mul(m[1][2], m[2][1]))),
-            mul(m[0][1], sub(mul(m[1][0], m[2][2]), mul(m[1][2], m[2][0]))),
-        ),
-        mul(m[0][2], sub(mul(m[1][0], m[2][1]), mul(m[1][1], m[2][0]))),
-    );
-    ok = and(ok, gt(det, z));
-    let (r00, r11, r22) = (m[0][0], m[1][1], m[2][2]);
-    let tr = add(add(r00, r11), r22);
-    let d21 = sub(m[2][1], m[1][2]);
-    let d02 = sub(m[0][2], m[2][0]);
-    let d10 = sub(m[1][0], m[0][1]);
-    let s01 = add(m[0][1], m[1][0]);
-    let s02 = add(m[0][2], m[2][0]);
-    let s12 = add(m[1][2], m[2][1]);
-    // Shepperd's case: the later blends win, so the priority is that of the scalar if chain.
-    let c0 = and(and(ge(tr, r00), ge(tr, r11)), ge(tr, r22));
-    let c1 = and(ge(r00, r11), ge(r00, r22));
-    let c2 = ge(r11, r22);
-    let pick = |a: V, b: V, c: V, d: V| sel(c0, a, sel(c1, b, sel(c2, c, d)));
-    let t0 = add(one, tr);
-    let t1 = sub(sub(add(one, r00), r11), r22);
-    let t2 = sub(add(sub(one, r00), r11), r22);
-    let t3 = add(sub(sub(one, r00), r11), r22);
-    let a = pick(t0, d21, d02, d10);
-    let b = pick(d21, t1, s01, s02);
-    let c = pick(d02, s01, t2, s12);
-    let d = pick(d10, s02, s12, t3);
-    let mx = max(max(max(abs(a), abs(b)), abs(c)), abs(d));
-    // mx ≥ 2^-1022, finite and exponent ≤ 1022, i.e. mx < 2^1023.
-    ok = and(ok, and(ge(mx, splat(f64::MIN_POSITIVE)), lt(mx, splat(P1023))));
-    let s = pow2_neg_exponent(mx, ok);
-    let (pa, pb, pc, pd) = (mul(a, s), mul(b, s), mul(c, s), mul(d, s));
-    let norm = _mm256_sqrt_pd(add(add(add(mul(pa, pa), mul(pb, pb)), mul(pc, pc)), mul(pd, pd)));
-    (canonical([div(pa, norm), div(pb, norm), div(pc, norm), div(pd, norm)]), ok)
+    shepperd_lanes(r, tol)
 }
 
 /// `kernels::quaternion_to_matrix` on four lanes of unit w, x, y, z.
@@ -415,13 +328,14 @@ pub(super) fn convert(
     convert_lanes(from, to, input, output, base, opts, locks, has_avx512())
 }
 
-/// AVX-512 F and DQ, which the Euler conversions use for eight lanes at a time.
+/// AVX-512 F and DQ, which matrix → quaternion and the Euler conversions use for eight lanes
+/// at a time.
 pub(super) fn has_avx512() -> bool {
     std::arch::is_x86_feature_detected!("avx512f")
         && std::arch::is_x86_feature_detected!("avx512dq")
 }
 
-/// [`convert`], with the eight-lane Euler path only when `wide` (tests run both).
+/// [`convert`], with the eight-lane paths only when `wide` (tests run both).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn convert_lanes(
     from: Representation,
@@ -435,9 +349,12 @@ pub(super) fn convert_lanes(
 ) -> Result<()> {
     assert!(has(from, to, opts));
     let mut done = 0;
-    if wide && matches!(to, Representation::Euler(_)) && has_avx512() {
+    use Representation::{Euler, Matrix, Quaternion};
+    let eight =
+        matches!((from, to), (Matrix, Quaternion(_) | Euler(_)) | (Quaternion(_), Euler(_)));
+    if wide && eight && has_avx512() {
         // SAFETY: the CPU has AVX-512 F and DQ (checked just above), hence AVX2.
-        done = unsafe { euler_avx512(from, to, input, output, base, opts, locks)? };
+        done = unsafe { wide_avx512(from, to, input, output, base, opts, locks)? };
     }
     let (wi, wo) = (from.width(), to.width());
     let (input, output) = (&input[done * wi..], &mut output[done * wo..]);
@@ -473,11 +390,15 @@ fn finish_group(
     Ok(())
 }
 
-/// Quaternion or matrix → Euler angles eight items at a time: each half of four is loaded
-/// (and scaled or validated) by the AVX2 code, then [`euler_angles`] runs on eight AVX-512
-/// lanes. Returns how many items it did (whole groups of eight).
+/// How many groups of eight ahead the eight-lane loop prefetches its input.
+const PREFETCH_GROUPS: usize = 4;
+
+/// Validated matrix → quaternion or Euler angles, and quaternion → Euler angles, eight items
+/// at a time: each half of four is loaded by the AVX2 code, then [`shepperd_lanes`] and
+/// [`euler_angles`] run on eight AVX-512 lanes. Returns how many items it did (whole groups of
+/// eight).
 #[target_feature(enable = "avx2,avx512f,avx512dq")]
-fn euler_avx512(
+fn wide_avx512(
     from: Representation,
     to: Representation,
     input: &[f64],
@@ -486,40 +407,60 @@ fn euler_avx512(
     opts: &ConvertOptions,
     locks: &mut Vec<usize>,
 ) -> Result<usize> {
-    let Representation::Euler(seq) = to else { unreachable!("checked by the caller") };
     let (wi, wo) = (from.width(), to.width());
     let n = input.len() / wi;
+    let join = |lo: V, hi: V| _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(lo), hi);
     for g in 0..n / 8 {
-        let mut halves = [[_mm256_setzero_pd(); 4]; 2];
-        let mut slow = 0;
-        for (h, half) in halves.iter_mut().enumerate() {
-            let inp = &input[(8 * g + 4 * h) * wi..(8 * g + 4 * h + 4) * wi];
-            let (q, ok) = match from {
-                Representation::Quaternion(layout) => scale(load4(inp, layout)),
-                Representation::Matrix => matrix_to_quaternion(load9(inp), opts.matrix.tolerance),
-                _ => unreachable!("checked by has()"),
-            };
-            *half = q;
-            slow |= (!_mm256_movemask_pd(ok) as u32 & 0xf) << (4 * h);
+        // The hardware prefetcher alone leaves the loads exposed behind this much arithmetic.
+        let ahead = (8 * g + 8 * PREFETCH_GROUPS) * wi;
+        if ahead + 8 * wi <= input.len() {
+            let p = input[ahead..].as_ptr();
+            for line in (0..8 * wi).step_by(8) {
+                // SAFETY: in bounds (checked above); a prefetch never faults anyway.
+                unsafe { _mm_prefetch::<_MM_HINT_T0>(p.add(line).cast()) };
+            }
         }
-        let q: [__m512d; 4] = std::array::from_fn(|c| {
-            _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(halves[0][c]), halves[1][c])
-        });
-        let (angles, lock) = euler_angles(q, seq);
-        let angles = if opts.degrees {
-            angles.map(|a| _mm512_mul_pd(a, _mm512_set1_pd(DEGREES)))
-        } else {
-            angles
+        let inp =
+            [&input[8 * g * wi..(8 * g + 4) * wi], &input[(8 * g + 4) * wi..(8 * g + 8) * wi]];
+        let (q, slow): ([__m512d; 4], u32) = match from {
+            Representation::Matrix => {
+                let (lo, hi) = (load9(inp[0]), load9(inp[1]));
+                let m: [__m512d; 9] = std::array::from_fn(|c| join(lo[c], hi[c]));
+                let (q, ok) = shepperd_lanes(m, opts.matrix.tolerance);
+                (q, u32::from(!ok))
+            }
+            Representation::Quaternion(layout) => {
+                let ((lo, ok_lo), (hi, ok_hi)) =
+                    (scale(load4(inp[0], layout)), scale(load4(inp[1], layout)));
+                let ok = _mm256_movemask_pd(ok_lo) as u32 | (_mm256_movemask_pd(ok_hi) as u32) << 4;
+                (std::array::from_fn(|c| join(lo[c], hi[c])), !ok & 0xff)
+            }
+            _ => unreachable!("checked by the caller"),
         };
-        for h in 0..2 {
-            let part = |a: __m512d| {
-                if h == 0 { _mm512_castpd512_pd256(a) } else { _mm512_extractf64x4_pd::<1>(a) }
-            };
-            let out = &mut output[(8 * g + 4 * h) * wo..(8 * g + 4 * h + 4) * wo];
-            store3(out, angles.map(part));
+        let halves = |a: __m512d| [_mm512_castpd512_pd256(a), _mm512_extractf64x4_pd::<1>(a)];
+        let (lo_out, hi_out) = output[8 * g * wo..(8 * g + 8) * wo].split_at_mut(4 * wo);
+        let mut lock = 0;
+        match to {
+            Representation::Quaternion(layout) => {
+                let [w, x, y, z] = q.map(halves);
+                store4(lo_out, [w[0], x[0], y[0], z[0]], layout);
+                store4(hi_out, [w[1], x[1], y[1], z[1]], layout);
+            }
+            Representation::Euler(seq) => {
+                let (angles, locked) = euler_angles(q, seq);
+                let angles = if opts.degrees {
+                    angles.map(|a| _mm512_mul_pd(a, _mm512_set1_pd(DEGREES)))
+                } else {
+                    angles
+                };
+                let [a, b, c] = angles.map(halves);
+                store3(lo_out, [a[0], b[0], c[0]]);
+                store3(hi_out, [a[1], b[1], c[1]]);
+                lock = u32::from(locked);
+            }
+            _ => unreachable!("checked by the caller"),
         }
-        let group = (8 * g, 8, slow, u32::from(lock));
-        finish_group(from, to, input, output, group, base, opts, locks)?;
+        finish_group(from, to, input, output, (8 * g, 8, slow, lock), base, opts, locks)?;
     }
     Ok(n / 8 * 8)
 }

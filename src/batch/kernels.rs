@@ -145,8 +145,8 @@ pub(super) fn matrix_to_quaternion(
             & (e <= 1022);
         let s = pow2(if ok { -e } else { 0 });
         let (pa, pb, pc, pd) = (a * s, b * s, c * s, d * s);
-        let norm = (pa * pa + pb * pb + pc * pc + pd * pd).sqrt();
-        let [w, x, y, z] = canonical(pa / norm, pb / norm, pc / norm, pd / norm);
+        let inv = 1.0 / (pa * pa + pb * pb + pc * pc + pd * pd).sqrt();
+        let [w, x, y, z] = canonical(pa * inv, pb * inv, pc * inv, pd * inv);
         qw[i] = w;
         qx[i] = x;
         qy[i] = y;

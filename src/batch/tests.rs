@@ -226,6 +226,19 @@ fn one_by_one(from: Representation, to: Representation, data: &[f64]) -> Result<
     Ok(out)
 }
 
+/// `convert` on the four-lane AVX2 paths even where the CPU has AVX-512 (`convert` would take
+/// eight lanes there); `one_by_one` where the CPU has no AVX2.
+fn four_lanes(from: Representation, to: Representation, data: &[f64]) -> Result<Vec<f64>> {
+    let opts = ConvertOptions::default();
+    #[cfg(target_arch = "x86_64")]
+    if avx2::has(from, to, &opts) {
+        let mut out = vec![0.0; data.len() / from.width() * to.width()];
+        avx2::convert_lanes(from, to, data, &mut out, 0, &opts, &mut vec![], false)?;
+        return Ok(out);
+    }
+    one_by_one(from, to, data)
+}
+
 #[test]
 fn fused_paths_agree_in_every_lane_and_tail() {
     // Shepperd's ties and half turns about the coordinate axes and diagonals, matrices just
@@ -263,6 +276,11 @@ fn fused_paths_agree_in_every_lane_and_tail() {
                     Ok(e) => assert_eq!(bits(&got.unwrap().data), bits(&e), "{from:?} → {to:?}"),
                     Err(e) => assert_eq!(got.unwrap_err(), e, "{from:?} → {to:?}, n = {n}"),
                 }
+                assert_eq!(
+                    four_lanes(from, to, data),
+                    one_by_one(from, to, data),
+                    "{from:?} → {to:?}"
+                );
             }
         }
         // a bad item in each lane of a group, and in the tail: the first bad one is named
@@ -272,6 +290,10 @@ fn fused_paths_agree_in_every_lane_and_tail() {
             d[9 * 8 + 3] = 5.0;
             let e = convert(Representation::Matrix, q, &d, &ConvertOptions::default());
             assert_eq!(e.unwrap_err(), one_by_one(Representation::Matrix, q, &d).unwrap_err());
+            assert_eq!(
+                four_lanes(Representation::Matrix, q, &d).unwrap_err(),
+                one_by_one(Representation::Matrix, q, &d).unwrap_err()
+            );
         }
     }
 }
