@@ -2,7 +2,9 @@
 # Every benchmark of the batch engine in one go (docs/performance.md):
 #   1. the core (benches/batch.rs, divan): versor single-thread and on all cores, and the
 #      data-movement floor, N = 1e3 … 1e7;
-#   2. scipy.spatial.transform.Rotation on the same conversions (bench/scipy_bench.py);
+#   2. scipy.spatial.transform.Rotation on the same conversions (bench/scipy_bench.py), and
+#      nalgebra and glam beside versor in one process (bench/peers, a separate crate so that
+#      `cargo test` never builds them);
 #   3. end to end: 1e6 matrices through POST /v1/convert over HTTP JSON, beside scipy
 #      in-process (bench/http_e2e.py); the server is started here with --max-body-bytes raised
 #      to 512 MiB (the default 64 MiB is below the ~170 MB body of 1e6 matrices);
@@ -26,6 +28,9 @@ if [ ! -x "$PY" ]; then
 fi
 cargo build -q --release --bin versor --example grpc_load
 cargo bench -q --bench batch --no-run
+# The peers crate has its own lockfile; its own target dir keeps it from rebuilding ours.
+PEERS_TARGET=$CARGO_TARGET_DIR/peers
+CARGO_TARGET_DIR=$PEERS_TARGET cargo build -q --release --manifest-path bench/peers/Cargo.toml
 busy=$(pgrep -c rustc || true)
 if [ "${busy:-0}" -gt 0 ]; then
     echo "warning: $busy rustc processes are running: the timings are not trustworthy" >&2
@@ -34,8 +39,9 @@ OUT=$(mktemp -d)
 echo "# machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores, $(free -g | awk '/Mem/{print $2}') GiB" >&2
 echo "# 1/3 core benchmarks (divan, $SAMPLES samples each)" >&2
 cargo bench -q --bench batch -- --sample-count "$SAMPLES" --min-time 0 --max-time 3 > "$OUT/divan.txt"
-echo "# 2/3 scipy" >&2
+echo "# 2/3 scipy, nalgebra and glam" >&2
 (unset OPENBLAS_CORETYPE OPENBLAS_L2_SIZE; "$PY" bench/scipy_bench.py > "$OUT/scipy.txt")
+"$PEERS_TARGET/release/versor-peers" 1000 100000 1000000 10000000 > "$OUT/peers.txt"
 echo "# 3/3 end to end over HTTP and gRPC ($E2E_N matrices)" >&2
 PORT=${PORT:-18977}
 GRPC_PORT=${GRPC_PORT:-18978}

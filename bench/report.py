@@ -58,6 +58,24 @@ def main():
         print()
         print("scipy from_matrix(assume_valid=True).as_quat(): " +
               ", ".join(f"N={n:.0e}: {ns:.1f} ns" for n, ns in sorted(av)))
+    try:
+        peers = [line.split()[1:] for line in open(f"{d}/peers.txt") if line.startswith("peer")]
+    except FileNotFoundError:
+        peers = []
+    if peers:
+        table = defaultdict(dict)
+        for lib, conv, n, ns in peers:
+            table[(conv, int(n))][lib] = float(ns)
+        print()
+        print("## versor beside nalgebra and glam (one process, one thread, ns per rotation; "
+              "versor validates, the peers do not)")
+        print()
+        print("| conversion | N | versor | nalgebra | glam | nalgebra / versor | glam / versor |")
+        print("|---|---:|---:|---:|---:|---:|---:|")
+        for (conv, n), libs in sorted(table.items()):
+            v, na, gl = libs.get("versor"), libs.get("nalgebra"), libs.get("glam")
+            print(f"| {conv} | {n:.0e} | {v:.2f} | {na:.2f} | {gl:.2f} | {na / v:.2f}× | "
+                  f"{gl / v:.2f}× |")
     print()
     print("## Both cores (rayon), ns per rotation, and the speed-up over one thread")
     print()
