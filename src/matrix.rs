@@ -105,7 +105,7 @@ impl Rotation {
 /// Validated matrix → canonical quaternion on lanes (`Rotation::from_matrix` without
 /// orthonormalize, for the batch engine): `r` holds the nine row-major components; returns
 /// w, x, y, z and the mask of the lanes that are valid and exact. The validation is fused:
-/// finiteness, every |(RᵀR − I)ᵢⱼ| ≤ `tol` and det R > 0 are decided in the same pass, and a
+/// every |(RᵀR − I)ᵢⱼ| ≤ `tol` (which implies finiteness) and det R > 0 are decided in the same pass, and a
 /// lane that fails is only left out of the mask (the scalar path then words the error with
 /// its figures). Operation for operation the scalar code's arithmetic ([`orthogonality_error`],
 /// [`det3`], [`quaternion_from_matrix`], `Rotation::new`, `canonical`), so a lane gives its bits.
@@ -120,10 +120,10 @@ pub(crate) fn shepperd_lanes<L: Lane>(r: [L; 9], tol: f64) -> ([L; 4], L::Mask) 
     let s = L::splat;
     let (one, zero) = (s(1.0), s(0.0));
     let m = [[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]];
-    let mut ok = r[0].abs().lt(s(f64::INFINITY));
-    for v in &r[1..] {
-        ok = L::and(ok, v.abs().lt(s(f64::INFINITY)));
-    }
+    // No separate finiteness test: every component is squared into a diagonal entry of RᵀR,
+    // so an infinite or NaN one makes that entry fail `≤ tol` (NaN compares false), and the
+    // scalar path then reports `non_finite_input` as it would have.
+    let mut ok = L::splat_mask(true);
     let tol = s(tol);
     for a in 0..3 {
         for b in a..3 {
