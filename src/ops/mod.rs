@@ -10,6 +10,8 @@ pub mod batch;
 pub mod json;
 pub mod wire;
 
+use std::fmt;
+
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
@@ -441,17 +443,22 @@ all_finite!(QuaternionsResponse { quaternions });
 // ---------------------------------------------------------------------------------------------
 // Validation helpers: the field names here are the wire names, so errors point at the request.
 
-fn finite(x: f64, field: &str) -> Result<f64> {
+// The field is `impl Display` so that names like `matrix[1][2]` are only formatted for an error:
+// formatting them eagerly cost from_matrix a fifth of its whole request (12 `format!`s).
+fn finite(x: f64, field: impl fmt::Display) -> Result<f64> {
     if x.is_finite() {
         Ok(x)
     } else {
-        Err(Error::new(ErrorCode::NonFiniteInput, format!("{x} is not a finite number")).at(field))
+        Err(Error::new(ErrorCode::NonFiniteInput, format!("{x} is not a finite number"))
+            .at(field.to_string()))
     }
 }
 
-fn finite3(v: Vec3, field: &str) -> Result<Vec3> {
+fn finite3(v: Vec3, field: impl fmt::Display) -> Result<Vec3> {
     for (i, x) in v.iter().enumerate() {
-        finite(*x, &format!("{field}[{i}]"))?;
+        if !x.is_finite() {
+            finite(*x, format_args!("{field}[{i}]"))?;
+        }
     }
     Ok(v)
 }
@@ -607,7 +614,7 @@ fn weights_of(weights: Option<Vec<f64>>, n: usize) -> Result<Option<Vec<f64>>> {
             .at("weights"));
         }
         for (i, x) in w.iter().enumerate() {
-            finite(*x, &format!("weights[{i}]"))?;
+            finite(*x, format_args!("weights[{i}]"))?;
         }
     }
     Ok(weights)
@@ -643,7 +650,7 @@ pub fn align_vectors(req: AlignVectorsRequest, limits: &Limits) -> Result<AlignV
     }
     for (name, list) in [("a", &req.a), ("b", &req.b)] {
         for (i, v) in list.iter().enumerate() {
-            finite3(*v, &format!("{name}[{i}]"))?;
+            finite3(*v, format_args!("{name}[{i}]"))?;
         }
     }
     let weights = weights_of(req.weights, req.a.len())?;
@@ -721,7 +728,7 @@ pub(crate) fn matrix_options(
 pub fn from_matrix(req: FromMatrixRequest, _: &Limits) -> Result<QuaternionResponse> {
     let opts = matrix_options(req.orthonormalize, req.tolerance)?;
     for (i, row) in req.matrix.iter().enumerate() {
-        finite3(*row, &format!("matrix[{i}]"))?;
+        finite3(*row, format_args!("matrix[{i}]"))?;
     }
     let r = Rotation::from_matrix(&req.matrix, opts).map_err(|e| e.at("matrix"))?;
     quaternion_response(r.quaternion())
