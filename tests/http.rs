@@ -247,7 +247,7 @@ async fn lecture_multiply_and_service_routes() {
     let body = json!({"a": {"w": 1, "x": 1, "y": 0, "z": 0}, "b": {"w": 2, "x": 0, "y": -2.0 * s3, "z": 0}});
     let resp = client.post(server.url("/v1/multiply")).json(&body).send().await.unwrap();
     assert_eq!(resp.status(), StatusCode::OK);
-    assert!(resp.headers().get("x-request-id").is_some(), "no request id");
+    let first = resp.headers().get("x-request-id").cloned().expect("no request id");
     let got: Value = resp.json().await.unwrap();
     // (1 + i)(2 − 2√3 j) = 2 + 2i − 2√3 j − 2√3 k
     let want = [2.0, 2.0, -2.0 * s3, -2.0 * s3];
@@ -258,6 +258,21 @@ async fn lecture_multiply_and_service_routes() {
     for path in ["/readyz", "/openapi.json", "/openapi.yaml", "/docs/"] {
         let resp = client.get(server.url(path)).send().await.unwrap();
         assert_eq!(resp.status(), StatusCode::OK, "{path}");
+        let id = resp.headers().get("x-request-id").expect("no request id");
+        assert_ne!(id, first, "{path}: request ids are not unique");
+    }
+    // A client's own request id is kept and echoed, on answers and on errors alike.
+    for (path, want) in [("/v1/multiply", StatusCode::OK), ("/v1/nope", StatusCode::NOT_FOUND)] {
+        let resp = client
+            .post(server.url(path))
+            .header("x-request-id", "trace-42")
+            .json(&body)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(resp.status(), want, "{path}");
+        let id = resp.headers().get("x-request-id").and_then(|v| v.to_str().ok());
+        assert_eq!(id, Some("trace-42"), "{path}");
     }
     server.stop().await;
 }

@@ -2,9 +2,9 @@
 //! readiness, the OpenAPI document and its Swagger UI. Handlers are thin: read the body, parse
 //! it with the core's parser, call the core's function, write JSON. No math, no checks.
 
+mod guard;
 pub mod openapi;
 pub mod problem;
-mod request_id;
 
 use std::future::Future;
 use std::sync::Arc;
@@ -13,18 +13,15 @@ use std::time::Duration;
 
 use axum::Router;
 use axum::body::Body;
-use axum::error_handling::HandleErrorLayer;
 use axum::extract::{Request, State};
 use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
-use tower::limit::GlobalConcurrencyLimitLayer;
-use tower::{BoxError, ServiceBuilder};
+use tower::Layer as _;
 use tower_http::compression::CompressionLayer;
 use tower_http::compression::predicate::SizeAbove;
-use tower_http::trace::TraceLayer;
 
 use crate::error::{Error, ErrorCode, Result};
 use crate::ops::{self, Limits};
@@ -184,42 +181,21 @@ macro_rules! handlers {
 }
 crate::for_each_op!(handlers);
 
-/// The whole HTTP application, ready for `axum::serve` or `tower::ServiceExt::oneshot`.
-pub fn app(state: AppState) -> Router {
-    let config = state.config.clone();
-    let ops = op_routes().method_not_allowed_fallback(method_not_allowed).layer(
-        ServiceBuilder::new()
-            .layer(HandleErrorLayer::new(middleware_error))
-            .load_shed()
-            // Global: `Router::layer` wraps each route separately, and a per-route semaphore
-            // would let every route have max_concurrency requests in flight.
-            .layer(GlobalConcurrencyLimitLayer::new(config.max_concurrency))
-            .timeout(config.request_timeout),
-    );
-    Router::new()
-        .merge(ops)
+/// The whole HTTP application, ready for `axum::serve` or `tower::ServiceExt::oneshot`: the
+/// routes behind the one guard layer (request id, load shedding, time limit, logging; see
+/// [`guard`]).
+pub fn app(state: AppState) -> guard::Guard<Router> {
+    let guard = guard::GuardLayer::new(state.config.max_concurrency, state.config.request_timeout);
+    let router = Router::new()
+        .merge(op_routes().method_not_allowed_fallback(method_not_allowed))
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
         .merge(openapi::routes().layer(compression()))
         .fallback(not_found)
-        .with_state(state)
-        .layer(
-            ServiceBuilder::new()
-                .layer(request_id::RequestIdLayer::default())
-                .layer(
-                    TraceLayer::new_for_http().make_span_with(|req: &Request<Body>| {
-                        let id = req
-                            .headers()
-                            .get("x-request-id")
-                            .and_then(|v| v.to_str().ok())
-                            .unwrap_or("-");
-                        // DEBUG: per-request spans and lines cost more than the math at these
-                        // request rates, so they are there when asked for (RUST_LOG=debug).
-                        tracing::debug_span!("http", method = %req.method(), path = %req.uri().path(), request_id = %id)
-                    }),
-                )
-
-        )
+        .with_state(state);
+    // Around the router rather than `Router::layer`, which would wrap, box and clone every
+    // route separately.
+    guard.layer(router)
 }
 
 /// Operations whose answers can be long (many items): only these pay for the compression
@@ -232,33 +208,6 @@ fn large_response(op: &str) -> bool {
 /// gzip (when the client accepts it) for responses over 1 KiB.
 fn compression() -> CompressionLayer<SizeAbove> {
     CompressionLayer::new().compress_when(SizeAbove::new(1024))
-}
-
-async fn middleware_error(err: BoxError) -> Problem {
-    if err.is::<tower::timeout::error::Elapsed>() {
-        Problem::new(
-            StatusCode::SERVICE_UNAVAILABLE,
-            "timeout",
-            "The request took too long",
-            "the request exceeded the server's time limit",
-        )
-    } else if err.is::<tower::load_shed::error::Overloaded>() {
-        let mut p = Problem::new(
-            StatusCode::SERVICE_UNAVAILABLE,
-            "overloaded",
-            "The server is busy",
-            "too many requests in flight; retry shortly",
-        );
-        p.retry_after = Some(1);
-        p
-    } else {
-        Problem::new(
-            StatusCode::SERVICE_UNAVAILABLE,
-            "unavailable",
-            "The request could not be served",
-            err.to_string(),
-        )
-    }
 }
 
 async fn not_found(request: Request) -> Problem {
@@ -301,5 +250,8 @@ pub async fn serve(
     state: AppState,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
-    axum::serve(listener, app(state)).with_graceful_shutdown(shutdown).await
+    let app = app(state);
+    axum::serve(listener, axum::ServiceExt::<Request>::into_make_service(app))
+        .with_graceful_shutdown(shutdown)
+        .await
 }

@@ -1,0 +1,248 @@
+//! Everything every request goes through before routing, in one tower layer with one future:
+//! the request id, load shedding, the time limit and the per-request log span.
+//!
+//! It replaces a stack of six wrappers (a request-id layer, tower-http's `TraceLayer`,
+//! `HandleErrorLayer`, `LoadShed`, `GlobalConcurrencyLimit`, `Timeout`), each applied to every
+//! route by `Router::layer`, so each moved the nested futures again and boxed and cloned its
+//! service per request, and the trace layer wrapped the response body too. Replacing them took
+//! a `multiply` request from 35,000 to 29,100 instructions (callgrind), against 21,900 for a
+//! bare axum handler. What they did is kept:
+//!
+//! - `x-request-id`: kept when the client sends one, otherwise a process-wide counter; echoed on
+//!   the response and recorded in the request's span.
+//! - Operations (`/v1/…`) beyond `max_concurrency` at once are refused at once with 503
+//!   `overloaded` and `Retry-After: 1`, instead of queueing without bound. The count is global:
+//!   one counter for all routes.
+//! - An operation still running after `request_timeout` is dropped and answered 503 `timeout`.
+//!   As tower's `Timeout`, the request is polled before the clock is looked at, so an answer that
+//!   is ready is never thrown away.
+//! - Logging: a DEBUG span per request (method, path, request id) with DEBUG events when it
+//!   starts and finishes, and an ERROR event for every 5xx answer, as tower-http's `TraceLayer`
+//!   logged them. When DEBUG is off no span is built.
+
+use std::convert::Infallible;
+use std::future::Future;
+use std::pin::Pin;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::task::{Context, Poll, ready};
+use std::time::Duration;
+
+use axum::body::Body;
+use axum::http::{HeaderName, HeaderValue, Request, Response, StatusCode};
+use axum::response::IntoResponse;
+use tokio::time::{Instant, Sleep};
+use tower::{Layer, Service};
+use tracing::Span;
+
+use super::problem::Problem;
+
+pub static X_REQUEST_ID: HeaderName = HeaderName::from_static("x-request-id");
+
+struct Shared {
+    in_flight: AtomicUsize,
+    max_concurrency: usize,
+    timeout: Duration,
+    next_id: AtomicU64,
+}
+
+/// The layer; clones share one in-flight count and one id counter.
+#[derive(Clone)]
+pub struct GuardLayer {
+    shared: Arc<Shared>,
+}
+
+impl GuardLayer {
+    pub fn new(max_concurrency: usize, timeout: Duration) -> Self {
+        GuardLayer {
+            shared: Arc::new(Shared {
+                in_flight: AtomicUsize::new(0),
+                max_concurrency,
+                timeout,
+                next_id: AtomicU64::new(0),
+            }),
+        }
+    }
+}
+
+impl<S> Layer<S> for GuardLayer {
+    type Service = Guard<S>;
+    fn layer(&self, inner: S) -> Self::Service {
+        Guard { inner, shared: self.shared.clone() }
+    }
+}
+
+#[derive(Clone)]
+pub struct Guard<S> {
+    inner: S,
+    shared: Arc<Shared>,
+}
+
+/// One request's place in the in-flight count, given back when its future ends or is dropped
+/// (a client that goes away frees its slot).
+struct Slot(Arc<Shared>);
+
+impl Drop for Slot {
+    fn drop(&mut self) {
+        self.0.in_flight.fetch_sub(1, Ordering::Release);
+    }
+}
+
+/// Only the operations are limited; health, readiness and the API documents always answer,
+/// as they did when the limits were layered on the operation routes alone.
+fn limited(path: &str) -> bool {
+    path.starts_with("/v1/")
+}
+
+impl<S, B> Service<Request<B>> for Guard<S>
+where
+    S: Service<Request<B>, Response = Response<Body>, Error = Infallible>,
+{
+    type Response = Response<Body>;
+    type Error = Infallible;
+    type Future = GuardFuture<S::Future>;
+
+    fn poll_ready(&mut self, cx: &mut Context<'_>) -> Poll<Result<(), Self::Error>> {
+        self.inner.poll_ready(cx)
+    }
+
+    fn call(&mut self, req: Request<B>) -> Self::Future {
+        let id = match req.headers().get(&X_REQUEST_ID) {
+            Some(id) => id.clone(),
+            None => HeaderValue::from(self.shared.next_id.fetch_add(1, Ordering::Relaxed)),
+        };
+        let span = tracing::debug_span!(
+            "http",
+            method = %req.method(),
+            path = %req.uri().path(),
+            request_id = %id.to_str().unwrap_or("-"),
+        );
+        if !span.is_disabled() {
+            tracing::debug!(parent: &span, "started processing request");
+        }
+        let start = Instant::now();
+        let (slot, deadline) = if limited(req.uri().path()) {
+            let before = self.shared.in_flight.fetch_add(1, Ordering::Acquire);
+            let slot = Slot(self.shared.clone());
+            if before >= self.shared.max_concurrency {
+                // Refused: the slot is given back as the future is built, and the inner service
+                // never sees the request.
+                drop(slot);
+                return GuardFuture {
+                    inner: None,
+                    sleep: None,
+                    deadline: None,
+                    start,
+                    slot: None,
+                    id: Some(id),
+                    span,
+                };
+            }
+            (Some(slot), start.checked_add(self.shared.timeout))
+        } else {
+            (None, None)
+        };
+        let inner = {
+            let _entered = span.enter();
+            self.inner.call(req)
+        };
+        GuardFuture { inner: Some(inner), sleep: None, deadline, start, slot, id: Some(id), span }
+    }
+}
+
+pin_project_lite::pin_project! {
+    pub struct GuardFuture<F> {
+        // None: shed before it reached the inner service.
+        #[pin]
+        inner: Option<F>,
+        // Made the first time the request has to wait: most small requests are answered in
+        // their first poll and never touch the timer.
+        #[pin]
+        sleep: Option<Sleep>,
+        deadline: Option<Instant>,
+        start: Instant,
+        slot: Option<Slot>,
+        id: Option<HeaderValue>,
+        span: Span,
+    }
+}
+
+impl<F> Future for GuardFuture<F>
+where
+    F: Future<Output = Result<Response<Body>, Infallible>>,
+{
+    type Output = Result<Response<Body>, Infallible>;
+
+    fn poll(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<Self::Output> {
+        let mut this = self.project();
+        let mut resp = match this.inner.as_mut().as_pin_mut() {
+            None => overloaded(),
+            Some(inner) => {
+                let polled = {
+                    let _entered = this.span.enter();
+                    inner.poll(cx)
+                };
+                match polled {
+                    Poll::Ready(Ok(resp)) => resp,
+                    Poll::Pending => {
+                        let Some(deadline) = *this.deadline else {
+                            return Poll::Pending;
+                        };
+                        if this.sleep.is_none() {
+                            this.sleep.set(Some(tokio::time::sleep_until(deadline)));
+                        }
+                        let sleep = this.sleep.as_mut().as_pin_mut().expect("set above");
+                        ready!(sleep.poll(cx));
+                        // Cancel the work now, not when the whole future is dropped.
+                        this.inner.set(None);
+                        timed_out()
+                    }
+                }
+            }
+        };
+        *this.slot = None;
+        if let Some(id) = this.id.take() {
+            resp.headers_mut().insert(X_REQUEST_ID.clone(), id);
+        }
+        let status = resp.status();
+        if status.is_server_error() {
+            let latency = this.start.elapsed();
+            tracing::error!(
+                parent: &*this.span,
+                classification = %format_args!("Status code: {status}"),
+                latency = %format_args!("{} ms", latency.as_millis()),
+                "response failed"
+            );
+        } else if !this.span.is_disabled() {
+            let latency = this.start.elapsed();
+            tracing::debug!(
+                parent: &*this.span,
+                latency = %format_args!("{} ms", latency.as_millis()),
+                status = status.as_u16(),
+                "finished processing request"
+            );
+        }
+        Poll::Ready(Ok(resp))
+    }
+}
+
+fn overloaded() -> Response<Body> {
+    let mut p = Problem::new(
+        StatusCode::SERVICE_UNAVAILABLE,
+        "overloaded",
+        "The server is busy",
+        "too many requests in flight; retry shortly",
+    );
+    p.retry_after = Some(1);
+    p.into_response()
+}
+
+fn timed_out() -> Response<Body> {
+    Problem::new(
+        StatusCode::SERVICE_UNAVAILABLE,
+        "timeout",
+        "The request took too long",
+        "the request exceeded the server's time limit",
+    )
+    .into_response()
+}
