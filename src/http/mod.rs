@@ -100,9 +100,7 @@ where
     let blocking = always_blocking || body.len() > BLOCKING_THRESHOLD;
     let work = move || -> Result<Vec<u8>> {
         let req: Req = ops::parse_json(&body)?;
-        let resp = op(req, &limits)?;
-        serde_json::to_vec(&resp)
-            .map_err(|e| Error::new(ErrorCode::Overflow, format!("response not serialisable: {e}")))
+        ops::to_json(&op(req, &limits)?)
     };
     let result = if blocking { run_blocking(work).await } else { work() };
     match result {

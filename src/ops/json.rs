@@ -1,6 +1,7 @@
 //! JSON in and out of the operation table, shared by the HTTP front door, the corpus runner and
 //! the conformance tool, so a body is parsed, and its errors are worded, one way only.
 
+use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::Value;
 
@@ -8,7 +9,10 @@ use super::*;
 
 /// Parses a request body. Syntax and type errors are `malformed_request` naming the offending
 /// field; a number too large for an f64 (`1e999`) is `non_finite_input`, which is what it is.
-pub fn parse_json<T: DeserializeOwned>(body: &[u8]) -> Result<T> {
+pub fn parse_json<T: DeserializeOwned + 'static>(body: &[u8]) -> Result<T> {
+    if let Some(value) = super::fast::parse(body) {
+        return Ok(value);
+    }
     // Every request is an object; serde would also read a struct from an array by position.
     if body.iter().find(|b| !b.is_ascii_whitespace()).is_some_and(|b| *b == b'[') {
         return Err(not_an_object());
@@ -23,6 +27,15 @@ pub fn parse_json<T: DeserializeOwned>(body: &[u8]) -> Result<T> {
             Ok(value)
         }
     }
+}
+
+/// A response body, as `serde_json::to_vec` writes it.
+pub fn to_json<T: Serialize + 'static>(resp: &T) -> Result<Vec<u8>> {
+    if let Some(bytes) = super::fast::write(resp) {
+        return Ok(bytes);
+    }
+    serde_json::to_vec(resp)
+        .map_err(|e| Error::new(ErrorCode::Overflow, format!("response not serialisable: {e}")))
 }
 
 /// As [`parse_json`], from an already parsed JSON value.

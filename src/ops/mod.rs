@@ -7,6 +7,7 @@
 //! front doors and [`call_json`] expand it, so an operation added here appears everywhere.
 
 pub mod batch;
+mod fast;
 pub mod json;
 pub mod wire;
 
@@ -26,7 +27,7 @@ pub use batch::{
     ComposeRequest, ComposeResponse, ConvertRequest, ConvertResponse, RotateVectorsRequest,
     RotateVectorsResponse, compose, convert, rotate_vectors,
 };
-pub use json::{call_json, parse_json};
+pub use json::{call_json, parse_json, to_json};
 
 /// Limits that protect the service. They live in the core so that both front doors enforce the
 /// same ones with the same error (`batch_too_large`).
