@@ -12,11 +12,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use axum::Router;
-use axum::body::Body;
+use axum::body::{Body, Bytes};
 use axum::extract::{Request, State};
 use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
+use http_body_util::BodyExt as _;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use tower::Layer as _;
@@ -92,9 +93,9 @@ where
         .into_response();
     }
     let limit = state.config.max_body_bytes;
-    let body = match axum::body::to_bytes(request.into_body(), limit).await {
+    let body = match read_body(request.into_body(), limit).await {
         Ok(b) => b,
-        Err(e) => return body_error(&e, limit).into_response(),
+        Err(p) => return p.into_response(),
     };
     let limits = state.config.limits;
     let blocking = always_blocking || body.len() > BLOCKING_THRESHOLD;
@@ -131,22 +132,36 @@ fn is_json(request: &Request) -> bool {
         .is_some_and(|v| v.trim().eq_ignore_ascii_case("application/json"))
 }
 
-fn body_error(e: &axum::Error, limit: usize) -> Problem {
-    let too_large = std::error::Error::source(e)
-        .and_then(|s| s.downcast_ref::<http_body_util::LengthLimitError>())
-        .is_some()
-        || e.to_string().contains("length limit");
-    if too_large {
-        Problem::from(Error::new(
-            ErrorCode::BatchTooLarge,
-            format!("the request body exceeds the limit of {limit} bytes"),
-        ))
-    } else {
-        Problem::from(Error::new(
-            ErrorCode::MalformedRequest,
-            format!("the request body could not be read: {e}"),
-        ))
+/// The whole request body; past `limit` bytes, 413 `batch_too_large`. A body that arrives in
+/// one piece, as a small request's does, is passed on as it came: `axum::body::to_bytes` would
+/// queue the frame and copy it out again, about 700 instructions of a small request.
+async fn read_body(mut body: Body, limit: usize) -> std::result::Result<Bytes, Problem> {
+    let mut first: Option<Bytes> = None;
+    let mut more = Vec::new();
+    while let Some(frame) = body.frame().await {
+        let frame = frame.map_err(|e| {
+            Problem::from(Error::new(
+                ErrorCode::MalformedRequest,
+                format!("the request body could not be read: {e}"),
+            ))
+        })?;
+        let Ok(data) = frame.into_data() else { continue };
+        if first.as_ref().map_or(0, Bytes::len) + more.len() + data.len() > limit {
+            return Err(Problem::from(Error::new(
+                ErrorCode::BatchTooLarge,
+                format!("the request body exceeds the limit of {limit} bytes"),
+            )));
+        }
+        if first.is_none() && more.is_empty() {
+            first = Some(data);
+        } else {
+            if let Some(f) = first.take() {
+                more.extend_from_slice(&f);
+            }
+            more.extend_from_slice(&data);
+        }
     }
+    Ok(first.unwrap_or_else(|| Bytes::from(more)))
 }
 
 macro_rules! handlers {
