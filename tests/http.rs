@@ -312,6 +312,23 @@ async fn long_answers_are_gzipped_when_asked_for() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn long_bodies_arrive_whole() {
+    // ~200 KB: many frames, and past the size that is computed on the blocking pool.
+    let server = Server::start(HttpConfig::default()).await;
+    let q = json!({"w": 0.5, "x": 0.5, "y": 0.5, "z": 0.5});
+    let body = json!({"quaternions": vec![q; 5000]});
+    let resp =
+        reqwest::Client::new().post(server.url("/v1/mean")).json(&body).send().await.unwrap();
+    assert_eq!(resp.status(), StatusCode::OK);
+    let got: Value = resp.json().await.unwrap();
+    for k in ["w", "x", "y", "z"] {
+        let v = got["quaternion"][k].as_f64().unwrap();
+        assert!((v - 0.5).abs() < 1e-12, "{k}: {v}");
+    }
+    server.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn slow_requests_time_out_and_excess_load_is_shed() {
     // A request timeout of 1 ms: a million random rotations cannot be produced and sent in it.
     let server = Server::start(HttpConfig {

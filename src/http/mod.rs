@@ -2,7 +2,7 @@
 //! readiness, the OpenAPI document and its Swagger UI. Handlers are thin: read the body, parse
 //! it with the core's parser, call the core's function, write JSON. No math, no checks.
 
-mod guard;
+pub mod guard;
 pub mod openapi;
 pub mod problem;
 
@@ -12,6 +12,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use axum::Router;
+use axum::body::HttpBody as _;
 use axum::body::{Body, Bytes};
 use axum::extract::{Request, State};
 use axum::http::{HeaderValue, StatusCode, header};
@@ -156,6 +157,10 @@ async fn read_body(mut body: Body, limit: usize) -> std::result::Result<Bytes, P
             first = Some(data);
         } else {
             if let Some(f) = first.take() {
+                // What is still to come (hyper knows it from Content-Length), so that a long
+                // body is gathered without reallocating as it grows.
+                let rest = usize::try_from(body.size_hint().lower()).unwrap_or(usize::MAX);
+                more.reserve((f.len() + data.len()).saturating_add(rest).min(limit));
                 more.extend_from_slice(&f);
             }
             more.extend_from_slice(&data);
