@@ -2,9 +2,9 @@
 //! readiness, the OpenAPI document and its Swagger UI. Handlers are thin: read the body, parse
 //! it with the core's parser, call the core's function, write JSON. No math, no checks.
 
+pub mod guard;
 pub mod openapi;
 pub mod problem;
-mod request_id;
 
 use std::future::Future;
 use std::sync::Arc;
@@ -12,19 +12,18 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use axum::Router;
-use axum::body::Body;
-use axum::error_handling::HandleErrorLayer;
+use axum::body::HttpBody as _;
+use axum::body::{Body, Bytes};
 use axum::extract::{Request, State};
 use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
+use http_body_util::BodyExt as _;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
-use tower::limit::GlobalConcurrencyLimitLayer;
-use tower::{BoxError, ServiceBuilder};
+use tower::Layer as _;
 use tower_http::compression::CompressionLayer;
 use tower_http::compression::predicate::SizeAbove;
-use tower_http::trace::TraceLayer;
 
 use crate::error::{Error, ErrorCode, Result};
 use crate::ops::{self, Limits};
@@ -95,17 +94,15 @@ where
         .into_response();
     }
     let limit = state.config.max_body_bytes;
-    let body = match axum::body::to_bytes(request.into_body(), limit).await {
+    let body = match read_body(request.into_body(), limit).await {
         Ok(b) => b,
-        Err(e) => return body_error(&e, limit).into_response(),
+        Err(p) => return p.into_response(),
     };
     let limits = state.config.limits;
     let blocking = always_blocking || body.len() > BLOCKING_THRESHOLD;
     let work = move || -> Result<Vec<u8>> {
         let req: Req = ops::parse_json(&body)?;
-        let resp = op(req, &limits)?;
-        serde_json::to_vec(&resp)
-            .map_err(|e| Error::new(ErrorCode::Overflow, format!("response not serialisable: {e}")))
+        ops::to_json(&op(req, &limits)?)
     };
     let result = if blocking { run_blocking(work).await } else { work() };
     match result {
@@ -136,22 +133,40 @@ fn is_json(request: &Request) -> bool {
         .is_some_and(|v| v.trim().eq_ignore_ascii_case("application/json"))
 }
 
-fn body_error(e: &axum::Error, limit: usize) -> Problem {
-    let too_large = std::error::Error::source(e)
-        .and_then(|s| s.downcast_ref::<http_body_util::LengthLimitError>())
-        .is_some()
-        || e.to_string().contains("length limit");
-    if too_large {
-        Problem::from(Error::new(
-            ErrorCode::BatchTooLarge,
-            format!("the request body exceeds the limit of {limit} bytes"),
-        ))
-    } else {
-        Problem::from(Error::new(
-            ErrorCode::MalformedRequest,
-            format!("the request body could not be read: {e}"),
-        ))
+/// The whole request body; past `limit` bytes, 413 `batch_too_large`. A body that arrives in
+/// one piece, as a small request's does, is passed on as it came: `axum::body::to_bytes` would
+/// queue the frame and copy it out again, about 700 instructions of a small request.
+async fn read_body(mut body: Body, limit: usize) -> std::result::Result<Bytes, Problem> {
+    let mut first: Option<Bytes> = None;
+    let mut more = Vec::new();
+    while let Some(frame) = body.frame().await {
+        let frame = frame.map_err(|e| {
+            Problem::from(Error::new(
+                ErrorCode::MalformedRequest,
+                format!("the request body could not be read: {e}"),
+            ))
+        })?;
+        let Ok(data) = frame.into_data() else { continue };
+        if first.as_ref().map_or(0, Bytes::len) + more.len() + data.len() > limit {
+            return Err(Problem::from(Error::new(
+                ErrorCode::BatchTooLarge,
+                format!("the request body exceeds the limit of {limit} bytes"),
+            )));
+        }
+        if first.is_none() && more.is_empty() {
+            first = Some(data);
+        } else {
+            if let Some(f) = first.take() {
+                // What is still to come (hyper knows it from Content-Length), so that a long
+                // body is gathered without reallocating as it grows.
+                let rest = usize::try_from(body.size_hint().lower()).unwrap_or(usize::MAX);
+                more.reserve((f.len() + data.len()).saturating_add(rest).min(limit));
+                more.extend_from_slice(&f);
+            }
+            more.extend_from_slice(&data);
+        }
     }
+    Ok(first.unwrap_or_else(|| Bytes::from(more)))
 }
 
 macro_rules! handlers {
@@ -184,42 +199,21 @@ macro_rules! handlers {
 }
 crate::for_each_op!(handlers);
 
-/// The whole HTTP application, ready for `axum::serve` or `tower::ServiceExt::oneshot`.
-pub fn app(state: AppState) -> Router {
-    let config = state.config.clone();
-    let ops = op_routes().method_not_allowed_fallback(method_not_allowed).layer(
-        ServiceBuilder::new()
-            .layer(HandleErrorLayer::new(middleware_error))
-            .load_shed()
-            // Global: `Router::layer` wraps each route separately, and a per-route semaphore
-            // would let every route have max_concurrency requests in flight.
-            .layer(GlobalConcurrencyLimitLayer::new(config.max_concurrency))
-            .timeout(config.request_timeout),
-    );
-    Router::new()
-        .merge(ops)
+/// The whole HTTP application, ready for `axum::serve` or `tower::ServiceExt::oneshot`: the
+/// routes behind the one guard layer (request id, load shedding, time limit, logging; see
+/// [`guard`]).
+pub fn app(state: AppState) -> guard::Guard<Router> {
+    let guard = guard::GuardLayer::new(state.config.max_concurrency, state.config.request_timeout);
+    let router = Router::new()
+        .merge(op_routes().method_not_allowed_fallback(method_not_allowed))
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
         .merge(openapi::routes().layer(compression()))
         .fallback(not_found)
-        .with_state(state)
-        .layer(
-            ServiceBuilder::new()
-                .layer(request_id::RequestIdLayer::default())
-                .layer(
-                    TraceLayer::new_for_http().make_span_with(|req: &Request<Body>| {
-                        let id = req
-                            .headers()
-                            .get("x-request-id")
-                            .and_then(|v| v.to_str().ok())
-                            .unwrap_or("-");
-                        // DEBUG: per-request spans and lines cost more than the math at these
-                        // request rates, so they are there when asked for (RUST_LOG=debug).
-                        tracing::debug_span!("http", method = %req.method(), path = %req.uri().path(), request_id = %id)
-                    }),
-                )
-
-        )
+        .with_state(state);
+    // Around the router rather than `Router::layer`, which would wrap, box and clone every
+    // route separately.
+    guard.layer(router)
 }
 
 /// Operations whose answers can be long (many items): only these pay for the compression
@@ -232,33 +226,6 @@ fn large_response(op: &str) -> bool {
 /// gzip (when the client accepts it) for responses over 1 KiB.
 fn compression() -> CompressionLayer<SizeAbove> {
     CompressionLayer::new().compress_when(SizeAbove::new(1024))
-}
-
-async fn middleware_error(err: BoxError) -> Problem {
-    if err.is::<tower::timeout::error::Elapsed>() {
-        Problem::new(
-            StatusCode::SERVICE_UNAVAILABLE,
-            "timeout",
-            "The request took too long",
-            "the request exceeded the server's time limit",
-        )
-    } else if err.is::<tower::load_shed::error::Overloaded>() {
-        let mut p = Problem::new(
-            StatusCode::SERVICE_UNAVAILABLE,
-            "overloaded",
-            "The server is busy",
-            "too many requests in flight; retry shortly",
-        );
-        p.retry_after = Some(1);
-        p
-    } else {
-        Problem::new(
-            StatusCode::SERVICE_UNAVAILABLE,
-            "unavailable",
-            "The request could not be served",
-            err.to_string(),
-        )
-    }
 }
 
 async fn not_found(request: Request) -> Problem {
@@ -301,5 +268,8 @@ pub async fn serve(
     state: AppState,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
-    axum::serve(listener, app(state)).with_graceful_shutdown(shutdown).await
+    let app = app(state);
+    axum::serve(listener, axum::ServiceExt::<Request>::into_make_service(app))
+        .with_graceful_shutdown(shutdown)
+        .await
 }
