@@ -257,6 +257,12 @@ mod avx2 {
     }
 }
 
+/// The lanes that are finite (|x| < ∞; false for NaN).
+#[inline(always)]
+pub(crate) fn finite<L: Lane>(x: L) -> L::Mask {
+    x.abs().lt(L::splat(f64::INFINITY))
+}
+
 /// Eight AVX-512 lanes (F and DQ), with mask registers: a select is one instruction here,
 /// where AVX2's blend is three micro-ops. As for AVX2, only sound on a CPU that has them,
 /// inside a function compiled for them.

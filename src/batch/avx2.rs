@@ -19,10 +19,11 @@ use std::arch::x86_64::*;
 
 use crate::error::Result;
 use crate::euler::{EulerSequence, euler_angles};
+use crate::lanes::{Lane, finite};
 use crate::matrix::shepperd_lanes;
 use crate::quaternion::Layout;
 
-use super::{ConvertOptions, Representation, item, item_error};
+use super::{ConvertOptions, Representation, convert_items, item, item_error};
 
 type V = __m256d;
 
@@ -36,120 +37,26 @@ const P1023: f64 = f64::from_bits(2046 << 52);
 const P1001: f64 = f64::from_bits(2024 << 52);
 const PM1000: f64 = f64::from_bits(23 << 52);
 
-#[inline]
-#[target_feature(enable = "avx2")]
-fn splat(x: f64) -> V {
-    _mm256_set1_pd(x)
-}
-
-#[inline]
-#[target_feature(enable = "avx2")]
-fn add(a: V, b: V) -> V {
-    _mm256_add_pd(a, b)
-}
-
-#[inline]
-#[target_feature(enable = "avx2")]
-fn sub(a: V, b: V) -> V {
-    _mm256_sub_pd(a, b)
-}
-
-#[inline]
-#[target_feature(enable = "avx2")]
-fn mul(a: V, b: V) -> V {
-    _mm256_mul_pd(a, b)
-}
-
-#[inline]
-#[target_feature(enable = "avx2")]
-fn div(a: V, b: V) -> V {
-    _mm256_div_pd(a, b)
-}
-
-#[inline]
-#[target_feature(enable = "avx2")]
-fn and(a: V, b: V) -> V {
-    _mm256_and_pd(a, b)
-}
-
-#[inline]
-#[target_feature(enable = "avx2")]
-fn abs(a: V) -> V {
-    _mm256_andnot_pd(splat(-0.0), a)
-}
-
-/// max of non-negative, non-NaN lanes (as `f64::max` there; other lanes end up slow).
-#[inline]
-#[target_feature(enable = "avx2")]
-fn max(a: V, b: V) -> V {
-    _mm256_max_pd(a, b)
-}
-
-#[inline]
-#[target_feature(enable = "avx2")]
-fn ge(a: V, b: V) -> V {
-    _mm256_cmp_pd::<_CMP_GE_OQ>(a, b)
-}
-
-#[inline]
-#[target_feature(enable = "avx2")]
-fn lt(a: V, b: V) -> V {
-    _mm256_cmp_pd::<_CMP_LT_OQ>(a, b)
-}
-
-/// `if m { a } else { b }` per lane.
-#[inline]
-#[target_feature(enable = "avx2")]
-fn sel(m: V, a: V, b: V) -> V {
-    _mm256_blendv_pd(b, a, m)
-}
-
-/// Lanes that are finite (|x| < ∞; false for NaN).
-#[inline]
-#[target_feature(enable = "avx2")]
-fn finite(a: V) -> V {
-    lt(abs(a), splat(f64::INFINITY))
-}
-
-/// 2^-e, e = floor(log2 m), on the lanes of `ok` (m normal, below 2^1023: exact, as
-/// `kernels::pow2(-kernels::exponent(m))`), 1 = 2^0 elsewhere.
-#[inline]
-#[target_feature(enable = "avx2")]
-fn pow2_neg_exponent(m: V, ok: V) -> V {
-    let biased = _mm256_and_si256(
-        _mm256_srli_epi64::<52>(_mm256_castpd_si256(m)),
-        _mm256_set1_epi64x(0x7ff),
-    );
-    // (-e + 1023) << 52 with e = biased - 1023.
-    let bits = _mm256_slli_epi64::<52>(_mm256_sub_epi64(_mm256_set1_epi64x(2046), biased));
-    sel(ok, _mm256_castsi256_pd(bits), splat(1.0))
-}
-
-/// `normalize` of the kernels on four lanes: q / |q| in the frame scaled by 2^-e; the mask of
-/// the lanes it is exact for (finite, max|qᵢ| in [2^-1022, 2^1023)).
-#[inline]
-#[target_feature(enable = "avx2")]
-fn normalize(q: [V; 4]) -> ([V; 4], V) {
-    let [a, b, c, d] = q;
-    let fin = and(and(finite(a), finite(b)), and(finite(c), finite(d)));
-    let m = max(max(max(abs(a), abs(b)), abs(c)), abs(d));
-    let ok = and(fin, and(ge(m, splat(f64::MIN_POSITIVE)), lt(m, splat(P1023))));
-    let s = pow2_neg_exponent(m, ok);
-    let (pa, pb, pc, pd) = (mul(a, s), mul(b, s), mul(c, s), mul(d, s));
-    let norm = _mm256_sqrt_pd(add(add(add(mul(pa, pa), mul(pb, pb)), mul(pc, pc)), mul(pd, pd)));
-    ([div(pa, norm), div(pb, norm), div(pc, norm), div(pd, norm)], ok)
-}
-
-/// `Rotation::scaled` on four lanes (q·2^-e, exact), with `normalize`'s mask.
+/// `Rotation::scaled` on four lanes (q·2^-e, exact); the mask of the lanes it is exact for
+/// (finite, max|qᵢ| in [2^-1022, 2^1023)). Other lanes are left to the scalar code.
 #[inline]
 #[target_feature(enable = "avx2")]
 fn scale(q: [V; 4]) -> ([V; 4], V) {
     let [a, b, c, d] = q;
-    let fin = and(and(finite(a), finite(b)), and(finite(c), finite(d)));
-    let m = max(max(max(abs(a), abs(b)), abs(c)), abs(d));
-    let ok = and(fin, and(ge(m, splat(f64::MIN_POSITIVE)), lt(m, splat(P1023))));
-    let s = pow2_neg_exponent(m, ok);
-    (q.map(|x| mul(x, s)), ok)
+    let fin = V::and(V::and(finite(a), finite(b)), V::and(finite(c), finite(d)));
+    let m = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
+    let ok = V::and(fin, V::and(m.ge(V::splat(f64::MIN_POSITIVE)), m.lt(V::splat(P1023))));
+    let s = m.pow2_neg_exponent(ok);
+    (q.map(|x| x.mul(s)), ok)
+}
+
+/// `Rotation::new` on four lanes: [`scale`], then over the norm; the same mask.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn normalize(q: [V; 4]) -> ([V; 4], V) {
+    let ([pa, pb, pc, pd], ok) = scale(q);
+    let norm = pa.mul(pa).add(pb.mul(pb)).add(pc.mul(pc)).add(pd.mul(pd)).sqrt();
+    ([pa.div(norm), pb.div(norm), pc.div(norm), pd.div(norm)], ok)
 }
 
 /// Validated matrix → canonical quaternion on four lanes: [`shepperd_lanes`], the code the
@@ -165,20 +72,20 @@ fn matrix_to_quaternion(r: [V; 9], tol: f64) -> ([V; 4], V) {
 #[target_feature(enable = "avx2")]
 fn quaternion_to_matrix(q: [V; 4]) -> [V; 9] {
     let [w, x, y, z] = q;
-    let (one, two) = (splat(1.0), splat(2.0));
-    let (xx, yy, zz) = (mul(x, x), mul(y, y), mul(z, z));
-    let (xy, xz, yz) = (mul(x, y), mul(x, z), mul(y, z));
-    let (wx, wy, wz) = (mul(w, x), mul(w, y), mul(w, z));
+    let (one, two) = (V::splat(1.0), V::splat(2.0));
+    let (xx, yy, zz) = (x.mul(x), y.mul(y), z.mul(z));
+    let (xy, xz, yz) = (x.mul(y), x.mul(z), y.mul(z));
+    let (wx, wy, wz) = (w.mul(x), w.mul(y), w.mul(z));
     [
-        sub(one, mul(two, add(yy, zz))),
-        mul(two, sub(xy, wz)),
-        mul(two, add(xz, wy)),
-        mul(two, add(xy, wz)),
-        sub(one, mul(two, add(xx, zz))),
-        mul(two, sub(yz, wx)),
-        mul(two, sub(xz, wy)),
-        mul(two, add(yz, wx)),
-        sub(one, mul(two, add(xx, yy))),
+        one.sub(two.mul(yy.add(zz))),
+        two.mul(xy.sub(wz)),
+        two.mul(xz.add(wy)),
+        two.mul(xy.add(wz)),
+        one.sub(two.mul(xx.add(zz))),
+        two.mul(yz.sub(wx)),
+        two.mul(xz.sub(wy)),
+        two.mul(yz.add(wx)),
+        one.sub(two.mul(xx.add(yy))),
     ]
 }
 
@@ -280,29 +187,6 @@ pub(super) fn has(from: Representation, to: Representation, opts: &ConvertOption
     pair && std::arch::is_x86_feature_detected!("avx2")
 }
 
-/// The given items by the scalar code, in order: the first bad one's error wins; Euler
-/// outputs in gimbal lock are added to `locks`.
-#[allow(clippy::too_many_arguments)]
-fn scalar(
-    from: Representation,
-    to: Representation,
-    input: &[f64],
-    output: &mut [f64],
-    items: impl Iterator<Item = usize>,
-    base: usize,
-    opts: &ConvertOptions,
-    locks: &mut Vec<usize>,
-) -> Result<()> {
-    let (wi, wo) = (from.width(), to.width());
-    for i in items {
-        let (c, o) = (&input[i * wi..(i + 1) * wi], &mut output[i * wo..(i + 1) * wo]);
-        if item::convert_item(from, to, c, opts, o).map_err(|e| item_error(base + i, e, "data"))? {
-            locks.push(base + i);
-        }
-    }
-    Ok(())
-}
-
 /// Euler angles of four lanes of unit quaternions into four interleaved triples: the very
 /// function the single operation runs ([`crate::euler::euler_angles`]), on lanes; the mask
 /// of the lanes in gimbal lock.
@@ -310,7 +194,7 @@ fn scalar(
 #[target_feature(enable = "avx2")]
 fn store_euler(out: &mut [f64], q: [V; 4], seq: EulerSequence, degrees: bool) -> V {
     let (angles, lock) = euler_angles(q, seq);
-    let angles = if degrees { angles.map(|a| mul(a, splat(DEGREES))) } else { angles };
+    let angles = if degrees { angles.map(|a| a.mul(V::splat(DEGREES))) } else { angles };
     store3(out, angles);
     lock
 }
@@ -382,7 +266,7 @@ fn finish_group(
     for l in 0..lanes {
         let i = first + l;
         if slow & (1 << l) != 0 {
-            scalar(from, to, input, output, i..i + 1, base, opts, locks)?;
+            convert_items(from, to, input, output, i..i + 1, base, opts, locks)?;
         } else if lock & (1 << l) != 0 {
             locks.push(base + i);
         }
@@ -511,7 +395,7 @@ fn convert_avx2(
         let group = (4 * g, 4, slow, _mm256_movemask_pd(lock) as u32);
         finish_group(from, to, input, output, group, base, opts, locks)?;
     }
-    scalar(from, to, input, output, n / 4 * 4..n, base, opts, locks)
+    convert_items(from, to, input, output, n / 4 * 4..n, base, opts, locks)
 }
 
 /// `kernels::rotate` on four lanes: R(q) v for unit q, v scaled by 2^-e; the mask of the lanes
@@ -520,27 +404,27 @@ fn convert_avx2(
 #[target_feature(enable = "avx2")]
 fn rotate_lanes(q: [V; 4], v: [V; 3]) -> ([V; 3], V) {
     let [w, x, y, z] = q;
-    let fin = and(and(finite(v[0]), finite(v[1])), finite(v[2]));
-    let m = max(max(max(_mm256_setzero_pd(), abs(v[0])), abs(v[1])), abs(v[2]));
-    let mut ok = and(fin, and(ge(m, splat(PM1000)), lt(m, splat(P1001))));
-    let down = pow2_neg_exponent(m, ok);
+    let fin = V::and(V::and(finite(v[0]), finite(v[1])), finite(v[2]));
+    let m = _mm256_setzero_pd().max(v[0].abs()).max(v[1].abs()).max(v[2].abs());
+    let mut ok = V::and(fin, V::and(m.ge(V::splat(PM1000)), m.lt(V::splat(P1001))));
+    let down = m.pow2_neg_exponent(ok);
     // 2^e: the exponent bits of m alone.
-    let up = sel(ok, and(m, splat(f64::INFINITY)), splat(1.0));
-    let p = v.map(|c| mul(c, down));
+    let up = V::select(ok, _mm256_and_pd(m, V::splat(f64::INFINITY)), V::splat(1.0));
+    let p = v.map(|c| c.mul(down));
     let u = [x, y, z];
-    let two = splat(2.0);
+    let two = V::splat(2.0);
     let t = [
-        mul(two, sub(mul(u[1], p[2]), mul(u[2], p[1]))),
-        mul(two, sub(mul(u[2], p[0]), mul(u[0], p[2]))),
-        mul(two, sub(mul(u[0], p[1]), mul(u[1], p[0]))),
+        two.mul(u[1].mul(p[2]).sub(u[2].mul(p[1]))),
+        two.mul(u[2].mul(p[0]).sub(u[0].mul(p[2]))),
+        two.mul(u[0].mul(p[1]).sub(u[1].mul(p[0]))),
     ];
     let ut = [
-        sub(mul(u[1], t[2]), mul(u[2], t[1])),
-        sub(mul(u[2], t[0]), mul(u[0], t[2])),
-        sub(mul(u[0], t[1]), mul(u[1], t[0])),
+        u[1].mul(t[2]).sub(u[2].mul(t[1])),
+        u[2].mul(t[0]).sub(u[0].mul(t[2])),
+        u[0].mul(t[1]).sub(u[1].mul(t[0])),
     ];
-    let r = [0, 1, 2].map(|k| mul(add(add(p[k], mul(w, t[k])), ut[k]), up));
-    ok = and(ok, and(and(finite(r[0]), finite(r[1])), finite(r[2])));
+    let r = [0, 1, 2].map(|k| p[k].add(w.mul(t[k])).add(ut[k]).mul(up));
+    ok = V::and(ok, V::and(V::and(finite(r[0]), finite(r[1])), finite(r[2])));
     (r, ok)
 }
 
@@ -583,9 +467,9 @@ fn rotate_avx2(
     // A broadcast operand, in lanes once.
     let one_q = (nq == 1).then(|| {
         let c = layout.read([quaternions[0], quaternions[1], quaternions[2], quaternions[3]]);
-        normalize(c.to_wxyz().map(|x| splat(x)))
+        normalize(c.to_wxyz().map(V::splat))
     });
-    let one_v = (nv == 1).then(|| [vectors[0], vectors[1], vectors[2]].map(|x| splat(x)));
+    let one_v = (nv == 1).then(|| [vectors[0], vectors[1], vectors[2]].map(V::splat));
     for k in 0..n / 4 {
         let i = 4 * k;
         let (q, okq) = match one_q {
@@ -605,7 +489,7 @@ fn rotate_avx2(
         let out = &mut output[3 * i..3 * i + 12];
         store_pair::<3>(out, 0, r[0], r[1]);
         store_pair::<3>(out, 1, r[1], r[2]);
-        let slow = !_mm256_movemask_pd(and(ok, okq)) & 0xf;
+        let slow = !_mm256_movemask_pd(V::and(ok, okq)) & 0xf;
         if slow != 0 {
             for l in (0..4).filter(|l| slow & (1 << l) != 0) {
                 slow_item(output, i + l)?;

@@ -201,6 +201,29 @@ fn set_q(q: &mut [&mut [f64]; 4], i: usize, r: Quaternion) {
     q[3][i] = r.z;
 }
 
+/// The given items by the scalar code ([`item::convert_item`]), in order: the first bad one's error wins; Euler
+/// outputs in gimbal lock are added to `locks`.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn convert_items(
+    from: Representation,
+    to: Representation,
+    input: &[f64],
+    output: &mut [f64],
+    items: impl Iterator<Item = usize>,
+    base: usize,
+    opts: &ConvertOptions,
+    locks: &mut Vec<usize>,
+) -> Result<()> {
+    let (wi, wo) = (from.width(), to.width());
+    for i in items {
+        let (c, o) = (&input[i * wi..(i + 1) * wi], &mut output[i * wo..(i + 1) * wo]);
+        if item::convert_item(from, to, c, opts, o).map_err(|e| item_error(base + i, e, "data"))? {
+            locks.push(base + i);
+        }
+    }
+    Ok(())
+}
+
 multiversion! {
 fn convert_block(
     from: Representation,
@@ -214,12 +237,7 @@ fn convert_block(
     let (wi, wo) = (from.width(), to.width());
     if let (Representation::Quaternion(_), Representation::Euler(_)) = (from, to) {
         // The `to_euler` operation's own path (no normalisation), item by item.
-        for (i, (c, o)) in input.chunks_exact(wi).zip(output.chunks_exact_mut(wo)).enumerate() {
-            if item::convert_item(from, to, c, opts, o).map_err(|e| item_error(base + i, e, "data"))? {
-                locks.push(base + i);
-            }
-        }
-        return Ok(());
+        return convert_items(from, to, input, output, 0..input.len() / wi, base, opts, locks);
     }
     let mut in_buf = [0.0_f64; 9 * CHUNK];
     let mut q_buf = [0.0_f64; 4 * CHUNK];
