@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every benchmark of the batch engine in one go (docs/performance.md):
 #   1. the core (benches/batch.rs, divan): versor single-thread and on all cores, and the
-#      data-movement floor, N = 1e3 … 1e7;
+#      data-movement floor, N = 1e3 … 1e7; then benches/ratio.rs, the floor ratios measured
+#      with kernel and floor interleaved;
 #   2. scipy.spatial.transform.Rotation on the same conversions (bench/scipy_bench.py), and
 #      nalgebra and glam beside versor in one process (bench/peers, a separate crate so that
 #      `cargo test` never builds them);
@@ -28,6 +29,7 @@ if [ ! -x "$PY" ]; then
 fi
 cargo build -q --release --bin versor --example grpc_load
 cargo bench -q --bench batch --no-run
+cargo bench -q --bench ratio --no-run
 # The peers crate has its own lockfile; its own target dir keeps it from rebuilding ours.
 PEERS_TARGET=$CARGO_TARGET_DIR/peers
 CARGO_TARGET_DIR=$PEERS_TARGET cargo build -q --release --manifest-path bench/peers/Cargo.toml
@@ -39,6 +41,9 @@ OUT=$(mktemp -d)
 echo "# machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores, $(free -g | awk '/Mem/{print $2}') GiB" >&2
 echo "# 1/3 core benchmarks (divan, $SAMPLES samples each)" >&2
 cargo bench -q --bench batch -- --sample-count "$SAMPLES" --min-time 0 --max-time 3 > "$OUT/divan.txt"
+# The floor ratios again, interleaved (kernel and floor alternate, so that both see the same
+# state of a shared host); report.py prints them after the divan table.
+cargo bench -q --bench ratio > "$OUT/ratio.txt"
 echo "# 2/3 scipy, nalgebra and glam" >&2
 (unset OPENBLAS_CORETYPE OPENBLAS_L2_SIZE; "$PY" bench/scipy_bench.py > "$OUT/scipy.txt")
 "$PEERS_TARGET/release/versor-peers" 1000 100000 1000000 10000000 > "$OUT/peers.txt"

@@ -53,6 +53,18 @@ def main():
             sr = f"{s / ns:.1f}×" if s else "–"
             print(f"| {name} | {n:.0e} | {ns:.2f} | {f:.2f} ({fl}) | {fr} | "
                   f"{s:.1f} | {sr} |" if f and s else f"| {name} | {n:.0e} | {ns:.2f} | – | {fr} | – | {sr} |")
+    try:
+        ratio = open(f"{d}/ratio.txt", encoding="utf-8").read().strip()
+    except FileNotFoundError:
+        ratio = ""
+    if ratio:
+        print()
+        print("## The floor ratios interleaved (benches/ratio.rs: kernel and floor alternate, "
+              "min / median ns per rotation, ratio of the medians)")
+        print()
+        print("```")
+        print(ratio)
+        print("```")
     av = [(n, ns) for (name, n), ns in scipy.items() if name == "matrix_to_quaternion_assume_valid"]
     if av:
         print()

@@ -15,6 +15,9 @@ use divan::counter::ItemsCount;
 use versor::batch::{self, ConvertOptions, Representation};
 use versor::{EulerSequence, Layout, Rotation};
 
+#[path = "floor/mod.rs"]
+mod floor;
+
 fn main() {
     divan::main();
 }
@@ -111,37 +114,17 @@ mod core_par {
     }
 }
 
-/// Reads `I` and writes `O` numbers per item and nothing else (the sums keep every read live),
-/// prefetching its input as far ahead as the batch engine's eight-lane loop does, so that the
-/// floor moves data at least as well as the kernels it bounds.
+/// Reads `I` and writes `O` numbers per item and nothing else (`floor::move_data`).
 fn floor<const I: usize, const O: usize>(b: Bencher, n: usize) {
     let data: Vec<f64> = (0..I * n).map(|i| (i % 13) as f64).collect();
     let mut out = vec![0.0; O * n];
     b.counter(ItemsCount::new(n)).bench_local(|| {
-        let data = black_box(&data);
-        for (i, (x, y)) in data.chunks_exact(I).zip(out.chunks_exact_mut(O)).enumerate() {
-            prefetch(data, (i + 32) * I);
-            let s: f64 = x.iter().sum();
-            for (k, o) in y.iter_mut().enumerate() {
-                *o = s + x[k % I];
-            }
-        }
+        floor::move_data::<I, O>(black_box(&data), &mut out);
         black_box(&out);
     });
 }
 
-/// The cache line holding `data[at]`, if any, on its way to L1.
-#[inline(always)]
-fn prefetch(data: &[f64], at: usize) {
-    #[cfg(target_arch = "x86_64")]
-    if at < data.len() {
-        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        // SAFETY: a prefetch of an in-bounds address; it never faults and changes no data.
-        unsafe { _mm_prefetch::<_MM_HINT_T0>(data[at..].as_ptr().cast()) };
-    }
-}
-
-mod floor {
+mod floor_bench {
     use super::*;
 
     #[divan::bench(args = SIZES)]

@@ -102,13 +102,62 @@ impl Rotation {
     }
 }
 
+/// R of a finite non-zero quaternion q of any length (the `to_matrix` operation, and the batch
+/// engine's quaternion → matrix): with s = 2/|q|²,
+/// R = [[1 − s(y²+z²), s(xy−wz), s(xz+wy)], [s(xy+wz), 1 − s(x²+z²), s(yz−wx)],
+/// [s(xz−wy), s(yz+wx), 1 − s(x²+y²)]], the matrix of q/|q| without q/|q| itself: one division
+/// and no square root, where normalising first costs four divisions and a square root and
+/// rounds every unit component on the way. q is used as it is when |q|² is in
+/// [2^-200, 2^200); otherwise it is first scaled by a power of two (exact, and R does not
+/// depend on |q|), and a non-finite or zero q is `invalid_quaternion`, as for `Rotation::new`.
+pub(crate) fn matrix_of_quaternion(q: Quaternion) -> Result<Mat3> {
+    let (mut m, ok) = matrix_of_quaternion_lanes::<f64>([q.w, q.x, q.y, q.z]);
+    if !ok {
+        let p = Rotation::scaled(q)?;
+        m = matrix_of_quaternion_lanes::<f64>([p.w, p.x, p.y, p.z]).0;
+    }
+    Ok([[m[0], m[1], m[2]], [m[3], m[4], m[5]], [m[6], m[7], m[8]]])
+}
+
+/// The range of |q|² that [`matrix_of_quaternion`] takes without scaling: no product it forms
+/// overflows, and none that could show in R's leading digits underflows.
+const N2_MIN: f64 = f64::from_bits((1023 - 200) << 52);
+const N2_END: f64 = f64::from_bits((1023 + 200) << 52);
+
+/// [`matrix_of_quaternion`] on lanes: the nine row-major entries, and the mask of the lanes
+/// whose |q|² is in range (the scalar code redoes the others, scaled, or words their error).
+#[inline(always)]
+pub(crate) fn matrix_of_quaternion_lanes<L: Lane>(q: [L; 4]) -> ([L; 9], L::Mask) {
+    let [w, x, y, z] = q;
+    let (ww, xx, yy, zz) = (w.mul(w), x.mul(x), y.mul(y), z.mul(z));
+    let n2 = ww.add(xx).add(yy).add(zz);
+    // A NaN |q|² fails both comparisons, an infinite one the second.
+    let ok = L::and(n2.ge(L::splat(N2_MIN)), n2.lt(L::splat(N2_END)));
+    let s = L::splat(2.0).div(n2);
+    let one = L::splat(1.0);
+    let (xy, xz, yz) = (x.mul(y), x.mul(z), y.mul(z));
+    let (wx, wy, wz) = (w.mul(x), w.mul(y), w.mul(z));
+    let m = [
+        one.sub(s.mul(yy.add(zz))),
+        s.mul(xy.sub(wz)),
+        s.mul(xz.add(wy)),
+        s.mul(xy.add(wz)),
+        one.sub(s.mul(xx.add(zz))),
+        s.mul(yz.sub(wx)),
+        s.mul(xz.sub(wy)),
+        s.mul(yz.add(wx)),
+        one.sub(s.mul(xx.add(yy))),
+    ];
+    (m, ok)
+}
+
 /// Validated matrix → canonical quaternion on lanes (`Rotation::from_matrix` without
 /// orthonormalize, for the batch engine): `r` holds the nine row-major components; returns
 /// w, x, y, z and the mask of the lanes that are valid and exact. The validation is fused:
-/// every |(RᵀR − I)ᵢⱼ| ≤ `tol` (which implies finiteness) and det R > 0 are decided in the same pass, and a
-/// lane that fails is only left out of the mask (the scalar path then words the error with
-/// its figures). Operation for operation the scalar code's arithmetic ([`orthogonality_error`],
-/// [`det3`], [`quaternion_from_matrix`], `Rotation::new`, `canonical`), so a lane gives its bits.
+/// max|RᵀR − I| ≤ `tol` (which implies finiteness) and det R > 0 are decided in the same
+/// pass, and a lane that fails is only left out of the mask (the scalar path then words the
+/// error with its figures). Operation for operation the scalar code's arithmetic
+/// ([`orthogonality_error`], [`det3`], [`quaternion_from_matrix`]), so a lane gives its bits.
 ///
 /// Shepperd's case is selected without branches: the four candidates share their sums and
 /// differences, and each output component is a select among them, so the comparisons
@@ -120,20 +169,20 @@ pub(crate) fn shepperd_lanes<L: Lane>(r: [L; 9], tol: f64) -> ([L; 4], L::Mask) 
     let s = L::splat;
     let (one, zero) = (s(1.0), s(0.0));
     let m = [[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]];
-    // No separate finiteness test: every component is squared into a diagonal entry of RᵀR,
-    // so an infinite or NaN one makes that entry fail `≤ tol` (NaN compares false), and the
-    // scalar path then reports `non_finite_input` as it would have.
-    let mut ok = L::splat_mask(true);
-    let tol = s(tol);
-    for a in 0..3 {
-        for b in a..3 {
-            let g = m[0][a].mul(m[0][b]).add(m[1][a].mul(m[1][b])).add(m[2][a].mul(m[2][b]));
-            let d = g.sub(if a == b { one } else { zero }).abs();
-            ok = L::and(ok, d.le(tol));
-        }
+    // max|RᵀR − I| as one chain of maxima and a single comparison, off-diagonal entries first.
+    // `x.max(y)` drops a NaN y, but no failure is lost: without a NaN among the inputs a
+    // diagonal entry (a sum of squares) is never NaN, and an infinite input, or products that
+    // overflow (the only way to a NaN off-diagonal), make one of them +∞, which the later
+    // maxima keep; a NaN input makes the determinant NaN, which fails `det > 0`. So there is no
+    // separate finiteness test either, and the scalar path then words the error.
+    // (No closures in lane code: they are not `inline(always)`.)
+    let mut err = zero;
+    for (a, b) in [(0, 1), (0, 2), (1, 2), (0, 0), (1, 1), (2, 2)] {
+        let g = m[0][a].mul(m[0][b]).add(m[1][a].mul(m[1][b])).add(m[2][a].mul(m[2][b]));
+        err = if a == b { g.sub(one) } else { g }.abs().max(err);
     }
-    // Expanded along the first row, as `det3` (no closures in lane code: they are not
-    // `inline(always)`).
+    let mut ok = err.le(s(tol));
+    // Expanded along the first row, as `det3`.
     let minor_00 = m[1][1].mul(m[2][2]).sub(m[1][2].mul(m[2][1]));
     let minor_01 = m[1][0].mul(m[2][2]).sub(m[1][2].mul(m[2][0]));
     let minor_02 = m[1][0].mul(m[2][1]).sub(m[1][1].mul(m[2][0]));
@@ -160,14 +209,12 @@ pub(crate) fn shepperd_lanes<L: Lane>(r: [L; 9], tol: f64) -> ([L; 4], L::Mask) 
     let b = pick(cases, [d21, t1, s01, s02]);
     let c = pick(cases, [d02, s01, t2, s12]);
     let d = pick(cases, [d10, s02, s12, t3]);
+    // The scalar code's unscaled range; outside it (a tolerance > 1) the lane is left to it.
     let mx = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
-    // mx ≥ 2^-1022, finite and exponent ≤ 1022, i.e. mx < 2^1023.
-    let p1023 = f64::from_bits(2046 << 52);
-    ok = L::and(ok, L::and(mx.ge(s(f64::MIN_POSITIVE)), mx.lt(s(p1023))));
-    let sc = mx.pow2_neg_exponent(ok);
-    let (pa, pb, pc, pd) = (a.mul(sc), b.mul(sc), c.mul(sc), d.mul(sc));
-    let inv = s(1.0).div(pa.mul(pa).add(pb.mul(pb)).add(pc.mul(pc)).add(pd.mul(pd)).sqrt());
-    (canonical_lanes([pa.mul(inv), pb.mul(inv), pc.mul(inv), pd.mul(inv)]), ok)
+    ok = L::and(ok, L::and(mx.ge(s(UNSCALED_MIN)), mx.lt(s(UNSCALED_END))));
+    let inv = one.div(a.mul(a).add(b.mul(b)).add(c.mul(c)).add(d.mul(d)).sqrt());
+    let inv = inv.neg_where(canonical_negates_lanes([a, b, c, d]));
+    ([a.mul(inv).add(zero), b.mul(inv).add(zero), c.mul(inv).add(zero), d.mul(inv).add(zero)], ok)
 }
 
 /// The candidate of Shepperd's case: the first whose condition holds, the last otherwise.
@@ -176,18 +223,16 @@ fn pick<L: Lane>((c0, c1, c2): (L::Mask, L::Mask, L::Mask), v: [L; 4]) -> L {
     L::select(c0, v[0], L::select(c1, v[1], L::select(c2, v[2], v[3])))
 }
 
-/// `Quaternion::canonical` on lanes: negated when w < 0, or w = 0 and the first non-zero of
-/// x, y, z is negative; then + 0 turns −0 into +0.
+/// `Quaternion::canonical_negates` on lanes: w < 0, or w = 0 and the first non-zero of x, y, z
+/// is negative.
 #[inline(always)]
-pub(crate) fn canonical_lanes<L: Lane>(q: [L; 4]) -> [L; 4] {
+pub(crate) fn canonical_negates_lanes<L: Lane>(q: [L; 4]) -> L::Mask {
     let [a, b, c, d] = q;
     let z = L::splat(0.0);
-    let neg = L::or(
+    L::or(
         a.lt(z),
         L::and(a.eq(z), L::or(b.lt(z), L::and(b.eq(z), L::or(c.lt(z), L::and(c.eq(z), d.lt(z)))))),
-    );
-    let s = L::select(neg, L::splat(-1.0), L::splat(1.0));
-    [a.mul(s).add(z), b.mul(s).add(z), c.mul(s).add(z), d.mul(s).add(z)]
+    )
 }
 
 /// Shepperd's method (S. W. Shepperd, "Quaternion from rotation matrix", Journal of Guidance
@@ -224,15 +269,29 @@ pub(crate) fn quaternion_from_matrix(r: &Mat3) -> Result<Rotation> {
             1.0 - r[0][0] - r[1][1] + r[2][2],
         )
     };
-    let p = Rotation::scaled(q)?;
+    // The candidate's largest component is 4 max(|w|, |x|, |y|, |z|)² of the rotation, in
+    // about [1, 1 + 3√2] for every matrix a tolerance ≤ 1 accepts. In [1/2, 16) it is normalised as
+    // it is: the sum of squares can neither overflow nor lose anything to underflow that would
+    // change its rounding. Elsewhere (only a tolerance > 1 lets such a matrix through) it is
+    // first scaled by a power of two, as by `Rotation::new`.
+    let unscaled = (UNSCALED_MIN..UNSCALED_END).contains(&q.max_abs());
+    let p = if unscaled { q } else { Rotation::scaled(q)? };
     // One division and four products rather than four divisions: the divider is what limits
     // the batch engine's throughput here, and the reciprocal costs at most half an ulp more
     // per component (tests/accuracy.rs measures 6.7e-16 worst over 1.1 million rotations,
-    // 7.8e-16 with four divisions).
+    // 7.8e-16 with four divisions). The canonical sign is decided on the candidate, before the
+    // rounding to unit length (which could turn a subnormal component into zero), and folded
+    // into the reciprocal; + 0 turns −0 into +0.
     let inv = 1.0 / (p.w * p.w + p.x * p.x + p.y * p.y + p.z * p.z).sqrt();
-    let unit = Quaternion::from_wxyz(p.w * inv, p.x * inv, p.y * inv, p.z * inv).canonical();
+    let inv = if q.canonical_negates() { -inv } else { inv };
+    let unit =
+        Quaternion::from_wxyz(p.w * inv + 0.0, p.x * inv + 0.0, p.y * inv + 0.0, p.z * inv + 0.0);
     Ok(Rotation::from_unit_unchecked(unit))
 }
+
+/// The range of max|candidate| that [`quaternion_from_matrix`] normalises without scaling.
+pub(crate) const UNSCALED_MIN: f64 = 0.5;
+pub(crate) const UNSCALED_END: f64 = 16.0;
 
 /// max over i, j of |(RᵀR − I)ᵢⱼ|; +∞ when that overflows (never NaN).
 fn orthogonality_error(m: &Mat3) -> f64 {

@@ -8,7 +8,8 @@ mod common;
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use versor::{EulerSequence, Mat3, MatrixOptions, Quaternion, Rotation};
+use versor::batch::{self, Representation};
+use versor::{EulerSequence, Layout, Mat3, MatrixOptions, Quaternion, Rotation};
 
 use common::diff_up_to_sign;
 
@@ -86,6 +87,28 @@ fn reference_matrix(q: Quaternion) -> Mat3 {
     ]
 }
 
+/// a / b to about 1e-32 (one correction step).
+fn div(a: Dd, b: Dd) -> Dd {
+    let q1 = a.0 / b.0;
+    let r = add(a, neg(add(prod(q1, b.0), prod(q1, b.1))));
+    two_sum(q1, r.0 / b.0)
+}
+
+/// The matrix of q/|q| for q taken as exact, of any length: 1 − 2(a² + b²)/|q|² on the
+/// diagonal and 2(ab ± cd)/|q|² off it, in double-double, rounded once.
+fn reference_matrix_of(q: Quaternion) -> Mat3 {
+    let Quaternion { w, x, y, z } = q;
+    let n2 = add(add(prod(w, w), prod(x, x)), add(prod(y, y), prod(z, z)));
+    let one = Dd(1.0, 0.0);
+    let diag = |a: f64, b: f64| add(one, neg(div(scale2(add(prod(a, a), prod(b, b))), n2))).0;
+    let off = |a: Dd, b: Dd| div(scale2(add(a, b)), n2).0;
+    [
+        [diag(y, z), off(prod(x, y), neg(prod(w, z))), off(prod(x, z), prod(w, y))],
+        [off(prod(x, y), prod(w, z)), diag(x, z), off(prod(y, z), neg(prod(w, x)))],
+        [off(prod(x, z), neg(prod(w, y))), off(prod(y, z), prod(w, x)), diag(x, y)],
+    ]
+}
+
 fn max_diff_m(a: &Mat3, b: &Mat3) -> f64 {
     let mut d: f64 = 0.0;
     for i in 0..3 {
@@ -99,6 +122,9 @@ fn max_diff_m(a: &Mat3, b: &Mat3) -> f64 {
 #[derive(Default)]
 struct Maxima {
     to_matrix: f64,
+    /// Every quaternion given to `matrix`, scaled by a varying factor, for the `to_matrix`
+    /// operation's own path (which does not normalise first).
+    raw: Vec<f64>,
     from_matrix: f64,
     euler_round_trip: f64,
     euler_round_trip_gimbal: f64,
@@ -112,6 +138,8 @@ impl Maxima {
         let p = r.quaternion();
         let exact = reference_matrix(p);
         self.to_matrix = self.to_matrix.max(max_diff_m(&r.to_matrix(), &exact));
+        let k = [1.0, 3.7, 1e-3, 0.5, 1e150, 1e-150, 17.0][self.count % 7];
+        self.raw.extend([q.w, q.x, q.y, q.z].map(|c| c * k));
         let back = Rotation::from_matrix(&exact, MatrixOptions::default()).unwrap();
         self.from_matrix = self.from_matrix.max(diff_up_to_sign(back.quaternion(), p));
         self.count += 1;
@@ -221,8 +249,23 @@ fn matrix_and_euler_accuracy() {
         }
     }
 
+    // The `to_matrix` operation (here through the batch engine, which gives its bits) on the
+    // same quaternions of lengths 1e-150 … 1e150, against the double-double R(q/|q|).
+    let wxyz = Representation::Quaternion(Layout::Wxyz);
+    let got = batch::convert(wxyz, Representation::Matrix, &m.raw, &Default::default()).unwrap();
+    let (mut raw_max, mut normalised_max): (f64, f64) = (0.0, 0.0);
+    for (q, r) in m.raw.chunks_exact(4).zip(got.data.chunks_exact(9)) {
+        let exact = reference_matrix_of(Quaternion::from_wxyz(q[0], q[1], q[2], q[3]));
+        let r = [[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]];
+        raw_max = raw_max.max(max_diff_m(&r, &exact));
+        let unit = Rotation::new(Quaternion::from_wxyz(q[0], q[1], q[2], q[3])).unwrap();
+        normalised_max = normalised_max.max(max_diff_m(&unit.to_matrix(), &exact));
+    }
+
     eprintln!("accuracy over {} rotations ({:.1?}):", m.count, start.elapsed());
     eprintln!("  quaternion → matrix, max |R − R_dd|            = {:.3e}", m.to_matrix);
+    eprintln!("  to_matrix (any |q|), max |R − R_dd(q/|q|)|     = {raw_max:.3e}");
+    eprintln!("    (normalising first instead: {normalised_max:.3e})");
     eprintln!("  matrix → quaternion, max |q − q_ref| (± sign)  = {:.3e}", m.from_matrix);
     eprintln!("  q → Euler → q, max |Δq| (± sign)               = {:.3e}", m.euler_round_trip);
     eprintln!(
@@ -231,6 +274,7 @@ fn matrix_and_euler_accuracy() {
     );
     eprintln!("  worst Euler case: {}", m.worst_euler);
     assert!(m.to_matrix <= BOUND, "to_matrix {:e}", m.to_matrix);
+    assert!(raw_max <= BOUND, "to_matrix of any |q| {raw_max:e}");
     assert!(m.from_matrix <= BOUND, "from_matrix {:e}", m.from_matrix);
     assert!(m.euler_round_trip <= BOUND, "euler {:e}", m.euler_round_trip);
     assert!(m.euler_round_trip_gimbal <= BOUND, "euler gimbal {:e}", m.euler_round_trip_gimbal);

@@ -20,10 +20,10 @@ use std::arch::x86_64::*;
 use crate::error::Result;
 use crate::euler::{EulerSequence, euler_angles};
 use crate::lanes::{Lane, finite};
-use crate::matrix::shepperd_lanes;
+use crate::matrix::{matrix_of_quaternion_lanes, shepperd_lanes};
 use crate::quaternion::Layout;
 
-use super::{ConvertOptions, Representation, convert_items, item, item_error};
+use super::{ConvertOptions, Representation, avx512, convert_items, item, item_error};
 
 type V = __m256d;
 
@@ -53,7 +53,7 @@ fn scale(q: [V; 4]) -> ([V; 4], V) {
 /// `Rotation::new` on four lanes: [`scale`], then over the norm; the same mask.
 #[inline]
 #[target_feature(enable = "avx2")]
-fn normalize(q: [V; 4]) -> ([V; 4], V) {
+pub(super) fn normalize(q: [V; 4]) -> ([V; 4], V) {
     let ([pa, pb, pc, pd], ok) = scale(q);
     let norm = pa.mul(pa).add(pb.mul(pb)).add(pc.mul(pc)).add(pd.mul(pd)).sqrt();
     ([pa.div(norm), pb.div(norm), pc.div(norm), pd.div(norm)], ok)
@@ -65,28 +65,6 @@ fn normalize(q: [V; 4]) -> ([V; 4], V) {
 #[target_feature(enable = "avx2")]
 fn matrix_to_quaternion(r: [V; 9], tol: f64) -> ([V; 4], V) {
     shepperd_lanes(r, tol)
-}
-
-/// `kernels::quaternion_to_matrix` on four lanes of unit w, x, y, z.
-#[inline]
-#[target_feature(enable = "avx2")]
-fn quaternion_to_matrix(q: [V; 4]) -> [V; 9] {
-    let [w, x, y, z] = q;
-    let (one, two) = (V::splat(1.0), V::splat(2.0));
-    let (xx, yy, zz) = (x.mul(x), y.mul(y), z.mul(z));
-    let (xy, xz, yz) = (x.mul(y), x.mul(z), y.mul(z));
-    let (wx, wy, wz) = (w.mul(x), w.mul(y), w.mul(z));
-    [
-        one.sub(two.mul(yy.add(zz))),
-        two.mul(xy.sub(wz)),
-        two.mul(xz.add(wy)),
-        two.mul(xy.add(wz)),
-        one.sub(two.mul(xx.add(zz))),
-        two.mul(yz.sub(wx)),
-        two.mul(xz.sub(wy)),
-        two.mul(yz.add(wx)),
-        one.sub(two.mul(xx.add(yy))),
-    ]
 }
 
 /// Numbers `k`, `k + 1` of four items of `W` numbers each, as two lane vectors (items in lane
@@ -135,7 +113,7 @@ fn load9(p: &[f64]) -> [V; 9] {
 /// Nine component vectors → four interleaved matrices (number 7 is written twice, the same).
 #[inline]
 #[target_feature(enable = "avx2")]
-fn store9(p: &mut [f64], c: [V; 9]) {
+pub(super) fn store9(p: &mut [f64], c: [V; 9]) {
     store_pair::<9>(p, 0, c[0], c[1]);
     store_pair::<9>(p, 2, c[2], c[3]);
     store_pair::<9>(p, 4, c[4], c[5]);
@@ -154,7 +132,7 @@ fn store3(p: &mut [f64], c: [V; 3]) {
 /// Four interleaved quaternions in `layout` → w, x, y, z vectors.
 #[inline]
 #[target_feature(enable = "avx2")]
-fn load4(p: &[f64], layout: Layout) -> [V; 4] {
+pub(super) fn load4(p: &[f64], layout: Layout) -> [V; 4] {
     let (c0, c1) = load_pair::<4>(p, 0);
     let (c2, c3) = load_pair::<4>(p, 2);
     match layout {
@@ -209,7 +187,7 @@ pub(super) fn convert(
     opts: &ConvertOptions,
     locks: &mut Vec<usize>,
 ) -> Result<()> {
-    convert_lanes(from, to, input, output, base, opts, locks, has_avx512())
+    convert_lanes(from, to, input, output, base, opts, locks, has_avx512(), None)
 }
 
 /// AVX-512 F and DQ, which matrix → quaternion and the Euler conversions use for eight lanes
@@ -219,7 +197,8 @@ pub(super) fn has_avx512() -> bool {
         && std::arch::is_x86_feature_detected!("avx512dq")
 }
 
-/// [`convert`], with the eight-lane paths only when `wide` (tests run both).
+/// [`convert`], with the eight-lane paths only when `wide`, and non-temporal stores where they
+/// have them when `stream`, or by the output's size when `None` (tests run every path).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn convert_lanes(
     from: Representation,
@@ -230,14 +209,26 @@ pub(super) fn convert_lanes(
     opts: &ConvertOptions,
     locks: &mut Vec<usize>,
     wide: bool,
+    stream: Option<bool>,
 ) -> Result<()> {
     assert!(has(from, to, opts));
     let mut done = 0;
     use Representation::{Euler, Matrix, Quaternion};
     let eight =
         matches!((from, to), (Matrix, Quaternion(_) | Euler(_)) | (Quaternion(_), Euler(_)));
-    if wide && eight && has_avx512() {
-        // SAFETY: the CPU has AVX-512 F and DQ (checked just above), hence AVX2.
+    let stream = stream.unwrap_or(output.len() * 8 >= super::STREAM_MIN_BYTES);
+    let wide = wide && has_avx512();
+    // SAFETY (every call below): the CPU has AVX-512 F and DQ (`wide`), hence AVX2.
+    if let (true, Matrix, Quaternion(layout)) = (wide, from, to) {
+        done = unsafe {
+            avx512::matrix_to_quaternion(input, output, layout, base, opts, locks, stream)?
+        };
+    } else if let (true, Quaternion(layout), Matrix) = (wide && stream, from, to) {
+        done = unsafe {
+            avx512::quaternion_to_matrix_streamed(input, output, layout, base, opts, locks)?
+        };
+    } else if wide && eight {
+        // SAFETY: as above.
         done = unsafe { wide_avx512(from, to, input, output, base, opts, locks)? };
     }
     let (wi, wo) = (from.width(), to.width());
@@ -277,10 +268,10 @@ fn finish_group(
 /// How many groups of eight ahead the eight-lane loop prefetches its input.
 const PREFETCH_GROUPS: usize = 4;
 
-/// Validated matrix → quaternion or Euler angles, and quaternion → Euler angles, eight items
-/// at a time: each half of four is loaded by the AVX2 code, then [`shepperd_lanes`] and
-/// [`euler_angles`] run on eight AVX-512 lanes. Returns how many items it did (whole groups of
-/// eight).
+/// Validated matrix → Euler angles and quaternion → Euler angles, eight items at a time: the
+/// matrices are loaded as by `avx512::matrix_to_quaternion`, the quaternions by halves of four
+/// with the AVX2 code, then [`shepperd_lanes`] and [`euler_angles`] run on eight AVX-512 lanes.
+/// Returns how many items it did (whole groups of eight).
 #[target_feature(enable = "avx2,avx512f,avx512dq")]
 fn wide_avx512(
     from: Representation,
@@ -308,8 +299,7 @@ fn wide_avx512(
             [&input[8 * g * wi..(8 * g + 4) * wi], &input[(8 * g + 4) * wi..(8 * g + 8) * wi]];
         let (q, slow): ([__m512d; 4], u32) = match from {
             Representation::Matrix => {
-                let (lo, hi) = (load9(inp[0]), load9(inp[1]));
-                let m: [__m512d; 9] = std::array::from_fn(|c| join(lo[c], hi[c]));
+                let m = avx512::load9x8(&input[72 * g..72 * g + 72]);
                 let (q, ok) = shepperd_lanes(m, opts.matrix.tolerance);
                 (q, u32::from(!ok))
             }
@@ -323,27 +313,17 @@ fn wide_avx512(
         };
         let halves = |a: __m512d| [_mm512_castpd512_pd256(a), _mm512_extractf64x4_pd::<1>(a)];
         let (lo_out, hi_out) = output[8 * g * wo..(8 * g + 8) * wo].split_at_mut(4 * wo);
-        let mut lock = 0;
-        match to {
-            Representation::Quaternion(layout) => {
-                let [w, x, y, z] = q.map(halves);
-                store4(lo_out, [w[0], x[0], y[0], z[0]], layout);
-                store4(hi_out, [w[1], x[1], y[1], z[1]], layout);
-            }
-            Representation::Euler(seq) => {
-                let (angles, locked) = euler_angles(q, seq);
-                let angles = if opts.degrees {
-                    angles.map(|a| _mm512_mul_pd(a, _mm512_set1_pd(DEGREES)))
-                } else {
-                    angles
-                };
-                let [a, b, c] = angles.map(halves);
-                store3(lo_out, [a[0], b[0], c[0]]);
-                store3(hi_out, [a[1], b[1], c[1]]);
-                lock = u32::from(locked);
-            }
-            _ => unreachable!("checked by the caller"),
-        }
+        let Representation::Euler(seq) = to else { unreachable!("checked by the caller") };
+        let (angles, locked) = euler_angles(q, seq);
+        let angles = if opts.degrees {
+            angles.map(|a| _mm512_mul_pd(a, _mm512_set1_pd(DEGREES)))
+        } else {
+            angles
+        };
+        let [a, b, c] = angles.map(halves);
+        store3(lo_out, [a[0], b[0], c[0]]);
+        store3(hi_out, [a[1], b[1], c[1]]);
+        let lock = u32::from(locked);
         finish_group(from, to, input, output, (8 * g, 8, slow, lock), base, opts, locks)?;
     }
     Ok(n / 8 * 8)
@@ -376,8 +356,8 @@ fn convert_avx2(
                 (ok, store_euler(out, q, seq, opts.degrees))
             }
             (Representation::Quaternion(layout), Representation::Matrix) => {
-                let (q, ok) = normalize(load4(inp, layout));
-                store9(out, quaternion_to_matrix(q));
+                let (m, ok) = matrix_of_quaternion_lanes(load4(inp, layout));
+                store9(out, m);
                 (ok, none)
             }
             (Representation::Quaternion(a), Representation::Quaternion(b)) => {

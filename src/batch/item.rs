@@ -6,6 +6,7 @@
 
 use crate::error::{Error, ErrorCode, Result};
 use crate::euler::quaternion_to_euler;
+use crate::matrix::matrix_of_quaternion;
 use crate::quaternion::Quaternion;
 use crate::rotation::{Mat3, Rotation, Vec3};
 
@@ -109,10 +110,19 @@ pub(crate) fn convert_item(
     opts: &ConvertOptions,
     out: &mut [f64],
 ) -> Result<bool> {
-    if let (Representation::Quaternion(layout), Representation::Euler(seq)) = (from, to) {
-        let e = quaternion_to_euler(layout.read([c[0], c[1], c[2], c[3]]), seq)?;
-        out[..3].copy_from_slice(&e.angles.map(|x| angle_out(x, opts.degrees)));
-        return Ok(e.gimbal_lock);
+    // The `to_euler` and `to_matrix` operations' own paths: neither normalises first.
+    match (from, to) {
+        (Representation::Quaternion(layout), Representation::Euler(seq)) => {
+            let e = quaternion_to_euler(layout.read([c[0], c[1], c[2], c[3]]), seq)?;
+            out[..3].copy_from_slice(&e.angles.map(|x| angle_out(x, opts.degrees)));
+            return Ok(e.gimbal_lock);
+        }
+        (Representation::Quaternion(layout), Representation::Matrix) => {
+            let m = matrix_of_quaternion(layout.read([c[0], c[1], c[2], c[3]]))?;
+            out[..9].copy_from_slice(m.as_flattened());
+            return Ok(false);
+        }
+        _ => {}
     }
     Ok(to_item(to, from_item(from, c, opts)?, opts.degrees, out))
 }

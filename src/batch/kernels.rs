@@ -10,6 +10,8 @@
 //! [`super::item`], which also words the error. Branch-free decisions (Shepperd's case, the
 //! canonical sign) are taken with selects.
 
+use crate::matrix::{UNSCALED_END, UNSCALED_MIN};
+
 /// 2^e for e in [-1022, 1023], from its bits (exact); as `quaternion::pow2`.
 #[inline(always)]
 fn pow2(e: i64) -> f64 {
@@ -51,14 +53,11 @@ pub(super) fn normalize(
     }
 }
 
-/// The canonical sign (`Quaternion::canonical`) on lanes: negated when w < 0, or w = 0 and the
-/// first non-zero of x, y, z is negative; then + 0 turns −0 into +0.
+/// `Quaternion::canonical_negates` on lanes: w < 0, or w = 0 and the first non-zero of x, y, z
+/// is negative.
 #[inline(always)]
-fn canonical(a: f64, b: f64, c: f64, d: f64) -> [f64; 4] {
-    let neg = (a < 0.0)
-        | ((a == 0.0) & ((b < 0.0) | ((b == 0.0) & ((c < 0.0) | ((c == 0.0) & (d < 0.0))))));
-    let s = if neg { -1.0 } else { 1.0 };
-    [a * s + 0.0, b * s + 0.0, c * s + 0.0, d * s + 0.0]
+fn negates(a: f64, b: f64, c: f64, d: f64) -> bool {
+    (a < 0.0) | ((a == 0.0) & ((b < 0.0) | ((b == 0.0) & ((c < 0.0) | ((c == 0.0) & (d < 0.0))))))
 }
 
 /// Validated matrix → canonical quaternion (`Rotation::from_matrix` without orthonormalize).
@@ -134,7 +133,8 @@ pub(super) fn matrix_to_quaternion(
         let b = pick(d21, t1, s01, s02);
         let c = pick(d02, s01, t2, s12);
         let d = pick(d10, s02, s12, t3);
-        // Rotation::new on the candidate, then the canonical sign.
+        // As `quaternion_from_matrix`: scaled only outside [UNSCALED_MIN, UNSCALED_END), the
+        // canonical sign decided on the candidate and carried by the reciprocal.
         let mx = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
         let e = exponent(mx);
         let ok = finite
@@ -143,10 +143,12 @@ pub(super) fn matrix_to_quaternion(
             & (mx >= f64::MIN_POSITIVE)
             & (mx.is_finite())
             & (e <= 1022);
-        let s = pow2(if ok { -e } else { 0 });
+        let unscaled = (UNSCALED_MIN..UNSCALED_END).contains(&mx);
+        let s = pow2(if ok && !unscaled { -e } else { 0 });
         let (pa, pb, pc, pd) = (a * s, b * s, c * s, d * s);
         let inv = 1.0 / (pa * pa + pb * pb + pc * pc + pd * pd).sqrt();
-        let [w, x, y, z] = canonical(pa * inv, pb * inv, pc * inv, pd * inv);
+        let inv = if negates(a, b, c, d) { -inv } else { inv };
+        let [w, x, y, z] = [pa * inv + 0.0, pb * inv + 0.0, pc * inv + 0.0, pd * inv + 0.0];
         qw[i] = w;
         qx[i] = x;
         qy[i] = y;

@@ -13,7 +13,9 @@
 //! in registers, computes with the same arithmetic and writes them back (docs/performance.md).
 //!
 //! Every item gives exactly the answer of the single operation (`from_X`, `to_Y`, or
-//! `to_Y(from_X(…))`, `rotate_vector`, `multiply`), bit for bit: the kernels repeat the scalar
+//! `to_Y(from_X(…))`; for a quaternion into Euler angles or a matrix, the `to_euler` and
+//! `to_matrix` operations, which do not normalise first; `rotate_vector`, `multiply`), bit
+//! for bit: the kernels repeat the scalar
 //! arithmetic, and hand anything unusual to the scalar code ([`item`]). The first bad item
 //! stops the batch; the error names its index ("item 17: …").
 //!
@@ -22,6 +24,8 @@
 
 #[cfg(target_arch = "x86_64")]
 mod avx2;
+#[cfg(target_arch = "x86_64")]
+mod avx512;
 mod item;
 mod kernels;
 
@@ -40,6 +44,14 @@ pub const CHUNK: usize = 256;
 
 /// Batches with at least this many items are split across cores (see docs/performance.md).
 pub const PAR_MIN_ITEMS: usize = 1 << 15;
+
+/// Outputs of at least this many bytes are written with non-temporal stores where a fused
+/// eight-lane path has them (validated matrix → quaternion): far beyond the caches, an
+/// ordinary store first reads the line it is about to overwrite. Measured in
+/// docs/performance.md: at 10⁶ items (a 32 MB output) the data-movement floor drops from
+/// 5.6 to 3.9 ns per item with them, at 10⁵ (3.2 MB) the two are even, and at 10³ streaming
+/// is slower, as the output would have stayed in L1 for its reader.
+pub const STREAM_MIN_BYTES: usize = 4 << 20;
 
 /// A rotation representation of the batch family, with its parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -235,8 +247,11 @@ fn convert_block(
     locks: &mut Vec<usize>,
 ) -> Result<()> {
     let (wi, wo) = (from.width(), to.width());
-    if let (Representation::Quaternion(_), Representation::Euler(_)) = (from, to) {
-        // The `to_euler` operation's own path (no normalisation), item by item.
+    if let (Representation::Quaternion(_), Representation::Euler(_) | Representation::Matrix) =
+        (from, to)
+    {
+        // The `to_euler` and `to_matrix` operations' own paths (no normalisation), item by
+        // item (AVX2 CPUs take the fused paths of `avx2` instead).
         return convert_items(from, to, input, output, 0..input.len() / wi, base, opts, locks);
     }
     let mut in_buf = [0.0_f64; 9 * CHUNK];

@@ -217,11 +217,19 @@ fn large_batches_split_across_cores_with_the_same_answer() {
 
 /// Every item through the scalar code, as `expected` for `convert(from, to, data)`.
 fn one_by_one(from: Representation, to: Representation, data: &[f64]) -> Result<Vec<f64>> {
+    one_by_one_with(from, to, data, &ConvertOptions::default())
+}
+
+fn one_by_one_with(
+    from: Representation,
+    to: Representation,
+    data: &[f64],
+    opts: &ConvertOptions,
+) -> Result<Vec<f64>> {
     let (wi, wo) = (from.width(), to.width());
-    let opts = ConvertOptions::default();
     let mut out = vec![0.0; data.len() / wi * wo];
     for (i, (c, o)) in data.chunks_exact(wi).zip(out.chunks_exact_mut(wo)).enumerate() {
-        item::convert_item(from, to, c, &opts, o).map_err(|e| item_error(i, e, "data"))?;
+        item::convert_item(from, to, c, opts, o).map_err(|e| item_error(i, e, "data"))?;
     }
     Ok(out)
 }
@@ -233,7 +241,7 @@ fn four_lanes(from: Representation, to: Representation, data: &[f64]) -> Result<
     #[cfg(target_arch = "x86_64")]
     if avx2::has(from, to, &opts) {
         let mut out = vec![0.0; data.len() / from.width() * to.width()];
-        avx2::convert_lanes(from, to, data, &mut out, 0, &opts, &mut vec![], false)?;
+        avx2::convert_lanes(from, to, data, &mut out, 0, &opts, &mut vec![], false, None)?;
         return Ok(out);
     }
     one_by_one(from, to, data)
@@ -406,12 +414,152 @@ fn fused_euler_agrees_in_every_sequence_lane_and_tail() {
                         let input = &data[wi * skip..];
                         let mut out = vec![0.0; input.len() / wi * wo];
                         let mut l = vec![];
-                        avx2::convert_lanes(from, to, input, &mut out, 0, &opts, &mut l, false)
-                            .unwrap();
+                        avx2::convert_lanes(
+                            from, to, input, &mut out, 0, &opts, &mut l, false, None,
+                        )
+                        .unwrap();
                         assert_eq!(bits(&out), bits(&expected[wo * skip..]), "4 lanes {seq}");
                         assert_eq!(l, want_locks, "4 lanes {from:?} → {seq}, skip {skip}");
                     }
                 }
+            }
+        }
+    }
+}
+
+/// The eight-lane matrix → quaternion loop with and without non-temporal stores, into outputs
+/// at every offset from a 64-byte line (the streamed lines are spliced by that offset), with
+/// bad and slow lanes at the ends of groups and in the last one.
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn streamed_matrix_to_quaternion_agrees_at_every_alignment() {
+    if !avx2::has_avx512() {
+        return;
+    }
+    let mut s = 11;
+    let n = 8 * 6 + 5;
+    let mut m: Vec<f64> = Vec::with_capacity(9 * n);
+    for i in 0..n {
+        let a = [lcg(&mut s), lcg(&mut s), lcg(&mut s)];
+        let angle = if i % 3 == 0 { std::f64::consts::PI } else { 3.0 * lcg(&mut s) };
+        let r = Rotation::from_axis_angle(a, angle).unwrap().to_matrix();
+        m.extend(r.iter().flatten());
+    }
+    // A half turn whose quaternion has a subnormal component, and a matrix near the edge of
+    // the tolerance.
+    m[9 * 7..9 * 8].copy_from_slice(&[1.0, 0.0, 0.0, 0.0, -1.0, -1e-310, 0.0, 1e-310, -1.0]);
+    m[9 * 15 + 4] *= 1.0 + 0.4e-6;
+    // Under a tolerance of 1000, 10 R is accepted, and its candidate (max 31) is left to the
+    // scalar code's scaled route: slow lanes in a valid batch, at the end of a group and in
+    // the last one.
+    let loose = ConvertOptions {
+        matrix: MatrixOptions { tolerance: 1e3, ..MatrixOptions::default() },
+        ..ConvertOptions::default()
+    };
+    let mut m_loose = m.clone();
+    for i in [3, 8 * 2 + 7, 8 * 5 + 1] {
+        m_loose[9 * i..9 * i + 9]
+            .copy_from_slice(&[10.0, 0.0, 0.0, 0.0, 10.0, 0.0, 0.0, 0.0, 10.0]);
+    }
+    let opts = ConvertOptions::default();
+    let mut buf = vec![0.0; 4 * n + 8];
+    for layout in [Layout::Wxyz, Layout::Xyzw] {
+        let q = Representation::Quaternion(layout);
+        let expected = one_by_one(Representation::Matrix, q, &m).unwrap();
+        for skew in 0..8 {
+            for stream in [false, true] {
+                for len in [n, 8 * 6, 8, 7] {
+                    let out = &mut buf[skew..skew + 4 * len];
+                    out.fill(f64::NAN);
+                    let mut locks = vec![];
+                    let input = &m[..9 * len];
+                    avx2::convert_lanes(
+                        Representation::Matrix,
+                        q,
+                        input,
+                        out,
+                        0,
+                        &opts,
+                        &mut locks,
+                        true,
+                        Some(stream),
+                    )
+                    .unwrap();
+                    assert_eq!(
+                        bits(out),
+                        bits(&expected[..4 * len]),
+                        "{layout:?}, skew {skew}, stream {stream}, {len} items"
+                    );
+                }
+                let expected = one_by_one_with(Representation::Matrix, q, &m_loose, &loose);
+                let out = &mut buf[skew..skew + 4 * n];
+                let (mat, l) = (Representation::Matrix, &loose);
+                avx2::convert_lanes(mat, q, &m_loose, out, 0, l, &mut vec![], true, Some(stream))
+                    .unwrap();
+                assert_eq!(bits(out), bits(&expected.unwrap()), "loose, skew {skew}, {stream}");
+                // the first bad item is named, wherever it is
+                for bad in [7, 8 * 5 + 7, 8 * 5 + 3] {
+                    let mut d = m.clone();
+                    d[9 * bad + 3] = f64::NAN;
+                    let out = &mut buf[skew..skew + 4 * n];
+                    let e = avx2::convert_lanes(
+                        Representation::Matrix,
+                        q,
+                        &d,
+                        out,
+                        0,
+                        &opts,
+                        &mut vec![],
+                        true,
+                        Some(stream),
+                    );
+                    assert_eq!(
+                        e.unwrap_err(),
+                        one_by_one(Representation::Matrix, q, &d).unwrap_err()
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Quaternion → matrix with non-temporal stores (eight items per block of 72 numbers) into
+/// outputs at every offset from a 64-byte line, with a bad item at the end of a block, inside
+/// one and in the tail.
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn streamed_quaternion_to_matrix_agrees_at_every_alignment() {
+    if !avx2::has_avx512() {
+        return;
+    }
+    let n = 8 * 5 + 3;
+    let mut qs = quaternions(n);
+    // valid, but left to the scalar code (max|qᵢ| ≥ 2^1023 takes two scaling steps)
+    for i in [5, 8 * 2 + 7, 8 * 4] {
+        qs[4 * i..4 * i + 4].copy_from_slice(&[1.7e308, -1e308, 3.0, 0.0]);
+    }
+    let opts = ConvertOptions::default();
+    let mut buf = vec![0.0; 9 * n + 8];
+    for layout in [Layout::Wxyz, Layout::Xyzw] {
+        let q = Representation::Quaternion(layout);
+        let expected = one_by_one(q, Representation::Matrix, &qs).unwrap();
+        for skew in 0..8 {
+            for len in [n, 8 * 5, 8, 7] {
+                let out = &mut buf[skew..skew + 9 * len];
+                out.fill(f64::NAN);
+                let input = &qs[..4 * len];
+                let m = Representation::Matrix;
+                avx2::convert_lanes(q, m, input, out, 0, &opts, &mut vec![], true, Some(true))
+                    .unwrap();
+                assert_eq!(bits(out), bits(&expected[..9 * len]), "{layout:?}, skew {skew}, {len}");
+            }
+            for bad in [7, 8 * 3 + 2, 8 * 5 + 1] {
+                let mut d = qs.clone();
+                d[4 * bad..4 * bad + 4].fill(0.0);
+                let out = &mut buf[skew..skew + 9 * n];
+                let m = Representation::Matrix;
+                let e = avx2::convert_lanes(q, m, &d, out, 0, &opts, &mut vec![], true, Some(true));
+                assert_eq!(e.unwrap_err(), one_by_one(q, m, &d).unwrap_err());
             }
         }
     }

@@ -18,7 +18,7 @@ use utoipa::ToSchema;
 
 use crate::error::{Error, ErrorCode, Result};
 use crate::euler::EulerSequence;
-use crate::matrix::MatrixOptions;
+use crate::matrix::{MatrixOptions, matrix_of_quaternion};
 use crate::quaternion::Quaternion;
 use crate::rotation::{Mat3, Rotation, Vec3};
 use wire::{AllFinite, WireQuaternion, mat3, num, num_list_opt, num_opt, vec3, vec3_list};
@@ -736,7 +736,8 @@ pub fn from_matrix(req: FromMatrixRequest, _: &Limits) -> Result<QuaternionRespo
 }
 
 pub fn to_matrix(req: QuaternionRequest, _: &Limits) -> Result<MatrixResponse> {
-    finished(MatrixResponse { matrix: rotation(req.q, "q")?.to_matrix() })
+    let matrix = matrix_of_quaternion(req.q.into()).map_err(|e| e.at("q"))?;
+    finished(MatrixResponse { matrix })
 }
 
 pub fn from_euler(req: FromEulerRequest, _: &Limits) -> Result<QuaternionResponse> {
