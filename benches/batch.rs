@@ -16,7 +16,7 @@ use versor::batch::{self, ConvertOptions, Representation};
 use versor::{EulerSequence, Layout, Rotation};
 
 #[path = "floor/mod.rs"]
-mod floor;
+mod movement;
 
 fn main() {
     divan::main();
@@ -114,17 +114,17 @@ mod core_par {
     }
 }
 
-/// Reads `I` and writes `O` numbers per item and nothing else (`floor::move_data`).
+/// Reads `I` and writes `O` numbers per item and nothing else (`movement::move_data`).
 fn floor<const I: usize, const O: usize>(b: Bencher, n: usize) {
     let data: Vec<f64> = (0..I * n).map(|i| (i % 13) as f64).collect();
     let mut out = vec![0.0; O * n];
     b.counter(ItemsCount::new(n)).bench_local(|| {
-        floor::move_data::<I, O>(black_box(&data), &mut out);
+        movement::move_data::<I, O>(black_box(&data), &mut out);
         black_box(&out);
     });
 }
 
-mod floor_bench {
+mod floor {
     use super::*;
 
     #[divan::bench(args = SIZES)]

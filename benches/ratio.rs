@@ -1,7 +1,7 @@
 //! Kernel against floor, interleaved: the same machine state for both, so that the ratio
 //! survives the drift of a shared host (docs/performance.md). For each conversion with a
 //! floor target and each N, rounds alternate one call of the kernel (single thread, into a
-//! preallocated output) and one pass of the data-movement floor (`floor::move_data`); the
+//! preallocated output) and one pass of the data-movement floor (`movement::move_data`); the
 //! output is the minimum and median ns per item of each and the ratio of the medians.
 //!
 //!     cargo bench --bench ratio [-- ROUNDS]        (ROUNDS scales the rounds per N; 1 by default)
@@ -13,7 +13,7 @@ use versor::batch::{self, ConvertOptions, Representation};
 use versor::{Layout, Rotation};
 
 #[path = "floor/mod.rs"]
-mod floor;
+mod movement;
 
 const Q: Representation = Representation::Quaternion(Layout::Wxyz);
 
@@ -51,9 +51,9 @@ fn main() {
                 kernel.push(per_item(t, n));
                 let t = Instant::now();
                 if from == Representation::Matrix {
-                    floor::move_data::<9, 4>(black_box(data), &mut out);
+                    movement::move_data::<9, 4>(black_box(data), &mut out);
                 } else {
-                    floor::move_data::<4, 9>(black_box(data), &mut out);
+                    movement::move_data::<4, 9>(black_box(data), &mut out);
                 }
                 black_box(&out);
                 moved.push(per_item(t, n));

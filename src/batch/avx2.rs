@@ -178,6 +178,9 @@ fn store_euler(out: &mut [f64], q: [V; 4], seq: EulerSequence, degrees: bool) ->
 }
 
 /// `convert_block` for a pair [`has`] accepts (the caller checked it, AVX2 included).
+/// `stream`: the whole batch's output (of which this is a piece) is of at least
+/// [`super::STREAM_MIN_BYTES`].
+#[allow(clippy::too_many_arguments)]
 pub(super) fn convert(
     from: Representation,
     to: Representation,
@@ -186,8 +189,9 @@ pub(super) fn convert(
     base: usize,
     opts: &ConvertOptions,
     locks: &mut Vec<usize>,
+    stream: bool,
 ) -> Result<()> {
-    convert_lanes(from, to, input, output, base, opts, locks, has_avx512(), None)
+    convert_lanes(from, to, input, output, base, opts, locks, has_avx512(), Some(stream))
 }
 
 /// AVX-512 F and DQ, which matrix → quaternion and the Euler conversions use for eight lanes

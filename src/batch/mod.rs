@@ -381,13 +381,17 @@ pub fn convert_into(
         .at("tolerance"));
     }
     let (wi, wo) = (from.width(), to.width());
+    // Decided for the whole output: a piece of a large batch is as far beyond the caches.
+    #[cfg(target_arch = "x86_64")]
+    let stream = out.len() * 8 >= STREAM_MIN_BYTES;
     let pieces = run_pieces(n, parallel, out, wo, |o, base| {
         let m = o.len() / wo;
         let input = &data[base * wi..(base + m) * wi];
         let mut locks = Vec::new();
         #[cfg(target_arch = "x86_64")]
         if avx2::has(from, to, opts) {
-            return avx2::convert(from, to, input, o, base, opts, &mut locks).map(|()| locks);
+            return avx2::convert(from, to, input, o, base, opts, &mut locks, stream)
+                .map(|()| locks);
         }
         convert_block(from, to, input, o, base, opts, &mut locks).map(|()| locks)
     })?;

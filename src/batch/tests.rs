@@ -199,7 +199,9 @@ fn rotate_and_compose_match_the_single_operations_with_broadcast() {
 
 #[test]
 fn large_batches_split_across_cores_with_the_same_answer() {
-    let n = PAR_MIN_ITEMS + 3 * CHUNK + 1;
+    // Large enough that both directions stream their output (≥ STREAM_MIN_BYTES), in pieces.
+    let n = 4 * PAR_MIN_ITEMS + 3 * CHUNK + 1;
+    assert!(4 * 8 * n >= STREAM_MIN_BYTES);
     let qs = quaternions(n);
     let to = Representation::Matrix;
     let from = Representation::Quaternion(Layout::Wxyz);
@@ -208,6 +210,9 @@ fn large_batches_split_across_cores_with_the_same_answer() {
     let mut seq = vec![0.0; 9 * n];
     convert_into(from, to, &qs, &mut seq, &opts, false).unwrap();
     assert_eq!(bits(&par.data), bits(&seq));
+    assert_eq!(bits(&par.data), bits(&one_by_one(from, to, &qs).unwrap()));
+    let back = convert(to, from, &par.data, &opts).unwrap();
+    assert_eq!(bits(&back.data), bits(&one_by_one(to, from, &par.data).unwrap()));
     let mut m = par.data.clone();
     m[9 * (n - 5)] = f64::NAN;
     m[9 * (n / 2)] = 7.0;
