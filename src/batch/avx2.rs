@@ -244,7 +244,7 @@ pub(super) fn convert_lanes(
 /// The lanes of `slow` by the scalar code and the other lanes of `lock` into `locks`, in lane
 /// order (so that the gimbal-lock indices stay ascending); `first` is the group's first item.
 #[allow(clippy::too_many_arguments)]
-fn finish_group(
+pub(super) fn finish_group(
     from: Representation,
     to: Representation,
     input: &[f64],
@@ -269,9 +269,6 @@ fn finish_group(
     Ok(())
 }
 
-/// How many groups of eight ahead the eight-lane loop prefetches its input.
-const PREFETCH_GROUPS: usize = 4;
-
 /// Validated matrix → Euler angles and quaternion → Euler angles, eight items at a time: the
 /// matrices are loaded as by `avx512::matrix_to_quaternion`, the quaternions by halves of four
 /// with the AVX2 code, then [`shepperd_lanes`] and [`euler_angles`] run on eight AVX-512 lanes.
@@ -291,14 +288,7 @@ fn wide_avx512(
     let join = |lo: V, hi: V| _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(lo), hi);
     for g in 0..n / 8 {
         // The hardware prefetcher alone leaves the loads exposed behind this much arithmetic.
-        let ahead = (8 * g + 8 * PREFETCH_GROUPS) * wi;
-        if ahead + 8 * wi <= input.len() {
-            let p = input[ahead..].as_ptr();
-            for line in (0..8 * wi).step_by(8) {
-                // SAFETY: in bounds (checked above); a prefetch never faults anyway.
-                unsafe { _mm_prefetch::<_MM_HINT_T0>(p.add(line).cast()) };
-            }
-        }
+        avx512::prefetch(input, 8 * wi * (g + avx512::PREFETCH_GROUPS), 8 * wi);
         let inp =
             [&input[8 * g * wi..(8 * g + 4) * wi], &input[(8 * g + 4) * wi..(8 * g + 8) * wi]];
         let (q, slow): ([__m512d; 4], u32) = match from {

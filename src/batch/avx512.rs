@@ -29,10 +29,10 @@ use crate::error::Result;
 use crate::matrix::{matrix_of_quaternion_lanes, shepperd_lanes};
 use crate::quaternion::Layout;
 
-use super::{ConvertOptions, Representation, avx2, convert_items};
+use super::{ConvertOptions, Representation, avx2};
 
-/// How many groups of eight ahead the loops prefetch their input.
-const PREFETCH_GROUPS: usize = 4;
+/// How many groups of eight ahead the eight-lane loops prefetch their input.
+pub(super) const PREFETCH_GROUPS: usize = 4;
 
 /// Eight matrices (72 numbers from `p`) → nine component vectors, item k in lane k.
 #[inline]
@@ -216,7 +216,7 @@ impl Lines {
 /// The prefetch of the `len` numbers from `at`, if they are in `data`.
 #[inline]
 #[target_feature(enable = "avx512f")]
-fn prefetch(data: &[f64], at: usize, len: usize) {
+pub(super) fn prefetch(data: &[f64], at: usize, len: usize) {
     if at + len <= data.len() {
         let p = data[at..].as_ptr();
         for line in (0..len).step_by(8) {
@@ -224,6 +224,32 @@ fn prefetch(data: &[f64], at: usize, len: usize) {
             unsafe { _mm_prefetch::<_MM_HINT_T0>(p.add(line).cast()) };
         }
     }
+}
+
+/// The lanes in `slow` of the group of eight from item `8g` redone by the scalar code
+/// (`avx2::finish_group`); where the output streams, the group's pending numbers are stored
+/// normally first and read back after, so that the next line carries the scalar answers.
+#[allow(clippy::too_many_arguments)]
+#[target_feature(enable = "avx2,avx512f,avx512dq")]
+fn redo_slow(
+    (from, to): (Representation, Representation),
+    input: &[f64],
+    output: &mut [f64],
+    (g, slow): (usize, u32),
+    base: usize,
+    opts: &ConvertOptions,
+    locks: &mut Vec<usize>,
+    mut lines: Option<&mut Lines>,
+) -> Result<()> {
+    let end = 8 * (g + 1) * to.width();
+    if let Some(lines) = &lines {
+        lines.settle(output, end);
+    }
+    avx2::finish_group(from, to, input, output, (8 * g, 8, slow, 0), base, opts, locks)?;
+    if let Some(lines) = &mut lines {
+        lines.reload(output, end);
+    }
+    Ok(())
 }
 
 /// Validated matrix → quaternion in `layout`, eight items at a time, with non-temporal stores
@@ -255,15 +281,8 @@ pub(super) fn matrix_to_quaternion(
         }
         let slow = !u32::from(ok) & 0xff;
         if slow != 0 {
-            let end = 32 * g + 32;
-            if let Some(lines) = &lines {
-                lines.settle(output, end);
-            }
-            let items = (8 * g..end / 4).filter(|i| slow & (1 << (i - 8 * g)) != 0);
-            convert_items(Representation::Matrix, to, input, output, items, base, opts, locks)?;
-            if let Some(lines) = &mut lines {
-                lines.reload(output, end);
-            }
+            let pair = (Representation::Matrix, to);
+            redo_slow(pair, input, output, (g, slow), base, opts, locks, lines.as_mut())?;
         }
     }
     if let Some(lines) = &lines {
@@ -303,11 +322,8 @@ pub(super) fn quaternion_to_matrix_streamed(
             std::array::from_fn(|j| unsafe { _mm512_loadu_pd(staged[8 * j..].as_ptr()) });
         lines.put(output, 72 * g, regs);
         if slow != 0 {
-            let end = 72 * g + 72;
-            lines.settle(output, end);
-            let items = (8 * g..end / 9).filter(|i| slow & (1 << (i - 8 * g)) != 0);
-            convert_items(from, Representation::Matrix, input, output, items, base, opts, locks)?;
-            lines.reload(output, end);
+            let pair = (from, Representation::Matrix);
+            redo_slow(pair, input, output, (g, slow), base, opts, locks, Some(&mut lines))?;
         }
     }
     lines.finish(output, 72 * groups);

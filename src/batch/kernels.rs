@@ -10,7 +10,7 @@
 //! [`super::item`], which also words the error. Branch-free decisions (Shepperd's case, the
 //! canonical sign) are taken with selects.
 
-use crate::matrix::{UNSCALED_END, UNSCALED_MIN};
+use crate::matrix::{UNSCALED_END, UNSCALED_MIN, canonical_negates_lanes};
 
 /// 2^e for e in [-1022, 1023], from its bits (exact); as `quaternion::pow2`.
 #[inline(always)]
@@ -51,13 +51,6 @@ pub(super) fn normalize(
         z[i] = pd / norm;
         slow[i] |= !ok;
     }
-}
-
-/// `Quaternion::canonical_negates` on lanes: w < 0, or w = 0 and the first non-zero of x, y, z
-/// is negative.
-#[inline(always)]
-fn negates(a: f64, b: f64, c: f64, d: f64) -> bool {
-    (a < 0.0) | ((a == 0.0) & ((b < 0.0) | ((b == 0.0) & ((c < 0.0) | ((c == 0.0) & (d < 0.0))))))
 }
 
 /// Validated matrix → canonical quaternion (`Rotation::from_matrix` without orthonormalize).
@@ -147,7 +140,7 @@ pub(super) fn matrix_to_quaternion(
         let s = pow2(if ok && !unscaled { -e } else { 0 });
         let (pa, pb, pc, pd) = (a * s, b * s, c * s, d * s);
         let inv = 1.0 / (pa * pa + pb * pb + pc * pc + pd * pd).sqrt();
-        let inv = if negates(a, b, c, d) { -inv } else { inv };
+        let inv = if canonical_negates_lanes([a, b, c, d]) { -inv } else { inv };
         let [w, x, y, z] = [pa * inv + 0.0, pb * inv + 0.0, pc * inv + 0.0, pd * inv + 0.0];
         qw[i] = w;
         qx[i] = x;
