@@ -213,8 +213,7 @@ pub(crate) fn shepperd_lanes<L: Lane>(r: [L; 9], tol: f64) -> ([L; 4], L::Mask) 
     let mx = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
     ok = L::and(ok, L::and(mx.ge(s(UNSCALED_MIN)), mx.lt(s(UNSCALED_END))));
     let inv = one.div(a.mul(a).add(b.mul(b)).add(c.mul(c)).add(d.mul(d)).sqrt());
-    let inv = inv.neg_where(canonical_negates_lanes([a, b, c, d]));
-    ([a.mul(inv).add(zero), b.mul(inv).add(zero), c.mul(inv).add(zero), d.mul(inv).add(zero)], ok)
+    (canonical_lanes([a.mul(inv), b.mul(inv), c.mul(inv), d.mul(inv)]), ok)
 }
 
 /// The candidate of Shepperd's case: the first whose condition holds, the last otherwise.
@@ -223,16 +222,17 @@ fn pick<L: Lane>((c0, c1, c2): (L::Mask, L::Mask, L::Mask), v: [L; 4]) -> L {
     L::select(c0, v[0], L::select(c1, v[1], L::select(c2, v[2], v[3])))
 }
 
-/// `Quaternion::canonical_negates` on lanes: w < 0, or w = 0 and the first non-zero of x, y, z
-/// is negative.
+/// `Quaternion::canonical` on lanes: negated when w < 0, or w = 0 and the first non-zero of
+/// x, y, z is negative; then + 0 turns −0 into +0.
 #[inline(always)]
-pub(crate) fn canonical_negates_lanes<L: Lane>(q: [L; 4]) -> L::Mask {
+pub(crate) fn canonical_lanes<L: Lane>(q: [L; 4]) -> [L; 4] {
     let [a, b, c, d] = q;
     let z = L::splat(0.0);
-    L::or(
+    let neg = L::or(
         a.lt(z),
         L::and(a.eq(z), L::or(b.lt(z), L::and(b.eq(z), L::or(c.lt(z), L::and(c.eq(z), d.lt(z)))))),
-    )
+    );
+    q.map(|x| x.neg_where(neg).add(z))
 }
 
 /// Shepperd's method (S. W. Shepperd, "Quaternion from rotation matrix", Journal of Guidance
@@ -279,13 +279,11 @@ pub(crate) fn quaternion_from_matrix(r: &Mat3) -> Result<Rotation> {
     // One division and four products rather than four divisions: the divider is what limits
     // the batch engine's throughput here, and the reciprocal costs at most half an ulp more
     // per component (tests/accuracy.rs measures 6.7e-16 worst over 1.1 million rotations,
-    // 7.8e-16 with four divisions). The canonical sign is decided on the candidate, before the
-    // rounding to unit length (which could turn a subnormal component into zero), and folded
-    // into the reciprocal; + 0 turns −0 into +0.
+    // 7.8e-16 with four divisions). The canonical sign is that of the unit quaternion: decided
+    // on the candidate, a subnormal component that the normalisation rounds to zero would
+    // leave the next one deciding nothing.
     let inv = 1.0 / (p.w * p.w + p.x * p.x + p.y * p.y + p.z * p.z).sqrt();
-    let inv = if q.canonical_negates() { -inv } else { inv };
-    let unit =
-        Quaternion::from_wxyz(p.w * inv + 0.0, p.x * inv + 0.0, p.y * inv + 0.0, p.z * inv + 0.0);
+    let unit = Quaternion::from_wxyz(p.w * inv, p.x * inv, p.y * inv, p.z * inv).canonical();
     Ok(Rotation::from_unit_unchecked(unit))
 }
 

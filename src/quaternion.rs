@@ -57,15 +57,7 @@ impl Quaternion {
     /// form is unique to the bit.
     #[must_use]
     pub fn canonical(self) -> Self {
-        let q = if self.canonical_negates() { self.scale(-1.0) } else { self };
-        Quaternion { w: q.w + 0.0, x: q.x + 0.0, y: q.y + 0.0, z: q.z + 0.0 }
-    }
-
-    /// Whether [`Quaternion::canonical`] negates: w < 0, or w = 0 and the first non-zero of
-    /// x, y, z is negative.
-    #[must_use]
-    pub(crate) fn canonical_negates(self) -> bool {
-        if self.w != 0.0 {
+        let negate = if self.w != 0.0 {
             self.w < 0.0
         } else if self.x != 0.0 {
             self.x < 0.0
@@ -73,7 +65,9 @@ impl Quaternion {
             self.y < 0.0
         } else {
             self.z < 0.0
-        }
+        };
+        let q = if negate { self.scale(-1.0) } else { self };
+        Quaternion { w: q.w + 0.0, x: q.x + 0.0, y: q.y + 0.0, z: q.z + 0.0 }
     }
 
     #[must_use]

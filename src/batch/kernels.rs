@@ -10,7 +10,7 @@
 //! [`super::item`], which also words the error. Branch-free decisions (Shepperd's case, the
 //! canonical sign) are taken with selects.
 
-use crate::matrix::{UNSCALED_END, UNSCALED_MIN, canonical_negates_lanes};
+use crate::matrix::{UNSCALED_END, UNSCALED_MIN, canonical_lanes};
 
 /// 2^e for e in [-1022, 1023], from its bits (exact); as `quaternion::pow2`.
 #[inline(always)]
@@ -126,8 +126,7 @@ pub(super) fn matrix_to_quaternion(
         let b = pick(d21, t1, s01, s02);
         let c = pick(d02, s01, t2, s12);
         let d = pick(d10, s02, s12, t3);
-        // As `quaternion_from_matrix`: scaled only outside [UNSCALED_MIN, UNSCALED_END), the
-        // canonical sign decided on the candidate and carried by the reciprocal.
+        // As `quaternion_from_matrix`: scaled only outside [UNSCALED_MIN, UNSCALED_END).
         let mx = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
         let e = exponent(mx);
         let ok = finite
@@ -140,8 +139,7 @@ pub(super) fn matrix_to_quaternion(
         let s = pow2(if ok && !unscaled { -e } else { 0 });
         let (pa, pb, pc, pd) = (a * s, b * s, c * s, d * s);
         let inv = 1.0 / (pa * pa + pb * pb + pc * pc + pd * pd).sqrt();
-        let inv = if canonical_negates_lanes([a, b, c, d]) { -inv } else { inv };
-        let [w, x, y, z] = [pa * inv + 0.0, pb * inv + 0.0, pc * inv + 0.0, pd * inv + 0.0];
+        let [w, x, y, z] = canonical_lanes([pa * inv, pb * inv, pc * inv, pd * inv]);
         qw[i] = w;
         qx[i] = x;
         qy[i] = y;

@@ -569,3 +569,19 @@ fn streamed_quaternion_to_matrix_agrees_at_every_alignment() {
         }
     }
 }
+
+/// A half turn whose w is a subnormal that the normalisation rounds to zero: the canonical
+/// sign must then come from x (the first non-zero of the unit quaternion), on every path.
+#[test]
+fn canonical_sign_survives_a_component_rounded_to_zero() {
+    let r = [-0.28, -0.96, 5e-324, -0.96, 0.28, 0.0, 0.0, 0.0, -1.0];
+    let m = Representation::Matrix;
+    let q = Representation::Quaternion(Layout::Wxyz);
+    let one = one_by_one(m, q, &r).unwrap();
+    assert_eq!(one[0].to_bits(), 0, "w rounds to +0: {one:?}");
+    assert!(one[1] > 0.0, "the first non-zero is positive: {one:?}");
+    let data: Vec<f64> = r.iter().copied().cycle().take(9 * 19).collect();
+    let want = one_by_one(m, q, &data).unwrap();
+    assert_eq!(bits(&convert(m, q, &data, &ConvertOptions::default()).unwrap().data), bits(&want));
+    assert_eq!(bits(&four_lanes(m, q, &data).unwrap()), bits(&want));
+}
