@@ -213,7 +213,16 @@ pub(crate) fn shepperd_lanes<L: Lane>(r: [L; 9], tol: f64) -> ([L; 4], L::Mask) 
     let mx = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
     ok = L::and(ok, L::and(mx.ge(s(UNSCALED_MIN)), mx.lt(s(UNSCALED_END))));
     let inv = one.div(a.mul(a).add(b.mul(b)).add(c.mul(c)).add(d.mul(d)).sqrt());
-    (canonical_lanes([a.mul(inv), b.mul(inv), c.mul(inv), d.mul(inv)]), ok)
+    // The canonical sign is the unit quaternion's. Decided on the candidate instead (off the
+    // path through the square root and the division) it is the same wherever no component can
+    // round to zero on the way: inv > 1/32, so |x| ≥ 2^-1069 or x = 0 suffices (d decides
+    // only when a = b = c = 0, and is then the largest). Other lanes go to the scalar code.
+    let tiny = s(f64::from_bits(1 << 5));
+    for x in [a, b, c] {
+        ok = L::and(ok, L::or(x.abs().ge(tiny), x.eq(zero)));
+    }
+    let inv = inv.neg_where(canonical_negates_lanes([a, b, c, d]));
+    ([a.mul(inv).add(zero), b.mul(inv).add(zero), c.mul(inv).add(zero), d.mul(inv).add(zero)], ok)
 }
 
 /// The candidate of Shepperd's case: the first whose condition holds, the last otherwise.
@@ -227,12 +236,25 @@ fn pick<L: Lane>((c0, c1, c2): (L::Mask, L::Mask, L::Mask), v: [L; 4]) -> L {
 #[inline(always)]
 pub(crate) fn canonical_lanes<L: Lane>(q: [L; 4]) -> [L; 4] {
     let [a, b, c, d] = q;
+    let (neg, z) = (canonical_negates_lanes(q), L::splat(0.0));
+    // (Not `q.map(…)`: closures are not `inline(always)`, and lane code must inline.)
+    [
+        a.neg_where(neg).add(z),
+        b.neg_where(neg).add(z),
+        c.neg_where(neg).add(z),
+        d.neg_where(neg).add(z),
+    ]
+}
+
+/// Whether [`canonical_lanes`] negates.
+#[inline(always)]
+fn canonical_negates_lanes<L: Lane>(q: [L; 4]) -> L::Mask {
+    let [a, b, c, d] = q;
     let z = L::splat(0.0);
-    let neg = L::or(
+    L::or(
         a.lt(z),
         L::and(a.eq(z), L::or(b.lt(z), L::and(b.eq(z), L::or(c.lt(z), L::and(c.eq(z), d.lt(z)))))),
-    );
-    q.map(|x| x.neg_where(neg).add(z))
+    )
 }
 
 /// Shepperd's method (S. W. Shepperd, "Quaternion from rotation matrix", Journal of Guidance

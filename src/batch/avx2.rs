@@ -243,6 +243,9 @@ pub(super) fn convert_lanes(
 
 /// The lanes of `slow` by the scalar code and the other lanes of `lock` into `locks`, in lane
 /// order (so that the gimbal-lock indices stay ascending); `first` is the group's first item.
+// Rare (a slow lane or gimbal lock) and large: kept out of the loops that call it, where
+// inlined it costs matrix → quaternion a nanosecond per item in L1 (register pressure).
+#[inline(never)]
 #[allow(clippy::too_many_arguments)]
 pub(super) fn finish_group(
     from: Representation,

@@ -226,32 +226,6 @@ pub(super) fn prefetch(data: &[f64], at: usize, len: usize) {
     }
 }
 
-/// The lanes in `slow` of the group of eight from item `8g` redone by the scalar code
-/// (`avx2::finish_group`); where the output streams, the group's pending numbers are stored
-/// normally first and read back after, so that the next line carries the scalar answers.
-#[allow(clippy::too_many_arguments)]
-#[target_feature(enable = "avx2,avx512f,avx512dq")]
-fn redo_slow(
-    (from, to): (Representation, Representation),
-    input: &[f64],
-    output: &mut [f64],
-    (g, slow): (usize, u32),
-    base: usize,
-    opts: &ConvertOptions,
-    locks: &mut Vec<usize>,
-    mut lines: Option<&mut Lines>,
-) -> Result<()> {
-    let end = 8 * (g + 1) * to.width();
-    if let Some(lines) = &lines {
-        lines.settle(output, end);
-    }
-    avx2::finish_group(from, to, input, output, (8 * g, 8, slow, 0), base, opts, locks)?;
-    if let Some(lines) = &mut lines {
-        lines.reload(output, end);
-    }
-    Ok(())
-}
-
 /// Validated matrix → quaternion in `layout`, eight items at a time, with non-temporal stores
 /// when `stream`; returns how many items it did (whole groups of eight). The caller checked
 /// that the CPU has AVX-512 F and DQ.
@@ -281,8 +255,27 @@ pub(super) fn matrix_to_quaternion(
         }
         let slow = !u32::from(ok) & 0xff;
         if slow != 0 {
-            let pair = (Representation::Matrix, to);
-            redo_slow(pair, input, output, (g, slow), base, opts, locks, lines.as_mut())?;
+            // By the scalar code; where the output streams, the group's pending numbers are
+            // stored first and read back after, so that the next line carries its answers.
+            // (Inline, not a helper taking `lines`: that would keep `carry` in memory.)
+            let end = 32 * g + 32;
+            if let Some(lines) = &lines {
+                lines.settle(output, end);
+            }
+            let group = (8 * g, 8, slow, 0);
+            avx2::finish_group(
+                Representation::Matrix,
+                to,
+                input,
+                output,
+                group,
+                base,
+                opts,
+                locks,
+            )?;
+            if let Some(lines) = &mut lines {
+                lines.reload(output, end);
+            }
         }
     }
     if let Some(lines) = &lines {
@@ -322,8 +315,21 @@ pub(super) fn quaternion_to_matrix_streamed(
             std::array::from_fn(|j| unsafe { _mm512_loadu_pd(staged[8 * j..].as_ptr()) });
         lines.put(output, 72 * g, regs);
         if slow != 0 {
-            let pair = (from, Representation::Matrix);
-            redo_slow(pair, input, output, (g, slow), base, opts, locks, Some(&mut lines))?;
+            // As in `matrix_to_quaternion`.
+            let end = 72 * g + 72;
+            lines.settle(output, end);
+            let group = (8 * g, 8, slow, 0);
+            avx2::finish_group(
+                from,
+                Representation::Matrix,
+                input,
+                output,
+                group,
+                base,
+                opts,
+                locks,
+            )?;
+            lines.reload(output, end);
         }
     }
     lines.finish(output, 72 * groups);
