@@ -243,9 +243,7 @@ pub(super) fn convert_lanes(
 
 /// The lanes of `slow` by the scalar code and the other lanes of `lock` into `locks`, in lane
 /// order (so that the gimbal-lock indices stay ascending); `first` is the group's first item.
-// Rare (a slow lane or gimbal lock) and large: kept out of the loops that call it, where
-// inlined it costs matrix → quaternion a nanosecond per item in L1 (register pressure).
-#[inline(never)]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(super) fn finish_group(
     from: Representation,
@@ -261,6 +259,24 @@ pub(super) fn finish_group(
     if (slow | lock) == 0 {
         return Ok(());
     }
+    finish_lanes(from, to, input, output, (first, lanes, slow, lock), base, opts, locks)
+}
+
+// Rare (a slow lane or gimbal lock) and large: kept out of the loops that call it, where
+// inlined it cost matrix → quaternion a nanosecond per item in L1 (register pressure).
+#[cold]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn finish_lanes(
+    from: Representation,
+    to: Representation,
+    input: &[f64],
+    output: &mut [f64],
+    (first, lanes, slow, lock): (usize, usize, u32, u32),
+    base: usize,
+    opts: &ConvertOptions,
+    locks: &mut Vec<usize>,
+) -> Result<()> {
     for l in 0..lanes {
         let i = first + l;
         if slow & (1 << l) != 0 {
