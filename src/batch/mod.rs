@@ -15,9 +15,9 @@
 //! Every item gives exactly the answer of the single operation (`from_X`, `to_Y`, or
 //! `to_Y(from_X(…))`; for a quaternion into Euler angles or a matrix, the `to_euler` and
 //! `to_matrix` operations, which do not normalise first; `rotate_vector`, `multiply`), bit
-//! for bit: the kernels repeat the scalar
-//! arithmetic, and hand anything unusual to the scalar code ([`item`]). The first bad item
-//! stops the batch; the error names its index ("item 17: …").
+//! for bit: the kernels repeat the scalar arithmetic, and hand anything unusual to the scalar
+//! code ([`item`]). The first bad item stops the batch; the error names its index
+//! ("item 17: …").
 //!
 //! Batches of at least [`PAR_MIN_ITEMS`] items are split across the rayon pool; smaller ones run
 //! on the calling thread. The threshold was chosen by `benches/batch.rs` (docs/performance.md).
@@ -46,11 +46,11 @@ pub const CHUNK: usize = 256;
 pub const PAR_MIN_ITEMS: usize = 1 << 15;
 
 /// Outputs of at least this many bytes are written with non-temporal stores where a fused
-/// eight-lane path has them (validated matrix → quaternion): far beyond the caches, an
-/// ordinary store first reads the line it is about to overwrite. Measured in
-/// docs/performance.md: at 10⁶ items (a 32 MB output) the data-movement floor drops from
-/// 5.6 to 3.9 ns per item with them, at 10⁵ (3.2 MB) the two are even, and at 10³ streaming
-/// is slower, as the output would have stayed in L1 for its reader.
+/// eight-lane path has them (validated matrix → quaternion, quaternion → matrix): far beyond
+/// the caches, an ordinary store first reads the line it is about to overwrite. Measured in
+/// docs/performance.md: at 10⁶ items (a 32 MB output) the data-movement floor drops from 5.6
+/// to 3.9 ns per item with them, at 10⁵ (3.2 MB) the two are even, and at 10³ streaming is
+/// slower, as the output would have stayed in L1 for its reader.
 pub const STREAM_MIN_BYTES: usize = 4 << 20;
 
 /// A rotation representation of the batch family, with its parameters.
