@@ -257,7 +257,6 @@ pub(super) fn matrix_to_quaternion(
         if slow != 0 {
             // By the scalar code; where the output streams, the group's pending numbers are
             // stored first and read back after, so that the next line carries its answers.
-            // (Inline, not a helper taking `lines`: that would keep `carry` in memory.)
             let end = 32 * g + 32;
             if let Some(lines) = &lines {
                 lines.settle(output, end);
