@@ -122,7 +122,7 @@ fn serve(args: &ServeArgs) -> ExitCode {
     }
     // The decompositions are 3×3 and 4×4: threads would cost more than they save. The batch
     // engine chooses its own parallelism per call.
-    faer::set_global_parallelism(faer::Par::Seq);
+    versor_core::set_decompositions_sequential();
     let config = ServerConfig {
         http: HttpConfig {
             max_body_bytes: args.max_body_bytes,

@@ -107,7 +107,7 @@ where
     let result = if blocking { run_blocking(work).await } else { work() };
     match result {
         Ok(bytes) => json_response(bytes),
-        Err(e) => e.into_response(),
+        Err(e) => Problem::from(e).into_response(),
     }
 }
 

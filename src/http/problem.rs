@@ -76,9 +76,3 @@ impl IntoResponse for Problem {
         resp
     }
 }
-
-impl IntoResponse for Error {
-    fn into_response(self) -> Response {
-        Problem::from(self).into_response()
-    }
-}

@@ -10,8 +10,8 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use versor::batch::{self, ConvertOptions, Representation};
-use versor::{Layout, Rotation};
+use versor_core::batch::{self, ConvertOptions, Representation};
+use versor_core::{Layout, Rotation};
 
 const Q: Representation = Representation::Quaternion(Layout::Xyzw);
 const M: Representation = Representation::Matrix;

@@ -5,7 +5,7 @@
 //! `batch::STREAM_MIN_BYTES` non-temporal stores of whole aligned lines, as the streamed
 //! conversions have.
 
-use versor::batch;
+use versor_core::batch;
 
 pub fn move_data<const I: usize, const O: usize>(data: &[f64], out: &mut [f64]) {
     let stream = out.len() * 8 >= batch::STREAM_MIN_BYTES;

@@ -5,7 +5,7 @@ mod common;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use proptest::prelude::*;
-use versor::{ErrorCode, EulerSequence, Mat3, MatrixOptions, Quaternion, Rotation};
+use versor_core::{ErrorCode, EulerSequence, Mat3, MatrixOptions, Quaternion, Rotation};
 
 use common::{diff_up_to_sign, is_canonical};
 

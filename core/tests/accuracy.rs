@@ -8,8 +8,8 @@ mod common;
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use versor::batch::{self, Representation};
-use versor::{EulerSequence, Layout, Mat3, MatrixOptions, Quaternion, Rotation};
+use versor_core::batch::{self, Representation};
+use versor_core::{EulerSequence, Layout, Mat3, MatrixOptions, Quaternion, Rotation};
 
 use common::diff_up_to_sign;
 

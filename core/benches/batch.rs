@@ -12,8 +12,8 @@ use std::hint::black_box;
 
 use divan::Bencher;
 use divan::counter::ItemsCount;
-use versor::batch::{self, ConvertOptions, Representation};
-use versor::{EulerSequence, Layout, Rotation};
+use versor_core::batch::{self, ConvertOptions, Representation};
+use versor_core::{EulerSequence, Layout, Rotation};
 
 #[path = "floor/mod.rs"]
 mod movement;

@@ -5,7 +5,7 @@
 mod common;
 
 use proptest::prelude::*;
-use versor::{ErrorCode, Quaternion, Result};
+use versor_core::{ErrorCode, Quaternion, Result};
 
 use common::wild;
 

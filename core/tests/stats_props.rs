@@ -3,7 +3,7 @@
 mod common;
 
 use proptest::prelude::*;
-use versor::{ErrorCode, Quaternion, Rotation, Vec3};
+use versor_core::{ErrorCode, Quaternion, Rotation, Vec3};
 
 use common::{diff_up_to_sign, is_canonical};
 

@@ -110,7 +110,7 @@ impl Rotation {
 /// rounds every unit component on the way. q is used as it is when |q|² is in
 /// [2^-200, 2^200); otherwise it is first scaled by a power of two (exact, and R does not
 /// depend on |q|), and a non-finite or zero q is `invalid_quaternion`, as for `Rotation::new`.
-pub(crate) fn matrix_of_quaternion(q: Quaternion) -> Result<Mat3> {
+pub fn matrix_of_quaternion(q: Quaternion) -> Result<Mat3> {
     let (mut m, ok) = matrix_of_quaternion_lanes::<f64>([q.w, q.x, q.y, q.z]);
     if !ok {
         let p = Rotation::scaled(q)?;

@@ -7,7 +7,7 @@ mod common;
 
 use proptest::prelude::*;
 use std::f64::consts::PI;
-use versor::{ErrorCode, Quaternion, Rotation, Vec3};
+use versor_core::{ErrorCode, Quaternion, Rotation, Vec3};
 
 use common::wild;
 
