@@ -237,9 +237,9 @@ pub fn http_transport(base: &str) -> impl Fn(Case) -> BoxReply + Send + Sync + '
 pub async fn grpc_transport(
     addr: &str,
 ) -> Result<impl Fn(Case) -> BoxReply + Send + Sync + 'static, String> {
-    use crate::grpc::client::{Client, GrpcAnswer, call};
+    use crate::grpc::client::{GrpcAnswer, call, connect};
     let url = if addr.contains("://") { addr.to_string() } else { format!("http://{addr}") };
-    let client = Client::connect(url.clone()).await.map_err(|e| format!("{url}: {e}"))?;
+    let client = connect(url.clone()).await.map_err(|e| format!("{url}: {e}"))?;
     Ok(move |case: Case| -> BoxReply {
         let mut client = client.clone();
         Box::pin(async move {

@@ -19,7 +19,7 @@ use tokio::sync::oneshot;
 
 use versor::corpus;
 use versor::grpc::GrpcConfig;
-use versor::grpc::client::{Client, GrpcAnswer, call};
+use versor::grpc::client::{GrpcAnswer, call, connect};
 
 /// Vectors the gRPC door is known to answer differently, with the reason.
 const GRPC_GAPS: &[(&str, &str)] = &[];
@@ -33,7 +33,7 @@ async fn every_vector_passes_through_grpc() {
     let server = tokio::spawn(versor::grpc::serve(listener, GrpcConfig::default(), async {
         let _ = stopped.await;
     }));
-    let mut client = Client::connect(format!("http://{addr}")).await.unwrap();
+    let mut client = connect(format!("http://{addr}")).await.unwrap();
 
     let (mut failures, mut stale, mut json_only) = (Vec::new(), Vec::new(), Vec::new());
     for case in &cases {

@@ -3,16 +3,20 @@
 //! the answer converted back to the core's response type and then to JSON. Used by the gRPC
 //! contract test and by `versor conformance --grpc`, so both speak to the server the same way.
 
+use std::future::Future;
+use std::pin::Pin;
+
 use serde_json::Value;
+use tonic::codegen::http::uri::PathAndQuery;
 use tonic::transport::Channel;
 use tonic_types::StatusExt;
 
-use super::pb;
-use super::pb::versor_service_client::VersorServiceClient;
 use crate::corpus::Answer;
-use crate::ops;
+use crate::ops::{self, Operation, WithOp};
 
-pub type Client = VersorServiceClient<Channel>;
+/// A client of any versor gRPC server: the generic tonic client, as every RPC is reached
+/// through the operation table (its path and message types) rather than a generated method.
+pub type Client = tonic::client::Grpc<Channel>;
 
 /// What came of sending one JSON body over gRPC.
 #[derive(Debug, Clone)]
@@ -45,31 +49,49 @@ fn json_answer<T: serde::Serialize>(resp: T) -> GrpcAnswer {
     }
 }
 
-macro_rules! client_dispatch {
-    ($(($name:ident, $pascal:ident, $req:ident, $resp:ident, $family:ident, $summary:literal)),* $(,)?) => {
-        paste::paste! {
-            /// Sends `input`, the JSON body of operation `op`, as the op's RPC.
-            pub async fn call(client: &mut Client, op: &str, input: &Value) -> GrpcAnswer {
-                match op {
-                    $(stringify!($name) => {
-                        let req: ops::$req = match ops::json::from_value(input) {
-                            Ok(req) => req,
-                            Err(e) => return GrpcAnswer::JsonOnly(e.code.as_str().to_string()),
-                        };
-                        // `<_ as From>` spelled out: prost gives ConvertRequest a getter named `from`.
-                        let message = <pb::[<$pascal Request>] as From<ops::$req>>::from(req);
-                        match client.$name(message).await {
-                            Ok(resp) => match ops::$resp::try_from(resp.into_inner()) {
-                                Ok(r) => json_answer(r),
-                                Err(e) => GrpcAnswer::Broken(format!("bad response message: {e:?}")),
-                            },
-                            Err(st) => status_answer(&st),
-                        }
-                    })*
-                    other => GrpcAnswer::Broken(format!("no operation {other:?}")),
-                }
-            }
-        }
-    };
+/// Connects to a gRPC server at `url` (`http://host:port`).
+///
+/// # Errors
+/// When the address is not a URI or nothing answers there.
+pub async fn connect(url: String) -> Result<Client, tonic::transport::Error> {
+    let channel = tonic::transport::Endpoint::new(url)?.connect().await?;
+    Ok(tonic::client::Grpc::new(channel))
 }
-crate::for_each_op!(client_dispatch);
+
+/// Sends `input`, the JSON body of operation `op`, as the op's RPC.
+pub async fn call(client: &mut Client, op: &str, input: &Value) -> GrpcAnswer {
+    struct Call<'a> {
+        client: &'a mut Client,
+        input: &'a Value,
+    }
+    impl<'a> WithOp for Call<'a> {
+        type Output = Pin<Box<dyn Future<Output = GrpcAnswer> + Send + 'a>>;
+        fn visit<O: Operation>(self) -> Self::Output {
+            Box::pin(call_op::<O>(self.client, self.input))
+        }
+    }
+    match ops::with_op(op, Call { client, input }) {
+        Some(answer) => answer.await,
+        None => GrpcAnswer::Broken(format!("no operation {op:?}")),
+    }
+}
+
+/// One unary call of operation `O`, through the same JSON reader as the HTTP door.
+async fn call_op<O: Operation>(client: &mut Client, input: &Value) -> GrpcAnswer {
+    let req: O::Request = match ops::json::from_value(input) {
+        Ok(req) => req,
+        Err(e) => return GrpcAnswer::JsonOnly(e.code.as_str().to_string()),
+    };
+    if let Err(e) = client.ready().await {
+        return GrpcAnswer::Broken(format!("the channel is not ready: {e}"));
+    }
+    let path = PathAndQuery::from_static(O::INFO.grpc_path);
+    let codec = tonic_prost::ProstCodec::<O::PbRequest, O::PbResponse>::default();
+    match client.unary(tonic::Request::new(O::PbRequest::from(req)), path, codec).await {
+        Ok(resp) => match O::Response::try_from(resp.into_inner()) {
+            Ok(r) => json_answer(r),
+            Err(e) => GrpcAnswer::Broken(format!("bad response message: {e:?}")),
+        },
+        Err(st) => status_answer(&st),
+    }
+}

@@ -19,14 +19,12 @@ use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use http_body_util::BodyExt as _;
-use serde::Serialize;
-use serde::de::DeserializeOwned;
 use tower::Layer as _;
 use tower_http::compression::CompressionLayer;
 use tower_http::compression::predicate::SizeAbove;
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::ops::{self, Limits};
+use crate::ops::{self, EachOp, Limits, Operation, Output, compute};
 use problem::Problem;
 
 /// Settings of the HTTP server; every one is a documented, configurable limit.
@@ -70,20 +68,9 @@ impl AppState {
     }
 }
 
-/// Bodies above this size are parsed and computed on the blocking pool, so one large batch
-/// cannot stall the async workers that serve everyone else.
-const BLOCKING_THRESHOLD: usize = 64 * 1024;
-
-async fn handle<Req, Resp>(
-    state: AppState,
-    request: Request,
-    op: fn(Req, &Limits) -> Result<Resp>,
-    always_blocking: bool,
-) -> Response
-where
-    Req: DeserializeOwned + Send + 'static,
-    Resp: Serialize + Send + 'static,
-{
+/// `POST /v1/{op}` for operation `O`: read the body, parse it with the core's parser, run the
+/// operation where [`compute`] says, write JSON.
+async fn handle<O: Operation>(State(state): State<AppState>, request: Request) -> Response {
     if !is_json(&request) {
         return Problem::new(
             StatusCode::UNSUPPORTED_MEDIA_TYPE,
@@ -99,22 +86,15 @@ where
         Err(p) => return p.into_response(),
     };
     let limits = state.config.limits;
-    let blocking = always_blocking || body.len() > BLOCKING_THRESHOLD;
+    let size = body.len();
     let work = move || -> Result<Vec<u8>> {
-        let req: Req = ops::parse_json(&body)?;
-        ops::to_json(&op(req, &limits)?)
+        let req: O::Request = ops::parse_json(&body)?;
+        ops::to_json(&O::run(req, &limits)?)
     };
-    let result = if blocking { run_blocking(work).await } else { work() };
-    match result {
+    match compute::run(&O::INFO, size, work).await {
         Ok(bytes) => json_response(bytes),
         Err(e) => Problem::from(e).into_response(),
     }
-}
-
-async fn run_blocking(work: impl FnOnce() -> Result<Vec<u8>> + Send + 'static) -> Result<Vec<u8>> {
-    tokio::task::spawn_blocking(work).await.unwrap_or_else(|e| {
-        Err(Error::new(ErrorCode::MalformedRequest, format!("request could not be completed: {e}")))
-    })
 }
 
 fn json_response(bytes: Vec<u8>) -> Response {
@@ -169,35 +149,25 @@ async fn read_body(mut body: Body, limit: usize) -> std::result::Result<Bytes, P
     Ok(first.unwrap_or_else(|| Bytes::from(more)))
 }
 
-macro_rules! handlers {
-    ($(($name:ident, $pascal:ident, $req:ident, $resp:ident, $family:ident, $summary:literal)),* $(,)?) => {
-        mod handlers {
-            use super::*;
-            $(
-                pub(super) async fn $name(State(state): State<AppState>, request: Request) -> Response {
-                    // `random` decides its own size from `count`, not from the body.
-                    let blocking = stringify!($name) == "random";
-                    handle::<ops::$req, ops::$resp>(state, request, ops::$name, blocking).await
-                }
-            )*
+/// One route per operation of the table; only the operations whose answers grow with the
+/// request pay for the compression layer, which costs a measurable share of a small request's
+/// time even when it compresses nothing.
+fn op_routes() -> Router<AppState> {
+    struct Routes(Option<Router<AppState>>);
+    impl EachOp for Routes {
+        fn visit<O: Operation>(&mut self) {
+            let route = post(handle::<O>);
+            let route = match O::INFO.output {
+                Output::Items => route.layer(compression()),
+                Output::Fixed => route,
+            };
+            self.0 = self.0.take().map(|r| r.route(O::INFO.http_path, route));
         }
-
-        fn op_routes() -> Router<AppState> {
-            let mut router = Router::new();
-            $(
-                let route = post(handlers::$name);
-                let route = if large_response(stringify!($name)) {
-                    route.layer(compression())
-                } else {
-                    route
-                };
-                router = router.route(concat!("/v1/", stringify!($name)), route);
-            )*
-            router
-        }
-    };
+    }
+    let mut routes = Routes(Some(Router::new()));
+    ops::each_op(&mut routes);
+    routes.0.unwrap_or_default()
 }
-crate::for_each_op!(handlers);
 
 /// The whole HTTP application, ready for `axum::serve` or `tower::ServiceExt::oneshot`: the
 /// routes behind the one guard layer (request id, load shedding, time limit, logging; see
@@ -214,13 +184,6 @@ pub fn app(state: AppState) -> guard::Guard<Router> {
     // Around the router rather than `Router::layer`, which would wrap, box and clone every
     // route separately.
     guard.layer(router)
-}
-
-/// Operations whose answers can be long (many items): only these pay for the compression
-/// layer, which costs a measurable share of a small request's time even when it compresses
-/// nothing.
-fn large_response(op: &str) -> bool {
-    op == "random" || ops::op_info(op).is_some_and(|o| o.family == ops::Family::Batch)
 }
 
 /// gzip (when the client accepts it) for responses over 1 KiB.

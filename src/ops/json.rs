@@ -68,25 +68,23 @@ fn malformed(e: &serde_json::Error, field: Option<String>) -> Error {
     err
 }
 
-macro_rules! dispatch {
-    ($(($name:ident, $pascal:ident, $req:ident, $resp:ident, $family:ident, $summary:literal)),* $(,)?) => {
-        /// Runs operation `op` on a JSON request body and returns the JSON response body: the
-        /// whole contract of `POST /v1/{op}` without the HTTP.
-        pub fn call_json(op: &str, input: &Value, limits: &Limits) -> Result<Value> {
-            match op {
-                $(stringify!($name) => {
-                    let req: $req = from_value(input)?;
-                    let resp: $resp = $name(req, limits)?;
-                    serde_json::to_value(resp).map_err(|e| {
-                        Error::new(ErrorCode::Overflow, format!("response not serialisable: {e}"))
-                    })
-                })*
-                _ => Err(Error::new(
-                    ErrorCode::MalformedRequest,
-                    format!("unknown operation {op:?}"),
-                )),
-            }
+/// Runs operation `op` on a JSON request body and returns the JSON response body: the whole
+/// contract of `POST /v1/{op}` without the HTTP.
+pub fn call_json(op: &str, input: &Value, limits: &Limits) -> Result<Value> {
+    struct Call<'a> {
+        input: &'a Value,
+        limits: &'a Limits,
+    }
+    impl WithOp for Call<'_> {
+        type Output = Result<Value>;
+        fn visit<O: Operation>(self) -> Result<Value> {
+            let resp = O::run(from_value(self.input)?, self.limits)?;
+            serde_json::to_value(resp).map_err(|e| {
+                Error::new(ErrorCode::Overflow, format!("response not serialisable: {e}"))
+            })
         }
-    };
+    }
+    with_op(op, Call { input, limits }).unwrap_or_else(|| {
+        Err(Error::new(ErrorCode::MalformedRequest, format!("unknown operation {op:?}")))
+    })
 }
-crate::for_each_op!(dispatch);

@@ -3,16 +3,21 @@
 //! adapters over these functions and hold no math or checks of their own.
 //!
 //! Each operation has one canonical snake_case name: the corpus `op`, the HTTP path
-//! `POST /v1/{op}` and the gRPC method (PascalCase). [`for_each_op!`] lists them all; the
-//! front doors and [`call_json`] expand it, so an operation added here appears everywhere.
+//! `POST /v1/{op}` and the gRPC method (PascalCase). The table (`op_table!`) is the one list:
+//! it gives every operation a type implementing [`Operation`] (its row as [`OpInfo`], its JSON
+//! and protobuf types, its function), and the front doors, the OpenAPI document, the gRPC
+//! client and [`call_json`] are generic code over that trait, reached through [`each_op`] and
+//! [`with_op`]. Nothing outside this file lists the operations.
 
 pub mod batch;
+pub mod compute;
 mod fast;
 pub mod json;
 pub mod wire;
 
 use std::fmt;
 
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
@@ -65,75 +70,194 @@ pub enum Family {
     Batch,
 }
 
-/// One row of the operation table, for documentation, routing and the corpus.
+impl Family {
+    /// The OpenAPI tag and the docs' heading.
+    #[must_use]
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Family::Algebra => "algebra",
+            Family::Rotation => "rotation",
+            Family::Conversion => "conversion",
+            Family::Batch => "batch",
+        }
+    }
+}
+
+/// Where an operation's work runs. Both doors read this column, so heavy work is scheduled
+/// the same way whichever door it came through.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Work {
+    /// Microseconds at most for any request of sane size: computed on the async worker that
+    /// read it, unless the message itself is large ([`compute::LARGE_MESSAGE_BYTES`]).
+    Light,
+    /// Cost that a small request can make large (`random`'s `count`) or that always involves a
+    /// decomposition over every item (`mean`, `align_vectors`): always on the compute pool.
+    Heavy,
+}
+
+/// How an operation's answer grows with its request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Output {
+    /// A fixed, small shape (a quaternion, a matrix, a number): under 1 KiB of JSON.
+    Fixed,
+    /// Proportional to the number of items: the answers that compression can pay for, and
+    /// the ones a response-size bound must be checked against.
+    Items,
+}
+
+/// One row of the operation table: what the front doors, the OpenAPI document, the corpus
+/// and the docs need to know about an operation, beyond its types.
 #[derive(Debug, Clone, Copy)]
 pub struct OpInfo {
-    /// The canonical snake_case name.
+    /// The canonical snake_case name: the corpus `op` and the HTTP path `/v1/{name}`.
     pub name: &'static str,
     /// The gRPC method name.
     pub pascal: &'static str,
     pub family: Family,
+    pub work: Work,
+    pub output: Output,
     /// One line for the OpenAPI summary and `--help`.
     pub summary: &'static str,
+    /// The HTTP route, `/v1/{name}`.
+    pub http_path: &'static str,
+    /// The gRPC path, `/versor.v1.VersorService/{Pascal}`.
+    pub grpc_path: &'static str,
 }
 
-/// Invokes `$m!` with the whole operation table:
-/// `(name, Pascal, RequestType, ResponseType, Family, "summary")` per operation.
-#[macro_export]
-macro_rules! for_each_op {
+/// An operation of the table, with its types: the JSON request and response (also the
+/// OpenAPI schemas), and the protobuf messages of its RPC, each pair convertible into the
+/// other. Generic code over `O: Operation` is all the front doors hold; [`each_op`] and
+/// [`with_op`] reach every operation or one by name.
+pub trait Operation: 'static {
+    const INFO: OpInfo;
+    type Request: DeserializeOwned
+        + Serialize
+        + ToSchema
+        + TryFrom<Self::PbRequest, Error = Error>
+        + Send
+        + 'static;
+    type Response: Serialize
+        + ToSchema
+        + TryFrom<Self::PbResponse, Error: fmt::Debug>
+        + Send
+        + 'static;
+    type PbRequest: prost::Message + Default + From<Self::Request> + Send + 'static;
+    type PbResponse: prost::Message + Default + From<Self::Response> + Send + 'static;
+
+    /// The operation itself: validation and the core's math.
+    fn run(req: Self::Request, limits: &Limits) -> Result<Self::Response>;
+}
+
+/// Something done once per operation, in the table's order ([`each_op`]).
+pub trait EachOp {
+    fn visit<O: Operation>(&mut self);
+}
+
+/// Something done with one operation, chosen by name at run time ([`with_op`]).
+pub trait WithOp {
+    type Output;
+    fn visit<O: Operation>(self) -> Self::Output;
+}
+
+/// The table. Each row: `(name, Pascal, Request, Response, Family, Work, Output, "summary")`.
+/// Adding an operation is one row here, its function below, its two protobuf messages and
+/// RPC in proto/, and its vectors in the corpus (docs/architecture.md).
+macro_rules! op_table {
     ($m:ident) => {
         $m! {
-            (add, Add, PairRequest, QuaternionResponse, Algebra, "Sum a + b"),
-            (subtract, Subtract, PairRequest, QuaternionResponse, Algebra, "Difference a − b"),
-            (multiply, Multiply, PairRequest, QuaternionResponse, Algebra, "Hamilton product a·b"),
-            (conjugate, Conjugate, QuaternionRequest, QuaternionResponse, Algebra, "Conjugate q*"),
-            (norm, Norm, QuaternionRequest, NormResponse, Algebra, "Norm |q|"),
-            (normalize, Normalize, QuaternionRequest, QuaternionResponse, Algebra, "Unit quaternion q/|q| (sign kept)"),
-            (inverse, Inverse, QuaternionRequest, QuaternionResponse, Algebra, "Inverse q*/|q|²"),
-            (divide_left, DivideLeft, PairRequest, QuaternionResponse, Algebra, "Left division a⁻¹·b"),
-            (divide_right, DivideRight, PairRequest, QuaternionResponse, Algebra, "Right division a·b⁻¹"),
-            (dot, Dot, PairRequest, DotResponse, Algebra, "4-D dot product a·b"),
-            (exp, Exp, QuaternionRequest, QuaternionResponse, Algebra, "Quaternion exponential"),
-            (log, Log, QuaternionRequest, QuaternionResponse, Algebra, "Principal quaternion logarithm"),
-            (power, Power, PowerRequest, QuaternionResponse, Algebra, "Power exp(t·log(q/|q|))"),
-            (rotate_vector, RotateVector, RotateVectorRequest, VectorResponse, Rotation, "Rotate a vector: R(q) v"),
-            (relative, Relative, PairRequest, QuaternionResponse, Rotation, "Relative rotation â⁻¹·b̂"),
-            (angular_distance, AngularDistance, AngularDistanceRequest, AngleResponse, Rotation, "Angle between two rotations"),
-            (slerp, Slerp, SlerpRequest, QuaternionResponse, Rotation, "Spherical linear interpolation"),
-            (mean, Mean, MeanRequest, MeanResponse, Rotation, "Weighted mean rotation (Markley 2007)"),
-            (align_vectors, AlignVectors, AlignVectorsRequest, AlignVectorsResponse, Rotation, "Rotation best aligning b to a (Wahba)"),
-            (random, Random, RandomRequest, QuaternionsResponse, Rotation, "Uniform random rotations from a seed"),
-            (from_axis_angle, FromAxisAngle, FromAxisAngleRequest, QuaternionResponse, Conversion, "Axis-angle to quaternion"),
-            (to_axis_angle, ToAxisAngle, QuaternionDegreesRequest, AxisAngleResponse, Conversion, "Quaternion to axis-angle"),
-            (from_rotation_vector, FromRotationVector, FromRotationVectorRequest, QuaternionResponse, Conversion, "Rotation vector to quaternion"),
-            (to_rotation_vector, ToRotationVector, QuaternionDegreesRequest, RotationVectorResponse, Conversion, "Quaternion to rotation vector"),
-            (from_matrix, FromMatrix, FromMatrixRequest, QuaternionResponse, Conversion, "Rotation matrix to quaternion (Shepperd)"),
-            (to_matrix, ToMatrix, QuaternionRequest, MatrixResponse, Conversion, "Quaternion to rotation matrix"),
-            (from_euler, FromEuler, FromEulerRequest, QuaternionResponse, Conversion, "Euler angles to quaternion"),
-            (to_euler, ToEuler, ToEulerRequest, EulerResponse, Conversion, "Quaternion to Euler angles"),
-            (from_mrp, FromMrp, FromMrpRequest, QuaternionResponse, Conversion, "Modified Rodrigues parameters to quaternion"),
-            (to_mrp, ToMrp, QuaternionRequest, MrpResponse, Conversion, "Quaternion to modified Rodrigues parameters"),
-            (convert, Convert, ConvertRequest, ConvertResponse, Batch, "Convert many rotations between any two representations"),
-            (rotate_vectors, RotateVectors, RotateVectorsRequest, RotateVectorsResponse, Batch, "Rotate many vectors (N by N, or all by one)"),
-            (compose, Compose, ComposeRequest, ComposeResponse, Batch, "Many Hamilton products aᵢ·bᵢ at once"),
+            (add, Add, PairRequest, QuaternionResponse, Algebra, Light, Fixed, "Sum a + b"),
+            (subtract, Subtract, PairRequest, QuaternionResponse, Algebra, Light, Fixed, "Difference a − b"),
+            (multiply, Multiply, PairRequest, QuaternionResponse, Algebra, Light, Fixed, "Hamilton product a·b"),
+            (conjugate, Conjugate, QuaternionRequest, QuaternionResponse, Algebra, Light, Fixed, "Conjugate q*"),
+            (norm, Norm, QuaternionRequest, NormResponse, Algebra, Light, Fixed, "Norm |q|"),
+            (normalize, Normalize, QuaternionRequest, QuaternionResponse, Algebra, Light, Fixed, "Unit quaternion q/|q| (sign kept)"),
+            (inverse, Inverse, QuaternionRequest, QuaternionResponse, Algebra, Light, Fixed, "Inverse q*/|q|²"),
+            (divide_left, DivideLeft, PairRequest, QuaternionResponse, Algebra, Light, Fixed, "Left division a⁻¹·b"),
+            (divide_right, DivideRight, PairRequest, QuaternionResponse, Algebra, Light, Fixed, "Right division a·b⁻¹"),
+            (dot, Dot, PairRequest, DotResponse, Algebra, Light, Fixed, "4-D dot product a·b"),
+            (exp, Exp, QuaternionRequest, QuaternionResponse, Algebra, Light, Fixed, "Quaternion exponential"),
+            (log, Log, QuaternionRequest, QuaternionResponse, Algebra, Light, Fixed, "Principal quaternion logarithm"),
+            (power, Power, PowerRequest, QuaternionResponse, Algebra, Light, Fixed, "Power exp(t·log(q/|q|))"),
+            (rotate_vector, RotateVector, RotateVectorRequest, VectorResponse, Rotation, Light, Fixed, "Rotate a vector: R(q) v"),
+            (relative, Relative, PairRequest, QuaternionResponse, Rotation, Light, Fixed, "Relative rotation â⁻¹·b̂"),
+            (angular_distance, AngularDistance, AngularDistanceRequest, AngleResponse, Rotation, Light, Fixed, "Angle between two rotations"),
+            (slerp, Slerp, SlerpRequest, QuaternionResponse, Rotation, Light, Fixed, "Spherical linear interpolation"),
+            (mean, Mean, MeanRequest, MeanResponse, Rotation, Heavy, Fixed, "Weighted mean rotation (Markley 2007)"),
+            (align_vectors, AlignVectors, AlignVectorsRequest, AlignVectorsResponse, Rotation, Heavy, Fixed, "Rotation best aligning b to a (Wahba)"),
+            (random, Random, RandomRequest, QuaternionsResponse, Rotation, Heavy, Items, "Uniform random rotations from a seed"),
+            (from_axis_angle, FromAxisAngle, FromAxisAngleRequest, QuaternionResponse, Conversion, Light, Fixed, "Axis-angle to quaternion"),
+            (to_axis_angle, ToAxisAngle, QuaternionDegreesRequest, AxisAngleResponse, Conversion, Light, Fixed, "Quaternion to axis-angle"),
+            (from_rotation_vector, FromRotationVector, FromRotationVectorRequest, QuaternionResponse, Conversion, Light, Fixed, "Rotation vector to quaternion"),
+            (to_rotation_vector, ToRotationVector, QuaternionDegreesRequest, RotationVectorResponse, Conversion, Light, Fixed, "Quaternion to rotation vector"),
+            (from_matrix, FromMatrix, FromMatrixRequest, QuaternionResponse, Conversion, Light, Fixed, "Rotation matrix to quaternion (Shepperd)"),
+            (to_matrix, ToMatrix, QuaternionRequest, MatrixResponse, Conversion, Light, Fixed, "Quaternion to rotation matrix"),
+            (from_euler, FromEuler, FromEulerRequest, QuaternionResponse, Conversion, Light, Fixed, "Euler angles to quaternion"),
+            (to_euler, ToEuler, ToEulerRequest, EulerResponse, Conversion, Light, Fixed, "Quaternion to Euler angles"),
+            (from_mrp, FromMrp, FromMrpRequest, QuaternionResponse, Conversion, Light, Fixed, "Modified Rodrigues parameters to quaternion"),
+            (to_mrp, ToMrp, QuaternionRequest, MrpResponse, Conversion, Light, Fixed, "Quaternion to modified Rodrigues parameters"),
+            (convert, Convert, ConvertRequest, ConvertResponse, Batch, Light, Items, "Convert many rotations between any two representations"),
+            (rotate_vectors, RotateVectors, RotateVectorsRequest, RotateVectorsResponse, Batch, Light, Items, "Rotate many vectors (N by N, or all by one)"),
+            (compose, Compose, ComposeRequest, ComposeResponse, Batch, Light, Items, "Many Hamilton products aᵢ·bᵢ at once"),
         }
     };
 }
 
-macro_rules! op_table {
-    ($(($name:ident, $pascal:ident, $req:ident, $resp:ident, $family:ident, $summary:literal)),* $(,)?) => {
+macro_rules! expand_table {
+    ($(($name:ident, $pascal:ident, $req:ident, $resp:ident, $family:ident, $work:ident, $output:ident, $summary:literal)),* $(,)?) => {
+        /// One type per operation, named as its RPC: `op::Multiply` is `multiply`.
+        pub mod op {
+            $(
+                #[doc = $summary]
+                #[derive(Debug, Clone, Copy)]
+                pub struct $pascal;
+            )*
+        }
+
+        paste::paste! {
+            $(
+                impl Operation for op::$pascal {
+                    const INFO: OpInfo = OpInfo {
+                        name: stringify!($name),
+                        pascal: stringify!($pascal),
+                        family: Family::$family,
+                        work: Work::$work,
+                        output: Output::$output,
+                        summary: $summary,
+                        http_path: concat!("/v1/", stringify!($name)),
+                        grpc_path: concat!("/versor.v1.VersorService/", stringify!($pascal)),
+                    };
+                    type Request = $req;
+                    type Response = $resp;
+                    type PbRequest = crate::grpc::pb::[<$pascal Request>];
+                    type PbResponse = crate::grpc::pb::[<$pascal Response>];
+
+                    fn run(req: $req, limits: &Limits) -> Result<$resp> {
+                        $name(req, limits)
+                    }
+                }
+            )*
+        }
+
         /// Every operation, in the contract's order.
-        pub const OPS: &[OpInfo] = &[
-            $(OpInfo {
-                name: stringify!($name),
-                pascal: stringify!($pascal),
-                family: Family::$family,
-                summary: $summary,
-            }),*
-        ];
+        pub const OPS: &[OpInfo] = &[$(<op::$pascal as Operation>::INFO),*];
+
+        /// Calls `v.visit::<O>()` for every operation, in the contract's order.
+        pub fn each_op(v: &mut impl EachOp) {
+            $(v.visit::<op::$pascal>();)*
+        }
+
+        /// Calls `v.visit::<O>()` for the operation named `name`; `None` when there is none.
+        pub fn with_op<V: WithOp>(name: &str, v: V) -> Option<V::Output> {
+            match name {
+                $(stringify!($name) => Some(v.visit::<op::$pascal>()),)*
+                _ => None,
+            }
+        }
     };
 }
-for_each_op!(op_table);
+op_table!(expand_table);
+// The gRPC door expands the table once more, for the method names of tonic's service trait.
+pub(crate) use op_table;
 
 /// Looks an operation up by its canonical name.
 #[must_use]
