@@ -11,7 +11,7 @@
 #      to 512 MiB (the default 64 MiB is below the ~170 MB body of 1e6 matrices);
 #   4. gRPC end to end: the same 1e6 matrices through versor.v1.VersorService/Convert (one
 #      unary message of 72 MB, packed doubles) and through ConvertStream (chunks of 50,000), by
-#      examples/grpc_load.rs against the same server (bench/grpc.sh has the Multiply RPC rate).
+#      bench/servers/src/bin/grpc_load.rs against the same server (bench/grpc.sh has the Multiply RPC rate).
 # then prints the tables with the ratios (bench/report.py).
 #
 #   bench/compare.sh            SAMPLES=15 by default (divan samples per benchmark)
@@ -27,7 +27,8 @@ E2E_N=${E2E_N:-1000000}
 if [ ! -x "$PY" ]; then
     python3 -m venv .venv && .venv/bin/pip install -q -r vectors/gen/requirements.txt
 fi
-cargo build -q --release --bin versor --example grpc_load
+cargo build -q --release --bin versor
+cargo build -q --release -p versor-bench --bin grpc_load
 cargo bench -q --bench batch --no-run
 cargo bench -q --bench ratio --no-run
 # The peers crate has its own lockfile; its own target dir keeps it from rebuilding ours.
@@ -61,7 +62,7 @@ for _ in $(seq 50); do
 done
 (unset OPENBLAS_CORETYPE OPENBLAS_L2_SIZE; "$PY" bench/http_e2e.py "http://127.0.0.1:$PORT" "$E2E_N" > "$OUT/e2e.txt")
 for mode in convert stream; do
-    "$CARGO_TARGET_DIR/release/examples/grpc_load" "$mode" "http://127.0.0.1:$GRPC_PORT" \
+    "$CARGO_TARGET_DIR/release/grpc_load" "$mode" "http://127.0.0.1:$GRPC_PORT" \
         --n "$E2E_N" >> "$OUT/e2e.txt"
 done
 kill $SERVER

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # gRPC throughput and tail latency of versor beside a minimal tonic server that returns the same
-# MultiplyResponse without computing (examples/grpc_baseline.rs, same proto), measured in the
-# same run by examples/grpc_load.rs (a tonic client: 64 unary calls always in flight over 4
+# MultiplyResponse without computing (bench/servers/src/bin/grpc_baseline.rs, same proto), measured in the
+# same run by bench/servers/src/bin/grpc_load.rs (a tonic client: 64 unary calls always in flight over 4
 # HTTP/2 connections on loopback). Prints RPCs/s, p50 and p99 latency and the versor / baseline
 # ratios; then rotations/s for 1e6 matrices → quaternions through the unary Convert and through
 # ConvertStream (chunks of 50,000).
@@ -16,7 +16,8 @@ cd "$(dirname "$0")/.."
 secs=${1:-10}
 N=${N:-1000000}
 ROUNDS=${ROUNDS:-3}
-cargo build --release --quiet --bin versor --example grpc_load --example grpc_baseline
+cargo build --release --quiet --bin versor
+cargo build --release --quiet -p versor-bench --bin grpc_load --bin grpc_baseline
 target=${CARGO_TARGET_DIR:-target}/release
 busy=$(pgrep -c rustc || true)
 if [ "${busy:-0}" -gt 0 ]; then
@@ -27,11 +28,11 @@ echo "# machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores shared 
 "$target/versor" serve --http-addr 127.0.0.1:18082 --grpc-addr 127.0.0.1:18083 \
     --max-body-bytes 536870912 --request-timeout-secs 120 >/dev/null 2>&1 &
 v=$!
-"$target/examples/grpc_baseline" 127.0.0.1:18091 >/dev/null 2>&1 &
+"$target/grpc_baseline" 127.0.0.1:18091 >/dev/null 2>&1 &
 b=$!
 trap 'kill $v $b 2>/dev/null || true' EXIT
 sleep 1
-load="$target/examples/grpc_load"
+load="$target/grpc_load"
 
 # Rounds alternate versor and baseline, so that a burst of other load on the machine hits both;
 # the ratio is of the totals over the rounds (p99: of the worst round of each).

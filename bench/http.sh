@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # HTTP throughput and tail latency of versor beside a minimal axum handler that returns the same
-# JSON (examples/http_baseline.rs), measured in the same run with wrk at 64 connections on
+# JSON (bench/servers/src/bin/http_baseline.rs), measured in the same run with wrk at 64 connections on
 # loopback. Prints requests/s, p99 latency, and the versor / baseline ratios.
 #
 #   bash bench/http.sh [seconds per run, default 10]
@@ -11,11 +11,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-10}
 command -v wrk >/dev/null || { echo "bench/http.sh needs wrk (apt-get install wrk)" >&2; exit 2; }
-cargo build --release --quiet --bin versor --example http_baseline
+cargo build --release --quiet --bin versor && cargo build --release --quiet -p versor-bench --bin http_baseline
 target=${CARGO_TARGET_DIR:-target}/release
 "$target/versor" serve --http-addr 127.0.0.1:18081 >/dev/null 2>&1 &
 v=$!
-"$target/examples/http_baseline" 127.0.0.1:18090 >/dev/null 2>&1 &
+"$target/http_baseline" 127.0.0.1:18090 >/dev/null 2>&1 &
 b=$!
 trap 'kill $v $b 2>/dev/null || true' EXIT
 sleep 1

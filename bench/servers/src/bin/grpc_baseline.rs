@@ -4,7 +4,7 @@
 //! or computing anything. It decodes the request like any tonic handler must. versor's RPCs/s
 //! divided by this one's is the cost of everything versor does beyond tonic itself.
 //!
-//!     cargo run --release --example grpc_baseline -- 127.0.0.1:18091
+//!     cargo run --release -p versor-bench --bin grpc_baseline -- 127.0.0.1:18091
 
 use std::convert::Infallible;
 use std::task::{Context, Poll};

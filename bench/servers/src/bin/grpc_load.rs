@@ -11,7 +11,7 @@
 //! `convert` and `stream` print `e2e <name> <N> <rotations/s>`, the line bench/report.py reads.
 //! No timing is asserted anywhere; the client shares the machine's cores with the server.
 //!
-//!     cargo run --release --example grpc_load -- multiply http://127.0.0.1:50051 --secs 10
+//!     cargo run --release -p versor-bench --bin grpc_load -- multiply http://127.0.0.1:50051 --secs 10
 
 use std::time::{Duration, Instant};
 
