@@ -1,12 +1,10 @@
 //! Everything every request goes through before routing, in one tower layer with one future:
 //! the request id, load shedding, the time limit and the per-request log span.
 //!
-//! It replaces a stack of six wrappers (a request-id layer, tower-http's `TraceLayer`,
-//! `HandleErrorLayer`, `LoadShed`, `GlobalConcurrencyLimit`, `Timeout`), each applied to every
-//! route by `Router::layer`, so each moved the nested futures again and boxed and cloned its
-//! service per request, and the trace layer wrapped the response body too. Replacing them took
-//! a `multiply` request from 35,000 to 29,100 instructions (callgrind), against 21,900 for a
-//! bare axum handler. What they did is kept:
+//! One layer rather than a stack of tower wrappers (request id, trace, error handling, load
+//! shedding, concurrency limit, timeout), each of which would move the nested futures again
+//! and box and clone its service per request (the measurements are in docs/performance.md).
+//! What it does:
 //!
 //! - `x-request-id`: kept when the client sends one, otherwise a process-wide counter; echoed on
 //!   the response and recorded in the request's span.

@@ -115,7 +115,7 @@ fn is_json(request: &Request) -> bool {
 
 /// The whole request body; past `limit` bytes, 413 `batch_too_large`. A body that arrives in
 /// one piece, as a small request's does, is passed on as it came: `axum::body::to_bytes` would
-/// queue the frame and copy it out again, about 700 instructions of a small request.
+/// queue the frame and copy it out again, a measurable share of a small request.
 async fn read_body(mut body: Body, limit: usize) -> std::result::Result<Bytes, Problem> {
     let mut first: Option<Bytes> = None;
     let mut more = Vec::new();

@@ -2,9 +2,8 @@
 //! matrix, and the `{"quaternion": Q}` answer.
 //!
 //! Through serde, with `deny_unknown_fields`, a quaternion object and the proto3-string number
-//! visitor, parsing `{"a": Q, "b": Q}` cost about 4,600 instructions and writing the answer
-//! 1,700, two thirds of the handler (callgrind); this path takes 3,000 and 1,000. It only ever
-//! answers for a body it fully understands — plain keys in any order, each once, no others,
+//! visitor, reading and writing these small bodies is most of a small request's cost (the
+//! instruction counts are in docs/performance.md). This path only ever answers for a body it fully understands — plain keys in any order, each once, no others,
 //! JSON numbers (`true`/`false` for the options) — and gives up on anything else: escapes,
 //! `null`, strings (`"NaN"`), duplicates, unknown or missing fields, a number that overflows or
 //! underflows. Then the body goes through serde as before, so every error, and every odd but
