@@ -193,7 +193,6 @@ pub fn quaternion_to_euler(q: Quaternion, seq: EulerSequence) -> crate::error::R
 /// below 1e-154 would a square lose relative precision, in an angle below 1e-150.
 #[inline(always)]
 pub(crate) fn euler_angles<L: Lane>(q: [L; 4], seq: EulerSequence) -> ([L; 3], L::Mask) {
-    let s = L::splat;
     let [w, x, y, z] = q;
     let extrinsic = !seq.intrinsic;
     // Work in extrinsic order: intrinsic ABC is extrinsic cba with the angles reversed.
@@ -203,34 +202,34 @@ pub(crate) fn euler_angles<L: Lane>(q: [L; 4], seq: EulerSequence) -> ([L; 3], L
     // The parity of (i, j, k): cyclic or not.
     let odd = (j + 3 - i) % 3 != 1;
     let v = [x, y, z];
-    let vk = v[k].neg_where(L::splat_mask(odd));
+    let vk = v[k].neg_where(w.splat_mask(odd));
     let (a, b, c, d) = if proper {
         (w, v[i], v[j], vk)
     } else {
         (w.sub(v[j]), v[i].add(vk), v[j].add(w), vk.sub(v[i]))
     };
-    let mut middle = s(2.0).mul(atan2_sqrt(c.mul(c).add(d.mul(d)), a.mul(a).add(b.mul(b))));
-    let zero = s(0.0);
+    let mut middle = w.splat(2.0).mul(atan2_sqrt(c.mul(c).add(d.mul(d)), a.mul(a).add(b.mul(b))));
+    let zero = w.splat(0.0);
     let ab_undefined = L::and(a.eq(zero), b.eq(zero)); // middle angle exactly π (before the shift)
     let cd_undefined = L::and(c.eq(zero), d.eq(zero)); // middle angle exactly 0
     let half_sum = L::select(ab_undefined, zero, atan2(b, a));
     let half_diff = L::select(cd_undefined, zero, atan2(d, c));
     // At an exact singularity only one combination of the outer angles is defined: choose
     // the undefined half angle so that the third angle (in sequence order) is 0.
-    let flip = L::splat_mask(extrinsic);
+    let flip = w.splat_mask(extrinsic);
     let half_diff = L::select(cd_undefined, half_sum.neg_where(flip), half_diff);
     let half_sum = L::select(ab_undefined, half_diff.neg_where(flip), half_sum);
     let about_i = half_sum.sub(half_diff);
     let mut about_k = half_sum.add(half_diff);
     if !proper {
-        about_k = about_k.neg_where(L::splat_mask(odd));
-        middle = middle.sub(s(FRAC_PI_2));
+        about_k = about_k.neg_where(w.splat_mask(odd));
+        middle = middle.sub(w.splat(FRAC_PI_2));
     }
-    let t = s(GIMBAL_THRESHOLD);
+    let t = w.splat(GIMBAL_THRESHOLD);
     let gimbal_lock = if proper {
-        L::or(middle.le(t), middle.ge(s(PI).sub(t)))
+        L::or(middle.le(t), middle.ge(w.splat(PI).sub(t)))
     } else {
-        middle.abs().ge(s(FRAC_PI_2).sub(t))
+        middle.abs().ge(w.splat(FRAC_PI_2).sub(t))
     };
     let (first, last) = if extrinsic { (about_i, about_k) } else { (about_k, about_i) };
     ([wrap(first), middle.add(zero), wrap(last)], gimbal_lock)
@@ -239,9 +238,9 @@ pub(crate) fn euler_angles<L: Lane>(q: [L; 4], seq: EulerSequence) -> ([L; 3], L
 /// Into [−π, π] (the input is within [−2π, 2π]). +0 for −0, so that outputs are unique.
 #[inline(always)]
 fn wrap<L: Lane>(x: L) -> L {
-    let s = L::splat;
-    let y = L::select(x.gt(s(PI)), x.sub(s(TAU)), L::select(x.lt(s(-PI)), x.add(s(TAU)), x));
-    y.add(s(0.0))
+    let (pi, tau) = (x.splat(PI), x.splat(TAU));
+    let y = L::select(x.gt(pi), x.sub(tau), L::select(x.lt(x.splat(-PI)), x.add(tau), x));
+    y.add(x.splat(0.0))
 }
 
 /// [cos(θ/2), sin(θ/2)·e_axis].

@@ -1,19 +1,37 @@
 //! Arithmetic written once for one number or for a vector of them.
 //!
-//! A function generic over [`Lane`] is compiled for `f64` (the single operations) and for
-//! four AVX2 or eight AVX-512 lanes (the batch engine). Both instantiations perform the same IEEE
-//! operations in the same order — no fused multiply-adds, no reassociation: Rust never
-//! contracts, and the intrinsics are separate instructions — and decide with selects rather
-//! than branches, so every lane of a batch gives the single operation's answer to the last bit
-//! by construction, not by keeping two copies of the code in step.
+//! A function generic over [`Lane`] is compiled for `f64` (the single operations, and the
+//! portable batch path) and for four AVX2 or eight AVX-512 lanes (the batch engine's
+//! `batch::x86`). Both instantiations perform the same IEEE operations in the same order — no
+//! fused multiply-adds, no reassociation: Rust never contracts, and the intrinsics are
+//! separate instructions — and decide with selects rather than branches, so every lane of a
+//! batch gives the single operation's answer to the last bit by construction, not by keeping
+//! two copies of the code in step.
+//!
+//! The SIMD lane types live beside their instruction set (`batch/x86/avx2.rs`,
+//! `batch/x86/avx512.rs`). Their safe methods are sound because no value of them exists
+//! without proof that the CPU has the instructions: [`Lane::load`] takes a [`Lane::Token`]
+//! that only the CPU detection creates, and every other constructor derives from an existing
+//! lane (`x.splat(c)`, not `L::splat(c)`).
 
 /// A number, or a vector of numbers computed in lockstep.
 pub(crate) trait Lane: Copy {
     /// One truth value per lane.
     type Mask: Copy;
-    fn splat(x: f64) -> Self;
+    /// The proof that the CPU runs this type's instructions (`()` for `f64`).
+    type Token: Copy;
+    /// Numbers per lane vector.
+    const LANES: usize;
+    /// `s[..LANES]`, one number per lane.
+    fn load(t: Self::Token, s: &[f64]) -> Self;
+    /// Into `s[..LANES]`.
+    fn store(self, s: &mut [f64]);
+    /// Bit l set where lane l of `m` is true.
+    fn mask_bits(m: Self::Mask) -> u32;
+    /// `x` in every lane (a vector of the same kind as `self`, whose value is unused).
+    fn splat(self, x: f64) -> Self;
     /// The same truth value in every lane.
-    fn splat_mask(b: bool) -> Self::Mask;
+    fn splat_mask(self, b: bool) -> Self::Mask;
     fn add(self, b: Self) -> Self;
     fn sub(self, b: Self) -> Self;
     fn mul(self, b: Self) -> Self;
@@ -39,18 +57,35 @@ pub(crate) trait Lane: Copy {
     /// `if m { a } else { b }`, per lane.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
     /// 2^-e with e = floor(log2 self) where `ok` (self normal and below 2^1023: exact, from
-    /// the exponent bits), 1 elsewhere.
+    /// the exponent bits, as [`crate::scale::pow2_neg_exponent`]), 1 elsewhere.
     fn pow2_neg_exponent(self, ok: Self::Mask) -> Self;
+    /// 2^e with e = floor(log2 self) where `ok` (self normal: its exponent bits alone), 1
+    /// elsewhere.
+    fn pow2_exponent(self, ok: Self::Mask) -> Self;
 }
 
 impl Lane for f64 {
     type Mask = bool;
+    type Token = ();
+    const LANES: usize = 1;
     #[inline(always)]
-    fn splat(x: f64) -> Self {
+    fn load((): (), s: &[f64]) -> Self {
+        s[0]
+    }
+    #[inline(always)]
+    fn store(self, s: &mut [f64]) {
+        s[0] = self;
+    }
+    #[inline(always)]
+    fn mask_bits(m: bool) -> u32 {
+        u32::from(m)
+    }
+    #[inline(always)]
+    fn splat(self, x: f64) -> Self {
         x
     }
     #[inline(always)]
-    fn splat_mask(b: bool) -> bool {
+    fn splat_mask(self, b: bool) -> bool {
         b
     }
     #[inline(always)]
@@ -131,252 +166,18 @@ impl Lane for f64 {
     }
     #[inline(always)]
     fn pow2_neg_exponent(self, ok: bool) -> Self {
-        let biased = (self.to_bits() >> 52) & 0x7ff;
-        if ok { f64::from_bits((2046 - biased) << 52) } else { 1.0 }
+        if ok { crate::scale::pow2_neg_exponent(self) } else { 1.0 }
     }
-}
-
-/// Four AVX2 lanes. The methods are only sound to call on a CPU with AVX2; they are
-/// `inline(always)` so that they compile into the caller, which is an
-/// `#[target_feature(enable = "avx2")]` function entered after `is_x86_feature_detected!`.
-#[cfg(target_arch = "x86_64")]
-mod avx2 {
-    use std::arch::x86_64::*;
-
-    use super::Lane;
-
-    // SAFETY (every block below): reached only from AVX2 code that checked the CPU (see above).
-    impl Lane for __m256d {
-        type Mask = __m256d;
-        #[inline(always)]
-        fn splat(x: f64) -> Self {
-            unsafe { _mm256_set1_pd(x) }
-        }
-        #[inline(always)]
-        fn splat_mask(b: bool) -> Self {
-            unsafe { _mm256_castsi256_pd(_mm256_set1_epi64x(-i64::from(b))) }
-        }
-        #[inline(always)]
-        fn add(self, b: Self) -> Self {
-            unsafe { _mm256_add_pd(self, b) }
-        }
-        #[inline(always)]
-        fn sub(self, b: Self) -> Self {
-            unsafe { _mm256_sub_pd(self, b) }
-        }
-        #[inline(always)]
-        fn mul(self, b: Self) -> Self {
-            unsafe { _mm256_mul_pd(self, b) }
-        }
-        #[inline(always)]
-        fn div(self, b: Self) -> Self {
-            unsafe { _mm256_div_pd(self, b) }
-        }
-        #[inline(always)]
-        fn sqrt(self) -> Self {
-            unsafe { _mm256_sqrt_pd(self) }
-        }
-        #[inline(always)]
-        fn abs(self) -> Self {
-            unsafe { _mm256_andnot_pd(_mm256_set1_pd(-0.0), self) }
-        }
-        // vminpd / vmaxpd return the second operand unless the first is strictly smaller /
-        // larger: `b < a ? b : a` is min(b, a) in that order.
-        #[inline(always)]
-        fn min(self, b: Self) -> Self {
-            unsafe { _mm256_min_pd(b, self) }
-        }
-        #[inline(always)]
-        fn max(self, b: Self) -> Self {
-            unsafe { _mm256_max_pd(b, self) }
-        }
-        #[inline(always)]
-        fn neg_where(self, m: Self) -> Self {
-            unsafe { _mm256_xor_pd(self, _mm256_and_pd(m, _mm256_set1_pd(-0.0))) }
-        }
-        #[inline(always)]
-        fn copysign(self, s: Self) -> Self {
-            unsafe {
-                let sign = _mm256_set1_pd(-0.0);
-                _mm256_or_pd(_mm256_andnot_pd(sign, self), _mm256_and_pd(sign, s))
-            }
-        }
-        #[inline(always)]
-        fn sign_bit(self) -> Self {
-            // Arithmetic shift of the sign bit across the lane: all ones where it is set.
-            unsafe {
-                let bits = _mm256_castpd_si256(self);
-                _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_setzero_si256(), bits))
-            }
-        }
-        #[inline(always)]
-        fn lt(self, b: Self) -> Self {
-            unsafe { _mm256_cmp_pd::<_CMP_LT_OQ>(self, b) }
-        }
-        #[inline(always)]
-        fn le(self, b: Self) -> Self {
-            unsafe { _mm256_cmp_pd::<_CMP_LE_OQ>(self, b) }
-        }
-        #[inline(always)]
-        fn gt(self, b: Self) -> Self {
-            unsafe { _mm256_cmp_pd::<_CMP_GT_OQ>(self, b) }
-        }
-        #[inline(always)]
-        fn ge(self, b: Self) -> Self {
-            unsafe { _mm256_cmp_pd::<_CMP_GE_OQ>(self, b) }
-        }
-        #[inline(always)]
-        fn eq(self, b: Self) -> Self {
-            unsafe { _mm256_cmp_pd::<_CMP_EQ_OQ>(self, b) }
-        }
-        #[inline(always)]
-        fn and(a: Self, b: Self) -> Self {
-            unsafe { _mm256_and_pd(a, b) }
-        }
-        #[inline(always)]
-        fn or(a: Self, b: Self) -> Self {
-            unsafe { _mm256_or_pd(a, b) }
-        }
-        #[inline(always)]
-        fn select(m: Self, a: Self, b: Self) -> Self {
-            unsafe { _mm256_blendv_pd(b, a, m) }
-        }
-        #[inline(always)]
-        fn pow2_neg_exponent(self, ok: Self) -> Self {
-            unsafe {
-                let biased = _mm256_and_si256(
-                    _mm256_srli_epi64::<52>(_mm256_castpd_si256(self)),
-                    _mm256_set1_epi64x(0x7ff),
-                );
-                // (-e + 1023) << 52 with e = biased - 1023.
-                let bits =
-                    _mm256_slli_epi64::<52>(_mm256_sub_epi64(_mm256_set1_epi64x(2046), biased));
-                _mm256_blendv_pd(_mm256_set1_pd(1.0), _mm256_castsi256_pd(bits), ok)
-            }
-        }
+    #[inline(always)]
+    fn pow2_exponent(self, ok: bool) -> Self {
+        if ok { crate::scale::pow2_exponent(self) } else { 1.0 }
     }
 }
 
 /// The lanes that are finite (|x| < ∞; false for NaN).
 #[inline(always)]
 pub(crate) fn finite<L: Lane>(x: L) -> L::Mask {
-    x.abs().lt(L::splat(f64::INFINITY))
-}
-
-/// Eight AVX-512 lanes (F and DQ), with mask registers: a select is one instruction here,
-/// where AVX2's blend is three micro-ops. As for AVX2, only sound on a CPU that has them,
-/// inside a function compiled for them.
-#[cfg(target_arch = "x86_64")]
-mod avx512 {
-    use std::arch::x86_64::*;
-
-    use super::Lane;
-
-    // SAFETY (every block below): reached only from AVX-512 code that checked the CPU.
-    impl Lane for __m512d {
-        type Mask = __mmask8;
-        #[inline(always)]
-        fn splat(x: f64) -> Self {
-            unsafe { _mm512_set1_pd(x) }
-        }
-        #[inline(always)]
-        fn splat_mask(b: bool) -> __mmask8 {
-            if b { 0xff } else { 0 }
-        }
-        #[inline(always)]
-        fn add(self, b: Self) -> Self {
-            unsafe { _mm512_add_pd(self, b) }
-        }
-        #[inline(always)]
-        fn sub(self, b: Self) -> Self {
-            unsafe { _mm512_sub_pd(self, b) }
-        }
-        #[inline(always)]
-        fn mul(self, b: Self) -> Self {
-            unsafe { _mm512_mul_pd(self, b) }
-        }
-        #[inline(always)]
-        fn div(self, b: Self) -> Self {
-            unsafe { _mm512_div_pd(self, b) }
-        }
-        #[inline(always)]
-        fn sqrt(self) -> Self {
-            unsafe { _mm512_sqrt_pd(self) }
-        }
-        #[inline(always)]
-        fn abs(self) -> Self {
-            unsafe { _mm512_abs_pd(self) }
-        }
-        // As vminpd / vmaxpd on AVX2: the second operand unless the first is strictly
-        // smaller / larger.
-        #[inline(always)]
-        fn min(self, b: Self) -> Self {
-            unsafe { _mm512_min_pd(b, self) }
-        }
-        #[inline(always)]
-        fn max(self, b: Self) -> Self {
-            unsafe { _mm512_max_pd(b, self) }
-        }
-        #[inline(always)]
-        fn neg_where(self, m: __mmask8) -> Self {
-            unsafe { _mm512_mask_xor_pd(self, m, self, _mm512_set1_pd(-0.0)) }
-        }
-        #[inline(always)]
-        fn copysign(self, s: Self) -> Self {
-            unsafe {
-                let sign = _mm512_set1_pd(-0.0);
-                _mm512_or_pd(_mm512_andnot_pd(sign, self), _mm512_and_pd(sign, s))
-            }
-        }
-        #[inline(always)]
-        fn sign_bit(self) -> __mmask8 {
-            unsafe { _mm512_movepi64_mask(_mm512_castpd_si512(self)) }
-        }
-        #[inline(always)]
-        fn lt(self, b: Self) -> __mmask8 {
-            unsafe { _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self, b) }
-        }
-        #[inline(always)]
-        fn le(self, b: Self) -> __mmask8 {
-            unsafe { _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self, b) }
-        }
-        #[inline(always)]
-        fn gt(self, b: Self) -> __mmask8 {
-            unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self, b) }
-        }
-        #[inline(always)]
-        fn ge(self, b: Self) -> __mmask8 {
-            unsafe { _mm512_cmp_pd_mask::<_CMP_GE_OQ>(self, b) }
-        }
-        #[inline(always)]
-        fn eq(self, b: Self) -> __mmask8 {
-            unsafe { _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(self, b) }
-        }
-        #[inline(always)]
-        fn and(a: __mmask8, b: __mmask8) -> __mmask8 {
-            a & b
-        }
-        #[inline(always)]
-        fn or(a: __mmask8, b: __mmask8) -> __mmask8 {
-            a | b
-        }
-        #[inline(always)]
-        fn select(m: __mmask8, a: Self, b: Self) -> Self {
-            unsafe { _mm512_mask_blend_pd(m, b, a) }
-        }
-        #[inline(always)]
-        fn pow2_neg_exponent(self, ok: __mmask8) -> Self {
-            unsafe {
-                let biased = _mm512_and_si512(
-                    _mm512_srli_epi64::<52>(_mm512_castpd_si512(self)),
-                    _mm512_set1_epi64(0x7ff),
-                );
-                let bits =
-                    _mm512_slli_epi64::<52>(_mm512_sub_epi64(_mm512_set1_epi64(2046), biased));
-                _mm512_mask_blend_pd(ok, _mm512_set1_pd(1.0), _mm512_castsi512_pd(bits))
-            }
-        }
-    }
+    x.abs().lt(x.splat(f64::INFINITY))
 }
 
 /// Where the arctangent's reduction and tables come from.
@@ -447,22 +248,22 @@ pub(crate) fn atan2_sqrt<L: Lane>(p: L, q: L) -> L {
 /// in the left half-plane when `west` (π − atan; `None`: never): [0, π].
 #[inline(always)]
 fn atan_of_ratio<L: Lane>(num: L, den: L, swap: L::Mask, west: Option<L::Mask>) -> L {
-    let s = L::splat;
     // t = num/den in (11/16, 1]: atan t = π/4 + atan((t − 1)/(t + 1)); in (7/16, 11/16]:
     // atan t = atan(1/2) + atan((2t − 1)/(2 + t)); below, atan t itself. The numerators n − d
     // and 2n − d are exact there (Sterbenz), and |z| ≤ 7/16 in all three.
-    let far = num.gt(den.mul(s(11.0 / 16.0)));
-    let mid = num.gt(den.mul(s(7.0 / 16.0)));
-    let two = s(2.0);
+    let far = num.gt(den.mul(num.splat(11.0 / 16.0)));
+    let mid = num.gt(den.mul(num.splat(7.0 / 16.0)));
+    let two = num.splat(2.0);
     let zn = L::select(far, num.sub(den), L::select(mid, two.mul(num).sub(den), num));
-    let den0 = L::select(den.eq(s(0.0)), s(1.0), den); // atan2(±0, ±0): z = 0
+    let den0 = L::select(den.eq(num.splat(0.0)), num.splat(1.0), den); // atan2(±0, ±0): z = 0
     let zd = L::select(far, num.add(den), L::select(mid, two.mul(den).add(num), den0));
     // The angle is H + atan(z) with H from the table and z the reduced argument, negated past
     // the diagonal and again in the left half-plane: the constant absorbs every quadrant, so
     // its lo part is never lost to an intermediate rounding near π/2 or π.
     let z = zn.div(zd).neg_where(swap);
     let z = if let Some(w) = west { z.neg_where(w) } else { z };
-    let (hi, lo): (L, L) = (table(far, mid, swap, west, 0), table(far, mid, swap, west, 1));
+    let (hi, lo): (L, L) =
+        (table(num, far, mid, swap, west, 0), table(num, far, mid, swap, west, 1));
     let zz = z.mul(z);
     let w = zz.mul(zz);
     // Horner in w = z⁴ over the even and the odd coefficients, as fdlibm splits them.
@@ -476,27 +277,35 @@ fn atan_of_ratio<L: Lane>(num: L, den: L, swap: L::Mask, west: Option<L::Mask>) 
 /// quadrant. Plain functions rather than closures here and below: closures are not
 /// `inline(always)`, and an out-of-line call would leave the AVX2 intrinsics uninlined.
 #[inline(always)]
-fn table<L: Lane>(far: L::Mask, mid: L::Mask, swap: L::Mask, west: Option<L::Mask>, f: usize) -> L {
+fn table<L: Lane>(
+    v: L,
+    far: L::Mask,
+    mid: L::Mask,
+    swap: L::Mask,
+    west: Option<L::Mask>,
+    f: usize,
+) -> L {
     use atan_tables::*;
-    let near = L::select(swap, part(PI_2, f), side(west, (0.0, 0.0), PI, f));
+    let near = L::select(swap, part(v, PI_2, f), side(v, west, (0.0, 0.0), PI, f));
     let middle = L::select(
         swap,
-        side(west, ATAN_TWO, PI_MINUS_ATAN_TWO, f),
-        side(west, ATAN_HALF, PI_MINUS_ATAN_HALF, f),
+        side(v, west, ATAN_TWO, PI_MINUS_ATAN_TWO, f),
+        side(v, west, ATAN_HALF, PI_MINUS_ATAN_HALF, f),
     );
-    L::select(far, side(west, PI_4, THREE_PI_4, f), L::select(mid, middle, near))
+    L::select(far, side(v, west, PI_4, THREE_PI_4, f), L::select(mid, middle, near))
+}
+
+/// `c`'s hi or lo part in every lane (`v` only gives the kind of vector).
+#[inline(always)]
+fn part<L: Lane>(v: L, c: (f64, f64), f: usize) -> L {
+    v.splat(if f == 0 { c.0 } else { c.1 })
 }
 
 #[inline(always)]
-fn part<L: Lane>(c: (f64, f64), f: usize) -> L {
-    L::splat(if f == 0 { c.0 } else { c.1 })
-}
-
-#[inline(always)]
-fn side<L: Lane>(west: Option<L::Mask>, east: (f64, f64), w: (f64, f64), f: usize) -> L {
+fn side<L: Lane>(v: L, west: Option<L::Mask>, east: (f64, f64), w: (f64, f64), f: usize) -> L {
     match west {
-        Some(m) => L::select(m, part(w, f), part(east, f)),
-        None => part(east, f),
+        Some(m) => L::select(m, part(v, w, f), part(v, east, f)),
+        None => part(v, east, f),
     }
 }
 
@@ -505,10 +314,10 @@ fn side<L: Lane>(west: Option<L::Mask>, east: (f64, f64), w: (f64, f64), f: usiz
 fn horner<L: Lane>(w: L, first: usize) -> L {
     use atan_tables::AT;
     let mut k = first + (AT.len() - 1 - first) / 2 * 2;
-    let mut acc = L::splat(AT[k]);
+    let mut acc = w.splat(AT[k]);
     while k >= first + 2 {
         k -= 2;
-        acc = L::splat(AT[k]).add(w.mul(acc));
+        acc = w.splat(AT[k]).add(w.mul(acc));
     }
     acc
 }

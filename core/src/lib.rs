@@ -38,6 +38,7 @@
 //!   each item bit-identical to the single operation.
 //! - `lanes` (private): arithmetic written once for one number or a vector of SIMD lanes, so
 //!   that the batch kernels and the single operations share one definition.
+//! - `scale` (private): exact power-of-two scaling, the one definition every module uses.
 //! - `linalg` (private): the SVD and the symmetric eigendecomposition, on faer.
 
 pub mod batch;
@@ -49,6 +50,7 @@ pub mod matrix;
 pub mod quaternion;
 pub mod random;
 pub mod rotation;
+mod scale;
 pub mod stats;
 
 pub use error::{Error, ErrorCode, Result};

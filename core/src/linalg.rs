@@ -12,7 +12,9 @@ use faer::linalg::svd::{self, ComputeSvdVectors};
 use faer::{Mat, Par};
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::rotation::{Mat3, Vec3, pow2_scale};
+use crate::rotation::{Mat3, Vec3};
+#[cfg(test)]
+use crate::scale::scale_for;
 
 /// The SVD m = U diag(s) Vᵀ of a finite 3×3: U and V orthogonal (their determinants may be −1),
 /// singular values descending. Row-major in and out, like [`Mat3`].
@@ -87,21 +89,6 @@ pub(crate) fn sym_eig4(m: &[[f64; 4]; 4]) -> Result<([f64; 4], [[f64; 4]; 4])> {
         ));
     }
     Ok((vals, vecs))
-}
-
-/// A power of two to scale by before squaring: for a normal m > 0, 2^k with m·2^k in [1, 2)
-/// (as [`pow2_scale`]); for a subnormal m, 2^1000, which brings m·2^k into [2^-74, 2^-22], far
-/// from both underflow of its square and overflow; 1 for m = 0. Multiplying by it is exact
-/// unless the product underflows.
-#[must_use]
-pub(crate) fn scale_for(m: f64) -> f64 {
-    if m == 0.0 || !m.is_finite() {
-        1.0
-    } else if m < f64::MIN_POSITIVE {
-        f64::powi(2.0, 1000)
-    } else {
-        pow2_scale(m)
-    }
 }
 
 #[must_use]

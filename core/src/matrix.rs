@@ -5,9 +5,10 @@
 
 use crate::error::{Error, ErrorCode, Result};
 use crate::lanes::Lane;
-use crate::linalg::{det3, mul_abt, scale_for, svd3};
+use crate::linalg::{det3, mul_abt, svd3};
 use crate::quaternion::Quaternion;
 use crate::rotation::{Mat3, Rotation};
+use crate::scale::scale_for;
 
 /// How [`Rotation::from_matrix`] treats a matrix that is not exactly orthogonal.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,15 +33,8 @@ impl Rotation {
     /// [2(xz−wy), 2(yz+wx), 1−2(x²+y²)]], so that R v = q v q*.
     #[must_use]
     pub fn to_matrix(self) -> Mat3 {
-        let Quaternion { w, x, y, z } = self.quaternion();
-        let (xx, yy, zz) = (x * x, y * y, z * z);
-        let (xy, xz, yz) = (x * y, x * z, y * z);
-        let (wx, wy, wz) = (w * x, w * y, w * z);
-        [
-            [1.0 - 2.0 * (yy + zz), 2.0 * (xy - wz), 2.0 * (xz + wy)],
-            [2.0 * (xy + wz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - wx)],
-            [2.0 * (xz - wy), 2.0 * (yz + wx), 1.0 - 2.0 * (xx + yy)],
-        ]
+        let m = unit_matrix_lanes(self.quaternion().to_wxyz());
+        [[m[0], m[1], m[2]], [m[3], m[4], m[5]], [m[6], m[7], m[8]]]
     }
 
     /// The rotation of a 3×3 matrix, as a canonical quaternion.
@@ -102,6 +96,27 @@ impl Rotation {
     }
 }
 
+/// [`Rotation::to_matrix`] on lanes: the nine row-major entries of R(q) for a unit q.
+#[inline(always)]
+pub(crate) fn unit_matrix_lanes<L: Lane>(q: [L; 4]) -> [L; 9] {
+    let [w, x, y, z] = q;
+    let (one, two) = (w.splat(1.0), w.splat(2.0));
+    let (xx, yy, zz) = (x.mul(x), y.mul(y), z.mul(z));
+    let (xy, xz, yz) = (x.mul(y), x.mul(z), y.mul(z));
+    let (wx, wy, wz) = (w.mul(x), w.mul(y), w.mul(z));
+    [
+        one.sub(two.mul(yy.add(zz))),
+        two.mul(xy.sub(wz)),
+        two.mul(xz.add(wy)),
+        two.mul(xy.add(wz)),
+        one.sub(two.mul(xx.add(zz))),
+        two.mul(yz.sub(wx)),
+        two.mul(xz.sub(wy)),
+        two.mul(yz.add(wx)),
+        one.sub(two.mul(xx.add(yy))),
+    ]
+}
+
 /// R of a finite non-zero quaternion q of any length (the `to_matrix` operation, and the batch
 /// engine's quaternion → matrix): with s = 2/|q|²,
 /// R = [[1 − s(y²+z²), s(xy−wz), s(xz+wy)], [s(xy+wz), 1 − s(x²+z²), s(yz−wx)],
@@ -132,9 +147,9 @@ pub(crate) fn matrix_of_quaternion_lanes<L: Lane>(q: [L; 4]) -> ([L; 9], L::Mask
     let (ww, xx, yy, zz) = (w.mul(w), x.mul(x), y.mul(y), z.mul(z));
     let n2 = ww.add(xx).add(yy).add(zz);
     // A NaN |q|² fails both comparisons, an infinite one the second.
-    let ok = L::and(n2.ge(L::splat(N2_MIN)), n2.lt(L::splat(N2_END)));
-    let s = L::splat(2.0).div(n2);
-    let one = L::splat(1.0);
+    let ok = L::and(n2.ge(w.splat(N2_MIN)), n2.lt(w.splat(N2_END)));
+    let s = w.splat(2.0).div(n2);
+    let one = w.splat(1.0);
     let (xy, xz, yz) = (x.mul(y), x.mul(z), y.mul(z));
     let (wx, wy, wz) = (w.mul(x), w.mul(y), w.mul(z));
     let m = [
@@ -166,8 +181,7 @@ pub(crate) fn matrix_of_quaternion_lanes<L: Lane>(q: [L; 4]) -> ([L; 9], L::Mask
 /// be rounding noise).
 #[inline(always)]
 pub(crate) fn shepperd_lanes<L: Lane>(r: [L; 9], tol: f64) -> ([L; 4], L::Mask) {
-    let s = L::splat;
-    let (one, zero) = (s(1.0), s(0.0));
+    let (one, zero) = (r[0].splat(1.0), r[0].splat(0.0));
     let m = [[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]];
     // max|RᵀR − I| as one chain of maxima and a single comparison, off-diagonal entries first.
     // `x.max(y)` drops a NaN y, but no failure is lost: without a NaN among the inputs a
@@ -181,13 +195,37 @@ pub(crate) fn shepperd_lanes<L: Lane>(r: [L; 9], tol: f64) -> ([L; 4], L::Mask) 
         let g = m[0][a].mul(m[0][b]).add(m[1][a].mul(m[1][b])).add(m[2][a].mul(m[2][b]));
         err = if a == b { g.sub(one) } else { g }.abs().max(err);
     }
-    let mut ok = err.le(s(tol));
+    let mut ok = err.le(one.splat(tol));
     // Expanded along the first row, as `det3`.
     let minor_00 = m[1][1].mul(m[2][2]).sub(m[1][2].mul(m[2][1]));
     let minor_01 = m[1][0].mul(m[2][2]).sub(m[1][2].mul(m[2][0]));
     let minor_02 = m[1][0].mul(m[2][1]).sub(m[1][1].mul(m[2][0]));
     let det = m[0][0].mul(minor_00).sub(m[0][1].mul(minor_01)).add(m[0][2].mul(minor_02));
     ok = L::and(ok, det.gt(zero));
+    let [a, b, c, d] = shepperd_candidate(m);
+    // The scalar code's unscaled range; outside it (a tolerance > 1) the lane is left to it.
+    let mx = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
+    ok = L::and(ok, L::and(mx.ge(one.splat(UNSCALED_MIN)), mx.lt(one.splat(UNSCALED_END))));
+    let inv = one.div(a.mul(a).add(b.mul(b)).add(c.mul(c)).add(d.mul(d)).sqrt());
+    // The canonical sign is the unit quaternion's. Decided on the candidate instead (off the
+    // path through the square root and the division) it is the same wherever no component can
+    // round to zero on the way: inv > 1/32, so |x| ≥ 2^-1069 or x = 0 suffices (d decides
+    // only when a = b = c = 0, and is then the largest). Other lanes go to the scalar code.
+    let tiny = one.splat(f64::from_bits(1 << 5));
+    for x in [a, b, c] {
+        ok = L::and(ok, L::or(x.abs().ge(tiny), x.eq(zero)));
+    }
+    let inv = inv.neg_where(canonical_negates_lanes([a, b, c, d]));
+    ([a.mul(inv).add(zero), b.mul(inv).add(zero), c.mul(inv).add(zero), d.mul(inv).add(zero)], ok)
+}
+
+/// Shepperd's unnormalised candidate (see [`quaternion_from_matrix`]), on lanes: the four
+/// candidates share their sums and differences, and each output component is a select among
+/// them, so the comparisons tr ≥ r00, r11, r22 / r00 ≥ r11, r22 / r11 ≥ r22 decide exactly as
+/// an `if` chain would.
+#[inline(always)]
+fn shepperd_candidate<L: Lane>(m: [[L; 3]; 3]) -> [L; 4] {
+    let one = m[0][0].splat(1.0);
     let (r00, r11, r22) = (m[0][0], m[1][1], m[2][2]);
     let tr = r00.add(r11).add(r22);
     let d21 = m[2][1].sub(m[1][2]);
@@ -205,24 +243,11 @@ pub(crate) fn shepperd_lanes<L: Lane>(r: [L; 9], tol: f64) -> ([L; 4], L::Mask) 
     let t2 = one.sub(r00).add(r11).sub(r22);
     let t3 = one.sub(r00).sub(r11).add(r22);
     let cases = (c0, c1, c2);
-    let a = pick(cases, [t0, d21, d02, d10]);
-    let b = pick(cases, [d21, t1, s01, s02]);
-    let c = pick(cases, [d02, s01, t2, s12]);
-    let d = pick(cases, [d10, s02, s12, t3]);
-    // The scalar code's unscaled range; outside it (a tolerance > 1) the lane is left to it.
-    let mx = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
-    ok = L::and(ok, L::and(mx.ge(s(UNSCALED_MIN)), mx.lt(s(UNSCALED_END))));
-    let inv = one.div(a.mul(a).add(b.mul(b)).add(c.mul(c)).add(d.mul(d)).sqrt());
-    // The canonical sign is the unit quaternion's. Decided on the candidate instead (off the
-    // path through the square root and the division) it is the same wherever no component can
-    // round to zero on the way: inv > 1/32, so |x| ≥ 2^-1069 or x = 0 suffices (d decides
-    // only when a = b = c = 0, and is then the largest). Other lanes go to the scalar code.
-    let tiny = s(f64::from_bits(1 << 5));
-    for x in [a, b, c] {
-        ok = L::and(ok, L::or(x.abs().ge(tiny), x.eq(zero)));
-    }
-    let inv = inv.neg_where(canonical_negates_lanes([a, b, c, d]));
-    ([a.mul(inv).add(zero), b.mul(inv).add(zero), c.mul(inv).add(zero), d.mul(inv).add(zero)], ok)
+    let w = pick(cases, [t0, d21, d02, d10]);
+    let x = pick(cases, [d21, t1, s01, s02]);
+    let y = pick(cases, [d02, s01, t2, s12]);
+    let z = pick(cases, [d10, s02, s12, t3]);
+    [w, x, y, z]
 }
 
 /// The candidate of Shepperd's case: the first whose condition holds, the last otherwise.
@@ -231,26 +256,12 @@ fn pick<L: Lane>((c0, c1, c2): (L::Mask, L::Mask, L::Mask), v: [L; 4]) -> L {
     L::select(c0, v[0], L::select(c1, v[1], L::select(c2, v[2], v[3])))
 }
 
-/// `Quaternion::canonical` on lanes: negated when w < 0, or w = 0 and the first non-zero of
-/// x, y, z is negative; then + 0 turns −0 into +0.
-#[inline(always)]
-pub(crate) fn canonical_lanes<L: Lane>(q: [L; 4]) -> [L; 4] {
-    let [a, b, c, d] = q;
-    let (neg, z) = (canonical_negates_lanes(q), L::splat(0.0));
-    // (Not `q.map(…)`: closures are not `inline(always)`, and lane code must inline.)
-    [
-        a.neg_where(neg).add(z),
-        b.neg_where(neg).add(z),
-        c.neg_where(neg).add(z),
-        d.neg_where(neg).add(z),
-    ]
-}
-
-/// Whether [`canonical_lanes`] negates.
+/// Whether `Quaternion::canonical` negates, on lanes: w < 0, or w = 0 and the first non-zero
+/// of x, y, z is negative.
 #[inline(always)]
 fn canonical_negates_lanes<L: Lane>(q: [L; 4]) -> L::Mask {
     let [a, b, c, d] = q;
-    let z = L::splat(0.0);
+    let z = a.splat(0.0);
     L::or(
         a.lt(z),
         L::and(a.eq(z), L::or(b.lt(z), L::and(b.eq(z), L::or(c.lt(z), L::and(c.eq(z), d.lt(z)))))),
@@ -266,31 +277,8 @@ fn canonical_negates_lanes<L: Lane>(q: [L; 4]) -> L::Mask {
 /// The four numbers are then scaled as by [`Rotation::new`], normalised (by a reciprocal) and
 /// given the canonical sign.
 pub(crate) fn quaternion_from_matrix(r: &Mat3) -> Result<Rotation> {
-    let tr = r[0][0] + r[1][1] + r[2][2];
-    let q = if tr >= r[0][0] && tr >= r[1][1] && tr >= r[2][2] {
-        Quaternion::from_wxyz(1.0 + tr, r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1])
-    } else if r[0][0] >= r[1][1] && r[0][0] >= r[2][2] {
-        Quaternion::from_wxyz(
-            r[2][1] - r[1][2],
-            1.0 + r[0][0] - r[1][1] - r[2][2],
-            r[0][1] + r[1][0],
-            r[0][2] + r[2][0],
-        )
-    } else if r[1][1] >= r[2][2] {
-        Quaternion::from_wxyz(
-            r[0][2] - r[2][0],
-            r[0][1] + r[1][0],
-            1.0 - r[0][0] + r[1][1] - r[2][2],
-            r[1][2] + r[2][1],
-        )
-    } else {
-        Quaternion::from_wxyz(
-            r[1][0] - r[0][1],
-            r[0][2] + r[2][0],
-            r[1][2] + r[2][1],
-            1.0 - r[0][0] - r[1][1] + r[2][2],
-        )
-    };
+    let [w, x, y, z] = shepperd_candidate(*r);
+    let q = Quaternion::from_wxyz(w, x, y, z);
     // The candidate's largest component is 4 max(|w|, |x|, |y|, |z|)² of the rotation, in
     // about [1, 1 + 3√2] for every matrix a tolerance ≤ 1 accepts. In [1/2, 16) it is normalised as
     // it is: the sum of squares can neither overflow nor lose anything to underflow that would

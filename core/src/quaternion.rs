@@ -6,7 +6,9 @@
 //! finite → `overflow`), so no NaN or infinity ever leaves this module.
 
 use crate::error::{Error, ErrorCode, Result};
+use crate::lanes::{Lane, finite as finite_lanes};
 use crate::rotation::Rotation;
+use crate::scale::{exponent, ldexp};
 
 /// A quaternion with named components, so scalar-first / scalar-last order cannot be confused.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -298,37 +300,6 @@ impl Layout {
 // truly is not representable is refused.
 // ---------------------------------------------------------------------------------------------
 
-/// 2^e for e in the normal exponent range [-1022, 1023], built from its bits (exact).
-fn pow2(e: i32) -> f64 {
-    debug_assert!((-1022..=1023).contains(&e));
-    f64::from_bits(((e + 1023) as u64) << 52)
-}
-
-/// x · 2^e, in steps that each stay within the normal range of a power of two. The steps move
-/// monotonically from x to the result, so an intermediate can only underflow if the result does.
-#[must_use]
-pub(crate) fn ldexp(mut x: f64, mut e: i32) -> f64 {
-    while e > 1000 {
-        x *= pow2(1000);
-        e -= 1000;
-    }
-    while e < -1000 {
-        x *= pow2(-1000);
-        e += 1000;
-    }
-    x * pow2(e)
-}
-
-/// floor(log2 m) for a finite m > 0, subnormals included.
-fn exponent(m: f64) -> i32 {
-    debug_assert!(m.is_finite() && m > 0.0);
-    if m < f64::MIN_POSITIVE {
-        exponent(m * pow2(64)) - 64
-    } else {
-        ((m.to_bits() >> 52) & 0x7ff) as i32 - 1023
-    }
-}
-
 /// Splits the finite, non-zero values `c` into `p · 2^e` with max |p_i| in [1, 2). `None` when
 /// all are zero.
 #[must_use]
@@ -387,12 +358,49 @@ fn zero_quaternion(field: &str) -> Error {
 /// The Hamilton product without any checks (ij = k, so the cross product enters with +).
 #[must_use]
 pub(crate) fn hamilton(a: Quaternion, b: Quaternion) -> Quaternion {
-    Quaternion {
-        w: a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
-        x: a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-        y: a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-        z: a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
+    let [w, x, y, z] = hamilton_lanes(a.to_wxyz(), b.to_wxyz());
+    Quaternion { w, x, y, z }
+}
+
+/// [`hamilton`] on lanes (w, x, y, z).
+#[inline(always)]
+pub(crate) fn hamilton_lanes<L: Lane>(a: [L; 4], b: [L; 4]) -> [L; 4] {
+    let m = |i: usize, j: usize| a[i].mul(b[j]);
+    [
+        m(0, 0).sub(m(1, 1)).sub(m(2, 2)).sub(m(3, 3)),
+        m(0, 1).add(m(1, 0)).add(m(2, 3)).sub(m(3, 2)),
+        m(0, 2).sub(m(1, 3)).add(m(2, 0)).add(m(3, 1)),
+        m(0, 3).add(m(1, 2)).sub(m(2, 1)).add(m(3, 0)),
+    ]
+}
+
+/// [`Quaternion::mul`] on lanes: a = pa·2^ea, b = pb·2^eb, the product (pa·pb)·2^(ea+eb); the
+/// mask of the lanes this is exact for (both finite and non-zero with exponents in
+/// [-500, 500], so that every scaling is one multiplication, and a finite product).
+#[inline(always)]
+pub(crate) fn compose_lanes<L: Lane>(a: [L; 4], b: [L; 4]) -> ([L; 4], L::Mask) {
+    let z = a[0].splat(0.0);
+    let (lo, end) =
+        (z.splat(f64::from_bits((1023 - 500) << 52)), z.splat(f64::from_bits((1023 + 501) << 52)));
+    let mut ok = z.splat_mask(true);
+    let mut scaled = [a, b];
+    let mut up = z.splat(1.0);
+    for q in &mut scaled {
+        let m = z.max(q[0].abs()).max(q[1].abs()).max(q[2].abs()).max(q[3].abs());
+        for c in *q {
+            ok = L::and(ok, finite_lanes(c));
+        }
+        ok = L::and(ok, L::and(m.ge(lo), m.lt(end)));
+        let down = m.pow2_neg_exponent(ok);
+        up = up.mul(m.pow2_exponent(ok));
+        *q = [q[0].mul(down), q[1].mul(down), q[2].mul(down), q[3].mul(down)];
     }
+    let h = hamilton_lanes(scaled[0], scaled[1]);
+    let r = [h[0].mul(up), h[1].mul(up), h[2].mul(up), h[3].mul(up)];
+    for c in r {
+        ok = L::and(ok, finite_lanes(c));
+    }
+    (r, ok)
 }
 
 fn ldexp_q(q: Quaternion, e: i32) -> Quaternion {

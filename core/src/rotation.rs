@@ -2,7 +2,9 @@
 //! vectors, v' = q v q* = R v; R(a·b) = R(a) R(b)).
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::quaternion::{Quaternion, direction, hamilton, ldexp, norm_of, split};
+use crate::lanes::{Lane, finite};
+use crate::quaternion::{Quaternion, direction, hamilton, norm_of, split};
+use crate::scale::{P1001, P1023, PM1000, ldexp, pow2_scale};
 
 pub type Vec3 = [f64; 3];
 /// Row-major: `m[row][col]`.
@@ -22,14 +24,17 @@ impl Rotation {
     /// they have no direction worth trusting. The scaling by a power of two is exact, so
     /// 1e-150 and 1e150 normalise as accurately as 1.
     pub fn new(q: Quaternion) -> Result<Rotation> {
-        let p = Rotation::scaled(q)?;
-        let n = (p.w * p.w + p.x * p.x + p.y * p.y + p.z * p.z).sqrt();
-        Ok(Rotation { q: Quaternion::from_wxyz(p.w / n, p.x / n, p.y / n, p.z / n) })
+        let [w, x, y, z] = unit_lanes(Rotation::scaled(q)?.to_wxyz());
+        Ok(Rotation { q: Quaternion::from_wxyz(w, x, y, z) })
     }
 
     /// `new`'s checks, then q·2^-e with e = floor(log2 max|qᵢ|): exact, with the largest
     /// component in [1, 2). The rotation is this over its norm.
     pub(crate) fn scaled(q: Quaternion) -> Result<Quaternion> {
+        let ([w, x, y, z], ok) = scale_lanes(q.to_wxyz());
+        if ok {
+            return Ok(Quaternion::from_wxyz(w, x, y, z));
+        }
         if !q.is_finite() {
             return Err(Error::new(
                 ErrorCode::InvalidQuaternion,
@@ -58,15 +63,72 @@ impl Rotation {
     }
 }
 
-/// A power of two 2^k such that m·2^k lies in [1, 2): multiplying by it is exact, and squares of
-/// the scaled components can neither overflow nor underflow.
-#[must_use]
-pub(crate) fn pow2_scale(m: f64) -> f64 {
-    debug_assert!(m.is_finite() && m >= f64::MIN_POSITIVE);
-    let exp = ((m.to_bits() >> 52) & 0x7ff) as i32 - 1023;
-    // 2^-exp may itself be out of range for exp = -1022 ... 1023 only at the ends; split it.
-    let half = -exp / 2;
-    f64::powi(2.0, half) * f64::powi(2.0, -exp - half)
+/// [`Rotation::scaled`] on lanes: q·2^-e (exact), and the mask of the lanes it is exact for
+/// (finite, max|qᵢ| in [2^-1022, 2^1023)); the scalar code scales the others, or words their
+/// error.
+#[inline(always)]
+pub(crate) fn scale_lanes<L: Lane>(q: [L; 4]) -> ([L; 4], L::Mask) {
+    let [a, b, c, d] = q;
+    let fin = L::and(L::and(finite(a), finite(b)), L::and(finite(c), finite(d)));
+    let m = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
+    let ok = L::and(fin, L::and(m.ge(a.splat(f64::MIN_POSITIVE)), m.lt(a.splat(P1023))));
+    let s = m.pow2_neg_exponent(ok);
+    ([a.mul(s), b.mul(s), c.mul(s), d.mul(s)], ok)
+}
+
+/// p/|p| for a scaled p (largest component in [1, 2)): the last step of [`Rotation::new`].
+#[inline(always)]
+pub(crate) fn unit_lanes<L: Lane>(p: [L; 4]) -> [L; 4] {
+    let [a, b, c, d] = p;
+    let n = a.mul(a).add(b.mul(b)).add(c.mul(c)).add(d.mul(d)).sqrt();
+    [a.div(n), b.div(n), c.div(n), d.div(n)]
+}
+
+/// [`Rotation::new`] on lanes, with [`scale_lanes`]'s mask.
+#[inline(always)]
+pub(crate) fn normalize_lanes<L: Lane>(q: [L; 4]) -> ([L; 4], L::Mask) {
+    let (p, ok) = scale_lanes(q);
+    (unit_lanes(p), ok)
+}
+
+/// The rotation of a scaled vector p by the unit q: p + w·t + u × t with t = 2 u × p (u the
+/// vector part), as [`Rotation::rotate`] forms it.
+#[inline(always)]
+pub(crate) fn rotate_scaled_lanes<L: Lane>(q: [L; 4], p: [L; 3]) -> [L; 3] {
+    let [w, x, y, z] = q;
+    let u = [x, y, z];
+    let two = w.splat(2.0);
+    let t = [
+        two.mul(u[1].mul(p[2]).sub(u[2].mul(p[1]))),
+        two.mul(u[2].mul(p[0]).sub(u[0].mul(p[2]))),
+        two.mul(u[0].mul(p[1]).sub(u[1].mul(p[0]))),
+    ];
+    let ut = [
+        u[1].mul(t[2]).sub(u[2].mul(t[1])),
+        u[2].mul(t[0]).sub(u[0].mul(t[2])),
+        u[0].mul(t[1]).sub(u[1].mul(t[0])),
+    ];
+    [
+        p[0].add(w.mul(t[0])).add(ut[0]),
+        p[1].add(w.mul(t[1])).add(ut[1]),
+        p[2].add(w.mul(t[2])).add(ut[2]),
+    ]
+}
+
+/// [`Rotation::rotate`] on lanes, for unit q: v scaled by 2^-e (e = floor(log2 max|vᵢ|)),
+/// rotated, scaled back; the mask of the lanes this is exact for (v finite, max|vᵢ| in
+/// [2^-1000, 2^1001), where each scaling is one step, and a finite result).
+#[inline(always)]
+pub(crate) fn rotate_lanes<L: Lane>(q: [L; 4], v: [L; 3]) -> ([L; 3], L::Mask) {
+    let fin = L::and(L::and(finite(v[0]), finite(v[1])), finite(v[2]));
+    let m = v[0].splat(0.0).max(v[0].abs()).max(v[1].abs()).max(v[2].abs());
+    let mut ok = L::and(fin, L::and(m.ge(m.splat(PM1000)), m.lt(m.splat(P1001))));
+    let (down, up) = (m.pow2_neg_exponent(ok), m.pow2_exponent(ok));
+    let p = [v[0].mul(down), v[1].mul(down), v[2].mul(down)];
+    let [r0, r1, r2] = rotate_scaled_lanes(q, p);
+    let r = [r0.mul(up), r1.mul(up), r2.mul(up)];
+    ok = L::and(ok, L::and(L::and(finite(r[0]), finite(r[1])), finite(r[2])));
+    (r, ok)
 }
 
 fn non_finite(field: &str) -> Error {
@@ -75,10 +137,6 @@ fn non_finite(field: &str) -> Error {
 
 fn check_vec(v: Vec3, field: &str) -> Result<()> {
     if v.iter().all(|x| x.is_finite()) { Ok(()) } else { Err(non_finite(field)) }
-}
-
-fn cross(a: Vec3, b: Vec3) -> Vec3 {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
 
 /// The angle θ ∈ [0, π] of a unit quaternion as a rotation, with the sign of q already chosen
@@ -138,11 +196,7 @@ impl Rotation {
         let Some((p, e)) = split(v) else {
             return Ok(v);
         };
-        let q = self.q;
-        let u = q.vector();
-        let t = cross(u, p).map(|c| 2.0 * c);
-        let ut = cross(u, t);
-        let r = [0, 1, 2].map(|i| ldexp(p[i] + q.w * t[i] + ut[i], e));
+        let r = rotate_scaled_lanes(self.q.to_wxyz(), p).map(|c| ldexp(c, e));
         if r.iter().all(|x| x.is_finite()) {
             Ok(r)
         } else {

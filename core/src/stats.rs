@@ -3,10 +3,11 @@
 //! `Rotation.align_vectors`).
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::linalg::{det3, mul_abt, mul_vec, scale_for, svd3, sym_eig4};
+use crate::linalg::{det3, mul_abt, mul_vec, svd3, sym_eig4};
 use crate::matrix::quaternion_from_matrix;
 use crate::quaternion::Quaternion;
 use crate::rotation::{Mat3, Rotation, Vec3};
+use crate::scale::scale_for;
 
 /// Two eigenvalues (or singular-value sums) closer than this, relative to the largest, are
 /// treated as equal: the answer is then not determined by the data.

@@ -9,8 +9,10 @@
 //! interleaved output. Memory: the input, the output and O(CHUNK) per thread.
 //!
 //! On AVX2 CPUs the hot conversions (validated matrix ↔ quaternion, quaternion → quaternion,
-//! rotate vectors) skip the chunk buffers: [`avx2`] reads four interleaved items, transposes them
-//! in registers, computes with the same arithmetic and writes them back (docs/performance.md).
+//! to Euler angles, rotate vectors) skip the chunk buffers: `x86` reads four or eight
+//! interleaved items, transposes them in registers, computes with the same arithmetic and
+//! writes them back (docs/performance.md). Which code runs is a [`SimdLevel`], detected once;
+//! every level gives the same bits.
 //!
 //! Every item gives exactly the answer of the single operation (`from_X`, `to_Y`, or
 //! `to_Y(from_X(…))`; for a quaternion into Euler angles or a matrix, the `to_euler` and
@@ -22,12 +24,10 @@
 //! Batches of at least [`PAR_MIN_ITEMS`] items are split across the rayon pool; smaller ones run
 //! on the calling thread. The threshold was chosen by `benches/batch.rs` (docs/performance.md).
 
-#[cfg(target_arch = "x86_64")]
-mod avx2;
-#[cfg(target_arch = "x86_64")]
-mod avx512;
 mod item;
 mod kernels;
+#[cfg(target_arch = "x86_64")]
+mod x86;
 
 use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::{MatMut, MatRef};
@@ -35,6 +35,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, ErrorCode, Result};
 use crate::euler::EulerSequence;
+use crate::lanes::Lane;
 use crate::matrix::MatrixOptions;
 use crate::quaternion::{Layout, Quaternion};
 use crate::rotation::Rotation;
@@ -119,30 +120,37 @@ fn shape(field: &str, len: usize, width: usize) -> Result<usize> {
     .at(field))
 }
 
-/// Runs `$body` compiled for AVX2 when the CPU has it (the kernels are `inline(always)`, so
-/// they are vectorised 4 lanes wide there), else for the baseline target.
-macro_rules! multiversion {
-    (fn $name:ident($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty $body:block) => {
-        #[allow(clippy::too_many_arguments)]
-        fn $name($($arg: $ty),*) -> $ret {
-            #[inline(always)]
-            #[allow(clippy::too_many_arguments)]
-            fn imp($($arg: $ty),*) -> $ret $body
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx2")]
-                #[allow(clippy::too_many_arguments)]
-                fn avx2($($arg: $ty),*) -> $ret {
-                    imp($($arg),*)
-                }
-                if std::arch::is_x86_feature_detected!("avx2") {
-                    // SAFETY: the CPU has AVX2, checked just above.
-                    return unsafe { avx2($($arg),*) };
-                }
-            }
-            imp($($arg),*)
-        }
-    };
+/// The instruction set a batch runs on. Every level gives every item the single operation's
+/// bits; a level only changes the speed. [`SimdLevel::detected`] is what the batch functions
+/// use; the `_at` functions take a level, capped at the detected one, so that tests and
+/// benchmarks can run each (the portable code included, on any CPU).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum SimdLevel {
+    /// Plain f64 code for the baseline target (the only level off x86-64).
+    Portable,
+    /// Four lanes of AVX2.
+    Avx2,
+    /// Eight lanes of AVX-512 F and DQ where a conversion has them, AVX2 elsewhere.
+    Avx512,
+}
+
+impl SimdLevel {
+    pub const ALL: [SimdLevel; 3] = [SimdLevel::Portable, SimdLevel::Avx2, SimdLevel::Avx512];
+
+    /// The highest level this CPU runs (detected once).
+    #[must_use]
+    pub fn detected() -> SimdLevel {
+        #[cfg(target_arch = "x86_64")]
+        return x86::detected();
+        #[cfg(not(target_arch = "x86_64"))]
+        SimdLevel::Portable
+    }
+
+    /// Whether this CPU runs the level (else the `_at` functions run the detected one).
+    #[must_use]
+    pub fn is_available(self) -> bool {
+        self <= SimdLevel::detected()
+    }
 }
 
 /// Column slices of a SoA chunk (faer views over our own buffers, column-major, no padding).
@@ -236,8 +244,11 @@ pub(super) fn convert_items(
     Ok(())
 }
 
-multiversion! {
-fn convert_block(
+/// The chunked SoA path of `convert`, its kernels on lanes of `L`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn convert_block<L: Lane>(
+    t: L::Token,
     from: Representation,
     to: Representation,
     input: &[f64],
@@ -267,16 +278,19 @@ fn convert_block(
         // from_X: into unit quaternions, columns w, x, y, z.
         match from {
             Representation::Quaternion(layout) => {
-                load::<4>(inp, q.rb_mut(), quaternion_perm(layout));
-                let [w, x, y, z] = cols_mut::<4>(q.rb_mut());
-                kernels::normalize(w, x, y, z, slow);
+                let mut r = MatMut::from_column_major_slice_mut(&mut in_buf[..4 * n], n, 4);
+                load::<4>(inp, r.rb_mut(), quaternion_perm(layout));
+                let (r, q) = (cols::<4>(r.rb()), cols_mut::<4>(q.rb_mut()));
+                kernels::run::<L, _, 4, 4>(t, &kernels::Normalize, r, q, slow);
             }
             Representation::Matrix if !opts.matrix.orthonormalize => {
                 let mut m = MatMut::from_column_major_slice_mut(&mut in_buf[..9 * n], n, 9);
                 load::<9>(inp, m.rb_mut(), IDENTITY9);
-                kernels::matrix_to_quaternion(
+                let k = kernels::MatrixToQuaternion { tolerance: opts.matrix.tolerance };
+                kernels::run::<L, _, 9, 4>(
+                    t,
+                    &k,
                     cols::<9>(m.rb()),
-                    opts.matrix.tolerance,
                     cols_mut::<4>(q.rb_mut()),
                     slow,
                 );
@@ -299,7 +313,14 @@ fn convert_block(
             Representation::Quaternion(layout) => store::<4>(q.rb(), out, quaternion_perm(layout)),
             Representation::Matrix => {
                 let mut m = MatMut::from_column_major_slice_mut(&mut out_buf[..9 * n], n, 9);
-                kernels::quaternion_to_matrix(qc, cols_mut::<9>(m.rb_mut()));
+                let none = &mut [false; CHUNK][..n];
+                kernels::run::<L, _, 4, 9>(
+                    t,
+                    &kernels::UnitToMatrix,
+                    qc,
+                    cols_mut::<9>(m.rb_mut()),
+                    none,
+                );
                 store::<9>(m.rb(), out, IDENTITY9);
             }
             _ => {
@@ -312,7 +333,6 @@ fn convert_block(
         }
     }
     Ok(())
-}
 }
 
 /// Splits `n` items into pieces for the pool, or one piece below [`PAR_MIN_ITEMS`].
@@ -371,6 +391,35 @@ pub fn convert_into(
     opts: &ConvertOptions,
     parallel: bool,
 ) -> Result<Vec<usize>> {
+    convert_into_at(SimdLevel::detected(), from, to, data, out, opts, parallel)
+}
+
+/// As [`convert_into`], on `level` (capped at [`SimdLevel::detected`]).
+pub fn convert_into_at(
+    level: SimdLevel,
+    from: Representation,
+    to: Representation,
+    data: &[f64],
+    out: &mut [f64],
+    opts: &ConvertOptions,
+    parallel: bool,
+) -> Result<Vec<usize>> {
+    convert_with(level, None, from, to, data, out, opts, parallel)
+}
+
+/// [`convert_into_at`], with non-temporal stores forced on or off where a path has them
+/// (`None`: by the output's size, [`STREAM_MIN_BYTES`]).
+#[allow(clippy::too_many_arguments)]
+fn convert_with(
+    level: SimdLevel,
+    stream: Option<bool>,
+    from: Representation,
+    to: Representation,
+    data: &[f64],
+    out: &mut [f64],
+    opts: &ConvertOptions,
+    parallel: bool,
+) -> Result<Vec<usize>> {
     let n = shape("data", data.len(), from.width())?;
     assert_eq!(out.len(), n * to.width(), "output buffer of the wrong length");
     if !(opts.matrix.tolerance.is_finite() && opts.matrix.tolerance > 0.0) {
@@ -383,17 +432,23 @@ pub fn convert_into(
     let (wi, wo) = (from.width(), to.width());
     // Decided for the whole output: a piece of a large batch is as far beyond the caches.
     #[cfg(target_arch = "x86_64")]
-    let stream = out.len() * 8 >= STREAM_MIN_BYTES;
+    let stream = stream.unwrap_or(out.len() * 8 >= STREAM_MIN_BYTES);
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = stream;
     let pieces = run_pieces(n, parallel, out, wo, |o, base| {
         let m = o.len() / wo;
         let input = &data[base * wi..(base + m) * wi];
         let mut locks = Vec::new();
         #[cfg(target_arch = "x86_64")]
-        if avx2::has(from, to, opts) {
-            return avx2::convert(from, to, input, o, base, opts, &mut locks, stream)
-                .map(|()| locks);
+        if let (Some(t), wide) = x86::tokens(level) {
+            if x86::has(from, to, opts) {
+                x86::convert(t, wide, from, to, input, o, base, opts, &mut locks, stream)?;
+            } else {
+                x86::convert_block(t, from, to, input, o, base, opts, &mut locks)?;
+            }
+            return Ok(locks);
         }
-        convert_block(from, to, input, o, base, opts, &mut locks).map(|()| locks)
+        convert_block::<f64>((), from, to, input, o, base, opts, &mut locks).map(|()| locks)
     })?;
     Ok(pieces.concat())
 }
@@ -422,8 +477,11 @@ fn operand(data: &[f64], w: usize, count: usize, i: usize) -> &[f64] {
     &data[i * w..(i + 1) * w]
 }
 
-multiversion! {
-fn rotate_block(
+/// The chunked SoA path of `rotate_vectors`, its kernel on lanes of `L`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn rotate_block<L: Lane>(
+    t: L::Token,
     quaternions: &[f64],
     nq: usize,
     layout: Layout,
@@ -434,6 +492,7 @@ fn rotate_block(
 ) -> Result<()> {
     let mut q_buf = [0.0_f64; 4 * CHUNK];
     let mut v_buf = [0.0_f64; 3 * CHUNK];
+    let mut r_buf = [0.0_f64; 3 * CHUNK];
     let mut slow = [false; CHUNK];
     let perm = quaternion_perm(layout);
     for (k, out) in output.chunks_mut(CHUNK * 3).enumerate() {
@@ -450,7 +509,8 @@ fn rotate_block(
         match slice("q", nq) {
             Some(s) => load::<4>(s, q.rb_mut(), perm),
             None => {
-                let c = layout.read([quaternions[0], quaternions[1], quaternions[2], quaternions[3]]);
+                let c =
+                    layout.read([quaternions[0], quaternions[1], quaternions[2], quaternions[3]]);
                 for (col, x) in cols_mut::<4>(q.rb_mut()).into_iter().zip(c.to_wxyz()) {
                     col.fill(x);
                 }
@@ -464,12 +524,11 @@ fn rotate_block(
                 }
             }
         }
-        {
-            let [w, x, y, z] = cols_mut::<4>(q.rb_mut());
-            kernels::normalize(w, x, y, z, slow);
-        }
-        kernels::rotate(cols::<4>(q.rb()), cols_mut::<3>(v.rb_mut()), slow);
-        store::<3>(v.rb(), out, [0, 1, 2]);
+        let mut r = MatMut::from_column_major_slice_mut(&mut r_buf[..3 * n], n, 3);
+        let ([w, x, y, z], [v0, v1, v2]) = (cols::<4>(q.rb()), cols::<3>(v.rb()));
+        let input = [w, x, y, z, v0, v1, v2];
+        kernels::run::<L, _, 7, 3>(t, &kernels::Rotate, input, cols_mut::<3>(r.rb_mut()), slow);
+        store::<3>(r.rb(), out, [0, 1, 2]);
         for i in 0..n {
             if slow[i] {
                 let g = start + i;
@@ -482,7 +541,6 @@ fn rotate_block(
         }
     }
     Ok(())
-}
 }
 
 /// Rotates each vector (3 numbers) by its quaternion (4 numbers in `layout`, used as a
@@ -505,6 +563,18 @@ pub fn rotate_vectors_into(
     out: &mut [f64],
     parallel: bool,
 ) -> Result<()> {
+    rotate_vectors_into_at(SimdLevel::detected(), quaternions, layout, vectors, out, parallel)
+}
+
+/// As [`rotate_vectors_into`], on `level` (capped at [`SimdLevel::detected`]).
+pub fn rotate_vectors_into_at(
+    level: SimdLevel,
+    quaternions: &[f64],
+    layout: Layout,
+    vectors: &[f64],
+    out: &mut [f64],
+    parallel: bool,
+) -> Result<()> {
     let nq = shape("quaternions", quaternions.len(), 4)?;
     let nv = shape("vectors", vectors.len(), 3)?;
     let n = broadcast(nq, nv, ("quaternions", "vectors"))?;
@@ -512,16 +582,19 @@ pub fn rotate_vectors_into(
     // The pieces carry the output only; each block reads its operands by global index.
     run_pieces(n, parallel, out, 3, |o, base| {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            return avx2::rotate(quaternions, nq, layout, vectors, nv, o, base);
+        if let (Some(t), _) = x86::tokens(level) {
+            return x86::rotate(t, quaternions, nq, layout, vectors, nv, o, base);
         }
-        rotate_block(quaternions, nq, layout, vectors, nv, o, base)
+        rotate_block::<f64>((), quaternions, nq, layout, vectors, nv, o, base)
     })?;
     Ok(())
 }
 
-multiversion! {
-fn compose_block(
+/// The chunked SoA path of `compose`, its kernel on lanes of `L`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn compose_block<L: Lane>(
+    t: L::Token,
     a: &[f64],
     na: usize,
     b: &[f64],
@@ -532,6 +605,7 @@ fn compose_block(
 ) -> Result<()> {
     let mut a_buf = [0.0_f64; 4 * CHUNK];
     let mut b_buf = [0.0_f64; 4 * CHUNK];
+    let mut c_buf = [0.0_f64; 4 * CHUNK];
     let mut slow = [false; CHUNK];
     let perm = quaternion_perm(layout);
     for (k, out) in output.chunks_mut(CHUNK * 4).enumerate() {
@@ -551,8 +625,11 @@ fn compose_block(
                 load::<4>(&d[start * 4..(start + n) * 4], m, perm);
             }
         }
-        kernels::compose(cols_mut::<4>(qa.rb_mut()), cols::<4>(qb.rb()), slow);
-        store::<4>(qa.rb(), out, perm);
+        let mut qc = MatMut::from_column_major_slice_mut(&mut c_buf[..4 * n], n, 4);
+        let ([aw, ax, ay, az], [bw, bx, by, bz]) = (cols::<4>(qa.rb()), cols::<4>(qb.rb()));
+        let input = [aw, ax, ay, az, bw, bx, by, bz];
+        kernels::run::<L, _, 8, 4>(t, &kernels::Compose, input, cols_mut::<4>(qc.rb_mut()), slow);
+        store::<4>(qc.rb(), out, perm);
         for i in 0..n {
             if slow[i] {
                 let g = start + i;
@@ -567,7 +644,6 @@ fn compose_block(
         }
     }
     Ok(())
-}
 }
 
 /// The Hamilton products aᵢ·bᵢ (4 numbers each in `layout`, not normalised): per item exactly
@@ -589,11 +665,29 @@ pub fn compose_into(
     out: &mut [f64],
     parallel: bool,
 ) -> Result<()> {
+    compose_into_at(SimdLevel::detected(), a, b, layout, out, parallel)
+}
+
+/// As [`compose_into`], on `level` (capped at [`SimdLevel::detected`]).
+pub fn compose_into_at(
+    level: SimdLevel,
+    a: &[f64],
+    b: &[f64],
+    layout: Layout,
+    out: &mut [f64],
+    parallel: bool,
+) -> Result<()> {
     let na = shape("a", a.len(), 4)?;
     let nb = shape("b", b.len(), 4)?;
     let n = broadcast(na, nb, ("a", "b"))?;
     assert_eq!(out.len(), 4 * n, "output buffer of the wrong length");
-    run_pieces(n, parallel, out, 4, |o, base| compose_block(a, na, b, nb, layout, o, base))?;
+    run_pieces(n, parallel, out, 4, |o, base| {
+        #[cfg(target_arch = "x86_64")]
+        if let (Some(t), _) = x86::tokens(level) {
+            return x86::compose_block(t, a, na, b, nb, layout, o, base);
+        }
+        compose_block::<f64>((), a, na, b, nb, layout, o, base)
+    })?;
     Ok(())
 }
 

@@ -239,17 +239,29 @@ fn one_by_one_with(
     Ok(out)
 }
 
-/// `convert` on the four-lane AVX2 paths even where the CPU has AVX-512 (`convert` would take
-/// eight lanes there); `one_by_one` where the CPU has no AVX2.
+/// `convert` at `level` (capped at the detected one), on the calling thread.
+fn at_level(
+    level: SimdLevel,
+    from: Representation,
+    to: Representation,
+    data: &[f64],
+) -> Result<Vec<f64>> {
+    let mut out = vec![0.0; data.len() / from.width() * to.width()];
+    convert_into_at(level, from, to, data, &mut out, &ConvertOptions::default(), false)?;
+    Ok(out)
+}
+
+/// `convert` on the four-lane AVX2 paths even where the CPU has AVX-512, and on the portable
+/// path: both must give what the detected level gives.
 fn four_lanes(from: Representation, to: Representation, data: &[f64]) -> Result<Vec<f64>> {
-    let opts = ConvertOptions::default();
-    #[cfg(target_arch = "x86_64")]
-    if avx2::has(from, to, &opts) {
-        let mut out = vec![0.0; data.len() / from.width() * to.width()];
-        avx2::convert_lanes(from, to, data, &mut out, 0, &opts, &mut vec![], false, None)?;
-        return Ok(out);
-    }
-    one_by_one(from, to, data)
+    let portable = at_level(SimdLevel::Portable, from, to, data);
+    let avx2 = at_level(SimdLevel::Avx2, from, to, data);
+    assert_eq!(
+        portable.as_ref().map(|v| bits(v)),
+        avx2.as_ref().map(|v| bits(v)),
+        "{from:?} → {to:?}"
+    );
+    avx2
 }
 
 #[test]
@@ -414,17 +426,13 @@ fn fused_euler_agrees_in_every_sequence_lane_and_tail() {
                     assert_eq!(got.gimbal_lock, want_locks, "{from:?} → {seq}, skip {skip}");
                     // `convert` takes eight lanes where the CPU has AVX-512: the four-lane
                     // path must agree too.
-                    #[cfg(target_arch = "x86_64")]
-                    if avx2::has(from, to, &opts) {
+                    for level in [SimdLevel::Portable, SimdLevel::Avx2] {
                         let input = &data[wi * skip..];
                         let mut out = vec![0.0; input.len() / wi * wo];
-                        let mut l = vec![];
-                        avx2::convert_lanes(
-                            from, to, input, &mut out, 0, &opts, &mut l, false, None,
-                        )
-                        .unwrap();
-                        assert_eq!(bits(&out), bits(&expected[wo * skip..]), "4 lanes {seq}");
-                        assert_eq!(l, want_locks, "4 lanes {from:?} → {seq}, skip {skip}");
+                        let l = convert_into_at(level, from, to, input, &mut out, &opts, false)
+                            .unwrap();
+                        assert_eq!(bits(&out), bits(&expected[wo * skip..]), "{level:?} {seq}");
+                        assert_eq!(l, want_locks, "{level:?} {from:?} → {seq}, skip {skip}");
                     }
                 }
             }
@@ -438,9 +446,8 @@ fn fused_euler_agrees_in_every_sequence_lane_and_tail() {
 #[cfg(target_arch = "x86_64")]
 #[test]
 fn streamed_matrix_to_quaternion_agrees_at_every_alignment() {
-    if !avx2::has_avx512() {
-        return;
-    }
+    // Where the CPU lacks AVX-512 this runs the detected level; tests/simd_levels.rs reports
+    // the eight-lane trials there as ignored.
     let mut s = 11;
     let n = 8 * 6 + 5;
     let mut m: Vec<f64> = Vec::with_capacity(9 * n);
@@ -476,18 +483,16 @@ fn streamed_matrix_to_quaternion_agrees_at_every_alignment() {
                 for len in [n, 8 * 6, 8, 7] {
                     let out = &mut buf[skew..skew + 4 * len];
                     out.fill(f64::NAN);
-                    let mut locks = vec![];
                     let input = &m[..9 * len];
-                    avx2::convert_lanes(
+                    convert_with(
+                        SimdLevel::Avx512,
+                        Some(stream),
                         Representation::Matrix,
                         q,
                         input,
                         out,
-                        0,
                         &opts,
-                        &mut locks,
-                        true,
-                        Some(stream),
+                        false,
                     )
                     .unwrap();
                     assert_eq!(
@@ -499,7 +504,7 @@ fn streamed_matrix_to_quaternion_agrees_at_every_alignment() {
                 let expected = one_by_one_with(Representation::Matrix, q, &m_loose, &loose);
                 let out = &mut buf[skew..skew + 4 * n];
                 let (mat, l) = (Representation::Matrix, &loose);
-                avx2::convert_lanes(mat, q, &m_loose, out, 0, l, &mut vec![], true, Some(stream))
+                convert_with(SimdLevel::Avx512, Some(stream), mat, q, &m_loose, out, l, false)
                     .unwrap();
                 assert_eq!(bits(out), bits(&expected.unwrap()), "loose, skew {skew}, {stream}");
                 // the first bad item is named, wherever it is
@@ -507,16 +512,15 @@ fn streamed_matrix_to_quaternion_agrees_at_every_alignment() {
                     let mut d = m.clone();
                     d[9 * bad + 3] = f64::NAN;
                     let out = &mut buf[skew..skew + 4 * n];
-                    let e = avx2::convert_lanes(
+                    let e = convert_with(
+                        SimdLevel::Avx512,
+                        Some(stream),
                         Representation::Matrix,
                         q,
                         &d,
                         out,
-                        0,
                         &opts,
-                        &mut vec![],
-                        true,
-                        Some(stream),
+                        false,
                     );
                     assert_eq!(
                         e.unwrap_err(),
@@ -534,9 +538,8 @@ fn streamed_matrix_to_quaternion_agrees_at_every_alignment() {
 #[cfg(target_arch = "x86_64")]
 #[test]
 fn streamed_quaternion_to_matrix_agrees_at_every_alignment() {
-    if !avx2::has_avx512() {
-        return;
-    }
+    // Where the CPU lacks AVX-512 this runs the detected level; tests/simd_levels.rs reports
+    // the eight-lane trials there as ignored.
     let n = 8 * 5 + 3;
     let mut qs = quaternions(n);
     // valid, but left to the scalar code (max|qᵢ| ≥ 2^1023 takes two scaling steps)
@@ -554,7 +557,7 @@ fn streamed_quaternion_to_matrix_agrees_at_every_alignment() {
                 out.fill(f64::NAN);
                 let input = &qs[..4 * len];
                 let m = Representation::Matrix;
-                avx2::convert_lanes(q, m, input, out, 0, &opts, &mut vec![], true, Some(true))
+                convert_with(SimdLevel::Avx512, Some(true), q, m, input, out, &opts, false)
                     .unwrap();
                 assert_eq!(bits(out), bits(&expected[..9 * len]), "{layout:?}, skew {skew}, {len}");
             }
@@ -563,7 +566,7 @@ fn streamed_quaternion_to_matrix_agrees_at_every_alignment() {
                 d[4 * bad..4 * bad + 4].fill(0.0);
                 let out = &mut buf[skew..skew + 9 * n];
                 let m = Representation::Matrix;
-                let e = avx2::convert_lanes(q, m, &d, out, 0, &opts, &mut vec![], true, Some(true));
+                let e = convert_with(SimdLevel::Avx512, Some(true), q, m, &d, out, &opts, false);
                 assert_eq!(e.unwrap_err(), one_by_one(q, m, &d).unwrap_err());
             }
         }

@@ -26,10 +26,156 @@
 use std::arch::x86_64::*;
 
 use crate::error::Result;
+use crate::euler::euler_angles;
+use crate::lanes::Lane;
 use crate::matrix::{matrix_of_quaternion_lanes, shepperd_lanes};
 use crate::quaternion::Layout;
+use crate::rotation::scale_lanes;
 
-use super::{ConvertOptions, Representation, avx2};
+use super::super::{ConvertOptions, Representation};
+use super::avx2::{self, DEGREES, F64x4, load4, store3};
+use super::{Avx512, finish_group};
+
+/// Eight f64 lanes in an AVX-512 register, with mask registers: a select is one instruction
+/// here, where AVX2's blend is three micro-ops.
+///
+/// As [`F64x4`], sound because a value exists only on a CPU with AVX-512 F and DQ: the field
+/// is private to this module, whose constructors take the [`Avx512`] token or run inside
+/// functions compiled for AVX-512. The masks are plain bits (`__mmask8`), harmless anywhere;
+/// every operation that executes an instruction takes a lane.
+#[derive(Clone, Copy)]
+#[repr(transparent)]
+pub(crate) struct F64x8(__m512d);
+
+// SAFETY (every block below): a value of F64x8 exists only where the CPU has AVX-512 F and DQ.
+impl Lane for F64x8 {
+    type Mask = __mmask8;
+    type Token = Avx512;
+    const LANES: usize = 8;
+    #[inline(always)]
+    fn load(_: Avx512, s: &[f64]) -> Self {
+        assert!(s.len() >= 8);
+        // SAFETY: 8 numbers in bounds (asserted); the token proves AVX-512 F.
+        F64x8(unsafe { _mm512_loadu_pd(s.as_ptr()) })
+    }
+    #[inline(always)]
+    fn store(self, s: &mut [f64]) {
+        assert!(s.len() >= 8);
+        // SAFETY: 8 numbers in bounds (asserted).
+        unsafe { _mm512_storeu_pd(s.as_mut_ptr(), self.0) }
+    }
+    #[inline(always)]
+    fn mask_bits(m: __mmask8) -> u32 {
+        u32::from(m)
+    }
+    #[inline(always)]
+    fn splat(self, x: f64) -> Self {
+        F64x8(unsafe { _mm512_set1_pd(x) })
+    }
+    #[inline(always)]
+    fn splat_mask(self, b: bool) -> __mmask8 {
+        if b { 0xff } else { 0 }
+    }
+    #[inline(always)]
+    fn add(self, b: Self) -> Self {
+        F64x8(unsafe { _mm512_add_pd(self.0, b.0) })
+    }
+    #[inline(always)]
+    fn sub(self, b: Self) -> Self {
+        F64x8(unsafe { _mm512_sub_pd(self.0, b.0) })
+    }
+    #[inline(always)]
+    fn mul(self, b: Self) -> Self {
+        F64x8(unsafe { _mm512_mul_pd(self.0, b.0) })
+    }
+    #[inline(always)]
+    fn div(self, b: Self) -> Self {
+        F64x8(unsafe { _mm512_div_pd(self.0, b.0) })
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        F64x8(unsafe { _mm512_sqrt_pd(self.0) })
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        F64x8(unsafe { _mm512_abs_pd(self.0) })
+    }
+    // As vminpd / vmaxpd on AVX2: the second operand unless the first is strictly
+    // smaller / larger.
+    #[inline(always)]
+    fn min(self, b: Self) -> Self {
+        F64x8(unsafe { _mm512_min_pd(b.0, self.0) })
+    }
+    #[inline(always)]
+    fn max(self, b: Self) -> Self {
+        F64x8(unsafe { _mm512_max_pd(b.0, self.0) })
+    }
+    #[inline(always)]
+    fn neg_where(self, m: __mmask8) -> Self {
+        F64x8(unsafe { _mm512_mask_xor_pd(self.0, m, self.0, _mm512_set1_pd(-0.0)) })
+    }
+    #[inline(always)]
+    fn copysign(self, s: Self) -> Self {
+        unsafe {
+            let sign = _mm512_set1_pd(-0.0);
+            F64x8(_mm512_or_pd(_mm512_andnot_pd(sign, self.0), _mm512_and_pd(sign, s.0)))
+        }
+    }
+    #[inline(always)]
+    fn sign_bit(self) -> __mmask8 {
+        unsafe { _mm512_movepi64_mask(_mm512_castpd_si512(self.0)) }
+    }
+    #[inline(always)]
+    fn lt(self, b: Self) -> __mmask8 {
+        unsafe { _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, b.0) }
+    }
+    #[inline(always)]
+    fn le(self, b: Self) -> __mmask8 {
+        unsafe { _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.0, b.0) }
+    }
+    #[inline(always)]
+    fn gt(self, b: Self) -> __mmask8 {
+        unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, b.0) }
+    }
+    #[inline(always)]
+    fn ge(self, b: Self) -> __mmask8 {
+        unsafe { _mm512_cmp_pd_mask::<_CMP_GE_OQ>(self.0, b.0) }
+    }
+    #[inline(always)]
+    fn eq(self, b: Self) -> __mmask8 {
+        unsafe { _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(self.0, b.0) }
+    }
+    #[inline(always)]
+    fn and(a: __mmask8, b: __mmask8) -> __mmask8 {
+        a & b
+    }
+    #[inline(always)]
+    fn or(a: __mmask8, b: __mmask8) -> __mmask8 {
+        a | b
+    }
+    #[inline(always)]
+    fn select(m: __mmask8, a: Self, b: Self) -> Self {
+        F64x8(unsafe { _mm512_mask_blend_pd(m, b.0, a.0) })
+    }
+    #[inline(always)]
+    fn pow2_neg_exponent(self, ok: __mmask8) -> Self {
+        unsafe {
+            let biased = _mm512_and_si512(
+                _mm512_srli_epi64::<52>(_mm512_castpd_si512(self.0)),
+                _mm512_set1_epi64(0x7ff),
+            );
+            let bits = _mm512_slli_epi64::<52>(_mm512_sub_epi64(_mm512_set1_epi64(2046), biased));
+            F64x8(_mm512_mask_blend_pd(ok, _mm512_set1_pd(1.0), _mm512_castsi512_pd(bits)))
+        }
+    }
+    #[inline(always)]
+    fn pow2_exponent(self, ok: __mmask8) -> Self {
+        unsafe {
+            let e = _mm512_and_pd(self.0, _mm512_set1_pd(f64::INFINITY));
+            F64x8(_mm512_mask_blend_pd(ok, _mm512_set1_pd(1.0), e))
+        }
+    }
+}
 
 /// How many groups of eight ahead the eight-lane loops prefetch their input.
 pub(super) const PREFETCH_GROUPS: usize = 4;
@@ -37,7 +183,7 @@ pub(super) const PREFETCH_GROUPS: usize = 4;
 /// Eight matrices (72 numbers from `p`) → nine component vectors, item k in lane k.
 #[inline]
 #[target_feature(enable = "avx512f")]
-pub(super) fn load9x8(p: &[f64]) -> [__m512d; 9] {
+pub(super) fn load9x8(p: &[f64]) -> [F64x8; 9] {
     assert!(p.len() >= 72);
     let p = p.as_ptr();
     // SAFETY: every load below reads within p[0..72] (asserted).
@@ -69,15 +215,15 @@ pub(super) fn load9x8(p: &[f64]) -> [__m512d; 9] {
         for k in 1..8 {
             c8 = _mm512_mask_loadu_pd(c8, 1 << k, p.add(8 * (k + 1)));
         }
-        [c0, c1, c2, c3, c4, c5, c6, c7, c8]
+        [c0, c1, c2, c3, c4, c5, c6, c7, c8].map(F64x8)
     }
 }
 
 /// The four output components in memory order (w, x, y, z or x, y, z, w).
 #[inline]
 #[target_feature(enable = "avx512f")]
-fn in_layout(q: [__m512d; 4], layout: Layout) -> [__m512d; 4] {
-    let [w, x, y, z] = q;
+fn in_layout(q: [F64x8; 4], layout: Layout) -> [__m512d; 4] {
+    let [w, x, y, z] = q.map(|c| c.0);
     match layout {
         Layout::Wxyz => [w, x, y, z],
         Layout::Xyzw => [x, y, z, w],
@@ -232,6 +378,7 @@ pub(super) fn prefetch(data: &[f64], at: usize, len: usize) {
 #[target_feature(enable = "avx2,avx512f,avx512dq")]
 #[allow(clippy::too_many_arguments)]
 pub(super) fn matrix_to_quaternion(
+    _: Avx512,
     input: &[f64],
     output: &mut [f64],
     layout: Layout,
@@ -262,16 +409,7 @@ pub(super) fn matrix_to_quaternion(
                 lines.settle(output, end);
             }
             let group = (8 * g, 8, slow, 0);
-            avx2::finish_group(
-                Representation::Matrix,
-                to,
-                input,
-                output,
-                group,
-                base,
-                opts,
-                locks,
-            )?;
+            finish_group(Representation::Matrix, to, input, output, group, base, opts, locks)?;
             if let Some(lines) = &mut lines {
                 lines.reload(output, end);
             }
@@ -289,6 +427,7 @@ pub(super) fn matrix_to_quaternion(
 /// checked that the CPU has AVX-512 F and DQ.
 #[target_feature(enable = "avx2,avx512f,avx512dq")]
 pub(super) fn quaternion_to_matrix_streamed(
+    _: Avx512,
     input: &[f64],
     output: &mut [f64],
     layout: Layout,
@@ -304,10 +443,9 @@ pub(super) fn quaternion_to_matrix_streamed(
         prefetch(input, 32 * (g + PREFETCH_GROUPS), 32);
         let mut slow = 0;
         for h in 0..2 {
-            let (m, ok) =
-                matrix_of_quaternion_lanes(avx2::load4(&input[32 * g + 16 * h..], layout));
+            let (m, ok) = matrix_of_quaternion_lanes(load4(&input[32 * g + 16 * h..], layout));
             avx2::store9(&mut staged[36 * h..], m);
-            slow |= (!_mm256_movemask_pd(ok) as u32 & 0xf) << (4 * h);
+            slow |= (!F64x4::mask_bits(ok) & 0xf) << (4 * h);
         }
         // SAFETY: staged has 72 numbers.
         let regs: [__m512d; 9] =
@@ -318,19 +456,68 @@ pub(super) fn quaternion_to_matrix_streamed(
             let end = 72 * g + 72;
             lines.settle(output, end);
             let group = (8 * g, 8, slow, 0);
-            avx2::finish_group(
-                from,
-                Representation::Matrix,
-                input,
-                output,
-                group,
-                base,
-                opts,
-                locks,
-            )?;
+            finish_group(from, Representation::Matrix, input, output, group, base, opts, locks)?;
             lines.reload(output, end);
         }
     }
     lines.finish(output, 72 * groups);
     Ok(groups * 8)
+}
+
+/// Validated matrix → Euler angles and quaternion → Euler angles, eight items at a time: the
+/// matrices are loaded as by `avx512::matrix_to_quaternion`, the quaternions by halves of four
+/// with the AVX2 code, then [`shepperd_lanes`] and [`euler_angles`] run on eight AVX-512 lanes.
+/// Returns how many items it did (whole groups of eight).
+#[target_feature(enable = "avx2,avx512f,avx512dq")]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn euler(
+    t: Avx512,
+    from: Representation,
+    to: Representation,
+    input: &[f64],
+    output: &mut [f64],
+    base: usize,
+    opts: &ConvertOptions,
+    locks: &mut Vec<usize>,
+) -> Result<usize> {
+    let (wi, wo) = (from.width(), to.width());
+    let n = input.len() / wi;
+    let join = |lo: F64x4, hi: F64x4| {
+        F64x8(_mm512_insertf64x4::<1>(_mm512_castpd256_pd512(lo.raw()), hi.raw()))
+    };
+    for g in 0..n / 8 {
+        // The hardware prefetcher alone leaves the loads exposed behind this much arithmetic.
+        prefetch(input, 8 * wi * (g + PREFETCH_GROUPS), 8 * wi);
+        let inp =
+            [&input[8 * g * wi..(8 * g + 4) * wi], &input[(8 * g + 4) * wi..(8 * g + 8) * wi]];
+        let (q, slow): ([F64x8; 4], u32) = match from {
+            Representation::Matrix => {
+                let m = load9x8(&input[72 * g..72 * g + 72]);
+                let (q, ok) = shepperd_lanes(m, opts.matrix.tolerance);
+                (q, u32::from(!ok))
+            }
+            Representation::Quaternion(layout) => {
+                let ((lo, ok_lo), (hi, ok_hi)) =
+                    (scale_lanes(load4(inp[0], layout)), scale_lanes(load4(inp[1], layout)));
+                let ok = F64x4::mask_bits(ok_lo) | F64x4::mask_bits(ok_hi) << 4;
+                (std::array::from_fn(|c| join(lo[c], hi[c])), !ok & 0xff)
+            }
+            _ => unreachable!("checked by the caller"),
+        };
+        let halves = |a: F64x8| {
+            let t = t.avx2();
+            [_mm512_castpd512_pd256(a.0), _mm512_extractf64x4_pd::<1>(a.0)]
+                .map(|h| F64x4::from_raw(t, h))
+        };
+        let (lo_out, hi_out) = output[8 * g * wo..(8 * g + 8) * wo].split_at_mut(4 * wo);
+        let Representation::Euler(seq) = to else { unreachable!("checked by the caller") };
+        let (angles, locked) = euler_angles(q, seq);
+        let angles = if opts.degrees { angles.map(|a| a.mul(a.splat(DEGREES))) } else { angles };
+        let [a, b, c] = angles.map(halves);
+        store3(lo_out, [a[0], b[0], c[0]]);
+        store3(hi_out, [a[1], b[1], c[1]]);
+        let lock = u32::from(locked);
+        finish_group(from, to, input, output, (8 * g, 8, slow, lock), base, opts, locks)?;
+    }
+    Ok(n / 8 * 8)
 }
