@@ -108,9 +108,13 @@ mod tests {
         }
         assert_eq!(pow2_neg_exponent(6.0), 0.25);
         assert_eq!(pow2_exponent(6.0), 4.0);
-        assert_eq!(pow2_exponent(-0.3), -0.25);
+        // The sign is not part of the exponent: callers pass a magnitude.
+        assert_eq!(pow2_exponent(-0.3), 0.25);
         assert_eq!(scale_for(5e-324), 2f64.powi(1000));
-        assert_eq!(ldexp(1.5, -1074 - 1), 0.0);
+        // 2^-1075 is half the smallest subnormal: a tie, rounded to even (zero); 1.5·2^-1075 is
+        // three quarters of it and rounds up to it.
+        assert_eq!(ldexp(1.0, -1074 - 1), 0.0);
+        assert_eq!(ldexp(1.5, -1074 - 1), 5e-324);
         assert_eq!(ldexp(1.0, -1074), 5e-324);
         assert_eq!(exponent(5e-324), -1074);
         assert_eq!((P1001, PM1000), (2f64.powi(1001), 2f64.powi(-1000)));

@@ -115,6 +115,9 @@ fn rotate_and_compose(level: SimdLevel) -> Result<(), Failed> {
     check("compose", &out, &want)
 }
 
+/// One family of checks, run at one level.
+type Check = fn(SimdLevel) -> Result<(), Failed>;
+
 fn main() {
     let args = Arguments::from_args();
     let mut trials = Vec::new();
@@ -124,7 +127,7 @@ fn main() {
             SimdLevel::Avx2 => "needs AVX2",
             SimdLevel::Avx512 => "needs AVX-512 F+DQ",
         };
-        let cases: [(&str, fn(SimdLevel) -> Result<(), Failed>); 2] =
+        let cases: [(&str, Check); 2] =
             [("conversions", conversions), ("rotate_and_compose", rotate_and_compose)];
         for (name, f) in cases {
             let trial = Trial::test(format!("{level:?}::{name}"), move || f(level));
