@@ -4107,6 +4107,14 @@ components:
           - string
           - 'null'
           description: The request field the error concerns, where there is one (`q`, `matrix[1]`, `weights[3]`).
+        item:
+          type:
+          - integer
+          - 'null'
+          description: |-
+            The 0-based index of the failing item of a batch (`convert`, `rotate_vectors`,
+            `compose`), where there is one. An item spans several numbers of the flat `field`.
+          minimum: 0
     Quaternion:
       type: object
       description: |-

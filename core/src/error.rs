@@ -5,7 +5,8 @@
 use std::fmt;
 
 /// The contract's error codes (`../shared/conventions.md`, "Errors"), plus `overflow` for a
-/// result that would not be a finite f64. The `snake_case` name is the wire code.
+/// result that would not be a finite f64 and `internal` for a fault of the service itself. The
+/// `snake_case` name is the wire code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ErrorCode {
     InvalidQuaternion,
@@ -18,10 +19,14 @@ pub enum ErrorCode {
     NonFiniteInput,
     MalformedRequest,
     Overflow,
+    /// A bug or a failure inside the service (a panicked task, a response that cannot be
+    /// written): never caused by the input, so never answered as the client's fault, and never
+    /// the expected error of a test vector.
+    Internal,
 }
 
 impl ErrorCode {
-    pub const ALL: [ErrorCode; 10] = [
+    pub const ALL: [ErrorCode; 11] = [
         ErrorCode::InvalidQuaternion,
         ErrorCode::NotARotation,
         ErrorCode::InvalidEulerSequence,
@@ -32,6 +37,7 @@ impl ErrorCode {
         ErrorCode::NonFiniteInput,
         ErrorCode::MalformedRequest,
         ErrorCode::Overflow,
+        ErrorCode::Internal,
     ];
 
     /// The wire name: the corpus `error`, the problem+json `code`, the gRPC ErrorInfo `reason`.
@@ -48,6 +54,7 @@ impl ErrorCode {
             ErrorCode::NonFiniteInput => "non_finite_input",
             ErrorCode::MalformedRequest => "malformed_request",
             ErrorCode::Overflow => "overflow",
+            ErrorCode::Internal => "internal",
         }
     }
 
@@ -70,6 +77,7 @@ impl ErrorCode {
             ErrorCode::NonFiniteInput => "An input number is not finite",
             ErrorCode::MalformedRequest => "The request is malformed",
             ErrorCode::Overflow => "The result is not representable as a finite number",
+            ErrorCode::Internal => "The service failed to answer; the request was not at fault",
         }
     }
 }
@@ -80,19 +88,43 @@ impl fmt::Display for ErrorCode {
     }
 }
 
-/// A typed error: the code a client branches on, a message a person reads, and the request
-/// field it concerns where there is one (`"q"`, `"matrix"`, `"weights[3]"`).
+/// A typed error: the code a client branches on, a message a person reads, the request field
+/// it concerns where there is one (`"q"`, `"matrix"`, `"weights[3]"`), and for a batch the
+/// index of the failing item.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Error {
     pub code: ErrorCode,
+    /// For people; its wording may change, so no program should parse it.
     pub message: String,
     pub field: Option<String>,
+    /// The 0-based index of the failing item of a batch (`convert`, `rotate_vectors`,
+    /// `compose`): an item spans several numbers of the flat `field`, so it is not an index into
+    /// it. The doors send it as a field of its own (problem+json `item`, gRPC ErrorInfo
+    /// metadata `item`), so a client never has to read it out of the message.
+    pub item: Option<usize>,
 }
 
 impl Error {
     #[must_use]
     pub fn new(code: ErrorCode, message: impl Into<String>) -> Self {
-        Error { code, message: message.into(), field: None }
+        Error { code, message: message.into(), field: None, item: None }
+    }
+
+    /// An [`ErrorCode::Internal`] error: for a fault of the service (a panicked task, a bug),
+    /// which the doors answer as 500 / `INTERNAL`, never as the client's fault.
+    #[must_use]
+    pub fn internal(message: impl Into<String>) -> Self {
+        Error::new(ErrorCode::Internal, message)
+    }
+
+    /// Names the failing item of a batch. As with [`Error::at`], an index already set by a
+    /// deeper layer is kept.
+    #[must_use]
+    pub fn item(mut self, index: usize) -> Self {
+        if self.item.is_none() {
+            self.item = Some(index);
+        }
+        self
     }
 
     /// Names the request field the error concerns, unless a deeper layer already named one
@@ -118,3 +150,50 @@ impl fmt::Display for Error {
 impl std::error::Error for Error {}
 
 pub type Result<T> = std::result::Result<T, Error>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wire_names_are_unique_and_parse_back() {
+        for code in ErrorCode::ALL {
+            assert_eq!(ErrorCode::parse(code.as_str()), Some(code));
+            assert_eq!(ErrorCode::ALL.iter().filter(|c| c.as_str() == code.as_str()).count(), 1);
+        }
+        assert_eq!(ErrorCode::parse("internal"), Some(ErrorCode::Internal));
+        assert_eq!(ErrorCode::parse("Internal"), None);
+    }
+
+    #[test]
+    fn internal_is_its_own_code() {
+        let e = Error::internal("task panicked");
+        assert_eq!((e.code, e.field, e.item), (ErrorCode::Internal, None, None));
+        assert_eq!(e.message, "task panicked");
+    }
+
+    #[test]
+    fn the_deepest_item_and_field_are_kept() {
+        let e = Error::new(ErrorCode::NotARotation, "det R = -1").item(3).item(9).at("data");
+        assert_eq!(e.item, Some(3));
+        assert_eq!(e.at("other").field.as_deref(), Some("data"));
+        assert_eq!(Error::new(ErrorCode::ShapeMismatch, "x").item, None);
+    }
+
+    #[test]
+    fn batch_errors_carry_the_item_index() {
+        use crate::batch;
+        use crate::quaternion::Layout;
+        // Item 1 of each: 1e200² overflows; a zero quaternion is no rotation.
+        let big = [1.0, 0.0, 0.0, 0.0, 1e200, 0.0, 0.0, 0.0];
+        let e = batch::compose(&big, &big, Layout::Wxyz).unwrap_err();
+        assert_eq!((e.code, e.item), (ErrorCode::Overflow, Some(1)));
+        let q = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+        let e = batch::rotate_vectors(&q, Layout::Wxyz, &[0.0; 9]).unwrap_err();
+        assert_eq!((e.code, e.item), (ErrorCode::InvalidQuaternion, Some(1)));
+        assert_eq!(e.field.as_deref(), Some("quaternions"));
+        // A shape error concerns no one item.
+        let e = batch::compose(&big[..5], &big[..5], Layout::Wxyz).unwrap_err();
+        assert_eq!((e.code, e.item), (ErrorCode::ShapeMismatch, None));
+    }
+}

@@ -1,7 +1,8 @@
 //! The one place where [`versor::Error`](crate::Error) becomes a gRPC status: the gRPC twin of
 //! the HTTP problem+json mapping. The contract's error code travels in `google.rpc.ErrorInfo`
 //! (reason = the code, domain [`ERROR_DOMAIN`]), the field it concerns in `google.rpc.BadRequest`
-//! (and in the ErrorInfo metadata under `field`), both in `grpc-status-details-bin`.
+//! (and in the ErrorInfo metadata under `field`), the failing item of a batch in the metadata
+//! under `item`, all in `grpc-status-details-bin`.
 
 use std::collections::HashMap;
 
@@ -14,13 +15,22 @@ use crate::error::{Error, ErrorCode};
 pub const ERROR_DOMAIN: &str = "versor";
 
 /// The gRPC status code of a contract error code: `RESOURCE_EXHAUSTED` for a request larger than
-/// the service accepts, `INVALID_ARGUMENT` for everything else (every versor error is caused by
-/// the input).
+/// the service accepts, `INTERNAL` for a fault of the service, `INVALID_ARGUMENT` for everything
+/// else (those are caused by the input).
 #[must_use]
 pub fn grpc_code(code: ErrorCode) -> Code {
     match code {
         ErrorCode::BatchTooLarge => Code::ResourceExhausted,
-        _ => Code::InvalidArgument,
+        ErrorCode::Internal => Code::Internal,
+        ErrorCode::InvalidQuaternion
+        | ErrorCode::NotARotation
+        | ErrorCode::InvalidEulerSequence
+        | ErrorCode::InvalidAxis
+        | ErrorCode::InvalidWeights
+        | ErrorCode::ShapeMismatch
+        | ErrorCode::NonFiniteInput
+        | ErrorCode::MalformedRequest
+        | ErrorCode::Overflow => Code::InvalidArgument,
     }
 }
 
@@ -33,21 +43,22 @@ pub fn status(err: Error) -> Status {
 
 /// The status that ends a `ConvertStream` call when chunk `chunk` (0-based) fails: the status of
 /// [`status`] with the message prefixed `"chunk {chunk}: "` and `ErrorInfo.metadata` carrying
-/// `chunk` and, when the core's message names the failing item (`"item 17: ..."`), `item`: the
-/// index within the chunk.
+/// `chunk` besides what [`status`] puts there (`item` is then the index within the chunk).
 #[must_use]
 pub fn chunk_status(mut err: Error, chunk: usize) -> Status {
-    let mut metadata = HashMap::from([("chunk".to_owned(), chunk.to_string())]);
-    let item = err.message.strip_prefix("item ").and_then(|rest| rest.split_once(':'));
-    if let Some(item) = item.and_then(|(n, _)| n.parse::<usize>().ok()) {
-        metadata.insert("item".to_owned(), item.to_string());
-    }
+    let metadata = HashMap::from([("chunk".to_owned(), chunk.to_string())]);
     err.message = format!("chunk {chunk}: {}", err.message);
     status_with(err, metadata)
 }
 
 fn status_with(err: Error, mut metadata: HashMap<String, String>) -> Status {
     let mut details = ErrorDetails::new();
+    if let Some(item) = err.item {
+        metadata.insert("item".to_owned(), item.to_string());
+    }
+    // The violation names the request field (`data`), not `data[item]`: a batch item spans
+    // several numbers of the flat field, so an index into it would point at the wrong element.
+    // The item is in the metadata, and the core's message names it for people.
     if let Some(field) = &err.field {
         metadata.insert("field".to_owned(), field.clone());
         details.add_bad_request_violation(field.clone(), err.message.clone());
@@ -79,8 +90,8 @@ mod tests {
 
     #[test]
     fn chunk_status_names_the_chunk_and_the_item() {
-        let st =
-            chunk_status(Error::new(ErrorCode::NotARotation, "item 17: det R = -1").at("data"), 3);
+        let err = Error::new(ErrorCode::NotARotation, "item 17: det R = -1").item(17).at("data");
+        let st = chunk_status(err, 3);
         assert_eq!(st.message(), "not_a_rotation (data): chunk 3: item 17: det R = -1");
         let info = st.get_details_error_info().unwrap();
         assert_eq!(info.reason, "not_a_rotation");
@@ -89,6 +100,33 @@ mod tests {
         assert_eq!(info.metadata.get("field").map(String::as_str), Some("data"));
         let st = chunk_status(Error::new(ErrorCode::MalformedRequest, "no chunk"), 0);
         assert!(!st.get_details_error_info().unwrap().metadata.contains_key("item"));
+    }
+
+    #[test]
+    fn the_item_comes_from_the_field_not_the_message() {
+        // The message happens to start like a batch error's, but names no batch item: parsing
+        // the text would have reported item 2.
+        let err = Error::new(ErrorCode::InvalidWeights, "item 2: weights must be >= 0");
+        let st = chunk_status(err.clone(), 0);
+        assert!(!st.get_details_error_info().unwrap().metadata.contains_key("item"));
+        assert!(!status(err).get_details_error_info().unwrap().metadata.contains_key("item"));
+        // And the item is sent when the message does not say it, in unary calls too.
+        let err = Error::new(ErrorCode::InvalidQuaternion, "the quaternion is zero").item(41);
+        let info = status(err.clone()).get_details_error_info().unwrap();
+        assert_eq!(info.metadata.get("item").map(String::as_str), Some("41"));
+        let info = chunk_status(err.at("quaternions"), 5).get_details_error_info().unwrap();
+        assert_eq!(info.metadata.get("item").map(String::as_str), Some("41"));
+        assert_eq!(info.metadata.get("chunk").map(String::as_str), Some("5"));
+    }
+
+    #[test]
+    fn internal_is_internal_never_invalid_argument() {
+        let st = status(Error::internal("the blocking task panicked"));
+        assert_eq!(st.code(), Code::Internal);
+        assert_eq!(st.get_details_error_info().unwrap().reason, "internal");
+        for code in ErrorCode::ALL.into_iter().filter(|c| *c != ErrorCode::Internal) {
+            assert_ne!(grpc_code(code), Code::Internal, "{code}");
+        }
     }
 
     #[test]

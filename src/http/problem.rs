@@ -25,18 +25,32 @@ pub struct Problem {
     /// The request field the error concerns, where there is one (`q`, `matrix[1]`, `weights[3]`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub field: Option<String>,
+    /// The 0-based index of the failing item of a batch (`convert`, `rotate_vectors`,
+    /// `compose`), where there is one. An item spans several numbers of the flat `field`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub item: Option<usize>,
     /// Seconds to wait before retrying, for `overloaded`.
     #[schema(ignore)]
     #[serde(skip)]
     pub retry_after: Option<u32>,
 }
 
+/// The HTTP status of a contract error code. Every code is listed, so a new one must be given
+/// its status here deliberately.
 #[must_use]
 pub fn status_of(code: ErrorCode) -> StatusCode {
     match code {
         ErrorCode::MalformedRequest => StatusCode::BAD_REQUEST,
         ErrorCode::BatchTooLarge => StatusCode::PAYLOAD_TOO_LARGE,
-        _ => StatusCode::UNPROCESSABLE_ENTITY,
+        ErrorCode::Internal => StatusCode::INTERNAL_SERVER_ERROR,
+        ErrorCode::InvalidQuaternion
+        | ErrorCode::NotARotation
+        | ErrorCode::InvalidEulerSequence
+        | ErrorCode::InvalidAxis
+        | ErrorCode::InvalidWeights
+        | ErrorCode::ShapeMismatch
+        | ErrorCode::NonFiniteInput
+        | ErrorCode::Overflow => StatusCode::UNPROCESSABLE_ENTITY,
     }
 }
 
@@ -50,6 +64,7 @@ impl Problem {
             detail: detail.into(),
             code: code.to_string(),
             field: None,
+            item: None,
             retry_after: None,
         }
     }
@@ -59,6 +74,7 @@ impl From<Error> for Problem {
     fn from(e: Error) -> Self {
         let mut p = Problem::new(status_of(e.code), e.code.as_str(), e.code.title(), e.message);
         p.field = e.field;
+        p.item = e.item;
         p
     }
 }
@@ -74,5 +90,35 @@ impl IntoResponse for Problem {
             headers.insert(header::RETRY_AFTER, HeaderValue::from(secs));
         }
         resp
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn internal_is_500_and_only_internal_is_5xx() {
+        assert_eq!(status_of(ErrorCode::Internal), StatusCode::INTERNAL_SERVER_ERROR);
+        for code in ErrorCode::ALL.into_iter().filter(|c| *c != ErrorCode::Internal) {
+            assert!(status_of(code).is_client_error(), "{code}: {}", status_of(code));
+        }
+        let p = Problem::from(Error::internal("the blocking task panicked"));
+        assert_eq!((p.status, p.code.as_str()), (500, "internal"));
+    }
+
+    #[test]
+    fn the_item_is_a_member_of_its_own() {
+        let e = Error::new(ErrorCode::NotARotation, "item 17: det R = -1").item(17).at("data");
+        let body = serde_json::to_value(Problem::from(e)).unwrap();
+        assert_eq!(body["item"], 17);
+        assert_eq!(body["field"], "data");
+        assert_eq!(body["status"], 422);
+        let body = serde_json::to_value(Problem::from(Error::new(
+            ErrorCode::InvalidWeights,
+            "item 2: not a batch item",
+        )))
+        .unwrap();
+        assert!(body.get("item").is_none() && body.get("field").is_none(), "{body}");
     }
 }

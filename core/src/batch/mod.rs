@@ -100,8 +100,9 @@ pub struct Converted {
     pub gimbal_lock: Vec<usize>,
 }
 
+/// The message names the item for people; `item` carries it for programs.
 fn item_error(i: usize, e: Error, field: &str) -> Error {
-    let err = Error::new(e.code, format!("item {i}: {}", e.message));
+    let err = Error::new(e.code, format!("item {i}: {}", e.message)).item(i);
     if field.is_empty() { err } else { err.at(field) }
 }
 
