@@ -22,8 +22,9 @@ pub fn parse_json<T: DeserializeOwned + 'static>(body: &[u8]) -> Result<T> {
         Ok(value) => Ok(value),
         Err(_) => {
             let mut de = serde_json::Deserializer::from_slice(body);
-            let value = serde_path_to_error::deserialize(&mut de).map_err(path_error)?;
-            de.end().map_err(|e| malformed(&e, None))?;
+            let value =
+                serde_path_to_error::deserialize(&mut de).map_err(|e| path_error(body, e))?;
+            de.end().map_err(|e| malformed(body, &e, None))?;
             Ok(value)
         }
     }
@@ -34,8 +35,9 @@ pub fn to_json<T: Serialize + 'static>(resp: &T) -> Result<Vec<u8>> {
     if let Some(bytes) = super::fast::write(resp) {
         return Ok(bytes);
     }
-    serde_json::to_vec(resp)
-        .map_err(|e| Error::new(ErrorCode::Overflow, format!("response not serialisable: {e}")))
+    // Every response type serialises (no maps with non-string keys, non-finite numbers are
+    // refused before this): a failure here is a bug, not the request's fault.
+    serde_json::to_vec(resp).map_err(|e| Error::internal(format!("response not serialisable: {e}")))
 }
 
 /// As [`parse_json`], from an already parsed JSON value.
@@ -43,27 +45,35 @@ pub fn from_value<T: DeserializeOwned>(value: &Value) -> Result<T> {
     if value.is_array() {
         return Err(not_an_object());
     }
-    serde_path_to_error::deserialize(value).map_err(path_error)
+    // A `Value` holds only finite numbers, so nothing here can be `non_finite_input` by
+    // overflow: there is no text to re-read.
+    serde_path_to_error::deserialize(value).map_err(|e| path_error(&[], e))
 }
 
 fn not_an_object() -> Error {
     Error::new(ErrorCode::MalformedRequest, "the request body must be a JSON object")
 }
 
-fn path_error(e: serde_path_to_error::Error<serde_json::Error>) -> Error {
+fn path_error(body: &[u8], e: serde_path_to_error::Error<serde_json::Error>) -> Error {
     let path = e.path().to_string();
     let field = (path != "." && !path.is_empty()).then_some(path);
-    malformed(e.inner(), field)
+    malformed(body, e.inner(), field)
 }
 
-fn malformed(e: &serde_json::Error, field: Option<String>) -> Error {
-    let text = e.to_string();
-    let code = if text.starts_with("number out of range") {
+/// serde_json refuses a number beyond f64 (`1e999`) itself, before any visitor of ours sees it,
+/// so the [`wire`](super::wire) number rule cannot say `non_finite_input` there. Instead the
+/// token where serde_json stopped is read again by our own lexer: a valid JSON number that
+/// rounds to infinity is `non_finite_input`, anything else `malformed_request`. Only a body
+/// that fails is re-read, so the success path (and `src/ops/fast.rs`) is untouched; serde_json's
+/// `arbitrary_precision` would have sent every number of every batch through a string instead.
+fn malformed(body: &[u8], e: &serde_json::Error, field: Option<String>) -> Error {
+    let at = super::wire::offset_of(body, e.line(), e.column());
+    let code = if super::wire::overflowing_number_at(body, at) {
         ErrorCode::NonFiniteInput
     } else {
         ErrorCode::MalformedRequest
     };
-    let mut err = Error::new(code, text);
+    let mut err = Error::new(code, e.to_string());
     err.field = field;
     err
 }
@@ -90,3 +100,69 @@ macro_rules! dispatch {
     };
 }
 crate::for_each_op!(dispatch);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn refusal<T: DeserializeOwned + std::fmt::Debug + 'static>(body: &str) -> (ErrorCode, String) {
+        let e = parse_json::<T>(body.as_bytes()).expect_err(body);
+        (e.code, e.field.unwrap_or_default())
+    }
+
+    const B: &str = r#""b": {"w": 1, "x": 0, "y": 0, "z": 0}"#;
+
+    #[test]
+    fn a_number_beyond_f64_is_non_finite_input_naming_its_field() {
+        for w in ["1e999", "-1e999", "1E+400", "-0.5e99999999999999999999", &"9".repeat(400)] {
+            let body = format!(r#"{{"a": {{"w": {w}, "x": 0, "y": 0, "z": 0}}, {B}}}"#);
+            assert_eq!(
+                refusal::<PairRequest>(&body),
+                (ErrorCode::NonFiniteInput, "a.w".into()),
+                "{body}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_largest_numbers_are_fine() {
+        for w in ["1e308", "-1.7976931348623157e308", "1e-999", "-0"] {
+            let body = format!(r#"{{"a": {{"w": {w}, "x": 0, "y": 0, "z": 0}}, {B}}}"#);
+            let req = parse_json::<PairRequest>(body.as_bytes()).expect(&body);
+            assert_eq!(req.a.w, w.parse::<f64>().unwrap(), "{body}");
+        }
+    }
+
+    #[test]
+    fn a_huge_exponent_inside_a_batch_array() {
+        // Across lines, so the error's line and column must both be read right.
+        let body = "{\"from\": \"quaternion\", \"to\": \"matrix\",\n  \"data\": [1, 0, 0, 0,\n   \
+                    0.5, 0.5, 0.5, 1e99999999999999999999999999]}";
+        assert_eq!(refusal::<ConvertRequest>(body), (ErrorCode::NonFiniteInput, "data[7]".into()));
+        let body = body.replace("1e99999999999999999999999999", "1e-99999999999999999999999999");
+        let req = parse_json::<ConvertRequest>(body.as_bytes()).unwrap();
+        assert_eq!(req.data[4..], [0.5, 0.5, 0.5, 0.0]);
+    }
+
+    #[test]
+    fn the_first_fault_decides_and_strings_are_not_numbers() {
+        // An unknown field before the huge number: serde stops there, so malformed_request.
+        let body = format!(r#"{{"c": 1, "a": {{"w": 1e999, "x": 0, "y": 0, "z": 0}}, {B}}}"#);
+        assert_eq!(refusal::<PairRequest>(&body).0, ErrorCode::MalformedRequest);
+        // A huge number inside a string, then a real syntax error just after it.
+        let body = r#"{"seq": "1e999" x, "angles": [0, 0, 0]}"#;
+        assert_eq!(refusal::<FromEulerRequest>(body).0, ErrorCode::MalformedRequest);
+        // Not a JSON number (a leading `+`, a bare exponent), however large.
+        for w in ["+1e999", "1e", "01e999", ".1e999"] {
+            let body = format!(r#"{{"a": {{"w": {w}, "x": 0, "y": 0, "z": 0}}, {B}}}"#);
+            assert_eq!(refusal::<PairRequest>(&body).0, ErrorCode::MalformedRequest, "{body}");
+        }
+    }
+
+    #[test]
+    fn a_response_that_cannot_be_written_is_internal() {
+        let mut bad = std::collections::HashMap::new();
+        bad.insert(vec![1u8], 1.0);
+        assert_eq!(to_json(&bad).unwrap_err().code, ErrorCode::Internal);
+    }
+}

@@ -4,6 +4,8 @@
 //! (rather than have its request fail as unparseable, which hides the real problem). So wherever
 //! a number goes, the strings `"NaN"`, `"Infinity"` and `"-Infinity"` are accepted too, as the
 //! proto3 JSON mapping does for doubles; the operations then refuse them with a typed error.
+//! A number token too large for an f64 (`1e999`) is refused by serde_json before it reaches
+//! [`Num`]; [`overflowing_number_at`] recognises it there, so it is `non_finite_input` too.
 
 use std::fmt;
 
@@ -99,6 +101,99 @@ impl<'de> Deserialize<'de> for NumList {
         }
         d.deserialize_seq(V)
     }
+}
+
+/// The byte offset of serde_json's error position: `line` is 1-based, `column` counts the bytes
+/// of that line read so far. Line 0 (an error with no position, as from a `Value`) gives 0.
+pub(crate) fn offset_of(body: &[u8], line: usize, column: usize) -> usize {
+    let line_start = if line <= 1 {
+        0
+    } else {
+        body.iter()
+            .enumerate()
+            .filter(|(_, b)| **b == b'\n')
+            .nth(line - 2)
+            .map_or(body.len(), |(i, _)| i + 1)
+    };
+    line_start.saturating_add(column).min(body.len())
+}
+
+/// Whether the JSON text `body` holds, where a parser reading it stopped at byte `at`, a number
+/// token that is valid JSON and too large for an f64 (`1e999`, `-1e999`, 400 digits). The text
+/// is cut into strings and words (runs between whitespace and `,:[]{}"`), so a number inside a
+/// string is not one, and a word counts only when all of it is a JSON number (`01e999`,
+/// `+1e999`, `.1e999` are not). A parser stops within the token or just after it (serde_json:
+/// at most one byte past its last digit), so a token counts when `at` is in `start + 1 ..= end + 1`.
+pub(crate) fn overflowing_number_at(body: &[u8], at: usize) -> bool {
+    let delimiter = |b: u8| b.is_ascii_whitespace() || b",:[]{}\"".contains(&b);
+    let mut i = 0;
+    while i < body.len() && i <= at {
+        if body[i] == b'"' {
+            i += 1;
+            while let Some(&b) = body.get(i) {
+                i += if b == b'\\' { 2 } else { 1 };
+                if b == b'"' {
+                    break;
+                }
+            }
+        } else if delimiter(body[i]) {
+            i += 1;
+        } else {
+            let start = i;
+            while body.get(i).is_some_and(|&b| !delimiter(b)) {
+                i += 1;
+            }
+            let word = &body[start..i];
+            if start < at && at <= i + 1 && is_number(word) && number_overflows(word) {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Whether all of `b` is a JSON number: `-? (0 | [1-9][0-9]*) (. [0-9]+)? ([eE] [+-]? [0-9]+)?`.
+fn is_number(b: &[u8]) -> bool {
+    let digits = |mut i: usize| {
+        while b.get(i).is_some_and(u8::is_ascii_digit) {
+            i += 1;
+        }
+        i
+    };
+    let mut i = usize::from(b.first() == Some(&b'-'));
+    match b.get(i) {
+        Some(b'0') => i += 1,
+        Some(b'1'..=b'9') => i = digits(i),
+        _ => return false,
+    }
+    if b.get(i) == Some(&b'.') {
+        let end = digits(i + 1);
+        if end == i + 1 {
+            return false;
+        }
+        i = end;
+    }
+    if let Some(b'e' | b'E') = b.get(i) {
+        i += 1;
+        if let Some(b'+' | b'-') = b.get(i) {
+            i += 1;
+        }
+        let end = digits(i);
+        if end == i {
+            return false;
+        }
+        i = end;
+    }
+    i == b.len()
+}
+
+/// A JSON number token is also a Rust float literal, and `str::parse` rounds correctly (as
+/// serde_json's `float_roundtrip` does) and gives ±infinity past f64::MAX.
+fn number_overflows(token: &[u8]) -> bool {
+    std::str::from_utf8(token)
+        .ok()
+        .and_then(|t| t.parse::<f64>().ok())
+        .is_some_and(f64::is_infinite)
 }
 
 /// A quaternion on the wire: named fields, so scalar-first / scalar-last cannot be confused.
@@ -241,3 +336,41 @@ impl utoipa::PartialSchema for Matrix3 {
 }
 
 impl ToSchema for Matrix3 {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn json_numbers_by_the_grammar() {
+        for yes in ["0", "-0", "1e999", "-1.5E+3", "10", "0.0e-0"] {
+            assert!(is_number(yes.as_bytes()), "{yes}");
+        }
+        for no in ["", "-", "01", "+1", ".5", "1.", "1e", "1e+", "1.e5", "0x1", "1e5x", "--1"] {
+            assert!(!is_number(no.as_bytes()), "{no}");
+        }
+    }
+
+    #[test]
+    fn the_overflowing_token_must_be_where_the_parser_stopped() {
+        let body = br#"[1e999, 2, "1e999", 3e999x]"#;
+        // `1e999` spans 1..6: found from just inside it to one past its end.
+        assert!(!overflowing_number_at(body, 1));
+        assert!((2..=7).all(|at| overflowing_number_at(body, at)));
+        // `2` is a fine number, the string holds no number, and `3e999x` is no JSON number.
+        assert!(!overflowing_number_at(body, 9));
+        assert!((12..18).all(|at| !overflowing_number_at(body, at)));
+        assert!((20..27).all(|at| !overflowing_number_at(body, at)));
+    }
+
+    #[test]
+    fn offsets_count_lines_and_columns() {
+        let body = b"ab\ncd\n\nef";
+        assert_eq!(offset_of(body, 1, 2), 2);
+        assert_eq!(offset_of(body, 2, 1), 4);
+        assert_eq!(offset_of(body, 3, 0), 6);
+        assert_eq!(offset_of(body, 4, 1), 8);
+        assert_eq!(offset_of(body, 0, 0), 0);
+        assert_eq!(offset_of(body, 9, 9), body.len());
+    }
+}
