@@ -2,11 +2,14 @@
 //! implementation of the API — and gives a verdict per operation and per vector.
 //!
 //! The judging is [`crate::corpus::check`], the same code the project's own contract tests use.
-//! Every vector gets one of three outcomes: passed, failed (an answer that breaks the vector's
-//! rule or carries the wrong error code) or errored (no usable answer: a transport failure, a
-//! timeout, a 5xx, a body that is not JSON, an error without a problem+json `code`).
+//! Every selected vector ends with exactly one outcome, in the report under its id: passed,
+//! failed (an answer that breaks the vector's rule or carries the wrong error code), errored (no
+//! usable answer: a transport failure, a timeout, a 5xx, a body that is not JSON, an error
+//! without a problem+json `code`, a transport that panicked) or skipped (no form on this
+//! transport). A run passes when nothing failed or errored; skipped vectors are counted and
+//! named apart, never as passes.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::io::{IsTerminal, Write};
 use std::sync::Arc;
 use std::time::Duration;
@@ -27,6 +30,18 @@ pub enum Outcome {
     /// The vector cannot be sent over this transport (a JSON-level malformation has no
     /// protobuf form); counted apart, never as a pass.
     Skipped,
+}
+
+impl Outcome {
+    /// The position of the outcome's count in [`Report::by_op`]'s arrays.
+    const fn index(self) -> usize {
+        match self {
+            Outcome::Passed => 0,
+            Outcome::Failed => 1,
+            Outcome::Errored => 2,
+            Outcome::Skipped => 3,
+        }
+    }
 }
 
 /// The verdict on one vector.
@@ -59,17 +74,47 @@ pub enum Reply {
 /// A transport: sends one case, returns its reply.
 pub type BoxReply = std::pin::Pin<Box<dyn std::future::Future<Output = Reply> + Send>>;
 
-/// The result of a whole run.
+/// The result of a whole run: one [`VectorResult`] per selected vector, in corpus order.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
     pub target: String,
     pub results: Vec<VectorResult>,
 }
 
-impl Report {
+/// How many vectors had each outcome.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct Summary {
+    pub total: usize,
+    pub passed: usize,
+    pub failed: usize,
+    pub errored: usize,
+    pub skipped: usize,
+}
+
+impl Summary {
+    /// Nothing failed and nothing errored. Skipped vectors neither pass nor fail the run; they
+    /// are reported beside it.
     #[must_use]
     pub fn passed(&self) -> bool {
-        self.results.iter().all(|r| matches!(r.outcome, Outcome::Passed | Outcome::Skipped))
+        self.failed + self.errored == 0
+    }
+}
+
+impl Report {
+    /// See [`Summary::passed`].
+    #[must_use]
+    pub fn passed(&self) -> bool {
+        self.summary().passed()
+    }
+
+    #[must_use]
+    pub fn summary(&self) -> Summary {
+        let mut counts = [0; 4];
+        for r in &self.results {
+            counts[r.outcome.index()] += 1;
+        }
+        let [passed, failed, errored, skipped] = counts;
+        Summary { total: self.results.len(), passed, failed, errored, skipped }
     }
 
     /// Per operation: (passed, failed, errored, skipped).
@@ -78,7 +123,7 @@ impl Report {
         let mut m: BTreeMap<&str, [usize; 4]> = BTreeMap::new();
         for r in &self.results {
             let e = m.entry(r.op.as_str()).or_default();
-            e[r.outcome as usize] += 1;
+            e[r.outcome.index()] += 1;
         }
         m
     }
@@ -101,7 +146,7 @@ pub struct Options {
     pub timeout: Duration,
     /// Requests in flight at once.
     pub concurrency: usize,
-    /// Only these operations (all when empty).
+    /// Only these operations (all when empty); [`run`] leaves the others out of the report.
     pub ops: Vec<String>,
     /// Draw a progress bar on standard error (only when it is a terminal).
     pub progress: bool,
@@ -113,10 +158,18 @@ impl Default for Options {
     }
 }
 
-/// Selects the cases to run.
+impl Options {
+    /// Whether `case` is one of the operations this run is limited to.
+    #[must_use]
+    pub fn selects(&self, case: &Case) -> bool {
+        self.ops.is_empty() || self.ops.contains(&case.op)
+    }
+}
+
+/// The cases [`run`] sends with these options.
 #[must_use]
-pub fn select(cases: Vec<Case>, ops: &[String]) -> Vec<Case> {
-    if ops.is_empty() { cases } else { cases.into_iter().filter(|c| ops.contains(&c.op)).collect() }
+pub fn select(cases: Vec<Case>, opts: &Options) -> Vec<Case> {
+    cases.into_iter().filter(|c| opts.selects(c)).collect()
 }
 
 fn judge(case: &Case, reply: Reply) -> VectorResult {
@@ -151,36 +204,48 @@ fn judge(case: &Case, reply: Reply) -> VectorResult {
     }
 }
 
-/// Runs every case through `call` (a transport), `concurrency` at a time.
+/// Runs every case that `opts` selects through `call` (a transport), `concurrency` at a time.
+/// Each one ends in the report with its outcome: a transport (or rule) that panics on a vector
+/// makes that vector errored, and the run goes on.
 pub async fn run<F, Fut>(target: &str, cases: Vec<Case>, opts: &Options, call: F) -> Report
 where
     F: Fn(Case) -> Fut + Send + Sync + 'static,
     Fut: std::future::Future<Output = Reply> + Send + 'static,
 {
+    let cases = select(cases, opts);
     let total = cases.len();
     let permits = Arc::new(Semaphore::new(opts.concurrency.max(1)));
     let call = Arc::new(call);
     let mut set = tokio::task::JoinSet::new();
-    for (i, case) in cases.into_iter().enumerate() {
+    // A panicked task returns no value, only its id: this says whose vector it was.
+    let mut index_of = HashMap::with_capacity(total);
+    for (i, case) in cases.iter().enumerate() {
         let permits = permits.clone();
         let call = call.clone();
         let timeout = opts.timeout;
-        set.spawn(async move {
+        let case = case.clone();
+        let task = set.spawn(async move {
             let _permit = permits.acquire_owned().await;
             let reply = match tokio::time::timeout(timeout, call(case.clone())).await {
                 Ok(r) => r,
                 Err(_) => Reply::Errored(format!("no answer within {timeout:?}")),
             };
-            (i, judge(&case, reply))
+            judge(&case, reply)
         });
+        index_of.insert(task.id(), i);
     }
     let mut results: Vec<Option<VectorResult>> = vec![None; total];
     let tty = opts.progress && std::io::stderr().is_terminal();
     let mut done = 0;
-    while let Some(joined) = set.join_next().await {
-        if let Ok((i, r)) = joined {
-            results[i] = Some(r);
-        }
+    while let Some(joined) = set.join_next_with_id().await {
+        let (i, result) = match joined {
+            Ok((id, r)) => (index_of[&id], r),
+            Err(e) => {
+                let i = index_of[&e.id()];
+                (i, judge(&cases[i], Reply::Errored(task_failure(e))))
+            }
+        };
+        results[i] = Some(result);
         done += 1;
         if tty && (done % 16 == 0 || done == total) {
             let width = 40;
@@ -192,7 +257,29 @@ where
     if tty {
         eprintln!();
     }
-    Report { target: target.to_string(), results: results.into_iter().flatten().collect() }
+    // Every task was joined once, so every slot is filled; were one not, the vector would still
+    // be reported (errored), not dropped.
+    let results = results
+        .into_iter()
+        .zip(&cases)
+        .map(|(r, case)| {
+            r.unwrap_or_else(|| judge(case, Reply::Errored("the run lost this vector".into())))
+        })
+        .collect();
+    Report { target: target.to_string(), results }
+}
+
+fn task_failure(e: tokio::task::JoinError) -> String {
+    if !e.is_panic() {
+        return format!("the request task ended early: {e}");
+    }
+    let payload = e.into_panic();
+    let why = payload
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "(no message)".to_owned());
+    format!("the transport panicked: {why}")
 }
 
 /// The HTTP transport: `POST {base}/v1/{op}` with the vector's input as the body.
@@ -274,15 +361,10 @@ pub fn format_text(report: &Report) -> String {
         "{:<22} {:>7} {:>7} {:>8} {:>8}\n",
         "operation", "passed", "failed", "errored", "skipped"
     );
-    let mut totals = [0usize; 4];
-    for (op, counts) in report.by_op() {
-        let [p, f, e, s] = counts;
+    for (op, [p, f, e, s]) in report.by_op() {
         out += &format!("{op:<22} {p:>7} {f:>7} {e:>8} {s:>8}\n");
-        for (t, c) in totals.iter_mut().zip(counts) {
-            *t += c;
-        }
     }
-    let [p, f, e, s] = totals;
+    let Summary { total, passed: p, failed: f, errored: e, skipped: s } = report.summary();
     out += &format!("{:<22} {p:>7} {f:>7} {e:>8} {s:>8}\n", "total");
     for r in
         report.results.iter().filter(|r| matches!(r.outcome, Outcome::Failed | Outcome::Errored))
@@ -293,10 +375,26 @@ pub fn format_text(report: &Report) -> String {
         );
     }
     if s > 0 {
-        out += &format!("\n{s} vectors skipped: they have no form on this transport\n");
+        out += "\n";
+        for r in report.results.iter().filter(|r| r.outcome == Outcome::Skipped) {
+            out += &format!("Skipped {}: {}\n", r.id, r.reason);
+        }
     }
-    out += &format!("\n{p} passed, {} failed\n", f + e);
+    out += &format!("\n{total} vectors: {p} passed, {f} failed, {e} errored, {s} skipped\n");
     out
+}
+
+/// The report as JSON: the target, the [`Summary`], and every vector's result.
+#[must_use]
+pub fn format_json(report: &Report) -> String {
+    #[derive(Serialize)]
+    struct Json<'a> {
+        target: &'a str,
+        summary: Summary,
+        results: &'a [VectorResult],
+    }
+    let json = Json { target: &report.target, summary: report.summary(), results: &report.results };
+    serde_json::to_string_pretty(&json).unwrap_or_default() + "\n"
 }
 
 /// JUnit XML, one test case per vector, one suite per operation.
@@ -305,8 +403,10 @@ pub fn format_junit(report: &Report) -> String {
     fn esc(s: &str) -> String {
         s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
     }
-    let mut out = String::from(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"versor-conformance\">\n",
+    let Summary { total, failed, errored, skipped, .. } = report.summary();
+    let mut out = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"versor-conformance\" \
+         tests=\"{total}\" failures=\"{failed}\" errors=\"{errored}\" skipped=\"{skipped}\">\n",
     );
     for (op, [p, f, e, s]) in report.by_op() {
         out += &format!(

@@ -166,7 +166,7 @@ fn conformance(args: &ConformanceArgs) -> ExitCode {
         None => versor::corpus::load_embedded(),
     };
     let cases = match loaded {
-        Ok(c) => conformance::select(c, &args.ops),
+        Ok(c) => c,
         Err(e) => {
             eprintln!("versor conformance: cannot read the vectors: {e}");
             return ExitCode::from(2);
@@ -176,8 +176,15 @@ fn conformance(args: &ConformanceArgs) -> ExitCode {
         eprintln!("versor conformance: name a server with --http URL and/or --grpc ADDR");
         return ExitCode::from(2);
     }
-    if cases.is_empty() {
-        eprintln!("versor conformance: no vectors selected");
+    // A mistyped --op would otherwise select nothing of that name and still pass.
+    let unknown: Vec<&str> = args
+        .ops
+        .iter()
+        .filter(|op| !cases.iter().any(|c| &c.op == *op))
+        .map(String::as_str)
+        .collect();
+    if !unknown.is_empty() {
+        eprintln!("versor conformance: no vectors for --op {}", unknown.join(", "));
         return ExitCode::from(2);
     }
     let opts = Options {
@@ -186,6 +193,10 @@ fn conformance(args: &ConformanceArgs) -> ExitCode {
         ops: args.ops.clone(),
         progress: true,
     };
+    if !cases.iter().any(|c| opts.selects(c)) {
+        eprintln!("versor conformance: no vectors selected");
+        return ExitCode::from(2);
+    }
     let runtime = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
         Ok(rt) => rt,
         Err(e) => {
@@ -213,7 +224,7 @@ fn conformance(args: &ConformanceArgs) -> ExitCode {
     for report in &reports {
         let text = match args.format {
             Format::Text => conformance::format_text(report),
-            Format::Json => serde_json::to_string_pretty(report).unwrap_or_default() + "\n",
+            Format::Json => conformance::format_json(report),
             Format::Junit => conformance::format_junit(report),
         };
         print!("{text}");

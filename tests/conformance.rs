@@ -1,6 +1,7 @@
 //! `versor conformance` must fail a wrong server, and name exactly the vectors that break.
 //! The test double answers correctly except that it flips a sign in `conjugate`, answers 500 in
-//! `norm` and never answers `dot`.
+//! `norm` and never answers `dot`. Its bookkeeping must lose no vector (a panicking transport's
+//! vectors are errored), count skipped vectors apart from passed ones, and honour `--op`.
 
 mod common;
 
@@ -13,7 +14,8 @@ use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::routing::post;
 use serde_json::{Value, json};
-use versor::conformance::{self, Options, Outcome};
+use versor::conformance::{self, BoxReply, Options, Outcome, Reply, Summary};
+use versor::corpus::Case;
 use versor::ops::{self, Limits};
 
 async fn wrong(Path(op): Path<String>, body: axum::Json<Value>) -> Response {
@@ -142,4 +144,134 @@ async fn the_command_exits_non_zero_and_names_the_failures() {
         .unwrap();
     let xml = String::from_utf8_lossy(&junit.stdout);
     assert!(xml.contains("<testsuite name=\"norm\"") && xml.contains("<error "), "{xml}");
+}
+
+/// The core's own answer to a case, as a correct server would give it.
+fn correct(case: &Case) -> Reply {
+    Reply::Answer(
+        ops::call_json(&case.op, &case.test.input, &Limits::default())
+            .map_err(|e| e.code.as_str().to_owned()),
+    )
+}
+
+fn ids_of<'a>(cases: impl IntoIterator<Item = &'a Case>, ops: &[&str]) -> BTreeSet<String> {
+    cases.into_iter().filter(|c| ops.contains(&c.op.as_str())).map(|c| c.test.id.clone()).collect()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_panicking_transport_errors_its_vectors_and_loses_none() {
+    let cases = common::cases();
+    let ops = ["add", "norm", "dot", "conjugate"];
+    let want = ids_of(&cases, &ops);
+    // `norm` panics while the request is made, `dot` while it is awaited.
+    let transport = |case: Case| -> BoxReply {
+        assert!(case.op != "norm", "the transport broke on {}", case.test.id);
+        Box::pin(async move {
+            assert!(case.op != "dot", "the transport broke on {}", case.test.id);
+            correct(&case)
+        })
+    };
+    let opts = Options { ops: ops.map(String::from).to_vec(), ..Options::default() };
+    let report = conformance::run("double", cases.clone(), &opts, transport).await;
+    let got: BTreeSet<String> = report.results.iter().map(|r| r.id.clone()).collect();
+    assert_eq!(report.results.len(), want.len(), "each vector once");
+    assert_eq!(got, want);
+    for r in &report.results {
+        if r.op == "norm" || r.op == "dot" {
+            assert_eq!(r.outcome, Outcome::Errored, "{}", r.id);
+            assert!(r.reason.contains("panicked") && r.reason.contains(&r.id), "{}", r.reason);
+        } else {
+            assert_eq!(r.outcome, Outcome::Passed, "{}: {}", r.id, r.reason);
+        }
+    }
+    let errored = ids_of(&cases, &["norm", "dot"]).len();
+    assert_eq!(report.summary().errored, errored);
+    assert!(!report.passed());
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn skipped_vectors_are_counted_apart_from_passes() {
+    let cases = common::cases();
+    let skip = |case: Case| -> BoxReply {
+        Box::pin(async move {
+            if case.op == "conjugate" {
+                Reply::Skipped("not on this wire".into())
+            } else {
+                correct(&case)
+            }
+        })
+    };
+    let opts = Options { ops: vec!["add".into(), "conjugate".into()], ..Options::default() };
+    let report = conformance::run("double", cases.clone(), &opts, skip).await;
+    let (added, skipped) = (ids_of(&cases, &["add"]).len(), ids_of(&cases, &["conjugate"]).len());
+    assert!(added > 0 && skipped > 0);
+    let want = Summary { total: added + skipped, passed: added, failed: 0, errored: 0, skipped };
+    assert_eq!(report.summary(), want);
+    assert!(report.passed(), "nothing failed or errored");
+
+    let text = conformance::format_text(&report);
+    let last = format!(
+        "{} vectors: {added} passed, 0 failed, 0 errored, {skipped} skipped",
+        added + skipped
+    );
+    assert!(text.trim_end().ends_with(&last), "{text}");
+    assert_eq!(text.matches("\nSkipped conjugate/").count(), skipped, "{text}");
+    let json: Value = serde_json::from_str(&conformance::format_json(&report)).unwrap();
+    assert_eq!(json["summary"]["passed"], added);
+    assert_eq!(json["summary"]["skipped"], skipped);
+    assert_eq!(json["results"].as_array().map(Vec::len), Some(added + skipped));
+    let xml = conformance::format_junit(&report);
+    assert!(
+        xml.contains(&format!(
+            "tests=\"{}\" failures=\"0\" errors=\"0\" skipped=\"{skipped}\"",
+            added + skipped
+        )),
+        "{xml}"
+    );
+
+    // With everything skipped, nothing has passed, and the summary says so.
+    let opts = Options { ops: vec!["conjugate".into()], ..Options::default() };
+    let report = conformance::run("double", cases, &opts, skip).await;
+    assert_eq!((report.summary().passed, report.summary().skipped), (0, skipped));
+    assert!(conformance::format_text(&report).contains(" 0 passed, "));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn op_limits_the_run() {
+    // The library: the cases of other operations are not sent (the transport would break) and
+    // not reported.
+    let cases = common::cases();
+    let only = |case: Case| -> BoxReply {
+        Box::pin(async move {
+            if case.op == "slerp" { correct(&case) } else { Reply::Errored("not selected".into()) }
+        })
+    };
+    let opts = Options { ops: vec!["slerp".into()], ..Options::default() };
+    let report = conformance::run("double", cases.clone(), &opts, only).await;
+    let got: BTreeSet<String> = report.results.iter().map(|r| r.id.clone()).collect();
+    assert_eq!(got, ids_of(&cases, &["slerp"]));
+    assert!(report.passed() && report.summary().passed == got.len());
+
+    // The command, against the wrong server: only `add`, which it answers right.
+    let url = start_wrong_server().await;
+    let out = tokio::process::Command::new(env!("CARGO_BIN_EXE_versor"))
+        .args(["conformance", "--http", &url, "--op", "add", "--format", "json"])
+        .output()
+        .await
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let json: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let results = json["results"].as_array().unwrap();
+    assert!(results.iter().all(|r| r["op"] == "add"), "{json}");
+    assert_eq!(results.len(), ids_of(&cases, &["add"]).len());
+    assert_eq!(json["summary"]["passed"], results.len());
+
+    // A mistyped operation is a usage error, not an empty pass.
+    let out = tokio::process::Command::new(env!("CARGO_BIN_EXE_versor"))
+        .args(["conformance", "--http", &url, "--op", "ad"])
+        .output()
+        .await
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--op ad"));
 }
