@@ -6,7 +6,7 @@
 //! or a `random` of many rotations cannot stall the async workers serving everyone else.
 
 use super::{OpInfo, Work};
-use crate::error::{Error, ErrorCode, Result};
+use crate::error::{Error, Result};
 
 /// Messages (HTTP bodies, encoded gRPC requests) above this size are parsed and computed on the
 /// blocking pool whatever the operation: parsing them alone takes longer than a thread hop.
@@ -34,8 +34,10 @@ pub async fn run<T: Send + 'static>(
     }
 }
 
-/// The error for work that did not finish: it panicked or was cancelled.
+/// The error for work that did not finish: it panicked or was cancelled, a bug of versor's
+/// (`internal`: 500 / INTERNAL). Logged here, inside the request's span, so the line carries
+/// the request id.
 fn panicked(op: &OpInfo, e: &tokio::task::JoinError) -> Error {
     tracing::error!(op = op.name, error = %e, "operation did not complete");
-    Error::new(ErrorCode::MalformedRequest, format!("request could not be completed: {e}"))
+    Error::internal(format!("the operation {} did not complete", op.name))
 }
