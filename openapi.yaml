@@ -2,9 +2,18 @@
 # The examples are vectors of the corpus in vectors/, named by their ids.
 openapi: 3.1.0
 info:
-  title: versor
-  description: 'Quaternion and 3-D rotation math as a service. Conventions: Hamilton quaternions {w, x, y, z}; active rotations v'' = q v q*; radians unless `degrees: true`; Euler sequences in scipy''s syntax. Errors are RFC 9457 problem+json with a `code`. See docs/conventions.md.'
+  title: versor API
+  description: |-
+    Quaternion and 3-D rotation math as a service. Conventions: Hamilton quaternions {w, x, y, z}; active rotations v' = q v q*; radians unless `degrees: true`; Euler sequences in scipy's syntax. Errors are RFC 9457 problem+json with a `code`. The contract: [conventions](/docs/conventions.md) (docs/conventions.md, served by this server).
+
+    Wherever a request takes a number it also takes the strings `"NaN"`, `"Infinity"` and `"-Infinity"` (schema `Number`), only to refuse them as `non_finite_input`; responses hold finite numbers only.
+  license:
+    name: MIT OR Apache-2.0
+    identifier: MIT OR Apache-2.0
   version: 0.1.0
+servers:
+- url: /
+  description: The server that serves this document (`versor serve`; default http://127.0.0.1:8080)
 paths:
   /v1/add:
     post:
@@ -18,7 +27,20 @@ paths:
             schema:
               $ref: '#/components/schemas/PairRequest'
             examples:
-              add/identity-identity:
+              1. lecture/add:
+                summary: qa + qb
+                value:
+                  a:
+                    w: 1.0
+                    x: 1.0
+                    y: 0.0
+                    z: 0.0
+                  b:
+                    w: 2.0
+                    x: 0.0
+                    y: -3.4641016151377544
+                    z: 0.0
+              2. add/identity-identity:
                 summary: add(a, b) for identity-identity
                 value:
                   a:
@@ -31,7 +53,7 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
-              add/malformed-missing-a:
+              3. add/malformed-missing-a:
                 summary: required field 'a' missing → malformed_request
                 value:
                   b:
@@ -39,7 +61,7 @@ paths:
                     x: 0.0
                     y: -3.4641016151377544
                     z: 0.0
-              add/malformed-type-a:
+              4. add/malformed-type-a:
                 summary: '''a'' has the wrong JSON type → malformed_request'
                 value:
                   a:
@@ -47,19 +69,6 @@ paths:
                   - 0.0
                   - 0.0
                   - 0.0
-                  b:
-                    w: 2.0
-                    x: 0.0
-                    y: -3.4641016151377544
-                    z: 0.0
-              lecture/add:
-                summary: qa + qb
-                value:
-                  a:
-                    w: 1.0
-                    x: 1.0
-                    y: 0.0
-                    z: 0.0
                   b:
                     w: 2.0
                     x: 0.0
@@ -74,21 +83,21 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                add/identity-identity:
-                  summary: add(a, b) for identity-identity
-                  value:
-                    quaternion:
-                      w: 2.0
-                      x: 0.0
-                      y: 0.0
-                      z: 0.0
-                lecture/add:
+                1. lecture/add:
                   summary: qa + qb
                   value:
                     quaternion:
                       w: 3.0
                       x: 1.0
                       y: -3.4641016151377544
+                      z: 0.0
+                2. add/identity-identity:
+                  summary: add(a, b) for identity-identity
+                  value:
+                    quaternion:
+                      w: 2.0
+                      x: 0.0
+                      y: 0.0
                       z: 0.0
         '400':
           description: Malformed request (`malformed_request`)
@@ -137,31 +146,7 @@ paths:
             schema:
               $ref: '#/components/schemas/AlignVectorsRequest'
             examples:
-              align_vectors/malformed-missing-a:
-                summary: required field 'a' missing → malformed_request
-                value:
-                  b:
-                  - - 0.0
-                    - 1.0
-                    - 0.0
-                  - - -1.0
-                    - 0.0
-                    - 0.0
-              align_vectors/malformed-type-a:
-                summary: '''a'' has the wrong JSON type → malformed_request'
-                value:
-                  a:
-                  - 1.0
-                  - 0.0
-                  - 0.0
-                  b:
-                  - - 0.0
-                    - 1.0
-                    - 0.0
-                  - - -1.0
-                    - 0.0
-                    - 0.0
-              align_vectors/pairs-2-0:
+              1. align_vectors/pairs-2-0:
                 summary: 2 pairs, exact
                 value:
                   a:
@@ -178,7 +163,7 @@ paths:
                   - - 1.0571350894826175
                     - 0.16089271124110605
                     - -0.3039075806763374
-              align_vectors/pairs-2-1:
+              2. align_vectors/pairs-2-1:
                 summary: 2 pairs, noisy
                 value:
                   a:
@@ -195,6 +180,30 @@ paths:
                   - - -1.4330448283507056
                     - 0.23528377627687114
                     - -0.24887311044776883
+              3. align_vectors/malformed-missing-a:
+                summary: required field 'a' missing → malformed_request
+                value:
+                  b:
+                  - - 0.0
+                    - 1.0
+                    - 0.0
+                  - - -1.0
+                    - 0.0
+                    - 0.0
+              4. align_vectors/malformed-type-a:
+                summary: '''a'' has the wrong JSON type → malformed_request'
+                value:
+                  a:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  b:
+                  - - 0.0
+                    - 1.0
+                    - 0.0
+                  - - -1.0
+                    - 0.0
+                    - 0.0
         required: true
       responses:
         '200':
@@ -204,7 +213,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/AlignVectorsResponse'
               examples:
-                align_vectors/pairs-2-0:
+                1. align_vectors/pairs-2-0:
                   summary: 2 pairs, exact
                   value:
                     quaternion:
@@ -213,7 +222,7 @@ paths:
                       y: -0.5154381566178097
                       z: 0.2981058746526189
                     rssd: 4.478438260015718e-16
-                align_vectors/pairs-2-1:
+                2. align_vectors/pairs-2-1:
                   summary: 2 pairs, noisy
                   value:
                     quaternion:
@@ -269,20 +278,7 @@ paths:
             schema:
               $ref: '#/components/schemas/AngularDistanceRequest'
             examples:
-              angular_distance/i-j:
-                summary: angle of a^-1 b for i-j
-                value:
-                  a:
-                    w: 0.0
-                    x: 1.0
-                    y: 0.0
-                    z: 0.0
-                  b:
-                    w: 0.0
-                    x: 0.0
-                    y: 1.0
-                    z: 0.0
-              angular_distance/identity-identity:
+              1. angular_distance/identity-identity:
                 summary: angle of a^-1 b for identity-identity
                 value:
                   a:
@@ -295,7 +291,20 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
-              angular_distance/malformed-missing-a:
+              2. angular_distance/i-j:
+                summary: angle of a^-1 b for i-j
+                value:
+                  a:
+                    w: 0.0
+                    x: 1.0
+                    y: 0.0
+                    z: 0.0
+                  b:
+                    w: 0.0
+                    x: 0.0
+                    y: 1.0
+                    z: 0.0
+              3. angular_distance/malformed-missing-a:
                 summary: required field 'a' missing → malformed_request
                 value:
                   b:
@@ -303,7 +312,7 @@ paths:
                     x: 0.0
                     y: -3.4641016151377544
                     z: 0.0
-              angular_distance/malformed-type-a:
+              4. angular_distance/malformed-type-a:
                 summary: '''a'' has the wrong JSON type → malformed_request'
                 value:
                   a:
@@ -325,14 +334,14 @@ paths:
               schema:
                 $ref: '#/components/schemas/AngleResponse'
               examples:
-                angular_distance/i-j:
-                  summary: angle of a^-1 b for i-j
-                  value:
-                    angle: 3.141592653589793
-                angular_distance/identity-identity:
+                1. angular_distance/identity-identity:
                   summary: angle of a^-1 b for identity-identity
                   value:
                     angle: 0.0
+                2. angular_distance/i-j:
+                  summary: angle of a^-1 b for i-j
+                  value:
+                    angle: 3.141592653589793
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -380,7 +389,7 @@ paths:
             schema:
               $ref: '#/components/schemas/ComposeRequest'
             examples:
-              compose/random-1:
+              1. compose/random-1:
                 summary: 1 random products
                 value:
                   a:
@@ -393,7 +402,7 @@ paths:
                   - 0.610369892663769
                   - -0.7625330336137921
                   - -0.15865410355295773
-              compose/random-3:
+              2. compose/random-3:
                 summary: 3 random products
                 value:
                   a:
@@ -422,7 +431,7 @@ paths:
                   - -0.09301037302990052
                   - 0.05390963733196894
                   - 0.9935141357764391
-              compose/shape-count:
+              3. compose/shape-count:
                 summary: 2 and 3 items → shape_mismatch
                 value:
                   a:
@@ -447,7 +456,7 @@ paths:
                   - 0.0
                   - 0.0
                   - 0.0
-              compose/shape-width:
+              4. compose/shape-width:
                 summary: 5 numbers → shape_mismatch
                 value:
                   a:
@@ -470,7 +479,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ComposeResponse'
               examples:
-                compose/random-1:
+                1. compose/random-1:
                   summary: 1 random products
                   value:
                     quaternions:
@@ -478,7 +487,7 @@ paths:
                     - 0.4841353166776949
                     - -0.7923078618455073
                     - -0.1978473792650053
-                compose/random-3:
+                2. compose/random-3:
                   summary: 3 random products
                   value:
                     quaternions:
@@ -541,7 +550,7 @@ paths:
             schema:
               $ref: '#/components/schemas/QuaternionRequest'
             examples:
-              conjugate/identity:
+              1. conjugate/identity:
                 summary: conjugate of identity
                 value:
                   q:
@@ -549,18 +558,7 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
-              conjugate/malformed-missing-q:
-                summary: required field 'q' missing → malformed_request
-                value: {}
-              conjugate/malformed-type-q:
-                summary: '''q'' has the wrong JSON type → malformed_request'
-                value:
-                  q:
-                  - 1.0
-                  - 0.0
-                  - 0.0
-                  - 0.0
-              conjugate/minus-identity:
+              2. conjugate/minus-identity:
                 summary: conjugate of minus-identity
                 value:
                   q:
@@ -568,6 +566,17 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
+              3. conjugate/malformed-missing-q:
+                summary: required field 'q' missing → malformed_request
+                value: {}
+              4. conjugate/malformed-type-q:
+                summary: '''q'' has the wrong JSON type → malformed_request'
+                value:
+                  q:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
         required: true
       responses:
         '200':
@@ -577,7 +586,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                conjugate/identity:
+                1. conjugate/identity:
                   summary: conjugate of identity
                   value:
                     quaternion:
@@ -585,7 +594,7 @@ paths:
                       x: 0.0
                       y: 0.0
                       z: 0.0
-                conjugate/minus-identity:
+                2. conjugate/minus-identity:
                   summary: conjugate of minus-identity
                   value:
                     quaternion:
@@ -640,33 +649,7 @@ paths:
             schema:
               $ref: '#/components/schemas/ConvertRequest'
             examples:
-              convert/quaternion-to-matrix:
-                summary: quaternion -> matrix, 5 random rotations
-                value:
-                  data:
-                  - 0.3377863008790907
-                  - -0.0900403006839656
-                  - 0.8824798092593187
-                  - 0.31467847946880334
-                  - 0.4476826679758539
-                  - 0.820717069875126
-                  - 0.11957219195990923
-                  - -0.33422479100077435
-                  - 0.2765228558806978
-                  - 0.9208247014527534
-                  - -0.0415738208055279
-                  - 0.27182456988591064
-                  - 0.5003794316662202
-                  - 0.11029904962174902
-                  - -0.5547208777167292
-                  - 0.6555450341838546
-                  - 0.5575651473679067
-                  - -0.038505276845269824
-                  - 0.5582864461163405
-                  - 0.6131514447332405
-                  from: quaternion
-                  to: matrix
-              convert/quaternion-to-quaternion:
+              1. convert/quaternion-to-quaternion:
                 summary: quaternion -> quaternion, 5 random rotations
                 value:
                   data:
@@ -692,7 +675,33 @@ paths:
                   - -0.5855899800571255
                   from: quaternion
                   to: quaternion
-              convert/shape-matrix-10:
+              2. convert/quaternion-to-matrix:
+                summary: quaternion -> matrix, 5 random rotations
+                value:
+                  data:
+                  - 0.3377863008790907
+                  - -0.0900403006839656
+                  - 0.8824798092593187
+                  - 0.31467847946880334
+                  - 0.4476826679758539
+                  - 0.820717069875126
+                  - 0.11957219195990923
+                  - -0.33422479100077435
+                  - 0.2765228558806978
+                  - 0.9208247014527534
+                  - -0.0415738208055279
+                  - 0.27182456988591064
+                  - 0.5003794316662202
+                  - 0.11029904962174902
+                  - -0.5547208777167292
+                  - 0.6555450341838546
+                  - 0.5575651473679067
+                  - -0.038505276845269824
+                  - 0.5582864461163405
+                  - 0.6131514447332405
+                  from: quaternion
+                  to: matrix
+              3. convert/shape-matrix-10:
                 summary: 10 numbers are not whole matrices → shape_mismatch
                 value:
                   data:
@@ -708,7 +717,7 @@ paths:
                   - 1.0
                   from: matrix
                   to: quaternion
-              convert/shape-quaternion-3:
+              4. convert/shape-quaternion-3:
                 summary: 3 numbers are not a quaternion → shape_mismatch
                 value:
                   data:
@@ -726,7 +735,31 @@ paths:
               schema:
                 $ref: '#/components/schemas/ConvertResponse'
               examples:
-                convert/quaternion-to-matrix:
+                1. convert/quaternion-to-quaternion:
+                  summary: quaternion -> quaternion, 5 random rotations
+                  value:
+                    data:
+                    - 0.5966720452411844
+                    - -0.24960492803165568
+                    - -0.7053115644877586
+                    - -0.2901989788573426
+                    - 0.5023029001920047
+                    - 0.8454032149599982
+                    - -0.17156709385012162
+                    - -0.05958131336101566
+                    - 0.2175365865104699
+                    - -0.14957637444025407
+                    - 0.7488587172401415
+                    - -0.6078777536249632
+                    - 0.17203409801373448
+                    - 0.08564895891652158
+                    - -0.9079547792803566
+                    - 0.3724065570570363
+                    - 0.5946294077503366
+                    - 0.4584904548264206
+                    - 0.30542878961918674
+                    - -0.5855899800571255
+                2. convert/quaternion-to-matrix:
                   summary: quaternion -> matrix, 5 random rotations
                   value:
                     data:
@@ -775,30 +808,6 @@ paths:
                     - -0.6697812614597858
                     - 0.6416898813050913
                     - 0.37366717547571116
-                convert/quaternion-to-quaternion:
-                  summary: quaternion -> quaternion, 5 random rotations
-                  value:
-                    data:
-                    - 0.5966720452411844
-                    - -0.24960492803165568
-                    - -0.7053115644877586
-                    - -0.2901989788573426
-                    - 0.5023029001920047
-                    - 0.8454032149599982
-                    - -0.17156709385012162
-                    - -0.05958131336101566
-                    - 0.2175365865104699
-                    - -0.14957637444025407
-                    - 0.7488587172401415
-                    - -0.6078777536249632
-                    - 0.17203409801373448
-                    - 0.08564895891652158
-                    - -0.9079547792803566
-                    - 0.3724065570570363
-                    - 0.5946294077503366
-                    - 0.4584904548264206
-                    - 0.30542878961918674
-                    - -0.5855899800571255
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -846,7 +855,20 @@ paths:
             schema:
               $ref: '#/components/schemas/PairRequest'
             examples:
-              divide_left/identity-identity:
+              1. lecture/divide-left:
+                summary: qa^-1 qb
+                value:
+                  a:
+                    w: 1.0
+                    x: 1.0
+                    y: 0.0
+                    z: 0.0
+                  b:
+                    w: 2.0
+                    x: 0.0
+                    y: -3.4641016151377544
+                    z: 0.0
+              2. divide_left/identity-identity:
                 summary: divide_left(a, b) for identity-identity
                 value:
                   a:
@@ -859,7 +881,7 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
-              divide_left/malformed-missing-a:
+              3. divide_left/malformed-missing-a:
                 summary: required field 'a' missing → malformed_request
                 value:
                   b:
@@ -867,7 +889,7 @@ paths:
                     x: 0.0
                     y: -3.4641016151377544
                     z: 0.0
-              divide_left/malformed-type-a:
+              4. divide_left/malformed-type-a:
                 summary: '''a'' has the wrong JSON type → malformed_request'
                 value:
                   a:
@@ -875,19 +897,6 @@ paths:
                   - 0.0
                   - 0.0
                   - 0.0
-                  b:
-                    w: 2.0
-                    x: 0.0
-                    y: -3.4641016151377544
-                    z: 0.0
-              lecture/divide-left:
-                summary: qa^-1 qb
-                value:
-                  a:
-                    w: 1.0
-                    x: 1.0
-                    y: 0.0
-                    z: 0.0
                   b:
                     w: 2.0
                     x: 0.0
@@ -902,15 +911,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                divide_left/identity-identity:
-                  summary: divide_left(a, b) for identity-identity
-                  value:
-                    quaternion:
-                      w: 1.0
-                      x: 0.0
-                      y: 0.0
-                      z: 0.0
-                lecture/divide-left:
+                1. lecture/divide-left:
                   summary: qa^-1 qb
                   value:
                     quaternion:
@@ -918,6 +919,14 @@ paths:
                       x: -1.0
                       y: -1.7320508075688772
                       z: 1.7320508075688772
+                2. divide_left/identity-identity:
+                  summary: divide_left(a, b) for identity-identity
+                  value:
+                    quaternion:
+                      w: 1.0
+                      x: 0.0
+                      y: 0.0
+                      z: 0.0
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -965,41 +974,7 @@ paths:
             schema:
               $ref: '#/components/schemas/PairRequest'
             examples:
-              divide_right/identity-identity:
-                summary: divide_right(a, b) for identity-identity
-                value:
-                  a:
-                    w: 1.0
-                    x: 0.0
-                    y: 0.0
-                    z: 0.0
-                  b:
-                    w: 1.0
-                    x: 0.0
-                    y: 0.0
-                    z: 0.0
-              divide_right/malformed-missing-a:
-                summary: required field 'a' missing → malformed_request
-                value:
-                  b:
-                    w: 2.0
-                    x: 0.0
-                    y: -3.4641016151377544
-                    z: 0.0
-              divide_right/malformed-type-a:
-                summary: '''a'' has the wrong JSON type → malformed_request'
-                value:
-                  a:
-                  - 1.0
-                  - 0.0
-                  - 0.0
-                  - 0.0
-                  b:
-                    w: 2.0
-                    x: 0.0
-                    y: -3.4641016151377544
-                    z: 0.0
-              lecture/divide-right:
+              1. lecture/divide-right:
                 summary: qb qa^-1
                 value:
                   a:
@@ -1012,6 +987,40 @@ paths:
                     x: 1.0
                     y: 0.0
                     z: 0.0
+              2. divide_right/identity-identity:
+                summary: divide_right(a, b) for identity-identity
+                value:
+                  a:
+                    w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+                  b:
+                    w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+              3. divide_right/malformed-missing-a:
+                summary: required field 'a' missing → malformed_request
+                value:
+                  b:
+                    w: 2.0
+                    x: 0.0
+                    y: -3.4641016151377544
+                    z: 0.0
+              4. divide_right/malformed-type-a:
+                summary: '''a'' has the wrong JSON type → malformed_request'
+                value:
+                  a:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  b:
+                    w: 2.0
+                    x: 0.0
+                    y: -3.4641016151377544
+                    z: 0.0
         required: true
       responses:
         '200':
@@ -1021,15 +1030,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                divide_right/identity-identity:
-                  summary: divide_right(a, b) for identity-identity
-                  value:
-                    quaternion:
-                      w: 1.0
-                      x: 0.0
-                      y: 0.0
-                      z: 0.0
-                lecture/divide-right:
+                1. lecture/divide-right:
                   summary: qb qa^-1
                   value:
                     quaternion:
@@ -1037,6 +1038,14 @@ paths:
                       x: -1.0
                       y: -1.7320508075688772
                       z: -1.7320508075688772
+                2. divide_right/identity-identity:
+                  summary: divide_right(a, b) for identity-identity
+                  value:
+                    quaternion:
+                      w: 1.0
+                      x: 0.0
+                      y: 0.0
+                      z: 0.0
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -1084,20 +1093,7 @@ paths:
             schema:
               $ref: '#/components/schemas/PairRequest'
             examples:
-              dot/i-j:
-                summary: dot(a, b) for i-j
-                value:
-                  a:
-                    w: 0.0
-                    x: 1.0
-                    y: 0.0
-                    z: 0.0
-                  b:
-                    w: 0.0
-                    x: 0.0
-                    y: 1.0
-                    z: 0.0
-              dot/identity-identity:
+              1. dot/identity-identity:
                 summary: dot(a, b) for identity-identity
                 value:
                   a:
@@ -1110,7 +1106,20 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
-              dot/malformed-missing-a:
+              2. dot/i-j:
+                summary: dot(a, b) for i-j
+                value:
+                  a:
+                    w: 0.0
+                    x: 1.0
+                    y: 0.0
+                    z: 0.0
+                  b:
+                    w: 0.0
+                    x: 0.0
+                    y: 1.0
+                    z: 0.0
+              3. dot/malformed-missing-a:
                 summary: required field 'a' missing → malformed_request
                 value:
                   b:
@@ -1118,7 +1127,7 @@ paths:
                     x: 0.0
                     y: -3.4641016151377544
                     z: 0.0
-              dot/malformed-type-a:
+              4. dot/malformed-type-a:
                 summary: '''a'' has the wrong JSON type → malformed_request'
                 value:
                   a:
@@ -1140,14 +1149,14 @@ paths:
               schema:
                 $ref: '#/components/schemas/DotResponse'
               examples:
-                dot/i-j:
-                  summary: dot(a, b) for i-j
-                  value:
-                    dot: 0.0
-                dot/identity-identity:
+                1. dot/identity-identity:
                   summary: dot(a, b) for identity-identity
                   value:
                     dot: 1.0
+                2. dot/i-j:
+                  summary: dot(a, b) for i-j
+                  value:
+                    dot: 0.0
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -1195,26 +1204,7 @@ paths:
             schema:
               $ref: '#/components/schemas/QuaternionRequest'
             examples:
-              exp/malformed-missing-q:
-                summary: required field 'q' missing → malformed_request
-                value: {}
-              exp/malformed-type-q:
-                summary: '''q'' has the wrong JSON type → malformed_request'
-                value:
-                  q:
-                  - 1.0
-                  - 0.0
-                  - 0.0
-                  - 0.0
-              exp/pure-x-pi-2:
-                summary: exp of the pure quaternion [1.5707963267948966, 0, 0]
-                value:
-                  q:
-                    w: 0.0
-                    x: 1.5707963267948966
-                    y: 0.0
-                    z: 0.0
-              exp/pure-zero:
+              1. exp/pure-zero:
                 summary: exp of the pure quaternion [0, 0, 0]
                 value:
                   q:
@@ -1222,6 +1212,25 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
+              2. exp/pure-x-pi-2:
+                summary: exp of the pure quaternion [1.5707963267948966, 0, 0]
+                value:
+                  q:
+                    w: 0.0
+                    x: 1.5707963267948966
+                    y: 0.0
+                    z: 0.0
+              3. exp/malformed-missing-q:
+                summary: required field 'q' missing → malformed_request
+                value: {}
+              4. exp/malformed-type-q:
+                summary: '''q'' has the wrong JSON type → malformed_request'
+                value:
+                  q:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
         required: true
       responses:
         '200':
@@ -1231,20 +1240,20 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                exp/pure-x-pi-2:
-                  summary: exp of the pure quaternion [1.5707963267948966, 0, 0]
-                  value:
-                    quaternion:
-                      w: 6.123233995736766e-17
-                      x: 1.0
-                      y: 0.0
-                      z: 0.0
-                exp/pure-zero:
+                1. exp/pure-zero:
                   summary: exp of the pure quaternion [0, 0, 0]
                   value:
                     quaternion:
                       w: 1.0
                       x: 0.0
+                      y: 0.0
+                      z: 0.0
+                2. exp/pure-x-pi-2:
+                  summary: exp of the pure quaternion [1.5707963267948966, 0, 0]
+                  value:
+                    quaternion:
+                      w: 6.123233995736766e-17
+                      x: 1.0
                       y: 0.0
                       z: 0.0
         '400':
@@ -1294,16 +1303,7 @@ paths:
             schema:
               $ref: '#/components/schemas/FromAxisAngleRequest'
             examples:
-              from_axis_angle/malformed-missing-axis:
-                summary: required field 'axis' missing → malformed_request
-                value:
-                  angle: 1.0
-              from_axis_angle/malformed-type-axis:
-                summary: '''axis'' has the wrong JSON type → malformed_request'
-                value:
-                  angle: 1.0
-                  axis: 1, 2, 3
-              lecture/x-90-degrees:
+              1. lecture/x-90-degrees:
                 summary: rotation about x by 90 deg = [0.7071, 0.7071, 0, 0]
                 value:
                   angle: 90.0
@@ -1312,7 +1312,7 @@ paths:
                   - 0.0
                   - 0.0
                   degrees: true
-              lecture/x-90-radians:
+              2. lecture/x-90-radians:
                 summary: the same in radians (pi/2 as f64)
                 value:
                   angle: 1.5707963267948966
@@ -1320,6 +1320,15 @@ paths:
                   - 1.0
                   - 0.0
                   - 0.0
+              3. from_axis_angle/malformed-missing-axis:
+                summary: required field 'axis' missing → malformed_request
+                value:
+                  angle: 1.0
+              4. from_axis_angle/malformed-type-axis:
+                summary: '''axis'' has the wrong JSON type → malformed_request'
+                value:
+                  angle: 1.0
+                  axis: 1, 2, 3
         required: true
       responses:
         '200':
@@ -1329,7 +1338,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                lecture/x-90-degrees:
+                1. lecture/x-90-degrees:
                   summary: rotation about x by 90 deg = [0.7071, 0.7071, 0, 0]
                   value:
                     quaternion:
@@ -1337,7 +1346,7 @@ paths:
                       x: 0.7071067811865476
                       y: 0.0
                       z: 0.0
-                lecture/x-90-radians:
+                2. lecture/x-90-radians:
                   summary: the same in radians (pi/2 as f64)
                   value:
                     quaternion:
@@ -1392,30 +1401,7 @@ paths:
             schema:
               $ref: '#/components/schemas/FromEulerRequest'
             examples:
-              from_euler/malformed-missing-seq:
-                summary: required field 'seq' missing → malformed_request
-                value:
-                  angles:
-                  - 0.1
-                  - 0.2
-                  - 0.3
-              from_euler/malformed-type-seq:
-                summary: '''seq'' has the wrong JSON type → malformed_request'
-                value:
-                  angles:
-                  - 0.1
-                  - 0.2
-                  - 0.3
-                  seq: 123.0
-              from_euler/xyx-gimbal:
-                summary: xyx at gimbal lock (middle 0)
-                value:
-                  angles:
-                  - 0.4
-                  - 0.0
-                  - -1.1
-                  seq: xyx
-              from_euler/xyx-random:
+              1. from_euler/xyx-random:
                 summary: xyx, random angles
                 value:
                   angles:
@@ -1423,6 +1409,29 @@ paths:
                   - 0.1702046073894392
                   - -1.4720507982136388
                   seq: xyx
+              2. from_euler/xyx-gimbal:
+                summary: xyx at gimbal lock (middle 0)
+                value:
+                  angles:
+                  - 0.4
+                  - 0.0
+                  - -1.1
+                  seq: xyx
+              3. from_euler/malformed-missing-seq:
+                summary: required field 'seq' missing → malformed_request
+                value:
+                  angles:
+                  - 0.1
+                  - 0.2
+                  - 0.3
+              4. from_euler/malformed-type-seq:
+                summary: '''seq'' has the wrong JSON type → malformed_request'
+                value:
+                  angles:
+                  - 0.1
+                  - 0.2
+                  - 0.3
+                  seq: 123.0
         required: true
       responses:
         '200':
@@ -1432,15 +1441,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                from_euler/xyx-gimbal:
-                  summary: xyx at gimbal lock (middle 0)
-                  value:
-                    quaternion:
-                      w: 0.9393727128473789
-                      x: -0.3428978074554514
-                      y: 0.0
-                      z: 0.0
-                from_euler/xyx-random:
+                1. from_euler/xyx-random:
                   summary: xyx, random angles
                   value:
                     quaternion:
@@ -1448,6 +1449,14 @@ paths:
                       x: 0.5175204576352321
                       y: -0.0367730368174972
                       z: -0.07663340396252928
+                2. from_euler/xyx-gimbal:
+                  summary: xyx at gimbal lock (middle 0)
+                  value:
+                    quaternion:
+                      w: 0.9393727128473789
+                      x: -0.3428978074554514
+                      y: 0.0
+                      z: 0.0
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -1495,20 +1504,7 @@ paths:
             schema:
               $ref: '#/components/schemas/FromMatrixRequest'
             examples:
-              from_matrix/180-about-x:
-                summary: 'a half turn: trace = -1, w = 0'
-                value:
-                  matrix:
-                  - - 1.0
-                    - 0.0
-                    - 0.0
-                  - - 0.0
-                    - -1.0
-                    - 0.0
-                  - - 0.0
-                    - 0.0
-                    - -1.0
-              from_matrix/identity:
+              1. from_matrix/identity:
                 summary: the identity
                 value:
                   matrix:
@@ -1521,21 +1517,20 @@ paths:
                   - - 0.0
                     - 0.0
                     - 1.0
-              from_matrix/nonorth-2e-7-tolerance-1e-8-0:
-                summary: perturbed by ~2e-7, tolerance 1e-8 → not_a_rotation
+              2. from_matrix/180-about-x:
+                summary: 'a half turn: trace = -1, w = 0'
                 value:
                   matrix:
-                  - - -0.19461196112873008
-                    - 0.260310424896819
-                    - -0.9457084007612936
-                  - - 0.9477231948406553
-                    - -0.1986616325475636
-                    - -0.24970889150263156
-                  - - -0.2528777965764179
-                    - -0.9448662616240058
-                    - -0.20804019605574317
-                  tolerance: 1e-8
-              from_matrix/nonorth-5e-6-rejected-0:
+                  - - 1.0
+                    - 0.0
+                    - 0.0
+                  - - 0.0
+                    - -1.0
+                    - 0.0
+                  - - 0.0
+                    - 0.0
+                    - -1.0
+              3. from_matrix/nonorth-5e-6-rejected-0:
                 summary: 'perturbed by ~5e-6: not a rotation at 1e-6 → not_a_rotation'
                 value:
                   matrix:
@@ -1548,6 +1543,20 @@ paths:
                   - - 0.5551147337148455
                     - 0.14333417634723739
                     - -0.8193362175037281
+              4. from_matrix/nonorth-2e-7-tolerance-1e-8-0:
+                summary: perturbed by ~2e-7, tolerance 1e-8 → not_a_rotation
+                value:
+                  matrix:
+                  - - -0.19461196112873008
+                    - 0.260310424896819
+                    - -0.9457084007612936
+                  - - 0.9477231948406553
+                    - -0.1986616325475636
+                    - -0.24970889150263156
+                  - - -0.2528777965764179
+                    - -0.9448662616240058
+                    - -0.20804019605574317
+                  tolerance: 1.0e-8
         required: true
       responses:
         '200':
@@ -1557,20 +1566,20 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                from_matrix/180-about-x:
-                  summary: 'a half turn: trace = -1, w = 0'
-                  value:
-                    quaternion:
-                      w: 0.0
-                      x: 1.0
-                      y: 0.0
-                      z: 0.0
-                from_matrix/identity:
+                1. from_matrix/identity:
                   summary: the identity
                   value:
                     quaternion:
                       w: 1.0
                       x: 0.0
+                      y: 0.0
+                      z: 0.0
+                2. from_matrix/180-about-x:
+                  summary: 'a half turn: trace = -1, w = 0'
+                  value:
+                    quaternion:
+                      w: 0.0
+                      x: 1.0
                       y: 0.0
                       z: 0.0
         '400':
@@ -1620,27 +1629,27 @@ paths:
             schema:
               $ref: '#/components/schemas/FromMrpRequest'
             examples:
-              from_mrp/malformed-missing-mrp:
-                summary: required field 'mrp' missing → malformed_request
-                value: {}
-              from_mrp/malformed-type-mrp:
-                summary: '''mrp'' has the wrong JSON type → malformed_request'
-                value:
-                  mrp: 1, 2, 3
-              from_mrp/x-0.5:
-                summary: from_mrp [0.5, 0, 0]
-                value:
-                  mrp:
-                  - 0.5
-                  - 0.0
-                  - 0.0
-              from_mrp/zero:
+              1. from_mrp/zero:
                 summary: from_mrp [0.0, 0, 0]
                 value:
                   mrp:
                   - 0.0
                   - 0.0
                   - 0.0
+              2. from_mrp/x-0.5:
+                summary: from_mrp [0.5, 0, 0]
+                value:
+                  mrp:
+                  - 0.5
+                  - 0.0
+                  - 0.0
+              3. from_mrp/malformed-missing-mrp:
+                summary: required field 'mrp' missing → malformed_request
+                value: {}
+              4. from_mrp/malformed-type-mrp:
+                summary: '''mrp'' has the wrong JSON type → malformed_request'
+                value:
+                  mrp: 1, 2, 3
         required: true
       responses:
         '200':
@@ -1650,20 +1659,20 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                from_mrp/x-0.5:
-                  summary: from_mrp [0.5, 0, 0]
-                  value:
-                    quaternion:
-                      w: 0.6
-                      x: 0.8
-                      y: 0.0
-                      z: 0.0
-                from_mrp/zero:
+                1. from_mrp/zero:
                   summary: from_mrp [0.0, 0, 0]
                   value:
                     quaternion:
                       w: 1.0
                       x: 0.0
+                      y: 0.0
+                      z: 0.0
+                2. from_mrp/x-0.5:
+                  summary: from_mrp [0.5, 0, 0]
+                  value:
+                    quaternion:
+                      w: 0.6
+                      x: 0.8
                       y: 0.0
                       z: 0.0
         '400':
@@ -1713,27 +1722,27 @@ paths:
             schema:
               $ref: '#/components/schemas/FromRotationVectorRequest'
             examples:
-              from_rotation_vector/malformed-missing-rotation_vector:
-                summary: required field 'rotation_vector' missing → malformed_request
-                value: {}
-              from_rotation_vector/malformed-type-rotation_vector:
-                summary: '''rotation_vector'' has the wrong JSON type → malformed_request'
-                value:
-                  rotation_vector: 1, 2, 3
-              from_rotation_vector/x-pi:
-                summary: rotation vector x-pi
-                value:
-                  rotation_vector:
-                  - 3.141592653589793
-                  - 0.0
-                  - 0.0
-              from_rotation_vector/zero:
+              1. from_rotation_vector/zero:
                 summary: rotation vector zero
                 value:
                   rotation_vector:
                   - 0.0
                   - 0.0
                   - 0.0
+              2. from_rotation_vector/x-pi:
+                summary: rotation vector x-pi
+                value:
+                  rotation_vector:
+                  - 3.141592653589793
+                  - 0.0
+                  - 0.0
+              3. from_rotation_vector/malformed-missing-rotation_vector:
+                summary: required field 'rotation_vector' missing → malformed_request
+                value: {}
+              4. from_rotation_vector/malformed-type-rotation_vector:
+                summary: '''rotation_vector'' has the wrong JSON type → malformed_request'
+                value:
+                  rotation_vector: 1, 2, 3
         required: true
       responses:
         '200':
@@ -1743,20 +1752,20 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                from_rotation_vector/x-pi:
-                  summary: rotation vector x-pi
-                  value:
-                    quaternion:
-                      w: 6.123233995736766e-17
-                      x: 1.0
-                      y: 0.0
-                      z: 0.0
-                from_rotation_vector/zero:
+                1. from_rotation_vector/zero:
                   summary: rotation vector zero
                   value:
                     quaternion:
                       w: 1.0
                       x: 0.0
+                      y: 0.0
+                      z: 0.0
+                2. from_rotation_vector/x-pi:
+                  summary: rotation vector x-pi
+                  value:
+                    quaternion:
+                      w: 6.123233995736766e-17
+                      x: 1.0
                       y: 0.0
                       z: 0.0
         '400':
@@ -1806,7 +1815,7 @@ paths:
             schema:
               $ref: '#/components/schemas/QuaternionRequest'
             examples:
-              inverse/identity:
+              1. inverse/identity:
                 summary: inverse of identity
                 value:
                   q:
@@ -1814,18 +1823,7 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
-              inverse/malformed-missing-q:
-                summary: required field 'q' missing → malformed_request
-                value: {}
-              inverse/malformed-type-q:
-                summary: '''q'' has the wrong JSON type → malformed_request'
-                value:
-                  q:
-                  - 1.0
-                  - 0.0
-                  - 0.0
-                  - 0.0
-              inverse/minus-identity:
+              2. inverse/minus-identity:
                 summary: inverse of minus-identity
                 value:
                   q:
@@ -1833,6 +1831,17 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
+              3. inverse/malformed-missing-q:
+                summary: required field 'q' missing → malformed_request
+                value: {}
+              4. inverse/malformed-type-q:
+                summary: '''q'' has the wrong JSON type → malformed_request'
+                value:
+                  q:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
         required: true
       responses:
         '200':
@@ -1842,7 +1851,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                inverse/identity:
+                1. inverse/identity:
                   summary: inverse of identity
                   value:
                     quaternion:
@@ -1850,7 +1859,7 @@ paths:
                       x: 0.0
                       y: 0.0
                       z: 0.0
-                inverse/minus-identity:
+                2. inverse/minus-identity:
                   summary: inverse of minus-identity
                   value:
                     quaternion:
@@ -1905,7 +1914,7 @@ paths:
             schema:
               $ref: '#/components/schemas/QuaternionRequest'
             examples:
-              log/identity:
+              1. log/identity:
                 summary: log of identity
                 value:
                   q:
@@ -1913,18 +1922,7 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
-              log/malformed-missing-q:
-                summary: required field 'q' missing → malformed_request
-                value: {}
-              log/malformed-type-q:
-                summary: '''q'' has the wrong JSON type → malformed_request'
-                value:
-                  q:
-                  - 1.0
-                  - 0.0
-                  - 0.0
-                  - 0.0
-              log/minus-identity:
+              2. log/minus-identity:
                 summary: log of minus-identity
                 value:
                   q:
@@ -1932,6 +1930,17 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
+              3. log/malformed-missing-q:
+                summary: required field 'q' missing → malformed_request
+                value: {}
+              4. log/malformed-type-q:
+                summary: '''q'' has the wrong JSON type → malformed_request'
+                value:
+                  q:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
         required: true
       responses:
         '200':
@@ -1941,7 +1950,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                log/identity:
+                1. log/identity:
                   summary: log of identity
                   value:
                     quaternion:
@@ -1949,7 +1958,7 @@ paths:
                       x: 0.0
                       y: 0.0
                       z: 0.0
-                log/minus-identity:
+                2. log/minus-identity:
                   summary: log of minus-identity
                   value:
                     quaternion:
@@ -2004,24 +2013,7 @@ paths:
             schema:
               $ref: '#/components/schemas/MeanRequest'
             examples:
-              mean/malformed-missing-quaternions:
-                summary: required field 'quaternions' missing → malformed_request
-                value:
-                  weights:
-                  - 1.0
-                  - 2.0
-              mean/malformed-type-quaternions:
-                summary: '''quaternions'' has the wrong JSON type → malformed_request'
-                value:
-                  quaternions:
-                    w: 1.0
-                    x: 0.0
-                    y: 0.0
-                    z: 0.0
-                  weights:
-                  - 1.0
-                  - 2.0
-              mean/q-minus-q:
+              1. mean/q-minus-q:
                 summary: '[q, -q] is q (canonical), not NaN'
                 value:
                   quaternions:
@@ -2033,7 +2025,7 @@ paths:
                     x: -0.06612148940441465
                     y: -0.1322429788088293
                     z: -0.19836446821324394
-              mean/single:
+              2. mean/single:
                 summary: the mean of one rotation
                 value:
                   quaternions:
@@ -2041,6 +2033,23 @@ paths:
                     x: 0.06612148940441465
                     y: 0.1322429788088293
                     z: 0.19836446821324394
+              3. mean/malformed-missing-quaternions:
+                summary: required field 'quaternions' missing → malformed_request
+                value:
+                  weights:
+                  - 1.0
+                  - 2.0
+              4. mean/malformed-type-quaternions:
+                summary: '''quaternions'' has the wrong JSON type → malformed_request'
+                value:
+                  quaternions:
+                    w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+                  weights:
+                  - 1.0
+                  - 2.0
         required: true
       responses:
         '200':
@@ -2050,7 +2059,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/MeanResponse'
               examples:
-                mean/q-minus-q:
+                1. mean/q-minus-q:
                   summary: '[q, -q] is q (canonical), not NaN'
                   value:
                     quaternion:
@@ -2058,7 +2067,7 @@ paths:
                       x: 0.06612148940441465
                       y: 0.1322429788088293
                       z: 0.19836446821324394
-                mean/single:
+                2. mean/single:
                   summary: the mean of one rotation
                   value:
                     quaternion:
@@ -2113,7 +2122,7 @@ paths:
             schema:
               $ref: '#/components/schemas/PairRequest'
             examples:
-              lecture/multiply-qa-qb:
+              1. lecture/multiply-qa-qb:
                 summary: qa qb
                 value:
                   a:
@@ -2126,7 +2135,7 @@ paths:
                     x: 0.0
                     y: -3.4641016151377544
                     z: 0.0
-              lecture/multiply-qb-qa:
+              2. lecture/multiply-qb-qa:
                 summary: 'qb qa: not commutative'
                 value:
                   a:
@@ -2139,7 +2148,7 @@ paths:
                     x: 1.0
                     y: 0.0
                     z: 0.0
-              multiply/malformed-missing-a:
+              3. multiply/malformed-missing-a:
                 summary: required field 'a' missing → malformed_request
                 value:
                   b:
@@ -2147,7 +2156,7 @@ paths:
                     x: 0.0
                     y: -3.4641016151377544
                     z: 0.0
-              multiply/malformed-type-a:
+              4. multiply/malformed-type-a:
                 summary: '''a'' has the wrong JSON type → malformed_request'
                 value:
                   a:
@@ -2169,7 +2178,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                lecture/multiply-qa-qb:
+                1. lecture/multiply-qa-qb:
                   summary: qa qb
                   value:
                     quaternion:
@@ -2177,7 +2186,7 @@ paths:
                       x: 2.0
                       y: -3.4641016151377544
                       z: -3.4641016151377544
-                lecture/multiply-qb-qa:
+                2. lecture/multiply-qb-qa:
                   summary: 'qb qa: not commutative'
                   value:
                     quaternion:
@@ -2232,7 +2241,7 @@ paths:
             schema:
               $ref: '#/components/schemas/QuaternionRequest'
             examples:
-              lecture/norm-qa:
+              1. lecture/norm-qa:
                 summary: '|qa| = sqrt 2, qa = [1, 1, 0, 0]'
                 value:
                   q:
@@ -2240,7 +2249,7 @@ paths:
                     x: 1.0
                     y: 0.0
                     z: 0.0
-              lecture/norm-qb:
+              2. lecture/norm-qb:
                 summary: '|qb| = 4, qb = [2, 0, -2 sqrt 3, 0]'
                 value:
                   q:
@@ -2248,10 +2257,10 @@ paths:
                     x: 0.0
                     y: -3.4641016151377544
                     z: 0.0
-              norm/malformed-missing-q:
+              3. norm/malformed-missing-q:
                 summary: required field 'q' missing → malformed_request
                 value: {}
-              norm/malformed-type-q:
+              4. norm/malformed-type-q:
                 summary: '''q'' has the wrong JSON type → malformed_request'
                 value:
                   q:
@@ -2268,11 +2277,11 @@ paths:
               schema:
                 $ref: '#/components/schemas/NormResponse'
               examples:
-                lecture/norm-qa:
+                1. lecture/norm-qa:
                   summary: '|qa| = sqrt 2, qa = [1, 1, 0, 0]'
                   value:
                     norm: 1.4142135623730951
-                lecture/norm-qb:
+                2. lecture/norm-qb:
                   summary: '|qb| = 4, qb = [2, 0, -2 sqrt 3, 0]'
                   value:
                     norm: 4.0
@@ -2323,7 +2332,7 @@ paths:
             schema:
               $ref: '#/components/schemas/QuaternionRequest'
             examples:
-              lecture/normalize-qa:
+              1. lecture/normalize-qa:
                 summary: qa / |qa|
                 value:
                   q:
@@ -2331,7 +2340,7 @@ paths:
                     x: 1.0
                     y: 0.0
                     z: 0.0
-              lecture/normalize-qb:
+              2. lecture/normalize-qb:
                 summary: qb / |qb|
                 value:
                   q:
@@ -2339,10 +2348,10 @@ paths:
                     x: 0.0
                     y: -3.4641016151377544
                     z: 0.0
-              normalize/malformed-missing-q:
+              3. normalize/malformed-missing-q:
                 summary: required field 'q' missing → malformed_request
                 value: {}
-              normalize/malformed-type-q:
+              4. normalize/malformed-type-q:
                 summary: '''q'' has the wrong JSON type → malformed_request'
                 value:
                   q:
@@ -2359,7 +2368,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                lecture/normalize-qa:
+                1. lecture/normalize-qa:
                   summary: qa / |qa|
                   value:
                     quaternion:
@@ -2367,7 +2376,7 @@ paths:
                       x: 0.7071067811865476
                       y: 0.0
                       z: 0.0
-                lecture/normalize-qb:
+                2. lecture/normalize-qb:
                   summary: qb / |qb|
                   value:
                     quaternion:
@@ -2422,20 +2431,7 @@ paths:
             schema:
               $ref: '#/components/schemas/PowerRequest'
             examples:
-              power/malformed-missing-q:
-                summary: required field 'q' missing → malformed_request
-                value:
-                  t: 0.5
-              power/malformed-type-q:
-                summary: '''q'' has the wrong JSON type → malformed_request'
-                value:
-                  q:
-                  - 1.0
-                  - 0.0
-                  - 0.0
-                  - 0.0
-                  t: 0.5
-              power/x90-t-0:
+              1. power/x90-t-0:
                 summary: power(x90, 0)
                 value:
                   q:
@@ -2444,7 +2440,7 @@ paths:
                     y: 0.0
                     z: 0.0
                   t: 0.0
-              power/x90-t-1:
+              2. power/x90-t-1:
                 summary: power(x90, 1)
                 value:
                   q:
@@ -2453,6 +2449,19 @@ paths:
                     y: 0.0
                     z: 0.0
                   t: 1.0
+              3. power/malformed-missing-q:
+                summary: required field 'q' missing → malformed_request
+                value:
+                  t: 0.5
+              4. power/malformed-type-q:
+                summary: '''q'' has the wrong JSON type → malformed_request'
+                value:
+                  q:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  t: 0.5
         required: true
       responses:
         '200':
@@ -2462,7 +2471,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                power/x90-t-0:
+                1. power/x90-t-0:
                   summary: power(x90, 0)
                   value:
                     quaternion:
@@ -2470,7 +2479,7 @@ paths:
                       x: 0.0
                       y: 0.0
                       z: 0.0
-                power/x90-t-1:
+                2. power/x90-t-1:
                   summary: power(x90, 1)
                   value:
                     quaternion:
@@ -2525,25 +2534,25 @@ paths:
             schema:
               $ref: '#/components/schemas/RandomRequest'
             examples:
-              random/malformed-missing-seed:
-                summary: required field 'seed' missing → malformed_request
-                value:
-                  count: 2
-              random/malformed-type-seed:
-                summary: '''seed'' has the wrong JSON type → malformed_request'
-                value:
-                  count: 2
-                  seed: 1.5
-              random/seed-0-count-1:
+              1. random/seed-0-count-1:
                 summary: seed 0, count 1
                 value:
                   count: 1
                   seed: 0
-              random/seed-0-count-2:
+              2. random/seed-0-count-2:
                 summary: seed 0, count 2
                 value:
                   count: 2
                   seed: 0
+              3. random/malformed-missing-seed:
+                summary: required field 'seed' missing → malformed_request
+                value:
+                  count: 2
+              4. random/malformed-type-seed:
+                summary: '''seed'' has the wrong JSON type → malformed_request'
+                value:
+                  count: 2
+                  seed: 1.5
         required: true
       responses:
         '200':
@@ -2553,7 +2562,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionsResponse'
               examples:
-                random/seed-0-count-1:
+                1. random/seed-0-count-1:
                   summary: seed 0, count 1
                   value:
                     quaternions:
@@ -2561,7 +2570,7 @@ paths:
                       x: 0.14247124677590317
                       y: -0.31046921848788345
                       z: 0.15538076042371954
-                random/seed-0-count-2:
+                2. random/seed-0-count-2:
                   summary: seed 0, count 2
                   value:
                     quaternions:
@@ -2620,7 +2629,7 @@ paths:
             schema:
               $ref: '#/components/schemas/PairRequest'
             examples:
-              lecture/relative:
+              1. lecture/relative:
                 summary: relative(qa, qb) = qa^ ^-1 qb^
                 value:
                   a:
@@ -2633,7 +2642,7 @@ paths:
                     x: 0.0
                     y: -3.4641016151377544
                     z: 0.0
-              relative/identity-identity:
+              2. relative/identity-identity:
                 summary: relative(a, b) = a^-1 b for identity-identity
                 value:
                   a:
@@ -2646,7 +2655,7 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
-              relative/malformed-missing-a:
+              3. relative/malformed-missing-a:
                 summary: required field 'a' missing → malformed_request
                 value:
                   b:
@@ -2654,7 +2663,7 @@ paths:
                     x: 0.0
                     y: -3.4641016151377544
                     z: 0.0
-              relative/malformed-type-a:
+              4. relative/malformed-type-a:
                 summary: '''a'' has the wrong JSON type → malformed_request'
                 value:
                   a:
@@ -2676,7 +2685,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                lecture/relative:
+                1. lecture/relative:
                   summary: relative(qa, qb) = qa^ ^-1 qb^
                   value:
                     quaternion:
@@ -2684,7 +2693,7 @@ paths:
                       x: -0.3535533905932738
                       y: -0.6123724356957945
                       z: 0.6123724356957945
-                relative/identity-identity:
+                2. relative/identity-identity:
                   summary: relative(a, b) = a^-1 b for identity-identity
                   value:
                     quaternion:
@@ -2739,26 +2748,7 @@ paths:
             schema:
               $ref: '#/components/schemas/RotateVectorRequest'
             examples:
-              rotate_vector/malformed-missing-q:
-                summary: required field 'q' missing → malformed_request
-                value:
-                  v:
-                  - 1.0
-                  - 2.0
-                  - 3.0
-              rotate_vector/malformed-type-q:
-                summary: '''q'' has the wrong JSON type → malformed_request'
-                value:
-                  q:
-                  - 1.0
-                  - 0.0
-                  - 0.0
-                  - 0.0
-                  v:
-                  - 1.0
-                  - 2.0
-                  - 3.0
-              rotate_vector/x90-ex:
+              1. rotate_vector/x90-ex:
                 summary: rotate e_x by x90
                 value:
                   q:
@@ -2770,7 +2760,7 @@ paths:
                   - 1.0
                   - 0.0
                   - 0.0
-              rotate_vector/x90-ey:
+              2. rotate_vector/x90-ey:
                 summary: rotate e_y by x90
                 value:
                   q:
@@ -2782,6 +2772,25 @@ paths:
                   - 0.0
                   - 1.0
                   - 0.0
+              3. rotate_vector/malformed-missing-q:
+                summary: required field 'q' missing → malformed_request
+                value:
+                  v:
+                  - 1.0
+                  - 2.0
+                  - 3.0
+              4. rotate_vector/malformed-type-q:
+                summary: '''q'' has the wrong JSON type → malformed_request'
+                value:
+                  q:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  v:
+                  - 1.0
+                  - 2.0
+                  - 3.0
         required: true
       responses:
         '200':
@@ -2791,14 +2800,14 @@ paths:
               schema:
                 $ref: '#/components/schemas/VectorResponse'
               examples:
-                rotate_vector/x90-ex:
+                1. rotate_vector/x90-ex:
                   summary: rotate e_x by x90
                   value:
                     vector:
                     - 1.0
                     - 0.0
                     - 0.0
-                rotate_vector/x90-ey:
+                2. rotate_vector/x90-ey:
                   summary: rotate e_y by x90
                   value:
                     vector:
@@ -2852,7 +2861,7 @@ paths:
             schema:
               $ref: '#/components/schemas/RotateVectorsRequest'
             examples:
-              rotate_vectors/random-1:
+              1. rotate_vectors/random-1:
                 summary: 1 random rotations and vectors
                 value:
                   quaternions:
@@ -2864,7 +2873,7 @@ paths:
                   - -0.4894693770149372
                   - -0.9821434770236759
                   - 0.6031213221440106
-              rotate_vectors/random-2:
+              2. rotate_vectors/random-2:
                 summary: 2 random rotations and vectors
                 value:
                   quaternions:
@@ -2883,7 +2892,7 @@ paths:
                   - 0.5492880146486876
                   - -0.7337928188906346
                   - 0.3444087889427976
-              rotate_vectors/shape-count:
+              3. rotate_vectors/shape-count:
                 summary: 2 quaternions, 3 vectors → shape_mismatch
                 value:
                   quaternions:
@@ -2905,7 +2914,7 @@ paths:
                   - 1.0
                   - 0.0
                   - 0.0
-              rotate_vectors/shape-width:
+              4. rotate_vectors/shape-width:
                 summary: a vector of 2 → shape_mismatch
                 value:
                   quaternions:
@@ -2925,14 +2934,14 @@ paths:
               schema:
                 $ref: '#/components/schemas/RotateVectorsResponse'
               examples:
-                rotate_vectors/random-1:
+                1. rotate_vectors/random-1:
                   summary: 1 random rotations and vectors
                   value:
                     vectors:
                     - 0.2676019880488432
                     - 0.66617190614581
                     - 1.0259364391494488
-                rotate_vectors/random-2:
+                2. rotate_vectors/random-2:
                   summary: 2 random rotations and vectors
                   value:
                     vectors:
@@ -2989,7 +2998,7 @@ paths:
             schema:
               $ref: '#/components/schemas/SlerpRequest'
             examples:
-              slerp/generic-t-0:
+              1. slerp/generic-t-0:
                 summary: slerp of two rotations at t = 0.0
                 value:
                   q0:
@@ -3003,7 +3012,7 @@ paths:
                     y: 0.18362402299958197
                     z: 0.7344960919983279
                   t: 0.0
-              slerp/generic-t-1:
+              2. slerp/generic-t-1:
                 summary: slerp of two rotations at t = 1.0
                 value:
                   q0:
@@ -3017,7 +3026,7 @@ paths:
                     y: 0.18362402299958197
                     z: 0.7344960919983279
                   t: 1.0
-              slerp/malformed-missing-q0:
+              3. slerp/malformed-missing-q0:
                 summary: required field 'q0' missing → malformed_request
                 value:
                   q1:
@@ -3026,7 +3035,7 @@ paths:
                     y: 0.18362402299958197
                     z: 0.7344960919983279
                   t: 0.5
-              slerp/malformed-type-q0:
+              4. slerp/malformed-type-q0:
                 summary: '''q0'' has the wrong JSON type → malformed_request'
                 value:
                   q0:
@@ -3049,7 +3058,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                slerp/generic-t-0:
+                1. slerp/generic-t-0:
                   summary: slerp of two rotations at t = 0.0
                   value:
                     quaternion:
@@ -3057,7 +3066,7 @@ paths:
                       x: 0.03993902087396752
                       y: 0.07987804174793504
                       z: 0.11981706262190256
-                slerp/generic-t-1:
+                2. slerp/generic-t-1:
                   summary: slerp of two rotations at t = 1.0
                   value:
                     quaternion:
@@ -3112,7 +3121,7 @@ paths:
             schema:
               $ref: '#/components/schemas/PairRequest'
             examples:
-              lecture/subtract:
+              1. lecture/subtract:
                 summary: qa - qb
                 value:
                   a:
@@ -3125,7 +3134,7 @@ paths:
                     x: 0.0
                     y: -3.4641016151377544
                     z: 0.0
-              subtract/identity-identity:
+              2. subtract/identity-identity:
                 summary: subtract(a, b) for identity-identity
                 value:
                   a:
@@ -3138,7 +3147,7 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
-              subtract/malformed-missing-a:
+              3. subtract/malformed-missing-a:
                 summary: required field 'a' missing → malformed_request
                 value:
                   b:
@@ -3146,7 +3155,7 @@ paths:
                     x: 0.0
                     y: -3.4641016151377544
                     z: 0.0
-              subtract/malformed-type-a:
+              4. subtract/malformed-type-a:
                 summary: '''a'' has the wrong JSON type → malformed_request'
                 value:
                   a:
@@ -3168,7 +3177,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
-                lecture/subtract:
+                1. lecture/subtract:
                   summary: qa - qb
                   value:
                     quaternion:
@@ -3176,7 +3185,7 @@ paths:
                       x: 1.0
                       y: 3.4641016151377544
                       z: 0.0
-                subtract/identity-identity:
+                2. subtract/identity-identity:
                   summary: subtract(a, b) for identity-identity
                   value:
                     quaternion:
@@ -3231,7 +3240,15 @@ paths:
             schema:
               $ref: '#/components/schemas/QuaternionDegreesRequest'
             examples:
-              to_axis_angle/deg-identity:
+              1. to_axis_angle/identity:
+                summary: to_axis_angle of identity
+                value:
+                  q:
+                    w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+              2. to_axis_angle/deg-identity:
                 summary: to_axis_angle of identity, degrees
                 value:
                   degrees: true
@@ -3240,18 +3257,10 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
-              to_axis_angle/identity:
-                summary: to_axis_angle of identity
-                value:
-                  q:
-                    w: 1.0
-                    x: 0.0
-                    y: 0.0
-                    z: 0.0
-              to_axis_angle/malformed-missing-q:
+              3. to_axis_angle/malformed-missing-q:
                 summary: required field 'q' missing → malformed_request
                 value: {}
-              to_axis_angle/malformed-type-q:
+              4. to_axis_angle/malformed-type-q:
                 summary: '''q'' has the wrong JSON type → malformed_request'
                 value:
                   q:
@@ -3268,16 +3277,16 @@ paths:
               schema:
                 $ref: '#/components/schemas/AxisAngleResponse'
               examples:
-                to_axis_angle/deg-identity:
-                  summary: to_axis_angle of identity, degrees
+                1. to_axis_angle/identity:
+                  summary: to_axis_angle of identity
                   value:
                     angle: 0.0
                     axis:
                     - 1.0
                     - 0.0
                     - 0.0
-                to_axis_angle/identity:
-                  summary: to_axis_angle of identity
+                2. to_axis_angle/deg-identity:
+                  summary: to_axis_angle of identity, degrees
                   value:
                     angle: 0.0
                     axis:
@@ -3331,7 +3340,7 @@ paths:
             schema:
               $ref: '#/components/schemas/ToEulerRequest'
             examples:
-              lecture/to-euler-qb-ZYX:
+              1. lecture/to-euler-qb-ZYX:
                 summary: 'Euler ZYX of qb (radians); the lecture: [180.0, -60.0, 180.0] deg'
                 value:
                   q:
@@ -3340,7 +3349,7 @@ paths:
                     y: -3.4641016151377544
                     z: 0.0
                   seq: ZYX
-              lecture/to-euler-qb-ZYX-degrees:
+              2. lecture/to-euler-qb-ZYX-degrees:
                 summary: 'Euler ZYX of qb in degrees: [180.0, -60.0, 180.0]'
                 value:
                   degrees: true
@@ -3350,11 +3359,11 @@ paths:
                     y: -3.4641016151377544
                     z: 0.0
                   seq: ZYX
-              to_euler/malformed-missing-q:
+              3. to_euler/malformed-missing-q:
                 summary: required field 'q' missing → malformed_request
                 value:
                   seq: ZYX
-              to_euler/malformed-type-q:
+              4. to_euler/malformed-type-q:
                 summary: '''q'' has the wrong JSON type → malformed_request'
                 value:
                   q:
@@ -3372,7 +3381,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/EulerResponse'
               examples:
-                lecture/to-euler-qb-ZYX:
+                1. lecture/to-euler-qb-ZYX:
                   summary: 'Euler ZYX of qb (radians); the lecture: [180.0, -60.0, 180.0] deg'
                   value:
                     angles:
@@ -3380,7 +3389,7 @@ paths:
                     - -1.0471975511965979
                     - -3.141592653589793
                     gimbal_lock: false
-                lecture/to-euler-qb-ZYX-degrees:
+                2. lecture/to-euler-qb-ZYX-degrees:
                   summary: 'Euler ZYX of qb in degrees: [180.0, -60.0, 180.0]'
                   value:
                     angles:
@@ -3435,7 +3444,7 @@ paths:
             schema:
               $ref: '#/components/schemas/QuaternionRequest'
             examples:
-              lecture/to-matrix-qb:
+              1. lecture/to-matrix-qb:
                 summary: 'the matrix of qb: -120 deg about y'
                 value:
                   q:
@@ -3443,7 +3452,7 @@ paths:
                     x: 0.0
                     y: -3.4641016151377544
                     z: 0.0
-              to_matrix/identity:
+              2. to_matrix/identity:
                 summary: to_matrix of identity
                 value:
                   q:
@@ -3451,10 +3460,10 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
-              to_matrix/malformed-missing-q:
+              3. to_matrix/malformed-missing-q:
                 summary: required field 'q' missing → malformed_request
                 value: {}
-              to_matrix/malformed-type-q:
+              4. to_matrix/malformed-type-q:
                 summary: '''q'' has the wrong JSON type → malformed_request'
                 value:
                   q:
@@ -3471,7 +3480,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/MatrixResponse'
               examples:
-                lecture/to-matrix-qb:
+                1. lecture/to-matrix-qb:
                   summary: 'the matrix of qb: -120 deg about y'
                   value:
                     matrix:
@@ -3484,7 +3493,7 @@ paths:
                     - - 0.8660254037844387
                       - 0.0
                       - -0.49999999999999994
-                to_matrix/identity:
+                2. to_matrix/identity:
                   summary: to_matrix of identity
                   value:
                     matrix:
@@ -3544,7 +3553,7 @@ paths:
             schema:
               $ref: '#/components/schemas/QuaternionRequest'
             examples:
-              to_mrp/identity:
+              1. to_mrp/identity:
                 summary: to_mrp of identity
                 value:
                   q:
@@ -3552,18 +3561,7 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
-              to_mrp/malformed-missing-q:
-                summary: required field 'q' missing → malformed_request
-                value: {}
-              to_mrp/malformed-type-q:
-                summary: '''q'' has the wrong JSON type → malformed_request'
-                value:
-                  q:
-                  - 1.0
-                  - 0.0
-                  - 0.0
-                  - 0.0
-              to_mrp/minus-identity:
+              2. to_mrp/minus-identity:
                 summary: to_mrp of minus-identity
                 value:
                   q:
@@ -3571,6 +3569,17 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
+              3. to_mrp/malformed-missing-q:
+                summary: required field 'q' missing → malformed_request
+                value: {}
+              4. to_mrp/malformed-type-q:
+                summary: '''q'' has the wrong JSON type → malformed_request'
+                value:
+                  q:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
         required: true
       responses:
         '200':
@@ -3580,14 +3589,14 @@ paths:
               schema:
                 $ref: '#/components/schemas/MrpResponse'
               examples:
-                to_mrp/identity:
+                1. to_mrp/identity:
                   summary: to_mrp of identity
                   value:
                     mrp:
                     - 0.0
                     - 0.0
                     - 0.0
-                to_mrp/minus-identity:
+                2. to_mrp/minus-identity:
                   summary: to_mrp of minus-identity
                   value:
                     mrp:
@@ -3641,7 +3650,15 @@ paths:
             schema:
               $ref: '#/components/schemas/QuaternionDegreesRequest'
             examples:
-              to_rotation_vector/deg-identity:
+              1. to_rotation_vector/identity:
+                summary: to_rotation_vector of identity
+                value:
+                  q:
+                    w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+              2. to_rotation_vector/deg-identity:
                 summary: to_rotation_vector of identity, degrees
                 value:
                   degrees: true
@@ -3650,18 +3667,10 @@ paths:
                     x: 0.0
                     y: 0.0
                     z: 0.0
-              to_rotation_vector/identity:
-                summary: to_rotation_vector of identity
-                value:
-                  q:
-                    w: 1.0
-                    x: 0.0
-                    y: 0.0
-                    z: 0.0
-              to_rotation_vector/malformed-missing-q:
+              3. to_rotation_vector/malformed-missing-q:
                 summary: required field 'q' missing → malformed_request
                 value: {}
-              to_rotation_vector/malformed-type-q:
+              4. to_rotation_vector/malformed-type-q:
                 summary: '''q'' has the wrong JSON type → malformed_request'
                 value:
                   q:
@@ -3678,15 +3687,15 @@ paths:
               schema:
                 $ref: '#/components/schemas/RotationVectorResponse'
               examples:
-                to_rotation_vector/deg-identity:
-                  summary: to_rotation_vector of identity, degrees
+                1. to_rotation_vector/identity:
+                  summary: to_rotation_vector of identity
                   value:
                     rotation_vector:
                     - 0.0
                     - 0.0
                     - 0.0
-                to_rotation_vector/identity:
-                  summary: to_rotation_vector of identity
+                2. to_rotation_vector/deg-identity:
+                  summary: to_rotation_vector of identity, degrees
                   value:
                     rotation_vector:
                     - 0.0
@@ -3748,12 +3757,9 @@ components:
           description: The vectors bᵢ to rotate onto aᵢ.
           minItems: 1
         weights:
-          type:
-          - array
-          - 'null'
+          type: array
           items:
-            type: number
-            format: double
+            $ref: '#/components/schemas/Number'
       additionalProperties: false
     AlignVectorsResponse:
       type: object
@@ -3762,7 +3768,7 @@ components:
       - rssd
       properties:
         quaternion:
-          $ref: '#/components/schemas/Quaternion'
+          $ref: '#/components/schemas/QuaternionResult'
         rssd:
           type: number
           format: double
@@ -3801,7 +3807,7 @@ components:
       - angle
       properties:
         axis:
-          $ref: '#/components/schemas/Vector3'
+          $ref: '#/components/schemas/Vector3Result'
           description: Unit axis; [1, 0, 0] for the identity.
         angle:
           type: number
@@ -3816,14 +3822,12 @@ components:
         a:
           type: array
           items:
-            type: number
-            format: double
+            $ref: '#/components/schemas/Number'
           description: Flat quaternions (4 numbers each, in `layout` order).
         b:
           type: array
           items:
-            type: number
-            format: double
+            $ref: '#/components/schemas/Number'
         layout:
           $ref: '#/components/schemas/WireLayout'
       additionalProperties: false
@@ -3852,8 +3856,7 @@ components:
         data:
           type: array
           items:
-            type: number
-            format: double
+            $ref: '#/components/schemas/Number'
           description: 'The items, flat: `width(from)` numbers each.'
         layout:
           $ref: '#/components/schemas/WireLayout'
@@ -3864,17 +3867,11 @@ components:
             description: Quaternion order of the output, default `layout`.
           - type: 'null'
         seq:
-          type:
-          - string
-          - 'null'
+          $ref: '#/components/schemas/EulerSequence'
           description: The Euler sequence of the input (and of the output unless `to_seq`).
-          pattern: ^([XYZ]{3}|[xyz]{3})$
         to_seq:
-          type:
-          - string
-          - 'null'
+          $ref: '#/components/schemas/EulerSequence'
           description: The Euler sequence of the output, default `seq`.
-          pattern: ^([XYZ]{3}|[xyz]{3})$
         degrees:
           type: boolean
           description: Angles (Euler, axis-angle, rotation vector) in degrees, in and out.
@@ -3882,10 +3879,7 @@ components:
           type: boolean
           description: 'Matrices: use the nearest rotation (SVD polar factor) of each.'
         tolerance:
-          type:
-          - number
-          - 'null'
-          format: double
+          $ref: '#/components/schemas/Number'
           description: 'Matrices: the largest accepted max|RᵀR − I|, default 1e-6.'
       additionalProperties: false
     ConvertResponse:
@@ -3920,7 +3914,7 @@ components:
       - gimbal_lock
       properties:
         angles:
-          $ref: '#/components/schemas/Vector3'
+          $ref: '#/components/schemas/Vector3Result'
           description: |-
             In sequence order: first and third in [−π, π], second in [−π/2, π/2] (Tait–Bryan) or
             [0, π] (proper Euler).
@@ -3929,6 +3923,59 @@ components:
           description: |-
             The middle angle is within 1e-7 rad of a singular value; the angles still reproduce the
             rotation, but the first and third are then poorly separated.
+    EulerSequence:
+      type: string
+      description: 'scipy''s syntax: UPPERCASE intrinsic (rotating axes), lowercase extrinsic (fixed axes); 6 Tait–Bryan and 6 proper Euler orders each.'
+      enum:
+      - XYZ
+      - XZY
+      - YXZ
+      - YZX
+      - ZXY
+      - ZYX
+      - XYX
+      - XZX
+      - YXY
+      - YZY
+      - ZXZ
+      - ZYZ
+      - xyz
+      - xzy
+      - yxz
+      - yzx
+      - zxy
+      - zyx
+      - xyx
+      - xzx
+      - yxy
+      - yzy
+      - zxz
+      - zyz
+      x-enum-varnames:
+      - INTRINSIC_XYZ
+      - INTRINSIC_XZY
+      - INTRINSIC_YXZ
+      - INTRINSIC_YZX
+      - INTRINSIC_ZXY
+      - INTRINSIC_ZYX
+      - INTRINSIC_XYX
+      - INTRINSIC_XZX
+      - INTRINSIC_YXY
+      - INTRINSIC_YZY
+      - INTRINSIC_ZXZ
+      - INTRINSIC_ZYZ
+      - EXTRINSIC_XYZ
+      - EXTRINSIC_XZY
+      - EXTRINSIC_YXZ
+      - EXTRINSIC_YZX
+      - EXTRINSIC_ZXY
+      - EXTRINSIC_ZYX
+      - EXTRINSIC_XYX
+      - EXTRINSIC_XZX
+      - EXTRINSIC_YXY
+      - EXTRINSIC_YZY
+      - EXTRINSIC_ZXZ
+      - EXTRINSIC_ZYZ
     FromAxisAngleRequest:
       type: object
       required:
@@ -3939,8 +3986,7 @@ components:
           $ref: '#/components/schemas/Vector3'
           description: The rotation axis; normalised by the service. Zero only with angle 0.
         angle:
-          type: number
-          format: double
+          $ref: '#/components/schemas/Number'
         degrees:
           type: boolean
       additionalProperties: false
@@ -3951,9 +3997,8 @@ components:
       - angles
       properties:
         seq:
-          type: string
+          $ref: '#/components/schemas/EulerSequence'
           description: 'scipy syntax: "ZYX" intrinsic, "zyx" extrinsic; 24 sequences.'
-          pattern: ^([XYZ]{3}|[xyz]{3})$
         angles:
           $ref: '#/components/schemas/Vector3'
           description: The three angles, in sequence order.
@@ -3972,10 +4017,7 @@ components:
           type: boolean
           description: Use the nearest rotation (SVD polar factor) instead of refusing a non-orthogonal matrix.
         tolerance:
-          type:
-          - number
-          - 'null'
-          format: double
+          $ref: '#/components/schemas/Number'
           description: The largest accepted max|RᵀR − I|, default 1e-6.
       additionalProperties: false
     FromMrpRequest:
@@ -3998,13 +4040,36 @@ components:
         degrees:
           type: boolean
       additionalProperties: false
+    Matrix3:
+      type: array
+      items:
+        type: array
+        items:
+          $ref: '#/components/schemas/Number'
+        maxItems: 3
+        minItems: 3
+      description: row-major [[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]]
+      maxItems: 3
+      minItems: 3
+    Matrix3Result:
+      type: array
+      items:
+        type: array
+        items:
+          type: number
+          format: double
+        maxItems: 3
+        minItems: 3
+      description: row-major [[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]]
+      maxItems: 3
+      minItems: 3
     MatrixResponse:
       type: object
       required:
       - matrix
       properties:
         matrix:
-          $ref: '#/components/schemas/Matrix3'
+          $ref: '#/components/schemas/Matrix3Result'
     MeanRequest:
       type: object
       required:
@@ -4016,12 +4081,9 @@ components:
             $ref: '#/components/schemas/Quaternion'
           minItems: 1
         weights:
-          type:
-          - array
-          - 'null'
+          type: array
           items:
-            type: number
-            format: double
+            $ref: '#/components/schemas/Number'
           description: 'One non-negative weight per quaternion, not all zero. Default: all 1.'
       additionalProperties: false
     MeanResponse:
@@ -4030,7 +4092,7 @@ components:
       - quaternion
       properties:
         quaternion:
-          $ref: '#/components/schemas/Quaternion'
+          $ref: '#/components/schemas/QuaternionResult'
         warnings:
           type: array
           items:
@@ -4042,7 +4104,14 @@ components:
       - mrp
       properties:
         mrp:
-          $ref: '#/components/schemas/Vector3'
+          $ref: '#/components/schemas/Vector3Result'
+    NonFinite:
+      type: string
+      description: A non-finite double, written as in the proto3 JSON mapping. Accepted so that such input is reported as `non_finite_input` rather than as unparseable JSON; no operation accepts it as a value.
+      enum:
+      - NaN
+      - Infinity
+      - -Infinity
     NormResponse:
       type: object
       required:
@@ -4051,6 +4120,12 @@ components:
         norm:
           type: number
           format: double
+    Number:
+      oneOf:
+      - type: number
+        format: double
+      - $ref: '#/components/schemas/NonFinite'
+      description: A JSON number (or one of the NonFinite strings, which are refused).
     PairRequest:
       type: object
       description: Two quaternions `a` and `b`.
@@ -4072,8 +4147,7 @@ components:
         q:
           $ref: '#/components/schemas/Quaternion'
         t:
-          type: number
-          format: double
+          $ref: '#/components/schemas/Number'
           description: The exponent, any finite real.
       additionalProperties: false
     Problem:
@@ -4120,17 +4194,13 @@ components:
       - z
       properties:
         w:
-          type: number
-          format: double
+          $ref: '#/components/schemas/Number'
         x:
-          type: number
-          format: double
+          $ref: '#/components/schemas/Number'
         y:
-          type: number
-          format: double
+          $ref: '#/components/schemas/Number'
         z:
-          type: number
-          format: double
+          $ref: '#/components/schemas/Number'
       example:
         w: 1.0
         x: 0.0
@@ -4162,7 +4232,28 @@ components:
       - quaternion
       properties:
         quaternion:
-          $ref: '#/components/schemas/Quaternion'
+          $ref: '#/components/schemas/QuaternionResult'
+    QuaternionResult:
+      type: object
+      description: A quaternion w + x i + y j + z k (Hamilton).
+      required:
+      - w
+      - x
+      - y
+      - z
+      properties:
+        w:
+          type: number
+          format: double
+        x:
+          type: number
+          format: double
+        y:
+          type: number
+          format: double
+        z:
+          type: number
+          format: double
     QuaternionsResponse:
       type: object
       required:
@@ -4171,7 +4262,7 @@ components:
         quaternions:
           type: array
           items:
-            $ref: '#/components/schemas/Quaternion'
+            $ref: '#/components/schemas/QuaternionResult'
     RandomRequest:
       type: object
       required:
@@ -4219,14 +4310,12 @@ components:
         quaternions:
           type: array
           items:
-            type: number
-            format: double
+            $ref: '#/components/schemas/Number'
           description: Flat quaternions (4 numbers each, in `layout` order), used as rotations.
         vectors:
           type: array
           items:
-            type: number
-            format: double
+            $ref: '#/components/schemas/Number'
           description: Flat vectors, 3 numbers each.
         layout:
           $ref: '#/components/schemas/WireLayout'
@@ -4248,7 +4337,7 @@ components:
       - rotation_vector
       properties:
         rotation_vector:
-          $ref: '#/components/schemas/Vector3'
+          $ref: '#/components/schemas/Vector3Result'
     SlerpRequest:
       type: object
       required:
@@ -4261,8 +4350,7 @@ components:
         q1:
           $ref: '#/components/schemas/Quaternion'
         t:
-          type: number
-          format: double
+          $ref: '#/components/schemas/Number'
           description: 'The interpolation parameter: 0 gives q0, 1 gives q1; any real (extrapolation allowed).'
         shortest:
           type: boolean
@@ -4277,18 +4365,32 @@ components:
         q:
           $ref: '#/components/schemas/Quaternion'
         seq:
-          type: string
-          pattern: ^([XYZ]{3}|[xyz]{3})$
+          $ref: '#/components/schemas/EulerSequence'
         degrees:
           type: boolean
       additionalProperties: false
+    Vector3:
+      type: array
+      items:
+        $ref: '#/components/schemas/Number'
+      description: '[x, y, z]'
+      maxItems: 3
+      minItems: 3
+    Vector3Result:
+      type: array
+      items:
+        type: number
+        format: double
+      description: '[x, y, z]'
+      maxItems: 3
+      minItems: 3
     VectorResponse:
       type: object
       required:
       - vector
       properties:
         vector:
-          $ref: '#/components/schemas/Vector3'
+          $ref: '#/components/schemas/Vector3Result'
     WireLayout:
       type: string
       description: The order of the four numbers of each quaternion in a flat array.
@@ -4297,6 +4399,13 @@ components:
       - xyzw
 tags:
 - name: algebra
+  description: Quaternion algebra; no normalisation
 - name: rotation
+  description: Quaternions used as rotations (normalised first)
 - name: conversion
+  description: Between quaternions and the other representations
 - name: batch
+  description: Many items at once, as flat arrays of numbers
+externalDocs:
+  url: /docs/conventions.md
+  description: 'The conventions: the contract every operation follows'

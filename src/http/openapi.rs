@@ -4,22 +4,27 @@
 //! prints it; the committed `openapi.yaml` is checked against it by a test.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use axum::Router;
-use axum::http::header;
-use axum::response::IntoResponse;
+use axum::extract::Path;
+use axum::http::{StatusCode, header};
+use axum::response::{IntoResponse, Redirect, Response};
 use axum::routing::get;
 use utoipa::ToSchema;
 use utoipa::openapi::example::ExampleBuilder;
+use utoipa::openapi::external_docs::ExternalDocsBuilder;
+use utoipa::openapi::info::LicenseBuilder;
 use utoipa::openapi::path::{HttpMethod, OperationBuilder, PathItem};
 use utoipa::openapi::request_body::RequestBodyBuilder;
 use utoipa::openapi::response::ResponseBuilder;
 use utoipa::openapi::schema::ComponentsBuilder;
+use utoipa::openapi::server::ServerBuilder;
 use utoipa::openapi::tag::TagBuilder;
 use utoipa::openapi::{
     ContentBuilder, InfoBuilder, OpenApi, OpenApiBuilder, PathsBuilder, Ref, Required,
 };
-use utoipa_swagger_ui::SwaggerUi;
+use utoipa_swagger_ui::Config;
 
 use super::AppState;
 use super::problem::{PROBLEM_JSON, Problem, status_of};
@@ -38,6 +43,19 @@ fn family_tag(f: Family) -> &'static str {
         Family::Conversion => "conversion",
         Family::Batch => "batch",
     }
+}
+
+/// The title of the document and of the `/docs` page.
+pub const TITLE: &str = "versor API";
+
+/// Where the server serves docs/conventions.md, the contract the document refers to.
+pub const CONVENTIONS_PATH: &str = "/docs/conventions.md";
+
+/// The example names: numbered so that the map (sorted by name) lists the valid vectors first,
+/// and a tool that offers the first example by default (Swagger UI's "Try it out") offers a
+/// valid call. The vector id follows the number.
+fn example_name(position: usize, case: &Case) -> String {
+    format!("{}. {}", position + 1, case.test.id)
 }
 
 /// Up to two valid and two invalid vectors per operation, lecture examples first.
@@ -76,7 +94,8 @@ macro_rules! spec {
                 .schema_from::<Problem>()
                 .schema_from::<ops::wire::WireQuaternion>()
                 .schema_from::<ops::batch::RepresentationName>()
-                .schema_from::<ops::batch::WireLayout>();
+                .schema_from::<ops::batch::WireLayout>()
+                .schemas_from_iter(ops::wire::schemas());
             $( c = c.schema_from::<ops::$req>().schema_from::<ops::$resp>(); )*
             c
         }
@@ -107,19 +126,20 @@ pub fn openapi() -> Result<OpenApi, String> {
         }
         let mut req_content = ContentBuilder::new().schema(Some(Ref::from_schema_name(req_schema)));
         let mut ok_content = ContentBuilder::new().schema(Some(Ref::from_schema_name(resp_schema)));
-        for c in &valid {
+        for (i, c) in valid.iter().enumerate() {
             let ex = || ExampleBuilder::new().summary(c.test.comment.clone());
+            let name = example_name(i, c);
             req_content = req_content
-                .examples_from_iter([(c.test.id.clone(), ex().value(Some(c.test.input.clone())))]);
-            ok_content = ok_content
-                .examples_from_iter([(c.test.id.clone(), ex().value(c.test.expected.clone()))]);
+                .examples_from_iter([(name.clone(), ex().value(Some(c.test.input.clone())))]);
+            ok_content =
+                ok_content.examples_from_iter([(name, ex().value(c.test.expected.clone()))]);
         }
         let mut errors: BTreeMap<u16, ContentBuilder> = BTreeMap::new();
-        for c in &invalid {
+        for (i, c) in invalid.iter().enumerate() {
             let code = c.test.error.clone().unwrap_or_default();
             let summary = format!("{} → {code}", c.test.comment);
             req_content = req_content.examples_from_iter([(
-                c.test.id.clone(),
+                example_name(valid.len() + i, c),
                 ExampleBuilder::new().summary(summary.clone()).value(Some(c.test.input.clone())),
             )]);
             let status = ErrorCode::parse(&code).map_or(400, |c| status_of(c).as_u16());
@@ -171,47 +191,170 @@ pub fn openapi() -> Result<OpenApi, String> {
     let doc = OpenApiBuilder::new()
         .info(
             InfoBuilder::new()
-                .title("versor")
+                .title(TITLE)
                 .version(env!("CARGO_PKG_VERSION"))
-                .description(Some(
+                .description(Some(format!(
                     "Quaternion and 3-D rotation math as a service. Conventions: Hamilton \
-                     quaternions {w, x, y, z}; active rotations v' = q v q*; radians unless \
+                     quaternions {{w, x, y, z}}; active rotations v' = q v q*; radians unless \
                      `degrees: true`; Euler sequences in scipy's syntax. Errors are RFC 9457 \
-                     problem+json with a `code`. See docs/conventions.md.",
+                     problem+json with a `code`. The contract: [conventions]({CONVENTIONS_PATH}) \
+                     (docs/conventions.md, served by this server).\n\n\
+                     Wherever a request takes a number it also takes the strings `\"NaN\"`, \
+                     `\"Infinity\"` and `\"-Infinity\"` (schema `Number`), only to refuse them \
+                     as `non_finite_input`; responses hold finite numbers only."
+                )))
+                .license(Some(
+                    LicenseBuilder::new()
+                        .name(env!("CARGO_PKG_LICENSE"))
+                        .identifier(Some(env!("CARGO_PKG_LICENSE")))
+                        .build(),
                 ))
                 .build(),
         )
+        .servers(Some([ServerBuilder::new()
+            .url("/")
+            .description(Some(
+                "The server that serves this document (`versor serve`; default \
+                 http://127.0.0.1:8080)",
+            ))
+            .build()]))
+        .external_docs(Some(
+            ExternalDocsBuilder::new()
+                .url(CONVENTIONS_PATH)
+                .description(Some("The conventions: the contract every operation follows"))
+                .build(),
+        ))
         .paths(paths.build())
         .components(Some(components().build()))
         .tags(Some(
-            ["algebra", "rotation", "conversion", "batch"]
-                .map(|t| TagBuilder::new().name(t).build()),
+            [
+                ("algebra", "Quaternion algebra; no normalisation"),
+                ("rotation", "Quaternions used as rotations (normalised first)"),
+                ("conversion", "Between quaternions and the other representations"),
+                ("batch", "Many items at once, as flat arrays of numbers"),
+            ]
+            .map(|(t, d)| TagBuilder::new().name(t).description(Some(d)).build()),
         ))
         .build();
     debug_assert!(op_info("multiply").is_some());
     Ok(doc)
 }
 
-/// The committed form: a header saying it is generated, then YAML.
+/// The committed form: a header saying it is generated, then YAML whose floats every YAML
+/// parser reads as floats (see [`yaml_1_1_floats`]).
 pub fn openapi_yaml() -> Result<String, String> {
     let yaml = openapi()?.to_yaml().map_err(|e| e.to_string())?;
-    Ok(format!("{YAML_HEADER}{yaml}"))
+    Ok(format!("{YAML_HEADER}{}", yaml_1_1_floats(&yaml)))
+}
+
+/// Rewrites plain exponent-form numbers (`1e-8`, `1e150`) as `1.0e-8`, `1.0e+150`. YAML 1.2
+/// reads both forms as floats; YAML 1.1 (PyYAML, and so most Python tooling) reads a float only
+/// with a `.` in the mantissa and a sign in the exponent, and takes `1e-8` for a string. The
+/// emitter writes block style, one scalar per line, and quotes every string that looks like a
+/// number, so an unquoted number-shaped scalar at the end of a line is a number.
+#[must_use]
+pub fn yaml_1_1_floats(yaml: &str) -> String {
+    let mut out = String::with_capacity(yaml.len() + 64);
+    for line in yaml.split_inclusive('\n') {
+        let body = line.trim_end_matches('\n');
+        let start = body.rfind([' ', ':']).map_or(0, |i| i + 1);
+        let (head, scalar) = body.split_at(start);
+        let value_position = head.is_empty() || head.ends_with("- ") || head.ends_with(": ");
+        match (value_position, yaml_1_1_float(scalar)) {
+            (true, Some(fixed)) => {
+                out.push_str(head);
+                out.push_str(&fixed);
+                out.push_str(&line[body.len()..]);
+            }
+            _ => out.push_str(line),
+        }
+    }
+    out
+}
+
+/// `Some(rewritten)` when `s` is a number in exponent form that YAML 1.1 would not read as one.
+fn yaml_1_1_float(s: &str) -> Option<String> {
+    let (mantissa, exponent) = s.split_once(['e', 'E'])?;
+    let digits = mantissa.strip_prefix('-').unwrap_or(mantissa);
+    let (int, frac) = digits.split_once('.').unwrap_or((digits, ""));
+    let all_digits = |t: &str| !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit());
+    let (sign, exp) = match exponent.strip_prefix(['-', '+']) {
+        Some(rest) => (&exponent[..1], rest),
+        None => ("+", exponent),
+    };
+    if !all_digits(int) || !(frac.is_empty() || all_digits(frac)) || !all_digits(exp) {
+        return None;
+    }
+    let frac = if frac.is_empty() { "0" } else { frac };
+    let neg = if mantissa.starts_with('-') { "-" } else { "" };
+    let fixed = format!("{neg}{int}.{frac}e{sign}{exp}");
+    (fixed != s).then_some(fixed)
+}
+
+/// Swagger UI's files (vendored in the binary), with the page titled [`TITLE`].
+fn swagger_file(tail: &str, config: Arc<Config<'static>>) -> Response {
+    match utoipa_swagger_ui::serve(tail, config) {
+        Ok(Some(file)) => {
+            let index = !file.gzpipped && (tail.is_empty() || tail == "index.html");
+            let bytes = match std::str::from_utf8(&file.bytes) {
+                Ok(html) if index => html
+                    .replace("<title>Swagger UI</title>", &format!("<title>{TITLE}</title>"))
+                    .into_bytes(),
+                _ => file.bytes.into_owned(),
+            };
+            let mut response = ([(header::CONTENT_TYPE, file.content_type)], bytes).into_response();
+            if file.gzpipped {
+                response
+                    .headers_mut()
+                    .insert(header::CONTENT_ENCODING, header::HeaderValue::from_static("gzip"));
+            }
+            response
+        }
+        Ok(None) => StatusCode::NOT_FOUND.into_response(),
+        Err(e) => (StatusCode::INTERNAL_SERVER_ERROR, e.to_string()).into_response(),
+    }
 }
 
 pub(super) fn routes() -> Router<AppState> {
     // Built once at start-up. The corpus is embedded, so this fails only if the binary itself is
     // broken; then the spec routes say so instead of the server refusing to start.
     match (openapi(), openapi_yaml()) {
-        (Ok(doc), Ok(yaml)) => Router::new()
-            .route(
-                "/openapi.yaml",
-                get(move || {
-                    let yaml = yaml.clone();
-                    async move { ([(header::CONTENT_TYPE, "application/yaml")], yaml) }
-                }),
-            )
-            // Swagger UI serves the JSON form itself, from the same document.
-            .merge(Router::from(SwaggerUi::new("/docs").url("/openapi.json", doc))),
+        (Ok(doc), Ok(yaml)) => {
+            let json = Arc::new(doc);
+            // No validator badge: the page must not call out to validator.swagger.io.
+            let config = Arc::new(Config::new(["/openapi.json"]).validator_url("none"));
+            let index = config.clone();
+            Router::new()
+                .route(
+                    "/openapi.yaml",
+                    get(move || {
+                        let yaml = yaml.clone();
+                        async move { ([(header::CONTENT_TYPE, "application/yaml")], yaml) }
+                    }),
+                )
+                .route(
+                    "/openapi.json",
+                    get(move || {
+                        let json = json.clone();
+                        async move { axum::Json(json) }
+                    }),
+                )
+                .route(
+                    CONVENTIONS_PATH,
+                    get(|| async {
+                        (
+                            [(header::CONTENT_TYPE, "text/markdown; charset=utf-8")],
+                            include_str!("../../docs/conventions.md"),
+                        )
+                    }),
+                )
+                .route("/docs", get(|| async { Redirect::to("/docs/") }))
+                .route("/docs/", get(move || async move { swagger_file("", index) }))
+                .route(
+                    "/docs/{*rest}",
+                    get(move |Path(rest): Path<String>| async move { swagger_file(&rest, config) }),
+                )
+        }
         (Err(e), _) | (_, Err(e)) => {
             let broken = move || {
                 let e = e.clone();
@@ -220,6 +363,54 @@ pub(super) fn routes() -> Router<AppState> {
             Router::new()
                 .route("/openapi.json", get(broken.clone()))
                 .route("/openapi.yaml", get(broken))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn yaml_floats_get_a_dot_and_a_signed_exponent() {
+        let yaml = "a: 1e-8\nb:\n- -2.5e150\n- 1.0e-7\nc: '1e-8'\nd: text 1e-8\ne: 3.0\n";
+        assert_eq!(
+            yaml_1_1_floats(yaml),
+            "a: 1.0e-8\nb:\n- -2.5e+150\n- 1.0e-7\nc: '1e-8'\nd: text 1e-8\ne: 3.0\n"
+        );
+    }
+
+    fn refs(v: &serde_json::Value, out: &mut Vec<String>) {
+        match v {
+            serde_json::Value::Object(m) => {
+                if let Some(serde_json::Value::String(r)) = m.get("$ref") {
+                    out.push(r.clone());
+                }
+                m.values().for_each(|v| refs(v, out));
+            }
+            serde_json::Value::Array(a) => a.iter().for_each(|v| refs(v, out)),
+            _ => {}
+        }
+    }
+
+    #[test]
+    fn every_ref_resolves_and_every_first_example_is_a_valid_vector() {
+        let doc = serde_json::to_value(openapi().unwrap()).unwrap();
+        let mut all = Vec::new();
+        refs(&doc, &mut all);
+        assert!(!all.is_empty());
+        for r in all {
+            let name = r.strip_prefix("#/components/schemas/").expect("a schema reference");
+            assert!(doc["components"]["schemas"].get(name).is_some(), "{r} does not resolve");
+        }
+        let cases = corpus::load_embedded().unwrap();
+        for info in ops::OPS {
+            let examples = &doc["paths"][format!("/v1/{}", info.name)]["post"]["requestBody"]["content"]
+                ["application/json"]["examples"];
+            let (first, _) = examples.as_object().unwrap().iter().next().unwrap();
+            let id = first.split_once(". ").unwrap().1;
+            let case = cases.iter().find(|c| c.test.id == id).unwrap();
+            assert_eq!(case.test.result, "valid", "{}: first example {id}", info.name);
         }
     }
 }

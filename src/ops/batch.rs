@@ -57,6 +57,7 @@ pub struct ConvertRequest {
     pub to: RepresentationName,
     /// The items, flat: `width(from)` numbers each.
     #[serde(deserialize_with = "num_list")]
+    #[schema(value_type = Vec<super::wire::Number>)]
     pub data: Vec<f64>,
     /// Quaternion order of the input (and of the output unless `to_layout`), default "wxyz".
     #[serde(default)]
@@ -66,11 +67,11 @@ pub struct ConvertRequest {
     pub to_layout: Option<WireLayout>,
     /// The Euler sequence of the input (and of the output unless `to_seq`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(pattern = "^([XYZ]{3}|[xyz]{3})$")]
+    #[schema(value_type = super::wire::EulerSequence)]
     pub seq: Option<String>,
     /// The Euler sequence of the output, default `seq`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(pattern = "^([XYZ]{3}|[xyz]{3})$")]
+    #[schema(value_type = super::wire::EulerSequence)]
     pub to_seq: Option<String>,
     /// Angles (Euler, axis-angle, rotation vector) in degrees, in and out.
     #[serde(default)]
@@ -80,6 +81,7 @@ pub struct ConvertRequest {
     pub orthonormalize: bool,
     /// Matrices: the largest accepted max|RᵀR − I|, default 1e-6.
     #[serde(default, deserialize_with = "num_opt", skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = super::wire::Number)]
     pub tolerance: Option<f64>,
 }
 
@@ -103,9 +105,11 @@ impl AllFinite for ConvertResponse {
 pub struct RotateVectorsRequest {
     /// Flat quaternions (4 numbers each, in `layout` order), used as rotations.
     #[serde(deserialize_with = "num_list")]
+    #[schema(value_type = Vec<super::wire::Number>)]
     pub quaternions: Vec<f64>,
     /// Flat vectors, 3 numbers each.
     #[serde(deserialize_with = "num_list")]
+    #[schema(value_type = Vec<super::wire::Number>)]
     pub vectors: Vec<f64>,
     #[serde(default)]
     pub layout: WireLayout,
@@ -128,8 +132,10 @@ impl AllFinite for RotateVectorsResponse {
 pub struct ComposeRequest {
     /// Flat quaternions (4 numbers each, in `layout` order).
     #[serde(deserialize_with = "num_list")]
+    #[schema(value_type = Vec<super::wire::Number>)]
     pub a: Vec<f64>,
     #[serde(deserialize_with = "num_list")]
+    #[schema(value_type = Vec<super::wire::Number>)]
     pub b: Vec<f64>,
     #[serde(default)]
     pub layout: WireLayout,

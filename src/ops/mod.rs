@@ -178,6 +178,7 @@ pub struct PowerRequest {
     pub q: WireQuaternion,
     /// The exponent, any finite real.
     #[serde(deserialize_with = "num")]
+    #[schema(value_type = wire::Number)]
     pub t: f64,
 }
 
@@ -207,6 +208,7 @@ pub struct SlerpRequest {
     pub q1: WireQuaternion,
     /// The interpolation parameter: 0 gives q0, 1 gives q1; any real (extrapolation allowed).
     #[serde(deserialize_with = "num")]
+    #[schema(value_type = wire::Number)]
     pub t: f64,
     /// Take the shorter arc (negate q1 when q0·q1 < 0). Default true.
     #[serde(default = "yes")]
@@ -220,6 +222,7 @@ pub struct MeanRequest {
     pub quaternions: Vec<WireQuaternion>,
     /// One non-negative weight per quaternion, not all zero. Default: all 1.
     #[serde(default, deserialize_with = "num_list_opt", skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Vec<wire::Number>)]
     pub weights: Option<Vec<f64>>,
 }
 
@@ -237,6 +240,7 @@ pub struct AlignVectorsRequest {
     #[schema(value_type = Vec<wire::Vector3>)]
     pub b: Vec<Vec3>,
     #[serde(default, deserialize_with = "num_list_opt", skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Vec<wire::Number>)]
     pub weights: Option<Vec<f64>>,
 }
 
@@ -263,6 +267,7 @@ pub struct FromAxisAngleRequest {
     #[schema(value_type = wire::Vector3)]
     pub axis: Vec3,
     #[serde(deserialize_with = "num")]
+    #[schema(value_type = wire::Number)]
     pub angle: f64,
     #[serde(default)]
     pub degrees: bool,
@@ -291,6 +296,7 @@ pub struct FromMatrixRequest {
     pub orthonormalize: bool,
     /// The largest accepted max|RᵀR − I|, default 1e-6.
     #[serde(default, deserialize_with = "num_opt", skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = wire::Number)]
     pub tolerance: Option<f64>,
 }
 
@@ -298,7 +304,7 @@ pub struct FromMatrixRequest {
 #[serde(deny_unknown_fields)]
 pub struct FromEulerRequest {
     /// scipy syntax: "ZYX" intrinsic, "zyx" extrinsic; 24 sequences.
-    #[schema(pattern = "^([XYZ]{3}|[xyz]{3})$")]
+    #[schema(value_type = wire::EulerSequence)]
     pub seq: String,
     /// The three angles, in sequence order.
     #[serde(deserialize_with = "vec3")]
@@ -312,7 +318,7 @@ pub struct FromEulerRequest {
 #[serde(deny_unknown_fields)]
 pub struct ToEulerRequest {
     pub q: WireQuaternion,
-    #[schema(pattern = "^([XYZ]{3}|[xyz]{3})$")]
+    #[schema(value_type = wire::EulerSequence)]
     pub seq: String,
     #[serde(default)]
     pub degrees: bool,
@@ -342,6 +348,7 @@ macro_rules! all_finite {
 
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct QuaternionResponse {
+    #[schema(value_type = wire::QuaternionResult)]
     pub quaternion: WireQuaternion,
 }
 all_finite!(QuaternionResponse { quaternion });
@@ -367,21 +374,21 @@ all_finite!(AngleResponse { angle });
 
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct VectorResponse {
-    #[schema(value_type = wire::Vector3)]
+    #[schema(value_type = wire::Vector3Result)]
     pub vector: Vec3,
 }
 all_finite!(VectorResponse { vector });
 
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct RotationVectorResponse {
-    #[schema(value_type = wire::Vector3)]
+    #[schema(value_type = wire::Vector3Result)]
     pub rotation_vector: Vec3,
 }
 all_finite!(RotationVectorResponse { rotation_vector });
 
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct MatrixResponse {
-    #[schema(value_type = wire::Matrix3)]
+    #[schema(value_type = wire::Matrix3Result)]
     pub matrix: Mat3,
 }
 all_finite!(MatrixResponse { matrix });
@@ -389,7 +396,7 @@ all_finite!(MatrixResponse { matrix });
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct AxisAngleResponse {
     /// Unit axis; [1, 0, 0] for the identity.
-    #[schema(value_type = wire::Vector3)]
+    #[schema(value_type = wire::Vector3Result)]
     pub axis: Vec3,
     /// In [0, π] (or [0, 180] with `degrees`).
     pub angle: f64,
@@ -400,7 +407,7 @@ all_finite!(AxisAngleResponse { axis, angle });
 pub struct EulerResponse {
     /// In sequence order: first and third in [−π, π], second in [−π/2, π/2] (Tait–Bryan) or
     /// [0, π] (proper Euler).
-    #[schema(value_type = wire::Vector3)]
+    #[schema(value_type = wire::Vector3Result)]
     pub angles: Vec3,
     /// The middle angle is within 1e-7 rad of a singular value; the angles still reproduce the
     /// rotation, but the first and third are then poorly separated.
@@ -410,13 +417,14 @@ all_finite!(EulerResponse { angles, gimbal_lock });
 
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct MrpResponse {
-    #[schema(value_type = wire::Vector3)]
+    #[schema(value_type = wire::Vector3Result)]
     pub mrp: Vec3,
 }
 all_finite!(MrpResponse { mrp });
 
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct MeanResponse {
+    #[schema(value_type = wire::QuaternionResult)]
     pub quaternion: WireQuaternion,
     /// `mean_not_unique` when the largest eigenvalue is repeated.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -426,6 +434,7 @@ all_finite!(MeanResponse { quaternion });
 
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct AlignVectorsResponse {
+    #[schema(value_type = wire::QuaternionResult)]
     pub quaternion: WireQuaternion,
     /// √(Σ wᵢ‖aᵢ − R bᵢ‖²), as scipy's `rssd`.
     pub rssd: f64,
@@ -437,6 +446,7 @@ all_finite!(AlignVectorsResponse { quaternion, rssd });
 
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct QuaternionsResponse {
+    #[schema(value_type = Vec<wire::QuaternionResult>)]
     pub quaternions: Vec<WireQuaternion>,
 }
 all_finite!(QuaternionsResponse { quaternions });
