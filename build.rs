@@ -1,6 +1,7 @@
 //! Compiles `proto/` for the gRPC front door (`src/grpc`). No system `protoc`: protox parses
 //! the protos in pure Rust, tonic-prost-build generates the messages, the server and the client,
-//! and the encoded file descriptor set is written beside them for server reflection.
+//! and the encoded file descriptor set (with source info, so comments) is written beside them
+//! for server reflection.
 
 use std::path::PathBuf;
 
@@ -13,7 +14,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("cargo:rerun-if-changed=proto");
     let out_dir = PathBuf::from(std::env::var("OUT_DIR")?);
 
-    let fds = protox::compile(PROTOS, INCLUDES)?;
+    // Source info kept on purpose: reflection serves these bytes, and a reflection client
+    // (grpcurl describe, an IDE) shows the proto's comments only if they are in them.
+    let fds = protox::Compiler::new(INCLUDES)?
+        .include_source_info(true)
+        .include_imports(true)
+        .open_files(PROTOS)?
+        .file_descriptor_set();
     std::fs::write(out_dir.join("versor_descriptor.bin"), fds.encode_to_vec())?;
 
     tonic_prost_build::configure()
