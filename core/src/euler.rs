@@ -168,6 +168,20 @@ impl Rotation {
     /// rounding error. Only at an exact singularity, where (a, b) or (c, d) is exactly zero and
     /// its atan2 undefined, is the third angle set to 0 and the first given the whole rotation.
     #[must_use]
+    ///
+    /// ```
+    /// use versor_core::{EulerSequence, Rotation};
+    ///
+    /// // A pitch of exactly 90° in intrinsic ZYX: gimbal lock, flagged, and the angles still
+    /// // give back the rotation.
+    /// let seq: EulerSequence = "ZYX".parse()?;
+    /// let r = Rotation::from_euler(seq, [0.3, std::f64::consts::FRAC_PI_2, 0.2])?;
+    /// let e = r.to_euler(seq);
+    /// assert!(e.gimbal_lock);
+    /// let back = Rotation::from_euler(seq, e.angles)?;
+    /// assert!(r.angle_to(back) < 1e-15);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn to_euler(self, seq: EulerSequence) -> EulerAngles {
         let q = self.quaternion();
         let (angles, gimbal_lock) = euler_angles([q.w, q.x, q.y, q.z], seq);

@@ -45,6 +45,23 @@ impl Rotation {
     /// R = U Σ Vᵀ) is used instead; a reflection (det < 0) or a rank-deficient matrix is still
     /// `not_a_rotation`. The quaternion is then extracted by Shepperd's method (see
     /// `quaternion_from_matrix` in this module).
+    ///
+    /// ```
+    /// use versor_core::{ErrorCode, MatrixOptions, Rotation};
+    ///
+    /// // A half turn about z: exact, where the trace-based formula alone would divide by ~0.
+    /// let r = Rotation::from_matrix(
+    ///     &[[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]],
+    ///     MatrixOptions::default(),
+    /// )?;
+    /// assert_eq!(r.quaternion().to_wxyz(), [0.0, 0.0, 0.0, 1.0]);
+    ///
+    /// // A reflection is refused, not turned into some rotation.
+    /// let flip = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]];
+    /// let e = Rotation::from_matrix(&flip, MatrixOptions::default()).unwrap_err();
+    /// assert_eq!(e.code, ErrorCode::NotARotation);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn from_matrix(m: &Mat3, opts: MatrixOptions) -> Result<Rotation> {
         if !m.iter().flatten().all(|v| v.is_finite()) {
             return Err(

@@ -215,6 +215,18 @@ impl Rotation {
     /// The textbook form (sin((1−t)θ)·q0 + sin(tθ)·q1)/sin θ divides by sin θ ≈ 0 when the ends
     /// are close. Here the power of the relative rotation r = exp(t·ln r) is used instead: ln r
     /// is [0, atan2(|v|, w)·v/|v|] and exp uses sinc, so nothing is divided by a small number.
+    ///
+    /// ```
+    /// use std::f64::consts::FRAC_PI_2;
+    /// use versor_core::Rotation;
+    ///
+    /// let a = Rotation::from_axis_angle([0.0, 0.0, 1.0], 0.0)?;
+    /// let b = Rotation::from_axis_angle([0.0, 0.0, 1.0], FRAC_PI_2)?;
+    /// let half = a.slerp(b, 0.5, true)?;
+    /// let (_, angle) = half.to_axis_angle();
+    /// assert!((angle - FRAC_PI_2 / 2.0).abs() < 1e-15);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn slerp(self, b: Rotation, t: f64, shortest: bool) -> Result<Rotation> {
         if !t.is_finite() {
             return Err(non_finite("t"));

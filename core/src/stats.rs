@@ -50,6 +50,17 @@ impl Rotation {
     /// ([`Rotation::new`]); weights default to 1, must be finite, ≥ 0 and not all zero, and are
     /// scaled by their maximum (which does not change the eigenvectors) so that M cannot
     /// overflow.
+    ///
+    /// ```
+    /// use versor_core::{Quaternion, Rotation};
+    ///
+    /// // q and −q are one rotation: the mean does not care which sign each member has.
+    /// let q = Quaternion::from_wxyz(0.5, 0.5, 0.5, 0.5);
+    /// let minus_q = Quaternion::from_wxyz(-0.5, -0.5, -0.5, -0.5);
+    /// let m = Rotation::mean(&[q, minus_q], None)?;
+    /// assert!(m.rotation.angle_to(Rotation::new(q)?) < 1e-15);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn mean(quaternions: &[Quaternion], weights: Option<&[f64]>) -> Result<Mean> {
         if quaternions.is_empty() {
             return Err(Error::new(

@@ -369,6 +369,22 @@ fn run_pieces<T: Send>(
 
 /// Converts `data` (`from.width()` numbers per item) into `to`'s representation: per item
 /// exactly `to_Y(from_X(item))`. The batch is split across cores when large.
+///
+/// ```
+/// use versor_core::batch::{self, ConvertOptions, Representation};
+/// use versor_core::{Layout, MatrixOptions, Rotation};
+///
+/// // Two quaternions (wxyz) to two row-major matrices, each bit for bit the single conversion.
+/// let q = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+/// let from = Representation::Quaternion(Layout::Wxyz);
+/// let out = batch::convert(from, Representation::Matrix, &q, &ConvertOptions::default())?;
+/// assert_eq!(out.data.len(), 18);
+/// let r = Rotation::from_matrix(&[[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]],
+///     MatrixOptions::default())?;
+/// let m = r.to_matrix();
+/// assert_eq!(out.data[9..], m.concat()[..]);
+/// # Ok::<(), versor_core::Error>(())
+/// ```
 pub fn convert(
     from: Representation,
     to: Representation,
