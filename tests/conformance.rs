@@ -80,7 +80,9 @@ async fn a_wrong_server_fails_exactly_the_right_vectors() {
     let cases = common::cases();
     let want = should_not_pass(&cases);
     assert!(want.len() > 50, "the double must break enough vectors to mean something");
-    let opts = Options { timeout: Duration::from_secs(2), concurrency: 32, ..Options::default() };
+    // The timeout must outlast the slowest honest answer (a `random` of 10⁵ rotations in a
+    // debug build on a loaded 2-core machine), while the hanging `dot` vectors use it up.
+    let opts = Options { timeout: Duration::from_secs(5), concurrency: 32, ..Options::default() };
     let report = tokio::time::timeout(
         Duration::from_secs(120),
         conformance::run(&url, cases, &opts, conformance::http_transport(&url)),
