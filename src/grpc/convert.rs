@@ -37,10 +37,6 @@ fn required<T>(value: Option<T>, field: &str) -> Result<T> {
     })
 }
 
-fn weights(w: Vec<f64>) -> Option<Vec<f64>> {
-    if w.is_empty() { None } else { Some(w) }
-}
-
 // ---------------------------------------------------------------------------------------------
 // Shapes.
 
@@ -89,520 +85,6 @@ impl From<pb::EulerAngles> for Vec3 {
 impl From<Vec3> for pb::EulerAngles {
     fn from([first, second, third]: Vec3) -> Self {
         pb::EulerAngles { first, second, third }
-    }
-}
-
-fn quaternion(q: Option<pb::Quaternion>, field: &str) -> Result<WireQuaternion> {
-    required(q, field).map(WireQuaternion::from)
-}
-
-fn vector(v: Option<pb::Vector3>, field: &str) -> Result<Vec3> {
-    required(v, field).map(Vec3::from)
-}
-
-// ---------------------------------------------------------------------------------------------
-// Requests that share a core type: `{a, b}`, `{q}`, `{q, degrees}`.
-
-macro_rules! pair_requests {
-    ($($pb:ident),* $(,)?) => {$(
-        impl TryFrom<pb::$pb> for PairRequest {
-            type Error = Error;
-            fn try_from(r: pb::$pb) -> Result<Self> {
-                Ok(PairRequest { a: quaternion(r.a, "a")?, b: quaternion(r.b, "b")? })
-            }
-        }
-        impl From<PairRequest> for pb::$pb {
-            fn from(r: PairRequest) -> Self {
-                pb::$pb { a: Some(r.a.into()), b: Some(r.b.into()) }
-            }
-        }
-    )*};
-}
-pair_requests!(
-    AddRequest,
-    SubtractRequest,
-    MultiplyRequest,
-    DivideLeftRequest,
-    DivideRightRequest,
-    DotRequest,
-    RelativeRequest,
-);
-
-macro_rules! quaternion_requests {
-    ($($pb:ident),* $(,)?) => {$(
-        impl TryFrom<pb::$pb> for QuaternionRequest {
-            type Error = Error;
-            fn try_from(r: pb::$pb) -> Result<Self> {
-                Ok(QuaternionRequest { q: quaternion(r.q, "q")? })
-            }
-        }
-        impl From<QuaternionRequest> for pb::$pb {
-            fn from(r: QuaternionRequest) -> Self {
-                pb::$pb { q: Some(r.q.into()) }
-            }
-        }
-    )*};
-}
-quaternion_requests!(
-    ConjugateRequest,
-    NormRequest,
-    NormalizeRequest,
-    InverseRequest,
-    ExpRequest,
-    LogRequest,
-    ToMatrixRequest,
-    ToMrpRequest,
-);
-
-macro_rules! quaternion_degrees_requests {
-    ($($pb:ident),* $(,)?) => {$(
-        impl TryFrom<pb::$pb> for QuaternionDegreesRequest {
-            type Error = Error;
-            fn try_from(r: pb::$pb) -> Result<Self> {
-                Ok(QuaternionDegreesRequest {
-                    q: quaternion(r.q, "q")?,
-                    degrees: r.degrees.unwrap_or(false),
-                })
-            }
-        }
-        impl From<QuaternionDegreesRequest> for pb::$pb {
-            fn from(r: QuaternionDegreesRequest) -> Self {
-                pb::$pb { q: Some(r.q.into()), degrees: Some(r.degrees) }
-            }
-        }
-    )*};
-}
-quaternion_degrees_requests!(ToAxisAngleRequest, ToRotationVectorRequest);
-
-// ---------------------------------------------------------------------------------------------
-// Requests with a core type of their own.
-
-impl TryFrom<pb::PowerRequest> for PowerRequest {
-    type Error = Error;
-    fn try_from(r: pb::PowerRequest) -> Result<Self> {
-        Ok(PowerRequest { q: quaternion(r.q, "q")?, t: r.t })
-    }
-}
-
-impl From<PowerRequest> for pb::PowerRequest {
-    fn from(r: PowerRequest) -> Self {
-        pb::PowerRequest { q: Some(r.q.into()), t: r.t }
-    }
-}
-
-impl TryFrom<pb::RotateVectorRequest> for RotateVectorRequest {
-    type Error = Error;
-    fn try_from(r: pb::RotateVectorRequest) -> Result<Self> {
-        Ok(RotateVectorRequest { q: quaternion(r.q, "q")?, v: vector(r.v, "v")? })
-    }
-}
-
-impl From<RotateVectorRequest> for pb::RotateVectorRequest {
-    fn from(r: RotateVectorRequest) -> Self {
-        pb::RotateVectorRequest { q: Some(r.q.into()), v: Some(r.v.into()) }
-    }
-}
-
-impl TryFrom<pb::AngularDistanceRequest> for AngularDistanceRequest {
-    type Error = Error;
-    fn try_from(r: pb::AngularDistanceRequest) -> Result<Self> {
-        Ok(AngularDistanceRequest {
-            a: quaternion(r.a, "a")?,
-            b: quaternion(r.b, "b")?,
-            degrees: r.degrees.unwrap_or(false),
-        })
-    }
-}
-
-impl From<AngularDistanceRequest> for pb::AngularDistanceRequest {
-    fn from(r: AngularDistanceRequest) -> Self {
-        pb::AngularDistanceRequest {
-            a: Some(r.a.into()),
-            b: Some(r.b.into()),
-            degrees: Some(r.degrees),
-        }
-    }
-}
-
-impl TryFrom<pb::SlerpRequest> for SlerpRequest {
-    type Error = Error;
-    fn try_from(r: pb::SlerpRequest) -> Result<Self> {
-        Ok(SlerpRequest {
-            q0: quaternion(r.q0, "q0")?,
-            q1: quaternion(r.q1, "q1")?,
-            t: r.t,
-            // The contract's default: the shortest path unless told otherwise.
-            shortest: r.shortest.unwrap_or(true),
-        })
-    }
-}
-
-impl From<SlerpRequest> for pb::SlerpRequest {
-    fn from(r: SlerpRequest) -> Self {
-        pb::SlerpRequest {
-            q0: Some(r.q0.into()),
-            q1: Some(r.q1.into()),
-            t: r.t,
-            shortest: Some(r.shortest),
-        }
-    }
-}
-
-impl TryFrom<pb::MeanRequest> for MeanRequest {
-    type Error = Error;
-    fn try_from(r: pb::MeanRequest) -> Result<Self> {
-        Ok(MeanRequest {
-            quaternions: r.quaternions.into_iter().map(WireQuaternion::from).collect(),
-            weights: weights(r.weights),
-        })
-    }
-}
-
-impl From<MeanRequest> for pb::MeanRequest {
-    fn from(r: MeanRequest) -> Self {
-        pb::MeanRequest {
-            quaternions: r.quaternions.into_iter().map(pb::Quaternion::from).collect(),
-            weights: r.weights.unwrap_or_default(),
-        }
-    }
-}
-
-impl TryFrom<pb::AlignVectorsRequest> for AlignVectorsRequest {
-    type Error = Error;
-    fn try_from(r: pb::AlignVectorsRequest) -> Result<Self> {
-        Ok(AlignVectorsRequest {
-            a: r.a.into_iter().map(Vec3::from).collect(),
-            b: r.b.into_iter().map(Vec3::from).collect(),
-            weights: weights(r.weights),
-        })
-    }
-}
-
-impl From<AlignVectorsRequest> for pb::AlignVectorsRequest {
-    fn from(r: AlignVectorsRequest) -> Self {
-        pb::AlignVectorsRequest {
-            a: r.a.into_iter().map(pb::Vector3::from).collect(),
-            b: r.b.into_iter().map(pb::Vector3::from).collect(),
-            weights: r.weights.unwrap_or_default(),
-        }
-    }
-}
-
-impl TryFrom<pb::RandomRequest> for RandomRequest {
-    type Error = Error;
-    fn try_from(r: pb::RandomRequest) -> Result<Self> {
-        Ok(RandomRequest { seed: r.seed, count: r.count.unwrap_or(1) })
-    }
-}
-
-impl From<RandomRequest> for pb::RandomRequest {
-    fn from(r: RandomRequest) -> Self {
-        pb::RandomRequest { seed: r.seed, count: Some(r.count) }
-    }
-}
-
-impl TryFrom<pb::FromAxisAngleRequest> for FromAxisAngleRequest {
-    type Error = Error;
-    fn try_from(r: pb::FromAxisAngleRequest) -> Result<Self> {
-        Ok(FromAxisAngleRequest {
-            axis: vector(r.axis, "axis")?,
-            angle: r.angle,
-            degrees: r.degrees.unwrap_or(false),
-        })
-    }
-}
-
-impl From<FromAxisAngleRequest> for pb::FromAxisAngleRequest {
-    fn from(r: FromAxisAngleRequest) -> Self {
-        pb::FromAxisAngleRequest {
-            axis: Some(r.axis.into()),
-            angle: r.angle,
-            degrees: Some(r.degrees),
-        }
-    }
-}
-
-impl TryFrom<pb::FromRotationVectorRequest> for FromRotationVectorRequest {
-    type Error = Error;
-    fn try_from(r: pb::FromRotationVectorRequest) -> Result<Self> {
-        Ok(FromRotationVectorRequest {
-            rotation_vector: vector(r.rotation_vector, "rotation_vector")?,
-            degrees: r.degrees.unwrap_or(false),
-        })
-    }
-}
-
-impl From<FromRotationVectorRequest> for pb::FromRotationVectorRequest {
-    fn from(r: FromRotationVectorRequest) -> Self {
-        pb::FromRotationVectorRequest {
-            rotation_vector: Some(r.rotation_vector.into()),
-            degrees: Some(r.degrees),
-        }
-    }
-}
-
-impl TryFrom<pb::FromMatrixRequest> for FromMatrixRequest {
-    type Error = Error;
-    fn try_from(r: pb::FromMatrixRequest) -> Result<Self> {
-        Ok(FromMatrixRequest {
-            matrix: required(r.matrix, "matrix")?.into(),
-            orthonormalize: r.orthonormalize.unwrap_or(false),
-            tolerance: r.tolerance,
-        })
-    }
-}
-
-impl From<FromMatrixRequest> for pb::FromMatrixRequest {
-    fn from(r: FromMatrixRequest) -> Self {
-        pb::FromMatrixRequest {
-            matrix: Some(r.matrix.into()),
-            orthonormalize: Some(r.orthonormalize),
-            tolerance: r.tolerance,
-        }
-    }
-}
-
-impl TryFrom<pb::FromEulerRequest> for FromEulerRequest {
-    type Error = Error;
-    fn try_from(r: pb::FromEulerRequest) -> Result<Self> {
-        Ok(FromEulerRequest {
-            seq: r.seq,
-            angles: required(r.angles, "angles")?.into(),
-            degrees: r.degrees.unwrap_or(false),
-        })
-    }
-}
-
-impl From<FromEulerRequest> for pb::FromEulerRequest {
-    fn from(r: FromEulerRequest) -> Self {
-        pb::FromEulerRequest { seq: r.seq, angles: Some(r.angles.into()), degrees: Some(r.degrees) }
-    }
-}
-
-impl TryFrom<pb::ToEulerRequest> for ToEulerRequest {
-    type Error = Error;
-    fn try_from(r: pb::ToEulerRequest) -> Result<Self> {
-        Ok(ToEulerRequest {
-            q: quaternion(r.q, "q")?,
-            seq: r.seq,
-            degrees: r.degrees.unwrap_or(false),
-        })
-    }
-}
-
-impl From<ToEulerRequest> for pb::ToEulerRequest {
-    fn from(r: ToEulerRequest) -> Self {
-        pb::ToEulerRequest { q: Some(r.q.into()), seq: r.seq, degrees: Some(r.degrees) }
-    }
-}
-
-impl TryFrom<pb::FromMrpRequest> for FromMrpRequest {
-    type Error = Error;
-    fn try_from(r: pb::FromMrpRequest) -> Result<Self> {
-        Ok(FromMrpRequest { mrp: vector(r.mrp, "mrp")? })
-    }
-}
-
-impl From<FromMrpRequest> for pb::FromMrpRequest {
-    fn from(r: FromMrpRequest) -> Self {
-        pb::FromMrpRequest { mrp: Some(r.mrp.into()) }
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Responses. The reverse direction (pb → core) is for clients: an absent message field there
-// is the server's fault, reported as `malformed_request` all the same.
-
-macro_rules! quaternion_responses {
-    ($($pb:ident),* $(,)?) => {$(
-        impl From<QuaternionResponse> for pb::$pb {
-            fn from(r: QuaternionResponse) -> Self {
-                pb::$pb { quaternion: Some(r.quaternion.into()) }
-            }
-        }
-        impl TryFrom<pb::$pb> for QuaternionResponse {
-            type Error = Error;
-            fn try_from(r: pb::$pb) -> Result<Self> {
-                Ok(QuaternionResponse { quaternion: quaternion(r.quaternion, "quaternion")? })
-            }
-        }
-    )*};
-}
-quaternion_responses!(
-    AddResponse,
-    SubtractResponse,
-    MultiplyResponse,
-    ConjugateResponse,
-    NormalizeResponse,
-    InverseResponse,
-    DivideLeftResponse,
-    DivideRightResponse,
-    ExpResponse,
-    LogResponse,
-    PowerResponse,
-    RelativeResponse,
-    SlerpResponse,
-    FromAxisAngleResponse,
-    FromRotationVectorResponse,
-    FromMatrixResponse,
-    FromEulerResponse,
-    FromMrpResponse,
-);
-
-/// Responses whose fields are plain scalars on both sides: one `From` each way.
-macro_rules! plain_responses {
-    ($($core:ident => $pb:ident { $($field:ident),* }),* $(,)?) => {$(
-        impl From<$core> for pb::$pb {
-            fn from(r: $core) -> Self {
-                pb::$pb { $($field: r.$field),* }
-            }
-        }
-        impl From<pb::$pb> for $core {
-            fn from(r: pb::$pb) -> Self {
-                $core { $($field: r.$field),* }
-            }
-        }
-    )*};
-}
-plain_responses!(
-    NormResponse => NormResponse { norm },
-    DotResponse => DotResponse { dot },
-    AngleResponse => AngularDistanceResponse { angle },
-);
-
-impl From<VectorResponse> for pb::RotateVectorResponse {
-    fn from(r: VectorResponse) -> Self {
-        pb::RotateVectorResponse { vector: Some(r.vector.into()) }
-    }
-}
-
-impl TryFrom<pb::RotateVectorResponse> for VectorResponse {
-    type Error = Error;
-    fn try_from(r: pb::RotateVectorResponse) -> Result<Self> {
-        Ok(VectorResponse { vector: vector(r.vector, "vector")? })
-    }
-}
-
-impl From<MeanResponse> for pb::MeanResponse {
-    fn from(r: MeanResponse) -> Self {
-        pb::MeanResponse { quaternion: Some(r.quaternion.into()), warnings: r.warnings }
-    }
-}
-
-impl TryFrom<pb::MeanResponse> for MeanResponse {
-    type Error = Error;
-    fn try_from(r: pb::MeanResponse) -> Result<Self> {
-        Ok(MeanResponse {
-            quaternion: quaternion(r.quaternion, "quaternion")?,
-            warnings: r.warnings,
-        })
-    }
-}
-
-impl From<AlignVectorsResponse> for pb::AlignVectorsResponse {
-    fn from(r: AlignVectorsResponse) -> Self {
-        pb::AlignVectorsResponse {
-            quaternion: Some(r.quaternion.into()),
-            rssd: r.rssd,
-            warnings: r.warnings,
-        }
-    }
-}
-
-impl TryFrom<pb::AlignVectorsResponse> for AlignVectorsResponse {
-    type Error = Error;
-    fn try_from(r: pb::AlignVectorsResponse) -> Result<Self> {
-        Ok(AlignVectorsResponse {
-            quaternion: quaternion(r.quaternion, "quaternion")?,
-            rssd: r.rssd,
-            warnings: r.warnings,
-        })
-    }
-}
-
-impl From<QuaternionsResponse> for pb::RandomResponse {
-    fn from(r: QuaternionsResponse) -> Self {
-        pb::RandomResponse {
-            quaternions: r.quaternions.into_iter().map(pb::Quaternion::from).collect(),
-        }
-    }
-}
-
-impl From<pb::RandomResponse> for QuaternionsResponse {
-    fn from(r: pb::RandomResponse) -> Self {
-        QuaternionsResponse {
-            quaternions: r.quaternions.into_iter().map(WireQuaternion::from).collect(),
-        }
-    }
-}
-
-impl From<AxisAngleResponse> for pb::ToAxisAngleResponse {
-    fn from(r: AxisAngleResponse) -> Self {
-        pb::ToAxisAngleResponse { axis: Some(r.axis.into()), angle: r.angle }
-    }
-}
-
-impl TryFrom<pb::ToAxisAngleResponse> for AxisAngleResponse {
-    type Error = Error;
-    fn try_from(r: pb::ToAxisAngleResponse) -> Result<Self> {
-        Ok(AxisAngleResponse { axis: vector(r.axis, "axis")?, angle: r.angle })
-    }
-}
-
-impl From<RotationVectorResponse> for pb::ToRotationVectorResponse {
-    fn from(r: RotationVectorResponse) -> Self {
-        pb::ToRotationVectorResponse { rotation_vector: Some(r.rotation_vector.into()) }
-    }
-}
-
-impl TryFrom<pb::ToRotationVectorResponse> for RotationVectorResponse {
-    type Error = Error;
-    fn try_from(r: pb::ToRotationVectorResponse) -> Result<Self> {
-        Ok(RotationVectorResponse {
-            rotation_vector: vector(r.rotation_vector, "rotation_vector")?,
-        })
-    }
-}
-
-impl From<MatrixResponse> for pb::ToMatrixResponse {
-    fn from(r: MatrixResponse) -> Self {
-        pb::ToMatrixResponse { matrix: Some(r.matrix.into()) }
-    }
-}
-
-impl TryFrom<pb::ToMatrixResponse> for MatrixResponse {
-    type Error = Error;
-    fn try_from(r: pb::ToMatrixResponse) -> Result<Self> {
-        Ok(MatrixResponse { matrix: required(r.matrix, "matrix")?.into() })
-    }
-}
-
-impl From<EulerResponse> for pb::ToEulerResponse {
-    fn from(r: EulerResponse) -> Self {
-        pb::ToEulerResponse { angles: Some(r.angles.into()), gimbal_lock: r.gimbal_lock }
-    }
-}
-
-impl TryFrom<pb::ToEulerResponse> for EulerResponse {
-    type Error = Error;
-    fn try_from(r: pb::ToEulerResponse) -> Result<Self> {
-        Ok(EulerResponse {
-            angles: required(r.angles, "angles")?.into(),
-            gimbal_lock: r.gimbal_lock,
-        })
-    }
-}
-
-impl From<MrpResponse> for pb::ToMrpResponse {
-    fn from(r: MrpResponse) -> Self {
-        pb::ToMrpResponse { mrp: Some(r.mrp.into()) }
-    }
-}
-
-impl TryFrom<pb::ToMrpResponse> for MrpResponse {
-    type Error = Error;
-    fn try_from(r: pb::ToMrpResponse) -> Result<Self> {
-        Ok(MrpResponse { mrp: vector(r.mrp, "mrp")? })
     }
 }
 
@@ -672,109 +154,232 @@ impl From<WireLayout> for pb::Layout {
     }
 }
 
-fn layout_number(l: WireLayout) -> i32 {
-    pb::Layout::from(l).into()
-}
+// ---------------------------------------------------------------------------------------------
+// Field kinds: how one field maps between a protobuf message and a core type, in both
+// directions. `to_core` checks what the proto cannot say (a required message is present, an
+// enum number is defined); `to_pb` cannot fail.
 
-impl TryFrom<pb::ConvertRequest> for ConvertRequest {
-    type Error = Error;
-    fn try_from(r: pb::ConvertRequest) -> Result<Self> {
-        Ok(ConvertRequest {
-            from: representation(r.from, "from")?,
-            to: representation(r.to, "to")?,
-            data: r.data,
-            layout: layout(r.layout, "layout")?,
-            to_layout: r.to_layout.map(|l| layout(l, "to_layout")).transpose()?,
-            seq: r.seq,
-            to_seq: r.to_seq,
-            degrees: r.degrees.unwrap_or(false),
-            orthonormalize: r.orthonormalize.unwrap_or(false),
-            tolerance: r.tolerance,
-        })
-    }
-}
+mod kind {
+    use super::*;
 
-impl From<ConvertRequest> for pb::ConvertRequest {
-    fn from(r: ConvertRequest) -> Self {
-        pb::ConvertRequest {
-            from: pb::Representation::from(r.from).into(),
-            to: pb::Representation::from(r.to).into(),
-            data: r.data,
-            layout: layout_number(r.layout),
-            seq: r.seq,
-            to_seq: r.to_seq,
-            degrees: Some(r.degrees),
-            orthonormalize: Some(r.orthonormalize),
-            tolerance: r.tolerance,
-            to_layout: r.to_layout.map(layout_number),
+    /// A message field the request needs (`q`, `axis`, `matrix`): absent is
+    /// `malformed_request` naming the field.
+    pub(super) mod required {
+        use super::*;
+        pub(in super::super) fn to_core<P, C: From<P>>(v: Option<P>, field: &str) -> Result<C> {
+            super::super::required(v, field).map(C::from)
+        }
+        pub(in super::super) fn to_pb<C, P: From<C>>(v: C) -> Option<P> {
+            Some(P::from(v))
         }
     }
-}
 
-impl From<ConvertResponse> for pb::ConvertResponse {
-    fn from(r: ConvertResponse) -> Self {
-        pb::ConvertResponse {
-            data: r.data,
-            gimbal_lock: r.gimbal_lock.into_iter().map(|i| i as u64).collect(),
+    /// The same type on both sides (numbers, strings, packed doubles).
+    pub(super) mod same {
+        use super::*;
+        pub(in super::super) fn to_core<T>(v: T, _: &str) -> Result<T> {
+            Ok(v)
+        }
+        pub(in super::super) fn to_pb<T>(v: T) -> T {
+            v
         }
     }
-}
 
-impl TryFrom<pb::ConvertResponse> for ConvertResponse {
-    type Error = Error;
-    fn try_from(r: pb::ConvertResponse) -> Result<Self> {
-        let gimbal_lock = r
-            .gimbal_lock
-            .into_iter()
-            .map(|i| {
-                usize::try_from(i).map_err(|_| {
-                    Error::new(ErrorCode::MalformedRequest, format!("gimbal_lock index {i}"))
-                        .at("gimbal_lock")
+    /// A repeated message field (`quaternions`, `a`, `b`).
+    pub(super) mod list {
+        use super::*;
+        pub(in super::super) fn to_core<P, C: From<P>>(v: Vec<P>, _: &str) -> Result<Vec<C>> {
+            Ok(v.into_iter().map(C::from).collect())
+        }
+        pub(in super::super) fn to_pb<C, P: From<C>>(v: Vec<C>) -> Vec<P> {
+            v.into_iter().map(P::from).collect()
+        }
+    }
+
+    /// An option that defaults to false (`degrees`, `orthonormalize`).
+    pub(super) mod off {
+        use super::*;
+        pub(in super::super) fn to_core(v: Option<bool>, _: &str) -> Result<bool> {
+            Ok(v.unwrap_or(false))
+        }
+        pub(in super::super) fn to_pb(v: bool) -> Option<bool> {
+            Some(v)
+        }
+    }
+
+    /// An option that defaults to true (`shortest`: the contract's shortest path).
+    pub(super) mod on {
+        use super::*;
+        pub(in super::super) fn to_core(v: Option<bool>, _: &str) -> Result<bool> {
+            Ok(v.unwrap_or(true))
+        }
+        pub(in super::super) fn to_pb(v: bool) -> Option<bool> {
+            Some(v)
+        }
+    }
+
+    /// `random`'s `count`, 1 when absent.
+    pub(super) mod count {
+        use super::*;
+        pub(in super::super) fn to_core(v: Option<u64>, _: &str) -> Result<u64> {
+            Ok(v.unwrap_or(1))
+        }
+        pub(in super::super) fn to_pb(v: u64) -> Option<u64> {
+            Some(v)
+        }
+    }
+
+    /// Weights: proto3 cannot tell an empty repeated field from an absent one, so empty means
+    /// absent (all 1).
+    pub(super) mod weights {
+        use super::*;
+        pub(in super::super) fn to_core(v: Vec<f64>, _: &str) -> Result<Option<Vec<f64>>> {
+            Ok(if v.is_empty() { None } else { Some(v) })
+        }
+        pub(in super::super) fn to_pb(v: Option<Vec<f64>>) -> Vec<f64> {
+            v.unwrap_or_default()
+        }
+    }
+
+    /// A batch `layout`; `LAYOUT_UNSPECIFIED` is wxyz.
+    pub(super) mod layout {
+        use super::*;
+        pub(in super::super) fn to_core(v: i32, field: &str) -> Result<WireLayout> {
+            super::super::layout(v, field)
+        }
+        pub(in super::super) fn to_pb(v: WireLayout) -> i32 {
+            pb::Layout::from(v).into()
+        }
+    }
+
+    /// `to_layout`: absent means the input's layout.
+    pub(super) mod maybe_layout {
+        use super::*;
+        pub(in super::super) fn to_core(v: Option<i32>, field: &str) -> Result<Option<WireLayout>> {
+            v.map(|l| super::super::layout(l, field)).transpose()
+        }
+        pub(in super::super) fn to_pb(v: Option<WireLayout>) -> Option<i32> {
+            v.map(|l| pb::Layout::from(l).into())
+        }
+    }
+
+    /// A batch representation; `REPRESENTATION_UNSPECIFIED` is refused.
+    pub(super) mod representation {
+        use super::*;
+        pub(in super::super) fn to_core(v: i32, field: &str) -> Result<RepresentationName> {
+            super::super::representation(v, field)
+        }
+        pub(in super::super) fn to_pb(v: RepresentationName) -> i32 {
+            pb::Representation::from(v).into()
+        }
+    }
+
+    /// Item indices (`gimbal_lock`): u64 on the wire.
+    pub(super) mod indices {
+        use super::*;
+        pub(in super::super) fn to_core(v: Vec<u64>, field: &str) -> Result<Vec<usize>> {
+            v.into_iter()
+                .map(|i| {
+                    usize::try_from(i).map_err(|_| {
+                        Error::new(ErrorCode::MalformedRequest, format!("index {i} in `{field}`"))
+                            .at(field)
+                    })
                 })
-            })
-            .collect::<Result<_>>()?;
-        Ok(ConvertResponse { data: r.data, gimbal_lock })
-    }
-}
-
-impl TryFrom<pb::RotateVectorsRequest> for RotateVectorsRequest {
-    type Error = Error;
-    fn try_from(r: pb::RotateVectorsRequest) -> Result<Self> {
-        Ok(RotateVectorsRequest {
-            quaternions: r.quaternions,
-            vectors: r.vectors,
-            layout: layout(r.layout, "layout")?,
-        })
-    }
-}
-
-impl From<RotateVectorsRequest> for pb::RotateVectorsRequest {
-    fn from(r: RotateVectorsRequest) -> Self {
-        pb::RotateVectorsRequest {
-            quaternions: r.quaternions,
-            vectors: r.vectors,
-            layout: layout_number(r.layout),
+                .collect()
+        }
+        pub(in super::super) fn to_pb(v: Vec<usize>) -> Vec<u64> {
+            v.into_iter().map(|i| i as u64).collect()
         }
     }
 }
 
-impl TryFrom<pb::ComposeRequest> for ComposeRequest {
-    type Error = Error;
-    fn try_from(r: pb::ComposeRequest) -> Result<Self> {
-        Ok(ComposeRequest { a: r.a, b: r.b, layout: layout(r.layout, "layout")? })
-    }
+/// Both directions of each mapping, from one line: the core type, the protobuf messages of
+/// that shape, and each field with its kind. The field names are the same on both sides (the
+/// contract's wire names), so an error names the field as the JSON door does. Requests use
+/// pb → core on the server and core → pb in the client; responses the other way round.
+macro_rules! messages {
+    ($($core:ident <=> [$($pb:ident),+ $(,)?] $fields:tt)*) => {
+        $($(message!($core, $pb, $fields);)+)*
+    };
 }
 
-impl From<ComposeRequest> for pb::ComposeRequest {
-    fn from(r: ComposeRequest) -> Self {
-        pb::ComposeRequest { a: r.a, b: r.b, layout: layout_number(r.layout) }
-    }
+macro_rules! message {
+    ($core:ident, $pb:ident, { $($field:ident: $kind:ident),* $(,)? }) => {
+        impl TryFrom<pb::$pb> for $core {
+            type Error = Error;
+            fn try_from(m: pb::$pb) -> Result<Self> {
+                Ok($core { $($field: kind::$kind::to_core(m.$field, stringify!($field))?),* })
+            }
+        }
+        impl From<$core> for pb::$pb {
+            fn from(c: $core) -> Self {
+                pb::$pb { $($field: kind::$kind::to_pb(c.$field)),* }
+            }
+        }
+    };
 }
 
-plain_responses!(
-    RotateVectorsResponse => RotateVectorsResponse { vectors },
-    ComposeResponse => ComposeResponse { quaternions },
-);
+messages! {
+    // Requests.
+    PairRequest <=> [
+        AddRequest, SubtractRequest, MultiplyRequest, DivideLeftRequest, DivideRightRequest,
+        DotRequest, RelativeRequest,
+    ] { a: required, b: required }
+    QuaternionRequest <=> [
+        ConjugateRequest, NormRequest, NormalizeRequest, InverseRequest, ExpRequest, LogRequest,
+        ToMatrixRequest, ToMrpRequest,
+    ] { q: required }
+    QuaternionDegreesRequest <=> [ToAxisAngleRequest, ToRotationVectorRequest]
+        { q: required, degrees: off }
+    PowerRequest <=> [PowerRequest] { q: required, t: same }
+    RotateVectorRequest <=> [RotateVectorRequest] { q: required, v: required }
+    AngularDistanceRequest <=> [AngularDistanceRequest] { a: required, b: required, degrees: off }
+    SlerpRequest <=> [SlerpRequest] { q0: required, q1: required, t: same, shortest: on }
+    MeanRequest <=> [MeanRequest] { quaternions: list, weights: weights }
+    AlignVectorsRequest <=> [AlignVectorsRequest] { a: list, b: list, weights: weights }
+    RandomRequest <=> [RandomRequest] { seed: same, count: count }
+    FromAxisAngleRequest <=> [FromAxisAngleRequest] { axis: required, angle: same, degrees: off }
+    FromRotationVectorRequest <=> [FromRotationVectorRequest]
+        { rotation_vector: required, degrees: off }
+    FromMatrixRequest <=> [FromMatrixRequest]
+        { matrix: required, orthonormalize: off, tolerance: same }
+    FromEulerRequest <=> [FromEulerRequest] { seq: same, angles: required, degrees: off }
+    ToEulerRequest <=> [ToEulerRequest] { q: required, seq: same, degrees: off }
+    FromMrpRequest <=> [FromMrpRequest] { mrp: required }
+    ConvertRequest <=> [ConvertRequest] {
+        from: representation, to: representation, data: same, layout: layout,
+        to_layout: maybe_layout, seq: same, to_seq: same, degrees: off, orthonormalize: off,
+        tolerance: same,
+    }
+    RotateVectorsRequest <=> [RotateVectorsRequest]
+        { quaternions: same, vectors: same, layout: layout }
+    ComposeRequest <=> [ComposeRequest] { a: same, b: same, layout: layout }
+
+    // Responses. In the client direction an absent message field is the server's fault,
+    // reported as `malformed_request` all the same.
+    QuaternionResponse <=> [
+        AddResponse, SubtractResponse, MultiplyResponse, ConjugateResponse, NormalizeResponse,
+        InverseResponse, DivideLeftResponse, DivideRightResponse, ExpResponse, LogResponse,
+        PowerResponse, RelativeResponse, SlerpResponse, FromAxisAngleResponse,
+        FromRotationVectorResponse, FromMatrixResponse, FromEulerResponse, FromMrpResponse,
+    ] { quaternion: required }
+    NormResponse <=> [NormResponse] { norm: same }
+    DotResponse <=> [DotResponse] { dot: same }
+    AngleResponse <=> [AngularDistanceResponse] { angle: same }
+    VectorResponse <=> [RotateVectorResponse] { vector: required }
+    MeanResponse <=> [MeanResponse] { quaternion: required, warnings: same }
+    AlignVectorsResponse <=> [AlignVectorsResponse]
+        { quaternion: required, rssd: same, warnings: same }
+    QuaternionsResponse <=> [RandomResponse] { quaternions: list }
+    AxisAngleResponse <=> [ToAxisAngleResponse] { axis: required, angle: same }
+    RotationVectorResponse <=> [ToRotationVectorResponse] { rotation_vector: required }
+    MatrixResponse <=> [ToMatrixResponse] { matrix: required }
+    EulerResponse <=> [ToEulerResponse] { angles: required, gimbal_lock: same }
+    MrpResponse <=> [ToMrpResponse] { mrp: required }
+    ConvertResponse <=> [ConvertResponse] { data: same, gimbal_lock: indices }
+    RotateVectorsResponse <=> [RotateVectorsResponse] { vectors: same }
+    ComposeResponse <=> [ComposeResponse] { quaternions: same }
+}
 
 #[cfg(test)]
 mod tests {
