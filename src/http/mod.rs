@@ -4,6 +4,7 @@
 
 pub mod guard;
 pub mod openapi;
+pub mod playground;
 pub mod problem;
 
 use std::future::Future;
@@ -179,6 +180,7 @@ pub fn app(state: AppState) -> guard::Guard<Router> {
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
         .merge(openapi::routes().layer(compression()))
+        .merge(playground::routes().layer(compression()))
         .fallback(not_found)
         .with_state(state);
     // Around the router rather than `Router::layer`, which would wrap, box and clone every

@@ -1,0 +1,147 @@
+// The representation cards: one per representation, each a set of number fields. A card shows
+// numbers rounded for reading but keeps the API's full-precision value beside each field
+// (data-value), and sends that value back until the field is edited, so re-reading a card
+// never loses precision.
+
+export const REPS = ['quaternion', 'matrix', 'axis_angle', 'rotation_vector', 'euler', 'mrp'];
+
+export const SEQUENCES = (() => {
+  const orders = ['xyz', 'xzy', 'yxz', 'yzx', 'zxy', 'zyx', 'xyx', 'xzx', 'yxy', 'yzy', 'zxz', 'zyz'];
+  return [...orders.map((s) => s.toUpperCase()), ...orders];
+})();
+
+const TITLES = {
+  quaternion: 'Quaternion',
+  matrix: 'Rotation matrix',
+  axis_angle: 'Axis–angle',
+  rotation_vector: 'Rotation vector',
+  euler: 'Euler angles',
+  mrp: 'MRP (modified Rodrigues)',
+};
+
+export function labels(rep, { layout, seq, units }) {
+  const u = units === 'degrees' ? '°' : 'rad';
+  switch (rep) {
+    case 'quaternion':
+      return layout.split('');
+    case 'matrix':
+      return ['r00', 'r01', 'r02', 'r10', 'r11', 'r12', 'r20', 'r21', 'r22'];
+    case 'axis_angle':
+      return ['axis x', 'axis y', 'axis z', `angle (${u})`];
+    case 'rotation_vector':
+      return [`x (${u})`, `y (${u})`, `z (${u})`];
+    case 'euler':
+      return seq.split('').map((a) => `${a} (${u})`);
+    default:
+      return ['p1', 'p2', 'p3'];
+  }
+}
+
+export function format(n) {
+  if (typeof n !== 'number') return String(n);
+  if (Math.abs(n) < 5e-7) return '0';
+  return String(Number(n.toFixed(6)));
+}
+
+function el(tag, attrs = {}, children = []) {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (k === 'text') e.textContent = v;
+    else e.setAttribute(k, v);
+  }
+  for (const c of children) e.append(c);
+  return e;
+}
+
+// Builds every card into `container`. `onEdit(rep)` is called as the user types in a card;
+// `onOption(name, value)` when a card's option (layout, sequence, orthonormalize) changes.
+export function buildCards(container, opts, { onEdit, onOption }) {
+  for (const rep of REPS) {
+    const n = labels(rep, opts).length;
+    const fields = el('div', { class: `fields fields-${n === 9 ? 'matrix' : n}` });
+    for (let i = 0; i < n; i++) {
+      const input = el('input', {
+        type: 'text',
+        inputmode: 'decimal',
+        autocomplete: 'off',
+        spellcheck: 'false',
+        id: `${rep}-${i}`,
+        'data-index': String(i),
+      });
+      input.addEventListener('input', () => {
+        delete input.dataset.value;
+        onEdit(rep);
+      });
+      fields.append(el('label', { class: 'field' }, [el('span', { class: 'label' }), input]));
+    }
+    const head = el('div', { class: 'card-head' }, [el('h3', { text: TITLES[rep] })]);
+    if (rep === 'quaternion') {
+      const select = el('select', { id: 'layout', 'aria-label': 'quaternion layout' });
+      for (const l of ['wxyz', 'xyzw']) select.append(el('option', { value: l, text: l }));
+      select.addEventListener('change', () => onOption('layout', select.value));
+      head.append(select);
+    } else if (rep === 'euler') {
+      const select = el('select', { id: 'seq', 'aria-label': 'Euler sequence' });
+      const groups = [
+        ['intrinsic (rotating axes)', SEQUENCES.slice(0, 12)],
+        ['extrinsic (fixed axes)', SEQUENCES.slice(12)],
+      ];
+      for (const [name, seqs] of groups) {
+        const g = el('optgroup', { label: name });
+        for (const s of seqs) g.append(el('option', { value: s, text: s }));
+        select.append(g);
+      }
+      select.value = opts.seq;
+      select.addEventListener('change', () => onOption('seq', select.value));
+      head.append(select, el('span', { id: 'gimbal-badge', class: 'badge', hidden: '', text: 'gimbal lock' }));
+    } else if (rep === 'matrix') {
+      const box = el('input', { type: 'checkbox', id: 'orthonormalize' });
+      box.addEventListener('change', () => onOption('orthonormalize', box.checked));
+      head.append(el('label', { class: 'check' }, [box, ' orthonormalize']));
+    }
+    container.append(el('div', { class: 'card', id: `card-${rep}`, 'data-rep': rep }, [head, fields]));
+  }
+  relabel(opts);
+}
+
+export function relabel(opts) {
+  for (const rep of REPS) {
+    const names = labels(rep, opts);
+    document.querySelectorAll(`#card-${rep} .label`).forEach((span, i) => {
+      span.textContent = names[i];
+    });
+  }
+}
+
+function inputs(rep) {
+  return [...document.querySelectorAll(`#card-${rep} input[type=text]`)];
+}
+
+// The card's numbers as they go on the wire (see api.wireNumber): a field not edited since the
+// API filled it sends the API's exact value.
+export function read(rep, wireNumber) {
+  return inputs(rep).map((i) => (i.dataset.value !== undefined ? Number(i.dataset.value) : wireNumber(i.value)));
+}
+
+export function write(rep, numbers) {
+  inputs(rep).forEach((input, i) => {
+    input.value = format(numbers[i]);
+    input.dataset.value = String(numbers[i]);
+    input.title = String(numbers[i]);
+  });
+}
+
+// Typed text, as a user would type it: no API value behind it yet.
+export function type(rep, texts) {
+  inputs(rep).forEach((input, i) => {
+    input.value = String(texts[i]);
+    delete input.dataset.value;
+    input.title = '';
+  });
+}
+
+export function mark(rep, { source, stale }) {
+  const card = document.getElementById(`card-${rep}`);
+  card.classList.toggle('source', source);
+  card.classList.toggle('stale', stale);
+}
