@@ -140,6 +140,20 @@ export function type(rep, texts) {
   });
 }
 
+// Moves the fields' contents (text and API value alike) to new places: field i receives what
+// field order[i] held. The quaternion card uses it when the layout changes.
+export function permute(rep, order) {
+  const fields = inputs(rep);
+  const held = fields.map((i) => ({ text: i.value, full: i.dataset.value, title: i.title }));
+  fields.forEach((input, i) => {
+    const h = held[order[i]];
+    input.value = h.text;
+    if (h.full === undefined) delete input.dataset.value;
+    else input.dataset.value = h.full;
+    input.title = h.title;
+  });
+}
+
 export function mark(rep, { source, stale }) {
   const card = document.getElementById(`card-${rep}`);
   card.classList.toggle('source', source);

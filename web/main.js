@@ -99,13 +99,9 @@ function edited(rep) {
 // meaning, the quaternion card (which holds the API's exact value) becomes the source instead.
 function option(name, value) {
   if (name === 'layout') {
-    const card = state.source === 'quaternion' ? forms.read('quaternion', wireNumber) : null;
-    const old = state.layout;
+    // The numbers move with their names (w stays w), so the rotation is unchanged.
+    forms.permute('quaternion', value.split('').map((c) => state.layout.indexOf(c)));
     state.layout = value;
-    if (card) {
-      const byName = Object.fromEntries(old.split('').map((c, i) => [c, card[i]]));
-      forms.write('quaternion', value.split('').map((c) => byName[c]));
-    }
   } else if (name === 'seq') {
     state.seq = value;
     if (state.source === 'euler') state.source = 'quaternion';
