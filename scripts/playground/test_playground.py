@@ -195,6 +195,13 @@ def test_errors_show_the_api_code(page, base_url):
     status, problem = api(base_url, "to_matrix", {"q": {"w": 1, "x": "abc", "y": 0, "z": 0}})
     assert status == 400
     assert page.find_element(By.ID, "error-code").text == problem["code"] == "malformed_request"
+    # The other layout moves the text as typed (x comes first in xyzw); it is still refused.
+    Select(page.find_element(By.ID, "layout")).select_by_value("xyzw")
+    assert settle(page) == "error"
+    assert [shown for shown, _ in card(page, "quaternion")] == ["abc", "0", "0", "1"]
+    assert page.find_element(By.ID, "error-code").text == "malformed_request"
+    Select(page.find_element(By.ID, "layout")).select_by_value("wxyz")
+    settle(page)
     # A matrix that is not a rotation, then the same with orthonormalize.
     bad = [1, 0.1, 0, 0, 1, 0, 0, 0, 1]
     assert type_card(page, "matrix", bad) == "error"
