@@ -1,5 +1,6 @@
 //! The `versor` command: `versor serve` (the default) runs the service; `versor openapi` prints
-//! the OpenAPI document that `openapi.yaml` holds.
+//! the OpenAPI document that `openapi.yaml` holds; `versor conformance` runs the corpus against a
+//! server; `versor health` probes one (for container healthchecks: a minimal image has no curl).
 
 use std::net::SocketAddr;
 use std::process::ExitCode;
@@ -35,6 +36,25 @@ enum Command {
     Openapi,
     /// Run the test-vector corpus against a running server and report per operation.
     Conformance(ConformanceArgs),
+    /// Probe a running server: exit 0 when it answers healthy, 1 otherwise.
+    Health(HealthArgs),
+}
+
+#[derive(Args, Clone)]
+struct HealthArgs {
+    /// HTTP address to probe (`GET /healthz`, or `/readyz` with --ready), e.g. 127.0.0.1:8080.
+    #[arg(long, required_unless_present = "grpc")]
+    http: Option<String>,
+    /// gRPC address to probe (`grpc.health.v1.Health/Check` of the whole server), e.g.
+    /// 127.0.0.1:50051.
+    #[arg(long)]
+    grpc: Option<String>,
+    /// Ask HTTP `/readyz` (503 while draining) instead of `/healthz`.
+    #[arg(long, requires = "http")]
+    ready: bool,
+    /// Seconds allowed for each probe.
+    #[arg(long, default_value_t = 3.0)]
+    timeout: f64,
 }
 
 #[derive(Args, Clone)]
@@ -89,6 +109,13 @@ struct ServeArgs {
     /// Requests served at once before load is shed with 503.
     #[arg(long, env = "VERSOR_MAX_CONCURRENCY", default_value_t = 512)]
     max_concurrency: usize,
+    /// Seconds a gRPC connection may live before the server sends GOAWAY and the client
+    /// reconnects (so long-lived clients rebalance onto new instances); 0 = for ever.
+    #[arg(long, env = "VERSOR_GRPC_MAX_CONNECTION_AGE_SECS", default_value_t = 300)]
+    grpc_max_connection_age_secs: u64,
+    /// Seconds the calls still open on an aged-out gRPC connection may take to finish.
+    #[arg(long, env = "VERSOR_GRPC_MAX_CONNECTION_AGE_GRACE_SECS", default_value_t = 30)]
+    grpc_max_connection_age_grace_secs: u64,
     /// Log as JSON lines instead of text.
     #[arg(long, env = "VERSOR_LOG_JSON")]
     log_json: bool,
@@ -109,6 +136,7 @@ fn main() -> ExitCode {
         },
         Some(Command::Serve(args)) => serve(&args),
         Some(Command::Conformance(args)) => conformance(&args),
+        Some(Command::Health(args)) => health(&args),
         None => serve(&cli.serve),
     }
 }
@@ -135,6 +163,9 @@ fn serve(args: &ServeArgs) -> ExitCode {
             limits: Limits { max_items: args.max_items },
             max_message_bytes: args.max_body_bytes,
             request_timeout: Duration::from_secs(args.request_timeout_secs),
+            max_connection_age: (args.grpc_max_connection_age_secs > 0)
+                .then(|| Duration::from_secs(args.grpc_max_connection_age_secs)),
+            max_connection_age_grace: Duration::from_secs(args.grpc_max_connection_age_grace_secs),
             ..GrpcConfig::default()
         },
     };
@@ -222,5 +253,63 @@ fn conformance(args: &ConformanceArgs) -> ExitCode {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
+    }
+}
+
+fn health(args: &HealthArgs) -> ExitCode {
+    let timeout = Duration::from_secs_f64(args.timeout.max(0.001));
+    let runtime = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
+        Ok(rt) => rt,
+        Err(e) => {
+            eprintln!("versor health: cannot start the runtime: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let mut healthy = true;
+    if let Some(addr) = &args.http {
+        let path = if args.ready { "/readyz" } else { "/healthz" };
+        let url = format!("http://{addr}{path}");
+        match runtime.block_on(http_probe(&url, timeout)) {
+            Ok(()) => println!("{url}: healthy"),
+            Err(e) => {
+                eprintln!("{url}: {e}");
+                healthy = false;
+            }
+        }
+    }
+    if let Some(addr) = &args.grpc {
+        match runtime.block_on(grpc_probe(addr, timeout)) {
+            Ok(()) => println!("grpc://{addr}: SERVING"),
+            Err(e) => {
+                eprintln!("grpc://{addr}: {e}");
+                healthy = false;
+            }
+        }
+    }
+    if healthy { ExitCode::SUCCESS } else { ExitCode::FAILURE }
+}
+
+async fn http_probe(url: &str, timeout: Duration) -> Result<(), String> {
+    let client = reqwest::Client::builder().timeout(timeout).build().map_err(|e| e.to_string())?;
+    let resp = client.get(url).send().await.map_err(|e| e.to_string())?;
+    if resp.status().is_success() { Ok(()) } else { Err(format!("HTTP {}", resp.status())) }
+}
+
+async fn grpc_probe(addr: &str, timeout: Duration) -> Result<(), String> {
+    use tonic_health::pb::health_check_response::ServingStatus;
+    use tonic_health::pb::{HealthCheckRequest, health_client::HealthClient};
+    let endpoint = tonic::transport::Endpoint::from_shared(format!("http://{addr}"))
+        .map_err(|e| e.to_string())?
+        .connect_timeout(timeout)
+        .timeout(timeout);
+    let channel = endpoint.connect().await.map_err(|e| format!("cannot connect: {e}"))?;
+    // The empty service name asks about the server as a whole, as Kubernetes' grpc probe does.
+    let reply = HealthClient::new(channel)
+        .check(HealthCheckRequest { service: String::new() })
+        .await
+        .map_err(|s| format!("{:?}: {}", s.code(), s.message()))?;
+    match reply.into_inner().status() {
+        ServingStatus::Serving => Ok(()),
+        other => Err(other.as_str_name().to_string()),
     }
 }

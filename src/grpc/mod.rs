@@ -66,6 +66,14 @@ pub struct GrpcConfig {
     /// After shutdown is signalled, how long calls in flight (and open health `Watch` streams,
     /// which never end on their own) may keep the server up (default 10 s).
     pub drain_timeout: Duration,
+    /// How long one client connection may live before the server sends GOAWAY (default 5 min;
+    /// `None`: for ever). HTTP/2 multiplexes every call of a client over one connection, so
+    /// without this a client stays on the instance it first reached and instances added later
+    /// get no share of it; a client that reconnects is balanced afresh.
+    pub max_connection_age: Option<Duration>,
+    /// After GOAWAY, how long the calls still open on that connection may finish before it is
+    /// closed (default 30 s). Only used with `max_connection_age`.
+    pub max_connection_age_grace: Duration,
 }
 
 impl Default for GrpcConfig {
@@ -75,6 +83,8 @@ impl Default for GrpcConfig {
             max_message_bytes: 64 * 1024 * 1024,
             request_timeout: Duration::from_secs(30),
             drain_timeout: Duration::from_secs(10),
+            max_connection_age: Some(Duration::from_secs(300)),
+            max_connection_age_grace: Duration::from_secs(30),
         }
     }
 }
@@ -118,8 +128,13 @@ pub async fn serve(
 
     let limit = config.max_message_bytes;
     let incoming = TcpIncoming::from(listener).with_nodelay(Some(true));
-    let server = tonic::transport::Server::builder()
-        .timeout(config.request_timeout)
+    let mut builder = tonic::transport::Server::builder().timeout(config.request_timeout);
+    if let Some(age) = config.max_connection_age {
+        builder = builder
+            .max_connection_age(age)
+            .max_connection_age_grace(config.max_connection_age_grace);
+    }
+    let server = builder
         .layer(tower::util::MapResponseLayer::new(move |resp| too_large_is_exhausted(resp, limit)))
         .add_service(versor)
         .add_service(health_service)
