@@ -84,7 +84,7 @@ spec:
           resources:
             requests:
               cpu: 500m
-              memory: 64Mi
+              memory: 128Mi
             limits:
               memory: 512Mi
           securityContext:
