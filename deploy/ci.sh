@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The deployment checks, for .ci/run (issue 17): lint the Containerfiles (hadolint), validate the
-# Kubernetes manifests offline (kubernetes-validate, strict, against Kubernetes 1.37), the nginx
-# scale-out test (deploy/scale-out.sh, about 90 s), then the static binary and its FROM scratch
-# image (deploy/static-image.sh: a full release build of its own, the longest step).
+# Kubernetes manifests offline (kubernetes-validate, strict, against Kubernetes 1.37), the static
+# binary and its FROM scratch image (deploy/static-image.sh: a full release build of its own, the
+# longest step), then the nginx scale-out test (deploy/scale-out.sh, about 90 s) on that same
+# static binary, so that no second release build is needed.
 # Installs what it needs: Debian's nginx, wrk and podman, and a venv from deploy/requirements.txt.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -31,12 +32,10 @@ step "kubernetes-validate deploy/kubernetes (Kubernetes 1.37, strict)"
 "$VENV/bin/kubernetes-validate" --strict --kubernetes-version 1.37.0 \
     deploy/kubernetes/{deployment,service,hpa,pdb}.yaml
 
-step "cargo build --release --bin versor"
-cargo build --release --locked --bin versor
-
-step "scale-out: three instances behind nginx"
-bash deploy/scale-out.sh
-
 step "static binary and FROM scratch image"
 bash deploy/static-image.sh
+
+step "scale-out: three instances behind nginx"
+VERSOR_BIN=${STATIC_TARGET_DIR:-$ROOT/target/static}/x86_64-unknown-linux-gnu/release/versor \
+    bash deploy/scale-out.sh
 step "done"
