@@ -32,7 +32,7 @@ PIDS=()
 CONTAINER=
 cleanup() {
     for p in "${PIDS[@]}"; do kill "$p" 2>/dev/null || true; done
-    [ -n "$CONTAINER" ] && podman rm -f "$CONTAINER" >/dev/null 2>&1 || true
+    [ -n "$CONTAINER" ] && podman --storage-driver vfs rm -f "$CONTAINER" >/dev/null 2>&1 || true
     wait 2>/dev/null || true
 }
 trap cleanup EXIT
@@ -68,7 +68,8 @@ a, b = socket.socket(), socket.socket()
 a.bind(("127.0.0.1", 0)); b.bind(("127.0.0.1", 0))
 print(a.getsockname()[1], b.getsockname()[1])')
 # The ulimits are this machine's own: podman otherwise sets its defaults with setrlimit.
-if CONTAINER=$(podman --storage-driver vfs run -d --network host \
+podman --storage-driver vfs rm -f versor-static-check >/dev/null 2>&1 || true
+if CONTAINER=$(podman --storage-driver vfs run -d --name versor-static-check --network host \
         --ulimit "nofile=$(ulimit -n):$(ulimit -Hn)" --ulimit "nproc=$(ulimit -u):$(ulimit -Hu)" \
         -e VERSOR_HTTP_ADDR="127.0.0.1:$CHP" -e VERSOR_GRPC_ADDR="127.0.0.1:$CGP" \
         localhost/versor:static 2>"$DIR/podman-run.err"); then
@@ -79,5 +80,6 @@ if CONTAINER=$(podman --storage-driver vfs run -d --network host \
 else
     CONTAINER=
     echo "podman: cannot run a container here: $(tail -n 3 "$DIR/podman-run.err")"
-    [ "${REQUIRE_IMAGE_RUN:-0}" = 1 ] && exit 1
+    podman --storage-driver vfs rm -f versor-static-check >/dev/null 2>&1 || true
+    if [ "${REQUIRE_IMAGE_RUN:-0}" = 1 ]; then exit 1; fi
 fi
