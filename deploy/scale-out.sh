@@ -121,9 +121,9 @@ PEAK_RSS_KB=$(for i in 1 2 3; do awk '/VmHWM/ {print $2}' "/proc/${PIDS[$i]}/sta
     sort -n | tail -n 1)
 echo "peak RSS of an instance: ${PEAK_RSS_KB} kB"
 
-# Three loads at once for $1 seconds (HTTP via nginx; gRPC via nginx without client retries, so
-# only nginx's own retries count; gRPC round_robin with the published retry policy) while the
-# function named $2 disrupts the instances; results in $OUT/$3-*.json.
+# Four loads at once for $1 seconds (HTTP via nginx; gRPC via nginx without client retries, so
+# only nginx's own retries count; gRPC round_robin, and gRPC via nginx, with the published retry
+# policy) while the function named $2 disrupts the instances; results in $OUT/$3-*.json.
 under_load() {
     local secs=$1 disrupt=$2 tag=$3 from
     from=$(lines)
@@ -133,12 +133,15 @@ under_load() {
     local p2=$!
     grpc_load "$RR_TARGET" "$secs" "$SVC_CONFIG" >"$OUT/$tag-grpc-rr.json" &
     local p3=$!
+    grpc_load "127.0.0.1:$NG" "$secs" "$SVC_CONFIG" >"$OUT/$tag-grpc-nginx-retry.json" &
+    local p4=$!
     "$disrupt"
-    wait "$p1" "$p2" "$p3"
+    wait "$p1" "$p2" "$p3" "$p4"
     spread "$from" >"$OUT/$tag-spread.txt"
     printf '%s: HTTP via nginx %s\n' "$tag" "$(cat "$OUT/$tag-http.json")"
     printf '%s: gRPC via nginx, no client retries %s\n' "$tag" "$(cat "$OUT/$tag-grpc-nginx.json")"
     printf '%s: gRPC round_robin + retry policy %s\n' "$tag" "$(cat "$OUT/$tag-grpc-rr.json")"
+    printf '%s: gRPC via nginx + retry policy %s\n' "$tag" "$(cat "$OUT/$tag-grpc-nginx-retry.json")"
     echo "$tag: requests per instance (from nginx's access log):"
     sed 's/^/    /' "$OUT/$tag-spread.txt"
 }
@@ -168,7 +171,7 @@ sigkill() {
     echo "instance 2: restarted healthy"
 }
 
-say "3. rolling restart under load (30 s, HTTP $CONNS connections + 2 x $WORKERS gRPC workers)"
+say "3. rolling restart under load (30 s, HTTP $CONNS connections + 3 x $WORKERS gRPC workers)"
 under_load 30 rolling rolling
 say "4. SIGKILL of instance 2 under load (15 s)"
 under_load 15 sigkill sigkill
@@ -177,7 +180,7 @@ failed() { "$PY" -c 'import json,sys; d=json.load(open(sys.argv[1]))
 print(d["failed"] if "failed" in d else d["non_2xx"]+d["connect"]+d["read"]+d["write"]+d["timeout"])' "$1"; }
 RESULT=0 PASSED=0 FAILED=0
 for tag in rolling sigkill; do
-    for load in http grpc-nginx grpc-rr; do
+    for load in http grpc-nginx grpc-rr grpc-nginx-retry; do
         n=$(failed "$OUT/$tag-$load.json")
         echo "$tag $load: $n failed"
         # The targets of issue 17: zero for HTTP through nginx and for gRPC with the retry
@@ -196,7 +199,7 @@ print(json.dumps({
                    "grpc_round_robin": $RR_GRPC},
     "peak_rss_kb": rss, "drain_seconds": [float(d) for d in drains],
     **{f"{t}_{l}": load(f"{t}-{l}") for t in ("rolling", "sigkill")
-       for l in ("http", "grpc-nginx", "grpc-rr")},
+       for l in ("http", "grpc-nginx", "grpc-rr", "grpc-nginx-retry")},
     **{f"{t}_spread": open(f"{out}/{t}-spread.txt").read().splitlines()
        for t in ("rolling", "sigkill")},
 }, indent=1))
