@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# Regenerates docs/scoreboard.md from real runs: builds the runner, sets up every adapter under
+# conformance/adapters/ (venvs, npm, cargo: each adapter's own setup.sh), runs each through
+# `versor conformance --exec`, adds versor's own row (its built-in adapter, same runner), and
+# writes the page with scripts/scoreboard.py. The convention is in docs/conformance.md, section 3.
+#
+#   bash scripts/scoreboard.sh                 # everything
+#   bash scripts/scoreboard.sh python/scipy    # only these adapters (plus versor's row)
+#   VERSOR=path/to/versor bash scripts/scoreboard.sh   # skip the build
+#   SCOREBOARD_OUT=dir ...                     # where the JSON reports go (default target/scoreboard)
+#   SCOREBOARD_PAGE=file ...                   # the page (default docs/scoreboard.md)
+set -uo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+out=${SCOREBOARD_OUT:-$root/target/scoreboard}
+page=${SCOREBOARD_PAGE:-$root/docs/scoreboard.md}
+timeout=${EXEC_TIMEOUT_SECS:-10}
+
+if [ -z "${VERSOR:-}" ]; then
+    echo "==> cargo build --release --bin versor"
+    cargo build --release --locked --bin versor || exit 1
+    VERSOR=$root/target/release/versor
+fi
+VERSOR=$(cd "$(dirname "$VERSOR")" && pwd)/$(basename "$VERSOR")
+rm -rf "$out" && mkdir -p "$out"
+
+if [ $# -gt 0 ]; then
+    dirs=()
+    for a in "$@"; do dirs+=("conformance/adapters/$a"); done
+else
+    mapfile -t dirs < <(ls -d conformance/adapters/*/*/ 2>/dev/null | sed 's#/$##' | sort)
+fi
+
+declare -A lang_done=()
+status=0
+for dir in "${dirs[@]}"; do
+    lib=$(basename "$dir")
+    lang=$(basename "$(dirname "$dir")")
+    case "$lib$lang" in _*) continue ;; esac
+    [ -f "$dir/command" ] || continue
+    name="$lang-$lib"
+    echo "==> $name"
+    if [ -z "${lang_done[$lang]:-}" ] && [ -f "conformance/adapters/$lang/setup.sh" ]; then
+        (cd "conformance/adapters/$lang" && bash setup.sh) || { echo "setup of $lang failed"; status=1; continue; }
+    fi
+    lang_done[$lang]=1
+    if [ -f "$dir/setup.sh" ]; then
+        (cd "$dir" && bash setup.sh) > "$out/$name.setup.log" 2>&1 || {
+            echo "setup failed (see $out/$name.setup.log)"; tail -5 "$out/$name.setup.log"; status=1; continue; }
+    fi
+    cmd=$(head -n1 "$dir/command")
+    t0=$SECONDS
+    (cd "$dir" && "$VERSOR" conformance --exec "$cmd" --exec-timeout-secs "$timeout" --format json) \
+        > "$out/$name.json" 2> "$out/$name.stderr"
+    rc=$?
+    if [ $rc -gt 1 ] || ! python3 -c 'import json,sys; json.load(open(sys.argv[1]))' "$out/$name.json" 2>/dev/null; then
+        echo "the run of $name gave no report (exit $rc):"; tail -5 "$out/$name.stderr"; rm -f "$out/$name.json"; status=1; continue
+    fi
+    python3 - "$out/$name.json" "$((SECONDS - t0))" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1])); a = r.get("about") or {}; s = r["summary"]
+print(f"    {a.get('library')} {a.get('version')} ({a.get('language')}): {s['passed']} passed, "
+      f"{s['failed']} failed, {s['errored']} errored, {s['skipped']} skipped ({sys.argv[2]} s)")
+PY
+done
+
+echo "==> versor (built-in adapter around versor-core)"
+"$VERSOR" conformance --exec "'$VERSOR' conformance --adapter" --format json > "$out/versor.json" 2> "$out/versor.stderr"
+echo "==> $page"
+python3 scripts/scoreboard.py "$out" > "$page.tmp" && mv "$page.tmp" "$page" || status=1
+exit $status
