@@ -136,11 +136,77 @@ static Seq parse_seq(const std::string& s) {
   return q;
 }
 
+// ---------------------------------------------------------------- batches, item by item
+// Eigen has no batch API for these: a batch is the single operation in a loop, which is what a
+// user writes. Splitting the flat arrays is wire work; a length that is no whole number of
+// items, or counts that neither match nor broadcast, have no library form (skipped).
+static std::vector<double> nums(const json& v, const std::string& at) {
+  if (!v.is_array()) throw Malformed{at + ": not a list"};
+  std::vector<double> out;
+  for (const auto& x : v) out.push_back(num(x, at));
+  return out;
+}
+
+static bool xyzw(const json& in) {
+  if (!in.contains("layout")) return false;
+  if (in["layout"] == "xyzw") return true;
+  if (in["layout"] == "wxyz") return false;
+  throw Malformed{"layout: not a layout"};
+}
+
+static std::vector<Quaterniond> quats(const std::vector<double>& xs, bool l, const std::string& f) {
+  if (xs.size() % 4) throw Unsupported{f + ": no whole number of quaternions: no library form"};
+  std::vector<Quaterniond> out;
+  for (size_t i = 0; i < xs.size(); i += 4) {
+    out.push_back(l ? Quaterniond(xs[i + 3], xs[i], xs[i + 1], xs[i + 2])
+                    : Quaterniond(xs[i], xs[i + 1], xs[i + 2], xs[i + 3]));
+  }
+  return out;
+}
+
+static size_t count(size_t a, size_t b) {
+  if (a == b || b == 1) return a;
+  if (a == 1) return b;
+  throw Unsupported{"counts that neither match nor broadcast: no library form"};
+}
+
 // ---------------------------------------------------------------- the operations
 using Handler = std::function<json(const json&)>;
 
 static const std::map<std::string, Handler>& handlers() {
   static const std::map<std::string, Handler> h = {
+      {"compose",
+       [](const json& in) {
+         fields(in, {"a", "b"}, {"layout"});
+         const bool l = xyzw(in);
+         const auto a = quats(nums(in["a"], "a"), l, "a"), b = quats(nums(in["b"], "b"), l, "b");
+         const size_t k = count(a.size(), b.size());
+         json out = json::array();
+         for (size_t i = 0; i < k; ++i) {
+           const Quaterniond q = a[std::min(i, a.size() - 1)] * b[std::min(i, b.size() - 1)];
+           for (double c : l ? std::vector<double>{q.x(), q.y(), q.z(), q.w()}
+                             : std::vector<double>{q.w(), q.x(), q.y(), q.z()}) {
+             out.push_back(n(c));
+           }
+         }
+         return json{{"quaternions", out}};
+       }},
+      {"rotate_vectors",
+       [](const json& in) {
+         fields(in, {"quaternions", "vectors"}, {"layout"});
+         const auto q = quats(nums(in["quaternions"], "quaternions"), xyzw(in), "quaternions");
+         const auto vs = nums(in["vectors"], "vectors");
+         if (vs.size() % 3) throw Unsupported{"vectors: no whole number of vectors: no library form"};
+         const size_t nv = vs.size() / 3, k = count(q.size(), nv);
+         json out = json::array();
+         for (size_t i = 0; i < k; ++i) {
+           const size_t j = std::min(i, nv - 1);
+           const Vector3d r = q[std::min(i, q.size() - 1)].normalized() *
+                              Vector3d(vs[3 * j], vs[3 * j + 1], vs[3 * j + 2]);
+           for (int c = 0; c < 3; ++c) out.push_back(n(r[c]));
+         }
+         return json{{"vectors", out}};
+       }},
       {"multiply",
        [](const json& in) {
          fields(in, {"a", "b"});

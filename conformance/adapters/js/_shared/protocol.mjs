@@ -40,6 +40,8 @@ export const WIRE = {
   from_euler: [{ seq: S, angles: V }, { degrees: B }],
   to_euler: [{ q: Q, seq: S }, { degrees: B }],
   from_mrp: [{ mrp: V }, {}], to_mrp: [A1, {}],
+  compose: [{ a: "listnum", b: "listnum" }, { layout: "layout" }],
+  rotate_vectors: [{ quaternions: "listnum", vectors: "listnum" }, { layout: "layout" }],
 };
 
 const SPECIAL = { NaN: NaN, Infinity: Infinity, "-Infinity": -Infinity };
@@ -59,6 +61,9 @@ function value(type, x, where) {
       return x;
     case S:
       if (typeof x !== "string") throw new Malformed(`${where}: not a string`);
+      return x;
+    case "layout":
+      if (x !== "wxyz" && x !== "xyzw") throw new Malformed(`${where}: not a layout`);
       return x;
     case "u64":
       if (!Number.isInteger(x) || x < 0) throw new Malformed(`${where}: not an unsigned integer`);
@@ -176,4 +181,52 @@ export function eulerOrder(seq) {
 // library's own angles: none of these libraries reports gimbal lock itself.
 export function gimbalLock(middleRadians) {
   return Math.abs(Math.abs(middleRadians) - Math.PI / 2) <= 1e-7;
+}
+
+// ---------------------------------------------------------------- batches, item by item
+// These libraries have no batch API: a batch is the single operation in a loop, which is what
+// a user writes. Splitting the flat arrays into items is wire work; a length that is no whole
+// number of items, or counts that neither match nor broadcast, have no library form (skipped).
+function items(xs, width, field) {
+  if (xs.length % width !== 0) {
+    throw new Unsupported(`${field}: ${xs.length} numbers are no whole number of items: no library form`);
+  }
+  const out = [];
+  for (let i = 0; i < xs.length; i += width) out.push(xs.slice(i, i + width));
+  return out;
+}
+
+function count(n, m) {
+  if (n === m || m === 1) return n;
+  if (n === 1) return m;
+  throw new Unsupported(`${n} items against ${m}: no broadcast, so no library form`);
+}
+
+const toQ = (c, xyzw) =>
+  xyzw ? { w: c[3], x: c[0], y: c[1], z: c[2] } : { w: c[0], x: c[1], y: c[2], z: c[3] };
+const fromQ = (q, xyzw) => (xyzw ? [q.x, q.y, q.z, q.w] : [q.w, q.x, q.y, q.z]);
+
+// compose with the library's product `mul(a, b)` of wire quaternions -> wire quaternion
+export function compose({ a, b, layout }, mul) {
+  const xyzw = layout === "xyzw";
+  const qa = items(a, 4, "a"), qb = items(b, 4, "b");
+  const n = count(qa.length, qb.length);
+  const out = [];
+  for (let i = 0; i < n; i++) {
+    const q = mul(toQ(qa[Math.min(i, qa.length - 1)], xyzw), toQ(qb[Math.min(i, qb.length - 1)], xyzw));
+    out.push(...fromQ(q, xyzw));
+  }
+  return { quaternions: out };
+}
+
+// rotate_vectors with the library's `rotate(q, v)` (wire quaternion, [x, y, z]) -> [x, y, z]
+export function rotateVectors({ quaternions, vectors, layout }, rotate) {
+  const xyzw = layout === "xyzw";
+  const qs = items(quaternions, 4, "quaternions"), vs = items(vectors, 3, "vectors");
+  const n = count(qs.length, vs.length);
+  const out = [];
+  for (let i = 0; i < n; i++) {
+    out.push(...rotate(toQ(qs[Math.min(i, qs.length - 1)], xyzw), vs[Math.min(i, vs.length - 1)]));
+  }
+  return { vectors: out };
 }

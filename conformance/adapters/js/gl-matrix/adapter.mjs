@@ -8,7 +8,9 @@
 
 import { readFileSync } from "node:fs";
 import { glMatrix, mat3, quat, vec3, vec4 } from "gl-matrix";
-import { eulerOrder, serve, Unsupported } from "../_shared/protocol.mjs";
+import {
+  compose, eulerOrder, rotateVectors, serve, Unsupported,
+} from "../_shared/protocol.mjs";
 
 glMatrix.setMatrixArrayType(Array);
 
@@ -22,6 +24,8 @@ const wire = (q) => ({ quaternion: { w: q[3], x: q[0], y: q[1], z: q[2] } });
 const out4 = () => [0, 0, 0, 0];
 
 const handlers = {
+  compose: (args) => compose(args, (a, b) => wire(quat.multiply(out4(), q4(a), q4(b))).quaternion),
+  rotate_vectors: (args) => rotateVectors(args, (q, v) => vec3.transformQuat([0, 0, 0], v, rot(q))),
   add: ({ a, b }) => wire(quat.add(out4(), q4(a), q4(b))),
   // quat has no subtract; a quaternion is a vec4 to gl-matrix (quat.add is vec4.add).
   subtract: ({ a, b }) => wire(vec4.subtract(out4(), q4(a), q4(b))),

@@ -7,7 +7,9 @@
 
 import { readFileSync } from "node:fs";
 import { Euler, MathUtils, Matrix4, Quaternion, Vector3 } from "three";
-import { eulerOrder, gimbalLock, serve, Unsupported } from "../_shared/protocol.mjs";
+import {
+  compose, eulerOrder, gimbalLock, rotateVectors, serve, Unsupported,
+} from "../_shared/protocol.mjs";
 
 const version = JSON.parse(
   readFileSync(new URL("../node_modules/three/package.json", import.meta.url)),
@@ -35,6 +37,8 @@ function toEuler(seq, angles) {
 }
 
 const handlers = {
+  compose: (args) => compose(args, (a, b) => wire(new Quaternion().multiplyQuaternions(quat(a), quat(b))).quaternion),
+  rotate_vectors: (args) => rotateVectors(args, (q, v) => vec(v).applyQuaternion(rot(q)).toArray()),
   multiply: ({ a, b }) => wire(new Quaternion().multiplyQuaternions(quat(a), quat(b))),
   conjugate: ({ q }) => wire(quat(q).conjugate()),
   norm: ({ q }) => ({ norm: quat(q).length() }),

@@ -130,6 +130,8 @@ pub fn call(op: &str, a: &Args) -> Outcome {
             let seq = Seq::parse(seq_s).expect("checked by xyz");
             euler_body(ang, gimbal_from_middle(&seq, ang[1]), deg)
         }
+        "compose" => crate::wire::compose(a, |x, y| out(quat(x) * quat(y))),
+        "rotate_vectors" => crate::wire::rotate_vectors(a, |q, v| arr(rot(q).rotate_vector(v3(v)))),
         _ => no(format!("cgmath has no {op}")),
     }
 }

@@ -164,6 +164,10 @@ pub fn call(op: &str, a: &Args) -> Outcome {
             let (x, y, z) = rot(a.q("q")).to_euler(r);
             euler_body([x, y, z], gimbal_from_middle(&seq, y), deg)
         }
+        "compose" => crate::wire::compose(a, |x, y| out(quat(x) * quat(y))),
+        "rotate_vectors" => {
+            crate::wire::rotate_vectors(a, |q, v| rot(q).mul_vec3(v3(v)).to_array())
+        }
         _ => no(format!("glam has no {op}")),
     }
 }

@@ -163,6 +163,8 @@ pub fn call(op: &str, a: &Args) -> Outcome {
             // nalgebra's own flag (its threshold is 1e-6 rad, not the contract's 1e-7)
             euler_body(angles, !observable, deg)
         }
+        "compose" => crate::wire::compose(a, |x, y| out(&(quat(x) * quat(y)))),
+        "rotate_vectors" => crate::wire::rotate_vectors(a, |q, v| arr(&(rot(q) * v3(v)))),
         _ => no(format!("nalgebra has no {op}")),
     }
 }

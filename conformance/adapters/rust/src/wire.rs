@@ -35,6 +35,7 @@ enum T {
     ListQ,
     ListV,
     ListNum,
+    Layout,
 }
 
 enum Val {
@@ -45,6 +46,7 @@ enum Val {
     Bool(bool),
     Seq(String),
     ListV(Vec<[f64; 3]>),
+    ListNum(Vec<f64>),
     Other,
 }
 
@@ -60,6 +62,7 @@ const fn s(req: &'static [(&'static str, T)], opt: &'static [(&'static str, T)])
 const A2: &[(&str, T)] = &[("a", T::Q), ("b", T::Q)];
 const A1: &[(&str, T)] = &[("q", T::Q)];
 const DEG: &[(&str, T)] = &[("degrees", T::Bool)];
+const LAYOUT: &[(&str, T)] = &[("layout", T::Layout)];
 
 pub fn schema(op: &str) -> Option<Schema> {
     Some(match op {
@@ -85,6 +88,8 @@ pub fn schema(op: &str) -> Option<Schema> {
         "from_euler" => s(&[("seq", T::Seq), ("angles", T::V)], DEG),
         "to_euler" => s(&[("q", T::Q), ("seq", T::Seq)], DEG),
         "from_mrp" => s(&[("mrp", T::V)], &[]),
+        "compose" => s(&[("a", T::ListNum), ("b", T::ListNum)], LAYOUT),
+        "rotate_vectors" => s(&[("quaternions", T::ListNum), ("vectors", T::ListNum)], LAYOUT),
         _ => return None,
     })
 }
@@ -152,10 +157,11 @@ fn value(t: T, x: &Value, at: &str) -> Result<Val, String> {
             list(x, at, quat)?;
             Val::Other
         }
-        T::ListNum => {
-            list(x, at, num)?;
-            Val::Other
-        }
+        T::ListNum => Val::ListNum(list(x, at, num)?),
+        T::Layout => match x.as_str() {
+            Some(l @ ("wxyz" | "xyzw")) => Val::Seq(l.to_string()),
+            _ => return Err(format!("{at}: not a layout")),
+        },
     })
 }
 
@@ -221,6 +227,12 @@ impl Args {
         match self.0.get(k) {
             Some(Val::ListV(v)) => v,
             _ => panic!("no vectors {k}"),
+        }
+    }
+    pub fn numbers(&self, k: &str) -> &[f64] {
+        match self.0.get(k) {
+            Some(Val::ListNum(v)) => v,
+            _ => panic!("no numbers {k}"),
         }
     }
     /// A boolean option: None when absent.
@@ -314,4 +326,70 @@ pub fn euler_body(angles: [f64; 3], gimbal_lock: bool, degrees: bool) -> Outcome
 
 pub fn radians(x: f64, degrees: bool) -> f64 {
     if degrees { x.to_radians() } else { x }
+}
+
+// ---------------------------------------------------------------- batches, item by item
+// The libraries have no batch API: a batch is the single operation in a loop, which is what a
+// user of the library writes. Splitting the flat arrays into items is wire work; a length that
+// is no whole number of items, or counts that neither match nor broadcast, have no library
+// form (skipped, as a malformed request).
+
+fn quats(xs: &[f64], xyzw: bool, field: &str) -> Result<Vec<[f64; 4]>, Answer> {
+    if !xs.len().is_multiple_of(4) {
+        return Err(Answer::Unsupported(format!(
+            "{field}: {} numbers are no whole number of quaternions: no library form",
+            xs.len()
+        )));
+    }
+    Ok(xs
+        .chunks(4)
+        .map(|c| if xyzw { [c[3], c[0], c[1], c[2]] } else { [c[0], c[1], c[2], c[3]] })
+        .collect())
+}
+
+fn pairs(n: usize, m: usize) -> Result<usize, Answer> {
+    match (n, m) {
+        _ if n == m => Ok(n),
+        (1, m) => Ok(m),
+        (n, 1) => Ok(n),
+        _ => Err(Answer::Unsupported(format!(
+            "{n} items against {m}: no broadcast, so no library form"
+        ))),
+    }
+}
+
+fn xyzw(a: &Args) -> bool {
+    matches!(a.0.get("layout"), Some(Val::Seq(l)) if l == "xyzw")
+}
+
+/// compose: the library's product per item, in the request's layout.
+pub fn compose(a: &Args, mul: impl Fn([f64; 4], [f64; 4]) -> [f64; 4]) -> Outcome {
+    let l = xyzw(a);
+    let (qa, qb) = (quats(a.numbers("a"), l, "a")?, quats(a.numbers("b"), l, "b")?);
+    let count = pairs(qa.len(), qb.len())?;
+    let mut out = Vec::with_capacity(count * 4);
+    for i in 0..count {
+        let [w, x, y, z] = mul(qa[i.min(qa.len() - 1)], qb[i.min(qb.len() - 1)]);
+        out.extend(if l { [x, y, z, w] } else { [w, x, y, z] });
+    }
+    Ok(json!({"quaternions": Value::Array(out.into_iter().map(n).collect())}))
+}
+
+/// rotate_vectors: the library's rotate_vector per item.
+pub fn rotate_vectors(a: &Args, rotate: impl Fn([f64; 4], [f64; 3]) -> [f64; 3]) -> Outcome {
+    let q = quats(a.numbers("quaternions"), xyzw(a), "quaternions")?;
+    let vs = a.numbers("vectors");
+    if !vs.len().is_multiple_of(3) {
+        return no(format!(
+            "vectors: {} numbers are no whole number of vectors: no library form",
+            vs.len()
+        ));
+    }
+    let v: Vec<[f64; 3]> = vs.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+    let count = pairs(q.len(), v.len())?;
+    let mut out = Vec::with_capacity(count * 3);
+    for i in 0..count {
+        out.extend(rotate(q[i.min(q.len() - 1)], v[i.min(v.len() - 1)]));
+    }
+    Ok(json!({"vectors": Value::Array(out.into_iter().map(n).collect())}))
 }
