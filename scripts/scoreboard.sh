@@ -14,7 +14,8 @@ cd "$(dirname "$0")/.."
 root=$PWD
 out=${SCOREBOARD_OUT:-$root/target/scoreboard}
 page=${SCOREBOARD_PAGE:-$root/docs/scoreboard.md}
-timeout=${EXEC_TIMEOUT_SECS:-10}
+# Generous: the first answer includes the import of the library (numba, matplotlib) on a busy machine.
+timeout=${EXEC_TIMEOUT_SECS:-60}
 
 if [ -z "${VERSOR:-}" ]; then
     echo "==> cargo build --release --bin versor"

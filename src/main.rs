@@ -65,6 +65,17 @@ struct ConformanceArgs {
     /// Address of the gRPC API under test, e.g. 127.0.0.1:50051.
     #[arg(long)]
     grpc: Option<String>,
+    /// Command line of an in-process library's adapter (docs/conformance.md, section 3), split
+    /// like a shell splits words; it speaks JSON lines on its stdin and stdout.
+    #[arg(long)]
+    exec: Option<String>,
+    /// Do not test anything: be an adapter yourself, answering the protocol on stdin/stdout
+    /// with versor-core (versor's own row on the scoreboard; a reference for adapter writers).
+    #[arg(long, conflicts_with_all = ["http", "grpc", "exec"])]
+    adapter: bool,
+    /// Seconds an --exec adapter has for each vector before it is killed and restarted.
+    #[arg(long, default_value_t = 5.0)]
+    exec_timeout_secs: f64,
     /// Read the vectors from this directory instead of the copy built into the binary.
     #[arg(long)]
     vectors: Option<std::path::PathBuf>,
@@ -198,6 +209,16 @@ fn serve(args: &ServeArgs) -> ExitCode {
 
 fn conformance(args: &ConformanceArgs) -> ExitCode {
     use versor::conformance::{self, Options};
+    if args.adapter {
+        let stdin = std::io::stdin().lock();
+        return match conformance::builtin_adapter(stdin, std::io::stdout().lock()) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("versor conformance --adapter: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
     let loaded = match &args.vectors {
         Some(dir) => versor::corpus::load_dir(dir),
         None => versor::corpus::load_embedded(),
@@ -209,8 +230,11 @@ fn conformance(args: &ConformanceArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    if args.http.is_none() && args.grpc.is_none() {
-        eprintln!("versor conformance: name a server with --http URL and/or --grpc ADDR");
+    if args.http.is_none() && args.grpc.is_none() && args.exec.is_none() {
+        eprintln!(
+            "versor conformance: name a server with --http URL and/or --grpc ADDR, or a \
+             library adapter with --exec CMD"
+        );
         return ExitCode::from(2);
     }
     // A mistyped --op would otherwise select nothing of that name and still pass.
@@ -250,10 +274,28 @@ fn conformance(args: &ConformanceArgs) -> ExitCode {
         let target = format!("grpc://{grpc}");
         match runtime.block_on(conformance::grpc_transport(grpc)) {
             Ok(transport) => {
-                reports.push(runtime.block_on(conformance::run(&target, cases, &opts, transport)));
+                reports.push(runtime.block_on(conformance::run(
+                    &target,
+                    cases.clone(),
+                    &opts,
+                    transport,
+                )));
             }
             Err(e) => {
                 eprintln!("versor conformance: cannot connect to {grpc}: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+    }
+    if let Some(command) = &args.exec {
+        let exec_opts = Options {
+            timeout: Duration::from_secs_f64(args.exec_timeout_secs.max(0.001)),
+            ..opts.clone()
+        };
+        match runtime.block_on(conformance::run_exec(command, cases, &exec_opts)) {
+            Ok(report) => reports.push(report),
+            Err(e) => {
+                eprintln!("versor conformance: the adapter {command:?} did not start: {e}");
                 return ExitCode::FAILURE;
             }
         }
