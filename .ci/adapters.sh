@@ -11,7 +11,7 @@ for js in js/gl-matrix js/three; do
     if [ -f "conformance/adapters/$js/command" ]; then adapters+=("$js"); break; fi
 done
 out=$(mktemp -d)
-VERSOR=target/release/versor SCOREBOARD_OUT="$out" SCOREBOARD_PAGE="$out/scoreboard.md" \
+VERSOR=${VERSOR:-target/release/versor} SCOREBOARD_OUT="$out" SCOREBOARD_PAGE="$out/scoreboard.md" \
     bash scripts/scoreboard.sh "${adapters[@]}"
 python3 - "$out" "${adapters[@]}" <<'PY'
 import json, sys
