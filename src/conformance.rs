@@ -507,8 +507,8 @@ pub struct ExecAdapter {
 struct ExecState {
     running: Option<Running>,
     failures_in_a_row: usize,
-    /// The op whose remaining vectors are errored without being sent.
-    abandoned_op: Option<String>,
+    /// The ops whose remaining vectors are errored without being sent.
+    abandoned: std::collections::BTreeSet<String>,
     about: Option<Value>,
 }
 
@@ -598,18 +598,13 @@ impl ExecAdapter {
     /// Sends one vector and reads its answer, restarting the adapter first if it is down.
     pub async fn call(&self, case: &Case) -> Reply {
         let mut st = self.state.lock().await;
-        if st.abandoned_op.as_deref() == Some(case.op.as_str()) {
+        if st.abandoned.contains(&case.op) {
             return Reply::Errored(format!(
                 "not sent: the adapter failed {} vectors of {} in a row, restarted {EXEC_MAX_RESTARTS} \
                  times",
                 EXEC_MAX_RESTARTS + 1,
                 case.op
             ));
-        }
-        if st.abandoned_op.is_some() {
-            // A new op gets a fresh chance.
-            st.abandoned_op = None;
-            st.failures_in_a_row = 0;
         }
         let request =
             serde_json::json!({"id": case.test.id, "op": case.op, "input": case.test.input});
@@ -629,7 +624,9 @@ impl ExecAdapter {
                 kill(st.running.take()).await;
                 st.failures_in_a_row += 1;
                 if st.failures_in_a_row > EXEC_MAX_RESTARTS {
-                    st.abandoned_op = Some(case.op.clone());
+                    // Given up for the rest of the run; the next op gets its own tries.
+                    st.abandoned.insert(case.op.clone());
+                    st.failures_in_a_row = 0;
                 }
                 Reply::Errored(why)
             }
