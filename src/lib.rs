@@ -18,8 +18,10 @@ pub mod conformance;
 pub mod corpus;
 pub mod grpc;
 pub mod http;
+pub mod listen;
 pub mod ops;
 pub mod server;
+pub mod tls;
 
 pub use versor_core::{
     Alignment, Error, ErrorCode, EulerAngles, EulerSequence, Layout, Mat3, MatrixOptions, Mean,

@@ -16,8 +16,10 @@ use tracing_subscriber::EnvFilter;
 
 use versor::grpc::GrpcConfig;
 use versor::http::HttpConfig;
+use versor::listen::ConnConfig;
 use versor::ops::Limits;
 use versor::server::{self, ServerConfig};
+use versor::tls::TlsConfig;
 
 #[derive(Parser)]
 #[command(name = "versor", version, about = "Quaternion and 3-D rotation math as a service")]
@@ -119,6 +121,43 @@ struct ServeArgs {
     /// Log as JSON lines instead of text.
     #[arg(long, env = "VERSOR_LOG_JSON")]
     log_json: bool,
+    /// Seconds a client has to send a complete request header (the first one from the accept,
+    /// TLS handshake included; later ones from their first byte). Both doors.
+    #[arg(long, env = "VERSOR_HEADER_READ_TIMEOUT_SECS", default_value_t = 10)]
+    header_read_timeout_secs: u64,
+    /// Seconds a connection with no request in flight may stay open. Both doors.
+    #[arg(long, env = "VERSOR_IDLE_TIMEOUT_SECS", default_value_t = 60)]
+    idle_timeout_secs: u64,
+    /// Open client connections, both doors together; lowered at start to fit the open-file
+    /// limit (ulimit -n) less 64. At the cap the longest-idle connection is closed.
+    #[arg(long, env = "VERSOR_MAX_CONNECTIONS", default_value_t = 10_000)]
+    max_connections: usize,
+    /// HTTP/2 streams open at once per connection (HTTP and gRPC ports).
+    #[arg(long, env = "VERSOR_HTTP2_MAX_CONCURRENT_STREAMS", default_value_t = 256)]
+    http2_max_concurrent_streams: u32,
+    /// Largest HTTP/2 header list a client may send, in bytes (HTTP and gRPC ports).
+    #[arg(long, env = "VERSOR_HTTP2_MAX_HEADER_LIST_BYTES", default_value_t = 65_536)]
+    http2_max_header_list_bytes: u32,
+    /// Seconds between HTTP/2 keepalive pings to clients; 0 = no pings.
+    #[arg(long, env = "VERSOR_HTTP2_KEEPALIVE_INTERVAL_SECS", default_value_t = 30)]
+    http2_keepalive_interval_secs: u64,
+    /// Seconds a keepalive ping may go unanswered before the connection is closed.
+    #[arg(long, env = "VERSOR_HTTP2_KEEPALIVE_TIMEOUT_SECS", default_value_t = 20)]
+    http2_keepalive_timeout_secs: u64,
+    /// On SIGTERM, seconds the requests in flight may take to finish before the remaining
+    /// connections are closed and the process exits.
+    #[arg(long, env = "VERSOR_DRAIN_TIMEOUT_SECS", default_value_t = 25)]
+    drain_timeout_secs: u64,
+    /// TLS certificate chain (PEM) for both doors; needs --tls-key. Reloaded on SIGHUP and
+    /// when the file changes.
+    #[arg(long, env = "VERSOR_TLS_CERT", requires = "tls_key")]
+    tls_cert: Option<std::path::PathBuf>,
+    /// TLS private key (PEM) for --tls-cert.
+    #[arg(long, env = "VERSOR_TLS_KEY", requires = "tls_cert")]
+    tls_key: Option<std::path::PathBuf>,
+    /// CA bundle (PEM): clients must present a certificate it issued (mTLS). Needs --tls-cert.
+    #[arg(long, env = "VERSOR_TLS_CLIENT_CA", requires = "tls_cert")]
+    tls_client_ca: Option<std::path::PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -172,7 +211,27 @@ fn serve(args: &ServeArgs) -> ExitCode {
             max_connection_age: (args.grpc_max_connection_age_secs > 0)
                 .then(|| Duration::from_secs(args.grpc_max_connection_age_secs)),
             max_connection_age_grace: Duration::from_secs(args.grpc_max_connection_age_grace_secs),
+            drain_timeout: Duration::from_secs(args.drain_timeout_secs),
             ..GrpcConfig::default()
+        },
+        conn: ConnConfig {
+            header_read_timeout: Duration::from_secs(args.header_read_timeout_secs),
+            idle_timeout: Duration::from_secs(args.idle_timeout_secs),
+            max_connections: args.max_connections,
+            http2_max_concurrent_streams: args.http2_max_concurrent_streams,
+            http2_max_header_list_size: args.http2_max_header_list_bytes,
+            http2_keepalive_interval: (args.http2_keepalive_interval_secs > 0)
+                .then(|| Duration::from_secs(args.http2_keepalive_interval_secs)),
+            http2_keepalive_timeout: Duration::from_secs(args.http2_keepalive_timeout_secs),
+            drain_timeout: Duration::from_secs(args.drain_timeout_secs),
+        },
+        tls: match (&args.tls_cert, &args.tls_key) {
+            (Some(cert), Some(key)) => Some(TlsConfig {
+                cert: cert.clone(),
+                key: key.clone(),
+                client_ca: args.tls_client_ca.clone(),
+            }),
+            _ => None,
         },
     };
     let runtime = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
@@ -187,6 +246,9 @@ fn serve(args: &ServeArgs) -> ExitCode {
         let grpc = tokio::net::TcpListener::bind(args.grpc_addr).await?;
         server::run(http, Some(grpc), config, server::shutdown_signal()).await
     });
+    // Work still on the blocking pool after the drain (a computation whose client was cut off)
+    // must not hold the exit: the drain deadline is the promise.
+    runtime.shutdown_timeout(Duration::from_millis(500));
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -8,10 +8,11 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use tokio::net::TcpListener;
-use tokio::sync::watch;
 
 use crate::grpc::{self, GrpcConfig};
 use crate::http::{self, AppState, HttpConfig};
+use crate::listen::{ConnConfig, Door, Registry};
+use crate::tls::{ALPN_GRPC, ALPN_HTTP, TlsConfig, TlsSource};
 
 /// Everything `run` needs besides the listeners.
 #[derive(Debug, Clone, Default)]
@@ -19,6 +20,10 @@ pub struct ServerConfig {
     pub http: HttpConfig,
     /// The gRPC front door's settings (used when `run` is given a gRPC listener).
     pub grpc: GrpcConfig,
+    /// Connection limits and the drain, for both doors together ([`crate::listen`]).
+    pub conn: ConnConfig,
+    /// TLS for both doors; `None`: cleartext.
+    pub tls: Option<TlsConfig>,
 }
 
 /// A future that resolves when the process is asked to stop: Ctrl-C or SIGTERM.
@@ -44,41 +49,44 @@ pub async fn shutdown_signal() {
 }
 
 /// Serves HTTP on `http_listener` (and gRPC on `grpc_listener`, when given) until `shutdown`
-/// resolves, then stops accepting, marks the service not ready (HTTP readiness and gRPC health
-/// NOT_SERVING), and finishes the requests in flight.
+/// resolves, then drains: stops accepting, marks the service not ready (HTTP readiness and gRPC
+/// health NOT_SERVING), tells clients to go (`Connection: close`, GOAWAY), lets the requests in
+/// flight finish for up to `conn.drain_timeout`, closes what is left, and returns.
+///
+/// # Errors
+/// When TLS is configured and its files cannot be loaded, or a door fails.
 pub async fn run(
     http_listener: TcpListener,
     grpc_listener: Option<TcpListener>,
     config: ServerConfig,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
-    // One shutdown, watched by every part: each front door drains on the same signal.
-    let (tx, rx) = watch::channel(false);
+    let tls = config.tls.clone().map(TlsSource::start).transpose()?;
+    // One registry for both doors: one connection cap, one drain deadline.
+    let registry = Registry::new(config.conn.clone());
     let draining = Arc::new(AtomicBool::new(false));
     {
         let draining = draining.clone();
+        let registry = registry.clone();
         tokio::spawn(async move {
             shutdown.await;
             draining.store(true, Ordering::SeqCst);
-            tracing::info!("shutdown requested: draining");
-            let _ = tx.send(true);
+            tracing::info!(drain_timeout = ?registry.config().drain_timeout, "shutdown requested: draining");
+            registry.start_drain();
         });
     }
-    let stopped = move || {
-        let mut rx = rx.clone();
-        async move {
-            let _ = rx.wait_for(|stop| *stop).await;
-        }
-    };
     let state = AppState::new(config.http.clone(), draining);
-    tracing::info!(addr = %http_listener.local_addr()?, "HTTP listening");
-    let http = http::serve(http_listener, state, stopped());
+    let scheme = if tls.is_some() { "HTTPS" } else { "HTTP" };
+    tracing::info!(addr = %http_listener.local_addr()?, "{scheme} listening");
+    let http_door = Door { registry: registry.clone(), tls: tls.clone(), alpn: ALPN_HTTP };
+    let http = http::serve_door(http_listener, state, http_door);
     let Some(grpc_listener) = grpc_listener else {
         return http.await;
     };
-    tracing::info!(addr = %grpc_listener.local_addr()?, "gRPC listening");
+    tracing::info!(addr = %grpc_listener.local_addr()?, tls = tls.is_some(), "gRPC listening");
+    let grpc_door = Door { registry, tls, alpn: ALPN_GRPC };
     let grpc = async {
-        grpc::serve(grpc_listener, config.grpc, stopped()).await.map_err(std::io::Error::other)
+        grpc::serve_door(grpc_listener, config.grpc, grpc_door).await.map_err(std::io::Error::other)
     };
     tokio::try_join!(http, grpc).map(|_| ())
 }

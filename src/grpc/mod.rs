@@ -24,7 +24,7 @@ use tokio::net::TcpListener;
 use tonic::Code;
 use tonic::body::Body;
 use tonic::codegen::http;
-use tonic::transport::server::TcpIncoming;
+use tonic::transport::server::TcpConnectInfo;
 use tonic_health::ServingStatus;
 
 pub mod client;
@@ -32,7 +32,9 @@ pub use error::{ERROR_DOMAIN, chunk_status, grpc_code, status};
 pub use service::Versor;
 
 use crate::error::{Error, ErrorCode};
+use crate::listen::{ConnConfig, Door, Registry, RequestGuard, Tracked};
 use crate::ops::Limits;
+use crate::tls::TlsSource;
 
 /// The generated protobuf messages, the `VersorService` server and its client.
 pub mod pb {
@@ -74,6 +76,11 @@ pub struct GrpcConfig {
     /// After GOAWAY, how long the calls still open on that connection may finish before it is
     /// closed (default 30 s). Only used with `max_connection_age`.
     pub max_connection_age_grace: Duration,
+    /// Connection limits (timeouts, HTTP/2 settings, the connection cap) when [`serve`] runs
+    /// the door alone; under [`crate::server::run`] the process-wide ones apply.
+    pub conn: ConnConfig,
+    /// TLS, when set (`--tls-cert`, `--tls-key`).
+    pub tls: Option<TlsSource>,
 }
 
 impl Default for GrpcConfig {
@@ -85,6 +92,8 @@ impl Default for GrpcConfig {
             drain_timeout: Duration::from_secs(10),
             max_connection_age: Some(Duration::from_secs(300)),
             max_connection_age_grace: Duration::from_secs(30),
+            conn: ConnConfig::default(),
+            tls: None,
         }
     }
 }
@@ -101,6 +110,31 @@ pub async fn serve(
     config: GrpcConfig,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    let conn = ConnConfig { drain_timeout: config.drain_timeout, ..config.conn.clone() };
+    let registry = Registry::new(conn);
+    {
+        let registry = registry.clone();
+        tokio::spawn(async move {
+            shutdown.await;
+            registry.start_drain();
+        });
+    }
+    let door = Door { registry, tls: config.tls.clone(), alpn: crate::tls::ALPN_GRPC };
+    serve_door(listener, config, door).await
+}
+
+/// As [`serve`], on the connections of `door` ([`crate::listen`]): its registry's limits and
+/// drain apply (the drain deadline is the registry's `drain_timeout`).
+///
+/// # Errors
+/// As [`serve`].
+pub async fn serve_door(
+    listener: TcpListener,
+    config: GrpcConfig,
+    door: Door,
+) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    let registry = door.registry.clone();
+    let conn = registry.config().clone();
     let (health, health_service) = tonic_health::server::health_reporter();
     health.set_service_status(SERVICE_NAME, ServingStatus::Serving).await;
 
@@ -118,8 +152,9 @@ pub async fn serve(
         .max_encoding_message_size(config.max_message_bytes);
 
     let (drain_tx, drain_rx) = tokio::sync::oneshot::channel::<()>();
+    let signal_registry = registry.clone();
     let signal = async move {
-        shutdown.await;
+        signal_registry.drain_started().await;
         health.set_service_status("", ServingStatus::NotServing).await;
         health.set_service_status(SERVICE_NAME, ServingStatus::NotServing).await;
         tracing::info!("gRPC server draining");
@@ -127,14 +162,20 @@ pub async fn serve(
     };
 
     let limit = config.max_message_bytes;
-    let incoming = TcpIncoming::from(listener).with_nodelay(Some(true));
-    let mut builder = tonic::transport::Server::builder().timeout(config.request_timeout);
+    let incoming = Incoming(door.accept(listener));
+    let mut builder = tonic::transport::Server::builder()
+        .timeout(config.request_timeout)
+        .max_concurrent_streams(conn.http2_max_concurrent_streams)
+        .http2_max_header_list_size(conn.http2_max_header_list_size)
+        .http2_keepalive_interval(conn.http2_keepalive_interval)
+        .http2_keepalive_timeout(Some(conn.http2_keepalive_timeout));
     if let Some(age) = config.max_connection_age {
         builder = builder
             .max_connection_age(age)
             .max_connection_age_grace(config.max_connection_age_grace);
     }
     let server = builder
+        .layer(TrackLayer { registry: registry.clone() })
         .layer(tower::util::MapResponseLayer::new(move |resp| too_large_is_exhausted(resp, limit)))
         .add_service(versor)
         .add_service(health_service)
@@ -142,13 +183,15 @@ pub async fn serve(
         .add_service(reflection_v1alpha)
         .serve_with_incoming_shutdown(incoming, signal);
 
-    let drain_timeout = config.drain_timeout;
+    // The registry closes every connection at the drain deadline, which ends the server; this
+    // is the backstop should a connection task outlive its socket.
+    let drain_timeout = conn.drain_timeout;
     let deadline = async move {
         if drain_rx.await.is_err() {
             // The server ended without a shutdown: nothing to time out.
             std::future::pending::<()>().await;
         }
-        tokio::time::sleep(drain_timeout).await;
+        tokio::time::sleep(drain_timeout + Duration::from_millis(500)).await;
     };
     tokio::select! {
         result = server => result?,
@@ -168,5 +211,90 @@ fn too_large_is_exhausted(resp: http::Response<Body>, limit: usize) -> http::Res
         ))
         .into_http(),
         _ => resp,
+    }
+}
+
+/// The door's connections as the stream tonic serves.
+struct Incoming(tokio::sync::mpsc::Receiver<std::io::Result<crate::listen::Conn>>);
+
+impl tokio_stream::Stream for Incoming {
+    type Item = std::io::Result<crate::listen::Conn>;
+
+    fn poll_next(
+        self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<Option<Self::Item>> {
+        self.get_mut().0.poll_recv(cx)
+    }
+}
+
+/// Counts each call in flight on its connection (found by the addresses tonic records), until
+/// its response body ends, so the registry neither takes a long call or an open stream for an
+/// idle connection nor closes it mid-answer.
+#[derive(Clone)]
+struct TrackLayer {
+    registry: std::sync::Arc<Registry>,
+}
+
+impl<S> tower::Layer<S> for TrackLayer {
+    type Service = Track<S>;
+    fn layer(&self, inner: S) -> Track<S> {
+        Track { inner, registry: self.registry.clone() }
+    }
+}
+
+#[derive(Clone)]
+struct Track<S> {
+    inner: S,
+    registry: std::sync::Arc<Registry>,
+}
+
+impl<S, B, RB> tower::Service<http::Request<B>> for Track<S>
+where
+    S: tower::Service<http::Request<B>, Response = http::Response<RB>>,
+{
+    type Response = http::Response<Tracked<RB>>;
+    type Error = S::Error;
+    type Future = TrackFuture<S::Future>;
+
+    fn poll_ready(
+        &mut self,
+        cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<Result<(), Self::Error>> {
+        self.inner.poll_ready(cx)
+    }
+
+    fn call(&mut self, req: http::Request<B>) -> Self::Future {
+        let guard = req
+            .extensions()
+            .get::<TcpConnectInfo>()
+            .and_then(|i| self.registry.find(i.local_addr?, i.remote_addr?))
+            .map(|c| c.begin(true));
+        TrackFuture { inner: self.inner.call(req), guard }
+    }
+}
+
+pin_project_lite::pin_project! {
+    struct TrackFuture<F> {
+        #[pin]
+        inner: F,
+        guard: Option<RequestGuard>,
+    }
+}
+
+impl<F, RB, E> Future for TrackFuture<F>
+where
+    F: Future<Output = Result<http::Response<RB>, E>>,
+{
+    type Output = Result<http::Response<Tracked<RB>>, E>;
+
+    fn poll(
+        self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<Self::Output> {
+        let this = self.project();
+        let resp = std::task::ready!(this.inner.poll(cx))?;
+        let guard = this.guard.take();
+        std::task::Poll::Ready(Ok(resp.map(|b| Tracked::new(b, guard))))
     }
 }

@@ -1,0 +1,703 @@
+//! Connections, for both front doors: accepting them (optionally through TLS), bounding how many
+//! are open, closing the idle and the slow ones, and the connection side of a drain.
+//!
+//! Both doors take their sockets from [`Door::accept`], so a limit is enforced the same way on
+//! the HTTP and the gRPC port. What a connection does is recorded in its [`ConnState`] by the
+//! transport (bytes read, in [`Conn`]) and by the request layer of each door (a request began or
+//! ended, [`ConnState::begin`]); one sweeper task per process looks at every connection a few
+//! times a second and closes those past a limit. Closing is done from below: the socket wrapper
+//! starts failing reads and writes, which ends the connection whatever protocol code holds it
+//! (hyper's or tonic's), and the HTTP door's connection task also drops its connection at once.
+//!
+//! The rules, for a connection with no request in flight (one that has is never idle):
+//! - the first request must arrive within `header_read_timeout` of the accept (this covers the
+//!   TLS handshake, the HTTP/2 preface and a first header sent byte by byte); an HTTP/2
+//!   connection that has sent its preface is only held to the idle rule;
+//! - on HTTP/1, once a byte of a next request has arrived, its header must be complete within
+//!   `header_read_timeout`;
+//! - no request for `idle_timeout`: closed;
+//! - while draining, an HTTP/1 connection idle for [`DRAIN_IDLE_GRACE`] is closed (its next
+//!   answer would carry `Connection: close` anyway), and at the drain deadline every connection
+//!   still open is closed.
+//!
+//! At `max_connections`, a new connection makes room by closing the connection idle the longest;
+//! when none is idle, the new one is closed at once. So idle sockets cannot starve a health
+//! probe, and the process never runs out of file descriptors (the limit is checked against
+//! `RLIMIT_NOFILE` at start, see [`fd_budget`]).
+
+use std::collections::HashMap;
+use std::io;
+use std::net::SocketAddr;
+use std::pin::Pin;
+use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, Weak};
+use std::task::{Context, Poll};
+use std::time::Duration;
+
+use atomic_waker::AtomicWaker;
+use tokio::io::{AsyncRead, AsyncWrite, ReadBuf};
+use tokio::net::{TcpListener, TcpStream};
+use tokio::sync::{Notify, mpsc, watch};
+use tokio::time::Instant;
+
+use crate::tls::TlsSource;
+
+/// How long an HTTP/1 connection with nothing in flight may stay open once a drain has begun.
+/// A client in a request loop sends its next request within microseconds of an answer, and that
+/// request is answered with `Connection: close`; one quiet for this long is not in a loop.
+pub const DRAIN_IDLE_GRACE: Duration = Duration::from_millis(500);
+
+/// File descriptors kept free for everything that is not a client connection (listeners, the
+/// runtime's epoll and event fds, TLS files being reloaded, logs).
+pub const FD_RESERVE: u64 = 64;
+
+/// The connection limits of both doors. [`ConnConfig::default`] gives the documented defaults.
+#[derive(Debug, Clone)]
+pub struct ConnConfig {
+    /// Time a client has to send a complete request header: from the accept for the first
+    /// request (TLS handshake included), from its first byte for the next ones (default 10 s).
+    pub header_read_timeout: Duration,
+    /// A connection with no request in flight and none received for this long is closed
+    /// (default 60 s).
+    pub idle_timeout: Duration,
+    /// Open client connections, both doors together (default 10,000). Lowered at start when the
+    /// open-file limit cannot hold it (see [`fd_budget`]).
+    pub max_connections: usize,
+    /// HTTP/2 streams (requests) open at once on one connection (default 256).
+    pub http2_max_concurrent_streams: u32,
+    /// Largest HTTP/2 header list a client may send, in bytes (default 64 KiB).
+    pub http2_max_header_list_size: u32,
+    /// Interval of HTTP/2 keepalive pings to the client (default 30 s; `None`: no pings).
+    pub http2_keepalive_interval: Option<Duration>,
+    /// A ping not acknowledged within this closes the connection (default 20 s).
+    pub http2_keepalive_timeout: Duration,
+    /// After shutdown is asked for, how long requests in flight may take to finish before every
+    /// connection still open is closed (default 25 s).
+    pub drain_timeout: Duration,
+}
+
+impl Default for ConnConfig {
+    fn default() -> Self {
+        ConnConfig {
+            header_read_timeout: Duration::from_secs(10),
+            idle_timeout: Duration::from_secs(60),
+            max_connections: 10_000,
+            http2_max_concurrent_streams: 256,
+            http2_max_header_list_size: 64 * 1024,
+            http2_keepalive_interval: Some(Duration::from_secs(30)),
+            http2_keepalive_timeout: Duration::from_secs(20),
+            drain_timeout: Duration::from_secs(25),
+        }
+    }
+}
+
+/// How many client connections the open-file limit allows, raising the soft limit to the hard
+/// one first when that is needed (as Go and nginx do). Returns `wanted` when it fits, otherwise
+/// the limit less [`FD_RESERVE`], and logs which.
+#[must_use]
+pub fn fd_budget(wanted: usize) -> usize {
+    #[cfg(unix)]
+    {
+        let need = (wanted as u64).saturating_add(FD_RESERVE);
+        let mut lim = libc::rlimit { rlim_cur: 0, rlim_max: 0 };
+        // SAFETY: getrlimit writes one rlimit struct, which `lim` is.
+        if unsafe { libc::getrlimit(libc::RLIMIT_NOFILE, &raw mut lim) } != 0 {
+            tracing::warn!("cannot read the open-file limit; keeping max-connections {wanted}");
+            return wanted;
+        }
+        if lim.rlim_cur < need && lim.rlim_cur < lim.rlim_max {
+            let raised = libc::rlimit { rlim_cur: need.min(lim.rlim_max), rlim_max: lim.rlim_max };
+            // SAFETY: setrlimit reads one rlimit struct.
+            if unsafe { libc::setrlimit(libc::RLIMIT_NOFILE, &raw const raised) } == 0 {
+                lim.rlim_cur = raised.rlim_cur;
+            }
+        }
+        if lim.rlim_cur >= need {
+            tracing::info!(
+                max_connections = wanted,
+                open_file_limit = lim.rlim_cur,
+                "connections: at most {wanted} open (open-file limit {})",
+                lim.rlim_cur
+            );
+            wanted
+        } else {
+            let lowered = usize::try_from(lim.rlim_cur.saturating_sub(FD_RESERVE).max(1))
+                .unwrap_or(usize::MAX);
+            tracing::warn!(
+                max_connections = lowered,
+                open_file_limit = lim.rlim_cur,
+                "connections: max-connections lowered from {wanted} to {lowered}: the open-file \
+                 limit (ulimit -n) is {} and {FD_RESERVE} descriptors are kept for the process",
+                lim.rlim_cur
+            );
+            lowered
+        }
+    }
+    #[cfg(not(unix))]
+    wanted
+}
+
+const KIND_UNKNOWN: u8 = 0;
+const KIND_H1: u8 = 1;
+const KIND_H2: u8 = 2;
+const H2_PREFACE: &[u8] = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n";
+
+/// What is known about one open connection; shared by its socket, its requests and the sweeper.
+pub struct ConnState {
+    key: (SocketAddr, SocketAddr),
+    epoch: Instant,
+    accepted_ms: u64,
+    /// When the last request began or ended (ms since `epoch`).
+    last_event_ms: AtomicU64,
+    /// 1 + when the first byte arrived with no request in flight, 0 when none has.
+    pending_since: AtomicU64,
+    requests: AtomicU64,
+    in_flight: AtomicUsize,
+    kind: AtomicU8,
+    killed: AtomicBool,
+    read_waker: AtomicWaker,
+    write_waker: AtomicWaker,
+    kill_notify: Notify,
+}
+
+impl ConnState {
+    fn now_ms(&self) -> u64 {
+        u64::try_from(self.epoch.elapsed().as_millis()).unwrap_or(u64::MAX)
+    }
+
+    /// A request begins on this connection; the returned guard ends it when dropped (keep it
+    /// until the response body is sent, so a streaming answer is not taken for idleness).
+    #[must_use]
+    pub fn begin(self: &Arc<Self>, http2: bool) -> RequestGuard {
+        self.in_flight.fetch_add(1, Ordering::AcqRel);
+        self.requests.fetch_add(1, Ordering::Relaxed);
+        self.pending_since.store(0, Ordering::Relaxed);
+        self.last_event_ms.store(self.now_ms(), Ordering::Relaxed);
+        let kind = if http2 { KIND_H2 } else { KIND_H1 };
+        self.kind.store(kind, Ordering::Relaxed);
+        RequestGuard { conn: self.clone() }
+    }
+
+    /// Whether the connection speaks HTTP/2 (known from its preface or its first request).
+    #[must_use]
+    pub fn is_http2(&self) -> bool {
+        self.kind.load(Ordering::Relaxed) == KIND_H2
+    }
+
+    /// Closes the connection: reads and writes fail from now on.
+    pub fn kill(&self) {
+        if !self.killed.swap(true, Ordering::AcqRel) {
+            self.read_waker.wake();
+            self.write_waker.wake();
+            self.kill_notify.notify_waiters();
+        }
+    }
+
+    /// Resolves once [`ConnState::kill`] has been called.
+    pub async fn killed(&self) {
+        loop {
+            let notified = self.kill_notify.notified();
+            if self.killed.load(Ordering::Acquire) {
+                return;
+            }
+            notified.await;
+        }
+    }
+
+    fn on_read(&self, bytes: &[u8], sniffed: &mut u8) {
+        if bytes.is_empty() {
+            return;
+        }
+        if usize::from(*sniffed) < H2_PREFACE.len() && self.kind.load(Ordering::Relaxed) == 0 {
+            let start = usize::from(*sniffed);
+            let n = bytes.len().min(H2_PREFACE.len() - start);
+            if bytes[..n] == H2_PREFACE[start..start + n] {
+                *sniffed = u8::try_from(start + n).unwrap_or(u8::MAX);
+                if usize::from(*sniffed) == H2_PREFACE.len() {
+                    self.kind.store(KIND_H2, Ordering::Relaxed);
+                }
+            } else {
+                *sniffed = u8::MAX;
+                self.kind.store(KIND_H1, Ordering::Relaxed);
+            }
+        }
+        if self.in_flight.load(Ordering::Acquire) == 0
+            && self.pending_since.load(Ordering::Relaxed) == 0
+        {
+            self.pending_since.store(self.now_ms() + 1, Ordering::Relaxed);
+        }
+    }
+}
+
+/// One request's place in its connection's in-flight count.
+pub struct RequestGuard {
+    conn: Arc<ConnState>,
+}
+
+impl Drop for RequestGuard {
+    fn drop(&mut self) {
+        self.conn.last_event_ms.store(self.conn.now_ms(), Ordering::Relaxed);
+        self.conn.pending_since.store(0, Ordering::Relaxed);
+        self.conn.in_flight.fetch_sub(1, Ordering::AcqRel);
+    }
+}
+
+/// The open connections of the process (both doors), and the drain deadline.
+pub struct Registry {
+    conns: Mutex<HashMap<(SocketAddr, SocketAddr), Arc<ConnState>>>,
+    max: usize,
+    config: ConnConfig,
+    epoch: Instant,
+    /// 1 + the drain deadline (ms since `epoch`), 0 while not draining.
+    drain_deadline: AtomicU64,
+    drain_tx: watch::Sender<bool>,
+}
+
+impl Registry {
+    /// A registry for `config`, with `max_connections` checked against the open-file limit,
+    /// and its sweeper running.
+    #[must_use]
+    pub fn new(config: ConnConfig) -> Arc<Self> {
+        let max = fd_budget(config.max_connections.max(1));
+        let registry = Arc::new(Registry {
+            conns: Mutex::new(HashMap::new()),
+            max,
+            config,
+            epoch: Instant::now(),
+            drain_deadline: AtomicU64::new(0),
+            drain_tx: watch::channel(false).0,
+        });
+        tokio::spawn(sweep(Arc::downgrade(&registry)));
+        registry
+    }
+
+    /// The connection limit in force (after the open-file check).
+    #[must_use]
+    pub fn max_connections(&self) -> usize {
+        self.max
+    }
+
+    /// The settings.
+    #[must_use]
+    pub fn config(&self) -> &ConnConfig {
+        &self.config
+    }
+
+    /// Connections open now.
+    #[must_use]
+    pub fn open(&self) -> usize {
+        self.lock().len()
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, HashMap<(SocketAddr, SocketAddr), Arc<ConnState>>> {
+        self.conns.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    fn now_ms(&self) -> u64 {
+        u64::try_from(self.epoch.elapsed().as_millis()).unwrap_or(u64::MAX)
+    }
+
+    /// Begins the drain: accept loops stop, HTTP/1 answers carry `Connection: close`, HTTP/2
+    /// connections get GOAWAY, and after `drain_timeout` the sweeper closes what is left.
+    pub fn start_drain(&self) {
+        let deadline = self.now_ms() + ms(self.config.drain_timeout);
+        let _ = self.drain_deadline.compare_exchange(
+            0,
+            deadline + 1,
+            Ordering::AcqRel,
+            Ordering::Acquire,
+        );
+        self.drain_tx.send_replace(true);
+    }
+
+    /// Whether the drain has begun.
+    #[must_use]
+    pub fn draining(&self) -> bool {
+        self.drain_deadline.load(Ordering::Acquire) != 0
+    }
+
+    /// Resolves when the drain begins.
+    pub async fn drain_started(&self) {
+        let mut rx = self.drain_tx.subscribe();
+        let _ = rx.wait_for(|d| *d).await;
+    }
+
+    /// The state of the connection `local` ← `remote`, for a door's request layer.
+    #[must_use]
+    pub fn find(&self, local: SocketAddr, remote: SocketAddr) -> Option<Arc<ConnState>> {
+        self.lock().get(&(local, remote)).cloned()
+    }
+
+    /// Registers a new connection, closing the longest-idle one when at the limit. `None` when
+    /// at the limit with every connection busy: the caller drops the socket.
+    fn admit(&self, local: SocketAddr, remote: SocketAddr) -> Option<Arc<ConnState>> {
+        let mut conns = self.lock();
+        if conns.len() >= self.max && !Self::evict(&mut conns) {
+            tracing::warn!(max = self.max, "connection limit reached and none idle: refused");
+            return None;
+        }
+        let now = self.now_ms();
+        let state = Arc::new(ConnState {
+            key: (local, remote),
+            epoch: self.epoch,
+            accepted_ms: now,
+            last_event_ms: AtomicU64::new(now),
+            pending_since: AtomicU64::new(0),
+            requests: AtomicU64::new(0),
+            in_flight: AtomicUsize::new(0),
+            kind: AtomicU8::new(KIND_UNKNOWN),
+            killed: AtomicBool::new(false),
+            read_waker: AtomicWaker::new(),
+            write_waker: AtomicWaker::new(),
+            kill_notify: Notify::new(),
+        });
+        conns.insert((local, remote), state.clone());
+        Some(state)
+    }
+
+    /// Closes the connection idle the longest; false when every connection is busy.
+    fn evict(conns: &mut HashMap<(SocketAddr, SocketAddr), Arc<ConnState>>) -> bool {
+        let victim = conns
+            .iter()
+            .filter(|(_, c)| c.in_flight.load(Ordering::Acquire) == 0)
+            .min_by_key(|(_, c)| c.last_event_ms.load(Ordering::Relaxed))
+            .map(|(k, _)| *k);
+        let Some(victim) = victim else { return false };
+        if let Some(c) = conns.remove(&victim) {
+            tracing::debug!(peer = %victim.1, "connection limit reached: closed the longest idle");
+            c.kill();
+        }
+        true
+    }
+
+    fn remove(&self, state: &ConnState) {
+        let mut conns = self.lock();
+        if conns.get(&state.key).is_some_and(|c| std::ptr::eq(Arc::as_ptr(c), state)) {
+            conns.remove(&state.key);
+        }
+    }
+
+    /// Closes every connection past one of its limits; returns how many.
+    fn sweep_once(&self) -> usize {
+        let now = self.now_ms();
+        let cfg = &self.config;
+        let (header, idle) = (ms(cfg.header_read_timeout), ms(cfg.idle_timeout));
+        let deadline = self.drain_deadline.load(Ordering::Acquire);
+        let draining = deadline != 0;
+        let past_deadline = draining && now + 1 >= deadline;
+        let grace = ms(DRAIN_IDLE_GRACE).min(idle);
+        let mut doomed = Vec::new();
+        {
+            let conns = self.lock();
+            for (key, c) in conns.iter() {
+                let busy = c.in_flight.load(Ordering::Acquire) > 0;
+                let kind = c.kind.load(Ordering::Relaxed);
+                let last = c.last_event_ms.load(Ordering::Relaxed);
+                let pending = c.pending_since.load(Ordering::Relaxed);
+                let why = if past_deadline {
+                    Some("drain timeout")
+                } else if busy {
+                    None
+                } else if c.requests.load(Ordering::Relaxed) == 0
+                    && kind != KIND_H2
+                    && now.saturating_sub(c.accepted_ms) >= header
+                {
+                    Some("no request header within the header-read timeout")
+                } else if kind == KIND_H1
+                    && pending != 0
+                    && now.saturating_sub(pending - 1) >= header
+                {
+                    Some("request header not complete within the header-read timeout")
+                } else if now.saturating_sub(last) >= idle {
+                    Some("idle timeout")
+                } else if draining
+                    && kind != KIND_H2
+                    && pending == 0
+                    && now.saturating_sub(last) >= grace
+                {
+                    Some("idle while draining")
+                } else {
+                    None
+                };
+                if let Some(why) = why {
+                    doomed.push((*key, c.clone(), why));
+                }
+            }
+        }
+        for (key, c, why) in &doomed {
+            tracing::debug!(peer = %key.1, reason = why, "closing connection");
+            c.kill();
+            self.remove(c);
+        }
+        doomed.len()
+    }
+}
+
+fn ms(d: Duration) -> u64 {
+    u64::try_from(d.as_millis()).unwrap_or(u64::MAX)
+}
+
+/// The sweeper: a few times per shortest limit, at most every second, at least every 50 ms.
+async fn sweep(registry: Weak<Registry>) {
+    let period = {
+        let Some(r) = registry.upgrade() else { return };
+        let shortest =
+            r.config.header_read_timeout.min(r.config.idle_timeout).min(DRAIN_IDLE_GRACE);
+        (shortest / 4).clamp(Duration::from_millis(50), Duration::from_secs(1))
+    };
+    let mut tick = tokio::time::interval(period);
+    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    loop {
+        tick.tick().await;
+        let Some(r) = registry.upgrade() else { return };
+        r.sweep_once();
+    }
+}
+
+/// One door's source of connections: its listener, the shared registry, and TLS if any.
+#[derive(Clone)]
+pub struct Door {
+    pub registry: Arc<Registry>,
+    pub tls: Option<TlsSource>,
+    /// ALPN protocols offered on TLS (`h2`, `http/1.1` for HTTP; `h2` for gRPC).
+    pub alpn: &'static [&'static [u8]],
+}
+
+impl Door {
+    /// Accepts on `listener` until the drain begins, admitting each connection to the
+    /// registry and completing its TLS handshake (each in its own task, so a slow handshake
+    /// holds up no one), and sends the ready connections to the returned channel. The channel
+    /// closes when accepting has stopped and every handshake under way has ended.
+    pub fn accept(&self, listener: TcpListener) -> mpsc::Receiver<io::Result<Conn>> {
+        let (tx, rx) = mpsc::channel(64);
+        let door = self.clone();
+        tokio::spawn(async move {
+            let mut last_warn: Option<Instant> = None;
+            loop {
+                let accepted = tokio::select! {
+                    biased;
+                    () = door.registry.drain_started() => break,
+                    a = listener.accept() => a,
+                };
+                let (tcp, remote) = match accepted {
+                    Ok(a) => a,
+                    Err(e) => {
+                        // EMFILE and its kind leave the connection in the backlog: say so at
+                        // most once a second, make room, and try again shortly.
+                        if last_warn.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
+                            tracing::warn!("accept error: {e}");
+                            last_warn = Some(Instant::now());
+                        }
+                        Registry::evict(&mut door.registry.lock());
+                        tokio::time::sleep(Duration::from_millis(10)).await;
+                        continue;
+                    }
+                };
+                let Ok(local) = tcp.local_addr() else { continue };
+                let Some(state) = door.registry.admit(local, remote) else { continue };
+                let _ = tcp.set_nodelay(true);
+                let tx = tx.clone();
+                let door = door.clone();
+                tokio::spawn(async move {
+                    let io = match &door.tls {
+                        None => Io::Plain(tcp),
+                        Some(tls) => {
+                            let handshake = tls.accept(tcp, door.alpn);
+                            let done = tokio::select! {
+                                r = handshake => r,
+                                () = state.killed() => return,
+                            };
+                            match done {
+                                Ok(s) => Io::Tls(Box::new(s)),
+                                Err(e) => {
+                                    tracing::debug!(peer = %remote, "TLS handshake failed: {e}");
+                                    door.registry.remove(&state);
+                                    return;
+                                }
+                            }
+                        }
+                    };
+                    let conn = Conn {
+                        io,
+                        state,
+                        registry: door.registry.clone(),
+                        sniffed: 0,
+                        local,
+                        remote,
+                    };
+                    let _ = tx.send(Ok(conn)).await;
+                });
+            }
+        });
+        rx
+    }
+}
+
+enum Io {
+    Plain(TcpStream),
+    Tls(Box<tokio_rustls::server::TlsStream<TcpStream>>),
+}
+
+/// An accepted connection: the socket (plain or TLS) with its [`ConnState`]. Reads and writes
+/// fail once the connection is killed; dropping it removes it from the registry.
+pub struct Conn {
+    io: Io,
+    state: Arc<ConnState>,
+    registry: Arc<Registry>,
+    sniffed: u8,
+    local: SocketAddr,
+    remote: SocketAddr,
+}
+
+impl Conn {
+    /// This connection's state, for its door's request layer.
+    #[must_use]
+    pub fn state(&self) -> &Arc<ConnState> {
+        &self.state
+    }
+
+    /// The client's address.
+    #[must_use]
+    pub fn remote_addr(&self) -> SocketAddr {
+        self.remote
+    }
+}
+
+impl Drop for Conn {
+    fn drop(&mut self) {
+        self.registry.remove(&self.state);
+    }
+}
+
+fn killed_error() -> io::Error {
+    io::Error::new(io::ErrorKind::ConnectionAborted, "connection closed by the server")
+}
+
+impl AsyncRead for Conn {
+    fn poll_read(
+        self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        buf: &mut ReadBuf<'_>,
+    ) -> Poll<io::Result<()>> {
+        let this = self.get_mut();
+        this.state.read_waker.register(cx.waker());
+        if this.state.killed.load(Ordering::Acquire) {
+            return Poll::Ready(Err(killed_error()));
+        }
+        let before = buf.filled().len();
+        let r = match &mut this.io {
+            Io::Plain(s) => Pin::new(s).poll_read(cx, buf),
+            Io::Tls(s) => Pin::new(s.as_mut()).poll_read(cx, buf),
+        };
+        if let Poll::Ready(Ok(())) = r {
+            this.state.on_read(&buf.filled()[before..], &mut this.sniffed);
+        }
+        r
+    }
+}
+
+impl AsyncWrite for Conn {
+    fn poll_write(
+        self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        data: &[u8],
+    ) -> Poll<io::Result<usize>> {
+        let this = self.get_mut();
+        this.state.write_waker.register(cx.waker());
+        if this.state.killed.load(Ordering::Acquire) {
+            return Poll::Ready(Err(killed_error()));
+        }
+        match &mut this.io {
+            Io::Plain(s) => Pin::new(s).poll_write(cx, data),
+            Io::Tls(s) => Pin::new(s.as_mut()).poll_write(cx, data),
+        }
+    }
+
+    fn poll_write_vectored(
+        self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        bufs: &[io::IoSlice<'_>],
+    ) -> Poll<io::Result<usize>> {
+        let this = self.get_mut();
+        this.state.write_waker.register(cx.waker());
+        if this.state.killed.load(Ordering::Acquire) {
+            return Poll::Ready(Err(killed_error()));
+        }
+        match &mut this.io {
+            Io::Plain(s) => Pin::new(s).poll_write_vectored(cx, bufs),
+            Io::Tls(s) => Pin::new(s.as_mut()).poll_write_vectored(cx, bufs),
+        }
+    }
+
+    fn is_write_vectored(&self) -> bool {
+        match &self.io {
+            Io::Plain(s) => s.is_write_vectored(),
+            Io::Tls(s) => s.is_write_vectored(),
+        }
+    }
+
+    fn poll_flush(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<io::Result<()>> {
+        let this = self.get_mut();
+        if this.state.killed.load(Ordering::Acquire) {
+            return Poll::Ready(Err(killed_error()));
+        }
+        match &mut this.io {
+            Io::Plain(s) => Pin::new(s).poll_flush(cx),
+            Io::Tls(s) => Pin::new(s.as_mut()).poll_flush(cx),
+        }
+    }
+
+    fn poll_shutdown(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<io::Result<()>> {
+        let this = self.get_mut();
+        if this.state.killed.load(Ordering::Acquire) {
+            return Poll::Ready(Ok(()));
+        }
+        match &mut this.io {
+            Io::Plain(s) => Pin::new(s).poll_shutdown(cx),
+            Io::Tls(s) => Pin::new(s.as_mut()).poll_shutdown(cx),
+        }
+    }
+}
+
+impl tonic::transport::server::Connected for Conn {
+    type ConnectInfo = tonic::transport::server::TcpConnectInfo;
+
+    fn connect_info(&self) -> Self::ConnectInfo {
+        tonic::transport::server::TcpConnectInfo {
+            local_addr: Some(self.local),
+            remote_addr: Some(self.remote),
+        }
+    }
+}
+
+/// A response body that holds its request's [`RequestGuard`] until it is sent (or dropped).
+pub struct Tracked<B> {
+    inner: B,
+    _guard: Option<RequestGuard>,
+}
+
+impl<B> Tracked<B> {
+    pub fn new(inner: B, guard: Option<RequestGuard>) -> Self {
+        Tracked { inner, _guard: guard }
+    }
+}
+
+impl<B: hyper::body::Body + Unpin> hyper::body::Body for Tracked<B> {
+    type Data = B::Data;
+    type Error = B::Error;
+
+    fn poll_frame(
+        self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+    ) -> Poll<Option<Result<hyper::body::Frame<Self::Data>, Self::Error>>> {
+        Pin::new(&mut self.get_mut().inner).poll_frame(cx)
+    }
+
+    fn is_end_stream(&self) -> bool {
+        self.inner.is_end_stream()
+    }
+
+    fn size_hint(&self) -> hyper::body::SizeHint {
+        self.inner.size_hint()
+    }
+}
