@@ -28,5 +28,32 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .build_client(true)
         .emit_rerun_if_changed(false)
         .compile_fds(fds)?;
+    git_commit();
     Ok(())
+}
+
+/// `VERSOR_GIT_COMMIT` for the `versor_build_info` metric (src/observe): the commit being built
+/// when this is a git checkout and the variable is not already set (a container build can pass
+/// it in). Outside git nothing is set and the metric says `unknown`.
+fn git_commit() {
+    println!("cargo:rerun-if-env-changed=VERSOR_GIT_COMMIT");
+    if std::env::var_os("VERSOR_GIT_COMMIT").is_some() {
+        return;
+    }
+    let git = |args: &[&str]| -> Option<String> {
+        let out = std::process::Command::new("git").args(args).output().ok()?;
+        out.status.success().then(|| String::from_utf8_lossy(&out.stdout).trim().to_owned())
+    };
+    let Some(commit) = git(&["rev-parse", "--short=12", "HEAD"]) else { return };
+    // Rebuilt when HEAD moves: HEAD itself (a checkout) and the branch it names (a commit).
+    // A missing file (a packed ref) would make cargo rerun this every build, so only files.
+    let head = git(&["rev-parse", "--git-path", "HEAD"]);
+    let branch = git(&["rev-parse", "--symbolic-full-name", "HEAD"])
+        .and_then(|r| git(&["rev-parse", "--git-path", &r]));
+    for path in [head, branch].into_iter().flatten() {
+        if std::path::Path::new(&path).is_file() {
+            println!("cargo:rerun-if-changed={path}");
+        }
+    }
+    println!("cargo:rustc-env=VERSOR_GIT_COMMIT={commit}");
 }

@@ -5,6 +5,7 @@
 #
 #   bash bench/http.sh [seconds per run, default 10]
 #
+# VERSOR_BENCH_LOG=FILE keeps versor's log (the access log included) in FILE instead of /dev/null.
 # Needs wrk (Debian: apt-get install wrk). Both servers and wrk share this machine's cores, so
 # absolute figures depend on the machine; the ratio is the result.
 set -euo pipefail
@@ -13,7 +14,7 @@ secs=${1:-10}
 command -v wrk >/dev/null || { echo "bench/http.sh needs wrk (apt-get install wrk)" >&2; exit 2; }
 cargo build --release --quiet --bin versor && cargo build --release --quiet -p versor-bench --bin http_baseline
 target=${CARGO_TARGET_DIR:-target}/release
-"$target/versor" serve --http-addr 127.0.0.1:18081 >/dev/null 2>&1 &
+"$target/versor" serve --http-addr 127.0.0.1:18081 >/dev/null 2>"${VERSOR_BENCH_LOG:-/dev/null}" &
 v=$!
 "$target/http_baseline" 127.0.0.1:18090 >/dev/null 2>&1 &
 b=$!

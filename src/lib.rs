@@ -14,10 +14,14 @@
 //! - [`grpc`]: the tonic gRPC front door (`versor.v1.VersorService`), health and reflection.
 //! - [`server`]: `run`, which serves the front doors until shutdown.
 
+pub mod auth;
+pub mod config;
 pub mod conformance;
 pub mod corpus;
+pub mod cors;
 pub mod grpc;
 pub mod http;
+pub mod observe;
 pub mod ops;
 pub mod server;
 

@@ -119,10 +119,56 @@ struct ServeArgs {
     /// Log as JSON lines instead of text.
     #[arg(long, env = "VERSOR_LOG_JSON")]
     log_json: bool,
+    /// Read settings from this TOML file: keys are these flags' long names (`max-concurrency`
+    /// or `max_concurrency`); flags and environment variables win over it.
+    #[arg(long, env = "VERSOR_CONFIG")]
+    config: Option<std::path::PathBuf>,
+    /// Also serve `GET /metrics` on this address (a listener of its own, e.g. for a
+    /// scrape-only network); `/metrics` on the HTTP address stays.
+    #[arg(long, env = "VERSOR_METRICS_ADDR")]
+    metrics_addr: Option<SocketAddr>,
+    /// Require `authorization: Bearer <token>` on both doors, with a token from this file (one
+    /// per line, or `sha256:<hex>` of one). Health checks are exempt.
+    #[arg(long, env = "VERSOR_AUTH_TOKENS_FILE")]
+    auth_tokens_file: Option<std::path::PathBuf>,
+    /// With --auth-tokens-file: `/metrics` answers without a token.
+    #[arg(long, env = "VERSOR_METRICS_PUBLIC")]
+    metrics_public: bool,
+    /// Let browser pages on this origin (`https://app.example:8443`, or `*`) call the HTTP API
+    /// (CORS). Repeatable; none by default.
+    #[arg(long = "cors-allow-origin", env = "VERSOR_CORS_ALLOW_ORIGIN", value_delimiter = ',',
+          value_parser = versor::cors::parse_origin)]
+    cors_allow_origin: Vec<String>,
+    /// Export one OpenTelemetry span per request over OTLP/gRPC to this collector
+    /// (`http://collector:4317`). Off by default.
+    #[arg(long, env = "VERSOR_OTLP_ENDPOINT")]
+    otlp_endpoint: Option<String>,
+}
+
+/// The command line, with `serve --config FILE` applied (see `versor::config`).
+fn parse_cli() -> Cli {
+    use clap::{CommandFactory as _, FromArgMatches as _};
+    let matches = Cli::command().get_matches();
+    let (cmd, serve) = match matches.subcommand() {
+        Some(("serve", sub)) => (Cli::command().find_subcommand("serve").cloned(), sub),
+        Some(_) => (None, &matches),
+        None => (Some(Cli::command()), &matches),
+    };
+    let file = serve.get_one::<std::path::PathBuf>("config");
+    let (Some(cmd), Some(file)) = (cmd, file) else {
+        return Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    };
+    let extra = versor::config::read(file)
+        .and_then(|table| versor::config::file_args(&cmd, serve, &table))
+        .unwrap_or_else(|e| {
+            eprintln!("versor: {e}");
+            std::process::exit(2);
+        });
+    Cli::parse_from(std::env::args_os().chain(extra))
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = parse_cli();
     match cli.command {
         Some(Command::Openapi) => match versor::http::openapi::openapi_yaml() {
             Ok(yaml) => {
@@ -157,12 +203,28 @@ fn serve(args: &ServeArgs) -> ExitCode {
     // The decompositions are 3×3 and 4×4: threads would cost more than they save. The batch
     // engine chooses its own parallelism per call.
     versor_core::set_decompositions_sequential();
+    versor::observe::init();
+    let auth = match &args.auth_tokens_file {
+        None => versor::auth::Auth::default(),
+        Some(path) => match versor::auth::Tokens::load(path) {
+            Ok(tokens) => versor::auth::Auth {
+                tokens: Some(std::sync::Arc::new(tokens)),
+                metrics_public: args.metrics_public,
+            },
+            Err(e) => {
+                eprintln!("versor: {e}");
+                return ExitCode::from(2);
+            }
+        },
+    };
     let config = ServerConfig {
         http: HttpConfig {
             max_body_bytes: args.max_body_bytes,
             request_timeout: Duration::from_secs(args.request_timeout_secs),
             max_concurrency: args.max_concurrency,
             limits: Limits { max_items: args.max_items },
+            auth: auth.clone(),
+            cors_allow_origins: args.cors_allow_origin.clone(),
         },
         // One set of limits for both doors: the body limit is the gRPC message limit too.
         grpc: GrpcConfig {
@@ -172,6 +234,7 @@ fn serve(args: &ServeArgs) -> ExitCode {
             max_connection_age: (args.grpc_max_connection_age_secs > 0)
                 .then(|| Duration::from_secs(args.grpc_max_connection_age_secs)),
             max_connection_age_grace: Duration::from_secs(args.grpc_max_connection_age_grace_secs),
+            auth,
             ..GrpcConfig::default()
         },
     };
@@ -185,6 +248,18 @@ fn serve(args: &ServeArgs) -> ExitCode {
     let result = runtime.block_on(async {
         let http = tokio::net::TcpListener::bind(args.http_addr).await?;
         let grpc = tokio::net::TcpListener::bind(args.grpc_addr).await?;
+        if let Some(endpoint) = &args.otlp_endpoint {
+            versor::observe::otlp::install(endpoint).map_err(std::io::Error::other)?;
+        }
+        if let Some(addr) = args.metrics_addr {
+            let listener = tokio::net::TcpListener::bind(addr).await?;
+            tracing::info!(addr = %listener.local_addr()?, "metrics listening");
+            tokio::spawn(async move {
+                if let Err(e) = axum::serve(listener, versor::http::metrics_only()).await {
+                    tracing::error!(error = %e, "the metrics listener failed");
+                }
+            });
+        }
         server::run(http, Some(grpc), config, server::shutdown_signal()).await
     });
     match result {

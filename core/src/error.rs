@@ -23,10 +23,13 @@ pub enum ErrorCode {
     /// written): never caused by the input, so never answered as the client's fault, and never
     /// the expected error of a test vector.
     Internal,
+    /// The server requires a bearer token and the request had none it accepts (only when the
+    /// operator turned authentication on).
+    Unauthenticated,
 }
 
 impl ErrorCode {
-    pub const ALL: [ErrorCode; 11] = [
+    pub const ALL: [ErrorCode; 12] = [
         ErrorCode::InvalidQuaternion,
         ErrorCode::NotARotation,
         ErrorCode::InvalidEulerSequence,
@@ -38,6 +41,7 @@ impl ErrorCode {
         ErrorCode::MalformedRequest,
         ErrorCode::Overflow,
         ErrorCode::Internal,
+        ErrorCode::Unauthenticated,
     ];
 
     /// The wire name: the corpus `error`, the problem+json `code`, the gRPC ErrorInfo `reason`.
@@ -55,6 +59,7 @@ impl ErrorCode {
             ErrorCode::MalformedRequest => "malformed_request",
             ErrorCode::Overflow => "overflow",
             ErrorCode::Internal => "internal",
+            ErrorCode::Unauthenticated => "unauthenticated",
         }
     }
 
@@ -78,6 +83,7 @@ impl ErrorCode {
             ErrorCode::MalformedRequest => "The request is malformed",
             ErrorCode::Overflow => "The result is not representable as a finite number",
             ErrorCode::Internal => "The service failed to answer; the request was not at fault",
+            ErrorCode::Unauthenticated => "Authentication required",
         }
     }
 }

@@ -22,6 +22,7 @@ pub fn grpc_code(code: ErrorCode) -> Code {
     match code {
         ErrorCode::BatchTooLarge => Code::ResourceExhausted,
         ErrorCode::Internal => Code::Internal,
+        ErrorCode::Unauthenticated => Code::Unauthenticated,
         ErrorCode::InvalidQuaternion
         | ErrorCode::NotARotation
         | ErrorCode::InvalidEulerSequence

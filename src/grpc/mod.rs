@@ -74,6 +74,8 @@ pub struct GrpcConfig {
     /// After GOAWAY, how long the calls still open on that connection may finish before it is
     /// closed (default 30 s). Only used with `max_connection_age`.
     pub max_connection_age_grace: Duration,
+    /// Bearer-token authentication (off by default; see [`crate::auth`]).
+    pub auth: crate::auth::Auth,
 }
 
 impl Default for GrpcConfig {
@@ -85,6 +87,7 @@ impl Default for GrpcConfig {
             drain_timeout: Duration::from_secs(10),
             max_connection_age: Some(Duration::from_secs(300)),
             max_connection_age_grace: Duration::from_secs(30),
+            auth: crate::auth::Auth::default(),
         }
     }
 }
@@ -135,6 +138,8 @@ pub async fn serve(
             .max_connection_age_grace(config.max_connection_age_grace);
     }
     let server = builder
+        // Outermost: request id, token, metrics and the access log see every call's final answer.
+        .layer(crate::observe::grpc::ObserveLayer::new(config.auth.clone()))
         .layer(tower::util::MapResponseLayer::new(move |resp| too_large_is_exhausted(resp, limit)))
         .add_service(versor)
         .add_service(health_service)

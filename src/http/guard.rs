@@ -6,8 +6,10 @@
 //! and box and clone its service per request (the measurements are in docs/performance.md).
 //! What it does:
 //!
-//! - `x-request-id`: kept when the client sends one, otherwise a process-wide counter; echoed on
-//!   the response and recorded in the request's span.
+//! - `x-request-id`: kept when the client sends a sane one ([`crate::observe::sane_request_id`]),
+//!   otherwise a fresh UUID v7; echoed on the response and recorded in the request's span.
+//! - Authentication, when it is on ([`crate::auth`]): a request without an accepted bearer
+//!   token is answered 401 `unauthenticated` before it reaches the routes.
 //! - Operations (`/v1/…`) beyond `max_concurrency` at once are refused at once with 503
 //!   `overloaded` and `Retry-After: 1`, instead of queueing without bound. The count is global:
 //!   one counter for all routes.
@@ -16,13 +18,14 @@
 //!   is ready is never thrown away.
 //! - Logging: a DEBUG span per request (method, path, request id) with DEBUG events when it
 //!   starts and finishes, and an ERROR event for every 5xx answer, as tower-http's `TraceLayer`
-//!   logged them. When DEBUG is off no span is built.
+//!   logged them. When DEBUG is off no span is built. Every answer is reported to
+//!   [`crate::observe::finish`]: the metrics and the INFO access log line.
 
 use std::convert::Infallible;
 use std::future::Future;
 use std::pin::Pin;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::task::{Context, Poll, ready};
 use std::time::Duration;
 
@@ -34,6 +37,8 @@ use tower::{Layer, Service};
 use tracing::Span;
 
 use super::problem::Problem;
+use crate::auth::{Auth, UNAUTHENTICATED_DETAIL};
+use crate::observe::{self, Door, InFlight, TraceParent};
 
 pub static X_REQUEST_ID: HeaderName = HeaderName::from_static("x-request-id");
 
@@ -41,7 +46,7 @@ struct Shared {
     in_flight: AtomicUsize,
     max_concurrency: usize,
     timeout: Duration,
-    next_id: AtomicU64,
+    auth: Auth,
 }
 
 /// The layer; clones share one in-flight count and one id counter.
@@ -57,7 +62,21 @@ impl GuardLayer {
                 in_flight: AtomicUsize::new(0),
                 max_concurrency,
                 timeout,
-                next_id: AtomicU64::new(0),
+                auth: Auth::default(),
+            }),
+        }
+    }
+
+    /// With bearer-token authentication ([`crate::auth`]); off unless called.
+    #[must_use]
+    pub fn with_auth(self, auth: Auth) -> Self {
+        let Shared { max_concurrency, timeout, .. } = *self.shared;
+        GuardLayer {
+            shared: Arc::new(Shared {
+                in_flight: AtomicUsize::new(0),
+                max_concurrency,
+                timeout,
+                auth,
             }),
         }
     }
@@ -92,6 +111,95 @@ fn limited(path: &str) -> bool {
     path.starts_with("/v1/")
 }
 
+/// Whether a request may pass authentication: health and readiness always (probes carry no
+/// secret), `/metrics` when it is public, a CORS preflight (a browser never sends credentials
+/// with one; the real request that follows is checked), else with an accepted token.
+fn authorized<B>(auth: &Auth, req: &Request<B>) -> bool {
+    if !auth.enabled() {
+        return true;
+    }
+    let path = req.uri().path();
+    if path == "/healthz" || path == "/readyz" || (path == "/metrics" && auth.metrics_public) {
+        return true;
+    }
+    if req.method() == axum::http::Method::OPTIONS
+        && req.headers().contains_key(axum::http::header::ORIGIN)
+        && req.headers().contains_key(axum::http::header::ACCESS_CONTROL_REQUEST_METHOD)
+    {
+        return true;
+    }
+    auth.allows(req.headers().get(axum::http::header::AUTHORIZATION).map(HeaderValue::as_bytes))
+}
+
+fn unauthenticated() -> Response<Body> {
+    let mut resp = Problem::new(
+        StatusCode::UNAUTHORIZED,
+        "unauthenticated",
+        "Authentication required",
+        UNAUTHENTICATED_DETAIL,
+    )
+    .into_response();
+    resp.headers_mut()
+        .insert(axum::http::header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
+    resp
+}
+
+/// What the access log and the metrics need of a request, taken before it is handed on.
+struct Seen {
+    method: axum::http::Method,
+    path: String,
+    op: &'static str,
+    bytes_in: Option<u64>,
+    peer: Option<std::net::SocketAddr>,
+    trace: Option<TraceParent>,
+    _in_flight: InFlight,
+}
+
+impl Seen {
+    fn of<B>(req: &Request<B>) -> Seen {
+        let path = req.uri().path();
+        Seen {
+            method: req.method().clone(),
+            op: observe::http_op(path),
+            path: path.to_owned(),
+            bytes_in: req
+                .headers()
+                .get(axum::http::header::CONTENT_LENGTH)
+                .and_then(|v| v.to_str().ok())
+                .and_then(|v| v.parse().ok()),
+            peer: req
+                .extensions()
+                .get::<axum::extract::ConnectInfo<std::net::SocketAddr>>()
+                .map(|c| c.0),
+            trace: observe::trace_parent(req.headers()),
+            _in_flight: InFlight::start(Door::Http),
+        }
+    }
+
+    fn finish(&self, resp: &Response<Body>, id: &HeaderValue, start: Instant) {
+        let status = resp.status();
+        let code = match resp.extensions().get::<observe::ErrorTag>() {
+            Some(tag) => tag.0,
+            None if status.is_client_error() || status.is_server_error() => "other",
+            None => "ok",
+        };
+        observe::finish(&observe::Record {
+            door: Door::Http,
+            op: self.op,
+            method: self.method.as_str(),
+            path: &self.path,
+            status: status.as_u16(),
+            code,
+            duration: start.elapsed(),
+            bytes_in: self.bytes_in,
+            bytes_out: axum::body::HttpBody::size_hint(resp.body()).exact(),
+            request_id: id.to_str().unwrap_or("-"),
+            peer: self.peer,
+            trace: self.trace.as_ref(),
+        });
+    }
+}
+
 impl<S, B> Service<Request<B>> for Guard<S>
 where
     S: Service<Request<B>, Response = Response<Body>, Error = Infallible>,
@@ -105,10 +213,8 @@ where
     }
 
     fn call(&mut self, req: Request<B>) -> Self::Future {
-        let id = match req.headers().get(&X_REQUEST_ID) {
-            Some(id) => id.clone(),
-            None => HeaderValue::from(self.shared.next_id.fetch_add(1, Ordering::Relaxed)),
-        };
+        let id = observe::request_id(req.headers().get(&X_REQUEST_ID));
+        let seen = Seen::of(&req);
         let span = tracing::debug_span!(
             "http",
             method = %req.method(),
@@ -119,6 +225,19 @@ where
             tracing::debug!(parent: &span, "started processing request");
         }
         let start = Instant::now();
+        if !authorized(&self.shared.auth, &req) {
+            return GuardFuture {
+                inner: None,
+                early: Some(unauthenticated()),
+                sleep: None,
+                deadline: None,
+                start,
+                slot: None,
+                id: Some(id),
+                seen: Some(seen),
+                span,
+            };
+        }
         let (slot, deadline) = if limited(req.uri().path()) {
             let before = self.shared.in_flight.fetch_add(1, Ordering::Acquire);
             let slot = Slot(self.shared.clone());
@@ -128,11 +247,13 @@ where
                 drop(slot);
                 return GuardFuture {
                     inner: None,
+                    early: None,
                     sleep: None,
                     deadline: None,
                     start,
                     slot: None,
                     id: Some(id),
+                    seen: Some(seen),
                     span,
                 };
             }
@@ -144,7 +265,17 @@ where
             let _entered = span.enter();
             self.inner.call(req)
         };
-        GuardFuture { inner: Some(inner), sleep: None, deadline, start, slot, id: Some(id), span }
+        GuardFuture {
+            inner: Some(inner),
+            early: None,
+            sleep: None,
+            deadline,
+            start,
+            slot,
+            id: Some(id),
+            seen: Some(seen),
+            span,
+        }
     }
 }
 
@@ -153,6 +284,8 @@ pin_project_lite::pin_project! {
         // None: shed before it reached the inner service.
         #[pin]
         inner: Option<F>,
+        // The answer when the request was refused before routing (authentication).
+        early: Option<Response<Body>>,
         // Made the first time the request has to wait: most small requests are answered in
         // their first poll and never touch the timer.
         #[pin]
@@ -161,6 +294,7 @@ pin_project_lite::pin_project! {
         start: Instant,
         slot: Option<Slot>,
         id: Option<HeaderValue>,
+        seen: Option<Seen>,
         span: Span,
     }
 }
@@ -174,7 +308,7 @@ where
     fn poll(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<Self::Output> {
         let mut this = self.project();
         let mut resp = match this.inner.as_mut().as_pin_mut() {
-            None => overloaded(),
+            None => this.early.take().unwrap_or_else(overloaded),
             Some(inner) => {
                 let polled = {
                     let _entered = this.span.enter();
@@ -200,6 +334,9 @@ where
         };
         *this.slot = None;
         if let Some(id) = this.id.take() {
+            if let Some(seen) = this.seen.take() {
+                seen.finish(&resp, &id, *this.start);
+            }
             resp.headers_mut().insert(X_REQUEST_ID.clone(), id);
         }
         let status = resp.status();

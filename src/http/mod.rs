@@ -40,6 +40,10 @@ pub struct HttpConfig {
     pub max_concurrency: usize,
     /// The core's limits (items per request).
     pub limits: Limits,
+    /// Bearer-token authentication (off by default; see [`crate::auth`]).
+    pub auth: crate::auth::Auth,
+    /// Origins a browser page may call the API from (CORS); empty: none (the default).
+    pub cors_allow_origins: Vec<String>,
 }
 
 impl Default for HttpConfig {
@@ -49,6 +53,8 @@ impl Default for HttpConfig {
             request_timeout: Duration::from_secs(30),
             max_concurrency: 512,
             limits: Limits::default(),
+            auth: crate::auth::Auth::default(),
+            cors_allow_origins: Vec::new(),
         }
     }
 }
@@ -174,15 +180,23 @@ fn op_routes() -> Router<AppState> {
 /// routes behind the one guard layer (request id, load shedding, time limit, logging; see
 /// [`guard`]).
 pub fn app(state: AppState) -> guard::Guard<Router> {
-    let guard = guard::GuardLayer::new(state.config.max_concurrency, state.config.request_timeout);
+    let guard = guard::GuardLayer::new(state.config.max_concurrency, state.config.request_timeout)
+        .with_auth(state.config.auth.clone());
+    let cors = crate::cors::layer(&state.config.cors_allow_origins);
     let router = Router::new()
         .merge(op_routes().method_not_allowed_fallback(method_not_allowed))
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
+        .route("/metrics", get(metrics))
         .merge(openapi::routes().layer(compression()))
         .merge(playground::routes().layer(compression()))
         .fallback(not_found)
         .with_state(state);
+    // Only when origins are configured: `Router::layer` wraps every route.
+    let router = match cors {
+        Some(cors) => router.layer(cors),
+        None => router,
+    };
     // Around the router rather than `Router::layer`, which would wrap, box and clone every
     // route separately.
     guard.layer(router)
@@ -213,6 +227,22 @@ async fn method_not_allowed(request: Request) -> Problem {
             request.uri().path()
         ),
     )
+}
+
+/// Only `GET /metrics`, for `--metrics-addr`: a listener that serves nothing else (so no token
+/// is asked there; keep it on a network only the scraper reaches).
+pub fn metrics_only() -> Router {
+    Router::new().route("/metrics", get(metrics))
+}
+
+/// `GET /metrics`: the Prometheus text exposition ([`crate::observe`]).
+async fn metrics() -> Response {
+    let mut resp = Response::new(Body::from(crate::observe::render()));
+    resp.headers_mut().insert(
+        header::CONTENT_TYPE,
+        HeaderValue::from_static(crate::observe::METRICS_CONTENT_TYPE),
+    );
+    resp
 }
 
 async fn healthz() -> &'static str {

@@ -43,6 +43,7 @@ pub fn status_of(code: ErrorCode) -> StatusCode {
         ErrorCode::MalformedRequest => StatusCode::BAD_REQUEST,
         ErrorCode::BatchTooLarge => StatusCode::PAYLOAD_TOO_LARGE,
         ErrorCode::Internal => StatusCode::INTERNAL_SERVER_ERROR,
+        ErrorCode::Unauthenticated => StatusCode::UNAUTHORIZED,
         ErrorCode::InvalidQuaternion
         | ErrorCode::NotARotation
         | ErrorCode::InvalidEulerSequence
@@ -89,6 +90,8 @@ impl IntoResponse for Problem {
         if let Some(secs) = self.retry_after {
             headers.insert(header::RETRY_AFTER, HeaderValue::from(secs));
         }
+        resp.extensions_mut()
+            .insert(crate::observe::ErrorTag(crate::observe::code_label(&self.code)));
         resp
     }
 }

@@ -1,0 +1,297 @@
+//! The gRPC door's observer: one tower layer around the whole tonic server (every service:
+//! versor, health, reflection). Per call it settles the request id (the client's when sane,
+//! else a UUID v7) and sends it back as `x-request-id` metadata, reads the caller's
+//! `traceparent`, checks the bearer token when authentication is on, counts the bytes each
+//! way, and when the response body ends (or is dropped) reports the call to
+//! [`super::finish`] with the gRPC code and the error code of `google.rpc.ErrorInfo`.
+
+use std::future::Future;
+use std::net::SocketAddr;
+use std::pin::Pin;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::task::{Context, Poll, ready};
+use std::time::Instant;
+
+use axum::http::{HeaderMap, HeaderValue, Request, Response};
+use bytes::Bytes;
+use http_body::{Frame, SizeHint};
+use tonic::Code;
+use tonic::body::Body;
+use tonic::transport::server::TcpConnectInfo;
+use tonic_types::StatusExt as _;
+use tower::{Layer, Service};
+
+use super::{Door, InFlight, Record, TraceParent};
+use crate::auth::{Auth, UNAUTHENTICATED_DETAIL};
+use crate::error::{Error, ErrorCode};
+
+static X_REQUEST_ID: axum::http::HeaderName = axum::http::HeaderName::from_static("x-request-id");
+
+/// The layer; see the module's documentation.
+#[derive(Clone, Default)]
+pub struct ObserveLayer {
+    auth: Auth,
+}
+
+impl ObserveLayer {
+    #[must_use]
+    pub fn new(auth: Auth) -> Self {
+        ObserveLayer { auth }
+    }
+}
+
+impl<S> Layer<S> for ObserveLayer {
+    type Service = Observe<S>;
+    fn layer(&self, inner: S) -> Self::Service {
+        Observe { inner, auth: self.auth.clone() }
+    }
+}
+
+#[derive(Clone)]
+pub struct Observe<S> {
+    inner: S,
+    auth: Auth,
+}
+
+/// What is known of a call before its answer: reported once, when the answer's body ends.
+struct Pending {
+    op: &'static str,
+    path: String,
+    start: Instant,
+    request_id: HeaderValue,
+    peer: Option<SocketAddr>,
+    trace: Option<TraceParent>,
+    bytes_in: Arc<AtomicU64>,
+    bytes_out: u64,
+    /// From the response headers (a trailers-only answer) or, later, its trailers.
+    code: Option<(Code, &'static str)>,
+    _in_flight: InFlight,
+}
+
+impl Pending {
+    fn finish(self) {
+        // No status at all: the client went away before the answer was complete.
+        let (code, label) = self.code.unwrap_or((Code::Cancelled, "cancelled"));
+        super::finish(&Record {
+            door: Door::Grpc,
+            op: self.op,
+            method: "POST",
+            path: &self.path,
+            status: u16::try_from(code as i32).unwrap_or(u16::MAX),
+            code: label,
+            duration: self.start.elapsed(),
+            bytes_in: Some(self.bytes_in.load(Ordering::Relaxed)),
+            bytes_out: Some(self.bytes_out),
+            request_id: self.request_id.to_str().unwrap_or("-"),
+            peer: self.peer,
+            trace: self.trace.as_ref(),
+        });
+    }
+}
+
+/// The outcome of a gRPC status in headers or trailers: the code and the `code` label (`ok`,
+/// the ErrorInfo reason, or the gRPC code's own name when there is no ErrorInfo).
+fn outcome(headers: &HeaderMap) -> Option<(Code, &'static str)> {
+    let raw = headers.get("grpc-status")?;
+    let code = Code::from_bytes(raw.as_bytes());
+    if code == Code::Ok {
+        return Some((code, "ok"));
+    }
+    let reason = tonic::Status::from_header_map(headers)
+        .and_then(|st| st.get_details_error_info())
+        .map(|info| super::code_label(&info.reason));
+    Some((code, reason.unwrap_or_else(|| code_name(code))))
+}
+
+fn code_name(code: Code) -> &'static str {
+    match code {
+        Code::Ok => "ok",
+        Code::Cancelled => "cancelled",
+        Code::Unknown => "unknown",
+        Code::InvalidArgument => "invalid_argument",
+        Code::DeadlineExceeded => "deadline_exceeded",
+        Code::NotFound => "not_found",
+        Code::AlreadyExists => "already_exists",
+        Code::PermissionDenied => "permission_denied",
+        Code::ResourceExhausted => "resource_exhausted",
+        Code::FailedPrecondition => "failed_precondition",
+        Code::Aborted => "aborted",
+        Code::OutOfRange => "out_of_range",
+        Code::Unimplemented => "unimplemented",
+        Code::Internal => "internal",
+        Code::Unavailable => "unavailable",
+        Code::DataLoss => "data_loss",
+        Code::Unauthenticated => "unauthenticated",
+    }
+}
+
+/// Health checks answer without a token, so that probes need no secret.
+fn exempt(path: &str) -> bool {
+    path.starts_with("/grpc.health.v1.Health/")
+}
+
+impl<S> Service<Request<Body>> for Observe<S>
+where
+    S: Service<Request<Body>, Response = Response<Body>>,
+{
+    type Response = Response<ObservedBody>;
+    type Error = S::Error;
+    type Future = ObserveFuture<S::Future>;
+
+    fn poll_ready(&mut self, cx: &mut Context<'_>) -> Poll<Result<(), Self::Error>> {
+        self.inner.poll_ready(cx)
+    }
+
+    fn call(&mut self, req: Request<Body>) -> Self::Future {
+        let start = Instant::now();
+        let path = req.uri().path().to_owned();
+        let request_id = super::request_id(req.headers().get(&X_REQUEST_ID));
+        let peer = req.extensions().get::<TcpConnectInfo>().and_then(TcpConnectInfo::remote_addr);
+        let trace = super::trace_parent(req.headers());
+        let bytes_in = Arc::new(AtomicU64::new(0));
+        let pending = Pending {
+            op: super::grpc_op(&path),
+            path,
+            start,
+            request_id,
+            peer,
+            trace,
+            bytes_in: bytes_in.clone(),
+            bytes_out: 0,
+            code: None,
+            _in_flight: InFlight::start(Door::Grpc),
+        };
+        if self.auth.enabled()
+            && !exempt(&pending.path)
+            && !self.auth.allows(req.headers().get("authorization").map(HeaderValue::as_bytes))
+        {
+            let refused =
+                crate::grpc::status(Error::new(ErrorCode::Unauthenticated, UNAUTHENTICATED_DETAIL))
+                    .into_http::<Body>();
+            return ObserveFuture { inner: None, refused: Some(refused), pending: Some(pending) };
+        }
+        let req = req.map(|body| Body::new(CountIn { inner: body, count: bytes_in }));
+        ObserveFuture { inner: Some(self.inner.call(req)), refused: None, pending: Some(pending) }
+    }
+}
+
+pin_project_lite::pin_project! {
+    pub struct ObserveFuture<F> {
+        #[pin]
+        inner: Option<F>,
+        refused: Option<Response<Body>>,
+        pending: Option<Pending>,
+    }
+}
+
+impl<F, E> Future for ObserveFuture<F>
+where
+    F: Future<Output = Result<Response<Body>, E>>,
+{
+    type Output = Result<Response<ObservedBody>, E>;
+
+    fn poll(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<Self::Output> {
+        let this = self.project();
+        let mut resp = match this.inner.as_pin_mut() {
+            Some(inner) => ready!(inner.poll(cx))?,
+            None => this.refused.take().expect("polled after completion"),
+        };
+        let mut pending = this.pending.take().expect("polled after completion");
+        pending.code = outcome(resp.headers());
+        resp.headers_mut().insert(X_REQUEST_ID.clone(), pending.request_id.clone());
+        Poll::Ready(Ok(resp.map(|inner| ObservedBody { inner, pending: Some(Box::new(pending)) })))
+    }
+}
+
+pin_project_lite::pin_project! {
+    /// The response body, counted, reporting the call when it ends.
+    pub struct ObservedBody {
+        #[pin]
+        inner: Body,
+        pending: Option<Box<Pending>>,
+    }
+
+    impl PinnedDrop for ObservedBody {
+        fn drop(this: Pin<&mut Self>) {
+            if let Some(pending) = this.project().pending.take() {
+                pending.finish();
+            }
+        }
+    }
+}
+
+impl http_body::Body for ObservedBody {
+    type Data = Bytes;
+    type Error = tonic::Status;
+
+    fn poll_frame(
+        self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+    ) -> Poll<Option<Result<Frame<Self::Data>, Self::Error>>> {
+        let this = self.project();
+        let frame = ready!(this.inner.poll_frame(cx));
+        match &frame {
+            Some(Ok(f)) => {
+                if let (Some(data), Some(p)) = (f.data_ref(), this.pending.as_mut()) {
+                    p.bytes_out += data.len() as u64;
+                }
+                if let (Some(trailers), Some(p)) = (f.trailers_ref(), this.pending.as_mut()) {
+                    if let Some(code) = outcome(trailers) {
+                        p.code = Some(code);
+                    }
+                }
+            }
+            Some(Err(_)) | None => {
+                if let Some(p) = this.pending.take() {
+                    p.finish();
+                }
+            }
+        }
+        Poll::Ready(frame)
+    }
+
+    fn is_end_stream(&self) -> bool {
+        self.inner.is_end_stream()
+    }
+
+    fn size_hint(&self) -> SizeHint {
+        self.inner.size_hint()
+    }
+}
+
+pin_project_lite::pin_project! {
+    /// The request body, its data bytes counted.
+    struct CountIn {
+        #[pin]
+        inner: Body,
+        count: Arc<AtomicU64>,
+    }
+}
+
+impl http_body::Body for CountIn {
+    type Data = Bytes;
+    type Error = tonic::Status;
+
+    fn poll_frame(
+        self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+    ) -> Poll<Option<Result<Frame<Self::Data>, Self::Error>>> {
+        let this = self.project();
+        let frame = ready!(this.inner.poll_frame(cx));
+        if let Some(Ok(f)) = &frame {
+            if let Some(data) = f.data_ref() {
+                this.count.fetch_add(data.len() as u64, Ordering::Relaxed);
+            }
+        }
+        Poll::Ready(frame)
+    }
+
+    fn is_end_stream(&self) -> bool {
+        self.inner.is_end_stream()
+    }
+
+    fn size_hint(&self) -> SizeHint {
+        self.inner.size_hint()
+    }
+}

@@ -1,0 +1,489 @@
+//! What an operator sees of versor: the Prometheus metrics, the access log line of every
+//! request, request ids and W3C trace context. Both front doors report each finished request
+//! through one function, [`finish`], so the metrics and the log lines of HTTP and gRPC are the
+//! same by construction; only how a door learns the facts (its guard, its tower layer) differs.
+//!
+//! The metrics live in one process-wide recorder (the `metrics` crate's, exported by
+//! `metrics-exporter-prometheus`): a scrape sees the whole
+//! process, whichever door or server instance served the request. Every label value is taken
+//! from a fixed set (the operation table, the error codes, a few route names), so no client
+//! input can grow the number of series.
+
+pub mod grpc;
+pub mod otlp;
+
+use std::fmt::Write as _;
+use std::net::SocketAddr;
+use std::sync::LazyLock;
+use std::time::Duration;
+
+use metrics::{counter, gauge, histogram};
+use metrics_exporter_prometheus::{Matcher, PrometheusBuilder, PrometheusHandle};
+
+use crate::error::ErrorCode;
+use crate::ops::OPS;
+
+/// Which front door served a request: the `door` label and the access log's `door` field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Door {
+    Http,
+    Grpc,
+}
+
+impl Door {
+    #[must_use]
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Door::Http => "http",
+            Door::Grpc => "grpc",
+        }
+    }
+}
+
+/// The metric names, all in one place (docs/operations.md lists them with their labels).
+pub mod names {
+    pub const REQUESTS: &str = "versor_requests_total";
+    pub const DURATION: &str = "versor_request_duration_seconds";
+    pub const REQUEST_BYTES: &str = "versor_request_size_bytes";
+    pub const RESPONSE_BYTES: &str = "versor_response_size_bytes";
+    pub const BATCH_ITEMS: &str = "versor_batch_items";
+    pub const IN_FLIGHT: &str = "versor_in_flight_requests";
+    pub const SHED: &str = "versor_shed_requests_total";
+    pub const TIMED_OUT: &str = "versor_timed_out_requests_total";
+    pub const QUEUE_DEPTH: &str = "versor_compute_queue_depth";
+    pub const BUILD_INFO: &str = "versor_build_info";
+}
+
+/// Powers of `factor` from `start`, `count` of them.
+fn buckets(start: f64, factor: f64, count: i32) -> Vec<f64> {
+    (0..count).map(|i| start * factor.powi(i)).collect()
+}
+
+/// The process's recorder, installed the first time anything is recorded or rendered. The
+/// registry is process-wide: a scrape sees every door and every server of the process.
+static HANDLE: LazyLock<PrometheusHandle> = LazyLock::new(install);
+
+fn install() -> PrometheusHandle {
+    let builder = PrometheusBuilder::new()
+        // 50 µs to ~100 s: a small operation answers in tens of microseconds, a large batch
+        // in seconds; the time limit is 30 s by default.
+        .set_buckets_for_metric(Matcher::Full(names::DURATION.into()), &buckets(0.000_05, 2.0, 22))
+        // 64 B to 64 MiB (the default body limit), by factors of 4.
+        .and_then(|b| {
+            b.set_buckets_for_metric(Matcher::Suffix("_size_bytes".into()), &buckets(64.0, 4.0, 11))
+        })
+        // 1 to ~16 M items (the default item limit is 10 M), by factors of 4.
+        .and_then(|b| {
+            b.set_buckets_for_metric(
+                Matcher::Full(names::BATCH_ITEMS.into()),
+                &buckets(1.0, 4.0, 13),
+            )
+        })
+        .expect("the bucket lists are not empty");
+    let recorder = builder.build_recorder();
+    let handle = recorder.handle();
+    // Only fails when a recorder is already installed (an embedding program's own): versor's
+    // metrics then go to that one and /metrics shows what this handle saw (nothing).
+    let _ = metrics::set_global_recorder(recorder);
+    describe();
+    gauge!(
+        names::BUILD_INFO,
+        "version" => env!("CARGO_PKG_VERSION"),
+        "git_commit" => option_env!("VERSOR_GIT_COMMIT").unwrap_or("unknown"),
+        "simd" => simd_level(),
+    )
+    .set(1.0);
+    handle
+}
+
+fn simd_level() -> &'static str {
+    use versor_core::batch::SimdLevel;
+    match SimdLevel::detected() {
+        SimdLevel::Portable => "portable",
+        SimdLevel::Avx2 => "avx2",
+        SimdLevel::Avx512 => "avx512",
+    }
+}
+
+fn describe() {
+    use metrics::{Unit, describe_counter, describe_gauge, describe_histogram};
+    describe_counter!(
+        names::REQUESTS,
+        "Requests answered, by door, operation (op) and outcome code (ok or the error code)"
+    );
+    describe_histogram!(
+        names::DURATION,
+        Unit::Seconds,
+        "Time from a request's arrival to its answer, by door and operation"
+    );
+    describe_histogram!(
+        names::REQUEST_BYTES,
+        Unit::Bytes,
+        "Request body sizes (HTTP Content-Length where sent, gRPC bytes), by door and operation"
+    );
+    describe_histogram!(
+        names::RESPONSE_BYTES,
+        Unit::Bytes,
+        "Response body sizes where known, by door and operation"
+    );
+    describe_histogram!(names::BATCH_ITEMS, "Items per batch request, by door and operation");
+    describe_gauge!(names::IN_FLIGHT, "Requests being served now, by door");
+    describe_counter!(
+        names::SHED,
+        "Requests refused at once because too many were in flight (code overloaded), by door"
+    );
+    describe_counter!(
+        names::TIMED_OUT,
+        "Requests dropped at the server's time limit (code timeout), by door"
+    );
+    describe_gauge!(names::QUEUE_DEPTH, "Jobs waiting for the compute pool");
+    describe_gauge!(
+        names::BUILD_INFO,
+        "The running build: version, git commit, SIMD level; always 1"
+    );
+}
+
+/// Makes sure the recorder is installed (so metrics recorded from now on are kept).
+pub fn init() {
+    LazyLock::force(&HANDLE);
+}
+
+/// The metrics in the Prometheus text exposition format (version 0.0.4).
+#[must_use]
+pub fn render() -> String {
+    HANDLE.render()
+}
+
+/// The content type of [`render`]'s text.
+pub const METRICS_CONTENT_TYPE: &str = "text/plain; version=0.0.4; charset=utf-8";
+
+/// For the compute pool: how many jobs are waiting now. One call per change is enough; the
+/// gauge keeps the last value.
+#[allow(clippy::cast_precision_loss)]
+pub fn set_queue_depth(n: usize) {
+    init();
+    gauge!(names::QUEUE_DEPTH).set(n as f64);
+}
+
+/// For a batch operation that knows its item count: one observation of `versor_batch_items`.
+#[allow(clippy::cast_precision_loss)]
+pub fn batch_items(door: Door, op: &'static str, items: usize) {
+    init();
+    histogram!(names::BATCH_ITEMS, "door" => door.as_str(), "op" => op).record(items as f64);
+}
+
+/// One request in flight on `door`, counted until it is dropped.
+pub struct InFlight(metrics::Gauge);
+
+impl InFlight {
+    #[must_use]
+    pub fn start(door: Door) -> InFlight {
+        init();
+        let g = gauge!(names::IN_FLIGHT, "door" => door.as_str());
+        g.increment(1.0);
+        InFlight(g)
+    }
+}
+
+impl Drop for InFlight {
+    fn drop(&mut self) {
+        self.0.decrement(1.0);
+    }
+}
+
+/// The `op` label of an HTTP path: the operation's name, one of the service's own routes, or
+/// `other` (so that probing random paths cannot create series).
+#[must_use]
+pub fn http_op(path: &str) -> &'static str {
+    if let Some(name) = path.strip_prefix("/v1/") {
+        return OPS.iter().find(|o| o.name == name).map_or("other", |o| o.name);
+    }
+    match path {
+        "/healthz" => "healthz",
+        "/readyz" => "readyz",
+        "/metrics" => "metrics",
+        _ => "other",
+    }
+}
+
+/// The `op` label of a gRPC path (`/versor.v1.VersorService/Multiply` → `multiply`).
+#[must_use]
+pub fn grpc_op(path: &str) -> &'static str {
+    if let Some(method) = path.strip_prefix("/versor.v1.VersorService/") {
+        if method == "ConvertStream" {
+            return "convert_stream";
+        }
+        return OPS.iter().find(|o| o.pascal == method).map_or("other", |o| o.name);
+    }
+    if path.starts_with("/grpc.health.v1.Health/") {
+        return "health";
+    }
+    if path.starts_with("/grpc.reflection.") {
+        return "reflection";
+    }
+    "other"
+}
+
+/// The transport's own codes, besides the contract's ([`ErrorCode`]).
+const TRANSPORT_CODES: &[&str] =
+    &["not_found", "method_not_allowed", "unsupported_media_type", "overloaded", "timeout"];
+
+/// The `code` label of an error code as a string: itself when it is one of the service's codes,
+/// else `other`.
+#[must_use]
+pub fn code_label(code: &str) -> &'static str {
+    if let Some(c) = ErrorCode::parse(code) {
+        return c.as_str();
+    }
+    TRANSPORT_CODES.iter().find(|c| **c == code).copied().unwrap_or("other")
+}
+
+/// The error code of an HTTP answer, put in its extensions by `Problem::into_response`, so the
+/// guard can label the answer without reading its body.
+#[derive(Debug, Clone, Copy)]
+pub struct ErrorTag(pub &'static str);
+
+/// What a door knows of a request once it is answered.
+pub struct Record<'a> {
+    pub door: Door,
+    /// The `op` label ([`http_op`], [`grpc_op`]).
+    pub op: &'static str,
+    pub method: &'a str,
+    pub path: &'a str,
+    /// The HTTP status, or the gRPC code's number.
+    pub status: u16,
+    /// `ok`, or the error code ([`code_label`]).
+    pub code: &'static str,
+    pub duration: Duration,
+    pub bytes_in: Option<u64>,
+    pub bytes_out: Option<u64>,
+    pub request_id: &'a str,
+    pub peer: Option<SocketAddr>,
+    pub trace: Option<&'a TraceParent>,
+}
+
+/// Counts the request in the metrics and writes its access log line (INFO, target
+/// `versor::access`; `RUST_LOG=versor::access=off` silences it).
+#[allow(clippy::cast_precision_loss)]
+pub fn finish(r: &Record<'_>) {
+    init();
+    let door = r.door.as_str();
+    counter!(names::REQUESTS, "door" => door, "op" => r.op, "code" => r.code).increment(1);
+    histogram!(names::DURATION, "door" => door, "op" => r.op).record(r.duration.as_secs_f64());
+    if let Some(n) = r.bytes_in {
+        histogram!(names::REQUEST_BYTES, "door" => door, "op" => r.op).record(n as f64);
+    }
+    if let Some(n) = r.bytes_out {
+        histogram!(names::RESPONSE_BYTES, "door" => door, "op" => r.op).record(n as f64);
+    }
+    match r.code {
+        "overloaded" => counter!(names::SHED, "door" => door).increment(1),
+        "timeout" => counter!(names::TIMED_OUT, "door" => door).increment(1),
+        _ => {}
+    }
+    access_log(r);
+    otlp::record(r);
+}
+
+fn access_log(r: &Record<'_>) {
+    if !tracing::enabled!(target: "versor::access", tracing::Level::INFO) {
+        return;
+    }
+    let mut trace_id = String::new();
+    if let Some(t) = r.trace {
+        let _ = write!(trace_id, "{}", t.trace_id_hex());
+    }
+    tracing::info!(
+        target: "versor::access",
+        door = r.door.as_str(),
+        method = r.method,
+        path = %Bounded(r.path),
+        status = r.status,
+        code = r.code,
+        duration_ms = r.duration.as_secs_f64() * 1000.0,
+        bytes_in = r.bytes_in,
+        bytes_out = r.bytes_out,
+        request_id = r.request_id,
+        peer = r.peer.map(tracing::field::display),
+        trace_id = (!trace_id.is_empty()).then_some(trace_id.as_str()),
+        "request"
+    );
+}
+
+/// At most 256 characters of client text in a log line.
+struct Bounded<'a>(&'a str);
+
+impl std::fmt::Display for Bounded<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        const MAX: usize = 256;
+        if self.0.len() <= MAX {
+            return f.write_str(self.0);
+        }
+        let mut end = MAX;
+        while !self.0.is_char_boundary(end) {
+            end -= 1;
+        }
+        write!(f, "{}…", &self.0[..end])
+    }
+}
+
+/// The longest client `x-request-id` that is kept.
+pub const MAX_REQUEST_ID_LEN: usize = 128;
+
+/// Whether a client's `x-request-id` is kept: 1 to [`MAX_REQUEST_ID_LEN`] characters, each an
+/// ASCII letter, digit or one of `. _ : - / + =` (UUIDs, ULIDs, base64 and dotted ids pass; no
+/// spaces, quotes or control characters that could forge log lines). Anything else is replaced.
+#[must_use]
+pub fn sane_request_id(id: &[u8]) -> bool {
+    !id.is_empty()
+        && id.len() <= MAX_REQUEST_ID_LEN
+        && id.iter().all(|b| b.is_ascii_alphanumeric() || b".:_-/+=".contains(b))
+}
+
+/// A fresh request id: a UUID v7 (time-ordered, random in its low bits), unique across
+/// restarts and instances.
+#[must_use]
+pub fn new_request_id() -> axum::http::HeaderValue {
+    let mut buf = [0u8; uuid::fmt::Hyphenated::LENGTH];
+    let text = uuid::Uuid::now_v7().hyphenated().encode_lower(&mut buf);
+    axum::http::HeaderValue::from_str(text).expect("a UUID is a valid header value")
+}
+
+/// The client's `x-request-id` when it is sane, else a fresh one.
+#[must_use]
+pub fn request_id(given: Option<&axum::http::HeaderValue>) -> axum::http::HeaderValue {
+    match given {
+        Some(v) if sane_request_id(v.as_bytes()) => v.clone(),
+        _ => new_request_id(),
+    }
+}
+
+/// A W3C `traceparent` (version 00): the caller's trace and span, and its flags.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TraceParent {
+    pub trace_id: [u8; 16],
+    pub parent_id: [u8; 8],
+    pub flags: u8,
+}
+
+impl TraceParent {
+    /// Parses `00-<32 hex>-<16 hex>-<2 hex>`; `None` for anything else, an all-zero trace or
+    /// parent id included (the specification says to ignore such a header). A later version
+    /// may add fields after a `-`, which are ignored.
+    #[must_use]
+    pub fn parse(value: &[u8]) -> Option<TraceParent> {
+        if value.len() < 55 || (value.len() > 55 && value[55] != b'-') {
+            return None;
+        }
+        let version = hex_byte(&value[0..2])?;
+        if version == 0xff || (version == 0 && value.len() != 55) {
+            return None;
+        }
+        if value[2] != b'-' || value[35] != b'-' || value[52] != b'-' {
+            return None;
+        }
+        let mut trace_id = [0u8; 16];
+        for (i, b) in trace_id.iter_mut().enumerate() {
+            *b = hex_byte(&value[3 + 2 * i..5 + 2 * i])?;
+        }
+        let mut parent_id = [0u8; 8];
+        for (i, b) in parent_id.iter_mut().enumerate() {
+            *b = hex_byte(&value[36 + 2 * i..38 + 2 * i])?;
+        }
+        let flags = hex_byte(&value[53..55])?;
+        if trace_id == [0; 16] || parent_id == [0; 8] {
+            return None;
+        }
+        Some(TraceParent { trace_id, parent_id, flags })
+    }
+
+    /// The trace id as 32 lowercase hex digits, as it appears in the header and the log.
+    #[must_use]
+    pub fn trace_id_hex(&self) -> String {
+        hex(&self.trace_id)
+    }
+}
+
+/// The caller's trace context from a request's headers, when its `traceparent` is valid.
+#[must_use]
+pub fn trace_parent(headers: &axum::http::HeaderMap) -> Option<TraceParent> {
+    headers.get("traceparent").and_then(|v| TraceParent::parse(v.as_bytes()))
+}
+
+fn hex_byte(two: &[u8]) -> Option<u8> {
+    // Lowercase only: the specification forbids uppercase hex in traceparent.
+    let digit = |c: u8| match c {
+        b'0'..=b'9' => Some(c - b'0'),
+        b'a'..=b'f' => Some(c - b'a' + 10),
+        _ => None,
+    };
+    Some(digit(two[0])? << 4 | digit(two[1])?)
+}
+
+fn hex(bytes: &[u8]) -> String {
+    let mut s = String::with_capacity(bytes.len() * 2);
+    for b in bytes {
+        let _ = write!(s, "{b:02x}");
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn request_ids_are_kept_only_when_sane() {
+        assert!(sane_request_id(b"0191f3a2-7c1e-7b4a-9f00-0123456789ab"));
+        assert!(sane_request_id(b"01ARZ3NDEKTSV4RRFFQ69G5FAV"));
+        assert!(sane_request_id(b"svc.a:42/x+y="));
+        assert!(sane_request_id(&[b'a'; MAX_REQUEST_ID_LEN]));
+        assert!(!sane_request_id(&[b'a'; MAX_REQUEST_ID_LEN + 1]));
+        assert!(!sane_request_id(b""));
+        assert!(!sane_request_id(b"two words"));
+        assert!(!sane_request_id(b"a\"b"));
+        assert!(!sane_request_id("é".as_bytes()));
+        let given = axum::http::HeaderValue::from_static("abc");
+        assert_eq!(request_id(Some(&given)), "abc");
+        let long = axum::http::HeaderValue::from_str(&"x".repeat(8192)).unwrap();
+        let replaced = request_id(Some(&long));
+        assert_eq!(replaced.len(), 36);
+        assert_ne!(new_request_id(), new_request_id());
+    }
+
+    #[test]
+    fn traceparent_parses_as_the_specification_says() {
+        let ok = b"00-4bf92f3577b34da6a3ce929d0e0e4736-00f067aa0ba902b7-01";
+        let t = TraceParent::parse(ok).unwrap();
+        assert_eq!(t.trace_id_hex(), "4bf92f3577b34da6a3ce929d0e0e4736");
+        assert_eq!(t.parent_id, [0x00, 0xf0, 0x67, 0xaa, 0x0b, 0xa9, 0x02, 0xb7]);
+        assert_eq!(t.flags, 1);
+        for bad in [
+            &b"00-00000000000000000000000000000000-00f067aa0ba902b7-01"[..],
+            b"00-4bf92f3577b34da6a3ce929d0e0e4736-0000000000000000-01",
+            b"00-4BF92F3577B34DA6A3CE929D0E0E4736-00f067aa0ba902b7-01",
+            b"ff-4bf92f3577b34da6a3ce929d0e0e4736-00f067aa0ba902b7-01",
+            b"00-4bf92f3577b34da6a3ce929d0e0e4736-00f067aa0ba902b7-01-extra",
+            b"00-4bf92f3577b34da6a3ce929d0e0e4736-00f067aa0ba902b7",
+            b"",
+        ] {
+            assert!(TraceParent::parse(bad).is_none(), "{}", String::from_utf8_lossy(bad));
+        }
+        // A later version may carry more fields.
+        let v1 = b"01-4bf92f3577b34da6a3ce929d0e0e4736-00f067aa0ba902b7-01-what-ever";
+        assert!(TraceParent::parse(v1).is_some());
+    }
+
+    #[test]
+    fn labels_come_from_fixed_sets() {
+        assert_eq!(http_op("/v1/multiply"), "multiply");
+        assert_eq!(http_op("/v1/no_such_op"), "other");
+        assert_eq!(http_op("/random/path"), "other");
+        assert_eq!(grpc_op("/versor.v1.VersorService/Multiply"), "multiply");
+        assert_eq!(grpc_op("/versor.v1.VersorService/Nope"), "other");
+        assert_eq!(grpc_op("/grpc.health.v1.Health/Check"), "health");
+        assert_eq!(code_label("invalid_quaternion"), "invalid_quaternion");
+        assert_eq!(code_label("overloaded"), "overloaded");
+        assert_eq!(code_label("made up"), "other");
+    }
+}
