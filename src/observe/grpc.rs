@@ -236,10 +236,10 @@ impl http_body::Body for ObservedBody {
                 if let (Some(data), Some(p)) = (f.data_ref(), this.pending.as_mut()) {
                     p.bytes_out += data.len() as u64;
                 }
-                if let (Some(trailers), Some(p)) = (f.trailers_ref(), this.pending.as_mut()) {
-                    if let Some(code) = outcome(trailers) {
-                        p.code = Some(code);
-                    }
+                if let (Some(trailers), Some(p)) = (f.trailers_ref(), this.pending.as_mut())
+                    && let Some(code) = outcome(trailers)
+                {
+                    p.code = Some(code);
                 }
             }
             Some(Err(_)) | None => {
@@ -279,10 +279,10 @@ impl http_body::Body for CountIn {
     ) -> Poll<Option<Result<Frame<Self::Data>, Self::Error>>> {
         let this = self.project();
         let frame = ready!(this.inner.poll_frame(cx));
-        if let Some(Ok(f)) = &frame {
-            if let Some(data) = f.data_ref() {
-                this.count.fetch_add(data.len() as u64, Ordering::Relaxed);
-            }
+        if let Some(Ok(f)) = &frame
+            && let Some(data) = f.data_ref()
+        {
+            this.count.fetch_add(data.len() as u64, Ordering::Relaxed);
         }
         Poll::Ready(frame)
     }
