@@ -32,7 +32,7 @@ for port in "$allowed" "$other"; do
     PIDS+=($!)
 done
 for port in "$allowed" "$other"; do
-    for _ in $(seq 1 50); do curl -fsS -o /dev/null "http://127.0.0.1:$port/cors.html" && break; sleep 0.1; done
+    for _ in $(seq 1 50); do curl -fsS -o /dev/null "http://127.0.0.1:$port/cors.html" 2>/dev/null && break; sleep 0.1; done
 done
 
 page() { # port -> the page's text after its script ran
