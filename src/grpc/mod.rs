@@ -81,6 +81,8 @@ pub struct GrpcConfig {
     pub conn: ConnConfig,
     /// TLS, when set (`--tls-cert`, `--tls-key`).
     pub tls: Option<TlsSource>,
+    /// Bearer-token authentication (off by default; see [`crate::auth`]).
+    pub auth: crate::auth::Auth,
 }
 
 impl Default for GrpcConfig {
@@ -94,6 +96,7 @@ impl Default for GrpcConfig {
             max_connection_age_grace: Duration::from_secs(30),
             conn: ConnConfig::default(),
             tls: None,
+            auth: crate::auth::Auth::default(),
         }
     }
 }
@@ -175,7 +178,10 @@ pub async fn serve_door(
             .max_connection_age_grace(config.max_connection_age_grace);
     }
     let server = builder
+        // Outermost the connection tracking (it only counts calls), then request id, token,
+        // metrics and the access log, which see every call's final answer.
         .layer(TrackLayer { registry: registry.clone() })
+        .layer(crate::observe::grpc::ObserveLayer::new(config.auth.clone()))
         .layer(tower::util::MapResponseLayer::new(move |resp| too_large_is_exhausted(resp, limit)))
         .add_service(versor)
         .add_service(health_service)
