@@ -33,6 +33,8 @@
 //! - [`euler`]: Euler angles in all 24 sequences (scipy's syntax; Bernardes & Viollet 2022).
 //! - [`stats`]: the mean of rotations (Markley et al. 2007) and Wahba's problem
 //!   (`align_vectors`).
+//! - [`davenport`]: Davenport angles about any three axes with adjacent ones orthogonal.
+//! - [`compare`]: rotations equal within an angle (`approx_equal`).
 //! - [`random`]: reproducible uniform rotations (SplitMix64 + Shoemake 1992).
 //! - [`batch`]: many rotations at once (convert, rotate_vectors, compose) over flat arrays,
 //!   each item bit-identical to the single operation.
@@ -42,6 +44,8 @@
 //! - `linalg` (private): the SVD and the symmetric eigendecomposition, on faer.
 
 pub mod batch;
+pub mod compare;
+pub mod davenport;
 pub mod error;
 pub mod euler;
 mod lanes;
@@ -53,6 +57,8 @@ pub mod rotation;
 mod scale;
 pub mod stats;
 
+pub use compare::Comparison;
+pub use davenport::DavenportAxes;
 pub use error::{Error, ErrorCode, Result};
 pub use euler::{EulerAngles, EulerSequence};
 pub use matrix::MatrixOptions;

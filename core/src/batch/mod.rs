@@ -26,6 +26,7 @@
 
 mod item;
 mod kernels;
+pub mod more;
 #[cfg(target_arch = "x86_64")]
 mod x86;
 
