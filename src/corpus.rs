@@ -150,6 +150,7 @@ fn judge(rule: &str, tol: f64, case: &Case, exp: &Value, got: &Value) -> Result<
         "haar_statistics" => haar_rule(exp, got, tol),
         "rotation_items" => rotation_items_rule(exp, got, tol),
         "euler_items" => euler_items_rule(case, exp, got, tol),
+        "davenport" => davenport_rule(case, exp, got, tol),
         _ => Err(format!("unknown rule {rule:?}")),
     }
 }
@@ -462,4 +463,52 @@ fn haar_rule(exp: &Value, got: &Value, tol: f64) -> Result<(), String> {
         }
     }
     if worst.is_empty() { Ok(()) } else { Err(format!("second moment off I/4: {worst:?}")) }
+}
+
+/// The Davenport angles of a vector's input as one quaternion: each axis normalised (scaled
+/// first, so 1e-200 axes are fine), extrinsic R(n3, c) R(n2, b) R(n1, a) or intrinsic
+/// R(n1, a) R(n2, b) R(n3, c).
+fn davenport_quaternion(input: &Value, angles: [f64; 3]) -> Result<Q, String> {
+    let axes = input.get("axes").and_then(Value::as_array).ok_or("input has no axes")?;
+    let intrinsic = match input.get("order").and_then(Value::as_str) {
+        Some("i" | "intrinsic") => true,
+        Some("e" | "extrinsic") => false,
+        other => return Err(format!("bad order {other:?}")),
+    };
+    let unit = if input.get("degrees").and_then(Value::as_bool).unwrap_or(false) {
+        std::f64::consts::PI / 180.0
+    } else {
+        1.0
+    };
+    let mut q = [1.0, 0.0, 0.0, 0.0];
+    for (axis, a) in axes.iter().zip(angles) {
+        let v = vec3(axis)?;
+        let m = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let v = v.map(|x| x / m);
+        let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let (s, c) = (0.5 * a * unit).sin_cos();
+        let e = [c, s * v[0] / n, s * v[1] / n, s * v[2] / n];
+        q = if intrinsic { hamilton(q, e) } else { hamilton(e, q) };
+    }
+    Ok(q)
+}
+
+/// to_davenport where the angles are not unique or ill-conditioned: the angles give the
+/// rotation, each within [−π, π], and the gimbal-lock flag is right.
+fn davenport_rule(case: &Case, exp: &Value, got: &Value, tol: f64) -> Result<(), String> {
+    let input = &case.test.input;
+    let e = vec3(exp.get("angles").ok_or("expected has no angles")?)?;
+    let g = vec3(got.get("angles").ok_or("response has no angles")?)?;
+    same_rotation(davenport_quaternion(input, e)?, davenport_quaternion(input, g)?, tol)?;
+    let degrees = input.get("degrees").and_then(Value::as_bool).unwrap_or(false);
+    let pi = if degrees { 180.0 } else { std::f64::consts::PI };
+    if let Some(a) = g.iter().find(|a| a.abs() > pi * (1.0 + tol)) {
+        return Err(format!("angle {a} is outside [-pi, pi]"));
+    }
+    let flag = got.get("gimbal_lock").and_then(Value::as_bool).ok_or("no gimbal_lock flag")?;
+    let want = exp.get("gimbal_lock").and_then(Value::as_bool).unwrap_or(false);
+    if flag != want {
+        return Err(format!("gimbal_lock is {flag}, expected {want}"));
+    }
+    Ok(())
 }

@@ -23,6 +23,14 @@ use crate::ops::{
     RotationVectorResponse, SlerpRequest, ToEulerRequest, VectorResponse,
 };
 use crate::ops::{
+    AnglesBatchResponse, AngularDistanceBatchRequest, ApproxEqualBatchRequest,
+    ApproxEqualBatchResponse, MagnitudeBatchRequest, MeanBatchRequest, PowerBatchRequest,
+    QuaternionsBatchRequest, QuaternionsBatchResponse, RelativeBatchRequest, SlerpBatchRequest,
+};
+use crate::ops::{
+    ApproxEqualRequest, ApproxEqualResponse, FromDavenportRequest, ToDavenportRequest,
+};
+use crate::ops::{
     ComposeRequest, ComposeResponse, ConvertRequest, ConvertResponse, RotateVectorsRequest,
     RotateVectorsResponse,
 };
@@ -274,6 +282,23 @@ mod kind {
         }
     }
 
+    /// Davenport `axes`: exactly three `Vector3`s, as the JSON door's 3×3 array; another
+    /// count is `malformed_request`, as a JSON array of the wrong length is.
+    pub(super) mod axes {
+        use super::*;
+        pub(in super::super) fn to_core(v: Vec<pb::Vector3>, field: &str) -> Result<Mat3> {
+            let n = v.len();
+            let rows: Vec<Vec3> = v.into_iter().map(Vec3::from).collect();
+            <[Vec3; 3]>::try_from(rows).map_err(|_| {
+                Error::new(ErrorCode::MalformedRequest, format!("{n} axes in `{field}`, not 3"))
+                    .at(field)
+            })
+        }
+        pub(in super::super) fn to_pb(v: Mat3) -> Vec<pb::Vector3> {
+            v.into_iter().map(pb::Vector3::from).collect()
+        }
+    }
+
     /// Item indices (`gimbal_lock`): u64 on the wire.
     pub(super) mod indices {
         use super::*;
@@ -332,7 +357,7 @@ messages! {
     QuaternionDegreesRequest <=> [ToAxisAngleRequest, ToRotationVectorRequest]
         { q: required, degrees: off }
     PowerRequest <=> [PowerRequest] { q: required, t: same }
-    RotateVectorRequest <=> [RotateVectorRequest] { q: required, v: required }
+    RotateVectorRequest <=> [RotateVectorRequest] { q: required, v: required, inverse: off }
     AngularDistanceRequest <=> [AngularDistanceRequest] { a: required, b: required, degrees: off }
     SlerpRequest <=> [SlerpRequest] { q0: required, q1: required, t: same, shortest: on }
     MeanRequest <=> [MeanRequest] { quaternions: list, weights: weights }
@@ -354,6 +379,25 @@ messages! {
     RotateVectorsRequest <=> [RotateVectorsRequest]
         { quaternions: same, vectors: same, layout: layout }
     ComposeRequest <=> [ComposeRequest] { a: same, b: same, layout: layout }
+    FromDavenportRequest <=> [FromDavenportRequest]
+        { axes: axes, order: same, angles: required, degrees: off }
+    ToDavenportRequest <=> [ToDavenportRequest] { q: required, axes: axes, order: same, degrees: off }
+    QuaternionDegreesRequest <=> [MagnitudeRequest] { q: required, degrees: off }
+    ApproxEqualRequest <=> [ApproxEqualRequest]
+        { a: required, b: required, atol: same, degrees: off }
+    QuaternionsBatchRequest <=> [InverseBatchRequest] { quaternions: same, layout: layout }
+    RelativeBatchRequest <=> [RelativeBatchRequest] { a: same, b: same, layout: layout }
+    AngularDistanceBatchRequest <=> [AngularDistanceBatchRequest]
+        { a: same, b: same, layout: layout, degrees: off }
+    MagnitudeBatchRequest <=> [MagnitudeBatchRequest]
+        { quaternions: same, layout: layout, degrees: off }
+    PowerBatchRequest <=> [PowerBatchRequest] { quaternions: same, t: same, layout: layout }
+    SlerpBatchRequest <=> [SlerpBatchRequest]
+        { q0: same, q1: same, t: same, layout: layout, shortest: on }
+    ApproxEqualBatchRequest <=> [ApproxEqualBatchRequest]
+        { a: same, b: same, layout: layout, atol: same, degrees: off }
+    MeanBatchRequest <=> [MeanBatchRequest]
+        { quaternions: same, weights: weights, layout: layout }
 
     // Responses. In the client direction an absent message field is the server's fault,
     // reported as `malformed_request` all the same.
@@ -379,6 +423,17 @@ messages! {
     ConvertResponse <=> [ConvertResponse] { data: same, gimbal_lock: indices }
     RotateVectorsResponse <=> [RotateVectorsResponse] { vectors: same }
     ComposeResponse <=> [ComposeResponse] { quaternions: same }
+    QuaternionResponse <=> [FromDavenportResponse] { quaternion: required }
+    EulerResponse <=> [ToDavenportResponse] { angles: required, gimbal_lock: same }
+    AngleResponse <=> [MagnitudeResponse] { angle: same }
+    ApproxEqualResponse <=> [ApproxEqualResponse] { equal: same, angle: same }
+    QuaternionsBatchResponse <=> [
+        InverseBatchResponse, RelativeBatchResponse, PowerBatchResponse, SlerpBatchResponse,
+    ] { quaternions: same }
+    AnglesBatchResponse <=> [AngularDistanceBatchResponse, MagnitudeBatchResponse]
+        { angles: same }
+    ApproxEqualBatchResponse <=> [ApproxEqualBatchResponse] { equal: same, angles: same }
+    MeanResponse <=> [MeanBatchResponse] { quaternion: required, warnings: same }
 }
 
 #[cfg(test)]

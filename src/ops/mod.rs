@@ -13,6 +13,7 @@ pub mod batch;
 pub mod compute;
 mod fast;
 pub mod json;
+pub mod more;
 pub mod wire;
 
 use std::fmt;
@@ -33,6 +34,17 @@ pub use batch::{
     RotateVectorsResponse, compose, convert, rotate_vectors,
 };
 pub use json::{call_json, parse_json, to_json};
+pub use more::{
+    AnglesBatchResponse, AngularDistanceBatchRequest, ApproxEqualBatchRequest,
+    ApproxEqualBatchResponse, MagnitudeBatchRequest, MeanBatchRequest, PowerBatchRequest,
+    QuaternionsBatchRequest, QuaternionsBatchResponse, RelativeBatchRequest, SlerpBatchRequest,
+    angular_distance_batch, approx_equal_batch, inverse_batch, magnitude_batch, mean_batch,
+    power_batch, relative_batch, slerp_batch,
+};
+pub use more::{
+    ApproxEqualRequest, ApproxEqualResponse, FromDavenportRequest, ToDavenportRequest,
+    approx_equal, from_davenport, magnitude, to_davenport,
+};
 
 /// Limits that protect the service. They live in the core so that both front doors enforce the
 /// same ones with the same error (`batch_too_large`).
@@ -198,6 +210,18 @@ macro_rules! op_table {
             (convert, Convert, ConvertRequest, ConvertResponse, Batch, Light, Items, "Convert many rotations between any two representations"),
             (rotate_vectors, RotateVectors, RotateVectorsRequest, RotateVectorsResponse, Batch, Light, Items, "Rotate many vectors (N by N, or all by one)"),
             (compose, Compose, ComposeRequest, ComposeResponse, Batch, Light, Items, "Many Hamilton products aᵢ·bᵢ at once"),
+            (from_davenport, FromDavenport, FromDavenportRequest, QuaternionResponse, Conversion, Light, Fixed, "Davenport angles (any three axes) to quaternion"),
+            (to_davenport, ToDavenport, ToDavenportRequest, EulerResponse, Conversion, Light, Fixed, "Quaternion to Davenport angles"),
+            (magnitude, Magnitude, QuaternionDegreesRequest, AngleResponse, Rotation, Light, Fixed, "Rotation angle of q, in [0, π]"),
+            (approx_equal, ApproxEqual, ApproxEqualRequest, ApproxEqualResponse, Rotation, Light, Fixed, "Whether two rotations are equal within an angle"),
+            (inverse_batch, InverseBatch, QuaternionsBatchRequest, QuaternionsBatchResponse, Batch, Light, Items, "Many inverses q*/|q|² at once"),
+            (relative_batch, RelativeBatch, RelativeBatchRequest, QuaternionsBatchResponse, Batch, Light, Items, "Many relative rotations âᵢ⁻¹·b̂ᵢ at once"),
+            (angular_distance_batch, AngularDistanceBatch, AngularDistanceBatchRequest, AnglesBatchResponse, Batch, Light, Items, "Many angles between rotations at once"),
+            (magnitude_batch, MagnitudeBatch, MagnitudeBatchRequest, AnglesBatchResponse, Batch, Light, Items, "Many rotation angles at once"),
+            (power_batch, PowerBatch, PowerBatchRequest, QuaternionsBatchResponse, Batch, Light, Items, "Many powers exp(tᵢ·log(qᵢ/|qᵢ|)) at once"),
+            (slerp_batch, SlerpBatch, SlerpBatchRequest, QuaternionsBatchResponse, Batch, Light, Items, "Many slerps, a t per item, at once"),
+            (approx_equal_batch, ApproxEqualBatch, ApproxEqualBatchRequest, ApproxEqualBatchResponse, Batch, Light, Items, "Many rotation comparisons within an angle at once"),
+            (mean_batch, MeanBatch, MeanBatchRequest, MeanResponse, Batch, Heavy, Fixed, "Weighted mean rotation of a flat array (Markley 2007)"),
         }
     };
 }
@@ -314,6 +338,9 @@ pub struct RotateVectorRequest {
     #[serde(deserialize_with = "vec3")]
     #[schema(value_type = wire::Vector3)]
     pub v: Vec3,
+    /// Apply the inverse rotation, R(q)ᵀ v (scipy's `apply(v, inverse=True)`). Default false.
+    #[serde(default)]
+    pub inverse: bool,
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
@@ -719,6 +746,7 @@ pub fn power(req: PowerRequest, _: &Limits) -> Result<QuaternionResponse> {
 
 pub fn rotate_vector(req: RotateVectorRequest, _: &Limits) -> Result<VectorResponse> {
     let q = rotation(req.q, "q")?;
+    let q = if req.inverse { q.inverse() } else { q };
     let v = finite3(req.v, "v")?;
     finished(VectorResponse { vector: q.rotate(v)? })
 }
