@@ -287,3 +287,197 @@ fn batch_limits_and_shapes() {
     assert_eq!((e.code.as_str(), e.field.as_deref()), ("not_a_rotation", Some("data")));
     assert!(e.message.starts_with("item 1: "), "{}", e.message);
 }
+
+/// The batch forms of issue 18 (`{op}_batch`), the same way: each single vector of the op as a
+/// batch of one, and all the valid ones with the same options in one batch of many, repeated
+/// past the parallel threshold. Every item must carry the single answer's bits, and every
+/// invalid single input must fail with the same code through the batch.
+mod batch_forms {
+    use super::*;
+
+    const SINGLE: &[&str] = &[
+        "inverse",
+        "relative",
+        "angular_distance",
+        "magnitude",
+        "power",
+        "slerp",
+        "approx_equal",
+        "mean",
+    ];
+
+    /// The batch request of a single input: (batch op, options, data fields).
+    fn batch_form(op: &str, input: &Value) -> Option<(String, Value, Fields)> {
+        let o = input.as_object()?;
+        let (allowed, data): (&[&str], &[(&'static str, &str)]) = match op {
+            "inverse" => (&["q"], &[("quaternions", "q")]),
+            "magnitude" => (&["q", "degrees"], &[("quaternions", "q")]),
+            "relative" => (&["a", "b"], &[("a", "a"), ("b", "b")]),
+            "angular_distance" => (&["a", "b", "degrees"], &[("a", "a"), ("b", "b")]),
+            "approx_equal" => (&["a", "b", "atol", "degrees"], &[("a", "a"), ("b", "b")]),
+            "power" => (&["q", "t"], &[("quaternions", "q"), ("t", "t")]),
+            "slerp" => (&["q0", "q1", "t", "shortest"], &[("q0", "q0"), ("q1", "q1"), ("t", "t")]),
+            "mean" => (&["quaternions", "weights"], &[("quaternions", "quaternions")]),
+            _ => return None,
+        };
+        if o.keys().any(|k| !allowed.contains(&k.as_str())) {
+            return None;
+        }
+        let mut opts = json!({});
+        for k in allowed {
+            if data.iter().all(|(_, s)| s != k) {
+                if let Some(v) = o.get(*k) {
+                    opts[*k] = v.clone();
+                }
+            }
+        }
+        let mut fields = Vec::new();
+        for (name, src) in data {
+            let v = o.get(*src)?;
+            let flat = match (*src, v) {
+                ("t", t) if !t.is_array() => vec![t.clone()],
+                ("quaternions", Value::Array(qs)) => {
+                    let mut f = Vec::new();
+                    for q in qs {
+                        f.extend(wxyz(q)?);
+                    }
+                    f
+                }
+                ("quaternions", _) => return None,
+                (_, q) => wxyz(q)?,
+            };
+            fields.push((*name, flat));
+        }
+        Some((format!("{op}_batch"), opts, fields))
+    }
+
+    /// The single answer as the numbers (and flags) a batch item carries.
+    fn single_item(op: &str, resp: &Value) -> (Vec<f64>, Vec<bool>) {
+        let q = |v: &Value| ["w", "x", "y", "z"].iter().map(|k| num(&v[*k])).collect::<Vec<_>>();
+        match op {
+            "angular_distance" | "magnitude" => (vec![num(&resp["angle"])], vec![]),
+            "approx_equal" => (vec![num(&resp["angle"])], vec![resp["equal"].as_bool().unwrap()]),
+            "mean" => (q(&resp["quaternion"]), vec![resp.get("warnings").is_some()]),
+            _ => (q(&resp["quaternion"]), vec![]),
+        }
+    }
+
+    fn batch_items(op: &str, resp: &Value) -> (Vec<f64>, Vec<bool>) {
+        let nums = |k: &str| resp[k].as_array().unwrap().iter().map(num).collect::<Vec<_>>();
+        match op {
+            "angular_distance" | "magnitude" => (nums("angles"), vec![]),
+            "approx_equal" => (
+                nums("angles"),
+                resp["equal"].as_array().unwrap().iter().map(|b| b.as_bool().unwrap()).collect(),
+            ),
+            "mean" => single_item(op, resp),
+            _ => (nums("quaternions"), vec![]),
+        }
+    }
+
+    #[test]
+    fn every_single_vector_gives_the_same_bits_through_its_batch_form() {
+        let cases = common::cases();
+        let limits = Limits::default();
+        let mut failures = Vec::new();
+        let mut groups: std::collections::BTreeMap<
+            String,
+            Vec<(String, Fields, Vec<f64>, Vec<bool>)>,
+        > = Default::default();
+        let mut compared = 0;
+        for case in cases.iter().filter(|c| SINGLE.contains(&c.op.as_str())) {
+            let Some((bop, opts, fields)) = batch_form(&case.op, &case.test.input) else {
+                continue;
+            };
+            let id = &case.test.id;
+            let single = ops::call_json(&case.op, &case.test.input, &limits);
+            let batch = ops::call_json(&bop, &request(&opts, &fields), &limits);
+            compared += 1;
+            match (single, batch) {
+                (Ok(s), Ok(b)) => {
+                    let want = single_item(&case.op, &s);
+                    let got = batch_items(&case.op, &b);
+                    if bits(&want.0) != bits(&got.0) || want.1 != got.1 {
+                        failures.push(format!("{id}: single {want:?}, batch {got:?}"));
+                    }
+                    if case.op != "mean" {
+                        groups.entry(format!("{bop} {opts}")).or_default().push((
+                            id.clone(),
+                            fields,
+                            want.0,
+                            want.1,
+                        ));
+                    }
+                }
+                (Err(s), Err(b)) if s.code == b.code => {}
+                (s, b) => failures.push(format!(
+                    "{id}: single {:?}, batch {:?}",
+                    s.map_err(|e| e.code),
+                    b.map_err(|e| e.code)
+                )),
+            }
+        }
+        let mut batched = 0;
+        for (key, members) in &groups {
+            let (bop, opts) = key.split_once(' ').unwrap();
+            let opts: Value = serde_json::from_str(opts).unwrap();
+            let op = bop.trim_end_matches("_batch");
+            let reps = PAR_MIN_ITEMS / members.len() + 1;
+            let mut fields: Fields = members[0].1.iter().map(|(k, _)| (*k, vec![])).collect();
+            for _ in 0..reps {
+                for m in members {
+                    for (slot, (_, v)) in fields.iter_mut().zip(&m.1) {
+                        slot.1.extend(v.iter().cloned());
+                    }
+                }
+            }
+            let resp = ops::call_json(bop, &request(&opts, &fields), &limits)
+                .unwrap_or_else(|e| panic!("{key}: the batch of many fails: {e}"));
+            let (out, flags) = batch_items(op, &resp);
+            let w = out.len() / (reps * members.len());
+            for r in 0..reps {
+                for (k, m) in members.iter().enumerate() {
+                    let i = r * members.len() + k;
+                    let flag = flags.get(i).map(|f| vec![*f]).unwrap_or_default();
+                    if bits(&out[i * w..(i + 1) * w]) != bits(&m.2) || flag != m.3 {
+                        failures.push(format!("{} (item {i} of a batch of many) differs", m.0));
+                    }
+                    batched += 1;
+                }
+            }
+        }
+        assert!(compared > 300, "only {compared} vectors compared");
+        assert!(failures.is_empty(), "{} differences:\n{}", failures.len(), failures.join("\n"));
+        println!(
+            "{compared} vectors bit-identical through their batch form, {batched} items in batches"
+        );
+    }
+
+    #[test]
+    fn batch_forms_enforce_the_item_limit_on_every_operand() {
+        let limits = Limits { max_items: 2 };
+        let q3: Vec<f64> = [1.0, 0.0, 0.0, 0.0].repeat(3);
+        let q1 = vec![1.0, 0.0, 0.0, 0.0];
+        for (op, body, field) in [
+            ("inverse_batch", json!({"quaternions": q3}), "quaternions"),
+            ("magnitude_batch", json!({"quaternions": q3}), "quaternions"),
+            ("relative_batch", json!({"a": q1, "b": q3}), "b"),
+            ("angular_distance_batch", json!({"a": q3, "b": q1}), "a"),
+            ("approx_equal_batch", json!({"a": q3, "b": q3}), "a"),
+            ("power_batch", json!({"quaternions": q1, "t": [0.1, 0.2, 0.3]}), "t"),
+            ("slerp_batch", json!({"q0": q1, "q1": q1, "t": [0.1, 0.2, 0.3]}), "t"),
+            ("mean_batch", json!({"quaternions": q3}), "quaternions"),
+        ] {
+            let e = ops::call_json(op, &body, &limits).unwrap_err();
+            assert_eq!(
+                (e.code.as_str(), e.field.as_deref()),
+                ("batch_too_large", Some(field)),
+                "{op}"
+            );
+        }
+        // An item error names its index, as convert's do.
+        let body = json!({"quaternions": [1.0, 0, 0, 0, 0.0, 0, 0, 0]});
+        let e = ops::call_json("magnitude_batch", &body, &Limits::default()).unwrap_err();
+        assert_eq!((e.code.as_str(), e.item), ("invalid_quaternion", Some(1)));
+    }
+}

@@ -552,6 +552,12 @@ def c_rotate_vector():
             fl = fl + ["ScipyOverflow"]
         out.append(case(slug, f"rotate [1, -2, 0.5] by {slug}", {"q": q, "v": [1.0, -2.0, 0.5]}, fl))
     out.append(case("zero-vector", "R 0 = 0", {"q": X90, "v": [0.0, 0, 0]}, []))
+    for slug, q, fl in (("x90", X90, []), ("oblique", aa(OBL, 1), []), ("i", Q(0, 1, 0, 0), ["HalfTurn"]),
+                        ("norm-4", scale(aa([-2, 0.5, 1], 2.1), 4.0), ["NonUnit"])):
+        for inv in (True, False):
+            out.append(case(f"inverse-{str(inv).lower()}-{slug}", f"R(q)^T v for {slug}" if inv
+                            else f"inverse: false is the default, for {slug}",
+                            {"q": q, "v": [1.0, -2.0, 0.5], "inverse": inv}, fl + ["Inverse"]))
     out.append(case("vector-1e150", "large vector", {"q": aa(OBL, 1), "v": [1e150, -3e150, 2e150]},
                     ["LargeNorm"]))
     out.append(case("vector-1e-150", "tiny vector", {"q": aa(OBL, 1), "v": [1e-150, 0, 2e-150]},

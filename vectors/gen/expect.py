@@ -179,6 +179,8 @@ def e_power(p, flags):
 # ------------------------------------------------------------------ rotations
 def e_rotate_vector(p, flags):
     q = mp_q(p["q"])
+    if p.get("inverse", False):
+        q = mpq.qconj(q)  # the inverse rotation
     v = mp_v(p["v"])
     r = mpq.rotate(q, v)
     M = mpq.rot_matrix(q)
@@ -574,3 +576,9 @@ def e_rotate_vectors(p, flags):
 def e_compose(p, flags):
     import batch
     return batch.e_compose(p, flags)
+
+
+# ------------------------------------------------------------------ the rest of scipy (cases_more.py)
+import cases_more  # noqa: E402
+
+globals().update({k: v for k, v in vars(cases_more).items() if k.startswith("e_")})

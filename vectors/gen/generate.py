@@ -92,6 +92,9 @@ FLAGS = {
     "GimbalLock": "Some items are Euler angles in gimbal lock: their indices are in gimbal_lock.",
     "BatchTooLarge": "More items than the service's limit (default 10,000,000).",
 }
+import cases_more  # noqa: E402
+
+FLAGS.update(cases_more.FLAGS)
 for k, v in scipy_check.REASONS.items():
     FLAGS[k] = "scipy differs: " + v + "."
 
@@ -272,7 +275,8 @@ def main():
         if op == "lecture":
             docs.append(("lecture.json", build_file(None, cases.c_lecture())))
             continue
-        clist = getattr(cases, "c_" + op)()
+        clist = getattr(cases, "c_" + op, None) or getattr(cases_more, "c_" + op)
+        clist = clist()
         docs.append((f"{op}.json", build_file(op, clist)))
     if not args.only:
         docs.append(("lecture.json", build_file(None, cases.c_lecture())))

@@ -45,6 +45,8 @@ def shape_ok(t, v):
     if t == "listint":
         return isinstance(v, list) and v and all(isinstance(c, int) and not isinstance(c, bool)
                                                  and c >= 0 for c in v)
+    if t == "listbool":
+        return isinstance(v, list) and all(isinstance(c, bool) for c in v)
     if t == "liststr":
         return isinstance(v, list) and v and all(isinstance(s, str) for s in v)
     return False

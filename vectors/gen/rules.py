@@ -9,6 +9,7 @@ import math
 
 RULES = ("abs", "rel", "rotation", "euler", "axis_angle", "align_single", "haar_statistics",
          "rotation_items", "euler_items")
+RULES = RULES + ("davenport",)
 GIMBAL_THRESHOLD = 1e-7
 
 
@@ -288,5 +289,26 @@ def _check(test, got):
                 e = exp["mean_outer"][r][c]
                 if not abs(m - e) <= tol:
                     raise Mismatch(f"mean of q q^T [{r}][{c}] = {m:.6g}, expected {e} ± {tol}")
+    elif rule == "davenport":
+        _keys(exp, got)
+        list(same_structure(exp["angles"], got["angles"], "$.angles"))
+        d = davenport_diff(inp, exp["angles"], got["angles"])
+        if not d <= tol:
+            raise Mismatch(f"$.angles: {got['angles']} is not the rotation of {exp['angles']} "
+                           f"(quaternion diff {d:.3g} > {tol:.3g})")
+        lim = math.pi * (180 / math.pi if inp.get("degrees", False) else 1.0)
+        for i, a in enumerate(got["angles"]):
+            if not abs(a) <= lim * (1 + tol):
+                raise Mismatch(f"$.angles[{i}] = {a!r} is outside [-pi, pi]")
+        if got["gimbal_lock"] is not exp["gimbal_lock"]:
+            raise Mismatch(f"$.gimbal_lock: got {got['gimbal_lock']!r}, expected "
+                           f"{exp['gimbal_lock']!r}")
+        cmp_rest(exp, got, tol, {"angles", "gimbal_lock"})
     else:
         raise Mismatch(f"unknown rule {rule!r}")
+
+
+def davenport_diff(inp, exp_angles, got_angles):
+    """The quaternion difference (up to sign) of two sets of Davenport angles of a vector."""
+    from cases_more import rotation_of
+    return up_to_sign(rotation_of(inp, exp_angles), rotation_of(inp, got_angles))

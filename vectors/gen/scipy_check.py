@@ -29,6 +29,7 @@ REASONS = {
 }
 
 CANONICAL_OPS = {"from_matrix", "from_euler", "mean", "align_vectors", "from_mrp"}
+CANONICAL_OPS |= {"from_davenport"}
 
 
 def xyzw(q):
@@ -52,6 +53,9 @@ def scipy_body(op, p, expected):
     if op in ("convert", "rotate_vectors", "compose"):
         import batch
         return batch.scipy_body(op, p, expected)
+    import cases_more
+    if op in cases_more.WIRE:
+        return cases_more.scipy_body(op, p, expected)
     if op == "normalize":
         return {"quaternion": qd(rot(p["q"]).as_quat())}
     if op == "inverse" and is_unit(p["q"]):
@@ -71,7 +75,7 @@ def scipy_body(op, p, expected):
     if op == "power" and is_unit(p["q"]):
         return {"quaternion": qd((rot(p["q"]) ** p["t"]).as_quat())}
     if op == "rotate_vector":
-        return {"vector": list(rot(p["q"]).apply(p["v"]))}
+        return {"vector": list(rot(p["q"]).apply(p["v"], inverse=p.get("inverse", False)))}
     if op == "angular_distance":
         m = (rot(p["a"]).inv() * rot(p["b"])).magnitude()
         return {"angle": math.degrees(m) if p.get("degrees") else float(m)}
@@ -169,6 +173,8 @@ def compare(op, body, expected, rule, tol, flags):
         test = {"rule": crule, "tol": tol, "expected": expected, "input": body, "flags": flags}
         why = rules.check(test, got)
         md = max_diff(expected, got, crule in ("rotation", "align_single") or rule == "euler")
+        if rule == "davenport":
+            md = rules.davenport_diff(body, expected["angles"], got["angles"])
         if rule == "euler":
             ge = rules.euler_to_quat(body["seq"], expected["angles"], body.get("degrees", False))
             gg = rules.euler_to_quat(body["seq"], got["angles"], body.get("degrees", False))

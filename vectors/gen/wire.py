@@ -32,7 +32,8 @@ OPS = {
     "exp": ("algebra", ALGEBRA1, {}, (), {"quaternion": "Q"}),
     "log": ("algebra", ALGEBRA1, {}, (), {"quaternion": "Q"}),
     "power": ("algebra", {"q": "Q", "t": "num"}, {}, (), {"quaternion": "Q"}),
-    "rotate_vector": ("rotation", {"q": "Q", "v": "V"}, {}, ("q",), {"vector": "V"}),
+    "rotate_vector": ("rotation", {"q": "Q", "v": "V"}, {"inverse": "bool"}, ("q",),
+                      {"vector": "V"}),
     "relative": ("rotation", ALGEBRA2, {}, ("a", "b"), {"quaternion": "Q"}),
     "angular_distance": ("rotation", ALGEBRA2, {"degrees": "bool"}, ("a", "b"), {"angle": "num"}),
     "slerp": ("rotation", {"q0": "Q", "q1": "Q", "t": "num"}, {"shortest": "bool"},
@@ -64,6 +65,10 @@ OPS = {
 import batch  # noqa: E402
 
 OPS.update(batch.WIRE)
+
+import cases_more  # noqa: E402
+
+OPS.update(cases_more.WIRE)
 
 SPECIAL = {"NaN": math.nan, "Infinity": math.inf, "-Infinity": -math.inf}
 U64_MAX = 2**64 - 1
@@ -152,7 +157,7 @@ def parse(op, body):
         if k in p and nonfinite(p[k]) and not (OPS[op][0] == "batch" and k in batch.PER_ITEM):
             if k in rotq:
                 raise Refused("invalid_quaternion", f"{k}: non-finite")
-            if k == "tolerance":
+            if k in ("tolerance", "atol"):
                 bad("tolerance must be a finite number > 0")
             raise Refused("non_finite_input", f"{k}: non-finite")
     if "tolerance" in p and not p["tolerance"] > 0:

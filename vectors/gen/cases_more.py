@@ -1,0 +1,813 @@
+"""The rest of scipy's Rotation (issue 18, second half): from_davenport, to_davenport,
+magnitude, approx_equal. Wire shapes (WIRE, merged into wire.OPS), expected values at 50
+digits (e_*), cases (c_*) and the scipy witness (scipy_body), in one file beside cases.py.
+
+Davenport angles: axes n1, n2, n3 (normalised; adjacent ones orthogonal within 1e-7, else
+invalid_axis), "extrinsic" R = R(n3, c) R(n2, b) R(n1, a) or "intrinsic" R = R(n1, a) R(n2, b)
+R(n3, c). The angles back are computed here by the decomposition of docs/api.md at 50 digits
+and checked by building the rotation again; every case's axes are exactly orthogonal in exact
+arithmetic (integer components), so that check is exact.
+"""
+
+import math
+import random
+
+from mpmath import mp, mpf
+
+import mpq
+from mpq import Refused, f64
+
+U = 2.0 ** -53
+DEG = 180 / mp.pi
+PI = math.pi
+
+WIRE = {
+    "from_davenport": ("conversion", {"axes": "M", "order": "seq", "angles": "V"},
+                       {"degrees": "bool"}, (), {"quaternion": "Q"}),
+    "to_davenport": ("conversion", {"q": "Q", "axes": "M", "order": "seq"}, {"degrees": "bool"},
+                     ("q",), {"angles": "V", "gimbal_lock": "bool"}),
+    "magnitude": ("rotation", {"q": "Q"}, {"degrees": "bool"}, ("q",), {"angle": "num"}),
+    "approx_equal": ("rotation", {"a": "Q", "b": "Q"}, {"atol": "num", "degrees": "bool"},
+                     ("a", "b"), {"equal": "bool", "angle": "num"}),
+}
+
+FLAGS = {
+    "Davenport": "Davenport axes that are not coordinate axes (oblique, or n3 at an angle "
+                 "other than 0 or pi/2 from n1).",
+    "DavenportFlip": "n3 . (n1 x n2) < 0: the middle angle is measured about -n2 and negated "
+                     "back (as scipy).",
+    "AxisScale": "Axes of norm 1e-200 or 1e200: normalised in the scaled frame.",
+    "NotOrthogonal": "Adjacent Davenport axes not orthogonal (|cos| > 1e-7): invalid_axis.",
+    "BadOrder": "An order other than extrinsic/e/intrinsic/i.",
+    "BadTolerance": "atol negative or non-finite.",
+    "Inverse": "rotate_vector with \"inverse\": true.",
+    "NearThreshold": "approx_equal with the angle near (but not within rounding of) atol.",
+}
+
+
+# ---------------------------------------------------------------- truth
+def _intrinsic(order):
+    if order in ("e", "extrinsic"):
+        return False
+    if order in ("i", "intrinsic"):
+        return True
+    raise Refused("malformed_request", f"order {order!r}")
+
+
+def _unit_axes(axes):
+    out = []
+    for a in axes:
+        m = max(abs(c) for c in a)
+        if m < 2.2250738585072014e-308:
+            raise Refused("invalid_axis", "zero axis")
+        v = [mpf(c) for c in a]
+        n = mp.sqrt(sum(c * c for c in v))
+        out.append([c / n for c in v])
+    for i in range(2):
+        if abs(_dot(out[i], out[i + 1])) > mpf(1e-7):
+            raise Refused("invalid_axis", "adjacent axes not orthogonal")
+    return out
+
+
+def _dot(a, b):
+    return sum(x * y for x, y in zip(a, b))
+
+
+def _cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _about(n, ang):
+    s = mp.sin(ang / 2)
+    return (mp.cos(ang / 2),) + tuple(s * c for c in n)
+
+
+def davenport_quat(axes, intrinsic, ang):
+    e = [_about(axes[k], ang[k]) for k in range(3)]
+    if intrinsic:
+        return mpq.qmul(mpq.qmul(e[0], e[1]), e[2])
+    return mpq.qmul(mpq.qmul(e[2], e[1]), e[0])
+
+
+def _wrap(a):
+    while a > mp.pi:
+        a -= 2 * mp.pi
+    while a < -mp.pi:
+        a += 2 * mp.pi
+    return a
+
+
+def to_davenport(u, axes, intrinsic):
+    """(angles, distance of the proper-Euler middle angle to 0 or pi, lambda)."""
+    n1, n2, n3 = (axes[2], axes[1], axes[0]) if intrinsic else tuple(axes)
+    e = _cross(n1, n2)
+    lam = mp.atan2(_dot(n3, e), _dot(n3, n1))
+    flip = lam < 0
+    if flip:
+        n2, e, lam = [-c for c in n2], [-c for c in e], -lam
+    t = mpq.qmul(_about(n2, lam), u)
+    v = t[1:]
+    a, b, c, d = t[0], _dot(v, n1), _dot(v, n2), _dot(v, e)
+    mid = 2 * mp.atan2(mp.hypot(c, d), mp.hypot(a, b))
+    hs, hd = mp.atan2(b, a), mp.atan2(d, c)
+    first, third = hs - hd, hs + hd
+    singular = mp.hypot(c, d) == 0 or mp.hypot(a, b) == 0
+    dist = min(abs(mid), abs(mid - mp.pi))
+    b2 = mid - lam
+    if flip:
+        b2 = -b2
+    ang = [first, b2, third] if not intrinsic else [third, b2, first]
+    if singular:
+        # only at an exact singularity: the third angle (sequence order) is 0, the first
+        # absorbs it, as for Euler angles
+        for cand in (ang[0] + ang[2], ang[0] - ang[2]):
+            trial = [cand, ang[1], mpf(0)]
+            if mpq.qclose_up_to_sign(davenport_quat(axes, intrinsic, trial), u) < mpq.EPS_CHECK:
+                ang = trial
+                break
+        else:
+            raise AssertionError("singular split")
+    ang = [_wrap(ang[0]), ang[1], _wrap(ang[2])]
+    assert mpq.qclose_up_to_sign(davenport_quat(axes, intrinsic, ang), u) < mpq.EPS_CHECK
+    return ang, dist, lam
+
+
+def _angle_in(p, x):
+    return mpf(x) / DEG if p.get("degrees", False) else mpf(x)
+
+
+def e_from_davenport(p, flags):
+    intrinsic = _intrinsic(p["order"])
+    axes = _unit_axes(p["axes"])
+    ang = [_angle_in(p, a) for a in p["angles"]]
+    q = mpq.canonical(davenport_quat(axes, intrinsic, ang))
+    # second formula: the product of the three rotation matrices
+    mats = [mpq.rot_matrix(_about(axes[k], ang[k])) for k in range(3)]
+    order = (0, 1, 2) if intrinsic else (2, 1, 0)
+    R = mpq.matmul(mpq.matmul(mats[order[0]], mats[order[1]]), mats[order[2]])
+    assert mpq.maxdiff(R, mpq.rot_matrix(q)) < mpq.EPS_CHECK
+    tol = 16 * U * max(1, max(abs(a) for a in ang))
+    from expect import canonical_rule, qbody
+    return qbody(q), canonical_rule(q, tol, flags), tol
+
+
+def e_to_davenport(p, flags):
+    u = mpq.qunit(tuple(mpf(c) for c in p["q"]))
+    intrinsic = _intrinsic(p["order"])
+    axes = _unit_axes(p["axes"])
+    ang, dist, _ = to_davenport(u, axes, intrinsic)
+    lock = bool(dist <= mpf(1e-7))
+    assert abs(dist - mpf(1e-7)) > mpf("1e-9"), "at the gimbal threshold: not a stable vector"
+    if dist <= mpf("1e-6"):
+        flags.append("NearGimbalLock")
+    if p.get("degrees", False):
+        ang = [a * DEG for a in ang]
+    body = {"angles": [f64(a) for a in ang], "gimbal_lock": lock}
+    lim = mp.pi * (DEG if p.get("degrees", False) else 1)
+    outer_near_pi = any(abs(abs(ang[k]) - lim) < mpf(1e-9) for k in (0, 2))
+    if dist > mpf("1e-3") and not outer_near_pi:
+        # the angles are unique and well conditioned: compare them
+        tol = 32 * U / min(1, float(mp.sin(dist)))
+        return body, "abs", tol * (float(DEG) if p.get("degrees", False) else 1)
+    return body, "davenport", 16 * U
+
+
+def e_magnitude(p, flags):
+    u = mpq.qunit(tuple(mpf(c) for c in p["q"]))
+    ang = 2 * mp.atan2(mp.sqrt(sum(c * c for c in u[1:])), abs(u[0]))
+    assert abs(ang - 2 * mp.acos(min(1, abs(u[0])))) < mpf(10) ** -20
+    tol = 8 * U
+    if p.get("degrees", False):
+        ang *= DEG
+        tol = 8 * U * 180
+    return {"angle": f64(ang)}, "abs", tol
+
+
+def e_approx_equal(p, flags):
+    a = mpq.qunit(tuple(mpf(c) for c in p["a"]))
+    b = mpq.qunit(tuple(mpf(c) for c in p["b"]))
+    r = mpq.qmul(mpq.qconj(a), b)
+    ang = 2 * mp.atan2(mp.sqrt(sum(c * c for c in r[1:])), abs(r[0]))
+    # second formula: b a^-1 has the same angle
+    r2 = mpq.qmul(b, mpq.qconj(a))
+    assert abs(ang - 2 * mp.atan2(mp.sqrt(sum(c * c for c in r2[1:])), abs(r2[0]))) < \
+        mpq.EPS_CHECK
+    deg = p.get("degrees", False)
+    atol = p.get("atol")
+    if atol is None:
+        atol = mpf(1e-8)
+    else:
+        if not (math.isfinite(atol) and atol >= 0):
+            raise Refused("malformed_request", "atol must be finite and >= 0")
+        atol = mpf(atol) / DEG if deg else mpf(atol)
+        atol = mpf(f64(atol))  # the service compares with atol rounded to f64
+    # the verdict must not depend on rounding: ~1e-15 of slack either way
+    assert ang == 0 and atol == 0 or abs(ang - atol) > mpf(1e-13) * max(1, atol), (ang, atol)
+    tol = 8 * U
+    out = ang * DEG if deg else ang
+    if deg:
+        tol = 8 * U * 180
+    return {"equal": bool(ang < atol), "angle": f64(out)}, "abs", tol
+
+
+# ---------------------------------------------------------------- cases
+def _case(slug, comment, input_, flags=(), error=None):
+    c = {"slug": slug, "comment": comment, "flags": list(flags), "input": input_}
+    if error:
+        c["error"] = error
+    return c
+
+
+X, Y, Z = [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]
+# (slug, axes, flags): every set exactly orthogonal where it must be, in exact arithmetic
+AXES = [
+    ("xyz", [X, Y, Z], []),
+    ("zyz", [Z, Y, Z], []),
+    ("zxy", [Z, X, Y], []),
+    ("oblique-diag", [[1.0, 1.0, 0.0], Z, [1.0, -1.0, 0.0]], ["Davenport"]),
+    ("oblique-122", [[1.0, 2.0, 2.0], [2.0, 1.0, -2.0], [2.0, -2.0, 1.0]], ["Davenport"]),
+    ("lambda-atan-4-3", [X, Y, [3.0, 0.0, 4.0]], ["Davenport"]),
+    ("lambda-negative", [X, Y, [3.0, 0.0, -4.0]], ["Davenport", "DavenportFlip"]),
+    ("lambda-pi", [X, Y, [-1.0, 0.0, 0.0]], ["Davenport"]),
+    ("n3-not-n1", [[1.0, 2.0, 2.0], [2.0, 1.0, -2.0], [0.0, 2.0, 1.0]], ["Davenport"]),
+    ("scaled", [[1e-200, 1e-200, 0.0], [0.0, 0.0, 1e200], [3.0, -3.0, 0.0]],
+     ["Davenport", "AxisScale"]),
+]
+ANGLES = [("a", [0.3, -0.7, 1.9]), ("b", [-2.8, 1.2, -0.4])]
+
+
+def c_from_davenport():
+    out = []
+    for aslug, axes, fl in AXES:
+        for order in ("extrinsic", "intrinsic"):
+            for gslug, ang in ANGLES:
+                out.append(_case(f"{aslug}-{order}-{gslug}",
+                                 f"{order} Davenport angles {ang} about {aslug} axes",
+                                 {"axes": axes, "order": order, "angles": ang}, fl))
+    out.append(_case("short-order-e", "order \"e\" (scipy's short spelling)",
+                     {"axes": AXES[3][1], "order": "e", "angles": [0.1, 0.2, 0.3]}, ["Davenport"]))
+    out.append(_case("short-order-i", "order \"i\" (scipy's short spelling)",
+                     {"axes": AXES[3][1], "order": "i", "angles": [0.1, 0.2, 0.3]}, ["Davenport"]))
+    out.append(_case("degrees", "angles in degrees",
+                     {"axes": AXES[4][1], "order": "intrinsic", "angles": [30.0, -45.0, 170.0],
+                      "degrees": True}, ["Davenport", "Degrees"]))
+    out.append(_case("zero-angles", "all angles 0: the identity",
+                     {"axes": AXES[4][1], "order": "extrinsic", "angles": [0.0, 0.0, 0.0]},
+                     ["Identity"]))
+    out.append(_case("large-angles", "angles beyond 2 pi are not wrapped first",
+                     {"axes": AXES[5][1], "order": "extrinsic", "angles": [10.0, -20.0, 7.5]},
+                     ["Davenport"]))
+    out += _invalid_davenport("from_davenport",
+                              {"axes": AXES[3][1], "order": "extrinsic", "angles": [0.1, 0.2, 0.3]})
+    return out
+
+
+def _rand_unit(r):
+    while True:
+        v = [r.gauss(0, 1) for _ in range(4)]
+        n = math.sqrt(sum(c * c for c in v))
+        if n > 1e-3:
+            return {k: c / n for k, c in zip("wxyz", v)}
+
+
+def _q(w, x, y, z):
+    return {"w": float(w), "x": float(x), "y": float(y), "z": float(z)}
+
+
+def _from_dav_f64(axes, order, ang):
+    """A quaternion near the rotation of these angles, rounded to f64 (an input, not a truth)."""
+    un = [[mpf(c) for c in a] for a in axes]
+    un = [[c / mp.sqrt(sum(x * x for x in a)) for c in a] for a in un]
+    q = davenport_quat(un, order == "intrinsic", [mpf(a) for a in ang])
+    return _q(*(f64(c) for c in q))
+
+
+def c_to_davenport():
+    out = []
+    r = random.Random("versor/to_davenport")
+    for aslug, axes, fl in AXES:
+        for order in ("extrinsic", "intrinsic"):
+            for k in range(2):
+                q = _rand_unit(r)
+                out.append(_case(f"{aslug}-{order}-random-{k}",
+                                 f"{order} Davenport angles about {aslug} axes of a random rotation",
+                                 {"q": q, "axes": axes, "order": order}, fl + ["Random"]))
+    # gimbal lock: the proper-Euler middle angle at 0 or pi, i.e. b = -lambda or pi - lambda
+    for aslug, axes, fl in (AXES[5], AXES[6], AXES[3]):
+        un = [[c / math.sqrt(sum(x * x for x in a)) for c in a] for a in axes]
+        e = [un[0][1] * un[1][2] - un[0][2] * un[1][1], un[0][2] * un[1][0] - un[0][0] * un[1][2],
+             un[0][0] * un[1][1] - un[0][1] * un[1][0]]
+        lam = math.atan2(sum(a * b for a, b in zip(un[2], e)), sum(a * b for a, b in zip(un[2], un[0])))
+        lam_abs = abs(lam)
+        for end, mid in (("low", -lam_abs), ("high", PI - lam_abs)):
+            b = -mid if lam < 0 else mid
+            for off, extra in (("exact", 0.0), ("1e-9", 1e-9), ("1e-5", 1e-5)):
+                q = _from_dav_f64(axes, "extrinsic", [0.4, b + extra, -0.9])
+                out.append(_case(f"gimbal-{aslug}-{end}-{off}",
+                                 f"middle angle {off} from the {end} end of its range",
+                                 {"q": q, "axes": axes, "order": "extrinsic"},
+                                 fl + ["ScipyGimbalZeroing"]))
+    out.append(_case("identity", "the identity about oblique axes",
+                     {"q": _q(1, 0, 0, 0), "axes": AXES[4][1], "order": "intrinsic"}, ["Identity"]))
+    out.append(_case("degrees", "angles in degrees",
+                     {"q": _q(0.5, 0.5, -0.5, 0.5), "axes": AXES[4][1], "order": "extrinsic",
+                      "degrees": True}, ["Davenport", "Degrees"]))
+    out.append(_case("non-unit", "a quaternion of norm 4 is normalised first",
+                     {"q": _q(2, 2, -2, 2), "axes": AXES[3][1], "order": "e"}, ["NonUnit"]))
+    out.append(_case("large-norm", "a quaternion of norm ~1e150",
+                     {"q": _q(1e150, 2e150, -1e150, 3e150), "axes": AXES[3][1], "order": "i"},
+                     ["LargeNorm", "ScipyOverflow"]))
+    base = {"q": _q(0.5, 0.5, -0.5, 0.5), "axes": AXES[3][1], "order": "extrinsic"}
+    out += _invalid_davenport("to_davenport", base)
+    return out
+
+
+def _invalid_davenport(op, base):
+    import cases
+    out = []
+    for slug, axes in (("x-and-diag", [X, [1.0, 1.0, 0.0], Z]),
+                       ("second-third", [X, Y, [0.0, 1.0, 1.0]]),
+                       ("just-over-1e-7", [X, [2e-7, 1.0, 0.0], Z]),
+                       ("parallel", [Z, Z, X])):
+        inp = dict(base, axes=axes)
+        out.append(_case(f"not-orthogonal-{slug}", f"adjacent axes not orthogonal ({slug})", inp,
+                         ["NotOrthogonal"], "invalid_axis"))
+    for slug, axes in (("zero-first", [[0.0, 0.0, 0.0], Y, Z]),
+                       ("zero-third", [X, Y, [0.0, -0.0, 0.0]]),
+                       ("subnormal", [X, [0.0, 5e-324, 0.0], Z])):
+        inp = dict(base, axes=axes)
+        out.append(_case(f"axis-{slug}", f"an axis with no direction ({slug})", inp,
+                         ["InvalidAxis"], "invalid_axis"))
+    for order in ("extrinsic ", "Intrinsic", "xyz", ""):
+        inp = dict(base, order=order)
+        out.append(_case(f"order-{order.strip().lower() or 'empty'}", f"order {order!r}", inp,
+                         ["BadOrder"], "malformed_request"))
+    out += cases.invalid_generic(op, base, ["q"] if op == "to_davenport" else [])
+    return out
+
+
+def c_magnitude():
+    import cases
+    out = []
+    for slug, q, fl in cases.unary_pool("magnitude", cases.SCALES + [cases.SCALE_200], 26):
+        if slug.startswith("norm-1e200"):
+            fl = fl + ["ScipyOverflow"]
+        out.append(_case(slug, f"the rotation angle of {slug}", {"q": q}, fl))
+    out.append(_case("degrees-quarter", "a quarter turn in degrees",
+                     {"q": cases.X90, "degrees": True}, ["Degrees"]))
+    out.append(_case("negative-w", "w < 0: the angle of -q, in [0, pi]",
+                     {"q": _q(-0.8, 0.6, 0, 0)}, ["Antipodal"]))
+    out += cases.invalid_generic("magnitude", {"q": cases.QA}, ["q"])
+    return out
+
+
+def c_approx_equal():
+    import cases
+    out = []
+    r = random.Random("versor/approx_equal")
+    for k in range(12):
+        a = _rand_unit(r)
+        out.append(_case(f"same-{k}", "a rotation and itself", {"a": a, "b": a}, ["NearlyEqual"]))
+        out.append(_case(f"negated-{k}", "q and -q: equal",
+                         {"a": a, "b": {c: -v for c, v in a.items()}}, ["Antipodal"]))
+        b = _rand_unit(r)
+        out.append(_case(f"random-{k}", "two random rotations", {"a": a, "b": b}, ["Random"]))
+    for slug, ang, atol, fl in (("1e-9-default", 1e-9, None, []), ("3e-8-default", 3e-8, None, []),
+                                ("half-atol", 5e-4, 1e-3, ["NearThreshold"]),
+                                ("twice-atol", 2e-3, 1e-3, ["NearThreshold"]),
+                                ("1-rad-atol-0.9", 1.0, 0.9, []),
+                                ("1-rad-atol-1.1", 1.0, 1.1, [])):
+        b = cases.aa(cases.OBL, 0.7 + ang)
+        inp = {"a": cases.aa(cases.OBL, 0.7), "b": b}
+        if atol is not None:
+            inp["atol"] = atol
+        out.append(_case(f"step-{slug}", f"rotations {ang} rad apart, atol {atol}", inp, fl))
+    out.append(_case("degrees", "atol and angle in degrees",
+                     {"a": cases.aa(cases.OBL, 0.7), "b": cases.aa(cases.OBL, 0.71), "atol": 1.0,
+                      "degrees": True}, ["Degrees"]))
+    out.append(_case("atol-zero", "atol 0: nothing is equal, not even a rotation and itself",
+                     {"a": cases.X90, "b": cases.X90, "atol": 0.0}, []))
+    out.append(_case("non-unit", "norms 4 and 1e150 are normalised first",
+                     {"a": cases.scale(cases.X90, 4.0), "b": cases.scale(cases.X90, 1e150)},
+                     ["NonUnit", "LargeNorm", "ScipyOverflow"]))
+    base = {"a": cases.QA, "b": cases.QB}
+    for slug, atol in (("negative", -1e-9), ("nan", "NaN"), ("infinity", "Infinity"),
+                       ("minus-infinity", "-Infinity")):
+        out.append(_case(f"atol-{slug}", f"atol {atol}", dict(base, atol=atol), ["BadTolerance"],
+                         "malformed_request"))
+    out += cases.invalid_generic("approx_equal", base, ["a", "b"])
+    return out
+
+
+# ---------------------------------------------------------------- scipy
+def _xyzw(q):
+    return [q[1], q[2], q[3], q[0]]
+
+
+def _qd(x):
+    return {"w": float(x[3]), "x": float(x[0]), "y": float(x[1]), "z": float(x[2])}
+
+
+def scipy_body(op, p, expected):
+    from scipy.spatial.transform import Rotation as R
+    deg = p.get("degrees", False)
+    if op == "from_davenport":
+        r = R.from_davenport(p["axes"], p["order"], p["angles"], degrees=deg)
+        return {"quaternion": _qd(r.as_quat())}
+    if op == "to_davenport":
+        ang = R.from_quat(_xyzw(p["q"])).as_davenport(p["axes"], p["order"], degrees=deg)
+        return {"angles": [float(a) for a in ang], "gimbal_lock": expected["gimbal_lock"]}
+    if op == "magnitude":
+        m = float(R.from_quat(_xyzw(p["q"])).magnitude())
+        return {"angle": math.degrees(m) if deg else m}
+    if op == "approx_equal":
+        a, b = R.from_quat(_xyzw(p["a"])), R.from_quat(_xyzw(p["b"]))
+        kw = {"atol": p["atol"], "degrees": deg} if "atol" in p else {}
+        m = float((a.inv() * b).magnitude())
+        return {"equal": bool(a.approx_equal(b, **kw)), "angle": math.degrees(m) if deg else m}
+    return None
+
+
+def rotation_of(inp, angles):
+    """The quaternion (floats) of Davenport angles of a vector: the `davenport` rule's check."""
+    deg = inp.get("degrees", False)
+    axes = [[mpf(c) for c in a] for a in inp["axes"]]
+    axes = [[c / mp.sqrt(sum(x * x for x in a)) for c in a] for a in axes]
+    ang = [mpf(a) / DEG if deg else mpf(a) for a in angles]
+    q = davenport_quat(axes, _intrinsic(inp["order"]), ang)
+    return [float(c) for c in q]
+
+
+# ---------------------------------------------------------------- batch forms
+# Each item is the single operation's expected value (expect.e_*), from the exact f64 item.
+LQ = "listnum"
+BATCH_WIRE = {
+    "inverse_batch": ({"quaternions": LQ}, {"layout": "layout"}, {"quaternions": LQ}),
+    "relative_batch": ({"a": LQ, "b": LQ}, {"layout": "layout"}, {"quaternions": LQ}),
+    "angular_distance_batch": ({"a": LQ, "b": LQ}, {"layout": "layout", "degrees": "bool"},
+                               {"angles": LQ}),
+    "magnitude_batch": ({"quaternions": LQ}, {"layout": "layout", "degrees": "bool"},
+                        {"angles": LQ}),
+    "power_batch": ({"quaternions": LQ, "t": LQ}, {"layout": "layout"}, {"quaternions": LQ}),
+    "slerp_batch": ({"q0": LQ, "q1": LQ, "t": LQ}, {"layout": "layout", "shortest": "bool"},
+                    {"quaternions": LQ}),
+    "approx_equal_batch": ({"a": LQ, "b": LQ}, {"layout": "layout", "atol": "num",
+                                                "degrees": "bool"},
+                           {"equal": "listbool", "angles": LQ}),
+    "mean_batch": ({"quaternions": LQ}, {"weights": LQ, "layout": "layout"},
+                   {"quaternion": "Q", "warnings?": "liststr"}),
+}
+for _op, (_req, _opt, _resp) in BATCH_WIRE.items():
+    WIRE[_op] = ("batch", _req, _opt, (), _resp)
+
+
+def _per_item_fields():
+    import batch
+    batch.PER_ITEM.update({"q0", "q1", "t"})
+
+
+_per_item_fields()
+
+
+def _items(p, field, w=4):
+    import batch
+    return batch.items(p[field], w, field)
+
+
+def _count(*ns):
+    """The broadcast item count: all equal, or 1."""
+    big = {n for n in ns if n != 1}
+    if len(big) > 1:
+        raise Refused("shape_mismatch", f"counts {ns}")
+    return big.pop() if big else 1
+
+
+def _pick(xs, i):
+    return xs[0] if len(xs) == 1 else xs[i]
+
+
+def _q_alg(c, layout):
+    q = (c[0], c[1], c[2], c[3]) if layout == "wxyz" else (c[3], c[0], c[1], c[2])
+    if not all(math.isfinite(x) for x in q):
+        raise Refused("non_finite_input", "non-finite")
+    return q
+
+
+def _q_rot(c, layout):
+    q = _q_alg(c, layout) if all(math.isfinite(x) for x in c) else None
+    if q is None or max(abs(x) for x in q) < 2.2250738585072014e-308:
+        raise Refused("invalid_quaternion", "not a rotation")
+    return q
+
+
+def _qout(d, layout):
+    q = [d["w"], d["x"], d["y"], d["z"]]
+    return q if layout == "wxyz" else q[1:] + q[:1]
+
+
+def _gather(op, outs, layout, field):
+    """The batch body from the single bodies, rule and tol: `abs`, with each `rel` tolerance
+    scaled by its item's size, so the bound is the single operation's, item by item."""
+    vals, tol = [], 0.0
+    for body, rule, t in outs:
+        assert rule in ("abs", "rel"), f"{op}: single rule {rule}: not a batch vector"
+        nums = _qout(body["quaternion"], layout) if field == "quaternions" else [body["angle"]]
+        scale = max([abs(x) for x in nums] + [1.0]) if rule == "rel" else 1.0
+        vals += nums
+        tol = max(tol, float(t) * scale)
+    return {field: vals}, "abs", tol
+
+
+def e_inverse_batch(p, flags):
+    import expect
+    lay = p.get("layout", "wxyz")
+    outs = [expect.e_inverse({"q": _q_alg(c, lay)}, flags) for c in _items(p, "quaternions")]
+    return _gather("inverse_batch", outs, lay, "quaternions")
+
+
+def _pairs(p):
+    lay = p.get("layout", "wxyz")
+    a, b = _items(p, "a"), _items(p, "b")
+    n = _count(len(a), len(b))
+    return lay, [(_q_rot(_pick(a, i), lay), _q_rot(_pick(b, i), lay)) for i in range(n)]
+
+
+def e_relative_batch(p, flags):
+    import expect
+    lay, prs = _pairs(p)
+    outs = [expect.e_relative({"a": a, "b": b}, flags) for a, b in prs]
+    return _gather("relative_batch", outs, lay, "quaternions")
+
+
+def e_angular_distance_batch(p, flags):
+    import expect
+    lay, prs = _pairs(p)
+    deg = p.get("degrees", False)
+    outs = [expect.e_angular_distance({"a": a, "b": b, "degrees": deg}, flags) for a, b in prs]
+    return _gather("angular_distance_batch", outs, lay, "angles")
+
+
+def e_magnitude_batch(p, flags):
+    lay = p.get("layout", "wxyz")
+    deg = p.get("degrees", False)
+    outs = [e_magnitude({"q": _q_rot(c, lay), "degrees": deg}, flags)
+            for c in _items(p, "quaternions")]
+    return _gather("magnitude_batch", outs, lay, "angles")
+
+
+def _t(x):
+    if not math.isfinite(x):
+        raise Refused("non_finite_input", "t")
+    return x
+
+
+def e_power_batch(p, flags):
+    import expect
+    lay = p.get("layout", "wxyz")
+    qs = _items(p, "quaternions")
+    n = _count(len(qs), len(p["t"]))
+    outs = []
+    for i in range(n):
+        q = _q_alg(_pick(qs, i), lay)
+        outs.append(expect.e_power({"q": q, "t": _t(_pick(p["t"], i))}, flags))
+    return _gather("power_batch", outs, lay, "quaternions")
+
+
+def e_slerp_batch(p, flags):
+    import expect
+    lay = p.get("layout", "wxyz")
+    q0, q1 = _items(p, "q0"), _items(p, "q1")
+    n = _count(len(q0), len(q1), len(p["t"]))
+    outs = []
+    for i in range(n):
+        a, b = _q_rot(_pick(q0, i), lay), _q_rot(_pick(q1, i), lay)
+        sp = {"q0": a, "q1": b, "t": _t(_pick(p["t"], i)), "shortest": p.get("shortest", True)}
+        outs.append(expect.e_slerp(sp, flags))
+    return _gather("slerp_batch", outs, lay, "quaternions")
+
+
+def e_approx_equal_batch(p, flags):
+    lay, prs = _pairs(p)
+    opt = {k: p[k] for k in ("atol", "degrees") if k in p}
+    if "atol" in p and not (math.isfinite(p["atol"]) and p["atol"] >= 0):
+        raise Refused("malformed_request", "atol")
+    outs = [e_approx_equal(dict(opt, a=a, b=b), flags) for a, b in prs]
+    body, rule, tol = _gather("approx_equal_batch", [({"angle": o[0]["angle"]}, o[1], o[2])
+                                                     for o in outs], lay, "angles")
+    return {"equal": [o[0]["equal"] for o in outs], "angles": body["angles"]}, rule, tol
+
+
+def e_mean_batch(p, flags):
+    import expect
+    lay = p.get("layout", "wxyz")
+    qs = _items(p, "quaternions")
+    single = {"quaternions": [_q_rot(c, lay) for c in qs]}
+    if "weights" in p:
+        single["weights"] = p["weights"]
+    return expect.e_mean(single, flags)
+
+
+def _flat(qs, layout="wxyz"):
+    out = []
+    for q in qs:
+        w, x, y, z = q["w"], q["x"], q["y"], q["z"]
+        out += [w, x, y, z] if layout == "wxyz" else [x, y, z, w]
+    return out
+
+
+def _batch_invalid(op, base, fields, rot):
+    """Per-item errors, shapes and the generic malformed cases of a batch op."""
+    import cases
+    out = []
+    for f in fields:
+        inp = dict(base)
+        inp[f] = base[f][:-1]
+        out.append(_case(f"shape-{f}", f"{f} is not a whole number of items", inp,
+                         ["ShapeMismatch"], "shape_mismatch"))
+    f = fields[0]
+    for slug, bad in (("nan", "NaN"), ("infinity", "Infinity"), ("minus-infinity", "-Infinity")):
+        inp = dict(base)
+        inp[f] = list(base[f])
+        inp[f][5] = bad
+        out.append(_case(f"nonfinite-{f}-{slug}", f"{f}[5] (item 1) is {bad}", inp, ["NonFinite"],
+                         "invalid_quaternion" if rot else "non_finite_input"))
+    if rot:
+        for slug, z in (("zero", [0.0, 0.0, 0.0, 0.0]), ("subnormal", [5e-324, 0.0, 0.0, 0.0]),
+                        ("minus-zero", [-0.0, 0.0, -0.0, 0.0])):
+            inp = dict(base)
+            inp[f] = list(base[f][:4]) + z + list(base[f][8:])
+            out.append(_case(f"{f}-{slug}", f"item 1 of {f} is a {slug} quaternion", inp,
+                             ["ZeroQuaternion"], "invalid_quaternion"))
+    if len(fields) > 1:
+        inp = dict(base)
+        g = fields[1]
+        inp[g] = list(base[g]) + list(base[g][:4]) * 2
+        out.append(_case("counts-differ", f"{f} and {g} have different counts, neither 1", inp,
+                         ["ShapeMismatch"], "shape_mismatch"))
+    out.append(_case("layout-unknown", "layout \"zyxw\"", dict(base, layout="zyxw"),
+                     ["Malformed"], "malformed_request"))
+    out += cases.malformed(op, base)
+    return out
+
+
+def _batch_qs(name, n):
+    r = random.Random("versor/" + name)
+    return [_rand_unit(r) for _ in range(n)]
+
+
+def c_inverse_batch():
+    qs = _batch_qs("inverse_batch", 5) + [_q(4, 0, 0, 0), _q(0, 2, -1, 0.5)]
+    out = [_case("seven", "seven quaternions, two of them not unit", {"quaternions": _flat(qs)},
+                 ["Random", "NonUnit"]),
+           _case("xyzw", "layout xyzw in and out", {"quaternions": _flat(qs, "xyzw"),
+                                                   "layout": "xyzw"}, ["Layout"]),
+           _case("one", "one item", {"quaternions": _flat(qs[:1])}, []),
+           _case("empty", "no items: an empty answer", {"quaternions": []}, [])]
+    out += _batch_invalid("inverse_batch", {"quaternions": _flat(qs[:3])}, ["quaternions"], False)
+    inp = {"quaternions": _flat(qs[:1]) + [0.0, 0.0, 0.0, 0.0]}
+    out.append(_case("zero-item", "item 1 is zero: no inverse", inp, ["ZeroQuaternion"],
+                     "invalid_quaternion"))
+    return out
+
+
+def c_relative_batch():
+    a, b = _batch_qs("relative_batch/a", 6), _batch_qs("relative_batch/b", 6)
+    out = [_case("six", "six pairs", {"a": _flat(a), "b": _flat(b)}, ["Random"]),
+           _case("broadcast-a", "one a for six b", {"a": _flat(a[:1]), "b": _flat(b)},
+                 ["Broadcast"]),
+           _case("broadcast-b", "six a for one b", {"a": _flat(a), "b": _flat(b[:1])},
+                 ["Broadcast"]),
+           _case("xyzw", "layout xyzw", {"a": _flat(a, "xyzw"), "b": _flat(b, "xyzw"),
+                                         "layout": "xyzw"}, ["Layout"]),
+           _case("empty", "no items", {"a": [], "b": []}, [])]
+    out += _batch_invalid("relative_batch", {"a": _flat(a[:3]), "b": _flat(b[:3])}, ["a", "b"],
+                          True)
+    return out
+
+
+def c_angular_distance_batch():
+    a, b = _batch_qs("angular_distance_batch/a", 6), _batch_qs("angular_distance_batch/b", 6)
+    a.append(a[0])
+    b.append({k: -v for k, v in a[0].items()})
+    out = [_case("seven", "seven pairs, the last q and -q", {"a": _flat(a), "b": _flat(b)},
+                 ["Random", "Antipodal"]),
+           _case("degrees", "in degrees", {"a": _flat(a), "b": _flat(b), "degrees": True},
+                 ["Degrees"]),
+           _case("broadcast", "one a for all b", {"a": _flat(a[:1]), "b": _flat(b)},
+                 ["Broadcast"]),
+           _case("xyzw", "layout xyzw", {"a": _flat(a, "xyzw"), "b": _flat(b, "xyzw"),
+                                         "layout": "xyzw"}, ["Layout"])]
+    out += _batch_invalid("angular_distance_batch", {"a": _flat(a[:3]), "b": _flat(b[:3])},
+                          ["a", "b"], True)
+    return out
+
+
+def c_magnitude_batch():
+    qs = _batch_qs("magnitude_batch", 6) + [_q(-0.8, 0.6, 0, 0), _q(1e150, 1e150, 0, 0)]
+    out = [_case("eight", "eight rotations, one with w < 0 and one of norm 1e150",
+                 {"quaternions": _flat(qs)}, ["Random", "LargeNorm"]),
+           _case("degrees", "in degrees", {"quaternions": _flat(qs), "degrees": True},
+                 ["Degrees"]),
+           _case("xyzw", "layout xyzw", {"quaternions": _flat(qs, "xyzw"), "layout": "xyzw"},
+                 ["Layout"]),
+           _case("empty", "no items", {"quaternions": []}, [])]
+    out += _batch_invalid("magnitude_batch", {"quaternions": _flat(qs[:3])}, ["quaternions"], True)
+    return out
+
+
+def c_power_batch():
+    qs = _batch_qs("power_batch", 6)
+    ts = [0.5, -1.0, 2.0, 0.0, 3.25, -0.1]
+    out = [_case("six", "six quaternions, six exponents", {"quaternions": _flat(qs), "t": ts},
+                 ["Random"]),
+           _case("one-t", "one exponent for all", {"quaternions": _flat(qs), "t": [0.5]},
+                 ["Broadcast"]),
+           _case("one-q", "one quaternion, six exponents", {"quaternions": _flat(qs[:1]),
+                                                            "t": ts}, ["Broadcast"]),
+           _case("non-unit", "a quaternion of norm 4", {"quaternions": [4.0, 0.0, 0.0, 0.0,
+                                                                      0.0, 2.0, 0.0, 0.0],
+                                                        "t": [0.5, 0.5]}, ["NonUnit"]),
+           _case("xyzw", "layout xyzw", {"quaternions": _flat(qs, "xyzw"), "t": ts,
+                                         "layout": "xyzw"}, ["Layout"])]
+    base = {"quaternions": _flat(qs[:3]), "t": ts[:3]}
+    out += _batch_invalid("power_batch", base, ["quaternions", "t"], False)
+    for slug, bad in (("nan", "NaN"), ("infinity", "Infinity"), ("minus-infinity", "-Infinity")):
+        out.append(_case(f"nonfinite-t-{slug}", f"t[1] is {bad}",
+                         dict(base, t=[0.5, bad, 1.0]), ["NonFinite"], "non_finite_input"))
+    out.append(_case("zero-item", "item 2 is zero", dict(base, quaternions=_flat(qs[:2]) +
+                                                        [0.0] * 4), ["ZeroQuaternion"],
+                     "invalid_quaternion"))
+    return [c for c in out if c["slug"] != "shape-t"]
+
+
+def c_slerp_batch():
+    a, b = _batch_qs("slerp_batch/a", 5), _batch_qs("slerp_batch/b", 5)
+    ts = [0.0, 0.25, 0.5, 1.0, 1.5]
+    out = [_case("five", "five pairs, a t each", {"q0": _flat(a), "q1": _flat(b), "t": ts},
+                 ["Random", "Extrapolation"]),
+           _case("one-arc", "one arc sampled at five t", {"q0": _flat(a[:1]), "q1": _flat(b[:1]),
+                                                        "t": ts}, ["Broadcast"]),
+           _case("one-t", "five pairs at one t", {"q0": _flat(a), "q1": _flat(b), "t": [0.3]},
+                 ["Broadcast"]),
+           _case("long-arc", "shortest: false", {"q0": _flat(a), "q1": _flat(b), "t": ts,
+                                                 "shortest": False}, []),
+           _case("xyzw", "layout xyzw", {"q0": _flat(a, "xyzw"), "q1": _flat(b, "xyzw"), "t": ts,
+                                         "layout": "xyzw"}, ["Layout"]),
+           _case("same-ends", "q0 = q1 (no division by sin 0)",
+                 {"q0": _flat(a[:1]), "q1": _flat(a[:1]), "t": [0.5, 2.0]}, ["NearlyEqual"])]
+    base = {"q0": _flat(a[:3]), "q1": _flat(b[:3]), "t": ts[:3]}
+    out += _batch_invalid("slerp_batch", base, ["q0", "q1"], True)
+    for slug, bad in (("nan", "NaN"), ("infinity", "Infinity"), ("minus-infinity", "-Infinity")):
+        out.append(_case(f"nonfinite-t-{slug}", f"t[2] is {bad}",
+                         dict(base, t=[0.5, 1.0, bad]), ["NonFinite"], "non_finite_input"))
+    out.append(_case("t-count", "two t for three pairs", dict(base, t=[0.5, 1.0]),
+                     ["ShapeMismatch"], "shape_mismatch"))
+    return out
+
+
+def c_approx_equal_batch():
+    a = _batch_qs("approx_equal_batch", 4)
+    b = [a[0], {k: -v for k, v in a[1].items()}] + _batch_qs("approx_equal_batch/b", 2)
+    out = [_case("four", "equal, negated, and two random pairs", {"a": _flat(a), "b": _flat(b)},
+                 ["Random", "Antipodal"]),
+           _case("atol", "atol 2 rad", {"a": _flat(a), "b": _flat(b), "atol": 2.0}, []),
+           _case("degrees", "atol 90 degrees", {"a": _flat(a), "b": _flat(b), "atol": 90.0,
+                                                 "degrees": True}, ["Degrees"]),
+           _case("broadcast", "one a for all b", {"a": _flat(a[:1]), "b": _flat(b)},
+                 ["Broadcast"])]
+    base = {"a": _flat(a[:3]), "b": _flat(b[:3])}
+    out += _batch_invalid("approx_equal_batch", base, ["a", "b"], True)
+    for slug, atol in (("negative", -1.0), ("nan", "NaN"), ("infinity", "Infinity")):
+        out.append(_case(f"atol-{slug}", f"atol {atol}", dict(base, atol=atol), ["BadTolerance"],
+                         "malformed_request"))
+    return out
+
+
+def c_mean_batch():
+    import cases
+    r = random.Random("versor/mean_batch")
+    center = cases.aa(cases.OBL, 0.7)
+    qs = [center]
+    for _ in range(9):
+        qs.append(cases.aa([r.uniform(-1, 1) for _ in range(3)], r.uniform(0, 0.3)))
+    signs = [q if k % 2 else {c: -v for c, v in q.items()} for k, q in enumerate(qs)]
+    out = [_case("ten", "ten members near each other", {"quaternions": _flat(qs)}, ["Random"]),
+           _case("signs", "the same with every other member negated",
+                 {"quaternions": _flat(signs)}, ["SignFlip"]),
+           _case("weighted", "uneven weights, one zero",
+                 {"quaternions": _flat(qs), "weights": [1.0, 2, 0, 3, 1, 1, 5, 1, 0.5, 1]},
+                 ["Weighted", "ZeroWeight"]),
+           _case("xyzw", "layout xyzw", {"quaternions": _flat(qs, "xyzw"), "layout": "xyzw"},
+                 ["Layout"]),
+           _case("one", "one member: itself, canonical", {"quaternions": _flat(qs[:1])}, [])]
+    base = {"quaternions": _flat(qs[:3])}
+    out += _batch_invalid("mean_batch", base, ["quaternions"], True)
+    out.append(_case("empty", "no members", {"quaternions": []}, ["ShapeMismatch"],
+                     "shape_mismatch"))
+    for slug, w, code in (("negative", [1.0, -1.0, 1.0], "invalid_weights"),
+                          ("all-zero", [0.0, 0.0, 0.0], "invalid_weights"),
+                          ("short", [1.0, 1.0], "shape_mismatch"),
+                          ("nan", [1.0, "NaN", 1.0], "non_finite_input")):
+        out.append(_case(f"weights-{slug}", f"weights {w}", dict(base, weights=w),
+                         ["BadWeights"], code))
+    return out
