@@ -377,6 +377,596 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/angular_distance_batch:
+    post:
+      tags:
+      - batch
+      summary: Many angles between rotations at once
+      operationId: angular_distance_batch
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/AngularDistanceBatchRequest'
+            examples:
+              1. angular_distance_batch/seven:
+                summary: seven pairs, the last q and -q
+                value:
+                  a:
+                  - -0.4352632917874068
+                  - 0.5369880143622849
+                  - -0.7208388141408643
+                  - 0.050804953317897056
+                  - -0.3811890931535974
+                  - 0.5016171943113343
+                  - 0.5713890945868157
+                  - 0.5259178340950436
+                  - 0.47011463640904855
+                  - 0.34162086883430404
+                  - -0.7417511398313308
+                  - -0.33480241511943276
+                  - 0.01346526177737562
+                  - 0.7782008941918641
+                  - -0.6268810114588755
+                  - -0.035245602229881955
+                  - -0.16475304044525246
+                  - -0.49602435410113266
+                  - 0.8492078822160689
+                  - -0.07524791415513331
+                  - -0.440179378904409
+                  - 0.34019064478953515
+                  - 0.20428511087281237
+                  - -0.8054688281123557
+                  - -0.4352632917874068
+                  - 0.5369880143622849
+                  - -0.7208388141408643
+                  - 0.050804953317897056
+                  b:
+                  - -0.946307575421344
+                  - -0.17682864558183822
+                  - -0.22366609352834899
+                  - -0.15233870620311094
+                  - -0.19323407596700728
+                  - 0.6061790116257812
+                  - -0.5524084678256839
+                  - 0.538565207216404
+                  - 0.5170836080375439
+                  - 0.5817578210904929
+                  - -0.6187580331433379
+                  - 0.10639960676386909
+                  - 0.2574961865621238
+                  - 0.350939756245983
+                  - -0.376914418335472
+                  - -0.8176016894813799
+                  - 0.344352575252922
+                  - -0.35496319252382474
+                  - -0.03916403153440738
+                  - -0.8682675938349576
+                  - -0.31753005921740396
+                  - -0.7602223686673962
+                  - -0.5606963718367619
+                  - -0.08280211519168436
+                  - 0.4352632917874068
+                  - -0.5369880143622849
+                  - 0.7208388141408643
+                  - -0.050804953317897056
+              2. angular_distance_batch/degrees:
+                summary: in degrees
+                value:
+                  a:
+                  - -0.4352632917874068
+                  - 0.5369880143622849
+                  - -0.7208388141408643
+                  - 0.050804953317897056
+                  - -0.3811890931535974
+                  - 0.5016171943113343
+                  - 0.5713890945868157
+                  - 0.5259178340950436
+                  - 0.47011463640904855
+                  - 0.34162086883430404
+                  - -0.7417511398313308
+                  - -0.33480241511943276
+                  - 0.01346526177737562
+                  - 0.7782008941918641
+                  - -0.6268810114588755
+                  - -0.035245602229881955
+                  - -0.16475304044525246
+                  - -0.49602435410113266
+                  - 0.8492078822160689
+                  - -0.07524791415513331
+                  - -0.440179378904409
+                  - 0.34019064478953515
+                  - 0.20428511087281237
+                  - -0.8054688281123557
+                  - -0.4352632917874068
+                  - 0.5369880143622849
+                  - -0.7208388141408643
+                  - 0.050804953317897056
+                  b:
+                  - -0.946307575421344
+                  - -0.17682864558183822
+                  - -0.22366609352834899
+                  - -0.15233870620311094
+                  - -0.19323407596700728
+                  - 0.6061790116257812
+                  - -0.5524084678256839
+                  - 0.538565207216404
+                  - 0.5170836080375439
+                  - 0.5817578210904929
+                  - -0.6187580331433379
+                  - 0.10639960676386909
+                  - 0.2574961865621238
+                  - 0.350939756245983
+                  - -0.376914418335472
+                  - -0.8176016894813799
+                  - 0.344352575252922
+                  - -0.35496319252382474
+                  - -0.03916403153440738
+                  - -0.8682675938349576
+                  - -0.31753005921740396
+                  - -0.7602223686673962
+                  - -0.5606963718367619
+                  - -0.08280211519168436
+                  - 0.4352632917874068
+                  - -0.5369880143622849
+                  - 0.7208388141408643
+                  - -0.050804953317897056
+                  degrees: true
+              3. angular_distance_batch/shape-a:
+                summary: a is not a whole number of items → shape_mismatch
+                value:
+                  a:
+                  - -0.4352632917874068
+                  - 0.5369880143622849
+                  - -0.7208388141408643
+                  - 0.050804953317897056
+                  - -0.3811890931535974
+                  - 0.5016171943113343
+                  - 0.5713890945868157
+                  - 0.5259178340950436
+                  - 0.47011463640904855
+                  - 0.34162086883430404
+                  - -0.7417511398313308
+                  b:
+                  - -0.946307575421344
+                  - -0.17682864558183822
+                  - -0.22366609352834899
+                  - -0.15233870620311094
+                  - -0.19323407596700728
+                  - 0.6061790116257812
+                  - -0.5524084678256839
+                  - 0.538565207216404
+                  - 0.5170836080375439
+                  - 0.5817578210904929
+                  - -0.6187580331433379
+                  - 0.10639960676386909
+              4. angular_distance_batch/shape-b:
+                summary: b is not a whole number of items → shape_mismatch
+                value:
+                  a:
+                  - -0.4352632917874068
+                  - 0.5369880143622849
+                  - -0.7208388141408643
+                  - 0.050804953317897056
+                  - -0.3811890931535974
+                  - 0.5016171943113343
+                  - 0.5713890945868157
+                  - 0.5259178340950436
+                  - 0.47011463640904855
+                  - 0.34162086883430404
+                  - -0.7417511398313308
+                  - -0.33480241511943276
+                  b:
+                  - -0.946307575421344
+                  - -0.17682864558183822
+                  - -0.22366609352834899
+                  - -0.15233870620311094
+                  - -0.19323407596700728
+                  - 0.6061790116257812
+                  - -0.5524084678256839
+                  - 0.538565207216404
+                  - 0.5170836080375439
+                  - 0.5817578210904929
+                  - -0.6187580331433379
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/AnglesBatchResponse'
+              examples:
+                1. angular_distance_batch/seven:
+                  summary: seven pairs, the last q and -q
+                  value:
+                    angles:
+                    - 2.162046333285289
+                    - 2.4364131217808045
+                    - 1.0506108601837
+                    - 1.9967565212138139
+                    - 2.837595079166952
+                    - 2.806633443780158
+                    - 3.0114969404650172e-52
+                2. angular_distance_batch/degrees:
+                  summary: in degrees
+                  value:
+                    angles:
+                    - 123.876130008982
+                    - 139.59618902833358
+                    - 60.19556819913503
+                    - 114.40572138077596
+                    - 162.58222200335706
+                    - 160.80825096887085
+                    - 1.7254606470520564e-50
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Too large (`batch_too_large`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                angular_distance_batch/shape-a:
+                  summary: a is not a whole number of items → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
+                angular_distance_batch/shape-b:
+                  summary: b is not a whole number of items → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
+  /v1/approx_equal:
+    post:
+      tags:
+      - rotation
+      summary: Whether two rotations are equal within an angle
+      operationId: approx_equal
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/ApproxEqualRequest'
+            examples:
+              1. approx_equal/same-0:
+                summary: a rotation and itself
+                value:
+                  a:
+                    w: -0.2396170848013278
+                    x: -0.6272182025358477
+                    y: 0.38602981640142087
+                    z: -0.6325835596410161
+                  b:
+                    w: -0.2396170848013278
+                    x: -0.6272182025358477
+                    y: 0.38602981640142087
+                    z: -0.6325835596410161
+              2. approx_equal/negated-0:
+                summary: 'q and -q: equal'
+                value:
+                  a:
+                    w: -0.2396170848013278
+                    x: -0.6272182025358477
+                    y: 0.38602981640142087
+                    z: -0.6325835596410161
+                  b:
+                    w: 0.2396170848013278
+                    x: 0.6272182025358477
+                    y: -0.38602981640142087
+                    z: 0.6325835596410161
+              3. approx_equal/atol-negative:
+                summary: atol -1e-09 → malformed_request
+                value:
+                  a:
+                    w: 1.0
+                    x: 1.0
+                    y: 0.0
+                    z: 0.0
+                  atol: -1.0e-9
+                  b:
+                    w: 2.0
+                    x: 0.0
+                    y: -3.4641016151377544
+                    z: 0.0
+              4. approx_equal/atol-nan:
+                summary: atol NaN → malformed_request
+                value:
+                  a:
+                    w: 1.0
+                    x: 1.0
+                    y: 0.0
+                    z: 0.0
+                  atol: NaN
+                  b:
+                    w: 2.0
+                    x: 0.0
+                    y: -3.4641016151377544
+                    z: 0.0
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ApproxEqualResponse'
+              examples:
+                1. approx_equal/same-0:
+                  summary: a rotation and itself
+                  value:
+                    angle: 0.0
+                    equal: true
+                2. approx_equal/negated-0:
+                  summary: 'q and -q: equal'
+                  value:
+                    angle: 0.0
+                    equal: true
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                approx_equal/atol-nan:
+                  summary: atol NaN → malformed_request
+                  value:
+                    code: malformed_request
+                    detail: (a message for people; it varies)
+                    status: 400
+                    title: The request is malformed
+                    type: urn:versor:problem:malformed_request
+                approx_equal/atol-negative:
+                  summary: atol -1e-09 → malformed_request
+                  value:
+                    code: malformed_request
+                    detail: (a message for people; it varies)
+                    status: 400
+                    title: The request is malformed
+                    type: urn:versor:problem:malformed_request
+        '413':
+          description: Too large (`batch_too_large`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/approx_equal_batch:
+    post:
+      tags:
+      - batch
+      summary: Many rotation comparisons within an angle at once
+      operationId: approx_equal_batch
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/ApproxEqualBatchRequest'
+            examples:
+              1. approx_equal_batch/four:
+                summary: equal, negated, and two random pairs
+                value:
+                  a:
+                  - 0.2798161135648511
+                  - 0.8955888838369204
+                  - 0.34433458097847774
+                  - -0.03251445954614392
+                  - 0.16307883065584367
+                  - 0.809760665256844
+                  - -0.20401198081635372
+                  - -0.5254256100325753
+                  - 0.21208388823390695
+                  - 0.9204031404074808
+                  - 0.28426042082509984
+                  - -0.16454329713474158
+                  - 0.653166032597489
+                  - -0.5077547937255057
+                  - -0.5614818750433583
+                  - -0.01724260152702969
+                  b:
+                  - 0.2798161135648511
+                  - 0.8955888838369204
+                  - 0.34433458097847774
+                  - -0.03251445954614392
+                  - -0.16307883065584367
+                  - -0.809760665256844
+                  - 0.20401198081635372
+                  - 0.5254256100325753
+                  - -0.3408582043347775
+                  - -0.6256342668971565
+                  - 0.3927602634222568
+                  - 0.5814953345455214
+                  - -0.5798913095616821
+                  - -0.313946267763572
+                  - 0.727991086638932
+                  - -0.18759740890115725
+              2. approx_equal_batch/atol:
+                summary: atol 2 rad
+                value:
+                  a:
+                  - 0.2798161135648511
+                  - 0.8955888838369204
+                  - 0.34433458097847774
+                  - -0.03251445954614392
+                  - 0.16307883065584367
+                  - 0.809760665256844
+                  - -0.20401198081635372
+                  - -0.5254256100325753
+                  - 0.21208388823390695
+                  - 0.9204031404074808
+                  - 0.28426042082509984
+                  - -0.16454329713474158
+                  - 0.653166032597489
+                  - -0.5077547937255057
+                  - -0.5614818750433583
+                  - -0.01724260152702969
+                  atol: 2.0
+                  b:
+                  - 0.2798161135648511
+                  - 0.8955888838369204
+                  - 0.34433458097847774
+                  - -0.03251445954614392
+                  - -0.16307883065584367
+                  - -0.809760665256844
+                  - 0.20401198081635372
+                  - 0.5254256100325753
+                  - -0.3408582043347775
+                  - -0.6256342668971565
+                  - 0.3927602634222568
+                  - 0.5814953345455214
+                  - -0.5798913095616821
+                  - -0.313946267763572
+                  - 0.727991086638932
+                  - -0.18759740890115725
+              3. approx_equal_batch/shape-a:
+                summary: a is not a whole number of items → shape_mismatch
+                value:
+                  a:
+                  - 0.2798161135648511
+                  - 0.8955888838369204
+                  - 0.34433458097847774
+                  - -0.03251445954614392
+                  - 0.16307883065584367
+                  - 0.809760665256844
+                  - -0.20401198081635372
+                  - -0.5254256100325753
+                  - 0.21208388823390695
+                  - 0.9204031404074808
+                  - 0.28426042082509984
+                  b:
+                  - 0.2798161135648511
+                  - 0.8955888838369204
+                  - 0.34433458097847774
+                  - -0.03251445954614392
+                  - -0.16307883065584367
+                  - -0.809760665256844
+                  - 0.20401198081635372
+                  - 0.5254256100325753
+                  - -0.3408582043347775
+                  - -0.6256342668971565
+                  - 0.3927602634222568
+                  - 0.5814953345455214
+              4. approx_equal_batch/shape-b:
+                summary: b is not a whole number of items → shape_mismatch
+                value:
+                  a:
+                  - 0.2798161135648511
+                  - 0.8955888838369204
+                  - 0.34433458097847774
+                  - -0.03251445954614392
+                  - 0.16307883065584367
+                  - 0.809760665256844
+                  - -0.20401198081635372
+                  - -0.5254256100325753
+                  - 0.21208388823390695
+                  - 0.9204031404074808
+                  - 0.28426042082509984
+                  - -0.16454329713474158
+                  b:
+                  - 0.2798161135648511
+                  - 0.8955888838369204
+                  - 0.34433458097847774
+                  - -0.03251445954614392
+                  - -0.16307883065584367
+                  - -0.809760665256844
+                  - 0.20401198081635372
+                  - 0.5254256100325753
+                  - -0.3408582043347775
+                  - -0.6256342668971565
+                  - 0.3927602634222568
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ApproxEqualBatchResponse'
+              examples:
+                1. approx_equal_batch/four:
+                  summary: equal, negated, and two random pairs
+                  value:
+                    angles:
+                    - 8.352389719038111e-53
+                    - 0.0
+                    - 1.772913990710357
+                    - 1.791645426178687
+                    equal:
+                    - true
+                    - true
+                    - false
+                    - false
+                2. approx_equal_batch/atol:
+                  summary: atol 2 rad
+                  value:
+                    angles:
+                    - 8.352389719038111e-53
+                    - 0.0
+                    - 1.772913990710357
+                    - 1.791645426178687
+                    equal:
+                    - true
+                    - true
+                    - true
+                    - true
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Too large (`batch_too_large`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                approx_equal_batch/shape-a:
+                  summary: a is not a whole number of items → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
+                approx_equal_batch/shape-b:
+                  summary: b is not a whole number of items → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
   /v1/compose:
     post:
       tags:
@@ -1389,6 +1979,150 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/from_davenport:
+    post:
+      tags:
+      - conversion
+      summary: Davenport angles (any three axes) to quaternion
+      operationId: from_davenport
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/FromDavenportRequest'
+            examples:
+              1. from_davenport/xyz-extrinsic-a:
+                summary: extrinsic Davenport angles [0.3, -0.7, 1.9] about xyz axes
+                value:
+                  angles:
+                  - 0.3
+                  - -0.7
+                  - 1.9
+                  axes:
+                  - - 1.0
+                    - 0.0
+                    - 0.0
+                  - - 0.0
+                    - 1.0
+                    - 0.0
+                  - - 0.0
+                    - 0.0
+                    - 1.0
+                  order: extrinsic
+              2. from_davenport/xyz-extrinsic-b:
+                summary: extrinsic Davenport angles [-2.8, 1.2, -0.4] about xyz axes
+                value:
+                  angles:
+                  - -2.8
+                  - 1.2
+                  - -0.4
+                  axes:
+                  - - 1.0
+                    - 0.0
+                    - 0.0
+                  - - 0.0
+                    - 1.0
+                    - 0.0
+                  - - 0.0
+                    - 0.0
+                    - 1.0
+                  order: extrinsic
+              3. from_davenport/not-orthogonal-x-and-diag:
+                summary: adjacent axes not orthogonal (x-and-diag) → invalid_axis
+                value:
+                  angles:
+                  - 0.1
+                  - 0.2
+                  - 0.3
+                  axes:
+                  - - 1.0
+                    - 0.0
+                    - 0.0
+                  - - 1.0
+                    - 1.0
+                    - 0.0
+                  - - 0.0
+                    - 0.0
+                    - 1.0
+                  order: extrinsic
+              4. from_davenport/not-orthogonal-second-third:
+                summary: adjacent axes not orthogonal (second-third) → invalid_axis
+                value:
+                  angles:
+                  - 0.1
+                  - 0.2
+                  - 0.3
+                  axes:
+                  - - 1.0
+                    - 0.0
+                    - 0.0
+                  - - 0.0
+                    - 1.0
+                    - 0.0
+                  - - 0.0
+                    - 1.0
+                    - 1.0
+                  order: extrinsic
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/QuaternionResponse'
+              examples:
+                1. from_davenport/xyz-extrinsic-a:
+                  summary: extrinsic Davenport angles [0.3, -0.7, 1.9] about xyz axes
+                  value:
+                    quaternion:
+                      w: 0.4986005015857463
+                      x: 0.3574420094160363
+                      y: -0.08303243304197462
+                      z: 0.7853269158676521
+                2. from_davenport/xyz-extrinsic-b:
+                  summary: extrinsic Davenport angles [-2.8, 1.2, -0.4] about xyz axes
+                  value:
+                    quaternion:
+                      w: 0.24802861182521294
+                      x: -0.7780479448449993
+                      y: 0.25564072702466273
+                      z: 0.5174659620929987
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Too large (`batch_too_large`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                from_davenport/not-orthogonal-second-third:
+                  summary: adjacent axes not orthogonal (second-third) → invalid_axis
+                  value:
+                    code: invalid_axis
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The rotation axis is not valid
+                    type: urn:versor:problem:invalid_axis
+                from_davenport/not-orthogonal-x-and-diag:
+                  summary: adjacent axes not orthogonal (x-and-diag) → invalid_axis
+                  value:
+                    code: invalid_axis
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The rotation axis is not valid
+                    type: urn:versor:problem:invalid_axis
   /v1/from_euler:
     post:
       tags:
@@ -1902,6 +2636,222 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/inverse_batch:
+    post:
+      tags:
+      - batch
+      summary: Many inverses q*/|q|² at once
+      operationId: inverse_batch
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/QuaternionsBatchRequest'
+            examples:
+              1. inverse_batch/seven:
+                summary: seven quaternions, two of them not unit
+                value:
+                  quaternions:
+                  - 0.370326963662997
+                  - -0.3709253520674737
+                  - 0.44827014103787466
+                  - 0.7241037244978443
+                  - -0.2664121428314611
+                  - -0.7253446262754026
+                  - 0.6105433808749179
+                  - 0.1735987423778492
+                  - -0.612354449321571
+                  - -0.6322300961556794
+                  - -0.2778127613377038
+                  - 0.38487297066561577
+                  - 0.38292812836455786
+                  - 0.3653689887080475
+                  - 0.6734340299654704
+                  - -0.5160989807024824
+                  - 0.7459855940052635
+                  - -0.030483009570125813
+                  - -0.11136410732792498
+                  - 0.6558767531047401
+                  - 4.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  - 2.0
+                  - -1.0
+                  - 0.5
+              2. inverse_batch/xyzw:
+                summary: layout xyzw in and out
+                value:
+                  layout: xyzw
+                  quaternions:
+                  - -0.3709253520674737
+                  - 0.44827014103787466
+                  - 0.7241037244978443
+                  - 0.370326963662997
+                  - -0.7253446262754026
+                  - 0.6105433808749179
+                  - 0.1735987423778492
+                  - -0.2664121428314611
+                  - -0.6322300961556794
+                  - -0.2778127613377038
+                  - 0.38487297066561577
+                  - -0.612354449321571
+                  - 0.3653689887080475
+                  - 0.6734340299654704
+                  - -0.5160989807024824
+                  - 0.38292812836455786
+                  - -0.030483009570125813
+                  - -0.11136410732792498
+                  - 0.6558767531047401
+                  - 0.7459855940052635
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  - 4.0
+                  - 2.0
+                  - -1.0
+                  - 0.5
+                  - 0.0
+              3. inverse_batch/shape-quaternions:
+                summary: quaternions is not a whole number of items → shape_mismatch
+                value:
+                  quaternions:
+                  - 0.370326963662997
+                  - -0.3709253520674737
+                  - 0.44827014103787466
+                  - 0.7241037244978443
+                  - -0.2664121428314611
+                  - -0.7253446262754026
+                  - 0.6105433808749179
+                  - 0.1735987423778492
+                  - -0.612354449321571
+                  - -0.6322300961556794
+                  - -0.2778127613377038
+              4. inverse_batch/nonfinite-quaternions-nan:
+                summary: quaternions[5] (item 1) is NaN → non_finite_input
+                value:
+                  quaternions:
+                  - 0.370326963662997
+                  - -0.3709253520674737
+                  - 0.44827014103787466
+                  - 0.7241037244978443
+                  - -0.2664121428314611
+                  - NaN
+                  - 0.6105433808749179
+                  - 0.1735987423778492
+                  - -0.612354449321571
+                  - -0.6322300961556794
+                  - -0.2778127613377038
+                  - 0.38487297066561577
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/QuaternionsBatchResponse'
+              examples:
+                1. inverse_batch/seven:
+                  summary: seven quaternions, two of them not unit
+                  value:
+                    quaternions:
+                    - 0.37032696366299694
+                    - 0.3709253520674736
+                    - -0.4482701410378746
+                    - -0.7241037244978443
+                    - -0.26641214283146103
+                    - 0.7253446262754024
+                    - -0.6105433808749178
+                    - -0.17359874237784914
+                    - -0.612354449321571
+                    - 0.6322300961556794
+                    - 0.2778127613377038
+                    - -0.38487297066561577
+                    - 0.38292812836455786
+                    - -0.3653689887080475
+                    - -0.6734340299654704
+                    - 0.5160989807024824
+                    - 0.7459855940052634
+                    - 0.03048300957012581
+                    - 0.11136410732792497
+                    - -0.65587675310474
+                    - 0.25
+                    - 0.0
+                    - 0.0
+                    - 0.0
+                    - 0.0
+                    - -0.38095238095238093
+                    - 0.19047619047619047
+                    - -0.09523809523809523
+                2. inverse_batch/xyzw:
+                  summary: layout xyzw in and out
+                  value:
+                    quaternions:
+                    - 0.3709253520674736
+                    - -0.4482701410378746
+                    - -0.7241037244978443
+                    - 0.37032696366299694
+                    - 0.7253446262754024
+                    - -0.6105433808749178
+                    - -0.17359874237784914
+                    - -0.26641214283146103
+                    - 0.6322300961556794
+                    - 0.2778127613377038
+                    - -0.38487297066561577
+                    - -0.612354449321571
+                    - -0.3653689887080475
+                    - -0.6734340299654704
+                    - 0.5160989807024824
+                    - 0.38292812836455786
+                    - 0.03048300957012581
+                    - 0.11136410732792497
+                    - -0.65587675310474
+                    - 0.7459855940052634
+                    - 0.0
+                    - 0.0
+                    - 0.0
+                    - 0.25
+                    - -0.38095238095238093
+                    - 0.19047619047619047
+                    - -0.09523809523809523
+                    - 0.0
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Too large (`batch_too_large`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                inverse_batch/nonfinite-quaternions-nan:
+                  summary: quaternions[5] (item 1) is NaN → non_finite_input
+                  value:
+                    code: non_finite_input
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: An input number is not finite
+                    type: urn:versor:problem:non_finite_input
+                inverse_batch/shape-quaternions:
+                  summary: quaternions is not a whole number of items → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
   /v1/log:
     post:
       tags:
@@ -2001,6 +2951,281 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/magnitude:
+    post:
+      tags:
+      - rotation
+      summary: Rotation angle of q, in [0, π]
+      operationId: magnitude
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/QuaternionDegreesRequest'
+            examples:
+              1. magnitude/identity:
+                summary: the rotation angle of identity
+                value:
+                  q:
+                    w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+              2. magnitude/minus-identity:
+                summary: the rotation angle of minus-identity
+                value:
+                  q:
+                    w: -1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+              3. magnitude/malformed-missing-q:
+                summary: required field 'q' missing → malformed_request
+                value: {}
+              4. magnitude/malformed-type-q:
+                summary: '''q'' has the wrong JSON type → malformed_request'
+                value:
+                  q:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/AngleResponse'
+              examples:
+                1. magnitude/identity:
+                  summary: the rotation angle of identity
+                  value:
+                    angle: 0.0
+                2. magnitude/minus-identity:
+                  summary: the rotation angle of minus-identity
+                  value:
+                    angle: 0.0
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                magnitude/malformed-missing-q:
+                  summary: required field 'q' missing → malformed_request
+                  value:
+                    code: malformed_request
+                    detail: (a message for people; it varies)
+                    status: 400
+                    title: The request is malformed
+                    type: urn:versor:problem:malformed_request
+                magnitude/malformed-type-q:
+                  summary: '''q'' has the wrong JSON type → malformed_request'
+                  value:
+                    code: malformed_request
+                    detail: (a message for people; it varies)
+                    status: 400
+                    title: The request is malformed
+                    type: urn:versor:problem:malformed_request
+        '413':
+          description: Too large (`batch_too_large`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/magnitude_batch:
+    post:
+      tags:
+      - batch
+      summary: Many rotation angles at once
+      operationId: magnitude_batch
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/MagnitudeBatchRequest'
+            examples:
+              1. magnitude_batch/eight:
+                summary: eight rotations, one with w < 0 and one of norm 1e150
+                value:
+                  quaternions:
+                  - 0.3141930990125095
+                  - -0.4054663747135882
+                  - -0.6279526496286065
+                  - 0.5852821416496049
+                  - -0.07864634864456886
+                  - 0.8940579595576036
+                  - -0.26017502689926136
+                  - -0.3560675106978168
+                  - 0.01935375613565958
+                  - -0.7156458613827025
+                  - 0.5055809782037373
+                  - -0.4815229046346638
+                  - 0.5607851937241752
+                  - -0.5772619637253174
+                  - 0.5267529063875902
+                  - -0.2735323881151122
+                  - -0.2588987659134566
+                  - 0.2270093067897903
+                  - -0.9388446787613755
+                  - 0.0029787246865012667
+                  - -0.11711995912833162
+                  - -0.09619018612825038
+                  - -0.5914285351755094
+                  - 0.79198652201066
+                  - -0.8
+                  - 0.6
+                  - 0.0
+                  - 0.0
+                  - 1.0e+150
+                  - 1.0e+150
+                  - 0.0
+                  - 0.0
+              2. magnitude_batch/degrees:
+                summary: in degrees
+                value:
+                  degrees: true
+                  quaternions:
+                  - 0.3141930990125095
+                  - -0.4054663747135882
+                  - -0.6279526496286065
+                  - 0.5852821416496049
+                  - -0.07864634864456886
+                  - 0.8940579595576036
+                  - -0.26017502689926136
+                  - -0.3560675106978168
+                  - 0.01935375613565958
+                  - -0.7156458613827025
+                  - 0.5055809782037373
+                  - -0.4815229046346638
+                  - 0.5607851937241752
+                  - -0.5772619637253174
+                  - 0.5267529063875902
+                  - -0.2735323881151122
+                  - -0.2588987659134566
+                  - 0.2270093067897903
+                  - -0.9388446787613755
+                  - 0.0029787246865012667
+                  - -0.11711995912833162
+                  - -0.09619018612825038
+                  - -0.5914285351755094
+                  - 0.79198652201066
+                  - -0.8
+                  - 0.6
+                  - 0.0
+                  - 0.0
+                  - 1.0e+150
+                  - 1.0e+150
+                  - 0.0
+                  - 0.0
+              3. magnitude_batch/shape-quaternions:
+                summary: quaternions is not a whole number of items → shape_mismatch
+                value:
+                  quaternions:
+                  - 0.3141930990125095
+                  - -0.4054663747135882
+                  - -0.6279526496286065
+                  - 0.5852821416496049
+                  - -0.07864634864456886
+                  - 0.8940579595576036
+                  - -0.26017502689926136
+                  - -0.3560675106978168
+                  - 0.01935375613565958
+                  - -0.7156458613827025
+                  - 0.5055809782037373
+              4. magnitude_batch/nonfinite-quaternions-nan:
+                summary: quaternions[5] (item 1) is NaN → invalid_quaternion
+                value:
+                  quaternions:
+                  - 0.3141930990125095
+                  - -0.4054663747135882
+                  - -0.6279526496286065
+                  - 0.5852821416496049
+                  - -0.07864634864456886
+                  - NaN
+                  - -0.26017502689926136
+                  - -0.3560675106978168
+                  - 0.01935375613565958
+                  - -0.7156458613827025
+                  - 0.5055809782037373
+                  - -0.4815229046346638
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/AnglesBatchResponse'
+              examples:
+                1. magnitude_batch/eight:
+                  summary: eight rotations, one with w < 0 and one of norm 1e150
+                  value:
+                    angles:
+                    - 2.502379470565555
+                    - 2.9841373542515734
+                    - 3.1028827244793007
+                    - 1.9509249702808842
+                    - 2.617828810052786
+                    - 2.9068138877182466
+                    - 1.2870022175865687
+                    - 1.5707963267948966
+                2. magnitude_batch/degrees:
+                  summary: in degrees
+                  value:
+                    angles:
+                    - 143.3757824035877
+                    - 170.97847588595099
+                    - 177.78208443671815
+                    - 111.77976694378022
+                    - 149.99054230377908
+                    - 166.54816759627028
+                    - 73.73979529168804
+                    - 90.0
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Too large (`batch_too_large`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                magnitude_batch/nonfinite-quaternions-nan:
+                  summary: quaternions[5] (item 1) is NaN → invalid_quaternion
+                  value:
+                    code: invalid_quaternion
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The quaternion cannot be used as a rotation
+                    type: urn:versor:problem:invalid_quaternion
+                magnitude_batch/shape-quaternions:
+                  summary: quaternions is not a whole number of items → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
   /v1/mean:
     post:
       tags:
@@ -2110,6 +3335,197 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/mean_batch:
+    post:
+      tags:
+      - batch
+      summary: Weighted mean rotation of a flat array (Markley 2007)
+      operationId: mean_batch
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/MeanBatchRequest'
+            examples:
+              1. mean_batch/ten:
+                summary: ten members near each other
+                value:
+                  quaternions:
+                  - 0.9393727128473789
+                  - 0.0916432938695913
+                  - 0.1832865877391826
+                  - 0.2749298816087739
+                  - 0.997414798975216
+                  - -0.01841264833408185
+                  - 0.04885480714240121
+                  - 0.04937510491769805
+                  - 0.999845657049604
+                  - -0.012837444699035023
+                  - 0.011555174497658156
+                  - -0.0032155924762623115
+                  - 0.9921021622789523
+                  - 0.019333489744225066
+                  - -0.08221163344963024
+                  - 0.09274029923005994
+                  - 0.9931675229955813
+                  - -0.08101254577257191
+                  - -0.04938137211480317
+                  - 0.06794644054200238
+                  - 0.9974692464514374
+                  - -0.05793906714397581
+                  - -0.04011922687723137
+                  - 0.009413528395909226
+                  - 0.9993152806555625
+                  - 0.020904819278291128
+                  - -0.006546704611321911
+                  - -0.029817763798924084
+                  - 0.9981517172223907
+                  - 0.03657478364836909
+                  - -0.02625897553111108
+                  - 0.04081544819212514
+                  - 0.9983990886606519
+                  - -0.02502442275648945
+                  - 0.0174621016277077
+                  - -0.04762471033012085
+                  - 0.9999876572696056
+                  - 0.0037668601776267847
+                  - -0.0020862863520694727
+                  - 0.0024786048707179497
+              2. mean_batch/signs:
+                summary: the same with every other member negated
+                value:
+                  quaternions:
+                  - -0.9393727128473789
+                  - -0.0916432938695913
+                  - -0.1832865877391826
+                  - -0.2749298816087739
+                  - 0.997414798975216
+                  - -0.01841264833408185
+                  - 0.04885480714240121
+                  - 0.04937510491769805
+                  - -0.999845657049604
+                  - 0.012837444699035023
+                  - -0.011555174497658156
+                  - 0.0032155924762623115
+                  - 0.9921021622789523
+                  - 0.019333489744225066
+                  - -0.08221163344963024
+                  - 0.09274029923005994
+                  - -0.9931675229955813
+                  - 0.08101254577257191
+                  - 0.04938137211480317
+                  - -0.06794644054200238
+                  - 0.9974692464514374
+                  - -0.05793906714397581
+                  - -0.04011922687723137
+                  - 0.009413528395909226
+                  - -0.9993152806555625
+                  - -0.020904819278291128
+                  - 0.006546704611321911
+                  - 0.029817763798924084
+                  - 0.9981517172223907
+                  - 0.03657478364836909
+                  - -0.02625897553111108
+                  - 0.04081544819212514
+                  - -0.9983990886606519
+                  - 0.02502442275648945
+                  - -0.0174621016277077
+                  - 0.04762471033012085
+                  - 0.9999876572696056
+                  - 0.0037668601776267847
+                  - -0.0020862863520694727
+                  - 0.0024786048707179497
+              3. mean_batch/shape-quaternions:
+                summary: quaternions is not a whole number of items → shape_mismatch
+                value:
+                  quaternions:
+                  - 0.9393727128473789
+                  - 0.0916432938695913
+                  - 0.1832865877391826
+                  - 0.2749298816087739
+                  - 0.997414798975216
+                  - -0.01841264833408185
+                  - 0.04885480714240121
+                  - 0.04937510491769805
+                  - 0.999845657049604
+                  - -0.012837444699035023
+                  - 0.011555174497658156
+              4. mean_batch/nonfinite-quaternions-nan:
+                summary: quaternions[5] (item 1) is NaN → invalid_quaternion
+                value:
+                  quaternions:
+                  - 0.9393727128473789
+                  - 0.0916432938695913
+                  - 0.1832865877391826
+                  - 0.2749298816087739
+                  - 0.997414798975216
+                  - NaN
+                  - 0.04885480714240121
+                  - 0.04937510491769805
+                  - 0.999845657049604
+                  - -0.012837444699035023
+                  - 0.011555174497658156
+                  - -0.0032155924762623115
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/MeanResponse'
+              examples:
+                1. mean_batch/ten:
+                  summary: ten members near each other
+                  value:
+                    quaternion:
+                      w: 0.998973992001266
+                      x: -0.00273481156846514
+                      y: 0.004702553628828139
+                      z: 0.04495964968844155
+                2. mean_batch/signs:
+                  summary: the same with every other member negated
+                  value:
+                    quaternion:
+                      w: 0.998973992001266
+                      x: -0.00273481156846514
+                      y: 0.004702553628828139
+                      z: 0.04495964968844155
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Too large (`batch_too_large`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                mean_batch/nonfinite-quaternions-nan:
+                  summary: quaternions[5] (item 1) is NaN → invalid_quaternion
+                  value:
+                    code: invalid_quaternion
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The quaternion cannot be used as a rotation
+                    type: urn:versor:problem:invalid_quaternion
+                mean_batch/shape-quaternions:
+                  summary: quaternions is not a whole number of items → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
   /v1/multiply:
     post:
       tags:
@@ -2522,6 +3938,222 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/power_batch:
+    post:
+      tags:
+      - batch
+      summary: Many powers exp(tᵢ·log(qᵢ/|qᵢ|)) at once
+      operationId: power_batch
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/PowerBatchRequest'
+            examples:
+              1. power_batch/six:
+                summary: six quaternions, six exponents
+                value:
+                  quaternions:
+                  - 0.033753583359134684
+                  - -0.08603749663365587
+                  - 0.9860511988111248
+                  - -0.1384242684884969
+                  - 0.8364751995182197
+                  - 0.20963677352382792
+                  - 0.5050786341105177
+                  - 0.035457539995429756
+                  - -0.6499848777969939
+                  - 0.4429765720893212
+                  - 0.611834709894029
+                  - -0.08336487860070833
+                  - -0.4570970558287622
+                  - -0.01978635017775092
+                  - 0.7040301249061061
+                  - -0.5431504074600457
+                  - -0.15320692212460552
+                  - -0.9069773637160616
+                  - 0.39228143014659
+                  - 0.005914413065891347
+                  - -0.5536736697466251
+                  - 0.14579321279207144
+                  - 0.6454511343268899
+                  - 0.5055518170565724
+                  t:
+                  - 0.5
+                  - -1.0
+                  - 2.0
+                  - 0.0
+                  - 3.25
+                  - -0.1
+              2. power_batch/one-t:
+                summary: one exponent for all
+                value:
+                  quaternions:
+                  - 0.033753583359134684
+                  - -0.08603749663365587
+                  - 0.9860511988111248
+                  - -0.1384242684884969
+                  - 0.8364751995182197
+                  - 0.20963677352382792
+                  - 0.5050786341105177
+                  - 0.035457539995429756
+                  - -0.6499848777969939
+                  - 0.4429765720893212
+                  - 0.611834709894029
+                  - -0.08336487860070833
+                  - -0.4570970558287622
+                  - -0.01978635017775092
+                  - 0.7040301249061061
+                  - -0.5431504074600457
+                  - -0.15320692212460552
+                  - -0.9069773637160616
+                  - 0.39228143014659
+                  - 0.005914413065891347
+                  - -0.5536736697466251
+                  - 0.14579321279207144
+                  - 0.6454511343268899
+                  - 0.5055518170565724
+                  t:
+                  - 0.5
+              3. power_batch/shape-quaternions:
+                summary: quaternions is not a whole number of items → shape_mismatch
+                value:
+                  quaternions:
+                  - 0.033753583359134684
+                  - -0.08603749663365587
+                  - 0.9860511988111248
+                  - -0.1384242684884969
+                  - 0.8364751995182197
+                  - 0.20963677352382792
+                  - 0.5050786341105177
+                  - 0.035457539995429756
+                  - -0.6499848777969939
+                  - 0.4429765720893212
+                  - 0.611834709894029
+                  t:
+                  - 0.5
+                  - -1.0
+                  - 2.0
+              4. power_batch/nonfinite-quaternions-nan:
+                summary: quaternions[5] (item 1) is NaN → non_finite_input
+                value:
+                  quaternions:
+                  - 0.033753583359134684
+                  - -0.08603749663365587
+                  - 0.9860511988111248
+                  - -0.1384242684884969
+                  - 0.8364751995182197
+                  - NaN
+                  - 0.5050786341105177
+                  - 0.035457539995429756
+                  - -0.6499848777969939
+                  - 0.4429765720893212
+                  - 0.611834709894029
+                  - -0.08336487860070833
+                  t:
+                  - 0.5
+                  - -1.0
+                  - 2.0
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/QuaternionsBatchResponse'
+              examples:
+                1. power_batch/six:
+                  summary: six quaternions, six exponents
+                  value:
+                    quaternions:
+                    - 0.718941438282401
+                    - -0.05983623425518856
+                    - 0.6857660070108539
+                    - -0.09626950201896951
+                    - 0.8364751995182198
+                    - -0.20963677352382795
+                    - -0.5050786341105177
+                    - -0.035457539995429756
+                    - -0.15503931727045395
+                    - -0.5758561461528173
+                    - -0.7953666182848592
+                    - 0.10837182085968526
+                    - 1.0
+                    - 0.0
+                    - 0.0
+                    - 0.0
+                    - 0.7786995350712813
+                    - 0.5758331156452833
+                    - -0.24905653345700832
+                    - -0.0037550164306102574
+                    - 0.9768147022268232
+                    - -0.037481802655196315
+                    - -0.16593825993063477
+                    - -0.1299717118238912
+                2. power_batch/one-t:
+                  summary: one exponent for all
+                  value:
+                    quaternions:
+                    - 0.718941438282401
+                    - -0.05983623425518856
+                    - 0.6857660070108539
+                    - -0.09626950201896951
+                    - 0.9582471496222204
+                    - 0.10938554505822179
+                    - 0.26354298800139403
+                    - 0.018501249917314416
+                    - 0.41833905041425795
+                    - 0.5294468346317013
+                    - 0.7312665519608592
+                    - -0.09963793544752363
+                    - 0.5210100498892694
+                    - -0.018988453468369876
+                    - 0.6756396782132457
+                    - -0.521247534069143
+                    - 0.6506892798699677
+                    - -0.6969358430934269
+                    - 0.30143529506509054
+                    - 0.004544729142512744
+                    - 0.47240148721896236
+                    - 0.154310704704127
+                    - 0.6831595071034541
+                    - 0.5350870295019251
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Too large (`batch_too_large`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                power_batch/nonfinite-quaternions-nan:
+                  summary: quaternions[5] (item 1) is NaN → non_finite_input
+                  value:
+                    code: non_finite_input
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: An input number is not finite
+                    type: urn:versor:problem:non_finite_input
+                power_batch/shape-quaternions:
+                  summary: quaternions is not a whole number of items → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
   /v1/random:
     post:
       tags:
@@ -2736,6 +4368,260 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/relative_batch:
+    post:
+      tags:
+      - batch
+      summary: Many relative rotations âᵢ⁻¹·b̂ᵢ at once
+      operationId: relative_batch
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/RelativeBatchRequest'
+            examples:
+              1. relative_batch/six:
+                summary: six pairs
+                value:
+                  a:
+                  - -0.23610071569054233
+                  - -0.11746630218611069
+                  - 0.7399440970790363
+                  - -0.6188221498128722
+                  - -0.13581421040295621
+                  - 0.6737141661920341
+                  - -0.4126800058403148
+                  - -0.597795061291436
+                  - 0.3361524846415235
+                  - 0.043174244868268645
+                  - -0.8662735458390556
+                  - -0.3670253879894612
+                  - -0.4820235185639781
+                  - -0.5357692432285825
+                  - -0.11066614270181374
+                  - -0.6843666052789075
+                  - 0.6388952846539858
+                  - -0.712827977879326
+                  - -0.0299715972259909
+                  - 0.28773389191941984
+                  - 0.668622022908171
+                  - -0.4091783319863214
+                  - 0.46491571387694774
+                  - -0.4115471565997815
+                  b:
+                  - -0.4831085275279377
+                  - 0.7485484764612147
+                  - -0.4487647640967492
+                  - -0.0699393703329614
+                  - -0.5373775943704683
+                  - -0.4781259257277893
+                  - 0.09201707779278889
+                  - 0.6885882496891947
+                  - -0.8554364973116173
+                  - 0.3115475385213214
+                  - -0.08758128407490505
+                  - -0.40434644673636977
+                  - -0.30432330979296457
+                  - -0.494385407764164
+                  - 0.674095258269283
+                  - 0.4566902390958069
+                  - 0.5088214214430145
+                  - 0.07028061626718823
+                  - -0.0957950866195195
+                  - -0.852633976239144
+                  - -0.41149632613820963
+                  - 0.37346001648945654
+                  - -0.536085496127435
+                  - 0.6354610377515312
+              2. relative_batch/broadcast-a:
+                summary: one a for six b
+                value:
+                  a:
+                  - -0.23610071569054233
+                  - -0.11746630218611069
+                  - 0.7399440970790363
+                  - -0.6188221498128722
+                  b:
+                  - -0.4831085275279377
+                  - 0.7485484764612147
+                  - -0.4487647640967492
+                  - -0.0699393703329614
+                  - -0.5373775943704683
+                  - -0.4781259257277893
+                  - 0.09201707779278889
+                  - 0.6885882496891947
+                  - -0.8554364973116173
+                  - 0.3115475385213214
+                  - -0.08758128407490505
+                  - -0.40434644673636977
+                  - -0.30432330979296457
+                  - -0.494385407764164
+                  - 0.674095258269283
+                  - 0.4566902390958069
+                  - 0.5088214214430145
+                  - 0.07028061626718823
+                  - -0.0957950866195195
+                  - -0.852633976239144
+                  - -0.41149632613820963
+                  - 0.37346001648945654
+                  - -0.536085496127435
+                  - 0.6354610377515312
+              3. relative_batch/shape-a:
+                summary: a is not a whole number of items → shape_mismatch
+                value:
+                  a:
+                  - -0.23610071569054233
+                  - -0.11746630218611069
+                  - 0.7399440970790363
+                  - -0.6188221498128722
+                  - -0.13581421040295621
+                  - 0.6737141661920341
+                  - -0.4126800058403148
+                  - -0.597795061291436
+                  - 0.3361524846415235
+                  - 0.043174244868268645
+                  - -0.8662735458390556
+                  b:
+                  - -0.4831085275279377
+                  - 0.7485484764612147
+                  - -0.4487647640967492
+                  - -0.0699393703329614
+                  - -0.5373775943704683
+                  - -0.4781259257277893
+                  - 0.09201707779278889
+                  - 0.6885882496891947
+                  - -0.8554364973116173
+                  - 0.3115475385213214
+                  - -0.08758128407490505
+                  - -0.40434644673636977
+              4. relative_batch/shape-b:
+                summary: b is not a whole number of items → shape_mismatch
+                value:
+                  a:
+                  - -0.23610071569054233
+                  - -0.11746630218611069
+                  - 0.7399440970790363
+                  - -0.6188221498128722
+                  - -0.13581421040295621
+                  - 0.6737141661920341
+                  - -0.4126800058403148
+                  - -0.597795061291436
+                  - 0.3361524846415235
+                  - 0.043174244868268645
+                  - -0.8662735458390556
+                  - -0.3670253879894612
+                  b:
+                  - -0.4831085275279377
+                  - 0.7485484764612147
+                  - -0.4487647640967492
+                  - -0.0699393703329614
+                  - -0.5373775943704683
+                  - -0.4781259257277893
+                  - 0.09201707779278889
+                  - 0.6885882496891947
+                  - -0.8554364973116173
+                  - 0.3115475385213214
+                  - -0.08758128407490505
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/QuaternionsBatchResponse'
+              examples:
+                1. relative_batch/six:
+                  summary: six pairs
+                  value:
+                    quaternions:
+                    - -0.2626477590958497
+                    - 0.09597499700507467
+                    - 0.9348608818258994
+                    - 0.21872376693790285
+                    - -0.6987449588472783
+                    - 0.6561344412417932
+                    - -0.05617187413375455
+                    - -0.27944194040647646
+                    - -0.04983151330783445
+                    - -0.1764697714314519
+                    - -0.6735941703162117
+                    - -0.7159931101403118
+                    - 0.02442441770824625
+                    - -0.33552981197348025
+                    - -0.9416295020685201
+                    - -0.01253291390080477
+                    - 0.03252505669939785
+                    - 0.3544858040677641
+                    - 0.5416063994779201
+                    - -0.7615408350480593
+                    - -0.9387040069603033
+                    - 0.006516850971157267
+                    - -0.273447940227694
+                    - 0.2098059626305268
+                2. relative_batch/broadcast-a:
+                  summary: one a for six b
+                  value:
+                    quaternions:
+                    - -0.2626477590958497
+                    - 0.09597499700507467
+                    - 0.9348608818258994
+                    - 0.21872376693790285
+                    - -0.17498724836382976
+                    - -0.5166969022085696
+                    - -0.0008567477256052107
+                    - -0.8380948873137564
+                    - 0.3507861152105672
+                    - 0.17934944602131908
+                    - 0.8939427899197671
+                    - -0.21365665432601857
+                    - 0.3461073486177649
+                    - -0.6740933087837551
+                    - -0.29355449073592826
+                    - -0.5827809839506776
+                    - 0.32835707543687365
+                    - 0.7333576661807193
+                    - -0.2102351563979297
+                    - 0.5569284904535321
+                    - -0.7366250539390236
+                    - -0.2749751935804724
+                    - 0.5875145187878204
+                    - -0.19130829317682035
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Too large (`batch_too_large`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                relative_batch/shape-a:
+                  summary: a is not a whole number of items → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
+                relative_batch/shape-b:
+                  summary: b is not a whole number of items → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
   /v1/rotate_vector:
     post:
       tags:
@@ -3109,6 +4995,244 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/slerp_batch:
+    post:
+      tags:
+      - batch
+      summary: Many slerps, a t per item, at once
+      operationId: slerp_batch
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SlerpBatchRequest'
+            examples:
+              1. slerp_batch/five:
+                summary: five pairs, a t each
+                value:
+                  q0:
+                  - -0.5547227932677832
+                  - 0.17088795250579303
+                  - -0.44816597009531434
+                  - -0.6798729245720055
+                  - -0.13772464557019867
+                  - 0.7124396591150777
+                  - 0.518637024026581
+                  - -0.45219165342961226
+                  - 0.5050161839576226
+                  - -0.3411985069141883
+                  - -0.7363923783299356
+                  - -0.2937149944384699
+                  - -0.5926511538257718
+                  - 0.42392045302324544
+                  - -0.6512013187435088
+                  - 0.21211530318263844
+                  - 0.22375913099677439
+                  - -0.7485960870505582
+                  - 0.38168754918555864
+                  - 0.49381207411816386
+                  q1:
+                  - 0.9694353700121578
+                  - -0.02675207031893076
+                  - -0.08709426034674392
+                  - -0.2278025020005158
+                  - 0.2859385684243141
+                  - -0.7554316959352938
+                  - -0.29939464741313415
+                  - 0.5078631045509654
+                  - 0.6318521317026211
+                  - -0.12400219039269829
+                  - 0.7408443130226129
+                  - 0.19114404071987018
+                  - 0.3118154998343076
+                  - 0.4191779302599961
+                  - 0.09919257843985031
+                  - -0.8468894787565144
+                  - -0.34909337841263777
+                  - -0.9317041405780497
+                  - 0.09419767592084519
+                  - -0.03446745463883816
+                  t:
+                  - 0.0
+                  - 0.25
+                  - 0.5
+                  - 1.0
+                  - 1.5
+              2. slerp_batch/one-arc:
+                summary: one arc sampled at five t
+                value:
+                  q0:
+                  - -0.5547227932677832
+                  - 0.17088795250579303
+                  - -0.44816597009531434
+                  - -0.6798729245720055
+                  q1:
+                  - 0.9694353700121578
+                  - -0.02675207031893076
+                  - -0.08709426034674392
+                  - -0.2278025020005158
+                  t:
+                  - 0.0
+                  - 0.25
+                  - 0.5
+                  - 1.0
+                  - 1.5
+              3. slerp_batch/shape-q0:
+                summary: q0 is not a whole number of items → shape_mismatch
+                value:
+                  q0:
+                  - -0.5547227932677832
+                  - 0.17088795250579303
+                  - -0.44816597009531434
+                  - -0.6798729245720055
+                  - -0.13772464557019867
+                  - 0.7124396591150777
+                  - 0.518637024026581
+                  - -0.45219165342961226
+                  - 0.5050161839576226
+                  - -0.3411985069141883
+                  - -0.7363923783299356
+                  q1:
+                  - 0.9694353700121578
+                  - -0.02675207031893076
+                  - -0.08709426034674392
+                  - -0.2278025020005158
+                  - 0.2859385684243141
+                  - -0.7554316959352938
+                  - -0.29939464741313415
+                  - 0.5078631045509654
+                  - 0.6318521317026211
+                  - -0.12400219039269829
+                  - 0.7408443130226129
+                  - 0.19114404071987018
+                  t:
+                  - 0.0
+                  - 0.25
+                  - 0.5
+              4. slerp_batch/shape-q1:
+                summary: q1 is not a whole number of items → shape_mismatch
+                value:
+                  q0:
+                  - -0.5547227932677832
+                  - 0.17088795250579303
+                  - -0.44816597009531434
+                  - -0.6798729245720055
+                  - -0.13772464557019867
+                  - 0.7124396591150777
+                  - 0.518637024026581
+                  - -0.45219165342961226
+                  - 0.5050161839576226
+                  - -0.3411985069141883
+                  - -0.7363923783299356
+                  - -0.2937149944384699
+                  q1:
+                  - 0.9694353700121578
+                  - -0.02675207031893076
+                  - -0.08709426034674392
+                  - -0.2278025020005158
+                  - 0.2859385684243141
+                  - -0.7554316959352938
+                  - -0.29939464741313415
+                  - 0.5078631045509654
+                  - 0.6318521317026211
+                  - -0.12400219039269829
+                  - 0.7408443130226129
+                  t:
+                  - 0.0
+                  - 0.25
+                  - 0.5
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/QuaternionsBatchResponse'
+              examples:
+                1. slerp_batch/five:
+                  summary: five pairs, a t each
+                  value:
+                    quaternions:
+                    - -0.5547227932677832
+                    - 0.17088795250579303
+                    - -0.44816597009531434
+                    - -0.6798729245720055
+                    - -0.17620034429120404
+                    - 0.728393164865643
+                    - 0.46687105540072227
+                    - -0.4694978739863357
+                    - -0.08053152137585846
+                    - -0.1379037261729123
+                    - -0.9379369201075035
+                    - -0.30784991517258303
+                    - -0.3118154998343076
+                    - -0.41917793025999617
+                    - -0.09919257843985033
+                    - 0.8468894787565145
+                    - -0.5626651213320114
+                    - -0.7582340649562874
+                    - -0.092390355674548
+                    - -0.31615358001235394
+                2. slerp_batch/one-arc:
+                  summary: one arc sampled at five t
+                  value:
+                    quaternions:
+                    - -0.5547227932677832
+                    - 0.17088795250579303
+                    - -0.44816597009531434
+                    - -0.6798729245720055
+                    - -0.7769810611804612
+                    - 0.15260374483387762
+                    - -0.3500391909067943
+                    - -0.5004848573722066
+                    - -0.9281129339548976
+                    - 0.12034988616668678
+                    - -0.21986912643088108
+                    - -0.275281408685401
+                    - -0.969435370012158
+                    - 0.026752070318930763
+                    - 0.08709426034674393
+                    - 0.22780250200051583
+                    - -0.663905428164108
+                    - -0.07641731625034208
+                    - 0.3628963626925935
+                    - 0.649381402702459
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Too large (`batch_too_large`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                slerp_batch/shape-q0:
+                  summary: q0 is not a whole number of items → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
+                slerp_batch/shape-q1:
+                  summary: q1 is not a whole number of items → shape_mismatch
+                  value:
+                    code: shape_mismatch
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The inputs do not have matching shapes
+                    type: urn:versor:problem:shape_mismatch
   /v1/subtract:
     post:
       tags:
@@ -3328,6 +5452,154 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/to_davenport:
+    post:
+      tags:
+      - conversion
+      summary: Quaternion to Davenport angles
+      operationId: to_davenport
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/ToDavenportRequest'
+            examples:
+              1. to_davenport/xyz-extrinsic-random-0:
+                summary: extrinsic Davenport angles about xyz axes of a random rotation
+                value:
+                  axes:
+                  - - 1.0
+                    - 0.0
+                    - 0.0
+                  - - 0.0
+                    - 1.0
+                    - 0.0
+                  - - 0.0
+                    - 0.0
+                    - 1.0
+                  order: extrinsic
+                  q:
+                    w: -0.4232243839081577
+                    x: 0.7739361694816148
+                    y: -0.17422298446138573
+                    z: -0.43766457261132463
+              2. to_davenport/xyz-extrinsic-random-1:
+                summary: extrinsic Davenport angles about xyz axes of a random rotation
+                value:
+                  axes:
+                  - - 1.0
+                    - 0.0
+                    - 0.0
+                  - - 0.0
+                    - 1.0
+                    - 0.0
+                  - - 0.0
+                    - 0.0
+                    - 1.0
+                  order: extrinsic
+                  q:
+                    w: 0.271055711822566
+                    x: -0.5637409215419342
+                    y: -0.4634652569665554
+                    z: 0.6276343920247979
+              3. to_davenport/not-orthogonal-x-and-diag:
+                summary: adjacent axes not orthogonal (x-and-diag) → invalid_axis
+                value:
+                  axes:
+                  - - 1.0
+                    - 0.0
+                    - 0.0
+                  - - 1.0
+                    - 1.0
+                    - 0.0
+                  - - 0.0
+                    - 0.0
+                    - 1.0
+                  order: extrinsic
+                  q:
+                    w: 0.5
+                    x: 0.5
+                    y: -0.5
+                    z: 0.5
+              4. to_davenport/not-orthogonal-second-third:
+                summary: adjacent axes not orthogonal (second-third) → invalid_axis
+                value:
+                  axes:
+                  - - 1.0
+                    - 0.0
+                    - 0.0
+                  - - 0.0
+                    - 1.0
+                    - 0.0
+                  - - 0.0
+                    - 1.0
+                    - 1.0
+                  order: extrinsic
+                  q:
+                    w: 0.5
+                    x: 0.5
+                    y: -0.5
+                    z: 0.5
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/EulerResponse'
+              examples:
+                1. to_davenport/xyz-extrinsic-random-0:
+                  summary: extrinsic Davenport angles about xyz axes of a random rotation
+                  value:
+                    angles:
+                    - -2.0460970804963448
+                    - 0.9700601528285769
+                    - 0.17926144550020934
+                    gimbal_lock: false
+                2. to_davenport/xyz-extrinsic-random-1:
+                  summary: extrinsic Davenport angles about xyz axes of a random rotation
+                  value:
+                    angles:
+                    - -1.644147617750275
+                    - 0.47394115838148787
+                    - 1.8176839696896294
+                    gimbal_lock: false
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Too large (`batch_too_large`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                to_davenport/not-orthogonal-second-third:
+                  summary: adjacent axes not orthogonal (second-third) → invalid_axis
+                  value:
+                    code: invalid_axis
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The rotation axis is not valid
+                    type: urn:versor:problem:invalid_axis
+                to_davenport/not-orthogonal-x-and-diag:
+                  summary: adjacent axes not orthogonal (x-and-diag) → invalid_axis
+                  value:
+                    code: invalid_axis
+                    detail: (a message for people; it varies)
+                    status: 422
+                    title: The rotation axis is not valid
+                    type: urn:versor:problem:invalid_axis
   /v1/to_euler:
     post:
       tags:
@@ -3787,6 +6059,36 @@ components:
           type: number
           format: double
           description: In [0, π] (or [0, 180] with `degrees`).
+    AnglesBatchResponse:
+      type: object
+      required:
+      - angles
+      properties:
+        angles:
+          type: array
+          items:
+            type: number
+            format: double
+          description: One angle per item, in [0, π] (or [0, 180] with `degrees`).
+    AngularDistanceBatchRequest:
+      type: object
+      required:
+      - a
+      - b
+      properties:
+        a:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+        b:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+        layout:
+          $ref: '#/components/schemas/WireLayout'
+        degrees:
+          type: boolean
+      additionalProperties: false
     AngularDistanceRequest:
       type: object
       required:
@@ -3800,6 +6102,77 @@ components:
         degrees:
           type: boolean
       additionalProperties: false
+    ApproxEqualBatchRequest:
+      type: object
+      required:
+      - a
+      - b
+      properties:
+        a:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+        b:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+        layout:
+          $ref: '#/components/schemas/WireLayout'
+        atol:
+          $ref: '#/components/schemas/Number'
+          description: 'As `approx_equal`''s: one tolerance for every pair, default 1e-8 rad.'
+        degrees:
+          type: boolean
+      additionalProperties: false
+    ApproxEqualBatchResponse:
+      type: object
+      required:
+      - equal
+      - angles
+      properties:
+        equal:
+          type: array
+          items:
+            type: boolean
+          description: 'Per pair: the angle is strictly below `atol`.'
+        angles:
+          type: array
+          items:
+            type: number
+            format: double
+          description: 'Per pair: the angle of âᵢ⁻¹·b̂ᵢ, in [0, π] (or [0, 180] with `degrees`).'
+    ApproxEqualRequest:
+      type: object
+      required:
+      - a
+      - b
+      properties:
+        a:
+          $ref: '#/components/schemas/Quaternion'
+        b:
+          $ref: '#/components/schemas/Quaternion'
+        atol:
+          $ref: '#/components/schemas/Number'
+          description: |-
+            The angle below which a and b are equal, finite and ≥ 0; default 1e-8 rad (scipy's),
+            in degrees with `degrees`.
+        degrees:
+          type: boolean
+          description: '`atol` and the answer''s `angle` in degrees.'
+      additionalProperties: false
+    ApproxEqualResponse:
+      type: object
+      required:
+      - equal
+      - angle
+      properties:
+        equal:
+          type: boolean
+          description: The angle between a and b is strictly below `atol` (q and −q are equal).
+        angle:
+          type: number
+          format: double
+          description: 'The angle of â⁻¹·b̂, in [0, π] (or [0, 180] with `degrees`): as `angular_distance`.'
     AxisAngleResponse:
       type: object
       required:
@@ -3990,6 +6363,27 @@ components:
         degrees:
           type: boolean
       additionalProperties: false
+    FromDavenportRequest:
+      type: object
+      required:
+      - axes
+      - order
+      - angles
+      properties:
+        axes:
+          $ref: '#/components/schemas/Matrix3'
+          description: |-
+            The three axes n₁, n₂, n₃, one per row, in sequence order; normalised by the service.
+            Adjacent ones must be orthogonal (|n̂₁·n̂₂|, |n̂₂·n̂₃| ≤ 1e-7).
+        order:
+          type: string
+          description: '"extrinsic" (or "e": about the fixed axes) or "intrinsic" (or "i": the rotating axes).'
+        angles:
+          $ref: '#/components/schemas/Vector3'
+          description: The three angles, in sequence order.
+        degrees:
+          type: boolean
+      additionalProperties: false
     FromEulerRequest:
       type: object
       required:
@@ -4040,6 +6434,21 @@ components:
         degrees:
           type: boolean
       additionalProperties: false
+    MagnitudeBatchRequest:
+      type: object
+      required:
+      - quaternions
+      properties:
+        quaternions:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+          description: Flat quaternions, used as rotations.
+        layout:
+          $ref: '#/components/schemas/WireLayout'
+        degrees:
+          type: boolean
+      additionalProperties: false
     Matrix3:
       type: array
       items:
@@ -4070,6 +6479,24 @@ components:
       properties:
         matrix:
           $ref: '#/components/schemas/Matrix3Result'
+    MeanBatchRequest:
+      type: object
+      required:
+      - quaternions
+      properties:
+        quaternions:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+          description: 'The members, flat: 4 numbers each in `layout` order, at least one.'
+        weights:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+          description: 'One non-negative weight per member, not all zero. Default: all 1.'
+        layout:
+          $ref: '#/components/schemas/WireLayout'
+      additionalProperties: false
     MeanRequest:
       type: object
       required:
@@ -4137,6 +6564,25 @@ components:
           $ref: '#/components/schemas/Quaternion'
         b:
           $ref: '#/components/schemas/Quaternion'
+      additionalProperties: false
+    PowerBatchRequest:
+      type: object
+      required:
+      - quaternions
+      - t
+      properties:
+        quaternions:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+          description: 'Flat quaternions (four numbers, not normalised: `power` is algebra).'
+        t:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+          description: One exponent per quaternion, or one for all (or one quaternion for all exponents).
+        layout:
+          $ref: '#/components/schemas/WireLayout'
       additionalProperties: false
     PowerRequest:
       type: object
@@ -4262,6 +6708,30 @@ components:
         z:
           type: number
           format: double
+    QuaternionsBatchRequest:
+      type: object
+      description: Flat quaternions, 4 numbers each in `layout` order.
+      required:
+      - quaternions
+      properties:
+        quaternions:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+        layout:
+          $ref: '#/components/schemas/WireLayout'
+      additionalProperties: false
+    QuaternionsBatchResponse:
+      type: object
+      required:
+      - quaternions
+      properties:
+        quaternions:
+          type: array
+          items:
+            type: number
+            format: double
+          description: One quaternion per item, flat, in `layout` order.
     QuaternionsResponse:
       type: object
       required:
@@ -4287,6 +6757,24 @@ components:
           description: How many rotations, default 1.
           minimum: 1
       additionalProperties: false
+    RelativeBatchRequest:
+      type: object
+      description: 'Two flat arrays of rotations: N with N, or 1 with N (broadcast).'
+      required:
+      - a
+      - b
+      properties:
+        a:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+        b:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+        layout:
+          $ref: '#/components/schemas/WireLayout'
+      additionalProperties: false
     RepresentationName:
       type: string
       description: A rotation representation; its numbers per item are given beside each.
@@ -4308,6 +6796,9 @@ components:
         v:
           $ref: '#/components/schemas/Vector3'
           description: The vector [x, y, z] to rotate.
+        inverse:
+          type: boolean
+          description: Apply the inverse rotation, R(q)ᵀ v (scipy's `apply(v, inverse=True)`). Default false.
       additionalProperties: false
     RotateVectorsRequest:
       type: object
@@ -4346,6 +6837,36 @@ components:
       properties:
         rotation_vector:
           $ref: '#/components/schemas/Vector3Result'
+    SlerpBatchRequest:
+      type: object
+      required:
+      - q0
+      - q1
+      - t
+      properties:
+        q0:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+          description: 'Flat start rotations: N, or 1 for all.'
+        q1:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+          description: 'Flat end rotations: N, or 1 for all.'
+        t:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+          description: |-
+            One parameter per item, or one for all: with one q0 and one q1, N values of t sample
+            one arc.
+        layout:
+          $ref: '#/components/schemas/WireLayout'
+        shortest:
+          type: boolean
+          description: As `slerp`'s, for every item. Default true.
+      additionalProperties: false
     SlerpRequest:
       type: object
       required:
@@ -4363,6 +6884,24 @@ components:
         shortest:
           type: boolean
           description: Take the shorter arc (negate q1 when q0·q1 < 0). Default true.
+      additionalProperties: false
+    ToDavenportRequest:
+      type: object
+      required:
+      - q
+      - axes
+      - order
+      properties:
+        q:
+          $ref: '#/components/schemas/Quaternion'
+        axes:
+          $ref: '#/components/schemas/Matrix3'
+          description: As in `from_davenport`.
+        order:
+          type: string
+          description: '"extrinsic" ("e") or "intrinsic" ("i").'
+        degrees:
+          type: boolean
       additionalProperties: false
     ToEulerRequest:
       type: object
