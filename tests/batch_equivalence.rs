@@ -306,6 +306,9 @@ mod batch_forms {
         "mean",
     ];
 
+    /// A valid vector in a group: id, data fields, the single answer's numbers and flags.
+    type Item = (String, Fields, Vec<f64>, Vec<bool>);
+
     /// The batch request of a single input: (batch op, options, data fields).
     fn batch_form(op: &str, input: &Value) -> Option<(String, Value, Fields)> {
         let o = input.as_object()?;
@@ -325,10 +328,8 @@ mod batch_forms {
         }
         let mut opts = json!({});
         for k in allowed {
-            if data.iter().all(|(_, s)| s != k) {
-                if let Some(v) = o.get(*k) {
-                    opts[*k] = v.clone();
-                }
+            if let Some(v) = o.get(*k).filter(|_| data.iter().all(|(_, s)| s != k)) {
+                opts[*k] = v.clone();
             }
         }
         let mut fields = Vec::new();
@@ -380,10 +381,7 @@ mod batch_forms {
         let cases = common::cases();
         let limits = Limits::default();
         let mut failures = Vec::new();
-        let mut groups: std::collections::BTreeMap<
-            String,
-            Vec<(String, Fields, Vec<f64>, Vec<bool>)>,
-        > = Default::default();
+        let mut groups: std::collections::BTreeMap<String, Vec<Item>> = Default::default();
         let mut compared = 0;
         for case in cases.iter().filter(|c| SINGLE.contains(&c.op.as_str())) {
             let Some((bop, opts, fields)) = batch_form(&case.op, &case.test.input) else {

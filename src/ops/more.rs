@@ -389,7 +389,7 @@ pub fn slerp_batch(req: SlerpBatchRequest, limits: &Limits) -> Result<Quaternion
 pub fn mean_batch(req: MeanBatchRequest, limits: &Limits) -> Result<MeanResponse> {
     let n = req.quaternions.len() / 4;
     count(req.quaternions.len(), limits, "quaternions")?;
-    if req.quaternions.len() % 4 != 0 {
+    if !req.quaternions.len().is_multiple_of(4) {
         return Err(Error::new(
             ErrorCode::ShapeMismatch,
             format!("{} numbers are not a whole number of quaternions", req.quaternions.len()),
