@@ -21,6 +21,7 @@ pub mod http;
 pub mod ops;
 pub mod server;
 
+pub use versor_core::motion;
 pub use versor_core::{
     Alignment, Error, ErrorCode, EulerAngles, EulerSequence, Layout, Mat3, MatrixOptions, Mean,
     Quaternion, Result, Rotation, Vec3,

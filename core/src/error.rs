@@ -19,6 +19,11 @@ pub enum ErrorCode {
     NonFiniteInput,
     MalformedRequest,
     Overflow,
+    /// Key times not strictly increasing, or a time step that is not positive
+    /// (`interpolate`, `spline`, `angular_velocity`).
+    InvalidTimes,
+    /// A query time outside the key times where extrapolation was not asked for.
+    OutOfRange,
     /// A bug or a failure inside the service (a panicked task, a response that cannot be
     /// written): never caused by the input, so never answered as the client's fault, and never
     /// the expected error of a test vector.
@@ -26,7 +31,7 @@ pub enum ErrorCode {
 }
 
 impl ErrorCode {
-    pub const ALL: [ErrorCode; 11] = [
+    pub const ALL: [ErrorCode; 13] = [
         ErrorCode::InvalidQuaternion,
         ErrorCode::NotARotation,
         ErrorCode::InvalidEulerSequence,
@@ -37,6 +42,8 @@ impl ErrorCode {
         ErrorCode::NonFiniteInput,
         ErrorCode::MalformedRequest,
         ErrorCode::Overflow,
+        ErrorCode::InvalidTimes,
+        ErrorCode::OutOfRange,
         ErrorCode::Internal,
     ];
 
@@ -54,6 +61,8 @@ impl ErrorCode {
             ErrorCode::NonFiniteInput => "non_finite_input",
             ErrorCode::MalformedRequest => "malformed_request",
             ErrorCode::Overflow => "overflow",
+            ErrorCode::InvalidTimes => "invalid_times",
+            ErrorCode::OutOfRange => "out_of_range",
             ErrorCode::Internal => "internal",
         }
     }
@@ -77,6 +86,10 @@ impl ErrorCode {
             ErrorCode::NonFiniteInput => "An input number is not finite",
             ErrorCode::MalformedRequest => "The request is malformed",
             ErrorCode::Overflow => "The result is not representable as a finite number",
+            ErrorCode::InvalidTimes => {
+                "The times are not strictly increasing, or a step is not positive"
+            }
+            ErrorCode::OutOfRange => "A query time is outside the key times",
             ErrorCode::Internal => "The service failed to answer; the request was not at fault",
         }
     }

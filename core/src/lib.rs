@@ -33,6 +33,8 @@
 //! - [`euler`]: Euler angles in all 24 sequences (scipy's syntax; Bernardes & Viollet 2022).
 //! - [`stats`]: the mean of rotations (Markley et al. 2007) and Wahba's problem
 //!   (`align_vectors`).
+//! - [`motion`]: rotations over time: angular velocity, the quaternion derivative, gyro
+//!   integration, keyframe interpolation (scipy's `Slerp`).
 //! - [`random`]: reproducible uniform rotations (SplitMix64 + Shoemake 1992).
 //! - [`batch`]: many rotations at once (convert, rotate_vectors, compose) over flat arrays,
 //!   each item bit-identical to the single operation.
@@ -47,6 +49,7 @@ pub mod euler;
 mod lanes;
 mod linalg;
 pub mod matrix;
+pub mod motion;
 pub mod quaternion;
 pub mod random;
 pub mod rotation;

@@ -23,6 +23,10 @@ use crate::ops::{
     RotationVectorResponse, SlerpRequest, ToEulerRequest, VectorResponse,
 };
 use crate::ops::{
+    AngularVelocityRequest, AngularVelocityResponse, IntegrateRequest, InterpolateRequest,
+    QuaternionDerivativeRequest, WireFrame,
+};
+use crate::ops::{
     ComposeRequest, ComposeResponse, ConvertRequest, ConvertResponse, RotateVectorsRequest,
     RotateVectorsResponse,
 };
@@ -274,6 +278,17 @@ mod kind {
         }
     }
 
+    /// An angular-velocity `frame`; `FRAME_UNSPECIFIED` is body.
+    pub(super) mod frame {
+        use super::*;
+        pub(in super::super) fn to_core(v: i32, field: &str) -> Result<WireFrame> {
+            super::super::frame(v, field)
+        }
+        pub(in super::super) fn to_pb(v: WireFrame) -> i32 {
+            pb::Frame::from(v).into()
+        }
+    }
+
     /// Item indices (`gimbal_lock`): u64 on the wire.
     pub(super) mod indices {
         use super::*;
@@ -289,6 +304,28 @@ mod kind {
         }
         pub(in super::super) fn to_pb(v: Vec<usize>) -> Vec<u64> {
             v.into_iter().map(|i| i as u64).collect()
+        }
+    }
+}
+
+/// `FRAME_UNSPECIFIED` is the default frame, body (the proto says so).
+fn frame(value: i32, field: &str) -> Result<WireFrame> {
+    match pb::Frame::try_from(value) {
+        Ok(pb::Frame::Unspecified | pb::Frame::Body) => Ok(WireFrame::Body),
+        Ok(pb::Frame::World) => Ok(WireFrame::World),
+        Err(_) => Err(Error::new(
+            ErrorCode::MalformedRequest,
+            format!("unknown frame {value} in `{field}`"),
+        )
+        .at(field)),
+    }
+}
+
+impl From<WireFrame> for pb::Frame {
+    fn from(f: WireFrame) -> Self {
+        match f {
+            WireFrame::Body => pb::Frame::Body,
+            WireFrame::World => pb::Frame::World,
         }
     }
 }
@@ -354,6 +391,14 @@ messages! {
     RotateVectorsRequest <=> [RotateVectorsRequest]
         { quaternions: same, vectors: same, layout: layout }
     ComposeRequest <=> [ComposeRequest] { a: same, b: same, layout: layout }
+    AngularVelocityRequest <=> [AngularVelocityRequest]
+        { q0: required, q1: required, dt: same, frame: frame }
+    QuaternionDerivativeRequest <=> [QuaternionDerivativeRequest]
+        { q: required, angular_velocity: required, frame: frame }
+    IntegrateRequest <=> [IntegrateRequest]
+        { q0: required, angular_velocities: list, dt: same, frame: frame }
+    InterpolateRequest <=> [InterpolateRequest]
+        { times: same, quaternions: list, query_times: same, extrapolate: off }
 
     // Responses. In the client direction an absent message field is the server's fault,
     // reported as `malformed_request` all the same.
@@ -379,6 +424,9 @@ messages! {
     ConvertResponse <=> [ConvertResponse] { data: same, gimbal_lock: indices }
     RotateVectorsResponse <=> [RotateVectorsResponse] { vectors: same }
     ComposeResponse <=> [ComposeResponse] { quaternions: same }
+    AngularVelocityResponse <=> [AngularVelocityResponse] { angular_velocity: required }
+    QuaternionResponse <=> [QuaternionDerivativeResponse] { quaternion: required }
+    QuaternionsResponse <=> [IntegrateResponse, InterpolateResponse] { quaternions: list }
 }
 
 #[cfg(test)]

@@ -22,6 +22,7 @@ pub fn grpc_code(code: ErrorCode) -> Code {
     match code {
         ErrorCode::BatchTooLarge => Code::ResourceExhausted,
         ErrorCode::Internal => Code::Internal,
+        ErrorCode::OutOfRange => Code::OutOfRange,
         ErrorCode::InvalidQuaternion
         | ErrorCode::NotARotation
         | ErrorCode::InvalidEulerSequence
@@ -30,7 +31,8 @@ pub fn grpc_code(code: ErrorCode) -> Code {
         | ErrorCode::ShapeMismatch
         | ErrorCode::NonFiniteInput
         | ErrorCode::MalformedRequest
-        | ErrorCode::Overflow => Code::InvalidArgument,
+        | ErrorCode::Overflow
+        | ErrorCode::InvalidTimes => Code::InvalidArgument,
     }
 }
 

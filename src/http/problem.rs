@@ -50,7 +50,9 @@ pub fn status_of(code: ErrorCode) -> StatusCode {
         | ErrorCode::InvalidWeights
         | ErrorCode::ShapeMismatch
         | ErrorCode::NonFiniteInput
-        | ErrorCode::Overflow => StatusCode::UNPROCESSABLE_ENTITY,
+        | ErrorCode::Overflow
+        | ErrorCode::InvalidTimes
+        | ErrorCode::OutOfRange => StatusCode::UNPROCESSABLE_ENTITY,
     }
 }
 

@@ -13,6 +13,7 @@ pub mod batch;
 pub mod compute;
 mod fast;
 pub mod json;
+pub mod motion;
 pub mod wire;
 
 use std::fmt;
@@ -33,6 +34,11 @@ pub use batch::{
     RotateVectorsResponse, compose, convert, rotate_vectors,
 };
 pub use json::{call_json, parse_json, to_json};
+pub use motion::{
+    AngularVelocityRequest, AngularVelocityResponse, IntegrateRequest, InterpolateRequest,
+    QuaternionDerivativeRequest, WireFrame, angular_velocity, integrate, interpolate,
+    quaternion_derivative,
+};
 
 /// Limits that protect the service. They live in the core so that both front doors enforce the
 /// same ones with the same error (`batch_too_large`).
@@ -198,6 +204,10 @@ macro_rules! op_table {
             (convert, Convert, ConvertRequest, ConvertResponse, Batch, Light, Items, "Convert many rotations between any two representations"),
             (rotate_vectors, RotateVectors, RotateVectorsRequest, RotateVectorsResponse, Batch, Light, Items, "Rotate many vectors (N by N, or all by one)"),
             (compose, Compose, ComposeRequest, ComposeResponse, Batch, Light, Items, "Many Hamilton products aᵢ·bᵢ at once"),
+            (angular_velocity, AngularVelocity, AngularVelocityRequest, AngularVelocityResponse, Rotation, Light, Fixed, "Angular velocity from two orientations and a time step"),
+            (quaternion_derivative, QuaternionDerivative, QuaternionDerivativeRequest, QuaternionResponse, Rotation, Light, Fixed, "Quaternion derivative q̇ = ½·q·ω (body) or ½·ω·q (world)"),
+            (integrate, Integrate, IntegrateRequest, QuaternionsResponse, Rotation, Light, Items, "Orientations from angular-velocity samples (exact per step)"),
+            (interpolate, Interpolate, InterpolateRequest, QuaternionsResponse, Rotation, Light, Items, "Keyframe interpolation, piecewise slerp (scipy Slerp)"),
         }
     };
 }
