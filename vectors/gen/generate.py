@@ -95,6 +95,10 @@ FLAGS = {
 for k, v in scipy_check.REASONS.items():
     FLAGS[k] = "scipy differs: " + v + "."
 
+import cases_motion  # noqa: E402
+
+cases_motion.install(cases, expect, FLAGS)
+
 HEADERS = {
     "algebra": "Quaternion algebra: the quaternion is just four numbers; nothing is normalised.",
     "rotation": "Rotations: every quaternion is normalised first; zero, subnormal-only or "

@@ -49,6 +49,9 @@ def rot(q):
 
 def scipy_body(op, p, expected):
     """scipy's answer in versor's response shape, or None if scipy has no such operation."""
+    import cases_motion
+    if op in cases_motion.WIRE:
+        return cases_motion.scipy_body(op, p, expected)
     if op in ("convert", "rotate_vectors", "compose"):
         import batch
         return batch.scipy_body(op, p, expected)

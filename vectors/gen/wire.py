@@ -65,6 +65,10 @@ import batch  # noqa: E402
 
 OPS.update(batch.WIRE)
 
+import cases_motion  # noqa: E402
+
+OPS.update(cases_motion.WIRE)
+
 SPECIAL = {"NaN": math.nan, "Infinity": math.inf, "-Infinity": -math.inf}
 U64_MAX = 2**64 - 1
 
