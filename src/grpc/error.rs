@@ -22,7 +22,6 @@ pub fn grpc_code(code: ErrorCode) -> Code {
     match code {
         ErrorCode::BatchTooLarge => Code::ResourceExhausted,
         ErrorCode::Internal => Code::Internal,
-        ErrorCode::OutOfRange => Code::OutOfRange,
         ErrorCode::InvalidQuaternion
         | ErrorCode::NotARotation
         | ErrorCode::InvalidEulerSequence
@@ -32,7 +31,10 @@ pub fn grpc_code(code: ErrorCode) -> Code {
         | ErrorCode::NonFiniteInput
         | ErrorCode::MalformedRequest
         | ErrorCode::Overflow
-        | ErrorCode::InvalidTimes => Code::InvalidArgument,
+        | ErrorCode::InvalidTimes
+        // Not OUT_OF_RANGE: tonic answers an oversized message with it, which the door
+        // rewrites to RESOURCE_EXHAUSTED (grpc::too_large_is_exhausted).
+        | ErrorCode::OutOfRange => Code::InvalidArgument,
     }
 }
 
