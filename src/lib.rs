@@ -27,6 +27,7 @@ pub mod ops;
 pub mod server;
 pub mod tls;
 
+pub use versor_core::motion;
 pub use versor_core::{
     Alignment, Error, ErrorCode, EulerAngles, EulerSequence, Layout, Mat3, MatrixOptions, Mean,
     Quaternion, Result, Rotation, Vec3,

@@ -19,6 +19,11 @@ pub enum ErrorCode {
     NonFiniteInput,
     MalformedRequest,
     Overflow,
+    /// Key times not strictly increasing, or a time step that is not positive
+    /// (`interpolate`, `spline`, `angular_velocity`).
+    InvalidTimes,
+    /// A query time outside the key times where extrapolation was not asked for.
+    OutOfRange,
     /// A bug or a failure inside the service (a panicked task, a response that cannot be
     /// written): never caused by the input, so never answered as the client's fault, and never
     /// the expected error of a test vector.
@@ -29,7 +34,7 @@ pub enum ErrorCode {
 }
 
 impl ErrorCode {
-    pub const ALL: [ErrorCode; 12] = [
+    pub const ALL: [ErrorCode; 14] = [
         ErrorCode::InvalidQuaternion,
         ErrorCode::NotARotation,
         ErrorCode::InvalidEulerSequence,
@@ -40,6 +45,8 @@ impl ErrorCode {
         ErrorCode::NonFiniteInput,
         ErrorCode::MalformedRequest,
         ErrorCode::Overflow,
+        ErrorCode::InvalidTimes,
+        ErrorCode::OutOfRange,
         ErrorCode::Internal,
         ErrorCode::Unauthenticated,
     ];
@@ -58,6 +65,8 @@ impl ErrorCode {
             ErrorCode::NonFiniteInput => "non_finite_input",
             ErrorCode::MalformedRequest => "malformed_request",
             ErrorCode::Overflow => "overflow",
+            ErrorCode::InvalidTimes => "invalid_times",
+            ErrorCode::OutOfRange => "out_of_range",
             ErrorCode::Internal => "internal",
             ErrorCode::Unauthenticated => "unauthenticated",
         }
@@ -82,6 +91,10 @@ impl ErrorCode {
             ErrorCode::NonFiniteInput => "An input number is not finite",
             ErrorCode::MalformedRequest => "The request is malformed",
             ErrorCode::Overflow => "The result is not representable as a finite number",
+            ErrorCode::InvalidTimes => {
+                "The times are not strictly increasing, or a step is not positive"
+            }
+            ErrorCode::OutOfRange => "A query time is outside the key times",
             ErrorCode::Internal => "The service failed to answer; the request was not at fault",
             ErrorCode::Unauthenticated => "Authentication required",
         }

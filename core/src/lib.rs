@@ -35,6 +35,8 @@
 //!   (`align_vectors`).
 //! - [`davenport`]: Davenport angles about any three axes with adjacent ones orthogonal.
 //! - [`compare`]: rotations equal within an angle (`approx_equal`).
+//! - [`motion`]: rotations over time: angular velocity, the quaternion derivative, gyro
+//!   integration, keyframe interpolation (scipy's `Slerp`).
 //! - [`random`]: reproducible uniform rotations (SplitMix64 + Shoemake 1992).
 //! - [`batch`]: many rotations at once (convert, rotate_vectors, compose) over flat arrays,
 //!   each item bit-identical to the single operation.
@@ -51,6 +53,7 @@ pub mod euler;
 mod lanes;
 mod linalg;
 pub mod matrix;
+pub mod motion;
 pub mod quaternion;
 pub mod random;
 pub mod rotation;

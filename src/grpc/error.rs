@@ -31,7 +31,11 @@ pub fn grpc_code(code: ErrorCode) -> Code {
         | ErrorCode::ShapeMismatch
         | ErrorCode::NonFiniteInput
         | ErrorCode::MalformedRequest
-        | ErrorCode::Overflow => Code::InvalidArgument,
+        | ErrorCode::Overflow
+        | ErrorCode::InvalidTimes
+        // Not OUT_OF_RANGE: tonic answers an oversized message with it, which the door
+        // rewrites to RESOURCE_EXHAUSTED (grpc::too_large_is_exhausted).
+        | ErrorCode::OutOfRange => Code::InvalidArgument,
     }
 }
 

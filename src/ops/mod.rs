@@ -14,6 +14,7 @@ pub mod compute;
 mod fast;
 pub mod json;
 pub mod more;
+pub mod motion;
 pub mod wire;
 
 use std::fmt;
@@ -44,6 +45,11 @@ pub use more::{
 pub use more::{
     ApproxEqualRequest, ApproxEqualResponse, FromDavenportRequest, ToDavenportRequest,
     approx_equal, from_davenport, magnitude, to_davenport,
+};
+pub use motion::{
+    AngularVelocityRequest, AngularVelocityResponse, IntegrateRequest, InterpolateRequest,
+    QuaternionDerivativeRequest, WireFrame, angular_velocity, integrate, interpolate,
+    quaternion_derivative,
 };
 
 /// Limits that protect the service. They live in the core so that both front doors enforce the
@@ -222,6 +228,10 @@ macro_rules! op_table {
             (slerp_batch, SlerpBatch, SlerpBatchRequest, QuaternionsBatchResponse, Batch, Light, Items, "Many slerps, a t per item, at once"),
             (approx_equal_batch, ApproxEqualBatch, ApproxEqualBatchRequest, ApproxEqualBatchResponse, Batch, Light, Items, "Many rotation comparisons within an angle at once"),
             (mean_batch, MeanBatch, MeanBatchRequest, MeanResponse, Batch, Heavy, Fixed, "Weighted mean rotation of a flat array (Markley 2007)"),
+            (angular_velocity, AngularVelocity, AngularVelocityRequest, AngularVelocityResponse, Rotation, Light, Fixed, "Angular velocity from two orientations and a time step"),
+            (quaternion_derivative, QuaternionDerivative, QuaternionDerivativeRequest, QuaternionResponse, Rotation, Light, Fixed, "Quaternion derivative q̇ = ½·q·ω (body) or ½·ω·q (world)"),
+            (integrate, Integrate, IntegrateRequest, QuaternionsResponse, Rotation, Light, Items, "Orientations from angular-velocity samples (exact per step)"),
+            (interpolate, Interpolate, InterpolateRequest, QuaternionsResponse, Rotation, Light, Items, "Keyframe interpolation, piecewise slerp (scipy Slerp)"),
         }
     };
 }

@@ -70,6 +70,10 @@ import cases_more  # noqa: E402
 
 OPS.update(cases_more.WIRE)
 
+import cases_motion  # noqa: E402
+
+OPS.update(cases_motion.WIRE)
+
 SPECIAL = {"NaN": math.nan, "Infinity": math.inf, "-Infinity": -math.inf}
 U64_MAX = 2**64 - 1
 
