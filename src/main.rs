@@ -17,6 +17,7 @@ use tracing_subscriber::EnvFilter;
 use versor::grpc::GrpcConfig;
 use versor::http::HttpConfig;
 use versor::ops::Limits;
+use versor::ops::compute::{Compute, ComputeConfig};
 use versor::server::{self, ServerConfig};
 
 #[derive(Parser)]
@@ -116,6 +117,23 @@ struct ServeArgs {
     /// Seconds the calls still open on an aged-out gRPC connection may take to finish.
     #[arg(long, env = "VERSOR_GRPC_MAX_CONNECTION_AGE_GRACE_SECS", default_value_t = 30)]
     grpc_max_connection_age_grace_secs: u64,
+    /// Largest answer one request may produce, in bytes (estimated as JSON before computing);
+    /// larger is refused with 413 / RESOURCE_EXHAUSTED `batch_too_large`.
+    #[arg(long, env = "VERSOR_MAX_RESPONSE_BYTES", default_value_t = 64 * 1024 * 1024)]
+    max_response_bytes: usize,
+    /// Bytes in flight over both doors (requests plus their estimated answers) before calls
+    /// are shed with 503 / UNAVAILABLE `overloaded`.
+    #[arg(long, env = "VERSOR_MAX_INFLIGHT_BYTES", default_value_t = 1 << 30)]
+    max_inflight_bytes: usize,
+    /// Threads of the compute pool that runs large and heavy requests (0: one per core).
+    #[arg(long, env = "VERSOR_COMPUTE_THREADS", default_value_t = 0)]
+    compute_threads: usize,
+    /// Jobs waiting for a compute thread before more are shed with `overloaded`.
+    #[arg(long, env = "VERSOR_COMPUTE_QUEUE", default_value_t = 256)]
+    compute_queue: usize,
+    /// Seconds a request body may take to arrive before it is answered 408 `timeout`.
+    #[arg(long, env = "VERSOR_BODY_TIMEOUT_SECS", default_value_t = 10)]
+    body_timeout_secs: u64,
     /// Log as JSON lines instead of text.
     #[arg(long, env = "VERSOR_LOG_JSON")]
     log_json: bool,
@@ -157,16 +175,28 @@ fn serve(args: &ServeArgs) -> ExitCode {
     // The decompositions are 3×3 and 4×4: threads would cost more than they save. The batch
     // engine chooses its own parallelism per call.
     versor_core::set_decompositions_sequential();
+    let limits = Limits { max_items: args.max_items, max_response_bytes: args.max_response_bytes };
+    // One pool and one budget for both doors.
+    let defaults = ComputeConfig::default();
+    let compute = Compute::new(ComputeConfig {
+        threads: if args.compute_threads == 0 { defaults.threads } else { args.compute_threads },
+        queue: args.compute_queue,
+        max_inflight_bytes: args.max_inflight_bytes,
+        max_concurrency: args.max_concurrency,
+    });
     let config = ServerConfig {
         http: HttpConfig {
             max_body_bytes: args.max_body_bytes,
             request_timeout: Duration::from_secs(args.request_timeout_secs),
             max_concurrency: args.max_concurrency,
-            limits: Limits { max_items: args.max_items },
+            limits,
+            body_timeout: Duration::from_secs(args.body_timeout_secs),
+            compute: compute.clone(),
         },
         // One set of limits for both doors: the body limit is the gRPC message limit too.
         grpc: GrpcConfig {
-            limits: Limits { max_items: args.max_items },
+            limits,
+            compute,
             max_message_bytes: args.max_body_bytes,
             request_timeout: Duration::from_secs(args.request_timeout_secs),
             max_connection_age: (args.grpc_max_connection_age_secs > 0)

@@ -263,7 +263,7 @@ fn every_single_vector_gives_the_same_bits_through_the_batch_path() {
 
 #[test]
 fn batch_limits_and_shapes() {
-    let limits = Limits { max_items: 2 };
+    let limits = Limits { max_items: 2, ..Limits::default() };
     let r = json!({"from": "quaternion", "to": "matrix", "data": [1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0, 0, 0, 0]});
     let e = ops::call_json("convert", &r, &limits).unwrap_err();
     assert_eq!((e.code.as_str(), e.field.as_deref()), ("batch_too_large", Some("data")));

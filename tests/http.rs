@@ -107,7 +107,7 @@ async fn post_raw(
 async fn bad_input_is_a_typed_4xx_and_the_server_stays_up() {
     let config = HttpConfig {
         max_body_bytes: 1 << 20,
-        limits: Limits { max_items: 1000 },
+        limits: Limits { max_items: 1000, ..Limits::default() },
         ..HttpConfig::default()
     };
     let server = Server::start(config).await;
@@ -339,7 +339,7 @@ async fn slow_requests_time_out_and_excess_load_is_shed() {
     let client = reqwest::Client::new();
     let resp = client
         .post(server.url("/v1/random"))
-        .json(&json!({"seed": 1, "count": 1_000_000}))
+        .json(&json!({"seed": 1, "count": 500_000}))
         .send()
         .await
         .unwrap();
@@ -354,7 +354,7 @@ async fn slow_requests_time_out_and_excess_load_is_shed() {
         tokio::spawn(async move {
             client
                 .post(url)
-                .json(&json!({"seed": 1, "count": 2_000_000}))
+                .json(&json!({"seed": 1, "count": 500_000}))
                 .send()
                 .await
                 .unwrap()

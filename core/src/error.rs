@@ -23,10 +23,14 @@ pub enum ErrorCode {
     /// written): never caused by the input, so never answered as the client's fault, and never
     /// the expected error of a test vector.
     Internal,
+    /// The service has no room for the request now (its compute queue is full, or the bytes
+    /// in flight would exceed its memory budget): not the request's fault, and worth retrying
+    /// shortly. HTTP 503 with `Retry-After`, gRPC `UNAVAILABLE` (docs/conventions.md).
+    Overloaded,
 }
 
 impl ErrorCode {
-    pub const ALL: [ErrorCode; 11] = [
+    pub const ALL: [ErrorCode; 12] = [
         ErrorCode::InvalidQuaternion,
         ErrorCode::NotARotation,
         ErrorCode::InvalidEulerSequence,
@@ -38,6 +42,7 @@ impl ErrorCode {
         ErrorCode::MalformedRequest,
         ErrorCode::Overflow,
         ErrorCode::Internal,
+        ErrorCode::Overloaded,
     ];
 
     /// The wire name: the corpus `error`, the problem+json `code`, the gRPC ErrorInfo `reason`.
@@ -55,6 +60,7 @@ impl ErrorCode {
             ErrorCode::MalformedRequest => "malformed_request",
             ErrorCode::Overflow => "overflow",
             ErrorCode::Internal => "internal",
+            ErrorCode::Overloaded => "overloaded",
         }
     }
 
@@ -78,6 +84,7 @@ impl ErrorCode {
             ErrorCode::MalformedRequest => "The request is malformed",
             ErrorCode::Overflow => "The result is not representable as a finite number",
             ErrorCode::Internal => "The service failed to answer; the request was not at fault",
+            ErrorCode::Overloaded => "The server is busy",
         }
     }
 }
@@ -107,7 +114,7 @@ pub struct Error {
 impl Error {
     #[must_use]
     pub fn new(code: ErrorCode, message: impl Into<String>) -> Self {
-        Error { code, message: message.into(), field: None, item: None }
+        Error { code, message: bounded(message.into(), MAX_MESSAGE_CHARS), field: None, item: None }
     }
 
     /// An [`ErrorCode::Internal`] error: for a fault of the service (a panicked task, a bug),
@@ -132,10 +139,43 @@ impl Error {
     #[must_use]
     pub fn at(mut self, field: impl Into<String>) -> Self {
         if self.field.is_none() {
-            self.field = Some(field.into());
+            self.field = Some(bounded(field.into(), MAX_FIELD_CHARS));
         }
         self
     }
+
+    /// The error with its message and field cut to [`MAX_MESSAGE_CHARS`] and
+    /// [`MAX_FIELD_CHARS`], for code that set them directly rather than through
+    /// [`Error::new`] and [`Error::at`]. The doors call it before answering.
+    #[must_use]
+    pub fn bounded(mut self) -> Self {
+        self.message = bounded(self.message, MAX_MESSAGE_CHARS);
+        self.field = self.field.map(|f| bounded(f, MAX_FIELD_CHARS));
+        self
+    }
+}
+
+/// The most characters of an error message. Messages quote what the client sent (a field name,
+/// an Euler sequence, a number), and a client may send a megabyte of it: an error answer must
+/// stay small, and a gRPC status must fit in the 16 KiB of trailers a grpc-core client accepts.
+pub const MAX_MESSAGE_CHARS: usize = 512;
+
+/// The most characters of an error's `field` (a request path such as `data[7]` or `a.w`).
+pub const MAX_FIELD_CHARS: usize = 128;
+
+/// What replaces the end of a text that was cut.
+const CUT: &str = "…";
+
+/// `text` cut to at most `max` characters (the last of them [`CUT`]), at a character boundary.
+fn bounded(mut text: String, max: usize) -> String {
+    if text.len() <= max {
+        return text;
+    }
+    if let Some((at, _)) = text.char_indices().nth(max - 1) {
+        text.truncate(at);
+        text.push_str(CUT);
+    }
+    text
 }
 
 impl fmt::Display for Error {
@@ -163,6 +203,28 @@ mod tests {
         }
         assert_eq!(ErrorCode::parse("internal"), Some(ErrorCode::Internal));
         assert_eq!(ErrorCode::parse("Internal"), None);
+    }
+
+    #[test]
+    fn echoed_text_is_bounded() {
+        let huge = "k".repeat(1_000_000);
+        let e =
+            Error::new(ErrorCode::MalformedRequest, format!("unknown field `{huge}`")).at(&*huge);
+        assert_eq!(e.message.chars().count(), MAX_MESSAGE_CHARS);
+        assert!(e.message.starts_with("unknown field `kkk") && e.message.ends_with(CUT));
+        assert_eq!(e.field.as_ref().unwrap().chars().count(), MAX_FIELD_CHARS);
+        // Multi-byte characters are cut at a boundary, and short texts are left alone.
+        let e = Error::new(ErrorCode::InvalidEulerSequence, "é".repeat(5000));
+        assert_eq!(e.message.chars().count(), MAX_MESSAGE_CHARS);
+        assert_eq!(
+            Error::new(ErrorCode::Overflow, "short").at("q").to_string(),
+            "overflow (q): short"
+        );
+        let mut e = Error::new(ErrorCode::ShapeMismatch, "x");
+        e.message = huge.clone();
+        e.field = Some(huge);
+        let e = e.bounded();
+        assert!(e.message.len() < 600 && e.field.unwrap().len() < 200);
     }
 
     #[test]

@@ -22,6 +22,9 @@ pub fn grpc_code(code: ErrorCode) -> Code {
     match code {
         ErrorCode::BatchTooLarge => Code::ResourceExhausted,
         ErrorCode::Internal => Code::Internal,
+        // UNAVAILABLE, not RESOURCE_EXHAUSTED: that one already says "too large" here
+        // (batch_too_large, not worth retrying), while a shed call is worth retrying as is.
+        ErrorCode::Overloaded => Code::Unavailable,
         ErrorCode::InvalidQuaternion
         | ErrorCode::NotARotation
         | ErrorCode::InvalidEulerSequence
@@ -52,7 +55,14 @@ pub fn chunk_status(mut err: Error, chunk: usize) -> Status {
 }
 
 fn status_with(err: Error, mut metadata: HashMap<String, String>) -> Status {
+    // The message and field end up in trailers (twice with BadRequest): cut, they stay far
+    // below the 16 KiB of headers a grpc-core client accepts.
+    let err = err.bounded();
     let mut details = ErrorDetails::new();
+    if err.code == ErrorCode::Overloaded {
+        let secs = u64::from(crate::http::problem::RETRY_AFTER_SECS);
+        details.set_retry_info(Some(std::time::Duration::from_secs(secs)));
+    }
     if let Some(item) = err.item {
         metadata.insert("item".to_owned(), item.to_string());
     }
@@ -127,6 +137,11 @@ mod tests {
         for code in ErrorCode::ALL.into_iter().filter(|c| *c != ErrorCode::Internal) {
             assert_ne!(grpc_code(code), Code::Internal, "{code}");
         }
+        let st = status(Error::new(ErrorCode::Overloaded, "busy"));
+        assert_eq!(st.code(), Code::Unavailable);
+        assert!(st.get_details_retry_info().is_some());
+        let st = status(Error::new(ErrorCode::InvalidEulerSequence, "s".repeat(5000)).at("seq"));
+        assert!(st.message().len() < 1000 && st.details().len() < 2000, "{}", st.details().len());
     }
 
     #[test]

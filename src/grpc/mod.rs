@@ -33,6 +33,7 @@ pub use service::Versor;
 
 use crate::error::{Error, ErrorCode};
 use crate::ops::Limits;
+use crate::ops::compute::Compute;
 
 /// The generated protobuf messages, the `VersorService` server and its client.
 pub mod pb {
@@ -74,6 +75,9 @@ pub struct GrpcConfig {
     /// After GOAWAY, how long the calls still open on that connection may finish before it is
     /// closed (default 30 s). Only used with `max_connection_age`.
     pub max_connection_age_grace: Duration,
+    /// The compute pool and memory budget every call is admitted through; `versor serve` gives
+    /// the HTTP door a clone of the same one.
+    pub compute: Compute,
 }
 
 impl Default for GrpcConfig {
@@ -85,6 +89,7 @@ impl Default for GrpcConfig {
             drain_timeout: Duration::from_secs(10),
             max_connection_age: Some(Duration::from_secs(300)),
             max_connection_age_grace: Duration::from_secs(30),
+            compute: Compute::default(),
         }
     }
 }
@@ -113,9 +118,14 @@ pub async fn serve(
         .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
         .build_v1alpha()?;
 
-    let versor = pb::versor_service_server::VersorServiceServer::new(Versor::new(config.limits))
-        .max_decoding_message_size(config.max_message_bytes)
-        .max_encoding_message_size(config.max_message_bytes);
+    let versor = pb::versor_service_server::VersorServiceServer::new(Versor::with_compute(
+        config.limits,
+        config.compute.clone(),
+    ))
+    .max_decoding_message_size(config.max_message_bytes)
+    // Answers are bounded before they are computed (`max_response_bytes`, estimated as
+    // JSON, which is never smaller than protobuf), so the encoder never refuses one.
+    .max_encoding_message_size(config.max_message_bytes.max(config.limits.max_response_bytes));
 
     let (drain_tx, drain_rx) = tokio::sync::oneshot::channel::<()>();
     let signal = async move {

@@ -9,7 +9,8 @@ use tonic::codegen::BoxStream;
 use tonic::{Code, Request, Response, Status, Streaming};
 
 use crate::error::{Error, ErrorCode};
-use crate::ops::{Limits, Operation, compute, op};
+use crate::ops::compute::Compute;
+use crate::ops::{Limits, Operation, op};
 
 use super::pb::versor_service_server::VersorService;
 use super::{chunk_status, pb, status};
@@ -23,12 +24,21 @@ const STREAM_AHEAD: usize = 2;
 pub struct Versor {
     /// Passed to every core operation, so both front doors enforce the same limits.
     limits: Limits,
+    /// The pool and memory budget, shared with the HTTP door: both doors admit and schedule
+    /// calls in the same place ([`crate::ops::compute`]).
+    compute: Compute,
 }
 
 impl Versor {
     #[must_use]
     pub fn new(limits: Limits) -> Self {
-        Versor { limits }
+        Versor { limits, compute: Compute::default() }
+    }
+
+    /// The service admitting and scheduling its calls through `compute`.
+    #[must_use]
+    pub fn with_compute(limits: Limits, compute: Compute) -> Self {
+        Versor { limits, compute }
     }
 
     /// Every unary RPC: protobuf request → core request → the operation, run where
@@ -38,17 +48,25 @@ impl Versor {
         request: Request<O::PbRequest>,
     ) -> Result<Response<O::PbResponse>, Status> {
         let message = request.into_inner();
-        run::<O>(message, self.limits).await.map(Response::new).map_err(status)
+        run::<O>(message, self.limits, &self.compute).await.map(Response::new).map_err(status)
     }
 }
 
-async fn run<O: Operation>(message: O::PbRequest, limits: Limits) -> crate::Result<O::PbResponse> {
+/// One call through the shared admission: the decoded request is charged to the budget at its
+/// encoded size, and the response estimate is added by the operation before it computes. The
+/// ticket is given back when the response message is handed to tonic to encode.
+async fn run<O: Operation>(
+    message: O::PbRequest,
+    limits: Limits,
+    compute: &Compute,
+) -> crate::Result<O::PbResponse> {
     let size = message.encoded_len();
+    let ticket = compute.admit(size)?;
     let work = move || {
         let req = O::Request::try_from(message)?;
         O::run(req, &limits).map(O::PbResponse::from)
     };
-    compute::run(&O::INFO, size, work).await
+    compute.run(ticket, &O::INFO, size, work).await.map(|(resp, _ticket)| resp)
 }
 
 /// One chunk of a `ConvertStream`: exactly a `Convert` call, or the status that ends the stream.
@@ -56,6 +74,7 @@ async fn convert_chunk(
     message: Result<Option<pb::ConvertStreamRequest>, Status>,
     index: usize,
     limits: Limits,
+    compute: &Compute,
 ) -> Option<Result<pb::ConvertStreamResponse, Status>> {
     let chunk = match message {
         Ok(None) => return None,
@@ -72,7 +91,7 @@ async fn convert_chunk(
         }
         Err(st) => return Some(Err(st)),
     };
-    let answer = run::<op::Convert>(chunk, limits)
+    let answer = run::<op::Convert>(chunk, limits, compute)
         .await
         .map(|resp| pb::ConvertStreamResponse { chunk: Some(resp) })
         .map_err(|e| chunk_status(e, index));
@@ -87,11 +106,14 @@ async fn convert_chunk(
 fn convert_stream(
     mut inbound: Streaming<pb::ConvertStreamRequest>,
     limits: Limits,
+    compute: Compute,
 ) -> BoxStream<pb::ConvertStreamResponse> {
     let (tx, rx) = mpsc::channel(STREAM_AHEAD);
     tokio::spawn(async move {
         for index in 0.. {
-            let Some(answer) = convert_chunk(inbound.message().await, index, limits).await else {
+            let Some(answer) =
+                convert_chunk(inbound.message().await, index, limits, &compute).await
+            else {
                 break;
             };
             let failed = answer.is_err();
@@ -129,7 +151,7 @@ macro_rules! service {
                     &self,
                     r: Request<Streaming<pb::ConvertStreamRequest>>,
                 ) -> R<Self::ConvertStreamStream> {
-                    Ok(Response::new(convert_stream(r.into_inner(), self.limits)))
+                    Ok(Response::new(convert_stream(r.into_inner(), self.limits, self.compute.clone())))
                 }
             }
         }

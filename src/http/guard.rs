@@ -26,9 +26,11 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::task::{Context, Poll, ready};
 use std::time::Duration;
 
-use axum::body::Body;
-use axum::http::{HeaderName, HeaderValue, Request, Response, StatusCode};
+use axum::body::{Body, HttpBody};
+use axum::http::{HeaderName, HeaderValue, Request, Response, StatusCode, header};
 use axum::response::IntoResponse;
+use http_body_util::BodyExt as _;
+use prost::bytes::Buf as _;
 use tokio::time::{Instant, Sleep};
 use tower::{Layer, Service};
 use tracing::Span;
@@ -95,6 +97,8 @@ fn limited(path: &str) -> bool {
 impl<S, B> Service<Request<B>> for Guard<S>
 where
     S: Service<Request<B>, Response = Response<Body>, Error = Infallible>,
+    B: HttpBody + Send + 'static,
+    B::Data: Send,
 {
     type Response = Response<Body>;
     type Error = Infallible;
@@ -119,6 +123,8 @@ where
             tracing::debug!(parent: &span, "started processing request");
         }
         let start = Instant::now();
+        // A draining instance's 503 is what load balancers are meant to see, not a failure.
+        let quiet = req.uri().path() == "/readyz";
         let (slot, deadline) = if limited(req.uri().path()) {
             let before = self.shared.in_flight.fetch_add(1, Ordering::Acquire);
             let slot = Slot(self.shared.clone());
@@ -128,6 +134,8 @@ where
                 drop(slot);
                 return GuardFuture {
                     inner: None,
+                    shed: Some(Box::pin(refuse_unread(req, overloaded()))),
+                    quiet,
                     sleep: None,
                     deadline: None,
                     start,
@@ -144,7 +152,17 @@ where
             let _entered = span.enter();
             self.inner.call(req)
         };
-        GuardFuture { inner: Some(inner), sleep: None, deadline, start, slot, id: Some(id), span }
+        GuardFuture {
+            inner: Some(inner),
+            shed: None,
+            quiet,
+            sleep: None,
+            deadline,
+            start,
+            slot,
+            id: Some(id),
+            span,
+        }
     }
 }
 
@@ -153,6 +171,10 @@ pin_project_lite::pin_project! {
         // None: shed before it reached the inner service.
         #[pin]
         inner: Option<F>,
+        // The answer to a shed request, given once its body is read (see `refuse_unread`).
+        shed: Option<Pin<Box<dyn Future<Output = Response<Body>> + Send>>>,
+        // Its 5xx is not logged as an error (`/readyz` while draining).
+        quiet: bool,
         // Made the first time the request has to wait: most small requests are answered in
         // their first poll and never touch the timer.
         #[pin]
@@ -174,7 +196,10 @@ where
     fn poll(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<Self::Output> {
         let mut this = self.project();
         let mut resp = match this.inner.as_mut().as_pin_mut() {
-            None => overloaded(),
+            None => match this.shed.as_mut() {
+                Some(shed) => ready!(shed.as_mut().poll(cx)),
+                None => overloaded(),
+            },
             Some(inner) => {
                 let polled = {
                     let _entered = this.span.enter();
@@ -203,7 +228,9 @@ where
             resp.headers_mut().insert(X_REQUEST_ID.clone(), id);
         }
         let status = resp.status();
-        if status.is_server_error() {
+        if status.is_server_error() && *this.quiet {
+            tracing::info!(parent: &*this.span, status = status.as_u16(), "not ready");
+        } else if status.is_server_error() {
             let latency = this.start.elapsed();
             tracing::error!(
                 parent: &*this.span,
@@ -236,11 +263,74 @@ fn overloaded() -> Response<Body> {
 }
 
 fn timed_out() -> Response<Body> {
-    Problem::new(
+    let mut p = Problem::new(
         StatusCode::SERVICE_UNAVAILABLE,
         "timeout",
         "The request took too long",
         "the request exceeded the server's time limit",
+    );
+    p.retry_after = Some(super::problem::RETRY_AFTER_SECS);
+    p.into_response()
+}
+
+/// 408 `timeout`: the request body did not arrive within the body timeout. The client was
+/// slow, not the server, so it is a 4xx; the connection is closed with it (what is left of the
+/// body cannot be told from a next request).
+pub fn body_timed_out() -> Response<Body> {
+    let mut resp = Problem::new(
+        StatusCode::REQUEST_TIMEOUT,
+        "timeout",
+        "The request body took too long",
+        "the request body did not arrive within the server's body timeout",
     )
-    .into_response()
+    .into_response();
+    resp.headers_mut().insert(header::CONNECTION, HeaderValue::from_static("close"));
+    resp
+}
+
+/// The most bytes of a refused request's body that are read and thrown away before the
+/// refusal is sent (1 MiB), and the most time spent on it (2 s).
+pub const DRAIN_BYTES: u64 = 1 << 20;
+pub const DRAIN_TIME: Duration = Duration::from_secs(2);
+
+/// Answers `resp` to a request whose body was not read. Closing a socket that still has unread
+/// bytes makes the kernel send a reset, which can destroy the answer before the client reads
+/// it; so a body of up to [`DRAIN_BYTES`] is read and discarded first and the connection kept.
+/// A longer body, one that does not arrive in [`DRAIN_TIME`], or one the client is waiting to
+/// be invited to send (`Expect: 100-continue`: reading it would invite it) is not read: the
+/// answer then says `Connection: close`, and the client learns the status without sending more.
+pub async fn refuse_unread<B>(req: Request<B>, mut resp: Response<Body>) -> Response<Body>
+where
+    B: HttpBody + Send,
+    B::Data: Send,
+{
+    let declared = req
+        .headers()
+        .get(header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.trim().parse::<u64>().ok());
+    let expects = req.headers().contains_key(header::EXPECT);
+    let drained = !expects
+        && declared.is_none_or(|len| len <= DRAIN_BYTES)
+        && tokio::time::timeout(DRAIN_TIME, drain(req.into_body())).await.unwrap_or(false);
+    if !drained {
+        resp.headers_mut().insert(header::CONNECTION, HeaderValue::from_static("close"));
+    }
+    resp
+}
+
+/// Reads `body` to its end and throws it away; false past [`DRAIN_BYTES`] or on an error.
+async fn drain<B: HttpBody>(body: B) -> bool {
+    let mut body = std::pin::pin!(body);
+    let mut seen = 0u64;
+    while let Some(frame) = body.as_mut().frame().await {
+        let Ok(frame) = frame else { return false };
+        if let Some(data) = frame.data_ref() {
+            seen += data.remaining() as u64;
+            if seen > DRAIN_BYTES {
+                return false;
+            }
+        }
+    }
+    true
 }

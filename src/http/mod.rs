@@ -38,8 +38,15 @@ pub struct HttpConfig {
     /// Requests served at once; beyond this, load is shed with 503 `overloaded` and
     /// `Retry-After` instead of queueing without bound (default 512).
     pub max_concurrency: usize,
-    /// The core's limits (items per request).
+    /// The core's limits (items per request, bytes per answer).
     pub limits: Limits,
+    /// Time the whole request body may take to arrive (default 10 s, `--body-timeout-secs`).
+    /// A body that stalls is answered 408 `timeout` and the connection closed, rather than
+    /// holding a slot until the request timeout.
+    pub body_timeout: Duration,
+    /// The compute pool and memory budget every operation is admitted through, shared with
+    /// the gRPC door by `versor serve`.
+    pub compute: compute::Compute,
 }
 
 impl Default for HttpConfig {
@@ -49,6 +56,8 @@ impl Default for HttpConfig {
             request_timeout: Duration::from_secs(30),
             max_concurrency: 512,
             limits: Limits::default(),
+            body_timeout: Duration::from_secs(10),
+            compute: compute::Compute::default(),
         }
     }
 }
@@ -73,29 +82,84 @@ impl AppState {
 /// operation where [`compute`] says, write JSON.
 async fn handle<O: Operation>(State(state): State<AppState>, request: Request) -> Response {
     if !is_json(&request) {
-        return Problem::new(
+        let p = Problem::new(
             StatusCode::UNSUPPORTED_MEDIA_TYPE,
             "unsupported_media_type",
             "The request body must be JSON",
             "send Content-Type: application/json",
-        )
-        .into_response();
+        );
+        return guard::refuse_unread(request, p.into_response()).await;
     }
     let limit = state.config.max_body_bytes;
-    let body = match read_body(request.into_body(), limit).await {
-        Ok(b) => b,
-        Err(p) => return p.into_response(),
+    let declared = declared_length(&request);
+    // Before the body is polled: hyper sends `100 Continue` only when it is, so a client that
+    // asked first learns the answer without sending the body.
+    if let Some(len) = declared.filter(|len| *len > limit) {
+        let e = Error::new(
+            ErrorCode::BatchTooLarge,
+            format!("the request body of {len} bytes exceeds the limit of {limit} bytes"),
+        );
+        return closing(Problem::from(e).into_response());
+    }
+    let compute = &state.config.compute;
+    let ticket = match compute.admit(declared.unwrap_or(0)) {
+        Ok(t) => t,
+        Err(e) => {
+            return guard::refuse_unread(request, Problem::from(e).into_response()).await;
+        }
     };
+    let read =
+        tokio::time::timeout(state.config.body_timeout, read_body(request.into_body(), limit));
+    let body = match read.await {
+        Ok(Ok(b)) => b,
+        Ok(Err(p)) => return closing(p.into_response()),
+        Err(_) => return closing(guard::body_timed_out()),
+    };
+    let mut ticket = ticket;
+    // A chunked body declared nothing: it is charged now that its size is known.
+    if let Err(e) = ticket.grow(body.len().saturating_sub(declared.unwrap_or(0))) {
+        return Problem::from(e).into_response();
+    }
     let limits = state.config.limits;
     let size = body.len();
     let work = move || -> Result<Vec<u8>> {
         let req: O::Request = ops::parse_json(&body)?;
         ops::to_json(&O::run(req, &limits)?)
     };
-    match compute::run(&O::INFO, size, work).await {
-        Ok(bytes) => json_response(bytes),
+    match compute.run(ticket, &O::INFO, size, work).await {
+        Ok((bytes, ticket)) => held_response(bytes, ticket),
         Err(e) => Problem::from(e).into_response(),
     }
+}
+
+/// The `Content-Length` of a request, when it sends a valid one.
+fn declared_length(request: &Request) -> Option<usize> {
+    request
+        .headers()
+        .get(header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.trim().parse().ok())
+}
+
+/// An answer given before the request body was read to its end: the connection cannot be
+/// reused (the rest of the body would be read as the next request), so say so.
+fn closing(mut resp: Response) -> Response {
+    resp.headers_mut().insert(header::CONNECTION, HeaderValue::from_static("close"));
+    resp
+}
+
+/// A JSON answer whose bytes stay charged to the memory budget (the call's [`compute::Ticket`])
+/// until the body has been sent or dropped.
+fn held_response(bytes: Vec<u8>, ticket: Option<compute::Ticket>) -> Response {
+    let Some(ticket) = ticket else { return json_response(bytes) };
+    // The closure owns the ticket, and the body owns the closure until it is dropped.
+    let body = http_body_util::Full::new(Bytes::from(bytes)).map_frame(move |frame| {
+        let _held = &ticket;
+        frame
+    });
+    let mut resp = Response::new(Body::new(body));
+    resp.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static("application/json"));
+    resp
 }
 
 fn json_response(bytes: Vec<u8>) -> Response {

@@ -154,7 +154,9 @@ pub fn openapi() -> Result<OpenApi, String> {
                 )]),
             );
         }
-        for status in [400u16, 413, 422] {
+        // Every operation can also be answered by the transport: a body that is not JSON (415),
+        // one that stalls (408), a server that is busy or too slow (503).
+        for status in [400u16, 408, 413, 415, 422, 503] {
             errors.entry(status).or_insert_with(|| {
                 ContentBuilder::new().schema(Some(Ref::from_schema_name("Problem")))
             });
@@ -178,13 +180,27 @@ pub fn openapi() -> Result<OpenApi, String> {
         for (status, content) in errors {
             let what = match status {
                 400 => "Malformed request (`malformed_request`)",
-                413 => "Too large (`batch_too_large`)",
+                408 => "The request body did not arrive in time (`timeout`)",
+                413 => "Too large: the body or the answer it asks for (`batch_too_large`)",
+                415 => "The body is not `application/json` (`unsupported_media_type`)",
+                503 => "Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)",
                 _ => "The input is not valid for this operation",
             };
-            op = op.response(
-                status.to_string(),
-                ResponseBuilder::new().description(what).content(PROBLEM_JSON, content.build()),
-            );
+            let mut response =
+                ResponseBuilder::new().description(what).content(PROBLEM_JSON, content.build());
+            if status == 503 {
+                response = response.header(
+                    "Retry-After",
+                    utoipa::openapi::header::HeaderBuilder::new()
+                        .schema(Some(
+                            utoipa::openapi::schema::ObjectBuilder::new()
+                                .schema_type(utoipa::openapi::schema::Type::Integer),
+                        ))
+                        .description(Some("Seconds to wait before retrying"))
+                        .build(),
+                );
+            }
+            op = op.response(status.to_string(), response);
         }
         paths = paths.path(format!("/v1/{}", info.name), PathItem::new(HttpMethod::Post, op));
     }
@@ -410,6 +426,30 @@ mod tests {
             let id = first.split_once(". ").unwrap().1;
             let case = cases.iter().find(|c| c.test.id == id).unwrap();
             assert_eq!(case.test.result, "valid", "{}: first example {id}", info.name);
+        }
+    }
+
+    #[test]
+    fn every_operation_documents_the_transport_answers_and_closed_objects_say_so() {
+        let doc = serde_json::to_value(openapi().unwrap()).unwrap();
+        for info in ops::OPS {
+            let responses = &doc["paths"][format!("/v1/{}", info.name)]["post"]["responses"];
+            for status in ["400", "408", "413", "415", "422", "503"] {
+                let content = &responses[status]["content"][PROBLEM_JSON];
+                assert!(content.is_object(), "{}: no problem+json {status}", info.name);
+            }
+            assert!(responses["503"]["headers"]["Retry-After"].is_object(), "{}", info.name);
+        }
+        let schemas = &doc["components"]["schemas"];
+        assert_eq!(schemas["Quaternion"]["additionalProperties"], false);
+        let random = &schemas["RandomRequest"]["properties"];
+        for field in ["seed", "count"] {
+            assert_eq!(random[field]["format"], "uint64", "{field}");
+        }
+        // Every request schema that refuses unknown fields says so.
+        for info in ops::OPS {
+            let (req, _) = op_schemas(info.name).unwrap();
+            assert_eq!(schemas[&req]["additionalProperties"], false, "{req}");
         }
     }
 }

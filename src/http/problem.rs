@@ -19,8 +19,9 @@ pub struct Problem {
     pub title: String,
     pub status: u16,
     pub detail: String,
-    /// The machine-readable error code (the contract's codes, plus the transport's own:
-    /// `not_found`, `method_not_allowed`, `unsupported_media_type`, `overloaded`, `timeout`).
+    /// The machine-readable error code (the contract's codes, `internal` and `overloaded`,
+    /// plus the transport's own: `not_found`, `method_not_allowed`, `unsupported_media_type`,
+    /// `timeout`).
     pub code: String,
     /// The request field the error concerns, where there is one (`q`, `matrix[1]`, `weights[3]`).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -43,6 +44,7 @@ pub fn status_of(code: ErrorCode) -> StatusCode {
         ErrorCode::MalformedRequest => StatusCode::BAD_REQUEST,
         ErrorCode::BatchTooLarge => StatusCode::PAYLOAD_TOO_LARGE,
         ErrorCode::Internal => StatusCode::INTERNAL_SERVER_ERROR,
+        ErrorCode::Overloaded => StatusCode::SERVICE_UNAVAILABLE,
         ErrorCode::InvalidQuaternion
         | ErrorCode::NotARotation
         | ErrorCode::InvalidEulerSequence
@@ -70,11 +72,19 @@ impl Problem {
     }
 }
 
+/// Seconds a shed client is asked to wait (`Retry-After`, and gRPC `RetryInfo`).
+pub const RETRY_AFTER_SECS: u32 = 1;
+
 impl From<Error> for Problem {
     fn from(e: Error) -> Self {
+        // Cut again here: code that builds an error by hand may have put any text in it.
+        let e = e.bounded();
         let mut p = Problem::new(status_of(e.code), e.code.as_str(), e.code.title(), e.message);
         p.field = e.field;
         p.item = e.item;
+        if e.code == ErrorCode::Overloaded {
+            p.retry_after = Some(RETRY_AFTER_SECS);
+        }
         p
     }
 }
@@ -98,9 +108,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn internal_is_500_and_only_internal_is_5xx() {
+    fn internal_is_500_and_only_internal_and_overloaded_are_5xx() {
         assert_eq!(status_of(ErrorCode::Internal), StatusCode::INTERNAL_SERVER_ERROR);
-        for code in ErrorCode::ALL.into_iter().filter(|c| *c != ErrorCode::Internal) {
+        assert_eq!(status_of(ErrorCode::Overloaded), StatusCode::SERVICE_UNAVAILABLE);
+        let p = Problem::from(Error::new(ErrorCode::Overloaded, "busy"));
+        assert_eq!(p.retry_after, Some(RETRY_AFTER_SECS));
+        for code in ErrorCode::ALL
+            .into_iter()
+            .filter(|c| !matches!(c, ErrorCode::Internal | ErrorCode::Overloaded))
+        {
             assert!(status_of(code).is_client_error(), "{code}: {}", status_of(code));
         }
         let p = Problem::from(Error::internal("the blocking task panicked"));

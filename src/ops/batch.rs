@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::wire::{AllFinite, num_list, num_opt};
-use super::{Limits, finished, matrix_options};
+use super::{JSON_NUMBER_BYTES, Limits, finished, matrix_options};
 use crate::batch::{self, ConvertOptions, Representation};
 use crate::error::{Error, ErrorCode, Result};
 use crate::euler::EulerSequence;
@@ -190,12 +190,23 @@ fn items(len: usize, width: usize, limits: &Limits, field: &str) -> Result<()> {
 }
 
 pub fn convert(req: ConvertRequest, limits: &Limits) -> Result<ConvertResponse> {
+    // A sequence is checked even when no side is Euler: a bad one is a mistake of the
+    // client's either way, and docs/api.md promises `invalid_euler_sequence` for it.
+    for (given, field) in [(&req.seq, "seq"), (&req.to_seq, "to_seq")] {
+        if let Some(s) = given {
+            sequence(Some(s), field, "")?;
+        }
+    }
     let from = representation(req.from, req.layout, req.seq.as_deref(), "seq", "`from`")?;
     let to_seq = req.to_seq.as_deref().or(req.seq.as_deref());
     let to_seq_field = if req.to_seq.is_some() { "to_seq" } else { "seq" };
     let to_layout = req.to_layout.unwrap_or(req.layout);
     let to = representation(req.to, to_layout, to_seq, to_seq_field, "`to`")?;
     items(req.data.len(), from.width(), limits, "data")?;
+    // Up to one gimbal-lock index per item besides the numbers, when the answer is Euler.
+    let index_bytes = if matches!(to, Representation::Euler(_)) { 12 } else { 0 };
+    let n = req.data.len() / from.width();
+    limits.check_response(n, to.width() * JSON_NUMBER_BYTES + index_bytes, "data")?;
     let opts = ConvertOptions {
         degrees: req.degrees,
         matrix: matrix_options(req.orthonormalize, req.tolerance)?,
@@ -207,6 +218,8 @@ pub fn convert(req: ConvertRequest, limits: &Limits) -> Result<ConvertResponse> 
 pub fn rotate_vectors(req: RotateVectorsRequest, limits: &Limits) -> Result<RotateVectorsResponse> {
     items(req.quaternions.len(), 4, limits, "quaternions")?;
     items(req.vectors.len(), 3, limits, "vectors")?;
+    let n = (req.quaternions.len() / 4).max(req.vectors.len() / 3);
+    limits.check_response(n, 3 * JSON_NUMBER_BYTES, "vectors")?;
     let vectors = batch::rotate_vectors(&req.quaternions, req.layout.into(), &req.vectors)?;
     finished(RotateVectorsResponse { vectors })
 }
@@ -214,6 +227,8 @@ pub fn rotate_vectors(req: RotateVectorsRequest, limits: &Limits) -> Result<Rota
 pub fn compose(req: ComposeRequest, limits: &Limits) -> Result<ComposeResponse> {
     items(req.a.len(), 4, limits, "a")?;
     items(req.b.len(), 4, limits, "b")?;
+    let n = (req.a.len() / 4).max(req.b.len() / 4);
+    limits.check_response(n, 4 * JSON_NUMBER_BYTES, "a")?;
     let quaternions = batch::compose(&req.a, &req.b, req.layout.into())?;
     finished(ComposeResponse { quaternions })
 }

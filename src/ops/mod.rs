@@ -40,13 +40,21 @@ pub use json::{call_json, parse_json, to_json};
 pub struct Limits {
     /// The most items one request may carry: list lengths, batch items, `random`'s `count`.
     pub max_items: usize,
+    /// The largest answer one request may produce, in bytes of JSON, estimated from the
+    /// request before anything is computed (`--max-response-bytes`, default 64 MiB). Larger is
+    /// `batch_too_large`, so a 30-byte `random` cannot ask for a gigabyte.
+    pub max_response_bytes: usize,
 }
 
 impl Default for Limits {
     fn default() -> Self {
-        Limits { max_items: 10_000_000 }
+        Limits { max_items: 10_000_000, max_response_bytes: 64 * 1024 * 1024 }
     }
 }
+
+/// The most bytes one JSON number of an answer takes (`-2.2250738585072014e-308`) and its
+/// comma: answer sizes are estimated from this worst case, never from the numbers' values.
+pub const JSON_NUMBER_BYTES: usize = 25;
 
 impl Limits {
     fn check(&self, n: usize, field: &str) -> Result<()> {
@@ -58,6 +66,25 @@ impl Limits {
             .at(field));
         }
         Ok(())
+    }
+
+    /// Bounds the answer of `items` items of `item_bytes` JSON bytes each (see
+    /// [`Limits::max_response_bytes`]), and charges it to the memory budget of the call being
+    /// served ([`compute::reserve_response`]). Called by the operations whose answer grows with
+    /// the request, after parsing and before computing.
+    pub fn check_response(&self, items: usize, item_bytes: usize, field: &str) -> Result<()> {
+        let bytes = items.saturating_mul(item_bytes).saturating_add(64);
+        if bytes > self.max_response_bytes {
+            return Err(Error::new(
+                ErrorCode::BatchTooLarge,
+                format!(
+                    "the answer would take about {bytes} bytes, over the limit of {} per response",
+                    self.max_response_bytes
+                ),
+            )
+            .at(field));
+        }
+        compute::reserve_response(bytes).map_err(|e| e.at(field))
     }
 }
 
@@ -375,12 +402,32 @@ fn one() -> u64 {
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RandomRequest {
-    /// The SplitMix64 seed; the same seed always gives the same rotations.
+    /// The SplitMix64 seed, any unsigned 64-bit integer; the same seed always gives the same
+    /// rotations. A whole number in a float's form (`7.0`) is taken up to 2⁵³.
+    #[serde(deserialize_with = "wire::whole_u64")]
+    #[schema(schema_with = seed_schema)]
     pub seed: u64,
-    /// How many rotations, default 1.
-    #[serde(default = "one")]
-    #[schema(minimum = 1)]
+    /// How many rotations, default 1; at most `--max-items`, and the answer at most
+    /// `--max-response-bytes` (about 120 bytes per rotation).
+    #[serde(default = "one", deserialize_with = "wire::whole_u64")]
+    #[schema(schema_with = count_schema)]
     pub count: u64,
+}
+
+fn seed_schema() -> utoipa::openapi::schema::Object {
+    wire::uint64_schema(
+        0,
+        "The SplitMix64 seed, any unsigned 64-bit integer; the same seed always gives the same \
+         rotations. A whole number in a float's form (`7.0`) is taken up to 2^53.",
+    )
+}
+
+fn count_schema() -> utoipa::openapi::schema::Object {
+    wire::uint64_schema(
+        1,
+        "How many rotations, default 1: at most `--max-items`, with an answer of at most \
+         `--max-response-bytes` (about 120 bytes of JSON per rotation).",
+    )
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
@@ -804,6 +851,8 @@ pub fn random(req: RandomRequest, limits: &Limits) -> Result<QuaternionsResponse
     if count == 0 {
         return Err(Error::new(ErrorCode::ShapeMismatch, "count must be at least 1").at("count"));
     }
+    // `{"w":…,"x":…,"y":…,"z":…}`: four numbers, their names and the braces.
+    limits.check_response(count, 4 * JSON_NUMBER_BYTES + 20, "count")?;
     let quaternions =
         Rotation::random(req.seed, count).into_iter().map(|r| r.quaternion().into()).collect();
     finished(QuaternionsResponse { quaternions })

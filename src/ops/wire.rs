@@ -53,6 +53,49 @@ pub(crate) fn num<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Num::deserialize(d).map(|n| n.0)
 }
 
+/// The largest whole number taken in a float's form (`745873686.0`): 2⁵³, below which every
+/// integer is exactly a float, so the number read is the number written.
+pub const MAX_WHOLE_FLOAT: f64 = 9_007_199_254_740_992.0;
+
+/// An unsigned 64-bit integer (`seed`, `count`), also when written as a whole number in a
+/// float's form up to [`MAX_WHOLE_FLOAT`]: JSON does not tell integers from floats, and JSON
+/// Schema counts `1.0` as an integer, so a generated or reformatted request may say `7.0`.
+pub(crate) fn whole_u64<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+    struct V;
+    impl Visitor<'_> for V {
+        type Value = u64;
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            f.write_str("an unsigned 64-bit integer")
+        }
+        fn visit_u64<E: de::Error>(self, v: u64) -> Result<u64, E> {
+            Ok(v)
+        }
+        fn visit_i64<E: de::Error>(self, v: i64) -> Result<u64, E> {
+            u64::try_from(v).map_err(|_| E::invalid_value(de::Unexpected::Signed(v), &self))
+        }
+        fn visit_f64<E: de::Error>(self, v: f64) -> Result<u64, E> {
+            if v.fract() == 0.0 && (0.0..=MAX_WHOLE_FLOAT).contains(&v) {
+                // Exact: a whole float of at most 2⁵³ converts without rounding.
+                #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+                return Ok(v as u64);
+            }
+            Err(E::invalid_value(de::Unexpected::Float(v), &self))
+        }
+    }
+    d.deserialize_any(V)
+}
+
+/// The schema of a [`whole_u64`] field: an integer of the unsigned 64-bit range (`format:
+/// uint64`; utoipa would say int64), from `minimum` up.
+pub(crate) fn uint64_schema(minimum: u8, description: &str) -> utoipa::openapi::schema::Object {
+    utoipa::openapi::schema::ObjectBuilder::new()
+        .schema_type(utoipa::openapi::schema::Type::Integer)
+        .format(Some(utoipa::openapi::schema::SchemaFormat::Custom("uint64".to_owned())))
+        .minimum(Some(f64::from(minimum)))
+        .description(Some(description))
+        .build()
+}
+
 pub(crate) fn num_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
     Option::<Num>::deserialize(d).map(|n| n.map(|n| n.0))
 }
@@ -201,6 +244,8 @@ fn number_overflows(token: &[u8]) -> bool {
 /// which is exactly the order confusion the named fields exist to prevent.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
 #[schema(as = Quaternion, example = json!({"w": 1.0, "x": 0.0, "y": 0.0, "z": 0.0}))]
+// For the schema (`additionalProperties: false`): the Deserialize below refuses unknown fields.
+#[serde(deny_unknown_fields)]
 pub struct WireQuaternion {
     #[schema(value_type = Number)]
     pub w: f64,
