@@ -122,14 +122,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -254,14 +277,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -365,14 +411,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -509,8 +578,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -538,6 +619,17 @@ paths:
                     status: 422
                     title: The inputs do not have matching shapes
                     type: urn:versor:problem:shape_mismatch
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/conjugate:
     post:
       tags:
@@ -625,14 +717,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -814,8 +929,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -843,6 +970,17 @@ paths:
                     status: 422
                     title: The inputs do not have matching shapes
                     type: urn:versor:problem:shape_mismatch
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/divide_left:
     post:
       tags:
@@ -950,14 +1088,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -1069,14 +1230,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -1180,14 +1364,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -1279,14 +1486,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -1377,14 +1607,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -1480,14 +1733,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -1588,8 +1864,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -1617,6 +1905,17 @@ paths:
                     status: 422
                     title: The matrix is not a rotation
                     type: urn:versor:problem:not_a_rotation
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/from_mrp:
     post:
       tags:
@@ -1698,14 +1997,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -1791,14 +2113,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -1890,14 +2235,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -1989,14 +2357,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -2098,14 +2489,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -2217,14 +2631,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -2308,14 +2745,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -2407,14 +2867,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -2510,14 +2993,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -2605,14 +3111,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -2724,14 +3253,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -2837,14 +3389,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -2957,8 +3532,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2986,6 +3573,17 @@ paths:
                     status: 422
                     title: The inputs do not have matching shapes
                     type: urn:versor:problem:shape_mismatch
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/slerp:
     post:
       tags:
@@ -3097,14 +3695,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -3216,14 +3837,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -3316,14 +3960,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -3420,14 +4087,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -3529,14 +4219,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -3626,14 +4339,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -3724,14 +4460,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -4174,8 +4933,9 @@ components:
         code:
           type: string
           description: |-
-            The machine-readable error code (the contract's codes, plus the transport's own:
-            `not_found`, `method_not_allowed`, `unsupported_media_type`, `overloaded`, `timeout`).
+            The machine-readable error code (the contract's codes, `internal` and `overloaded`,
+            plus the transport's own: `not_found`, `method_not_allowed`, `unsupported_media_type`,
+            `timeout`).
         field:
           type:
           - string
@@ -4209,6 +4969,7 @@ components:
           $ref: '#/components/schemas/Number'
         z:
           $ref: '#/components/schemas/Number'
+      additionalProperties: false
       example:
         w: 1.0
         x: 0.0
@@ -4278,13 +5039,13 @@ components:
       properties:
         seed:
           type: integer
-          format: int64
-          description: The SplitMix64 seed; the same seed always gives the same rotations.
+          format: uint64
+          description: The SplitMix64 seed, any unsigned 64-bit integer; the same seed always gives the same rotations. A whole number in a float's form (`7.0`) is taken up to 2^53.
           minimum: 0
         count:
           type: integer
-          format: int64
-          description: How many rotations, default 1.
+          format: uint64
+          description: 'How many rotations, default 1: at most `--max-items`, with an answer of at most `--max-response-bytes` (about 120 bytes of JSON per rotation).'
           minimum: 1
       additionalProperties: false
     RepresentationName:
