@@ -19,7 +19,7 @@ use versor::http::HttpConfig;
 use versor::ops::Limits;
 use versor::server::{self, ServerConfig};
 
-const LIMITS: Limits = Limits { max_items: 4 };
+const LIMITS: Limits = Limits { max_items: 4, max_response_bytes: 64 * 1024 * 1024 };
 
 async fn http_server() -> (SocketAddr, oneshot::Sender<()>) {
     let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();

@@ -35,6 +35,7 @@ use crate::error::{Error, ErrorCode};
 use crate::listen::{ConnConfig, Door, Registry, RequestGuard, Tracked};
 use crate::ops::Limits;
 use crate::tls::TlsSource;
+use crate::ops::compute::Compute;
 
 /// The generated protobuf messages, the `VersorService` server and its client.
 pub mod pb {
@@ -83,6 +84,9 @@ pub struct GrpcConfig {
     pub tls: Option<TlsSource>,
     /// Bearer-token authentication (off by default; see [`crate::auth`]).
     pub auth: crate::auth::Auth,
+    /// The compute pool and memory budget every call is admitted through; `versor serve` gives
+    /// the HTTP door a clone of the same one.
+    pub compute: Compute,
 }
 
 impl Default for GrpcConfig {
@@ -97,6 +101,7 @@ impl Default for GrpcConfig {
             conn: ConnConfig::default(),
             tls: None,
             auth: crate::auth::Auth::default(),
+            compute: Compute::default(),
         }
     }
 }
@@ -150,9 +155,14 @@ pub async fn serve_door(
         .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
         .build_v1alpha()?;
 
-    let versor = pb::versor_service_server::VersorServiceServer::new(Versor::new(config.limits))
-        .max_decoding_message_size(config.max_message_bytes)
-        .max_encoding_message_size(config.max_message_bytes);
+    let versor = pb::versor_service_server::VersorServiceServer::new(Versor::with_compute(
+        config.limits,
+        config.compute.clone(),
+    ))
+    .max_decoding_message_size(config.max_message_bytes)
+    // Answers are bounded before they are computed (`max_response_bytes`, estimated as
+    // JSON, which is never smaller than protobuf), so the encoder never refuses one.
+    .max_encoding_message_size(config.max_message_bytes.max(config.limits.max_response_bytes));
 
     let (drain_tx, drain_rx) = tokio::sync::oneshot::channel::<()>();
     let signal_registry = registry.clone();
