@@ -119,6 +119,10 @@ struct ServeArgs {
     /// Log as JSON lines instead of text.
     #[arg(long, env = "VERSOR_LOG_JSON")]
     log_json: bool,
+    /// gzip of batch answers for clients that accept it: off (the default: faster on any fast
+    /// link), fastest or default (for slow links; docs/batch.md).
+    #[arg(long, env = "VERSOR_BATCH_COMPRESSION", value_enum, default_value = "off")]
+    batch_compression: versor::http::BatchCompression,
 }
 
 fn main() -> ExitCode {
@@ -163,6 +167,7 @@ fn serve(args: &ServeArgs) -> ExitCode {
             request_timeout: Duration::from_secs(args.request_timeout_secs),
             max_concurrency: args.max_concurrency,
             limits: Limits { max_items: args.max_items },
+            batch_compression: args.batch_compression,
         },
         // One set of limits for both doors: the body limit is the gRPC message limit too.
         grpc: GrpcConfig {

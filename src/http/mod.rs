@@ -2,7 +2,9 @@
 //! readiness, the OpenAPI document and its Swagger UI. Handlers are thin: read the body, parse
 //! it with the core's parser, call the core's function, write JSON. No math, no checks.
 
+pub mod binary;
 pub mod guard;
+pub mod npy;
 pub mod openapi;
 pub mod playground;
 pub mod problem;
@@ -21,12 +23,28 @@ use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use http_body_util::BodyExt as _;
 use tower::Layer as _;
+use tower_http::CompressionLevel;
 use tower_http::compression::CompressionLayer;
 use tower_http::compression::predicate::SizeAbove;
 
 use crate::error::{Error, ErrorCode, Result};
 use crate::ops::{self, EachOp, Limits, Operation, Output, compute};
+use binary::Kind;
 use problem::Problem;
+
+/// Whether the answers that grow with the request (batches, `random`) are compressed for a
+/// client that accepts gzip. Off by default: on a fast link, gzip of float data costs more
+/// time than the bytes it saves (docs/batch.md has the figures).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum BatchCompression {
+    /// Never compressed: the right choice on loopback, a LAN or a data centre.
+    #[default]
+    Off,
+    /// gzip at its fastest level: for clients behind slow links.
+    Fastest,
+    /// gzip at its default level: the fewest bytes, at several times the time.
+    Default,
+}
 
 /// Settings of the HTTP server; every one is a documented, configurable limit.
 #[derive(Debug, Clone)]
@@ -40,6 +58,8 @@ pub struct HttpConfig {
     pub max_concurrency: usize,
     /// The core's limits (items per request).
     pub limits: Limits,
+    /// gzip of batch answers (default off).
+    pub batch_compression: BatchCompression,
 }
 
 impl Default for HttpConfig {
@@ -49,6 +69,7 @@ impl Default for HttpConfig {
             request_timeout: Duration::from_secs(30),
             max_concurrency: 512,
             limits: Limits::default(),
+            batch_compression: BatchCompression::Off,
         }
     }
 }
@@ -70,17 +91,22 @@ impl AppState {
 }
 
 /// `POST /v1/{op}` for operation `O`: read the body, parse it with the core's parser, run the
-/// operation where [`compute`] says, write JSON.
+/// operation where [`compute`] says, write the answer. Batch operations also take and give the
+/// binary bodies of [`binary`]; the answer's type follows `Accept`, else the request's.
 async fn handle<O: Operation>(State(state): State<AppState>, request: Request) -> Response {
-    if !is_json(&request) {
-        return Problem::new(
-            StatusCode::UNSUPPORTED_MEDIA_TYPE,
-            "unsupported_media_type",
-            "The request body must be JSON",
-            "send Content-Type: application/json",
-        )
-        .into_response();
-    }
+    let batch = binary::is_batch(O::INFO.name);
+    let kind = match content_kind(&request) {
+        Some(Kind::Json) => Kind::Json,
+        Some(kind) if batch => kind,
+        _ => return unsupported_media_type(batch),
+    };
+    let answer_kind = if batch {
+        let accept = request.headers().get(header::ACCEPT).and_then(|v| v.to_str().ok());
+        Kind::answer(accept, kind)
+    } else {
+        Kind::Json
+    };
+    let query = request.uri().query().map(str::to_owned);
     let limit = state.config.max_body_bytes;
     let body = match read_body(request.into_body(), limit).await {
         Ok(b) => b,
@@ -88,30 +114,68 @@ async fn handle<O: Operation>(State(state): State<AppState>, request: Request) -
     };
     let limits = state.config.limits;
     let size = body.len();
-    let work = move || -> Result<Vec<u8>> {
-        let req: O::Request = ops::parse_json(&body)?;
-        ops::to_json(&O::run(req, &limits)?)
+    let work = move || -> Result<(Vec<u8>, Vec<&'static str>)> {
+        let (req, options): (O::Request, binary::Options) = if kind == Kind::Json {
+            let req = ops::parse_json(&body)?;
+            // Only a binary answer needs the options (its shape may depend on `to`).
+            let options =
+                if answer_kind == Kind::Json { Vec::new() } else { binary::json_options(&body) };
+            (req, options)
+        } else {
+            let options = binary::query_options(query.as_deref())?;
+            (binary::request(O::INFO.name, kind, &options, &body)?, options)
+        };
+        let resp = O::run(req, &limits)?;
+        if answer_kind == Kind::Json {
+            return Ok((ops::to_json(&resp)?, Vec::new()));
+        }
+        let a = binary::answer(O::INFO.name, answer_kind, &options, &resp)?;
+        Ok((a.body, a.omitted))
     };
     match compute::run(&O::INFO, size, work).await {
-        Ok(bytes) => json_response(bytes),
+        Ok((bytes, omitted)) => {
+            let mut resp = typed_response(bytes, answer_kind.media());
+            if !omitted.is_empty()
+                && let Ok(v) = HeaderValue::from_str(&omitted.join(", "))
+            {
+                resp.headers_mut().insert("versor-omitted-arrays", v);
+            }
+            resp
+        }
         Err(e) => Problem::from(e).into_response(),
     }
 }
 
-fn json_response(bytes: Vec<u8>) -> Response {
+fn unsupported_media_type(batch: bool) -> Response {
+    let detail = if batch {
+        "send Content-Type: application/json, application/x-npy, application/x-npz or \
+         application/octet-stream"
+    } else {
+        "send Content-Type: application/json"
+    };
+    Problem::new(
+        StatusCode::UNSUPPORTED_MEDIA_TYPE,
+        "unsupported_media_type",
+        "The request body must be JSON, or for a batch operation NumPy or raw f64",
+        detail,
+    )
+    .into_response()
+}
+
+fn typed_response(bytes: Vec<u8>, media: &'static str) -> Response {
     let mut resp = Response::new(Body::from(bytes));
-    resp.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static("application/json"));
+    resp.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static(media));
     resp
 }
 
-/// Only JSON is spoken; anything else is 415, so a form post is not mistaken for a request.
-fn is_json(request: &Request) -> bool {
+/// The body's type: JSON, or one of the binary kinds; anything else is 415, so a form post is
+/// not mistaken for a request.
+fn content_kind(request: &Request) -> Option<Kind> {
     request
         .headers()
         .get(header::CONTENT_TYPE)
         .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.split(';').next())
-        .is_some_and(|v| v.trim().eq_ignore_ascii_case("application/json"))
+        .and_then(Kind::of_media)
 }
 
 /// The whole request body; past `limit` bytes, 413 `batch_too_large`. A body that arrives in
@@ -153,19 +217,22 @@ async fn read_body(mut body: Body, limit: usize) -> std::result::Result<Bytes, P
 /// One route per operation of the table; only the operations whose answers grow with the
 /// request pay for the compression layer, which costs a measurable share of a small request's
 /// time even when it compresses nothing.
-fn op_routes() -> Router<AppState> {
-    struct Routes(Option<Router<AppState>>);
+fn op_routes(policy: BatchCompression) -> Router<AppState> {
+    struct Routes(Option<Router<AppState>>, BatchCompression);
     impl EachOp for Routes {
         fn visit<O: Operation>(&mut self) {
             let route = post(handle::<O>);
-            let route = match O::INFO.output {
-                Output::Items => route.layer(compression()),
-                Output::Fixed => route,
+            let route = match (O::INFO.output, self.1) {
+                (Output::Fixed, _) | (Output::Items, BatchCompression::Off) => route,
+                (Output::Items, BatchCompression::Fastest) => {
+                    route.layer(compression_at(CompressionLevel::Fastest))
+                }
+                (Output::Items, BatchCompression::Default) => route.layer(compression()),
             };
             self.0 = self.0.take().map(|r| r.route(O::INFO.http_path, route));
         }
     }
-    let mut routes = Routes(Some(Router::new()));
+    let mut routes = Routes(Some(Router::new()), policy);
     ops::each_op(&mut routes);
     routes.0.unwrap_or_default()
 }
@@ -176,7 +243,10 @@ fn op_routes() -> Router<AppState> {
 pub fn app(state: AppState) -> guard::Guard<Router> {
     let guard = guard::GuardLayer::new(state.config.max_concurrency, state.config.request_timeout);
     let router = Router::new()
-        .merge(op_routes().method_not_allowed_fallback(method_not_allowed))
+        .merge(
+            op_routes(state.config.batch_compression)
+                .method_not_allowed_fallback(method_not_allowed),
+        )
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
         .merge(openapi::routes().layer(compression()))
@@ -190,7 +260,11 @@ pub fn app(state: AppState) -> guard::Guard<Router> {
 
 /// gzip (when the client accepts it) for responses over 1 KiB.
 fn compression() -> CompressionLayer<SizeAbove> {
-    CompressionLayer::new().compress_when(SizeAbove::new(1024))
+    compression_at(CompressionLevel::Default)
+}
+
+fn compression_at(level: CompressionLevel) -> CompressionLayer<SizeAbove> {
+    CompressionLayer::new().quality(level).compress_when(SizeAbove::new(1024))
 }
 
 async fn not_found(request: Request) -> Problem {

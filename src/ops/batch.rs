@@ -217,3 +217,56 @@ pub fn compose(req: ComposeRequest, limits: &Limits) -> Result<ComposeResponse> 
     let quaternions = batch::compose(&req.a, &req.b, req.layout.into())?;
     finished(ComposeResponse { quaternions })
 }
+
+impl RepresentationName {
+    /// Numbers per item, as [`Representation::width`] (the Euler sequence does not change it).
+    #[must_use]
+    pub const fn width(self) -> usize {
+        match self {
+            RepresentationName::Quaternion | RepresentationName::AxisAngle => 4,
+            RepresentationName::Matrix => 9,
+            RepresentationName::RotationVector
+            | RepresentationName::Euler
+            | RepresentationName::Mrp => 3,
+        }
+    }
+}
+
+/// How many numbers one item of a batch array holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Width {
+    Fixed(usize),
+    /// The width of the representation named by this option of the request (`from`, `to`).
+    Of(&'static str),
+}
+
+/// One array field of a batch operation, for the binary bodies (`.npy`, `.npz`, raw f64; see
+/// `src/http/binary.rs`): its width as a request field and as an answer field, where it is one.
+#[derive(Debug, Clone, Copy)]
+pub struct BatchArray {
+    pub op: &'static str,
+    pub field: &'static str,
+    pub request: Option<Width>,
+    pub answer: Option<Width>,
+}
+
+const fn array(
+    op: &'static str,
+    field: &'static str,
+    request: Option<Width>,
+    answer: Option<Width>,
+) -> BatchArray {
+    BatchArray { op, field, request, answer }
+}
+
+/// The arrays of the batch operations. An operation takes binary bodies when it has a line
+/// here per array field: its request arrays are checked against these widths (and shaped by
+/// them in answers), so a batch operation added to the table needs one line per array.
+pub const ARRAYS: &[BatchArray] = &[
+    array("convert", "data", Some(Width::Of("from")), Some(Width::Of("to"))),
+    array("rotate_vectors", "quaternions", Some(Width::Fixed(4)), None),
+    array("rotate_vectors", "vectors", Some(Width::Fixed(3)), Some(Width::Fixed(3))),
+    array("compose", "a", Some(Width::Fixed(4)), None),
+    array("compose", "b", Some(Width::Fixed(4)), None),
+    array("compose", "quaternions", None, Some(Width::Fixed(4))),
+];

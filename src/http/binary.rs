@@ -1,0 +1,742 @@
+//! Binary batch bodies on the HTTP door: the batch operations (those with arrays in
+//! [`ops::batch::ARRAYS`]) also take and give NumPy `.npy`, `.npz` and raw little-endian f64,
+//! so that a numpy client sends `np.save` bytes instead of millions of decimal numbers.
+//!
+//! A binary request is turned into the operation's own JSON request type: the options from the
+//! query string, the arrays from the body, through serde, so the operation validates it
+//! exactly as a JSON request and a later batch operation needs nothing here. The answer is the
+//! response type's arrays, taken out of it by a serde serializer ([`arrays_of`]).
+
+use serde::de::{self, DeserializeOwned, IntoDeserializer, MapAccess, Visitor};
+use serde::ser::{self, Serialize};
+use serde_json::Value;
+
+use super::npy::{self, Array};
+use crate::error::{Error, ErrorCode, Result};
+use crate::ops::batch::{ARRAYS, BatchArray, RepresentationName, Width};
+
+/// The body formats of a batch operation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Json,
+    /// One `.npy` array: operations of one request array (convert).
+    Npy,
+    /// `np.savez` of named arrays, the names being the request's fields.
+    Npz,
+    /// Raw little-endian f64: operations of one request array.
+    Raw,
+}
+
+impl Kind {
+    pub const NPY: &'static str = "application/x-npy";
+    pub const NPZ: &'static str = "application/x-npz";
+    pub const RAW: &'static str = "application/octet-stream";
+
+    /// The kind of a `Content-Type` or of one media range of `Accept`.
+    #[must_use]
+    pub fn of_media(media: &str) -> Option<Kind> {
+        let essence = media.split(';').next().unwrap_or("").trim().to_ascii_lowercase();
+        match essence.as_str() {
+            "application/json" => Some(Kind::Json),
+            Self::NPY => Some(Kind::Npy),
+            Self::NPZ => Some(Kind::Npz),
+            Self::RAW => Some(Kind::Raw),
+            _ => None,
+        }
+    }
+
+    #[must_use]
+    pub const fn media(self) -> &'static str {
+        match self {
+            Kind::Json => "application/json",
+            Kind::Npy => Self::NPY,
+            Kind::Npz => Self::NPZ,
+            Kind::Raw => Self::RAW,
+        }
+    }
+
+    /// The answer's kind: the first type of `Accept` that is one of ours; else (no `Accept`,
+    /// `*/*`, or none of ours) the request's own.
+    #[must_use]
+    pub fn answer(accept: Option<&str>, request: Kind) -> Kind {
+        accept.into_iter().flat_map(|a| a.split(',')).find_map(Kind::of_media).unwrap_or(request)
+    }
+}
+
+/// The arrays of operation `op`.
+fn arrays(op: &str) -> impl Iterator<Item = &'static BatchArray> + '_ {
+    ARRAYS.iter().filter(move |a| a.op == op)
+}
+
+/// Whether `op` takes binary bodies.
+#[must_use]
+pub fn is_batch(op: &str) -> bool {
+    arrays(op).next().is_some()
+}
+
+fn request_fields(op: &str) -> Vec<&'static str> {
+    arrays(op).filter(|a| a.request.is_some()).map(|a| a.field).collect()
+}
+
+/// The options of a request (everything but its arrays), as JSON values: the query string of a
+/// binary request, the top-level scalars of a JSON one.
+pub type Options = Vec<(String, Value)>;
+
+/// A query string's options: `true`/`false` are booleans, numbers are numbers, anything else a
+/// string (no option of a batch operation is a string that reads as a number).
+pub fn query_options(query: Option<&str>) -> Result<Options> {
+    let pairs: Vec<(String, String)> = serde_urlencoded::from_str(query.unwrap_or(""))
+        .map_err(|e| Error::new(ErrorCode::MalformedRequest, format!("the query string: {e}")))?;
+    Ok(pairs
+        .into_iter()
+        .map(|(k, v)| {
+            let value = match v.as_str() {
+                "true" => Value::Bool(true),
+                "false" => Value::Bool(false),
+                _ => serde_json::from_str::<serde_json::Number>(&v)
+                    .map_or(Value::String(v), Value::Number),
+            };
+            (k, value)
+        })
+        .collect())
+}
+
+/// The top-level scalar options of a JSON request body, its arrays skipped unread; used only
+/// to shape a binary answer to a JSON request.
+#[must_use]
+pub fn json_options(body: &[u8]) -> Options {
+    struct Top(Options);
+    impl<'de> serde::Deserialize<'de> for Top {
+        fn deserialize<D: de::Deserializer<'de>>(d: D) -> std::result::Result<Top, D::Error> {
+            struct V;
+            impl<'de> Visitor<'de> for V {
+                type Value = Top;
+                fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                    f.write_str("an object")
+                }
+                fn visit_map<A: MapAccess<'de>>(
+                    self,
+                    mut m: A,
+                ) -> std::result::Result<Top, A::Error> {
+                    let mut out = Vec::new();
+                    while let Some(k) = m.next_key::<String>()? {
+                        if let Scalar(Some(v)) = m.next_value()? {
+                            out.push((k, v));
+                        }
+                    }
+                    Ok(Top(out))
+                }
+            }
+            d.deserialize_map(V)
+        }
+    }
+    struct Scalar(Option<Value>);
+    impl<'de> serde::Deserialize<'de> for Scalar {
+        fn deserialize<D: de::Deserializer<'de>>(d: D) -> std::result::Result<Scalar, D::Error> {
+            struct V;
+            impl<'de> Visitor<'de> for V {
+                type Value = Scalar;
+                fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                    f.write_str("a value")
+                }
+                fn visit_str<E: de::Error>(self, v: &str) -> std::result::Result<Scalar, E> {
+                    Ok(Scalar(Some(Value::String(v.to_owned()))))
+                }
+                fn visit_bool<E: de::Error>(self, v: bool) -> std::result::Result<Scalar, E> {
+                    Ok(Scalar(Some(Value::Bool(v))))
+                }
+                fn visit_f64<E: de::Error>(self, _: f64) -> std::result::Result<Scalar, E> {
+                    Ok(Scalar(None))
+                }
+                fn visit_u64<E: de::Error>(self, _: u64) -> std::result::Result<Scalar, E> {
+                    Ok(Scalar(None))
+                }
+                fn visit_i64<E: de::Error>(self, _: i64) -> std::result::Result<Scalar, E> {
+                    Ok(Scalar(None))
+                }
+                fn visit_unit<E: de::Error>(self) -> std::result::Result<Scalar, E> {
+                    Ok(Scalar(None))
+                }
+                fn visit_seq<A: de::SeqAccess<'de>>(
+                    self,
+                    mut s: A,
+                ) -> std::result::Result<Scalar, A::Error> {
+                    while s.next_element::<de::IgnoredAny>()?.is_some() {}
+                    Ok(Scalar(None))
+                }
+                fn visit_map<A: MapAccess<'de>>(
+                    self,
+                    mut m: A,
+                ) -> std::result::Result<Scalar, A::Error> {
+                    while m.next_entry::<de::IgnoredAny, de::IgnoredAny>()?.is_some() {}
+                    Ok(Scalar(None))
+                }
+            }
+            d.deserialize_any(V)
+        }
+    }
+    serde_json::from_slice::<Top>(body).map(|t| t.0).unwrap_or_default()
+}
+
+/// The numbers per item of `width` given the request's options; `None` when the option it
+/// depends on is absent or not a representation (the operation then says so itself).
+fn resolve(width: Width, options: &Options) -> Option<usize> {
+    match width {
+        Width::Fixed(n) => Some(n),
+        Width::Of(option) => {
+            let (_, v) = options.iter().find(|(k, _)| k == option)?;
+            serde_json::from_value::<RepresentationName>(v.clone()).ok().map(|r| r.width())
+        }
+    }
+}
+
+/// Checks an array's shape against its item width: `(N, w)`, `(N, 3, 3)` for 9 numbers (a
+/// matrix), `(N,)` for 1, or one item alone (`(w,)`, `(3, 3)`).
+fn check_shape(a: &Array, width: usize, field: &str) -> Result<()> {
+    let fits = match a.shape.as_slice() {
+        [n] => *n == width || width == 1 || *n == 0,
+        [3, 3] if width == 9 => true,
+        [_, w] => *w == width,
+        [_, 3, 3] => width == 9,
+        _ => false,
+    };
+    if fits {
+        return Ok(());
+    }
+    let expected = match width {
+        1 => "(N,)".to_owned(),
+        9 => "(N, 3, 3) or (N, 9)".to_owned(),
+        w => format!("(N, {w})"),
+    };
+    Err(Error::new(
+        ErrorCode::ShapeMismatch,
+        format!("`{field}` has shape {:?}; {expected} was expected", a.shape),
+    )
+    .at(field))
+}
+
+/// A binary request: `op`'s request type from the options and the body's arrays, each array's
+/// shape checked against its field's item width first.
+pub fn request<R: DeserializeOwned>(
+    op: &str,
+    kind: Kind,
+    options: &Options,
+    body: &[u8],
+) -> Result<R> {
+    let fields = request_fields(op);
+    let mut given: Vec<(String, Array)> = match kind {
+        Kind::Npz => npy::read_npz(body)?,
+        Kind::Npy | Kind::Raw => {
+            let [field] = fields.as_slice() else {
+                return Err(Error::new(
+                    ErrorCode::MalformedRequest,
+                    format!(
+                        "{op} takes {} arrays ({}): send them as one application/x-npz (np.savez)",
+                        fields.len(),
+                        fields.join(", ")
+                    ),
+                ));
+            };
+            let array = if kind == Kind::Npy {
+                npy::read_npy(body, field)?
+            } else {
+                let data = npy::read_raw(body, field)?;
+                Array { shape: vec![data.len()], data }
+            };
+            vec![((*field).to_owned(), array)]
+        }
+        Kind::Json => return Err(Error::internal("a JSON body read as binary")),
+    };
+    for (name, _) in &given {
+        if !fields.contains(&name.as_str()) {
+            return Err(Error::new(
+                ErrorCode::MalformedRequest,
+                format!("unknown array `{name}`: {op} takes {}", fields.join(", ")),
+            )
+            .at(name.clone()));
+        }
+    }
+    for a in arrays(op) {
+        let Some(width) = a.request.and_then(|w| resolve(w, options)) else { continue };
+        if let Some((_, array)) = given.iter().find(|(n, _)| n == a.field) {
+            // Raw numbers have no shape of their own: only their count is checked, by the
+            // operation, as for JSON.
+            if kind != Kind::Raw {
+                check_shape(array, width, a.field)?;
+            }
+        }
+    }
+    let mut entries: Vec<(String, Entry)> =
+        options.iter().map(|(k, v)| (k.clone(), Entry::Json(v.clone()))).collect();
+    entries.extend(given.drain(..).map(|(k, a)| (k, Entry::Floats(a.data))));
+    let de = Fields { entries: entries.into_iter(), value: None };
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let mut err = Error::new(ErrorCode::MalformedRequest, e.inner().to_string());
+        if path != "." && !path.is_empty() {
+            err.field = Some(path);
+        }
+        err
+    })
+}
+
+/// One field of a binary request: an option, or an array.
+enum Entry {
+    Json(Value),
+    Floats(Vec<f64>),
+}
+
+/// The request as a serde map: the options, then the arrays, fed to the request type's own
+/// `Deserialize` (so `deny_unknown_fields`, defaults and the number rule all apply).
+struct Fields<I> {
+    entries: I,
+    value: Option<Entry>,
+}
+
+impl<'de, I: Iterator<Item = (String, Entry)>> de::Deserializer<'de> for Fields<I> {
+    type Error = serde_json::Error;
+    fn deserialize_any<V: Visitor<'de>>(self, v: V) -> std::result::Result<V::Value, Self::Error> {
+        v.visit_map(self)
+    }
+    serde::forward_to_deserialize_any! {
+        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf
+        option unit unit_struct newtype_struct seq tuple tuple_struct map struct enum
+        identifier ignored_any
+    }
+}
+
+impl<'de, I: Iterator<Item = (String, Entry)>> MapAccess<'de> for Fields<I> {
+    type Error = serde_json::Error;
+    fn next_key_seed<K: de::DeserializeSeed<'de>>(
+        &mut self,
+        seed: K,
+    ) -> std::result::Result<Option<K::Value>, Self::Error> {
+        let Some((key, value)) = self.entries.next() else { return Ok(None) };
+        self.value = Some(value);
+        seed.deserialize(key.into_deserializer()).map(Some)
+    }
+    fn next_value_seed<V: de::DeserializeSeed<'de>>(
+        &mut self,
+        seed: V,
+    ) -> std::result::Result<V::Value, Self::Error> {
+        match self.value.take() {
+            Some(Entry::Json(v)) => seed.deserialize(v),
+            Some(Entry::Floats(f)) => seed
+                .deserialize(de::value::SeqDeserializer::<_, serde_json::Error>::new(
+                    f.into_iter(),
+                )),
+            None => Err(de::Error::custom("a value without its key")),
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Answers.
+
+/// The numbers of one array of an answer.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Column {
+    Floats(Vec<f64>),
+    /// Item indices (convert's `gimbal_lock`).
+    Ints(Vec<u64>),
+}
+
+impl Column {
+    fn len(&self) -> usize {
+        match self {
+            Column::Floats(v) => v.len(),
+            Column::Ints(v) => v.len(),
+        }
+    }
+}
+
+/// A binary answer: the body, and the answer arrays it leaves out (an `.npy` or raw answer
+/// holds the first; `Versor-Omitted-Arrays` names the others that are not empty).
+pub struct Answer {
+    pub body: Vec<u8>,
+    pub omitted: Vec<&'static str>,
+}
+
+/// Writes `resp` (a batch response) in `kind`, shaping each array by its width.
+pub fn answer<T: Serialize>(op: &str, kind: Kind, options: &Options, resp: &T) -> Result<Answer> {
+    let columns = arrays_of(resp)?;
+    let shape = |field: &str, len: usize| -> Vec<usize> {
+        let width = arrays(op).find(|a| a.field == field).and_then(|a| a.answer);
+        match width.and_then(|w| resolve(w, options)) {
+            Some(9) if len % 9 == 0 => vec![len / 9, 3, 3],
+            Some(w) if w > 1 && len % w == 0 => vec![len / w, w],
+            _ => vec![len],
+        }
+    };
+    let npy_of = |field: &str, c: &Column| match c {
+        Column::Floats(v) => npy::write_npy(&shape(field, v.len()), v),
+        Column::Ints(v) => npy::write_npy_i64(&[v.len()], v),
+    };
+    let omitted = |from: usize| -> Vec<&'static str> {
+        columns.iter().skip(from).filter(|(_, c)| c.len() > 0).map(|(n, _)| *n).collect()
+    };
+    let first = columns.first().ok_or_else(|| Error::internal("a batch answer with no array"))?;
+    Ok(match kind {
+        Kind::Npz => Answer {
+            body: npy::write_npz(
+                &columns.iter().map(|(n, c)| ((*n).to_owned(), npy_of(n, c))).collect::<Vec<_>>(),
+            ),
+            omitted: Vec::new(),
+        },
+        Kind::Npy => Answer { body: npy_of(first.0, &first.1), omitted: omitted(1) },
+        Kind::Raw => {
+            let body = match &first.1 {
+                Column::Floats(v) => npy::write_raw(v),
+                Column::Ints(v) => v.iter().flat_map(|i| i.to_le_bytes()).collect(),
+            };
+            Answer { body, omitted: omitted(1) }
+        }
+        Kind::Json => return Err(Error::internal("a JSON answer written as binary")),
+    })
+}
+
+/// The array fields of a response, in its field order, by serializing it into columns.
+pub fn arrays_of<T: Serialize>(resp: &T) -> Result<Vec<(&'static str, Column)>> {
+    let mut out = Vec::new();
+    resp.serialize(Top(&mut out))
+        .map_err(|e| Error::internal(format!("a batch answer that is not arrays: {e}")))?;
+    Ok(out)
+}
+
+#[derive(Debug)]
+struct NotArrays(String);
+impl std::fmt::Display for NotArrays {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+impl std::error::Error for NotArrays {}
+impl ser::Error for NotArrays {
+    fn custom<T: std::fmt::Display>(msg: T) -> Self {
+        NotArrays(msg.to_string())
+    }
+}
+
+fn not_arrays<T>(what: &str) -> std::result::Result<T, NotArrays> {
+    Err(NotArrays(format!("{what} is not an array of numbers")))
+}
+
+/// Refuses every serializer method named, as not an array of numbers.
+macro_rules! refuse {
+    ($($m:ident($($t:ty),*)),* $(,)?) => {
+        $(fn $m(self $(, _: $t)*) -> std::result::Result<Self::Ok, NotArrays> {
+            not_arrays(stringify!($m))
+        })*
+    };
+}
+
+/// The compound serializer types a serializer does not support.
+macro_rules! no_compounds {
+    () => {
+        type SerializeTuple = ser::Impossible<Self::Ok, NotArrays>;
+        type SerializeTupleStruct = ser::Impossible<Self::Ok, NotArrays>;
+        type SerializeTupleVariant = ser::Impossible<Self::Ok, NotArrays>;
+        type SerializeMap = ser::Impossible<Self::Ok, NotArrays>;
+        type SerializeStructVariant = ser::Impossible<Self::Ok, NotArrays>;
+        fn serialize_tuple(self, _: usize) -> std::result::Result<Self::SerializeTuple, NotArrays> {
+            not_arrays("a tuple")
+        }
+        fn serialize_tuple_struct(
+            self,
+            _: &'static str,
+            _: usize,
+        ) -> std::result::Result<Self::SerializeTupleStruct, NotArrays> {
+            not_arrays("a tuple struct")
+        }
+        fn serialize_tuple_variant(
+            self,
+            _: &'static str,
+            _: u32,
+            _: &'static str,
+            _: usize,
+        ) -> std::result::Result<Self::SerializeTupleVariant, NotArrays> {
+            not_arrays("a variant")
+        }
+        fn serialize_map(
+            self,
+            _: Option<usize>,
+        ) -> std::result::Result<Self::SerializeMap, NotArrays> {
+            not_arrays("a map")
+        }
+        fn serialize_struct_variant(
+            self,
+            _: &'static str,
+            _: u32,
+            _: &'static str,
+            _: usize,
+        ) -> std::result::Result<Self::SerializeStructVariant, NotArrays> {
+            not_arrays("a variant")
+        }
+        fn serialize_unit_variant(
+            self,
+            _: &'static str,
+            _: u32,
+            _: &'static str,
+        ) -> std::result::Result<Self::Ok, NotArrays> {
+            not_arrays("a variant")
+        }
+        fn serialize_newtype_struct<T: ?Sized + Serialize>(
+            self,
+            _: &'static str,
+            v: &T,
+        ) -> std::result::Result<Self::Ok, NotArrays> {
+            v.serialize(self)
+        }
+        fn serialize_newtype_variant<T: ?Sized + Serialize>(
+            self,
+            _: &'static str,
+            _: u32,
+            _: &'static str,
+            _: &T,
+        ) -> std::result::Result<Self::Ok, NotArrays> {
+            not_arrays("a variant")
+        }
+        fn serialize_unit_struct(
+            self,
+            _: &'static str,
+        ) -> std::result::Result<Self::Ok, NotArrays> {
+            not_arrays("a unit")
+        }
+        refuse!(
+            serialize_bool(bool),
+            serialize_char(char),
+            serialize_str(&str),
+            serialize_bytes(&[u8]),
+            serialize_unit()
+        );
+    };
+}
+
+/// The response itself: a struct whose fields are arrays.
+struct Top<'a>(&'a mut Vec<(&'static str, Column)>);
+
+impl<'a> ser::Serializer for Top<'a> {
+    type Ok = ();
+    type Error = NotArrays;
+    type SerializeSeq = ser::Impossible<(), NotArrays>;
+    type SerializeStruct = Self;
+    no_compounds!();
+    refuse!(
+        serialize_i8(i8),
+        serialize_i16(i16),
+        serialize_i32(i32),
+        serialize_i64(i64),
+        serialize_u8(u8),
+        serialize_u16(u16),
+        serialize_u32(u32),
+        serialize_u64(u64),
+        serialize_f32(f32),
+        serialize_f64(f64),
+        serialize_none()
+    );
+    fn serialize_some<T: ?Sized + Serialize>(self, v: &T) -> std::result::Result<(), NotArrays> {
+        v.serialize(self)
+    }
+    fn serialize_seq(self, _: Option<usize>) -> std::result::Result<Self::SerializeSeq, NotArrays> {
+        not_arrays("the answer")
+    }
+    fn serialize_struct(self, _: &'static str, _: usize) -> std::result::Result<Self, NotArrays> {
+        Ok(self)
+    }
+}
+
+impl ser::SerializeStruct for Top<'_> {
+    type Ok = ();
+    type Error = NotArrays;
+    fn serialize_field<T: ?Sized + Serialize>(
+        &mut self,
+        key: &'static str,
+        value: &T,
+    ) -> std::result::Result<(), NotArrays> {
+        let mut col = Collect::default();
+        value.serialize(&mut col)?;
+        let column = if col.floats.is_empty() && !col.ints.is_empty() {
+            Column::Ints(col.ints)
+        } else {
+            Column::Floats(col.floats)
+        };
+        self.0.push((key, column));
+        Ok(())
+    }
+    fn end(self) -> std::result::Result<(), NotArrays> {
+        Ok(())
+    }
+}
+
+/// The numbers of one field, nested sequences flattened in order.
+#[derive(Default)]
+struct Collect {
+    floats: Vec<f64>,
+    ints: Vec<u64>,
+}
+
+impl Collect {
+    fn int(&mut self, v: u64) {
+        // A column of integers stays integers; one float makes it all floats.
+        if self.floats.is_empty() {
+            self.ints.push(v);
+        } else {
+            self.floats.push(v as f64);
+        }
+    }
+    fn float(&mut self, v: f64) {
+        if !self.ints.is_empty() {
+            self.floats.extend(self.ints.drain(..).map(|i| i as f64));
+        }
+        self.floats.push(v);
+    }
+}
+
+impl<'a> ser::Serializer for &'a mut Collect {
+    type Ok = ();
+    type Error = NotArrays;
+    type SerializeSeq = Self;
+    type SerializeStruct = ser::Impossible<(), NotArrays>;
+    no_compounds!();
+    fn serialize_i8(self, v: i8) -> std::result::Result<(), NotArrays> {
+        self.serialize_i64(v.into())
+    }
+    fn serialize_i16(self, v: i16) -> std::result::Result<(), NotArrays> {
+        self.serialize_i64(v.into())
+    }
+    fn serialize_i32(self, v: i32) -> std::result::Result<(), NotArrays> {
+        self.serialize_i64(v.into())
+    }
+    fn serialize_i64(self, v: i64) -> std::result::Result<(), NotArrays> {
+        match u64::try_from(v) {
+            Ok(u) => self.int(u),
+            Err(_) => self.float(v as f64),
+        }
+        Ok(())
+    }
+    fn serialize_u8(self, v: u8) -> std::result::Result<(), NotArrays> {
+        self.serialize_u64(v.into())
+    }
+    fn serialize_u16(self, v: u16) -> std::result::Result<(), NotArrays> {
+        self.serialize_u64(v.into())
+    }
+    fn serialize_u32(self, v: u32) -> std::result::Result<(), NotArrays> {
+        self.serialize_u64(v.into())
+    }
+    fn serialize_u64(self, v: u64) -> std::result::Result<(), NotArrays> {
+        self.int(v);
+        Ok(())
+    }
+    fn serialize_f32(self, v: f32) -> std::result::Result<(), NotArrays> {
+        self.serialize_f64(v.into())
+    }
+    fn serialize_f64(self, v: f64) -> std::result::Result<(), NotArrays> {
+        self.float(v);
+        Ok(())
+    }
+    fn serialize_none(self) -> std::result::Result<(), NotArrays> {
+        Ok(())
+    }
+    fn serialize_some<T: ?Sized + Serialize>(self, v: &T) -> std::result::Result<(), NotArrays> {
+        v.serialize(self)
+    }
+    fn serialize_seq(self, n: Option<usize>) -> std::result::Result<Self, NotArrays> {
+        self.floats.reserve(n.unwrap_or(0));
+        Ok(self)
+    }
+    fn serialize_struct(
+        self,
+        _: &'static str,
+        _: usize,
+    ) -> std::result::Result<Self::SerializeStruct, NotArrays> {
+        not_arrays("a struct inside an array")
+    }
+}
+
+impl ser::SerializeSeq for &mut Collect {
+    type Ok = ();
+    type Error = NotArrays;
+    fn serialize_element<T: ?Sized + Serialize>(
+        &mut self,
+        v: &T,
+    ) -> std::result::Result<(), NotArrays> {
+        v.serialize(&mut **self)
+    }
+    fn end(self) -> std::result::Result<(), NotArrays> {
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ops::{ConvertRequest, ConvertResponse, RotateVectorsRequest};
+
+    #[test]
+    fn accept_picks_the_first_of_ours_else_the_request_kind() {
+        assert_eq!(Kind::answer(None, Kind::Npy), Kind::Npy);
+        assert_eq!(Kind::answer(Some("*/*"), Kind::Json), Kind::Json);
+        assert_eq!(Kind::answer(Some("text/html, application/x-npy;q=0.9"), Kind::Json), Kind::Npy);
+        assert_eq!(Kind::answer(Some("application/json"), Kind::Raw), Kind::Json);
+    }
+
+    #[test]
+    fn a_binary_request_is_the_json_request_with_the_same_options() {
+        let opts = query_options(Some(
+            "from=matrix&to=quaternion&layout=xyzw&tolerance=1e-3&degrees=true",
+        ))
+        .unwrap();
+        let m = npy::write_npy(&[1, 3, 3], &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
+        let req: ConvertRequest = request("convert", Kind::Npy, &opts, &m).unwrap();
+        assert_eq!(req.data.len(), 9);
+        assert_eq!(req.tolerance, Some(1e-3));
+        assert!(req.degrees);
+        let e = request::<ConvertRequest>(
+            "convert",
+            Kind::Npy,
+            &query_options(Some("from=quaternion&to=matrix")).unwrap(),
+            &m,
+        )
+        .unwrap_err();
+        assert_eq!(e.code, ErrorCode::ShapeMismatch);
+        assert_eq!(e.field.as_deref(), Some("data"));
+        let e = request::<ConvertRequest>(
+            "convert",
+            Kind::Npy,
+            &query_options(Some("from=matrix&to=quaternion&colour=red")).unwrap(),
+            &m,
+        )
+        .unwrap_err();
+        assert_eq!(e.code, ErrorCode::MalformedRequest);
+    }
+
+    #[test]
+    fn two_arrays_come_as_npz_by_name() {
+        let q = npy::write_npy(&[4], &[1.0, 0.0, 0.0, 0.0]);
+        let v = npy::write_npy(&[2, 3], &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        let z = npy::write_npz(&[("quaternions".into(), q.clone()), ("vectors".into(), v)]);
+        let req: RotateVectorsRequest = request("rotate_vectors", Kind::Npz, &vec![], &z).unwrap();
+        assert_eq!(req.quaternions, vec![1.0, 0.0, 0.0, 0.0]);
+        assert_eq!(req.vectors.len(), 6);
+        let e =
+            request::<RotateVectorsRequest>("rotate_vectors", Kind::Npy, &vec![], &q).unwrap_err();
+        assert!(e.message.contains("application/x-npz"), "{}", e.message);
+        let z = npy::write_npz(&[("quaternions".into(), q)]);
+        let e =
+            request::<RotateVectorsRequest>("rotate_vectors", Kind::Npz, &vec![], &z).unwrap_err();
+        assert_eq!(e.code, ErrorCode::MalformedRequest);
+    }
+
+    #[test]
+    fn answers_take_their_natural_shape() {
+        let resp = ConvertResponse { data: vec![0.0; 18], gimbal_lock: vec![1] };
+        let opts = query_options(Some("from=quaternion&to=matrix")).unwrap();
+        let a = answer("convert", Kind::Npy, &opts, &resp).unwrap();
+        assert_eq!(npy::read_npy(&a.body, "data").unwrap().shape, vec![2, 3, 3]);
+        assert_eq!(a.omitted, vec!["gimbal_lock"]);
+        let z = answer("convert", Kind::Npz, &opts, &resp).unwrap();
+        assert!(z.omitted.is_empty());
+        let cols = arrays_of(&resp).unwrap();
+        assert_eq!(cols[1], ("gimbal_lock", Column::Ints(vec![1])));
+    }
+}
