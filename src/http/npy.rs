@@ -24,8 +24,18 @@ fn malformed(msg: impl Into<String>) -> Error {
     Error::new(ErrorCode::MalformedRequest, msg.into())
 }
 
-/// Reads one `.npy` file; `name` is the field it is for, named in errors.
+/// Reads one `.npy` file of `<f8` or `<f4`; `name` is the field it is for, named in errors.
 pub fn read_npy(bytes: &[u8], name: &str) -> Result<Array> {
+    read(bytes, name, false)
+}
+
+/// As [`read_npy`], also taking `<i8` (item indices, such as an `.npz` answer's
+/// `gimbal_lock`): for clients of the answers, not for requests, whose numbers are floats.
+pub fn read_npy_or_indices(bytes: &[u8], name: &str) -> Result<Array> {
+    read(bytes, name, true)
+}
+
+fn read(bytes: &[u8], name: &str, indices: bool) -> Result<Array> {
     let bad = |msg: &str| {
         malformed(format!("`{name}` is not a .npy array this service reads: {msg}")).at(name)
     };
@@ -51,6 +61,7 @@ pub fn read_npy(bytes: &[u8], name: &str) -> Result<Array> {
     let itemsize = match h.descr.as_str() {
         "<f8" => 8,
         "<f4" => 4,
+        "<i8" if indices => 8,
         d => {
             return Err(bad(&format!(
                 "dtype {d:?} is not little-endian float64 ('<f8') or float32 ('<f4')"
@@ -76,7 +87,11 @@ pub fn read_npy(bytes: &[u8], name: &str) -> Result<Array> {
             body.len()
         )));
     }
-    let data = if itemsize == 8 {
+    let data = if h.descr == "<i8" {
+        body.chunks_exact(8)
+            .map(|c| i64::from_le_bytes(c.try_into().unwrap_or([0; 8])) as f64)
+            .collect()
+    } else if itemsize == 8 {
         body.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect()
     } else {
         body.chunks_exact(4)
@@ -285,6 +300,15 @@ fn u64_at(b: &[u8], at: usize) -> Option<u64> {
 
 /// The members of an `.npz` body, by name (without `.npy`), each decoded by [`read_npy`].
 pub fn read_npz(bytes: &[u8]) -> Result<Vec<(String, Array)>> {
+    read_zip(bytes, false)
+}
+
+/// As [`read_npz`], with [`read_npy_or_indices`] for the members.
+pub fn read_npz_or_indices(bytes: &[u8]) -> Result<Vec<(String, Array)>> {
+    read_zip(bytes, true)
+}
+
+fn read_zip(bytes: &[u8], indices: bool) -> Result<Vec<(String, Array)>> {
     let bad =
         |msg: &str| malformed(format!("the body is not an .npz archive this service reads: {msg}"));
     // The end record is the last 22 bytes plus a comment of at most 64 KiB.
@@ -363,7 +387,7 @@ pub fn read_npz(bytes: &[u8]) -> Result<Vec<(String, Array)>> {
         if crc32fast::hash(data) != crc {
             return Err(bad(&format!("member {name:?} fails its CRC-32 check")));
         }
-        out.push((key.clone(), read_npy(data, &key)?));
+        out.push((key.clone(), read(data, &key, indices)?));
         at += 46 + name_len + extra_len + comment_len;
     }
     Ok(out)

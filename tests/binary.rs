@@ -1,0 +1,419 @@
+//! Binary batch bodies (`.npy`, `.npz`, raw f64) on the HTTP door, through a real socket: the
+//! corpus's batch vectors sent as NumPy arrays, the binary answers against the JSON ones bit for
+//! bit, and every malformed body a 4xx problem with the contract's codes.
+
+mod common;
+
+use std::net::SocketAddr;
+
+use reqwest::StatusCode;
+use serde_json::{Value, json};
+use tokio::sync::oneshot;
+use versor::http::HttpConfig;
+use versor::http::npy::{self, read_npy, read_npz, write_npy, write_npz};
+use versor::ops::Limits;
+use versor::ops::batch::{ARRAYS, RepresentationName, Width};
+use versor::server::{self, ServerConfig};
+
+const NPY: &str = "application/x-npy";
+const NPZ: &str = "application/x-npz";
+const RAW: &str = "application/octet-stream";
+
+struct Server {
+    addr: SocketAddr,
+    stop: Option<oneshot::Sender<()>>,
+    task: tokio::task::JoinHandle<std::io::Result<()>>,
+}
+
+impl Server {
+    async fn start(http: HttpConfig) -> Server {
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let addr = listener.local_addr().unwrap();
+        let (stop, stopped) = oneshot::channel::<()>();
+        let config = ServerConfig { http, ..ServerConfig::default() };
+        let task = tokio::spawn(server::run(listener, None, config, async {
+            let _ = stopped.await;
+        }));
+        Server { addr, stop: Some(stop), task }
+    }
+
+    fn url(&self, path: &str) -> String {
+        format!("http://{}{path}", self.addr)
+    }
+
+    async fn stop(mut self) {
+        let _ = self.stop.take().unwrap().send(());
+        self.task.await.unwrap().unwrap();
+    }
+}
+
+async fn post(url: &str, ctype: &str, accept: Option<&str>, body: Vec<u8>) -> reqwest::Response {
+    let mut req = reqwest::Client::new().post(url).header("content-type", ctype).body(body);
+    if let Some(a) = accept {
+        req = req.header("accept", a);
+    }
+    req.send().await.unwrap()
+}
+
+/// The problem+json of an error answer: its status and `code`.
+async fn problem(resp: reqwest::Response) -> (StatusCode, String, Value) {
+    let status = resp.status();
+    let ctype = resp.headers()["content-type"].to_str().unwrap().to_owned();
+    let body: Value = resp.json().await.unwrap();
+    assert_eq!(ctype, "application/problem+json", "{body}");
+    (status, body["code"].as_str().unwrap_or("").to_owned(), body)
+}
+
+/// A JSON list of numbers (or the proto3 strings for non-finite ones) as f64s.
+fn numbers(v: &Value) -> Option<Vec<f64>> {
+    v.as_array()?
+        .iter()
+        .map(|x| match x {
+            Value::Number(n) => n.as_f64(),
+            Value::String(s) => match s.as_str() {
+                "NaN" => Some(f64::NAN),
+                "Infinity" => Some(f64::INFINITY),
+                "-Infinity" => Some(f64::NEG_INFINITY),
+                _ => None,
+            },
+            _ => None,
+        })
+        .collect()
+}
+
+fn width_of(w: Width, input: &Value) -> Option<usize> {
+    match w {
+        Width::Fixed(n) => Some(n),
+        Width::Of(opt) => serde_json::from_value::<RepresentationName>(input.get(opt)?.clone())
+            .ok()
+            .map(|r| r.width()),
+    }
+}
+
+/// A corpus input as an `.npz` and a query string: its arrays shaped `(N, width)` where they
+/// divide evenly (flat otherwise, which the server must refuse as the JSON door does), its
+/// other fields as the query. `None` for an input that has no binary form (a field of the
+/// wrong JSON type).
+fn binary_form(op: &str, input: &Value) -> Option<(Vec<u8>, String)> {
+    let obj = input.as_object()?;
+    let mut members = Vec::new();
+    let mut query = Vec::new();
+    for (k, v) in obj {
+        let array = ARRAYS.iter().find(|a| a.op == op && a.field == k && a.request.is_some());
+        match array {
+            Some(a) => {
+                let data = numbers(v)?;
+                let shape = match a.request.and_then(|w| width_of(w, input)) {
+                    Some(w) if w > 1 && !data.is_empty() && data.len() % w == 0 => {
+                        vec![data.len() / w, w]
+                    }
+                    _ => vec![data.len()],
+                };
+                members.push((k.clone(), write_npy(&shape, &data)));
+            }
+            None => {
+                let text = match v {
+                    Value::String(s) => s.clone(),
+                    Value::Bool(_) | Value::Number(_) => v.to_string(),
+                    _ => return None,
+                };
+                query.push((k.clone(), text));
+            }
+        }
+    }
+    Some((write_npz(&members), serde_urlencoded::to_string(&query).unwrap()))
+}
+
+/// Every vector of the batch operations, sent as an `.npz` and answered as one: each answer
+/// array back into JSON, judged by the corpus as the JSON door's answers are.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_batch_vector_as_npz() {
+    let server = Server::start(HttpConfig::default()).await;
+    let cases: Vec<_> =
+        common::cases().into_iter().filter(|c| ARRAYS.iter().any(|a| a.op == c.op)).collect();
+    let mut failures = Vec::new();
+    let mut sent = 0;
+    for case in &cases {
+        let Some((body, query)) = binary_form(&case.op, &case.test.input) else { continue };
+        sent += 1;
+        let url = server.url(&format!("/v1/{}?{query}", case.op));
+        let resp = post(&url, NPZ, None, body).await;
+        let answer = if resp.status() == StatusCode::OK {
+            assert_eq!(resp.headers()["content-type"], NPZ);
+            let members = npy::read_npz_or_indices(&resp.bytes().await.unwrap()).unwrap();
+            let mut out = serde_json::Map::new();
+            for (name, a) in members {
+                // JSON leaves an empty gimbal_lock out.
+                if name == "gimbal_lock" && a.data.is_empty() {
+                    continue;
+                }
+                let v = if name == "gimbal_lock" {
+                    json!(a.data.iter().map(|x| *x as u64).collect::<Vec<_>>())
+                } else {
+                    json!(a.data)
+                };
+                out.insert(name, v);
+            }
+            Ok(Value::Object(out))
+        } else {
+            Err(problem(resp).await.1)
+        };
+        if let Err(why) = versor::corpus::check(case, &answer) {
+            failures.push(format!("{}: {why}", case.test.id));
+        }
+    }
+    assert!(sent > 100, "only {sent} of {} batch vectors had a binary form", cases.len());
+    assert!(failures.is_empty(), "{} failed:\n{}", failures.len(), failures.join("\n"));
+    server.stop().await;
+}
+
+/// 1000 items through each binary form give the JSON answer's numbers, bit for bit.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn binary_answers_are_the_json_answers_bit_for_bit() {
+    let server = Server::start(HttpConfig::default()).await;
+    let quats: Vec<f64> = (0..4000).map(|i| ((i * 7919) % 1000) as f64 / 250.0 - 2.0).collect();
+    let url = server.url("/v1/convert?from=quaternion&to=matrix");
+    let json_resp: Value = reqwest::Client::new()
+        .post(server.url("/v1/convert"))
+        .json(&json!({"from": "quaternion", "to": "matrix", "data": quats}))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let want: Vec<u64> = numbers(&json_resp["data"]).unwrap().iter().map(|x| x.to_bits()).collect();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+
+    let resp = post(&url, NPY, None, write_npy(&[1000, 4], &quats)).await;
+    assert_eq!(resp.headers()["content-type"], NPY);
+    let a = read_npy(&resp.bytes().await.unwrap(), "data").unwrap();
+    assert_eq!(a.shape, vec![1000, 3, 3]);
+    assert_eq!(bits(&a.data), want);
+
+    let resp = post(&url, RAW, None, npy::write_raw(&quats)).await;
+    assert_eq!(resp.headers()["content-type"], RAW);
+    assert_eq!(bits(&npy::read_raw(&resp.bytes().await.unwrap(), "data").unwrap()), want);
+
+    // A JSON request answered in the type its Accept asks for, shaped by its own `to`.
+    let resp = reqwest::Client::new()
+        .post(server.url("/v1/convert"))
+        .header("accept", NPY)
+        .json(&json!({"from": "quaternion", "to": "matrix", "data": quats}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.headers()["content-type"], NPY);
+    let a = read_npy(&resp.bytes().await.unwrap(), "data").unwrap();
+    assert_eq!((a.shape.clone(), bits(&a.data)), (vec![1000, 3, 3], want.clone()));
+
+    // And a binary request answered as JSON when asked.
+    let resp = post(&url, NPY, Some("application/json"), write_npy(&[1000, 4], &quats)).await;
+    let v: Value = resp.json().await.unwrap();
+    assert_eq!(bits(&numbers(&v["data"]).unwrap()), want);
+
+    // f32 input is widened exactly: the answer is that of the widened numbers.
+    let q32: Vec<f32> = quats.iter().map(|x| *x as f32).collect();
+    let header = "{'descr': '<f4', 'fortran_order': False, 'shape': (1000, 4), }\n";
+    let mut f = b"\x93NUMPY\x01\x00".to_vec();
+    f.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    f.extend_from_slice(header.as_bytes());
+    f.extend(q32.iter().flat_map(|x| x.to_le_bytes()));
+    let widened: Vec<f64> = q32.iter().map(|x| f64::from(*x)).collect();
+    let from32 = read_npy(&post(&url, NPY, None, f).await.bytes().await.unwrap(), "data").unwrap();
+    let from64 = read_npy(
+        &post(&url, NPY, None, write_npy(&[1000, 4], &widened)).await.bytes().await.unwrap(),
+        "data",
+    )
+    .unwrap();
+    assert_eq!(bits(&from32.data), bits(&from64.data));
+    server.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn two_operands_as_npz_and_the_answer_as_npy() {
+    let server = Server::start(HttpConfig::default()).await;
+    let a: Vec<f64> = (0..400).map(|i| f64::from(i % 13) - 6.0).collect();
+    let b: Vec<f64> = (0..400).map(|i| f64::from(i % 7) - 3.0).collect();
+    let want: Value = reqwest::Client::new()
+        .post(server.url("/v1/compose"))
+        .json(&json!({"a": a, "b": b, "layout": "xyzw"}))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let z = write_npz(&[
+        ("a".into(), write_npy(&[100, 4], &a)),
+        ("b".into(), write_npy(&[100, 4], &b)),
+    ]);
+    let resp = post(&server.url("/v1/compose?layout=xyzw"), NPZ, Some(NPY), z).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+    let got = read_npy(&resp.bytes().await.unwrap(), "quaternions").unwrap();
+    assert_eq!(got.shape, vec![100, 4]);
+    assert_eq!(got.data, numbers(&want["quaternions"]).unwrap());
+    server.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn malformed_binary_bodies_are_problems_with_the_contract_codes() {
+    let server = Server::start(HttpConfig {
+        max_body_bytes: 64 * 1024,
+        limits: Limits { max_items: 100 },
+        ..HttpConfig::default()
+    })
+    .await;
+    let m2q = server.url("/v1/convert?from=matrix&to=quaternion");
+    let eye = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    let good = write_npy(&[1, 3, 3], &eye);
+    let replace = |from: &[u8], to: &[u8]| {
+        let mut f = good.clone();
+        let at = f.windows(from.len()).position(|w| w == from).unwrap();
+        f[at..at + to.len()].copy_from_slice(to);
+        f
+    };
+    let cases: Vec<(&str, String, &str, Vec<u8>, StatusCode, &str)> = vec![
+        (
+            "big-endian",
+            m2q.clone(),
+            NPY,
+            replace(b"<f8", b">f8"),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
+        (
+            "integers",
+            m2q.clone(),
+            NPY,
+            replace(b"<f8", b"<i8"),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
+        (
+            "fortran",
+            m2q.clone(),
+            NPY,
+            replace(b"False", b"True "),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
+        (
+            "truncated",
+            m2q.clone(),
+            NPY,
+            good[..good.len() - 3].to_vec(),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
+        (
+            "not npy",
+            m2q.clone(),
+            NPY,
+            b"[1, 2, 3]".to_vec(),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
+        (
+            "quaternions for matrices",
+            m2q.clone(),
+            NPY,
+            write_npy(&[9, 4], &[0.5; 36]),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "shape_mismatch",
+        ),
+        ("raw ragged", m2q.clone(), RAW, vec![0; 20], StatusCode::BAD_REQUEST, "malformed_request"),
+        (
+            "raw not whole items",
+            m2q.clone(),
+            RAW,
+            npy::write_raw(&[1.0; 10]),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "shape_mismatch",
+        ),
+        (
+            "non-finite",
+            m2q.clone(),
+            NPY,
+            write_npy(&[1, 9], &[f64::NAN; 9]),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "non_finite_input",
+        ),
+        (
+            "unknown option",
+            server.url("/v1/convert?from=matrix&to=quaternion&colour=red"),
+            NPY,
+            good.clone(),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
+        (
+            "missing option",
+            server.url("/v1/convert?from=matrix"),
+            NPY,
+            good.clone(),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
+        (
+            "two arrays as npy",
+            server.url("/v1/compose"),
+            NPY,
+            write_npy(&[1, 4], &[1.0, 0.0, 0.0, 0.0]),
+            StatusCode::BAD_REQUEST,
+            "malformed_request",
+        ),
+        (
+            "too many items",
+            m2q.clone(),
+            NPY,
+            write_npy(&[101, 9], &[0.0; 909]),
+            StatusCode::PAYLOAD_TOO_LARGE,
+            "batch_too_large",
+        ),
+        (
+            "too many bytes",
+            m2q.clone(),
+            RAW,
+            vec![0; 64 * 1024 + 8],
+            StatusCode::PAYLOAD_TOO_LARGE,
+            "batch_too_large",
+        ),
+    ];
+    for (what, url, ctype, body, status, code) in cases {
+        let (got_status, got_code, body) = problem(post(&url, ctype, None, body).await).await;
+        assert_eq!((got_status, got_code.as_str()), (status, code), "{what}: {body}");
+    }
+    // A binary body for an operation that is not a batch one, or of a type no one speaks.
+    let resp = post(&server.url("/v1/multiply"), NPY, None, good.clone()).await;
+    assert_eq!(problem(resp).await.0, StatusCode::UNSUPPORTED_MEDIA_TYPE);
+    let resp = post(&m2q, "application/vnd.apache.arrow.stream", None, good).await;
+    assert_eq!(problem(resp).await.0, StatusCode::UNSUPPORTED_MEDIA_TYPE);
+    server.stop().await;
+}
+
+/// Batch answers are not gzipped by default even for a client that asks for gzip (the
+/// measured policy, docs/batch.md), and are with `--batch-compression`.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn batch_answers_are_compressed_only_when_configured() {
+    let body = json!({"from": "quaternion", "to": "matrix", "data": vec![0.5; 4000]});
+    for (policy, gzip) in [
+        (versor::http::BatchCompression::Off, false),
+        (versor::http::BatchCompression::Fastest, true),
+    ] {
+        let server =
+            Server::start(HttpConfig { batch_compression: policy, ..HttpConfig::default() }).await;
+        let resp = reqwest::Client::new()
+            .post(server.url("/v1/convert"))
+            .header("accept-encoding", "gzip")
+            .json(&body)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(resp.status(), StatusCode::OK);
+        let encoding =
+            resp.headers().get("content-encoding").map(|v| v.to_str().unwrap().to_owned());
+        assert_eq!(encoding.as_deref() == Some("gzip"), gzip, "{policy:?}: {encoding:?}");
+        server.stop().await;
+    }
+}
