@@ -217,7 +217,7 @@ async fn large_batches_go_through_the_blocking_pool_with_the_same_answer() {
     let a: Vec<f64> = (0..4 * n).map(|i| f64::from(i % 7) - 3.0).collect();
     let b = vec![0.0, 1.0, 0.0, 0.0];
     let resp = client
-        .compose(pb::ComposeRequest { a: a.clone(), b: b.clone(), layout: 0 })
+        .compose(pb::ComposeRequest { a: a.clone(), b: b.clone(), ..Default::default() })
         .await
         .unwrap()
         .into_inner();
@@ -231,7 +231,7 @@ async fn large_batches_go_through_the_blocking_pool_with_the_same_answer() {
         .rotate_vectors(pb::RotateVectorsRequest {
             quaternions: vec![1.0, 0.0, 0.0, 0.0, 0.0],
             vectors: vec![1.0, 2.0, 3.0],
-            layout: 0,
+            ..Default::default()
         })
         .await
         .expect_err("5 numbers are not whole quaternions");

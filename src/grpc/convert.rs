@@ -312,8 +312,11 @@ macro_rules! message {
             }
         }
         impl From<$core> for pb::$pb {
+            // The batch messages' bytes forms (`data_le`, …) are not fields of the core type:
+            // they are filled by `super::packed`, so left empty here.
+            #[allow(clippy::needless_update)]
             fn from(c: $core) -> Self {
-                pb::$pb { $($field: kind::$kind::to_pb(c.$field)),* }
+                pb::$pb { $($field: kind::$kind::to_pb(c.$field)),*, ..Default::default() }
             }
         }
     };

@@ -15,6 +15,7 @@
 
 mod convert;
 mod error;
+mod packed;
 mod service;
 
 use std::future::Future;

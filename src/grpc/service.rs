@@ -12,7 +12,7 @@ use crate::error::{Error, ErrorCode};
 use crate::ops::{Limits, Operation, compute, op};
 
 use super::pb::versor_service_server::VersorService;
-use super::{chunk_status, pb, status};
+use super::{chunk_status, packed, pb, status};
 
 /// Response chunks of a `ConvertStream` computed ahead of the client reading them: enough to
 /// overlap the client's sending with the server's converting, few enough to bound memory.
@@ -42,11 +42,21 @@ impl Versor {
     }
 }
 
-async fn run<O: Operation>(message: O::PbRequest, limits: Limits) -> crate::Result<O::PbResponse> {
+async fn run<O: Operation>(
+    mut message: O::PbRequest,
+    limits: Limits,
+) -> crate::Result<O::PbResponse> {
     let size = message.encoded_len();
     let work = move || {
+        // Arrays sent as bytes (`data_le`, …) become the repeated fields the mapping reads,
+        // and the answer goes back in the form the request came in.
+        let as_bytes = packed::unpack(&mut message)?;
         let req = O::Request::try_from(message)?;
-        O::run(req, &limits).map(O::PbResponse::from)
+        let mut answer = O::run(req, &limits).map(O::PbResponse::from)?;
+        if as_bytes {
+            packed::pack(&mut answer);
+        }
+        Ok(answer)
     };
     compute::run(&O::INFO, size, work).await
 }
