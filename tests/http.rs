@@ -290,7 +290,13 @@ fn committed_openapi_yaml_is_what_the_code_generates() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn long_answers_are_gzipped_when_asked_for() {
-    let server = Server::start(HttpConfig::default()).await;
+    // Answers that grow with the request are gzipped only when the server is told to
+    // (`--batch-compression`; off by default, tests/binary.rs).
+    let server = Server::start(HttpConfig {
+        batch_compression: versor::http::BatchCompression::Fastest,
+        ..HttpConfig::default()
+    })
+    .await;
     let client = reqwest::Client::new();
     let resp = client
         .post(server.url("/v1/random"))
