@@ -113,58 +113,6 @@ fn op_schemas(op: &str) -> Option<(String, String)> {
     ops::with_op(op, Names)
 }
 
-/// The binary content types of a batch operation (`super::binary`), request side.
-const BINARY_REQUESTS: &[(&str, &str)] = &[
-    (
-        "application/x-npy",
-        "One NumPy .npy array (np.save; '<f8' or '<f4', C order) for an operation of one array; \
-         its shape (N, width), or (N, 3, 3) for matrices. The other fields go in the query string.",
-    ),
-    (
-        "application/x-npz",
-        "np.savez (uncompressed) of the request's arrays, each named by its field; the other \
-         fields go in the query string.",
-    ),
-    (
-        "application/octet-stream",
-        "Raw little-endian f64 (a.astype('<f8').tobytes()) for an operation of one array; the \
-         other fields go in the query string.",
-    ),
-];
-
-/// The binary content types of a batch answer, chosen by `Accept` (else the request's type).
-const BINARY_ANSWERS: &[(&str, &str)] = &[
-    (
-        "application/x-npy",
-        "The answer's first array as .npy, in its natural shape ((N, 4) quaternions, (N, 3, 3) \
-         matrices, …); other non-empty arrays are named in the Versor-Omitted-Arrays header.",
-    ),
-    ("application/x-npz", "Every array of the answer, by field name (np.load)."),
-    ("application/octet-stream", "The answer's first array as raw little-endian f64."),
-];
-
-fn binary_content(what: &str) -> utoipa::openapi::Content {
-    use utoipa::openapi::schema::{KnownFormat, ObjectBuilder, SchemaFormat, Type};
-    let schema = ObjectBuilder::new()
-        .schema_type(Type::String)
-        .format(Some(SchemaFormat::KnownFormat(KnownFormat::Binary)))
-        .description(Some(what));
-    ContentBuilder::new().schema(Some(schema)).build()
-}
-
-fn binary_request(
-    op: &str,
-    body: RequestBodyBuilder,
-) -> utoipa::openapi::request_body::RequestBody {
-    let types = if super::binary::is_batch(op) { BINARY_REQUESTS } else { &[] };
-    types.iter().fold(body, |b, (media, what)| b.content(*media, binary_content(what))).build()
-}
-
-fn binary_answer(op: &str, resp: ResponseBuilder) -> ResponseBuilder {
-    let types = if super::binary::is_batch(op) { BINARY_ANSWERS } else { &[] };
-    types.iter().fold(resp, |r, (media, what)| r.content(*media, binary_content(what)))
-}
-
 /// Builds the OpenAPI document. Fails only if the embedded corpus is unreadable.
 pub fn openapi() -> Result<OpenApi, String> {
     let cases = corpus::load_embedded()?;
@@ -215,20 +163,17 @@ pub fn openapi() -> Result<OpenApi, String> {
             .operation_id(Some(info.name))
             .summary(Some(info.summary))
             .tag(info.family.as_str())
-            .request_body(Some(binary_request(
-                info.name,
+            .request_body(Some(
                 RequestBodyBuilder::new()
                     .required(Some(Required::True))
-                    .content("application/json", req_content.build()),
-            )))
+                    .content("application/json", req_content.build())
+                    .build(),
+            ))
             .response(
                 "200",
-                binary_answer(
-                    info.name,
-                    ResponseBuilder::new()
-                        .description("The result")
-                        .content("application/json", ok_content.build()),
-                ),
+                ResponseBuilder::new()
+                    .description("The result")
+                    .content("application/json", ok_content.build()),
             );
         for (status, content) in errors {
             let what = match status {
