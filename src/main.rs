@@ -211,6 +211,10 @@ struct ServeArgs {
     /// (`http://collector:4317`). Off by default.
     #[arg(long, env = "VERSOR_OTLP_ENDPOINT")]
     otlp_endpoint: Option<String>,
+    /// gzip of batch answers for clients that accept it: off (the default: faster on any fast
+    /// link), fastest or default (for slow links; docs/batch.md).
+    #[arg(long, env = "VERSOR_BATCH_COMPRESSION", value_enum, default_value = "off")]
+    batch_compression: versor::http::BatchCompression,
 }
 
 /// The command line, with `serve --config FILE` applied (see `versor::config`).
@@ -304,6 +308,7 @@ fn serve(args: &ServeArgs) -> ExitCode {
             limits,
             body_timeout: Duration::from_secs(args.body_timeout_secs),
             compute: compute.clone(),
+            batch_compression: args.batch_compression,
         },
         // One set of limits for both doors: the body limit is the gRPC message limit too.
         grpc: GrpcConfig {

@@ -28,9 +28,9 @@ use crate::ops::{
     QuaternionsBatchRequest, QuaternionsBatchResponse, RelativeBatchRequest, SlerpBatchRequest,
 };
 use crate::ops::{
-    ApproxEqualRequest, ApproxEqualResponse, FromDavenportRequest, ToDavenportRequest,
-    AngularVelocityRequest, AngularVelocityResponse, IntegrateRequest, InterpolateRequest,
-    QuaternionDerivativeRequest, WireFrame,
+    AngularVelocityRequest, AngularVelocityResponse, ApproxEqualRequest, ApproxEqualResponse,
+    FromDavenportRequest, IntegrateRequest, InterpolateRequest, QuaternionDerivativeRequest,
+    ToDavenportRequest, WireFrame,
 };
 use crate::ops::{
     ComposeRequest, ComposeResponse, ConvertRequest, ConvertResponse, RotateVectorsRequest,
@@ -372,8 +372,11 @@ macro_rules! message {
             }
         }
         impl From<$core> for pb::$pb {
+            // The batch messages' bytes forms (`data_le`, …) are not fields of the core type:
+            // they are filled by `super::packed`, so left empty here.
+            #[allow(clippy::needless_update)]
             fn from(c: $core) -> Self {
-                pb::$pb { $($field: kind::$kind::to_pb(c.$field)),* }
+                pb::$pb { $($field: kind::$kind::to_pb(c.$field)),*, ..Default::default() }
             }
         }
     };

@@ -15,6 +15,7 @@
 
 mod convert;
 mod error;
+mod packed;
 mod service;
 
 use std::future::Future;
@@ -34,8 +35,8 @@ pub use service::Versor;
 use crate::error::{Error, ErrorCode};
 use crate::listen::{ConnConfig, Door, Registry, RequestGuard, Tracked};
 use crate::ops::Limits;
-use crate::tls::TlsSource;
 use crate::ops::compute::Compute;
+use crate::tls::TlsSource;
 
 /// The generated protobuf messages, the `VersorService` server and its client.
 pub mod pb {

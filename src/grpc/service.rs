@@ -13,7 +13,7 @@ use crate::ops::compute::Compute;
 use crate::ops::{Limits, Operation, op};
 
 use super::pb::versor_service_server::VersorService;
-use super::{chunk_status, pb, status};
+use super::{chunk_status, packed, pb, status};
 
 /// Response chunks of a `ConvertStream` computed ahead of the client reading them: enough to
 /// overlap the client's sending with the server's converting, few enough to bound memory.
@@ -56,15 +56,22 @@ impl Versor {
 /// encoded size, and the response estimate is added by the operation before it computes. The
 /// ticket is given back when the response message is handed to tonic to encode.
 async fn run<O: Operation>(
-    message: O::PbRequest,
+    mut message: O::PbRequest,
     limits: Limits,
     compute: &Compute,
 ) -> crate::Result<O::PbResponse> {
     let size = message.encoded_len();
     let ticket = compute.admit(size)?;
     let work = move || {
+        // Arrays sent as bytes (`data_le`, …) become the repeated fields the mapping reads,
+        // and the answer goes back in the form the request came in.
+        let as_bytes = packed::unpack(&mut message)?;
         let req = O::Request::try_from(message)?;
-        O::run(req, &limits).map(O::PbResponse::from)
+        let mut answer = O::run(req, &limits).map(O::PbResponse::from)?;
+        if as_bytes {
+            packed::pack(&mut answer);
+        }
+        Ok(answer)
     };
     compute.run(ticket, &O::INFO, size, work).await.map(|(resp, _ticket)| resp)
 }
