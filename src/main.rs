@@ -31,6 +31,8 @@ struct Cli {
     serve: ServeArgs,
 }
 
+// Parsed once at start, so the size of the `serve` variant costs nothing worth a Box.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
     /// Run the HTTP and gRPC servers (the default).

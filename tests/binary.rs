@@ -273,7 +273,9 @@ async fn malformed_binary_bodies_are_problems_with_the_contract_codes() {
         f[at..at + to.len()].copy_from_slice(to);
         f
     };
-    let cases: Vec<(&str, String, &str, Vec<u8>, StatusCode, &str)> = vec![
+    // (case, query, content type, body, status, error code)
+    type Case<'a> = (&'a str, String, &'a str, Vec<u8>, StatusCode, &'a str);
+    let cases: Vec<Case> = vec![
         (
             "big-endian",
             m2q.clone(),

@@ -169,7 +169,7 @@ pub(crate) fn check_keys(times: &[f64], n_keys: usize) -> Result<()> {
         if !t.is_finite() {
             return Err(non_finite(&format!("times[{i}]")));
         }
-        if i > 0 && !(times[i - 1] < *t) {
+        if i > 0 && times[i - 1] >= *t {
             return Err(Error::new(
                 ErrorCode::InvalidTimes,
                 format!(
@@ -192,7 +192,7 @@ pub(crate) fn locate(times: &[f64], t: f64, extrapolate: bool, i: usize) -> Resu
         return Err(non_finite(&format!("query_times[{i}]")));
     }
     let (first, last) = (times[0], times[times.len() - 1]);
-    if !extrapolate && !(first <= t && t <= last) {
+    if !extrapolate && (t < first || t > last) {
         return Err(Error::new(
             ErrorCode::OutOfRange,
             format!(

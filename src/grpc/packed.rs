@@ -9,7 +9,7 @@ use super::pb;
 use crate::error::{Error, ErrorCode, Result};
 
 fn decode(bytes: &[u8], field: &str) -> Result<Vec<f64>> {
-    if bytes.len() % 8 != 0 {
+    if !bytes.len().is_multiple_of(8) {
         return Err(Error::new(
             ErrorCode::MalformedRequest,
             format!(

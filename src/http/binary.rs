@@ -363,8 +363,8 @@ pub fn answer<T: Serialize>(op: &str, kind: Kind, options: &Options, resp: &T) -
     let shape = |field: &str, len: usize| -> Vec<usize> {
         let width = arrays(op).find(|a| a.field == field).and_then(|a| a.answer);
         match width.and_then(|w| resolve(w, options)) {
-            Some(9) if len % 9 == 0 => vec![len / 9, 3, 3],
-            Some(w) if w > 1 && len % w == 0 => vec![len / w, w],
+            Some(9) if len.is_multiple_of(9) => vec![len / 9, 3, 3],
+            Some(w) if w > 1 && len.is_multiple_of(w) => vec![len / w, w],
             _ => vec![len],
         }
     };
@@ -592,7 +592,7 @@ impl Collect {
     }
 }
 
-impl<'a> ser::Serializer for &'a mut Collect {
+impl ser::Serializer for &mut Collect {
     type Ok = ();
     type Error = NotArrays;
     type SerializeSeq = Self;

@@ -143,7 +143,7 @@ fn npy_preamble(shape: &[usize], descr: &str, data_len: usize) -> Vec<u8> {
 
 /// Raw little-endian f64, as `a.astype('<f8').tobytes()` gives.
 pub fn read_raw(bytes: &[u8], name: &str) -> Result<Vec<f64>> {
-    if bytes.len() % 8 != 0 {
+    if !bytes.len().is_multiple_of(8) {
         return Err(malformed(format!(
             "`{name}`: {} bytes is not a whole number of little-endian f64 (8 bytes each)",
             bytes.len()
