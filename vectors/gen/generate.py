@@ -227,6 +227,32 @@ def render(doc):
     return dumps(doc) + "\n"
 
 
+def machine_free(path, text):
+    """What --check compares: everything but the scipy cross-check's annotations.
+
+    scipy's answers differ in the last bits from one CPU to another (numpy and OpenBLAS pick
+    their SIMD kernels at run time), so its `max_diff`, and for a few borderline vectors its
+    agree/differ status and reason flag, are facts about the machine that ran the generator.
+    The inputs, expected values, rules, tolerances and the other flags are not, and must match
+    exactly. The cross-check itself still runs: a difference without a reason flag fails.
+    """
+    if path.endswith(".md"):
+        keep, skip = [], False
+        for line in text.splitlines():
+            if line.startswith("| scipy | vectors |"):
+                skip = True
+            elif skip and not line.startswith("|"):
+                skip = False
+            if not skip:
+                keep.append(line)
+        return "\n".join(keep)
+    doc = json.loads(text)
+    for t in doc.get("tests", []):
+        t.pop("scipy", None)
+        t["flags"] = [f for f in t.get("flags", []) if f not in scipy_check.REASONS]
+    return doc
+
+
 # ---------------------------------------------------------------- counts
 def counts_table(docs):
     lines = ["| file | valid | invalid | total |", "|---|---:|---:|---:|"]
@@ -296,7 +322,7 @@ def main():
     for path, text in files.items():
         if args.check:
             cur = open(path).read() if os.path.exists(path) else None
-            if cur != text:
+            if cur is None or machine_free(path, cur) != machine_free(path, text):
                 bad.append(os.path.relpath(path, VECTORS))
         else:
             with open(path, "w") as f:
