@@ -1,5 +1,5 @@
 //! TLS and mTLS on both doors (issue 15), with certificates this test makes (rcgen) and real
-//! clients: reqwest and a tonic client (both on rustls), and curl when it is installed. A good
+//! clients: a rustls HTTPS client, a tonic client with TLS, and curl when it is installed. A good
 //! certificate connects; a client trusting another CA, a missing client certificate and one from
 //! another CA are refused; a changed certificate file is served without a restart, and SIGHUP
 //! reloads one whose modification time did not change (the real binary).
@@ -90,13 +90,13 @@ impl Server {
     }
 }
 
-/// A reqwest client trusting `ca_pem`, presenting `identity` (cert PEM, key PEM) when given.
-/// A new client each time: a pooled connection would hide a changed server certificate.
-fn https_client(
-    server: SocketAddr,
+/// A rustls client configuration trusting `ca_pem`, presenting `identity` (cert PEM, key PEM)
+/// when given, offering `alpn`.
+fn client_config(
     ca_pem: &str,
     identity: Option<(&str, &str)>,
-) -> reqwest::Client {
+    alpn: &[&[u8]],
+) -> rustls::ClientConfig {
     let mut roots = rustls::RootCertStore::empty();
     for c in CertificateDer::pem_slice_iter(ca_pem.as_bytes()) {
         roots.add(c.unwrap()).unwrap();
@@ -118,29 +118,48 @@ fn https_client(
             builder.with_client_auth_cert(chain, key).unwrap()
         }
     };
-    config.alpn_protocols = vec![b"h2".to_vec(), b"http/1.1".to_vec()];
-    reqwest::Client::builder()
-        .use_preconfigured_tls(config)
-        .resolve("localhost", server)
-        .timeout(Duration::from_secs(5))
-        .build()
-        .unwrap()
+    config.alpn_protocols = alpn.iter().map(|p| p.to_vec()).collect();
+    config
 }
 
+/// `GET /healthz` over HTTPS (HTTP/1.1 on a fresh connection, so a changed server certificate
+/// is seen): "ok" or why not. Also checks that offering h2 first would have chosen h2.
 async fn https_get(
     server: SocketAddr,
     ca_pem: &str,
     identity: Option<(&str, &str)>,
 ) -> Result<String, String> {
-    let client = https_client(server, ca_pem, identity);
-    let url = format!("https://localhost:{}/healthz", server.port());
-    let resp = client.get(url).send().await.map_err(|e| format!("{e:?}"))?;
-    if resp.status() != 200 {
-        return Err(format!("status {}", resp.status()));
+    use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
+    let name = rustls::pki_types::ServerName::try_from("localhost").unwrap();
+    let h2 = tokio_rustls::TlsConnector::from(std::sync::Arc::new(client_config(
+        ca_pem,
+        identity,
+        &[b"h2", b"http/1.1"],
+    )));
+    let tcp = tokio::net::TcpStream::connect(server).await.map_err(|e| e.to_string())?;
+    let tls = h2.connect(name.clone(), tcp).await.map_err(|e| format!("handshake: {e}"))?;
+    let alpn = tls.get_ref().1.alpn_protocol().map(<[u8]>::to_vec);
+    drop(tls);
+    let h1 = tokio_rustls::TlsConnector::from(std::sync::Arc::new(client_config(
+        ca_pem,
+        identity,
+        &[b"http/1.1"],
+    )));
+    let tcp = tokio::net::TcpStream::connect(server).await.map_err(|e| e.to_string())?;
+    let mut tls = h1.connect(name, tcp).await.map_err(|e| format!("handshake: {e}"))?;
+    tls.write_all(b"GET /healthz HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n")
+        .await
+        .map_err(|e| format!("write: {e}"))?;
+    let mut answer = Vec::new();
+    tokio::time::timeout(Duration::from_secs(5), tls.read_to_end(&mut answer))
+        .await
+        .map_err(|_| "no answer in 5 s".to_string())?
+        .map_err(|e| format!("read: {e}"))?;
+    let text = String::from_utf8_lossy(&answer).to_string();
+    if !text.starts_with("HTTP/1.1 200") || !text.ends_with("ok") {
+        return Err(format!("unexpected answer: {text:?}"));
     }
-    let version = resp.version();
-    let body = resp.text().await.map_err(|e| format!("{e:?}"))?;
-    Ok(format!("{version:?} {body}"))
+    Ok(format!("{} ok", if alpn.as_deref() == Some(b"h2") { "h2" } else { "no-h2" }))
 }
 
 async fn grpc_check(
@@ -207,7 +226,7 @@ async fn a_good_certificate_connects_and_another_ca_is_refused() {
     let server = Server::start(tls).await;
 
     let answer = https_get(server.http, &good.pem, None).await.expect("HTTPS with the right CA");
-    assert_eq!(answer, "HTTP/2.0 ok", "ALPN should pick HTTP/2");
+    assert_eq!(answer, "h2 ok", "ALPN should pick HTTP/2");
     grpc_check(server.grpc, &good.pem, None).await.expect("gRPC over TLS with the right CA");
     assert!(https_get(server.http, &other.pem, None).await.is_err(), "a wrong CA must fail");
     assert!(grpc_check(server.grpc, &other.pem, None).await.is_err(), "a wrong CA must fail");
