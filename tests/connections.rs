@@ -143,12 +143,11 @@ async fn a_header_sent_byte_by_byte_is_cut_off_at_the_header_timeout() {
             break;
         }
         let mut buf = [0u8; 512];
-        match tokio::time::timeout(Duration::from_millis(150), s.read(&mut buf)).await {
-            Ok(Ok(0) | Err(_)) => {
-                closed = Some(start.elapsed());
-                break;
-            }
-            _ => {}
+        if let Ok(Ok(0) | Err(_)) =
+            tokio::time::timeout(Duration::from_millis(150), s.read(&mut buf)).await
+        {
+            closed = Some(start.elapsed());
+            break;
         }
     }
     let took = closed.expect("a slow header must be cut off at the header-read timeout");
