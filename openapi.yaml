@@ -122,14 +122,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -254,14 +277,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -365,14 +411,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -605,8 +674,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -634,6 +715,163 @@ paths:
                     status: 422
                     title: The inputs do not have matching shapes
                     type: urn:versor:problem:shape_mismatch
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/angular_velocity:
+    post:
+      tags:
+      - rotation
+      summary: Angular velocity from two orientations and a time step
+      operationId: angular_velocity
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/AngularVelocityRequest'
+            examples:
+              1. angular_velocity/identity-body:
+                summary: angular velocity from identity, body frame, dt 0.5
+                value:
+                  dt: 0.5
+                  frame: body
+                  q0:
+                    w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+                  q1:
+                    w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+              2. angular_velocity/identity-world:
+                summary: angular velocity from identity, world frame, dt 0.5
+                value:
+                  dt: 0.5
+                  frame: world
+                  q0:
+                    w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+                  q1:
+                    w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+              3. angular_velocity/malformed-missing-q0:
+                summary: required field 'q0' missing → malformed_request
+                value:
+                  dt: 0.5
+                  q1:
+                    w: 0.8775825618903728
+                    x: 0.12813186485189226
+                    y: 0.2562637297037845
+                    z: 0.3843955945556768
+              4. angular_velocity/malformed-type-q0:
+                summary: '''q0'' has the wrong JSON type → malformed_request'
+                value:
+                  dt: 0.5
+                  q0:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+                  q1:
+                    w: 0.8775825618903728
+                    x: 0.12813186485189226
+                    y: 0.2562637297037845
+                    z: 0.3843955945556768
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/AngularVelocityResponse'
+              examples:
+                1. angular_velocity/identity-body:
+                  summary: angular velocity from identity, body frame, dt 0.5
+                  value:
+                    angular_velocity:
+                    - 0.0
+                    - 0.0
+                    - 0.0
+                2. angular_velocity/identity-world:
+                  summary: angular velocity from identity, world frame, dt 0.5
+                  value:
+                    angular_velocity:
+                    - 0.0
+                    - 0.0
+                    - 0.0
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                angular_velocity/malformed-missing-q0:
+                  summary: required field 'q0' missing → malformed_request
+                  value:
+                    code: malformed_request
+                    detail: (a message for people; it varies)
+                    status: 400
+                    title: The request is malformed
+                    type: urn:versor:problem:malformed_request
+                angular_velocity/malformed-type-q0:
+                  summary: '''q0'' has the wrong JSON type → malformed_request'
+                  value:
+                    code: malformed_request
+                    detail: (a message for people; it varies)
+                    status: 400
+                    title: The request is malformed
+                    type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/approx_equal:
     post:
       tags:
@@ -742,14 +980,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -938,8 +1199,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -967,6 +1240,17 @@ paths:
                     status: 422
                     title: The inputs do not have matching shapes
                     type: urn:versor:problem:shape_mismatch
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/compose:
     post:
       tags:
@@ -1099,8 +1383,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -1128,6 +1424,17 @@ paths:
                     status: 422
                     title: The inputs do not have matching shapes
                     type: urn:versor:problem:shape_mismatch
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/conjugate:
     post:
       tags:
@@ -1215,14 +1522,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -1404,8 +1734,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -1433,6 +1775,17 @@ paths:
                     status: 422
                     title: The inputs do not have matching shapes
                     type: urn:versor:problem:shape_mismatch
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/divide_left:
     post:
       tags:
@@ -1540,14 +1893,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -1659,14 +2035,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -1770,14 +2169,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -1869,14 +2291,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -1967,14 +2412,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -2094,8 +2562,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2123,6 +2603,17 @@ paths:
                     status: 422
                     title: The rotation axis is not valid
                     type: urn:versor:problem:invalid_axis
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/from_euler:
     post:
       tags:
@@ -2214,14 +2705,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -2322,8 +2836,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2351,6 +2877,17 @@ paths:
                     status: 422
                     title: The matrix is not a rotation
                     type: urn:versor:problem:not_a_rotation
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/from_mrp:
     post:
       tags:
@@ -2432,14 +2969,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -2525,14 +3085,415 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/integrate:
+    post:
+      tags:
+      - rotation
+      summary: Orientations from angular-velocity samples (exact per step)
+      operationId: integrate
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/IntegrateRequest'
+            examples:
+              1. integrate/one-step-body:
+                summary: integrate one-step (1 steps, body)
+                value:
+                  angular_velocities:
+                  - - 0.0
+                    - 0.0
+                    - 1.0
+                  dt:
+                  - 0.5
+                  frame: body
+                  q0:
+                    w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+              2. integrate/one-step-world:
+                summary: integrate one-step (1 steps, world)
+                value:
+                  angular_velocities:
+                  - - 0.0
+                    - 0.0
+                    - 1.0
+                  dt:
+                  - 0.5
+                  frame: world
+                  q0:
+                    w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+              3. integrate/malformed-missing-q0:
+                summary: required field 'q0' missing → malformed_request
+                value:
+                  angular_velocities:
+                  - - -1.7229857471854513
+                    - 1.7529083203360591
+                    - -0.8371458142421537
+                  - - -1.4842793713206452
+                    - -0.4139434568955167
+                    - -1.7795319729094472
+                  - - -0.7754344520286511
+                    - -0.07766536128228463
+                    - -0.6793350249940717
+                  dt:
+                  - 0.1
+              4. integrate/malformed-type-q0:
+                summary: '''q0'' has the wrong JSON type → malformed_request'
+                value:
+                  angular_velocities:
+                  - - -1.7229857471854513
+                    - 1.7529083203360591
+                    - -0.8371458142421537
+                  - - -1.4842793713206452
+                    - -0.4139434568955167
+                    - -1.7795319729094472
+                  - - -0.7754344520286511
+                    - -0.07766536128228463
+                    - -0.6793350249940717
+                  dt:
+                  - 0.1
+                  q0:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/QuaternionsResponse'
+              examples:
+                1. integrate/one-step-body:
+                  summary: integrate one-step (1 steps, body)
+                  value:
+                    quaternions:
+                    - w: 0.9689124217106447
+                      x: 0.0
+                      y: 0.0
+                      z: 0.24740395925452294
+                2. integrate/one-step-world:
+                  summary: integrate one-step (1 steps, world)
+                  value:
+                    quaternions:
+                    - w: 0.9689124217106447
+                      x: 0.0
+                      y: 0.0
+                      z: 0.24740395925452294
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                integrate/malformed-missing-q0:
+                  summary: required field 'q0' missing → malformed_request
+                  value:
+                    code: malformed_request
+                    detail: (a message for people; it varies)
+                    status: 400
+                    title: The request is malformed
+                    type: urn:versor:problem:malformed_request
+                integrate/malformed-type-q0:
+                  summary: '''q0'' has the wrong JSON type → malformed_request'
+                  value:
+                    code: malformed_request
+                    detail: (a message for people; it varies)
+                    status: 400
+                    title: The request is malformed
+                    type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/interpolate:
+    post:
+      tags:
+      - rotation
+      summary: Keyframe interpolation, piecewise slerp (scipy Slerp)
+      operationId: interpolate
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/InterpolateRequest'
+            examples:
+              1. interpolate/two-keys-mid:
+                summary: halfway between two keys
+                value:
+                  quaternions:
+                  - w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+                  - w: 0.8775825618903728
+                    x: 0.0
+                    y: 0.0
+                    z: 0.479425538604203
+                  query_times:
+                  - 0.5
+                  times:
+                  - 0.0
+                  - 1.0
+              2. interpolate/two-keys-many:
+                summary: eleven queries across one segment
+                value:
+                  quaternions:
+                  - w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+                  - w: 0.3153223623952687
+                    x: 0.2536268079247633
+                    y: 0.5072536158495266
+                    z: 0.7608804237742899
+                  query_times:
+                  - 0.0
+                  - 0.2
+                  - 0.4
+                  - 0.6000000000000001
+                  - 0.8
+                  - 1.0
+                  - 1.2000000000000002
+                  - 1.4000000000000001
+                  - 1.6
+                  - 1.8
+                  - 2.0
+                  times:
+                  - 0.0
+                  - 2.0
+              3. interpolate/malformed-missing-times:
+                summary: required field 'times' missing → malformed_request
+                value:
+                  quaternions:
+                  - w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+                  - w: 0.8775825618903728
+                    x: 0.0
+                    y: 0.0
+                    z: 0.479425538604203
+                  - w: 0.5403023058681398
+                    x: -0.0
+                    y: -0.0
+                    z: -0.8414709848078965
+                  query_times:
+                  - 0.5
+                  - 2.0
+              4. interpolate/malformed-type-times:
+                summary: '''times'' has the wrong JSON type → malformed_request'
+                value:
+                  quaternions:
+                  - w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+                  - w: 0.8775825618903728
+                    x: 0.0
+                    y: 0.0
+                    z: 0.479425538604203
+                  - w: 0.5403023058681398
+                    x: -0.0
+                    y: -0.0
+                    z: -0.8414709848078965
+                  query_times:
+                  - 0.5
+                  - 2.0
+                  times: 1.0
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/QuaternionsResponse'
+              examples:
+                1. interpolate/two-keys-mid:
+                  summary: halfway between two keys
+                  value:
+                    quaternions:
+                    - w: 0.9689124217106447
+                      x: 0.0
+                      y: 0.0
+                      z: 0.2474039592545229
+                2. interpolate/two-keys-many:
+                  summary: eleven queries across one segment
+                  value:
+                    quaternions:
+                    - w: 1.0
+                      x: 0.0
+                      y: 0.0
+                      z: 0.0
+                    - w: 0.992197667229329
+                      x: 0.03332072407963635
+                      y: 0.0666414481592727
+                      z: 0.09996217223890906
+                    - w: 0.9689124217106447
+                      x: 0.06612148940441463
+                      y: 0.13224297880882926
+                      z: 0.19836446821324394
+                    - w: 0.9305076219123143
+                      x: 0.09789045100194166
+                      y: 0.19578090200388332
+                      z: 0.29367135300582503
+                    - w: 0.8775825618903728
+                      x: 0.12813186485189226
+                      y: 0.2562637297037845
+                      z: 0.3843955945556768
+                    - w: 0.8109631195052179
+                      x: 0.15637382380564063
+                      y: 0.31274764761128127
+                      z: 0.46912147141692195
+                    - w: 0.7316888688738208
+                      x: 0.1821756215394813
+                      y: 0.3643512430789626
+                      z: 0.546526864618444
+                    - w: 0.6409968581633251
+                      x: 0.20513462962941229
+                      y: 0.41026925925882457
+                      z: 0.6154038888882368
+                    - w: 0.5403023058681397
+                      x: 0.2248925804330292
+                      y: 0.4497851608660584
+                      z: 0.6746777412990876
+                    - w: 0.43117651679866614
+                      x: 0.24114115773625938
+                      y: 0.48228231547251876
+                      z: 0.7234234732087782
+                    - w: 0.3153223623952687
+                      x: 0.2536268079247633
+                      y: 0.5072536158495266
+                      z: 0.7608804237742899
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                interpolate/malformed-missing-times:
+                  summary: required field 'times' missing → malformed_request
+                  value:
+                    code: malformed_request
+                    detail: (a message for people; it varies)
+                    status: 400
+                    title: The request is malformed
+                    type: urn:versor:problem:malformed_request
+                interpolate/malformed-type-times:
+                  summary: '''times'' has the wrong JSON type → malformed_request'
+                  value:
+                    code: malformed_request
+                    detail: (a message for people; it varies)
+                    status: 400
+                    title: The request is malformed
+                    type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -2624,14 +3585,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -2823,8 +3807,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2852,6 +3848,17 @@ paths:
                     status: 422
                     title: The inputs do not have matching shapes
                     type: urn:versor:problem:shape_mismatch
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/log:
     post:
       tags:
@@ -2939,14 +3946,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -3030,14 +4060,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -3197,8 +4250,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -3226,6 +4291,17 @@ paths:
                     status: 422
                     title: The inputs do not have matching shapes
                     type: urn:versor:problem:shape_mismatch
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/mean:
     post:
       tags:
@@ -3323,14 +4399,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -3497,8 +4596,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -3526,6 +4637,17 @@ paths:
                     status: 422
                     title: The inputs do not have matching shapes
                     type: urn:versor:problem:shape_mismatch
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/multiply:
     post:
       tags:
@@ -3633,14 +4755,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -3724,14 +4869,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -3823,14 +4991,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -3926,14 +5117,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -4125,8 +5339,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4154,6 +5380,157 @@ paths:
                     status: 422
                     title: The inputs do not have matching shapes
                     type: urn:versor:problem:shape_mismatch
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/quaternion_derivative:
+    post:
+      tags:
+      - rotation
+      summary: Quaternion derivative q̇ = ½·q·ω (body) or ½·ω·q (world)
+      operationId: quaternion_derivative
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/QuaternionDerivativeRequest'
+            examples:
+              1. quaternion_derivative/identity-x-body:
+                summary: q' of identity turning at [1.0, 0.0, 0.0] (body)
+                value:
+                  angular_velocity:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  frame: body
+                  q:
+                    w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+              2. quaternion_derivative/identity-x-world:
+                summary: q' of identity turning at [1.0, 0.0, 0.0] (world)
+                value:
+                  angular_velocity:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  frame: world
+                  q:
+                    w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+              3. quaternion_derivative/malformed-missing-q:
+                summary: required field 'q' missing → malformed_request
+                value:
+                  angular_velocity:
+                  - 0.3
+                  - -1.1
+                  - 0.4
+              4. quaternion_derivative/malformed-type-q:
+                summary: '''q'' has the wrong JSON type → malformed_request'
+                value:
+                  angular_velocity:
+                  - 0.3
+                  - -1.1
+                  - 0.4
+                  q:
+                  - 1.0
+                  - 0.0
+                  - 0.0
+                  - 0.0
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/QuaternionResponse'
+              examples:
+                1. quaternion_derivative/identity-x-body:
+                  summary: q' of identity turning at [1.0, 0.0, 0.0] (body)
+                  value:
+                    quaternion:
+                      w: 0.0
+                      x: 0.5
+                      y: 0.0
+                      z: 0.0
+                2. quaternion_derivative/identity-x-world:
+                  summary: q' of identity turning at [1.0, 0.0, 0.0] (world)
+                  value:
+                    quaternion:
+                      w: 0.0
+                      x: 0.5
+                      y: 0.0
+                      z: 0.0
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                quaternion_derivative/malformed-missing-q:
+                  summary: required field 'q' missing → malformed_request
+                  value:
+                    code: malformed_request
+                    detail: (a message for people; it varies)
+                    status: 400
+                    title: The request is malformed
+                    type: urn:versor:problem:malformed_request
+                quaternion_derivative/malformed-type-q:
+                  summary: '''q'' has the wrong JSON type → malformed_request'
+                  value:
+                    code: malformed_request
+                    detail: (a message for people; it varies)
+                    status: 400
+                    title: The request is malformed
+                    type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/random:
     post:
       tags:
@@ -4237,14 +5614,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -4356,14 +5756,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -4593,8 +6016,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4622,6 +6057,17 @@ paths:
                     status: 422
                     title: The inputs do not have matching shapes
                     type: urn:versor:problem:shape_mismatch
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/rotate_vector:
     post:
       tags:
@@ -4723,14 +6169,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -4843,8 +6312,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4872,6 +6353,17 @@ paths:
                     status: 422
                     title: The inputs do not have matching shapes
                     type: urn:versor:problem:shape_mismatch
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/slerp:
     post:
       tags:
@@ -4983,14 +6475,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -5204,8 +6719,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5233,6 +6760,17 @@ paths:
                     status: 422
                     title: The inputs do not have matching shapes
                     type: urn:versor:problem:shape_mismatch
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/subtract:
     post:
       tags:
@@ -5340,14 +6878,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -5440,14 +7001,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -5571,8 +7155,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5600,6 +7196,17 @@ paths:
                     status: 422
                     title: The rotation axis is not valid
                     type: urn:versor:problem:invalid_axis
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/to_euler:
     post:
       tags:
@@ -5692,14 +7299,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -5801,14 +7431,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -5898,14 +7551,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -5996,14 +7672,37 @@ paths:
                     status: 400
                     title: The request is malformed
                     type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '413':
-          description: Too large (`batch_too_large`)
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
           content:
             application/problem+json:
               schema:
@@ -6102,6 +7801,33 @@ components:
         degrees:
           type: boolean
       additionalProperties: false
+    AngularVelocityRequest:
+      type: object
+      required:
+      - q0
+      - q1
+      - dt
+      properties:
+        q0:
+          $ref: '#/components/schemas/Quaternion'
+          description: The orientation at the start of the step.
+        q1:
+          $ref: '#/components/schemas/Quaternion'
+          description: The orientation at its end.
+        dt:
+          $ref: '#/components/schemas/Number'
+          description: 'The time step, > 0 (any unit: the rate is in radians per that unit).'
+        frame:
+          $ref: '#/components/schemas/WireFrame'
+      additionalProperties: false
+    AngularVelocityResponse:
+      type: object
+      required:
+      - angular_velocity
+      properties:
+        angular_velocity:
+          $ref: '#/components/schemas/Vector3Result'
+          description: ω = 2·log(q0⁻¹·q1)/Δt (body) or 2·log(q1·q0⁻¹)/Δt (world), along the shorter arc.
     ApproxEqualBatchRequest:
       type: object
       required:
@@ -6434,6 +8160,60 @@ components:
         degrees:
           type: boolean
       additionalProperties: false
+    IntegrateRequest:
+      type: object
+      required:
+      - q0
+      - angular_velocities
+      - dt
+      properties:
+        q0:
+          $ref: '#/components/schemas/Quaternion'
+          description: The initial orientation (normalised first).
+        angular_velocities:
+          type: array
+          items:
+            $ref: '#/components/schemas/Vector3'
+          description: One angular velocity per step, each held constant over its step, in `frame`.
+        dt:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+          description: 'The time steps: one per angular velocity, or one for all. Any finite value.'
+          minItems: 1
+        frame:
+          $ref: '#/components/schemas/WireFrame'
+      additionalProperties: false
+    InterpolateRequest:
+      type: object
+      required:
+      - times
+      - quaternions
+      - query_times
+      properties:
+        times:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+          description: The key times, strictly increasing, at least two.
+          minItems: 2
+        quaternions:
+          type: array
+          items:
+            $ref: '#/components/schemas/Quaternion'
+          description: The key rotations, one per key time (normalised first).
+          minItems: 2
+        query_times:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+          description: The times to interpolate at.
+        extrapolate:
+          type: boolean
+          description: |-
+            Continue the first and last segments beyond the keys instead of refusing a query time
+            outside them (`out_of_range`). Default false, as scipy's `Slerp`.
+      additionalProperties: false
     MagnitudeBatchRequest:
       type: object
       required:
@@ -6620,8 +8400,9 @@ components:
         code:
           type: string
           description: |-
-            The machine-readable error code (the contract's codes, plus the transport's own:
-            `not_found`, `method_not_allowed`, `unsupported_media_type`, `overloaded`, `timeout`).
+            The machine-readable error code (the contract's codes, `internal` and `overloaded`,
+            plus the transport's own: `not_found`, `method_not_allowed`, `unsupported_media_type`,
+            `timeout`).
         field:
           type:
           - string
@@ -6655,6 +8436,7 @@ components:
           $ref: '#/components/schemas/Number'
         z:
           $ref: '#/components/schemas/Number'
+      additionalProperties: false
       example:
         w: 1.0
         x: 0.0
@@ -6670,6 +8452,21 @@ components:
           $ref: '#/components/schemas/Quaternion'
         degrees:
           type: boolean
+      additionalProperties: false
+    QuaternionDerivativeRequest:
+      type: object
+      required:
+      - q
+      - angular_velocity
+      properties:
+        q:
+          $ref: '#/components/schemas/Quaternion'
+          description: The orientation (normalised first).
+        angular_velocity:
+          $ref: '#/components/schemas/Vector3'
+          description: ω in radians per unit time, in `frame`.
+        frame:
+          $ref: '#/components/schemas/WireFrame'
       additionalProperties: false
     QuaternionRequest:
       type: object
@@ -6748,13 +8545,13 @@ components:
       properties:
         seed:
           type: integer
-          format: int64
-          description: The SplitMix64 seed; the same seed always gives the same rotations.
+          format: uint64
+          description: The SplitMix64 seed, any unsigned 64-bit integer; the same seed always gives the same rotations. A whole number in a float's form (`7.0`) is taken up to 2^53.
           minimum: 0
         count:
           type: integer
-          format: int64
-          description: How many rotations, default 1.
+          format: uint64
+          description: 'How many rotations, default 1: at most `--max-items`, with an answer of at most `--max-response-bytes` (about 120 bytes of JSON per rotation).'
           minimum: 1
       additionalProperties: false
     RelativeBatchRequest:
@@ -6938,6 +8735,14 @@ components:
       properties:
         vector:
           $ref: '#/components/schemas/Vector3Result'
+    WireFrame:
+      type: string
+      description: |-
+        The frame of an angular velocity: `body` (the rotating frame, q̇ = ½·q·ω; a strapped-down
+        gyroscope's) or `world` (the fixed frame, q̇ = ½·ω·q). Default `body`.
+      enum:
+      - body
+      - world
     WireLayout:
       type: string
       description: The order of the four numbers of each quaternion in a flat array.

@@ -228,7 +228,7 @@ mod tests {
     fn gimbal_lock_is_flagged_and_still_reproduces_the_rotation() {
         // n₃ at λ = π/3 from n₁: the middle angle's ends are −π/3 and 2π/3.
         let (c, s) = (0.5, 3f64.sqrt() / 2.0);
-        let a = axes([X, Y, [c, 0.0, -s]], false);
+        let a = axes([X, Y, [c, 0.0, s]], false);
         for b in [-std::f64::consts::FRAC_PI_3, 2.0 * std::f64::consts::FRAC_PI_3] {
             let r = Rotation::from_davenport(a, [0.3, b, 0.2]).unwrap();
             let d = r.to_davenport(a);

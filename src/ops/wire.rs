@@ -492,6 +492,7 @@ pub fn schemas() -> Vec<(String, RefOr<Schema>)> {
         entry::<Matrix3Result>(),
         entry::<QuaternionResult>(),
         entry::<EulerSequence>(),
+        entry::<super::motion::WireFrame>(),
     ]
 }
 
