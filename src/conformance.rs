@@ -226,8 +226,11 @@ where
         let call = call.clone();
         let timeout = opts.timeout;
         let case = case.clone();
+        // Taking the permit here, not in the task, sends the vectors in corpus order: with one
+        // permit (an adapter) an op's vectors then go one after another, not interleaved.
+        let permit = permits.acquire_owned().await;
         let task = set.spawn(async move {
-            let _permit = permits.acquire_owned().await;
+            let _permit = permit;
             let reply = match tokio::time::timeout(timeout, call(case.clone())).await {
                 Ok(r) => r,
                 Err(_) => Reply::Errored(format!("no answer within {timeout:?}")),
@@ -506,7 +509,8 @@ pub struct ExecAdapter {
 #[derive(Default)]
 struct ExecState {
     running: Option<Running>,
-    failures_in_a_row: usize,
+    /// Per op, so that an op's tries are its own whatever order the vectors come in.
+    failures_in_a_row: HashMap<String, usize>,
     /// The ops whose remaining vectors are errored without being sent.
     abandoned: std::collections::BTreeSet<String>,
     about: Option<Value>,
@@ -617,16 +621,16 @@ impl ExecAdapter {
         };
         match outcome {
             Ok(answer) => {
-                st.failures_in_a_row = 0;
+                st.failures_in_a_row.remove(&case.op);
                 reply_of(answer)
             }
             Err(why) => {
                 kill(st.running.take()).await;
-                st.failures_in_a_row += 1;
-                if st.failures_in_a_row > EXEC_MAX_RESTARTS {
-                    // Given up for the rest of the run; the next op gets its own tries.
+                let failures = st.failures_in_a_row.entry(case.op.clone()).or_default();
+                *failures += 1;
+                if *failures > EXEC_MAX_RESTARTS {
+                    // Given up for the rest of the run; the other ops keep their own tries.
                     st.abandoned.insert(case.op.clone());
-                    st.failures_in_a_row = 0;
                 }
                 Reply::Errored(why)
             }
