@@ -21,7 +21,8 @@ need_bin() {
 }
 
 need_venv() {
-    [ -x "$VENV/bin/python" ] || "${PYTHON:-python3}" -m venv "$VENV"
+    # A venv cut short (an interrupted run) has python but no pip: make it again.
+    [ -x "$VENV/bin/pip" ] || "${PYTHON:-python3}" -m venv --clear "$VENV"
     "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check \
         -r scripts/consumer/requirements.txt
 }
