@@ -131,8 +131,30 @@ async fn counters_move_for_each_outcome_on_both_doors() {
         .unwrap();
     let st = grpc.to_matrix(pb::ToMatrixRequest { q: q(0.0, 0.0, 0.0, 0.0) }).await.unwrap_err();
     assert_eq!(st.code(), Code::InvalidArgument);
+    // A batch of 3 on HTTP and of 2 on gRPC, seen in the items histogram.
+    let r = http
+        .post(server.url("/v1/convert"))
+        .json(&json!({"from": "quaternion", "to": "matrix", "data": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0]}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    grpc.convert(pb::ConvertRequest {
+        from: pb::Representation::Quaternion.into(),
+        to: pb::Representation::Matrix.into(),
+        data: vec![1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+        ..Default::default()
+    })
+    .await
+    .unwrap();
 
     let after = scrape(&server).await;
+    let items = |t: &str, door: &str, what: &str| {
+        sample(t, &format!("versor_batch_items_{what}"), &[("door", door), ("op", "convert")])
+    };
+    assert!(items(&after, "http", "count") - items(&before, "http", "count") >= 1.0, "{after}");
+    assert!(items(&after, "http", "sum") - items(&before, "http", "sum") >= 3.0, "{after}");
+    assert!(items(&after, "grpc", "sum") - items(&before, "grpc", "sum") >= 2.0, "{after}");
     let moved = |door: &str, op: &str, code: &str| {
         requests(&after, door, op, code) - requests(&before, door, op, code)
     };
@@ -313,6 +335,7 @@ async fn one_access_line_per_request_on_both_doors() {
     assert_eq!(f["trace_id"], trace);
     assert!(f["bytes_in"].as_u64().unwrap() > 0 && f["bytes_out"].as_u64().unwrap() > 0);
     assert!(f["duration_ms"].as_f64().unwrap() >= 0.0);
+    assert!(f["peer"].as_str().unwrap().starts_with("127.0.0.1:"), "{f}");
 
     let lines = access_lines("access-grpc-1");
     assert_eq!(lines.len(), 1, "{lines:?}");
@@ -407,6 +430,55 @@ async fn bearer_tokens_on_both_doors() {
     let r = http.post(public.url("/v1/multiply")).json(&body).send().await.unwrap();
     assert_eq!(r.status(), 401);
     public.stop().await;
+}
+
+/// A browser's preflight carries no token, and a page must be able to read a 401: with both
+/// CORS and tokens on, the preflight is answered without one and the 401 has CORS headers.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn cors_preflight_needs_no_token_and_a_401_is_readable_cross_origin() {
+    let origin = "http://127.0.0.1:9";
+    let server = Server::start(ServerConfig {
+        http: HttpConfig {
+            auth: auth("t0ken", false),
+            cors_allow_origins: vec![origin.to_owned()],
+            ..HttpConfig::default()
+        },
+        ..ServerConfig::default()
+    })
+    .await;
+    let http = reqwest::Client::new();
+    let pre = http
+        .request(reqwest::Method::OPTIONS, server.url("/v1/multiply"))
+        .header("origin", origin)
+        .header("access-control-request-method", "POST")
+        .header("access-control-request-headers", "authorization,content-type")
+        .send()
+        .await
+        .unwrap();
+    assert!(pre.status().is_success(), "{}", pre.status());
+    assert_eq!(pre.headers()["access-control-allow-origin"], origin);
+    let body =
+        json!({"a": {"w": 1, "x": 0, "y": 0, "z": 0}, "b": {"w": 0, "x": 1, "y": 0, "z": 0}});
+    let r = http
+        .post(server.url("/v1/multiply"))
+        .header("origin", origin)
+        .json(&body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 401);
+    assert_eq!(r.headers()["access-control-allow-origin"], origin);
+    let r = http
+        .post(server.url("/v1/multiply"))
+        .header("origin", "http://127.0.0.1:10")
+        .header("authorization", "Bearer t0ken")
+        .json(&body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    assert!(r.headers().get("access-control-allow-origin").is_none());
+    server.stop().await;
 }
 
 fn sha256(data: &[u8]) -> [u8; 32] {

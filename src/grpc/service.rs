@@ -73,7 +73,11 @@ async fn run<O: Operation>(
         }
         Ok(answer)
     };
-    compute.run(ticket, &O::INFO, size, work).await.map(|(resp, _ticket)| resp)
+    let (resp, ticket) = compute.run(ticket, &O::INFO, size, work).await?;
+    if let Some(n) = ticket.as_ref().map(crate::ops::compute::Ticket::items).filter(|&n| n > 0) {
+        crate::observe::batch_items(crate::observe::Door::Grpc, O::INFO.name, n);
+    }
+    Ok(resp)
 }
 
 /// One chunk of a `ConvertStream`: exactly a `Convert` call, or the status that ends the stream.

@@ -175,6 +175,9 @@ async fn handle<O: Operation>(State(state): State<AppState>, request: Request) -
     };
     match compute.run(ticket, &O::INFO, size, work).await {
         Ok(((bytes, omitted), ticket)) => {
+            if let Some(n) = ticket.as_ref().map(compute::Ticket::items).filter(|&n| n > 0) {
+                crate::observe::batch_items(crate::observe::Door::Http, O::INFO.name, n);
+            }
             let mut resp = held_response(bytes, answer_kind.media(), ticket);
             if !omitted.is_empty()
                 && let Ok(v) = HeaderValue::from_str(&omitted.join(", "))
@@ -310,8 +313,12 @@ fn op_routes(policy: BatchCompression) -> Router<AppState> {
 
 /// The whole HTTP application, ready for `axum::serve` or `tower::ServiceExt::oneshot`: the
 /// routes behind the one guard layer (request id, load shedding, time limit, logging; see
-/// [`guard`]).
-pub fn app(state: AppState) -> guard::Guard<Router> {
+/// [`guard`]), and CORS, when configured, outside it all: a browser's preflight carries no
+/// token, so it is answered before the guard asks for one, and the guard's own refusals (401,
+/// 503) carry the CORS headers a page needs to read them.
+pub fn app(
+    state: AppState,
+) -> tower::util::Either<tower_http::cors::Cors<guard::Guard<Router>>, guard::Guard<Router>> {
     let guard = guard::GuardLayer::new(state.config.max_concurrency, state.config.request_timeout)
         .with_auth(state.config.auth.clone());
     let cors = crate::cors::layer(&state.config.cors_allow_origins);
@@ -327,14 +334,13 @@ pub fn app(state: AppState) -> guard::Guard<Router> {
         .merge(playground::routes().layer(compression()))
         .fallback(not_found)
         .with_state(state);
-    // Only when origins are configured: `Router::layer` wraps every route.
-    let router = match cors {
-        Some(cors) => router.layer(cors),
-        None => router,
-    };
     // Around the router rather than `Router::layer`, which would wrap, box and clone every
     // route separately.
-    guard.layer(router)
+    let guarded = guard.layer(router);
+    match cors {
+        Some(cors) => tower::util::Either::Left(cors.layer(guarded)),
+        None => tower::util::Either::Right(guarded),
+    }
 }
 
 /// gzip (when the client accepts it) for responses over 1 KiB.
@@ -446,8 +452,12 @@ pub async fn serve_door(
         let Ok(conn) = conn else { continue };
         let state = conn.state().clone();
         let registry = door.registry.clone();
-        let svc =
-            ConnService { inner: app.clone(), conn: state.clone(), registry: registry.clone() };
+        let svc = ConnService {
+            inner: app.clone(),
+            conn: state.clone(),
+            registry: registry.clone(),
+            peer: conn.remote_addr(),
+        };
         let builder = builder.clone();
         let alive = alive_tx.clone();
         tokio::spawn(async move {
@@ -483,6 +493,8 @@ struct ConnService<S> {
     inner: S,
     conn: Arc<ConnState>,
     registry: Arc<Registry>,
+    /// Given to each request as axum's `ConnectInfo`, for the access log.
+    peer: std::net::SocketAddr,
 }
 
 impl<S> hyper::service::Service<Request<hyper::body::Incoming>> for ConnService<S>
@@ -499,7 +511,8 @@ where
         Box<dyn Future<Output = std::result::Result<Self::Response, Self::Error>> + Send>,
     >;
 
-    fn call(&self, req: Request<hyper::body::Incoming>) -> Self::Future {
+    fn call(&self, mut req: Request<hyper::body::Incoming>) -> Self::Future {
+        req.extensions_mut().insert(axum::extract::ConnectInfo(self.peer));
         let http1 = req.version() < axum::http::Version::HTTP_2;
         let guard = self.conn.begin(!http1);
         let inner = self.inner.clone();

@@ -96,6 +96,8 @@ impl Default for Compute {
 pub struct Ticket {
     inner: Arc<Inner>,
     bytes: usize,
+    /// The most items the operation checked against `Limits::max_items`, for the metrics.
+    items: usize,
 }
 
 impl fmt::Debug for Ticket {
@@ -150,6 +152,12 @@ impl Ticket {
     pub fn bytes(&self) -> usize {
         self.bytes
     }
+
+    /// The items of the call's batch (the largest count it checked), 0 for a one-item call.
+    #[must_use]
+    pub fn items(&self) -> usize {
+        self.items
+    }
 }
 
 thread_local! {
@@ -166,6 +174,16 @@ pub fn reserve_response(bytes: usize) -> Result<()> {
         Some(ticket) => ticket.grow(bytes),
         None => Ok(()),
     })
+}
+
+/// Notes the item count an operation checked, on the call running on this thread, so the door
+/// can count it in `versor_batch_items` without the table's functions knowing of metrics.
+pub fn note_items(n: usize) {
+    CURRENT.with(|c| {
+        if let Some(ticket) = c.borrow_mut().as_mut() {
+            ticket.items = ticket.items.max(n);
+        }
+    });
 }
 
 /// Runs `work` with `ticket` as the current one, and gives the ticket back (as it is then,
@@ -221,7 +239,7 @@ impl Compute {
     /// budget).
     pub fn admit(&self, request_bytes: usize) -> Result<Ticket> {
         let before = self.inner.calls.fetch_add(1, Ordering::AcqRel);
-        let mut ticket = Ticket { inner: self.inner.clone(), bytes: 0 };
+        let mut ticket = Ticket { inner: self.inner.clone(), bytes: 0, items: 0 };
         if before >= self.inner.config.max_concurrency {
             return Err(overloaded("too many requests in flight"));
         }

@@ -83,6 +83,7 @@ impl Limits {
             )
             .at(field));
         }
+        compute::note_items(n);
         Ok(())
     }
 
