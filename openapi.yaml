@@ -7961,10 +7961,8 @@ components:
           $ref: '#/components/schemas/WireLayout'
           description: Quaternion order of the input (and of the output unless `to_layout`), default "wxyz".
         to_layout:
-          oneOf:
-          - $ref: '#/components/schemas/WireLayout'
-            description: Quaternion order of the output, default `layout`.
-          - type: 'null'
+          $ref: '#/components/schemas/WireLayout'
+          description: Quaternion order of the output, default `layout`.
         seq:
           $ref: '#/components/schemas/EulerSequence'
           description: The Euler sequence of the input (and of the output unless `to_seq`).

@@ -8,17 +8,28 @@
 //! Every token is held as its SHA-256 digest, and a presented token is hashed and compared
 //! with every digest in constant time (`subtle`), so neither the comparison nor which token
 //! matched shows in the answer's timing.
+//!
+//! The file is read again on SIGHUP and when its modification time changes (polled every
+//! [`crate::tls::POLL_INTERVAL`]), as the TLS files are, so a token is added or revoked
+//! without a restart. A reload that fails (the file gone, empty or malformed) keeps the tokens
+//! in force and is logged at ERROR.
 
-use std::path::Path;
-use std::sync::Arc;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, PoisonError, RwLock, Weak};
+use std::time::SystemTime;
 
 use sha2::{Digest as _, Sha256};
 use subtle::ConstantTimeEq as _;
 
-/// The accepted tokens' digests.
+/// The accepted tokens' digests, and the file they were read from, if any.
 #[derive(Debug)]
 pub struct Tokens {
-    digests: Vec<[u8; 32]>,
+    digests: RwLock<Vec<[u8; 32]>>,
+    file: Option<(PathBuf, Mutex<Option<SystemTime>>)>,
+}
+
+fn modified(path: &Path) -> Option<SystemTime> {
+    std::fs::metadata(path).and_then(|m| m.modified()).ok()
 }
 
 impl Tokens {
@@ -27,9 +38,43 @@ impl Tokens {
     /// # Errors
     /// The file cannot be read, a `sha256:` line is not 64 hex digits, or it holds no token.
     pub fn load(path: &Path) -> Result<Tokens, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read the tokens file {}: {e}", path.display()))?;
-        Tokens::parse(&text).map_err(|e| format!("{}: {e}", path.display()))
+        let stamp = modified(path);
+        let digests = read_digests(path)?;
+        Ok(Tokens {
+            digests: RwLock::new(digests),
+            file: Some((path.to_owned(), Mutex::new(stamp))),
+        })
+    }
+
+    /// Reads the file again (a no-op for tokens not read from a file); on failure the tokens in
+    /// force are kept.
+    ///
+    /// # Errors
+    /// As [`Tokens::load`].
+    pub fn reload(&self) -> Result<(), String> {
+        let Some((path, stamp)) = &self.file else { return Ok(()) };
+        // Seen, whatever comes of it: a broken file is reported once, not on every poll.
+        *stamp.lock().unwrap_or_else(PoisonError::into_inner) = modified(path);
+        let digests = read_digests(path)?;
+        let n = digests.len();
+        *self.digests.write().unwrap_or_else(PoisonError::into_inner) = digests;
+        tracing::info!(file = %path.display(), tokens = n, "tokens reloaded");
+        Ok(())
+    }
+
+    fn changed(&self) -> bool {
+        self.file.as_ref().is_some_and(|(path, stamp)| {
+            *stamp.lock().unwrap_or_else(PoisonError::into_inner) != modified(path)
+        })
+    }
+
+    /// Watches the file for changes and SIGHUP, until the last holder of the tokens is gone.
+    /// Needs a tokio runtime.
+    pub fn watch(tokens: &Arc<Tokens>) {
+        if tokens.file.is_none() {
+            return;
+        }
+        tokio::spawn(watch(Arc::downgrade(tokens)));
     }
 
     /// Tokens from the text of a tokens file.
@@ -54,7 +99,7 @@ impl Tokens {
         if digests.is_empty() {
             return Err("no token in the file".to_owned());
         }
-        Ok(Tokens { digests })
+        Ok(Tokens { digests: RwLock::new(digests), file: None })
     }
 
     /// Whether `token` is one of the accepted tokens. Every digest is compared, match or not.
@@ -62,10 +107,47 @@ impl Tokens {
     pub fn accepts(&self, token: &[u8]) -> bool {
         let presented: [u8; 32] = Sha256::digest(token).into();
         let mut found = subtle::Choice::from(0);
-        for d in &self.digests {
+        for d in self.digests.read().unwrap_or_else(PoisonError::into_inner).iter() {
             found |= d.ct_eq(&presented);
         }
         found.into()
+    }
+}
+
+fn read_digests(path: &Path) -> Result<Vec<[u8; 32]>, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read the tokens file {}: {e}", path.display()))?;
+    let tokens = Tokens::parse(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(tokens.digests.into_inner().unwrap_or_else(PoisonError::into_inner))
+}
+
+async fn watch(tokens: Weak<Tokens>) {
+    #[cfg(unix)]
+    let mut hup = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::hangup()).ok();
+    let mut tick = tokio::time::interval(crate::tls::POLL_INTERVAL);
+    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    loop {
+        #[cfg(unix)]
+        let hup_fut = async {
+            match hup.as_mut() {
+                Some(s) => {
+                    s.recv().await;
+                }
+                None => std::future::pending::<()>().await,
+            }
+        };
+        #[cfg(not(unix))]
+        let hup_fut = std::future::pending::<()>();
+        let forced = tokio::select! {
+            () = hup_fut => true,
+            _ = tick.tick() => false,
+        };
+        let Some(tokens) = tokens.upgrade() else { return };
+        if (forced || tokens.changed())
+            && let Err(e) = tokens.reload()
+        {
+            tracing::error!("tokens reload failed, keeping the tokens in force: {e}");
+        }
     }
 }
 
@@ -137,5 +219,22 @@ mod tests {
         assert!(Auth::default().allows(None));
         assert!(Tokens::parse("# nothing\n\n").is_err());
         assert!(Tokens::parse("sha256:abcd").is_err());
+    }
+
+    #[test]
+    fn a_reload_takes_the_files_new_tokens_and_a_broken_file_keeps_the_old() {
+        let dir = std::env::temp_dir().join(format!("versor-tokens-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("tokens");
+        std::fs::write(&path, "old-token\n").unwrap();
+        let tokens = Tokens::load(&path).unwrap();
+        assert!(tokens.accepts(b"old-token"));
+        std::fs::write(&path, "new-token\n").unwrap();
+        tokens.reload().unwrap();
+        assert!(tokens.accepts(b"new-token") && !tokens.accepts(b"old-token"));
+        std::fs::write(&path, "# revoked all\n").unwrap();
+        assert!(tokens.reload().is_err());
+        assert!(tokens.accepts(b"new-token"), "a failed reload keeps the tokens in force");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

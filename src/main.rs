@@ -198,7 +198,8 @@ struct ServeArgs {
     #[arg(long, env = "VERSOR_METRICS_ADDR")]
     metrics_addr: Option<SocketAddr>,
     /// Require `authorization: Bearer <token>` on both doors, with a token from this file (one
-    /// per line, or `sha256:<hex>` of one). Health checks are exempt.
+    /// per line, or `sha256:<hex>` of one). Health checks are exempt. Reloaded on SIGHUP and
+    /// when the file changes.
     #[arg(long, env = "VERSOR_AUTH_TOKENS_FILE")]
     auth_tokens_file: Option<std::path::PathBuf>,
     /// With --auth-tokens-file: `/metrics` answers without a token.
@@ -366,6 +367,9 @@ fn serve(args: &ServeArgs) -> ExitCode {
                     tracing::error!(error = %e, "the metrics listener failed");
                 }
             });
+        }
+        if let Some(tokens) = &config.http.auth.tokens {
+            versor::auth::Tokens::watch(tokens);
         }
         server::run(http, Some(grpc), config, server::shutdown_signal()).await
     });

@@ -234,6 +234,37 @@ async fn bad_input_is_a_typed_4xx_and_the_server_stays_up() {
         problem(client.post(server.url("/v1/nope")).send().await.unwrap()).await;
     assert_eq!((status, code.as_str()), (StatusCode::NOT_FOUND, "not_found"));
 
+    // No field is nullable in openapi.yaml: null is refused, not read as "absent", and the
+    // answer names where it was (found by schemathesis: `"atol": null` was taken as the default).
+    for (url, body, field) in [
+        ("/v1/approx_equal", json!({"a": q, "b": q, "atol": null}), "atol"),
+        (
+            "/v1/align_vectors",
+            json!({"a": [[1, 0, 0]], "b": [[1, 0, 0]], "weights": null}),
+            "weights",
+        ),
+        (
+            "/v1/convert",
+            json!({"from": "quaternion", "to": "matrix", "data": [1, 0, 0, 0], "to_layout": null}),
+            "to_layout",
+        ),
+        ("/v1/align_vectors", json!({"a": [[1, 0, 0]], "b": [[1, 0, null]]}), "b[0][2]"),
+    ] {
+        let resp = client.post(server.url(url)).json(&body).send().await.unwrap();
+        let (status, code, p) = problem(resp).await;
+        assert_eq!((status, code.as_str()), (StatusCode::BAD_REQUEST, "malformed_request"), "{p}");
+        assert_eq!(p["field"], field, "{p}");
+    }
+    // A string that holds "null" is not a null.
+    let resp = client
+        .post(server.url("/v1/convert"))
+        .json(&json!({"from": "euler", "to": "quaternion", "seq": "nullxyz", "data": [0, 0, 0]}))
+        .send()
+        .await
+        .unwrap();
+    let (_, code, _) = problem(resp).await;
+    assert_eq!(code, "invalid_euler_sequence");
+
     let health = client.get(server.url("/healthz")).send().await.unwrap();
     assert_eq!(health.status(), StatusCode::OK, "the server went down");
     server.stop().await;

@@ -8,13 +8,14 @@
 # need not agree with the other consumer tools'.
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 ST_VENV=${VERSOR_SCHEMATHESIS_VENV:-$OUT/schemathesis-venv}
-[ -x "$ST_VENV/bin/python" ] || "${PYTHON:-python3}" -m venv "$ST_VENV"
+[ -x "$ST_VENV/bin/pip" ] || "${PYTHON:-python3}" -m venv "$ST_VENV"
 "$ST_VENV/bin/python" -m pip install --quiet --disable-pip-version-check \
     -r scripts/consumer/schemathesis-requirements.txt
 start_server
 
 say "schemathesis $("$ST_VENV/bin/pip" show schemathesis | sed -n 's/^Version: //p') run"
-"$ST_VENV/bin/schemathesis" run "$HTTP_URL/openapi.json" \
+"$ST_VENV/bin/schemathesis" --config-file scripts/consumer/schemathesis.toml \
+    run "$HTTP_URL/openapi.json" \
     --checks all \
     --max-examples "${SCHEMATHESIS_MAX_EXAMPLES:-25}" \
     --workers 2 \

@@ -64,6 +64,7 @@ pub struct ConvertRequest {
     pub layout: WireLayout,
     /// Quaternion order of the output, default `layout`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = WireLayout)]
     pub to_layout: Option<WireLayout>,
     /// The Euler sequence of the input (and of the output unless `to_seq`).
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -17,6 +17,7 @@ pub fn parse_json<T: DeserializeOwned + 'static>(body: &[u8]) -> Result<T> {
     if body.iter().find(|b| !b.is_ascii_whitespace()).is_some_and(|b| *b == b'[') {
         return Err(not_an_object());
     }
+    reject_null(body)?;
     // The fast path; only a body that fails is read again, to name the field that failed.
     match serde_json::from_slice(body) {
         Ok(value) => Ok(value),
@@ -48,6 +49,40 @@ pub fn from_value<T: DeserializeOwned>(value: &Value) -> Result<T> {
     // A `Value` holds only finite numbers, so nothing here can be `non_finite_input` by
     // overflow: there is no text to re-read.
     serde_path_to_error::deserialize(value).map_err(|e| path_error(&[], e))
+}
+
+/// No field of any request is nullable in openapi.yaml, so `null` is refused where serde
+/// would read it as an absent `Option` (a client that sends `"atol": null` learns that the
+/// field must be left out for its default, rather than having it taken silently). The scan is
+/// a byte search; only a body with `null` somewhere (perhaps in a string) is parsed once more.
+fn reject_null(body: &[u8]) -> Result<()> {
+    if memchr::memmem::find(body, b"null").is_none() {
+        return Ok(());
+    }
+    // A body that does not parse is left to serde, which names its own error.
+    let Ok(value) = serde_json::from_slice::<Value>(body) else { return Ok(()) };
+    match null_path(&value, String::new()) {
+        None => Ok(()),
+        Some(path) => Err(Error::new(
+            ErrorCode::MalformedRequest,
+            "null is not a value here: leave an optional field out to get its default",
+        )
+        .at(path)),
+    }
+}
+
+/// Where the first `null` in `v` is, as `a.w` or `weights[3]` (serde_path_to_error's form).
+fn null_path(v: &Value, at: String) -> Option<String> {
+    match v {
+        Value::Null => Some(if at.is_empty() { ".".to_owned() } else { at }),
+        Value::Array(items) => {
+            items.iter().enumerate().find_map(|(i, x)| null_path(x, format!("{at}[{i}]")))
+        }
+        Value::Object(map) => map.iter().find_map(|(k, x)| {
+            null_path(x, if at.is_empty() { k.clone() } else { format!("{at}.{k}") })
+        }),
+        _ => None,
+    }
 }
 
 fn not_an_object() -> Error {
