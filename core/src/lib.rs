@@ -37,6 +37,8 @@
 //! - [`compare`]: rotations equal within an angle (`approx_equal`).
 //! - [`motion`]: rotations over time: angular velocity, the quaternion derivative, gyro
 //!   integration, keyframe interpolation (scipy's `Slerp`).
+//! - [`spline`]: rotation splines (scipy's `RotationSpline`): C² cubics through keys, with
+//!   angular rate and acceleration.
 //! - [`random`]: reproducible uniform rotations (SplitMix64 + Shoemake 1992).
 //! - [`batch`]: many rotations at once (convert, rotate_vectors, compose) over flat arrays,
 //!   each item bit-identical to the single operation.
@@ -58,6 +60,7 @@ pub mod quaternion;
 pub mod random;
 pub mod rotation;
 mod scale;
+pub mod spline;
 pub mod stats;
 
 pub use compare::Comparison;
@@ -67,7 +70,7 @@ pub use euler::{EulerAngles, EulerSequence};
 pub use matrix::MatrixOptions;
 pub use quaternion::{Layout, Quaternion};
 pub use rotation::{Mat3, Rotation, Vec3};
-pub use stats::{Alignment, Mean};
+pub use stats::{AlignOptions, Alignment, Mean};
 
 /// Runs faer's decompositions on the calling thread only. They are 3×3 and 4×4, where threads
 /// cost more than they save; a program that also uses faer for large work of its own can

@@ -35,6 +35,18 @@ pub struct Alignment {
     /// reflection correction leaves two equal singular values); the service warns
     /// `rotation_not_unique`. A single pair is unique unless its vectors are anti-parallel.
     pub unique: bool,
+    /// scipy's sensitivity matrix (`return_sensitivity=True`), when it was asked for.
+    pub sensitivity: Option<Mat3>,
+}
+
+/// The options of [`Rotation::align_vectors_with`], beyond the vectors and weights.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct AlignOptions {
+    /// The index of the primary pair: aligned exactly (scipy's infinite weight), the others
+    /// fitted by a rotation about it. Its own weight is ignored.
+    pub primary: Option<usize>,
+    /// Also compute scipy's sensitivity matrix (two or more pairs, no primary).
+    pub sensitivity: bool,
 }
 
 impl Rotation {
@@ -69,7 +81,7 @@ impl Rotation {
             )
             .at("quaternions"));
         }
-        let w = checked_weights(weights, quaternions.len(), "quaternions")?;
+        let w = checked_weights(weights, quaternions.len(), "quaternions", false)?;
         let mut m = [[0.0; 4]; 4];
         for (i, (q, wi)) in quaternions.iter().zip(&w).enumerate() {
             let field = format!("quaternions[{i}]");
@@ -108,6 +120,31 @@ impl Rotation {
     /// rssd is computed from the residuals aᵢ − R bᵢ of the returned R (not from the
     /// cancellation-prone Σ wᵢ(|aᵢ|² + |bᵢ|²) − 2 Σ σ), on inputs scaled by a power of two.
     pub fn align_vectors(a: &[Vec3], b: &[Vec3], weights: Option<&[f64]>) -> Result<Alignment> {
+        Self::align_vectors_with(a, b, weights, AlignOptions::default())
+    }
+
+    /// [`Rotation::align_vectors`] with scipy's two extensions (scipy ≥ 1.11):
+    ///
+    /// - `primary: Some(k)`, scipy's infinite weight on pair k: R takes b̂ₖ exactly onto âₖ,
+    ///   and among those rotations minimises Σᵢ≠ₖ wᵢ‖aᵢ − R bᵢ‖². Every such R is
+    ///   R(âₖ, φ)·R₀, R₀ the shortest arc from b̂ₖ to âₖ, and the best φ is closed-form:
+    ///   φ = atan2(Σ wᵢ âₖ·(cᵢ × aᵢ), Σ wᵢ (cᵢ·aᵢ − (cᵢ·âₖ)(aᵢ·âₖ))) with cᵢ = R₀ bᵢ. rssd
+    ///   leaves the primary pair out (it is exact), as scipy. The other weights may all be 0;
+    ///   then φ is not determined (0 is taken) and `unique` is false, as it is when every other
+    ///   pair is parallel to âₖ. A zero primary vector is `invalid_axis`; k out of range is
+    ///   `shape_mismatch`.
+    /// - `sensitivity: true`, scipy's `return_sensitivity`: with B = Σ wᵢ aᵢ bᵢᵀ, its singular
+    ///   values s₁ ≥ s₂ ≥ s₃ after the reflection correction (s₃ → d·s₃),
+    ///   ζ = (s₁+s₂)(s₂+s₃)(s₃+s₁) and κ = s₁s₂ + s₂s₃ + s₃s₁, the matrix
+    ///   mean(w)/ζ · (κ I + B Bᵀ). scipy refuses it with a primary pair or a single pair;
+    ///   versor too (`malformed_request`, `shape_mismatch`). Where the rotation is not unique
+    ///   ζ is 0 within rounding and the matrix unbounded: `overflow`.
+    pub fn align_vectors_with(
+        a: &[Vec3],
+        b: &[Vec3],
+        weights: Option<&[f64]>,
+        opts: AlignOptions,
+    ) -> Result<Alignment> {
         if a.len() != b.len() {
             return Err(Error::new(
                 ErrorCode::ShapeMismatch,
@@ -122,23 +159,75 @@ impl Rotation {
             )
             .at("a"));
         }
-        let w = checked_weights(weights, a.len(), "a")?;
+        if let Some(k) = opts.primary {
+            if k >= a.len() {
+                return Err(Error::new(
+                    ErrorCode::ShapeMismatch,
+                    format!("primary is {k}, but there are {} pairs", a.len()),
+                )
+                .at("primary"));
+            }
+            if opts.sensitivity {
+                return Err(Error::new(
+                    ErrorCode::MalformedRequest,
+                    "return_sensitivity cannot be combined with a primary pair (as scipy)",
+                )
+                .at("return_sensitivity"));
+            }
+        } else if opts.sensitivity && a.len() == 1 {
+            return Err(Error::new(
+                ErrorCode::ShapeMismatch,
+                "the sensitivity matrix needs at least two pairs (as scipy)",
+            )
+            .at("return_sensitivity"));
+        }
+        let mut w = checked_weights(weights, a.len(), "a", opts.primary.is_some())?;
+        // The primary's own weight is checked but ignored: scaled by the others' largest, so
+        // a huge primary weight cannot push the others below the f64 range.
+        let others: Option<Vec<f64>> = match (opts.primary, weights) {
+            (Some(k), Some(ws)) => {
+                let mut v = ws.to_vec();
+                v[k] = 0.0;
+                w = checked_weights(Some(&v), a.len(), "a", true)?;
+                Some(v)
+            }
+            _ => None,
+        };
+        let weights = others.as_deref().or(weights);
         for (name, vs) in [("a", a), ("b", b)] {
             if let Some(i) = vs.iter().position(|v| !v.iter().all(|x| x.is_finite())) {
                 return Err(Error::new(ErrorCode::NonFiniteInput, "vectors must be finite")
                     .at(format!("{name}[{i}]")));
             }
         }
-        let (rotation, unique) =
-            if a.len() == 1 { shortest_arc(&a[0], &b[0])? } else { kabsch(a, b, &w)? };
+        let mut sensitivity = None;
+        let (rotation, unique) = if let Some(k) = opts.primary {
+            let fit = about_primary(a, b, &w, k)?;
+            // The primary pair is exact: it does not count in rssd (scipy zeroes its weight).
+            w[k] = 0.0;
+            fit
+        } else if a.len() == 1 {
+            shortest_arc(&a[0], &b[0])?
+        } else {
+            let k = kabsch(a, b, &w)?;
+            if opts.sensitivity {
+                sensitivity = Some(k.sensitivity(&w)?);
+            }
+            (k.rotation, k.unique)
+        };
         let rssd = rssd(a, b, &w, weights, &rotation.to_matrix())?;
-        Ok(Alignment { rotation, rssd, unique })
+        Ok(Alignment { rotation, rssd, unique, sensitivity })
     }
 }
 
 /// Weights checked and scaled by their maximum (so every one is in [0, 1] and the largest is
 /// 1); ones when absent.
-fn checked_weights(weights: Option<&[f64]>, n: usize, list: &str) -> Result<Vec<f64>> {
+fn checked_weights(
+    weights: Option<&[f64]>,
+    n: usize,
+    list: &str,
+    allow_all_zero: bool,
+) -> Result<Vec<f64>> {
     let Some(w) = weights else {
         return Ok(vec![1.0; n]);
     };
@@ -166,6 +255,9 @@ fn checked_weights(weights: Option<&[f64]>, n: usize, list: &str) -> Result<Vec<
     }
     let max = w.iter().fold(0.0_f64, |m, &x| m.max(x));
     if max == 0.0 {
+        if allow_all_zero {
+            return Ok(vec![0.0; n]);
+        }
         return Err(Error::new(ErrorCode::InvalidWeights, "the weights are all zero").at("weights"));
     }
     Ok(w.iter().map(|x| x / max).collect())
@@ -229,9 +321,55 @@ fn shortest_arc(a: &Vec3, b: &Vec3) -> Result<(Rotation, bool)> {
     Ok((canonical_rotation(q)?, true))
 }
 
+/// Kabsch's answer, with what scipy's sensitivity matrix is made of.
+struct Kabsch {
+    rotation: Rotation,
+    unique: bool,
+    /// B = Σ wᵢ aᵢ bᵢᵀ scaled: B_scaled = B · c, with `scale` = sa·sb·sm and c = scale / max w.
+    b: Mat3,
+    /// B_scaled's singular values after the reflection correction (s₃ → d·s₃).
+    s: Vec3,
+    scale: f64,
+}
+
+impl Kabsch {
+    /// scipy's mean(w)/ζ · (κ I + B Bᵀ) (see [`Rotation::align_vectors_with`]), from the
+    /// scaled B: ζ scales as c³ and κ, B Bᵀ as c², mean(w) is taken over the scaled weights
+    /// (÷ max w), so the scaled matrix is the true one divided by sa·sb·sm, a power of two.
+    fn sensitivity(&self, w: &[f64]) -> Result<Mat3> {
+        let unbounded = || {
+            Error::new(
+                ErrorCode::Overflow,
+                "the sensitivity matrix is unbounded: the pairs do not determine the rotation",
+            )
+            .at("return_sensitivity")
+        };
+        if !self.unique {
+            return Err(unbounded());
+        }
+        let [s1, s2, s3] = self.s;
+        let zeta = (s1 + s2) * (s2 + s3) * (s3 + s1);
+        let kappa = s1 * s2 + s2 * s3 + s3 * s1;
+        let mean_w = w.iter().sum::<f64>() / w.len() as f64;
+        let bbt = mul_abt(&self.b, &self.b);
+        let mut out = [[0.0; 3]; 3];
+        for (i, row) in out.iter_mut().enumerate() {
+            for (j, cell) in row.iter_mut().enumerate() {
+                let k = if i == j { kappa } else { 0.0 };
+                *cell = mean_w * ((k + bbt[i][j]) / zeta) * self.scale;
+            }
+        }
+        if zeta > 0.0 && out.iter().flatten().all(|x| x.is_finite()) {
+            Ok(out)
+        } else {
+            Err(unbounded())
+        }
+    }
+}
+
 /// Kabsch: R = U diag(1, 1, d) Vᵀ from the SVD of B = Σ wᵢ aᵢ bᵢᵀ. a and b are scaled
 /// separately by powers of two (which scales B and leaves U, V alone), so B cannot overflow.
-fn kabsch(a: &[Vec3], b: &[Vec3], w: &[f64]) -> Result<(Rotation, bool)> {
+fn kabsch(a: &[Vec3], b: &[Vec3], w: &[f64]) -> Result<Kabsch> {
     let max_abs = |vs: &[Vec3]| vs.iter().flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
     let (sa, sb) = (scale_for(max_abs(a)), scale_for(max_abs(b)));
     let mut bm: Mat3 = [[0.0; 3]; 3];
@@ -256,7 +394,49 @@ fn kabsch(a: &[Vec3], b: &[Vec3], w: &[f64]) -> Result<(Rotation, bool)> {
     }
     let r = mul_abt(&u, &v);
     let unique = s[1] + d * s[2] > DEGENERACY * s[0];
-    Ok((quaternion_from_matrix(&r).map_err(not_found)?, unique))
+    Ok(Kabsch {
+        rotation: quaternion_from_matrix(&r).map_err(not_found)?,
+        unique,
+        b: bm,
+        s: [s[0], s[1], d * s[2]],
+        scale: sa * sb * sm,
+    })
+}
+
+/// The primary-pair fit (see [`Rotation::align_vectors_with`]): R₀ the shortest arc taking
+/// b̂ₖ to âₖ, then the closed-form angle φ about âₖ that best fits the other pairs. a and b are
+/// scaled by powers of two first (φ does not depend on their scale), so the sums cannot
+/// overflow.
+fn about_primary(a: &[Vec3], b: &[Vec3], w: &[f64], k: usize) -> Result<(Rotation, bool)> {
+    let zero = |name: &str| {
+        Error::new(ErrorCode::InvalidAxis, "the primary pair has a zero vector: no direction")
+            .at(format!("{name}[{k}]"))
+    };
+    let n = unit(&a[k]).ok_or_else(|| zero("a"))?;
+    unit(&b[k]).ok_or_else(|| zero("b"))?;
+    let (r0, arc_unique) = shortest_arc(&a[k], &b[k])?;
+    if a.len() == 1 {
+        return Ok((r0, arc_unique));
+    }
+    let max_abs = |vs: &[Vec3]| vs.iter().flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let (sa, sb) = (scale_for(max_abs(a)), scale_for(max_abs(b)));
+    let (mut sin_sum, mut cos_sum, mut size) = (0.0, 0.0, 0.0);
+    for (i, ((ai, bi), wi)) in a.iter().zip(b).zip(w).enumerate() {
+        if i == k || *wi == 0.0 {
+            continue;
+        }
+        let ai = ai.map(|x| x * sa);
+        let c = r0.rotate(bi.map(|x| x * sb))?;
+        sin_sum += wi * dot(&cross(&c, &ai), &n);
+        cos_sum += wi * (dot(&c, &ai) - dot(&c, &n) * dot(&ai, &n));
+        size += wi * dot(&c, &c).sqrt() * dot(&ai, &ai).sqrt();
+    }
+    // Nothing to fit about the primary axis (no weight, or every pair along it, to rounding):
+    // any φ is as good, and 0 keeps the shortest arc.
+    let unique = sin_sum.hypot(cos_sum) > DEGENERACY * size;
+    let phi = if unique { sin_sum.atan2(cos_sum) } else { 0.0 };
+    let r = Rotation::from_axis_angle(n, phi)?.compose(r0);
+    Ok((canonical_rotation(r.quaternion())?, unique))
 }
 
 /// √(Σ wᵢ‖aᵢ − R bᵢ‖²) from the residuals, with a and b scaled by one power of two and the
@@ -405,6 +585,71 @@ mod tests {
         assert_eq!(al.rotation, Rotation::IDENTITY);
         let e = Rotation::align_vectors(&[[0.0; 3]], &[[1.0, 0.0, 0.0]], None).unwrap_err();
         assert_eq!(e.code, ErrorCode::InvalidAxis);
+    }
+
+    #[test]
+    fn align_primary_is_exact_and_fits_the_rest_about_it() {
+        let r = Rotation::from_axis_angle([0.3, -0.2, 0.9], 1.1).unwrap();
+        let b = [[1.0, 0.2, -0.5], [0.0, 1.0, 0.3], [-0.7, 0.1, 0.4], [0.2, -0.3, 1.0]];
+        let mut a: Vec<Vec3> = b.iter().map(|v| r.rotate(*v).unwrap()).collect();
+        a[2][0] += 0.05; // noise off the primary pair
+        let opts = AlignOptions { primary: Some(1), sensitivity: false };
+        let al = Rotation::align_vectors_with(&a, &b, None, opts).unwrap();
+        let rb = al.rotation.rotate(b[1]).unwrap();
+        let (na, nb) = (dot(&a[1], &a[1]).sqrt(), dot(&b[1], &b[1]).sqrt());
+        for i in 0..3 {
+            assert!((rb[i] / nb - a[1][i] / na).abs() < 1e-15, "{rb:?}");
+        }
+        // No other roll about the primary axis does better.
+        let n = unit(&a[1]).unwrap();
+        let cost = |rot: Rotation| -> f64 {
+            (0..4)
+                .filter(|&i| i != 1)
+                .map(|i| {
+                    let e = rot.rotate(b[i]).unwrap();
+                    (0..3).map(|k| (a[i][k] - e[k]).powi(2)).sum::<f64>()
+                })
+                .sum()
+        };
+        let best = cost(al.rotation);
+        for d in [-1e-4, 1e-4] {
+            let other = Rotation::from_axis_angle(n, d).unwrap().compose(al.rotation);
+            assert!(cost(other) > best);
+        }
+        assert!((al.rssd - best.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn align_sensitivity_of_a_triad_is_half_the_identity() {
+        let r = Rotation::from_axis_angle([0.3, -0.2, 0.9], 1.1).unwrap();
+        let b = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let a: Vec<Vec3> = b.iter().map(|v| r.rotate(*v).unwrap()).collect();
+        let opts = AlignOptions { primary: None, sensitivity: true };
+        // Weights scale out of scipy's formula: 4.0 each gives the same matrix.
+        let al = Rotation::align_vectors_with(&a, &b, Some(&[4.0; 3]), opts).unwrap();
+        let s = al.sensitivity.unwrap();
+        for (i, row) in s.iter().enumerate() {
+            for (j, x) in row.iter().enumerate() {
+                let want = if i == j { 0.5 } else { 0.0 };
+                assert!((x - want).abs() < 1e-14, "{s:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn align_extension_errors() {
+        let v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        let w = [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0]];
+        let run = |a: &[Vec3], b: &[Vec3], p: Option<usize>, s: bool| {
+            let opts = AlignOptions { primary: p, sensitivity: s };
+            Rotation::align_vectors_with(a, b, None, opts).unwrap_err().code
+        };
+        assert_eq!(run(&v, &w, Some(2), false), ErrorCode::ShapeMismatch);
+        assert_eq!(run(&v, &w, Some(0), true), ErrorCode::MalformedRequest);
+        assert_eq!(run(&v[..1], &w[..1], None, true), ErrorCode::ShapeMismatch);
+        assert_eq!(run(&[[0.0; 3], v[1]], &w, Some(0), false), ErrorCode::InvalidAxis);
+        let collinear = [[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]];
+        assert_eq!(run(&collinear, &w, None, true), ErrorCode::Overflow);
     }
 
     #[test]
