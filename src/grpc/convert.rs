@@ -36,6 +36,7 @@ use crate::ops::{
     ComposeRequest, ComposeResponse, ConvertRequest, ConvertResponse, RotateVectorsRequest,
     RotateVectorsResponse,
 };
+use crate::ops::{IdentityRequest, SplineRequest, SplineResponse};
 use crate::rotation::{Mat3, Vec3};
 
 use super::pb;
@@ -203,6 +204,33 @@ mod kind {
         }
         pub(in super::super) fn to_pb<C, P: From<C>>(v: Vec<C>) -> Vec<P> {
             v.into_iter().map(P::from).collect()
+        }
+    }
+
+    /// `spline`'s `order`, 0 when absent; beyond a byte is `malformed_request` (the operation
+    /// refuses 3 to 255 itself, with the JSON door's message).
+    pub(super) mod order {
+        use super::*;
+        pub(in super::super) fn to_core(v: Option<u32>, field: &str) -> Result<u8> {
+            let v = v.unwrap_or(0);
+            u8::try_from(v).map_err(|_| {
+                Error::new(ErrorCode::MalformedRequest, format!("order is 0, 1 or 2, not {v}"))
+                    .at(field)
+            })
+        }
+        pub(in super::super) fn to_pb(v: u8) -> Option<u32> {
+            Some(u32::from(v))
+        }
+    }
+
+    /// An optional message field (`sensitivity`): absent stays absent.
+    pub(super) mod maybe {
+        use super::*;
+        pub(in super::super) fn to_core<P, C: From<P>>(v: Option<P>, _: &str) -> Result<Option<C>> {
+            Ok(v.map(C::from))
+        }
+        pub(in super::super) fn to_pb<C, P: From<C>>(v: Option<C>) -> Option<P> {
+            v.map(P::from)
         }
     }
 
@@ -399,7 +427,8 @@ messages! {
     AngularDistanceRequest <=> [AngularDistanceRequest] { a: required, b: required, degrees: off }
     SlerpRequest <=> [SlerpRequest] { q0: required, q1: required, t: same, shortest: on }
     MeanRequest <=> [MeanRequest] { quaternions: list, weights: weights }
-    AlignVectorsRequest <=> [AlignVectorsRequest] { a: list, b: list, weights: weights }
+    AlignVectorsRequest <=> [AlignVectorsRequest]
+        { a: list, b: list, weights: weights, primary: same, return_sensitivity: off }
     RandomRequest <=> [RandomRequest] { seed: same, count: count }
     FromAxisAngleRequest <=> [FromAxisAngleRequest] { axis: required, angle: same, degrees: off }
     FromRotationVectorRequest <=> [FromRotationVectorRequest]
@@ -444,6 +473,11 @@ messages! {
         { q0: required, angular_velocities: list, dt: same, frame: frame }
     InterpolateRequest <=> [InterpolateRequest]
         { times: same, quaternions: list, query_times: same, extrapolate: off }
+    IdentityRequest <=> [IdentityRequest] { count: count, layout: layout }
+    SplineRequest <=> [SplineRequest] {
+        times: same, quaternions: list, query_times: same, order: order, frame: frame,
+        extrapolate: off,
+    }
 
     // Responses. In the client direction an absent message field is the server's fault,
     // reported as `malformed_request` all the same.
@@ -459,7 +493,7 @@ messages! {
     VectorResponse <=> [RotateVectorResponse] { vector: required }
     MeanResponse <=> [MeanResponse] { quaternion: required, warnings: same }
     AlignVectorsResponse <=> [AlignVectorsResponse]
-        { quaternion: required, rssd: same, warnings: same }
+        { quaternion: required, rssd: same, warnings: same, sensitivity: maybe }
     QuaternionsResponse <=> [RandomResponse] { quaternions: list }
     AxisAngleResponse <=> [ToAxisAngleResponse] { axis: required, angle: same }
     RotationVectorResponse <=> [ToRotationVectorResponse] { rotation_vector: required }
@@ -483,6 +517,9 @@ messages! {
     AngularVelocityResponse <=> [AngularVelocityResponse] { angular_velocity: required }
     QuaternionResponse <=> [QuaternionDerivativeResponse] { quaternion: required }
     QuaternionsResponse <=> [IntegrateResponse, InterpolateResponse] { quaternions: list }
+    QuaternionsBatchResponse <=> [IdentityResponse] { quaternions: same }
+    SplineResponse <=> [SplineResponse]
+        { quaternions: list, angular_rates: list, angular_accelerations: list }
 }
 
 #[cfg(test)]

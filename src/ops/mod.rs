@@ -15,6 +15,7 @@ mod fast;
 pub mod json;
 pub mod more;
 pub mod motion;
+pub mod spline;
 pub mod wire;
 
 use std::fmt;
@@ -46,11 +47,13 @@ pub use more::{
     ApproxEqualRequest, ApproxEqualResponse, FromDavenportRequest, ToDavenportRequest,
     approx_equal, from_davenport, magnitude, to_davenport,
 };
+pub use more::{IdentityRequest, identity};
 pub use motion::{
     AngularVelocityRequest, AngularVelocityResponse, IntegrateRequest, InterpolateRequest,
     QuaternionDerivativeRequest, WireFrame, angular_velocity, integrate, interpolate,
     quaternion_derivative,
 };
+pub use spline::{SplineRequest, SplineResponse, spline};
 
 /// Limits that protect the service. They live in the core so that both front doors enforce the
 /// same ones with the same error (`batch_too_large`).
@@ -259,6 +262,8 @@ macro_rules! op_table {
             (quaternion_derivative, QuaternionDerivative, QuaternionDerivativeRequest, QuaternionResponse, Rotation, Light, Fixed, "Quaternion derivative q̇ = ½·q·ω (body) or ½·ω·q (world)"),
             (integrate, Integrate, IntegrateRequest, QuaternionsResponse, Rotation, Light, Items, "Orientations from angular-velocity samples (exact per step)"),
             (interpolate, Interpolate, InterpolateRequest, QuaternionsResponse, Rotation, Light, Items, "Keyframe interpolation, piecewise slerp (scipy Slerp)"),
+            (identity, Identity, IdentityRequest, QuaternionsBatchResponse, Batch, Heavy, Items, "N identity rotations as a flat array (scipy Rotation.identity)"),
+            (spline, Spline, SplineRequest, SplineResponse, Rotation, Heavy, Items, "Rotation spline, C² through the keys, with rates (scipy RotationSpline)"),
         }
     };
 }
@@ -430,6 +435,18 @@ pub struct AlignVectorsRequest {
     #[serde(default, deserialize_with = "num_list_opt", skip_serializing_if = "Option::is_none")]
     #[schema(value_type = Vec<wire::Number>)]
     pub weights: Option<Vec<f64>>,
+    /// The index of the primary pair, aligned exactly (scipy's infinite weight; its entry in
+    /// `weights` is ignored), the others fitted about it. Default: none.
+    #[serde(
+        default,
+        deserialize_with = "more::index_opt",
+        skip_serializing_if = "Option::is_none"
+    )]
+    #[schema(value_type = Option<u64>, minimum = 0)]
+    pub primary: Option<u64>,
+    /// Also return scipy's sensitivity matrix (two or more pairs, no primary). Default false.
+    #[serde(default)]
+    pub return_sensitivity: bool,
 }
 
 fn one() -> u64 {
@@ -649,8 +666,12 @@ pub struct AlignVectorsResponse {
     /// `rotation_not_unique` when the pairs do not determine the rotation.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
+    /// scipy's sensitivity matrix, with `return_sensitivity` only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<wire::Matrix3Result>)]
+    pub sensitivity: Option<Mat3>,
 }
-all_finite!(AlignVectorsResponse { quaternion, rssd });
+all_finite!(AlignVectorsResponse { quaternion, rssd, sensitivity });
 
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct QuaternionsResponse {
@@ -874,12 +895,17 @@ pub fn align_vectors(req: AlignVectorsRequest, limits: &Limits) -> Result<AlignV
         }
     }
     let weights = weights_of(req.weights, req.a.len())?;
-    let al = Rotation::align_vectors(&req.a, &req.b, weights.as_deref())?;
+    let opts = crate::stats::AlignOptions {
+        primary: req.primary.map(|k| usize::try_from(k).unwrap_or(usize::MAX)),
+        sensitivity: req.return_sensitivity,
+    };
+    let al = Rotation::align_vectors_with(&req.a, &req.b, weights.as_deref(), opts)?;
     let warnings = if al.unique { vec![] } else { vec!["rotation_not_unique".to_string()] };
     finished(AlignVectorsResponse {
         quaternion: al.rotation.quaternion().into(),
         rssd: al.rssd,
         warnings,
+        sensitivity: al.sensitivity,
     })
 }
 

@@ -405,3 +405,53 @@ pub fn mean_batch(req: MeanBatchRequest, limits: &Limits) -> Result<MeanResponse
     let warnings = if m.unique { vec![] } else { vec!["mean_not_unique".to_string()] };
     finished(MeanResponse { quaternion: m.rotation.quaternion().into(), warnings })
 }
+
+// ---------------------------------------------------------------------------------------------
+// identity: N identity rotations in the batch shape, for a client that builds a batch around
+// them (scipy's `Rotation.identity(num)`).
+
+/// The bytes one identity quaternion takes in an answer: four numbers of 8 bytes, the packed
+/// protobuf form and the larger of the two (each JSON number is `1.0` or `0.0` and its comma,
+/// 4 bytes). Exact, not a worst case, since every item is known before it is computed.
+const IDENTITY_BYTES: usize = 4 * 8;
+
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct IdentityRequest {
+    /// How many identity rotations, default 1; 0 gives an empty array. At most `--max-items`,
+    /// and the answer at most `--max-response-bytes` (32 bytes per rotation).
+    #[serde(default = "super::one", deserialize_with = "wire::whole_u64")]
+    #[schema(schema_with = identity_count_schema)]
+    pub count: u64,
+    /// The order of the four numbers of each quaternion. Default wxyz.
+    #[serde(default)]
+    pub layout: WireLayout,
+}
+
+fn identity_count_schema() -> utoipa::openapi::schema::Object {
+    wire::uint64_schema(
+        0,
+        "How many identity rotations, default 1; 0 gives an empty array. At most \
+         `--max-items`, with an answer of at most `--max-response-bytes` (32 bytes per rotation).",
+    )
+}
+
+pub fn identity(req: IdentityRequest, limits: &Limits) -> Result<QuaternionsBatchResponse> {
+    let count = usize::try_from(req.count).unwrap_or(usize::MAX);
+    limits.check(count, "count")?;
+    limits.check_response(count, IDENTITY_BYTES, "count")?;
+    let one: [f64; 4] = match req.layout {
+        WireLayout::Wxyz => [1.0, 0.0, 0.0, 0.0],
+        WireLayout::Xyzw => [0.0, 0.0, 0.0, 1.0],
+    };
+    let quaternions = one.iter().copied().cycle().take(4 * count).collect();
+    finished(QuaternionsBatchResponse { quaternions })
+}
+
+/// An optional index (`align_vectors`' `primary`): absent is None; present, an unsigned 64-bit
+/// integer as `random`'s `count` is read (a whole number in a float's form included).
+pub(crate) fn index_opt<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<u64>, D::Error> {
+    wire::whole_u64(d).map(Some)
+}

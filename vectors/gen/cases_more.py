@@ -411,6 +411,15 @@ def _qd(x):
 def scipy_body(op, p, expected):
     from scipy.spatial.transform import Rotation as R
     deg = p.get("degrees", False)
+    if op == "identity":
+        n = p.get("count", 1)
+        if n == 0:
+            return {"quaternions": []}
+        q = R.identity(n).as_quat()  # xyzw rows
+        rows = [list(map(float, r)) for r in q]
+        if p.get("layout", "wxyz") == "wxyz":
+            rows = [r[3:] + r[:3] for r in rows]
+        return {"quaternions": [c for r in rows for c in r]}
     if op == "from_davenport":
         r = R.from_davenport(p["axes"], p["order"], p["angles"], degrees=deg)
         return {"quaternion": _qd(r.as_quat())}
@@ -811,3 +820,414 @@ def c_mean_batch():
         out.append(_case(f"weights-{slug}", f"weights {w}", dict(base, weights=w),
                          ["BadWeights"], code))
     return out
+
+
+# ---------------------------------------------------------------- identity
+# N identity rotations as one flat array (scipy's Rotation.identity(num)). The truth needs no
+# arithmetic: each item is exactly [1, 0, 0, 0] in wxyz order, [0, 0, 0, 1] in xyzw.
+WIRE["identity"] = ("batch", {}, {"count": "u64", "layout": "layout"}, (),
+                    {"quaternions": LQ})
+IDENTITY_MAX = 10_000_000  # the service's default --max-items
+# The default --max-response-bytes (64 MiB) over 32 bytes per rotation, less the 64-byte
+# allowance the service adds: the most identities one answer may hold.
+IDENTITY_RESPONSE_MAX = (64 * 1024 * 1024 - 64) // 32
+
+
+def e_identity(p, flags):
+    n = p.get("count", 1)
+    if n > IDENTITY_MAX or n > IDENTITY_RESPONSE_MAX:
+        raise Refused("batch_too_large", f"count {n}")
+    one = [1.0, 0.0, 0.0, 0.0] if p.get("layout", "wxyz") == "wxyz" else [0.0, 0.0, 0.0, 1.0]
+    # Second formula: the identity is the rotation of angle 0 about any axis.
+    q = [mp.cos(0), mp.sin(0), 0, 0]
+    assert [float(c) for c in q] == [1.0, 0.0, 0.0, 0.0]
+    return {"quaternions": one * n}, "abs", 0.0
+
+
+def c_identity():
+    out = []
+    for n in (0, 1, 2, 3, 7, 64, 1000):
+        out.append(_case(f"count-{n}", f"{n} identity rotations", {"count": n}, ["Identity"]))
+        out.append(_case(f"count-{n}-xyzw", f"{n} identity rotations, layout xyzw",
+                         {"count": n, "layout": "xyzw"}, ["Identity", "Layout"]))
+    out.append(_case("default", "count omitted: one identity", {}, ["Identity"]))
+    out.append(_case("default-xyzw", "count omitted, layout xyzw", {"layout": "xyzw"},
+                     ["Identity", "Layout"]))
+    out.append(_case("explicit-wxyz", "layout wxyz given", {"count": 2, "layout": "wxyz"},
+                     ["Identity", "Layout"]))
+    for slug, n in (("above-items", IDENTITY_MAX + 1), ("above-response",
+                                                        IDENTITY_RESPONSE_MAX + 1),
+                    ("2-40", 2**40), ("u64-max", 2**64 - 1)):
+        out.append(_case(f"count-{slug}", f"count {n}: above a limit (--max-items 10^7, or "
+                         "--max-response-bytes 64 MiB at 32 bytes per rotation)", {"count": n},
+                         ["BatchTooLarge"], "batch_too_large"))
+    for slug, v in (("negative", -1), ("fraction", 2.5), ("2-64", 2**64), ("string", "3"),
+                    ("bool", True), ("null", None), ("nan", "NaN")):
+        out.append(_case(f"count-{slug}", f"count {v!r} is not an unsigned 64-bit integer",
+                         {"count": v}, ["Malformed"], "malformed_request"))
+    for slug, lay in (("zyxw", "zyxw"), ("upper", "WXYZ"), ("number", 1.0)):
+        out.append(_case(f"layout-{slug}", f"layout {lay!r}", {"count": 1, "layout": lay},
+                         ["Malformed"], "malformed_request"))
+    out.append(_case("unknown-field", "unknown field 'num' (scipy's name)", {"num": 3},
+                     ["Malformed"], "malformed_request"))
+    out.append(_case("not-an-object", "the body is an array", [], ["Malformed"],
+                     "malformed_request"))
+    return out
+
+
+# ---------------------------------------------------------------- align_vectors extensions
+# scipy >= 1.11: a primary pair (scipy's infinite weight; versor's `primary` index) and
+# `return_sensitivity`. The truth is written here from the definitions, at 50 digits:
+# - primary k: R0 the shortest arc taking b^k to a^k, then the angle phi about n = a^k
+#   maximising sum_i w_i a_i . R(n, phi) R0 b_i, which is
+#   phi = atan2(sum w_i n . (c_i x a_i), sum w_i (c_i . a_i - (c_i . n)(a_i . n))), c_i = R0 b_i;
+#   checked by R b^k = a^k and by the objective not growing at phi +- 1e-20.
+# - sensitivity: scipy's mean(w) / zeta * (kappa I + B B^T), B = sum w_i a_i b_i^T, from the
+#   singular values of B (mpmath's SVD) with the smallest negated when det B < 0.
+WIRE["align_vectors"] = ("rotation", {"a": "listV", "b": "listV"},
+                         {"weights": "listnum", "primary": "u64", "return_sensitivity": "bool"},
+                         (), {"quaternion": "Q", "rssd": "num", "sensitivity?": "M",
+                              "warnings?": "liststr"})
+
+
+def _mvec(v):
+    return [mpf(c) for c in v]
+
+
+def _vn(v):
+    return mp.sqrt(sum(c * c for c in v))
+
+
+def _arc(ah, bh):
+    """The shortest-arc quaternion taking unit bh to unit ah (versor's axis when opposite)."""
+    import mpq
+    cr = _cross(bh, ah)
+    cn = _vn(cr)
+    d = _dot(ah, bh)
+    if cn == 0:
+        if d > 0:
+            return (mpf(1), mpf(0), mpf(0), mpf(0)), True
+        k = min(range(3), key=lambda i: (abs(ah[i]), i))
+        e = [mpf(0)] * 3
+        e[k] = mpf(1)
+        ax = _cross(e, ah)
+        return mpq.axis_angle_quat(ax, mp.pi), False
+    return mpq.axis_angle_quat([c / cn for c in cr], mp.atan2(cn, d)), True
+
+
+def _align_primary(p, flags):
+    import expect
+    import mpq
+    A, B = [_mvec(v) for v in p["a"]], [_mvec(v) for v in p["b"]]
+    n = len(A)
+    if n == 0 or len(B) != n:
+        raise Refused("shape_mismatch", "a, b")
+    k = int(p["primary"])
+    if k >= n:
+        raise Refused("shape_mismatch", "primary out of range")
+    if p.get("return_sensitivity"):
+        raise Refused("malformed_request", "sensitivity with a primary pair")
+    ws = [mpf(w) for w in p["weights"]] if "weights" in p else [mpf(1)] * n
+    if len(ws) != n:
+        raise Refused("shape_mismatch", "weights")
+    if any(w < 0 for w in ws):
+        raise Refused("invalid_weights", "negative")
+    na, nb = _vn(A[k]), _vn(B[k])
+    if na == 0 or nb == 0:
+        raise Refused("invalid_axis", "zero primary vector")
+    ah, bh = [c / na for c in A[k]], [c / nb for c in B[k]]
+    q0, unique = _arc(ah, bh)
+    wmax = max(ws)
+    wn = [w / wmax for w in ws] if wmax > 0 else ws
+    if n > 1:
+        s_sum = c_sum = size = mpf(0)
+        for i in range(n):
+            if i == k or wn[i] == 0:
+                continue
+            c = mpq.rotate(q0, B[i])
+            s_sum += wn[i] * _dot(_cross(c, A[i]), ah)
+            c_sum += wn[i] * (_dot(c, A[i]) - _dot(c, ah) * _dot(A[i], ah))
+            size += wn[i] * _vn(c) * _vn(A[i])
+        h = mp.sqrt(s_sum ** 2 + c_sum ** 2)
+        unique = h > mpf(1e-12) * size
+        if unique:
+            assert h > mpf(1e-9) * size, "too near versor's degeneracy threshold"
+        phi = mp.atan2(s_sum, c_sum) if unique else mpf(0)
+        q = mpq.qmul(mpq.axis_angle_quat(ah, phi), q0)
+
+        def objective(f):
+            r = mpq.qmul(mpq.axis_angle_quat(ah, f), q0)
+            return sum(w * _dot(a, mpq.rotate(r, b)) for i, (a, b, w) in
+                       enumerate(zip(A, B, wn)) if i != k)
+        if unique:
+            o = objective(phi)
+            assert o >= objective(phi + mpf(1e-20)) and o >= objective(phi - mpf(1e-20))
+    else:
+        q = q0
+        h = size = mpf(1)
+    q = mpq.canonical(q)
+    assert mpq.maxdiff(mpq.rotate(q, bh), ah) < mpq.EPS_CHECK
+    rs = sum(w * sum((x - y) ** 2 for x, y in zip(a, mpq.rotate(q, b)))
+             for i, (a, b, w) in enumerate(zip(A, B, ws)) if i != k)
+    rssd = mp.sqrt(rs)
+    scale = mp.sqrt(sum(w * _vn(b) ** 2 for i, (b, w) in enumerate(zip(B, ws)) if i != k))
+    # phi's error ~ eps * size / h (the fitted sums), R0's a few eps
+    tol = 32 * U * (1 + (size / h if unique else 0)) * max(1, scale)
+    flags.append("PrimaryPair")
+    body = {"quaternion": expect.Qd(q), "rssd": f64(rssd)}
+    if not unique:
+        body["warnings"] = ["rotation_not_unique"]
+        if n == 1:
+            flags.append("NonUniqueAlignment")
+            return body, "align_single", tol
+        # not unique about the axis: phi = 0 by rule, compared exactly as stated
+    return body, expect.canonical_rule(q, tol, flags), tol
+
+
+def _sensitivity(p, base_body, base_tol):
+    A, B = [_mvec(v) for v in p["a"]], [_mvec(v) for v in p["b"]]
+    ws = [mpf(w) for w in p["weights"]] if "weights" in p else [mpf(1)] * len(A)
+    Bm = mp.matrix(3, 3)
+    for a, b, w in zip(A, B, ws):
+        for i in range(3):
+            for j in range(3):
+                Bm[i, j] += w * a[i] * b[j]
+    sv = mp.svd_r(Bm, compute_uv=False)
+    s = sorted([sv[i] for i in range(3)], reverse=True)
+    if mp.det(Bm) < 0:
+        s[2] = -s[2]
+    if not s[1] + s[2] > mpf(1e-12) * s[0]:
+        raise Refused("overflow", "the sensitivity is unbounded (rotation not unique)")
+    zeta = (s[0] + s[1]) * (s[1] + s[2]) * (s[2] + s[0])
+    kappa = s[0] * s[1] + s[1] * s[2] + s[2] * s[0]
+    mw = sum(ws) / len(ws)
+    bbt = Bm * Bm.T
+    S = [[mw / zeta * ((kappa if i == j else 0) + bbt[i, j]) for j in range(3)]
+         for i in range(3)]
+    # Second formula: the same matrix from B^T's SVD (the sensitivity of B B^T is symmetric).
+    assert all(abs(S[i][j] - S[j][i]) <= mpf(10) ** -40 * (1 + abs(S[i][j]))
+               for i in range(3) for j in range(3))
+    for row in S:
+        for x in row:
+            mpq_check(x)
+    smax = max(abs(x) for row in S for x in row)
+    tol = max(base_tol, 64 * U * float(smax) * float(s[0] / (s[1] + s[2])))
+    return [[f64(x) for x in row] for row in S], tol
+
+
+def mpq_check(x):
+    import mpq
+    mpq.check_finite_f64(x)
+
+
+def align_vectors_with_extensions(base):
+    """expect's e_align_vectors, extended with `primary` and `return_sensitivity`."""
+    def e_align_vectors(p, flags):
+        if "primary" in p:
+            return _align_primary(p, flags)
+        if not p.get("return_sensitivity"):
+            return base(p, flags)
+        n = len(p["a"])
+        if n == 0 or len(p["b"]) != n or n == 1:
+            raise Refused("shape_mismatch", "a, b: two or more pairs for the sensitivity")
+        ws = p.get("weights", [1.0] * n)
+        if len(ws) != n:
+            raise Refused("shape_mismatch", "weights")
+        if any(w < 0 for w in ws) or all(w == 0 for w in ws):
+            raise Refused("invalid_weights", "")
+        _sensitivity(p, None, 0.0)  # refuses first where the rotation is not determined
+        body, rule, tol = base(p, flags)
+        S, tol = _sensitivity(p, body, tol)
+        body["sensitivity"] = S
+        flags.append("Sensitivity")
+        return body, rule, tol
+    return e_align_vectors
+
+
+FLAGS["PrimaryPair"] = ("align_vectors with a primary pair (scipy's infinite weight): that "
+                        "pair exact, the rest fitted about it.")
+FLAGS["Sensitivity"] = "align_vectors with \"return_sensitivity\": true (scipy's matrix)."
+
+
+def scipy_align(p, expected):
+    """scipy's align_vectors with an infinite weight or return_sensitivity, versor's shape."""
+    import numpy as np
+    from scipy.spatial.transform import Rotation as R
+    a = [[float(c) for c in v] for v in p["a"]]
+    b = [[float(c) for c in v] for v in p["b"]]
+    w = [float(x) for x in p["weights"]] if "weights" in p else [1.0] * len(a)
+    if "primary" in p:
+        w[int(p["primary"])] = np.inf
+        r, rssd = R.align_vectors(a, b, weights=w)
+        body = {"quaternion": _qd(r.as_quat()), "rssd": float(rssd)}
+    else:
+        r, rssd, sens = R.align_vectors(a, b, weights=w, return_sensitivity=True)
+        body = {"quaternion": _qd(r.as_quat()), "rssd": float(rssd),
+                "sensitivity": [[float(x) for x in row] for row in sens]}
+    if "warnings" in expected:
+        body["warnings"] = expected["warnings"]
+    return body
+
+
+def c_align_vectors_more():
+    import cases
+    aa, OBL = cases.aa, cases.OBL
+    r = random.Random("versor/align_vectors/more")
+    rot = aa([0.3, -0.2, 0.9], 1.1)
+    import rules
+
+    def rv(q, v):
+        return rules.rotate([q["w"], q["x"], q["y"], q["z"]], v)
+
+    def noisy(vs, e):
+        return [[c + r.uniform(-e, e) for c in v] for v in vs]
+
+    bs = [[r.uniform(-2, 2) for _ in range(3)] for _ in range(8)]
+    exact = [rv(rot, v) for v in bs]
+    noisy_a = noisy(exact, 0.05)
+    out = []
+    # ---- primary pair
+    for k in (0, 3, 7):
+        out.append(_case(f"primary-{k}-exact", f"eight exact pairs, primary {k}",
+                         {"a": exact, "b": bs, "primary": k}, ["PrimaryPair"]))
+        out.append(_case(f"primary-{k}-noisy", f"eight noisy pairs, primary {k}",
+                         {"a": noisy_a, "b": bs, "primary": k}, ["PrimaryPair"]))
+    out.append(_case("primary-weighted", "primary 2 with uneven weights (its own ignored)",
+                     {"a": noisy_a, "b": bs, "primary": 2,
+                      "weights": [1.0, 2.0, 1e9, 0.5, 3.0, 0.0, 1.0, 4.0]},
+                     ["PrimaryPair", "Weighted", "ZeroWeight"]))
+    out.append(_case("primary-weight-zero", "the primary's own weight 0 is ignored",
+                     {"a": noisy_a[:4], "b": bs[:4], "primary": 1,
+                      "weights": [1.0, 0.0, 2.0, 1.0]}, ["PrimaryPair", "ZeroWeight"]))
+    out.append(_case("primary-two-pairs", "two pairs, primary 0: the second fixes the roll",
+                     {"a": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+                      "b": [[0.0, 0.0, 2.0], [1.0, 1.0, 0.0]], "primary": 0}, ["PrimaryPair"]))
+    out.append(_case("primary-index-1-of-2", "two pairs, primary 1",
+                     {"a": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+                      "b": [[0.0, 0.0, 2.0], [1.0, 1.0, 0.0]], "primary": 1}, ["PrimaryPair"]))
+    out.append(_case("primary-antiparallel", "the primary pair opposite: still one answer",
+                     {"a": [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]],
+                      "b": [[0.0, 0.0, -3.0], [0.0, 1.0, 0.5]], "primary": 0},
+                     ["PrimaryPair", "Antipodal"]))
+    out.append(_case("primary-near-antiparallel", "the primary pair 1e-6 from opposite",
+                     {"a": [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]],
+                      "b": [[1e-6, 0.0, -1.0], [0.0, 1.0, 0.5]], "primary": 0},
+                     ["PrimaryPair", "NearHalfTurn"]))
+    out.append(_case("primary-tiny-angle", "the primary pair 1e-9 apart",
+                     {"a": [[1.0, 1e-9, 0.0], [0.0, 0.0, 1.0]],
+                      "b": [[1.0, 0.0, 0.0], [0.0, 0.3, 1.0]], "primary": 0},
+                     ["PrimaryPair", "SmallAngle"]))
+    out.append(_case("primary-single", "one pair given as primary: the shortest arc, rssd 0",
+                     {"a": [[0.0, 3.0, 0.0]], "b": [[1.0, 0.0, 0.0]], "primary": 0},
+                     ["PrimaryPair", "SinglePair"]))
+    out.append(_case("primary-single-oblique", "one oblique pair as primary",
+                     {"a": [[1.0, 2.0, 3.0]], "b": [[-2.0, 0.5, 1.0]], "primary": 0},
+                     ["PrimaryPair", "SinglePair"]))
+    out.append(_case("primary-large-norm", "vectors of norm 1e200 and 1e-200",
+                     {"a": [[c * 1e200 for c in v] for v in noisy_a[:4]],
+                      "b": [[c * 1e-200 for c in v] for v in bs[:4]], "primary": 2},
+                     ["PrimaryPair", "LargeNorm", "TinyNorm"]))
+    out.append(_case("primary-others-along-axis", "every other pair along the primary axis: "
+                     "the roll is not determined (0 by rule), warning rotation_not_unique",
+                     {"a": [[0.0, 0.0, 1.0], [0.0, 0.0, 2.0]],
+                      "b": [[1.0, 0.0, 0.0], [3.0, 0.0, 0.0]], "primary": 0},
+                     ["PrimaryPair"]))
+    out.append(_case("primary-others-weight-zero", "the other weights all 0: roll 0, "
+                     "warning rotation_not_unique", {"a": noisy_a[:3], "b": bs[:3],
+                                                     "primary": 0, "weights": [1.0, 0.0, 0.0]},
+                     ["PrimaryPair", "ZeroWeight"]))
+    for i in range(6):
+        n = 2 + r.randrange(6)
+        q = cases.rand_unit(r)
+        b = [[r.uniform(-1, 1) for _ in range(3)] for _ in range(n)]
+        a = noisy([rv(q, v) for v in b], 0.1)
+        out.append(_case(f"primary-random-{i}", f"{n} random noisy pairs",
+                         {"a": a, "b": b, "primary": r.randrange(n)}, ["PrimaryPair", "Random"]))
+    # ---- sensitivity
+    out.append(_case("sensitivity-exact-8", "eight exact pairs",
+                     {"a": exact, "b": bs, "return_sensitivity": True},
+                     ["Sensitivity", "ScipyRssd"]))
+    out.append(_case("sensitivity-noisy-8", "eight noisy pairs",
+                     {"a": noisy_a, "b": bs, "return_sensitivity": True}, ["Sensitivity", "ScipyRssd"]))
+    out.append(_case("sensitivity-weighted", "uneven weights",
+                     {"a": noisy_a, "b": bs, "return_sensitivity": True,
+                      "weights": [1.0, 2.0, 3.0, 0.5, 3.0, 0.0, 1.0, 4.0]},
+                     ["Sensitivity", "ScipyRssd", "Weighted", "ZeroWeight"]))
+    out.append(_case("sensitivity-triad", "an orthonormal triad rotated: 0.5 I",
+                     {"a": [rv(rot, v) for v in ([1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0])],
+                      "b": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                      "return_sensitivity": True}, ["Sensitivity", "ScipyRssd"]))
+    out.append(_case("sensitivity-two-pairs", "two pairs (rank 2)",
+                     {"a": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+                      "b": [[0.0, 0.0, 1.0], [1.0, 0.2, 0.0]], "return_sensitivity": True},
+                     ["Sensitivity", "ScipyRssd"]))
+    out.append(_case("sensitivity-false", "\"return_sensitivity\": false: no matrix",
+                     {"a": noisy_a, "b": bs, "return_sensitivity": False}, []))
+    out.append(_case("sensitivity-large-norm", "a of norm 1e100, b of 1e-100",
+                     {"a": [[c * 1e100 for c in v] for v in noisy_a],
+                      "b": [[c * 1e-100 for c in v] for v in bs], "return_sensitivity": True},
+                     ["Sensitivity", "ScipyRssd", "LargeNorm", "TinyNorm"]))
+    for i in range(5):
+        n = 3 + r.randrange(6)
+        q = cases.rand_unit(r)
+        b = [[r.uniform(-1, 1) for _ in range(3)] for _ in range(n)]
+        a = noisy([rv(q, v) for v in b], 0.1)
+        out.append(_case(f"sensitivity-random-{i}", f"{n} random noisy pairs",
+                         {"a": a, "b": b, "return_sensitivity": True},
+                         ["Sensitivity", "ScipyRssd", "Random"]))
+    # ---- invalid
+    base = {"a": noisy_a[:3], "b": bs[:3]}
+    for slug, k in (("3-of-3", 3), ("huge", 2**40), ("u64-max", 2**64 - 1)):
+        out.append(_case(f"primary-out-of-range-{slug}", f"primary {k} for three pairs",
+                         dict(base, primary=k), ["PrimaryPair", "ShapeMismatch"],
+                         "shape_mismatch"))
+    for slug, k in (("negative", -1), ("fraction", 0.5), ("string", "0"), ("null", None),
+                    ("bool", True)):
+        out.append(_case(f"primary-malformed-{slug}", f"primary {k!r} is not an index",
+                         dict(base, primary=k), ["PrimaryPair", "Malformed"],
+                         "malformed_request"))
+    for slug, inp in (("a", {"a": [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]],
+                             "b": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]}),
+                      ("b", {"a": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+                             "b": [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]}),
+                      ("subnormal", {"a": [[5e-324, 0.0, 0.0]], "b": [[0.0, 0.0, 0.0]]})):
+        out.append(_case(f"primary-zero-{slug}", "a zero primary vector has no direction",
+                         dict(inp, primary=0), ["PrimaryPair", "InvalidAxis"], "invalid_axis"))
+    out.append(_case("primary-negative-weight", "a negative weight with a primary",
+                     dict(base, primary=0, weights=[1.0, -1.0, 1.0]),
+                     ["PrimaryPair", "BadWeights"], "invalid_weights"))
+    for slug, extra in (("primary", {"primary": 0}), ("primary-1", {"primary": 1}),
+                        ("primary-single", {"primary": 0, "a": [[1.0, 0, 0]],
+                                            "b": [[0, 1.0, 0]]})):
+        out.append(_case(f"sensitivity-with-{slug}", "return_sensitivity with a primary pair "
+                         "(scipy refuses too)", dict(base, return_sensitivity=True, **extra),
+                         ["Sensitivity", "PrimaryPair", "Malformed"], "malformed_request"))
+    for slug, a, b in (("x", [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]]),
+                       ("same", [[1.0, 2.0, 3.0]], [[1.0, 2.0, 3.0]]),
+                       ("opposite", [[0.0, 0.0, 1.0]], [[0.0, 0.0, -1.0]])):
+        out.append(_case(f"sensitivity-single-{slug}", "return_sensitivity with a single pair "
+                         "(scipy refuses too)", {"a": a, "b": b, "return_sensitivity": True},
+                         ["Sensitivity", "SinglePair", "ShapeMismatch"], "shape_mismatch"))
+    for slug, a, b in (("collinear", [[1.0, 0, 0], [2.0, 0, 0]], [[0, 1.0, 0], [0, 3.0, 0]]),
+                       ("collinear-3", [[0, 0, 1.0], [0, 0, -1.0], [0, 0, 2.0]],
+                        [[1.0, 1.0, 0], [-1.0, -1.0, 0], [2.0, 2.0, 0]]),
+                       ("zero-weights-but-one", [[1.0, 0, 0], [0, 1.0, 0]],
+                        [[0, 1.0, 0], [1.0, 0, 0]])):
+        inp = {"a": a, "b": b, "return_sensitivity": True}
+        if slug == "zero-weights-but-one":
+            inp["weights"] = [1.0, 0.0]
+        out.append(_case(f"sensitivity-unbounded-{slug}", "the pairs do not determine the "
+                         "rotation: the sensitivity is unbounded", inp,
+                         ["Sensitivity", "Overflow"], "overflow"))
+    for slug, v in (("string", "yes"), ("number", 1.0), ("null", None)):
+        out.append(_case(f"sensitivity-malformed-{slug}", f"return_sensitivity {v!r}",
+                         dict(base, return_sensitivity=v), ["Sensitivity", "Malformed"],
+                         "malformed_request"))
+    return out
+
+
+def c_align_vectors_with_extensions(base):
+    """cases.c_align_vectors and the cases above."""
+    def c_align_vectors():
+        return base() + c_align_vectors_more()
+    return c_align_vectors

@@ -101,6 +101,13 @@ for k, v in scipy_check.REASONS.items():
 import cases_motion  # noqa: E402
 
 cases_motion.install(cases, expect, FLAGS)
+import cases_spline  # noqa: E402
+
+cases_spline.install(cases, expect, FLAGS)
+# align_vectors' primary pair and sensitivity (cases_more.py) extend the base op's truth.
+expect.e_align_vectors = cases_more.align_vectors_with_extensions(expect.e_align_vectors)
+cases.c_align_vectors = cases_more.c_align_vectors_with_extensions(cases.c_align_vectors)
+FLAGS.update(cases_more.FLAGS)
 
 HEADERS = {
     "algebra": "Quaternion algebra: the quaternion is just four numbers; nothing is normalised.",
@@ -118,7 +125,7 @@ def floats(x, key=None):
         return {k: floats(v, k) for k, v in x.items()}
     if isinstance(x, list):
         return [floats(v, key) for v in x]
-    if isinstance(x, int) and not isinstance(x, bool) and key not in ("seed", "count"):
+    if isinstance(x, int) and not isinstance(x, bool) and key not in ("seed", "count", "primary", "order"):
         return float(x)
     return x
 

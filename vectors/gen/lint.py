@@ -40,6 +40,8 @@ def shape_ok(t, v):
         return isinstance(v, list) and len(v) == 3 and all(shape_ok("V", r) for r in v)
     if t == "listQ":
         return isinstance(v, list) and all(shape_ok("Q", q) for q in v)
+    if t == "listV":
+        return isinstance(v, list) and all(shape_ok("V", x) for x in v)
     if t == "listnum":
         return isinstance(v, list) and all(num(c) for c in v)
     if t == "listint":

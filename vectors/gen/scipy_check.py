@@ -26,6 +26,10 @@ REASONS = {
     "ScipyRssd": "scipy's rssd comes from a cancelling formula (error ~sqrt(eps) when the fit is "
                  "exact); versor evaluates sqrt(sum w |a - R b|^2) directly",
     "ScipyHalfTurnAxis": "scipy picks another axis for a half turn that is not unique",
+    "ScipySpline": "scipy's RotationSpline stops solving for the key rates after 10 iterations "
+                   "or at a relative change of 1e-9, and below 1e-4 rad uses two-term series "
+                   "(one with a mistyped coefficient, 1/12604 for 1/1260); versor iterates to "
+                   "f64 precision and sums the series in full",
 }
 
 CANONICAL_OPS = {"from_matrix", "from_euler", "mean", "align_vectors", "from_mrp"}
@@ -50,6 +54,9 @@ def rot(q):
 
 def scipy_body(op, p, expected):
     """scipy's answer in versor's response shape, or None if scipy has no such operation."""
+    import cases_spline
+    if op in cases_spline.WIRE:
+        return cases_spline.scipy_body(op, p, expected)
     import cases_motion
     if op in cases_motion.WIRE:
         return cases_motion.scipy_body(op, p, expected)
@@ -57,7 +64,7 @@ def scipy_body(op, p, expected):
         import batch
         return batch.scipy_body(op, p, expected)
     import cases_more
-    if op in cases_more.WIRE:
+    if op in cases_more.WIRE and op != "align_vectors":  # align_vectors: below
         return cases_more.scipy_body(op, p, expected)
     if op == "normalize":
         return {"quaternion": qd(rot(p["q"]).as_quat())}
@@ -91,6 +98,8 @@ def scipy_body(op, p, expected):
         if "warnings" in expected:
             body["warnings"] = expected["warnings"]
         return body
+    if op == "align_vectors" and ("primary" in p or p.get("return_sensitivity")):
+        return cases_more.scipy_align(p, expected)  # the extensions' cases (cases_more.py)
     if op == "align_vectors":
         r, rssd = R.align_vectors(p["a"], p["b"], weights=p.get("weights"))
         body = {"quaternion": qd(r.as_quat()), "rssd": float(rssd)}

@@ -74,6 +74,10 @@ import cases_motion  # noqa: E402
 
 OPS.update(cases_motion.WIRE)
 
+import cases_spline  # noqa: E402
+
+OPS.update(cases_spline.WIRE)
+
 SPECIAL = {"NaN": math.nan, "Infinity": math.inf, "-Infinity": -math.inf}
 U64_MAX = 2**64 - 1
 
