@@ -3120,6 +3120,110 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/identity:
+    post:
+      tags:
+      - batch
+      summary: N identity rotations as a flat array (scipy Rotation.identity)
+      operationId: identity
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/IdentityRequest'
+            examples:
+              1. identity/count-0:
+                summary: 0 identity rotations
+                value:
+                  count: 0
+              2. identity/count-0-xyzw:
+                summary: 0 identity rotations, layout xyzw
+                value:
+                  count: 0
+                  layout: xyzw
+              3. identity/count-above-items:
+                summary: 'count 10000001: above a limit (--max-items 10^7, or --max-response-bytes 64 MiB at 32 bytes per rotation) → batch_too_large'
+                value:
+                  count: 10000001
+              4. identity/count-above-response:
+                summary: 'count 2097151: above a limit (--max-items 10^7, or --max-response-bytes 64 MiB at 32 bytes per rotation) → batch_too_large'
+                value:
+                  count: 2097151
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/QuaternionsBatchResponse'
+              examples:
+                1. identity/count-0:
+                  summary: 0 identity rotations
+                  value:
+                    quaternions: []
+                2. identity/count-0-xyzw:
+                  summary: 0 identity rotations, layout xyzw
+                  value:
+                    quaternions: []
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                identity/count-above-items:
+                  summary: 'count 10000001: above a limit (--max-items 10^7, or --max-response-bytes 64 MiB at 32 bytes per rotation) → batch_too_large'
+                  value:
+                    code: batch_too_large
+                    detail: (a message for people; it varies)
+                    status: 413
+                    title: The request is larger than the service accepts
+                    type: urn:versor:problem:batch_too_large
+                identity/count-above-response:
+                  summary: 'count 2097151: above a limit (--max-items 10^7, or --max-response-bytes 64 MiB at 32 bytes per rotation) → batch_too_large'
+                  value:
+                    code: batch_too_large
+                    detail: (a message for people; it varies)
+                    status: 413
+                    title: The request is larger than the service accepts
+                    type: urn:versor:problem:batch_too_large
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/integrate:
     post:
       tags:
@@ -6771,6 +6875,286 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/spline:
+    post:
+      tags:
+      - rotation
+      summary: Rotation spline, C² through the keys, with rates (scipy RotationSpline)
+      operationId: spline
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SplineRequest'
+            examples:
+              1. spline/steady-turn:
+                summary: 'keys of a steady turn about z: the turn itself'
+                value:
+                  order: 2
+                  quaternions:
+                  - w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+                  - w: 0.9689124217106447
+                    x: 0.0
+                    y: 0.0
+                    z: 0.24740395925452294
+                  - w: 0.8775825618903728
+                    x: 0.0
+                    y: 0.0
+                    z: 0.479425538604203
+                  - w: 0.7316888688738209
+                    x: 0.0
+                    y: 0.0
+                    z: 0.6816387600233341
+                  - w: 0.5403023058681398
+                    x: 0.0
+                    y: 0.0
+                    z: 0.8414709848078965
+                  query_times:
+                  - 0.3
+                  - 1.5
+                  - 2.0
+                  - 3.7
+                  times:
+                  - 0.0
+                  - 1.0
+                  - 2.0
+                  - 3.0
+                  - 4.0
+              2. spline/steady-turn-world:
+                summary: the same, world frame
+                value:
+                  frame: world
+                  order: 2
+                  quaternions:
+                  - w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+                  - w: 0.9689124217106447
+                    x: 0.0
+                    y: 0.0
+                    z: 0.24740395925452294
+                  - w: 0.8775825618903728
+                    x: 0.0
+                    y: 0.0
+                    z: 0.479425538604203
+                  - w: 0.7316888688738209
+                    x: 0.0
+                    y: 0.0
+                    z: 0.6816387600233341
+                  - w: 0.5403023058681398
+                    x: 0.0
+                    y: 0.0
+                    z: 0.8414709848078965
+                  query_times:
+                  - 0.3
+                  - 1.5
+                  - 3.7
+                  times:
+                  - 0.0
+                  - 1.0
+                  - 2.0
+                  - 3.0
+                  - 4.0
+              3. spline/malformed-missing-times:
+                summary: required field 'times' missing → malformed_request
+                value:
+                  quaternions:
+                  - w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+                  - w: 0.9393727128473789
+                    x: 0.0916432938695913
+                    y: 0.1832865877391826
+                    z: 0.2749298816087739
+                  - w: 0.8740418974953207
+                    x: 0.4559994401133639
+                    y: -0.03932086377222774
+                    z: 0.16300043469660938
+                  - w: 0.955336489125606
+                    x: -0.0
+                    y: -0.20896434210788312
+                    z: -0.20896434210788312
+                  query_times:
+                  - 0.5
+                  - 2.0
+              4. spline/malformed-type-times:
+                summary: '''times'' has the wrong JSON type → malformed_request'
+                value:
+                  quaternions:
+                  - w: 1.0
+                    x: 0.0
+                    y: 0.0
+                    z: 0.0
+                  - w: 0.9393727128473789
+                    x: 0.0916432938695913
+                    y: 0.1832865877391826
+                    z: 0.2749298816087739
+                  - w: 0.8740418974953207
+                    x: 0.4559994401133639
+                    y: -0.03932086377222774
+                    z: 0.16300043469660938
+                  - w: 0.955336489125606
+                    x: -0.0
+                    y: -0.20896434210788312
+                    z: -0.20896434210788312
+                  query_times:
+                  - 0.5
+                  - 2.0
+                  times: 1.0
+        required: true
+      responses:
+        '200':
+          description: The result
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SplineResponse'
+              examples:
+                1. spline/steady-turn:
+                  summary: 'keys of a steady turn about z: the turn itself'
+                  value:
+                    angular_accelerations:
+                    - - 0.0
+                      - 0.0
+                      - 1.0638804103039277e-17
+                    - - 0.0
+                      - 0.0
+                      - -6.78887918942986e-17
+                    - - 0.0
+                      - 0.0
+                      - 7.699849827218826e-17
+                    - - 0.0
+                      - 0.0
+                      - -2.644997871401949e-18
+                    angular_rates:
+                    - - 0.0
+                      - 0.0
+                      - 0.5000000000000001
+                    - - 0.0
+                      - 0.0
+                      - 0.4999999999999999
+                    - - 0.0
+                      - 0.0
+                      - 0.49999999999999994
+                    - - 0.0
+                      - 0.0
+                      - 0.5
+                    quaternions:
+                    - w: 0.9971888181122075
+                      x: 0.0
+                      y: 0.0
+                      z: 0.07492970727274234
+                    - w: 0.9305076219123143
+                      x: 0.0
+                      y: 0.0
+                      z: 0.36627252908604757
+                    - w: 0.8775825618903728
+                      x: 0.0
+                      y: 0.0
+                      z: 0.479425538604203
+                    - w: 0.6018345923821126
+                      x: 0.0
+                      y: 0.0
+                      z: 0.7986207631988141
+                2. spline/steady-turn-world:
+                  summary: the same, world frame
+                  value:
+                    angular_accelerations:
+                    - - 0.0
+                      - 0.0
+                      - 1.0638804103039277e-17
+                    - - 0.0
+                      - 0.0
+                      - -6.78887918942986e-17
+                    - - 0.0
+                      - 0.0
+                      - -2.644997871401949e-18
+                    angular_rates:
+                    - - 0.0
+                      - 0.0
+                      - 0.5000000000000001
+                    - - 0.0
+                      - 0.0
+                      - 0.4999999999999999
+                    - - 0.0
+                      - 0.0
+                      - 0.5
+                    quaternions:
+                    - w: 0.9971888181122075
+                      x: 0.0
+                      y: 0.0
+                      z: 0.07492970727274234
+                    - w: 0.9305076219123143
+                      x: 0.0
+                      y: 0.0
+                      z: 0.36627252908604757
+                    - w: 0.6018345923821126
+                      x: 0.0
+                      y: 0.0
+                      z: 0.7986207631988141
+        '400':
+          description: Malformed request (`malformed_request`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+              examples:
+                spline/malformed-missing-times:
+                  summary: required field 'times' missing → malformed_request
+                  value:
+                    code: malformed_request
+                    detail: (a message for people; it varies)
+                    status: 400
+                    title: The request is malformed
+                    type: urn:versor:problem:malformed_request
+                spline/malformed-type-times:
+                  summary: '''times'' has the wrong JSON type → malformed_request'
+                  value:
+                    code: malformed_request
+                    detail: (a message for people; it varies)
+                    status: 400
+                    title: The request is malformed
+                    type: urn:versor:problem:malformed_request
+        '408':
+          description: The request body did not arrive in time (`timeout`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: 'Too large: the body or the answer it asks for (`batch_too_large`)'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is not `application/json` (`unsupported_media_type`)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: The input is not valid for this operation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before retrying
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/subtract:
     post:
       tags:
@@ -7731,6 +8115,18 @@ components:
           type: array
           items:
             $ref: '#/components/schemas/Number'
+        primary:
+          type:
+          - integer
+          - 'null'
+          format: int64
+          description: |-
+            The index of the primary pair, aligned exactly (scipy's infinite weight; its entry in
+            `weights` is ignored), the others fitted about it. Default: none.
+          minimum: 0
+        return_sensitivity:
+          type: boolean
+          description: Also return scipy's sensitivity matrix (two or more pairs, no primary). Default false.
       additionalProperties: false
     AlignVectorsResponse:
       type: object
@@ -7749,6 +8145,11 @@ components:
           items:
             type: string
           description: '`rotation_not_unique` when the pairs do not determine the rotation.'
+        sensitivity:
+          oneOf:
+          - $ref: '#/components/schemas/Matrix3Result'
+            description: scipy's sensitivity matrix, with `return_sensitivity` only.
+          - type: 'null'
     AngleResponse:
       type: object
       required:
@@ -8159,6 +8560,18 @@ components:
           description: axis · angle.
         degrees:
           type: boolean
+      additionalProperties: false
+    IdentityRequest:
+      type: object
+      properties:
+        count:
+          type: integer
+          format: uint64
+          description: How many identity rotations, default 1; 0 gives an empty array. At most `--max-items`, with an answer of at most `--max-response-bytes` (32 bytes per rotation).
+          minimum: 0
+        layout:
+          $ref: '#/components/schemas/WireLayout'
+          description: The order of the four numbers of each quaternion. Default wxyz.
       additionalProperties: false
     IntegrateRequest:
       type: object
@@ -8682,6 +9095,68 @@ components:
           type: boolean
           description: Take the shorter arc (negate q1 when q0·q1 < 0). Default true.
       additionalProperties: false
+    SplineRequest:
+      type: object
+      required:
+      - times
+      - quaternions
+      - query_times
+      properties:
+        times:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+          description: The key times, strictly increasing, at least two.
+          minItems: 2
+        quaternions:
+          type: array
+          items:
+            $ref: '#/components/schemas/Quaternion'
+          description: The key rotations, one per key time (normalised first).
+          minItems: 2
+        query_times:
+          type: array
+          items:
+            $ref: '#/components/schemas/Number'
+          description: The times to evaluate the spline at.
+        order:
+          type: integer
+          format: int32
+          description: |-
+            0: rotations only (default); 1: and the angular rates; 2: and the angular
+            accelerations (scipy's `spline(t, order)`, all at once).
+          maximum: 2
+          minimum: 0
+        frame:
+          $ref: '#/components/schemas/WireFrame'
+          description: 'The frame of the rates and accelerations: `body` (default, as scipy) or `world`.'
+        extrapolate:
+          type: boolean
+          description: |-
+            Continue the end cubics beyond the keys instead of refusing a query time outside them
+            (`out_of_range`). Default false, as `interpolate`; scipy's `RotationSpline` always
+            extrapolates.
+      additionalProperties: false
+    SplineResponse:
+      type: object
+      required:
+      - quaternions
+      properties:
+        quaternions:
+          type: array
+          items:
+            $ref: '#/components/schemas/QuaternionResult'
+          description: 'The rotation at each query time: key k (as given) times exp(θ(t)) on segment k.'
+        angular_rates:
+          type: array
+          items:
+            $ref: '#/components/schemas/Vector3Result'
+          description: 'With `order` ≥ 1: the angular rate at each query time, rad per time unit, in `frame`.'
+        angular_accelerations:
+          type: array
+          items:
+            $ref: '#/components/schemas/Vector3Result'
+          description: 'With `order` 2: the angular acceleration at each query time, in `frame`.'
     ToDavenportRequest:
       type: object
       required:
