@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# versor against scipy on rotations over time (interpolate, integrate) at N items (default
+# versor against scipy on rotations over time (interpolate, spline, integrate) at N items (default
 # 10^6), both in-process and single-threaded, in the same run: prints each side's ns per item
 # (min, median) and the ratio of the medians (scipy / versor: above 1, versor is faster).
 #

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """scipy on the work of core/benches/motion.rs, in ns per item (best and median of a few
-runs): Slerp at N query times over 100 keys, and N steps of gyro integration. scipy has no
+runs): Slerp and RotationSpline (order 0, and order 2) at N query times over 100 keys, and N
+steps of gyro integration. scipy has no
 integrator, so the scipy figure is the straightforward loop r = r * Rotation.from_rotvec(w dt)
 over precomputed steps. Prints `scipy <name> <N> <min> <median>` lines for bench/motion.sh.
 
@@ -12,7 +13,7 @@ import sys
 import time
 
 import numpy as np
-from scipy.spatial.transform import Rotation as R, Slerp
+from scipy.spatial.transform import Rotation as R, RotationSpline, Slerp
 
 
 def timed(f, n, repeats):
@@ -41,6 +42,20 @@ def main():
     s = Slerp(times, keys)
     lo, med = timed(lambda: s(query).as_quat(), n, 5)
     print(f"scipy interpolate {n} {lo:.2f} {med:.2f}", flush=True)
+    # The smooth tumble of core/benches/motion.rs, by the same formula.
+    k = np.arange(100.0)
+    smooth = R.from_rotvec(np.column_stack([0.7 * np.sin(0.3 * k), 0.5 * np.cos(0.2 * k),
+                                            0.04 * k * np.sin(0.1 * k)]))
+
+    def spline(order):
+        # Built inside the timing, as versor's `spline` builds it per call.
+        sp = RotationSpline(times, smooth)
+        out = sp(query)
+        return out.as_quat() if order == 0 else (out.as_quat(), sp(query, 1), sp(query, 2))
+    lo, med = timed(lambda: spline(0), n, 5)
+    print(f"scipy spline {n} {lo:.2f} {med:.2f}", flush=True)
+    lo, med = timed(lambda: spline(2), n, 3)
+    print(f"scipy spline_order2 {n} {lo:.2f} {med:.2f}", flush=True)
     omega = np.column_stack([np.full(n, 0.3), -0.2 + 1e-7 * np.arange(n), np.full(n, 0.9)])
     steps = R.from_rotvec(omega * 1e-3)
     lo, med = timed(lambda: integrate(steps), n, 1)

@@ -1,5 +1,5 @@
-//! Rotations over time at scale: `interpolate` at 10⁶ query times (100 keys) and `integrate`
-//! over 10⁶ steps, in ns per item (best and median of a few rounds, single thread). The scipy
+//! Rotations over time at scale: `interpolate` and `spline` at 10⁶ query times (100 keys) and
+//! `integrate` over 10⁶ steps, in ns per item (best and median of a few rounds, single thread). The scipy
 //! figures for the same work come from bench/scipy_motion.py; bench/motion.sh runs both and
 //! prints the ratio.
 //!
@@ -10,6 +10,7 @@ use std::time::Instant;
 
 use versor_core::Rotation;
 use versor_core::motion::{Frame, integrate, interpolate};
+use versor_core::spline::spline;
 
 fn summary(mut t: Vec<f64>) -> (f64, f64) {
     t.sort_by(f64::total_cmp);
@@ -42,6 +43,27 @@ fn main() {
         black_box(interpolate(&times, &keys, black_box(&query), false).unwrap());
     });
     println!("versor interpolate {n} {min:.2} {med:.2}");
+    // Spline keys: a smooth tumble, the same formula as bench/scipy_motion.py (random keys a
+    // radian or more apart are a harder fit than a spline is for).
+    let smooth: Vec<Rotation> = (0..100)
+        .map(|k| {
+            let k = f64::from(k);
+            Rotation::from_rotation_vector([
+                0.7 * (0.3 * k).sin(),
+                0.5 * (0.2 * k).cos(),
+                0.04 * k * (0.1 * k).sin(),
+            ])
+            .unwrap()
+        })
+        .collect();
+    for (order, name) in [(0, "spline"), (2, "spline_order2")] {
+        let (min, med) = time(5, n, || {
+            black_box(
+                spline(&times, &smooth, black_box(&query), order, Frame::Body, false).unwrap(),
+            );
+        });
+        println!("versor {name} {n} {min:.2} {med:.2}");
+    }
     let omega: Vec<[f64; 3]> = (0..n).map(|i| [0.3, -0.2 + 1e-7 * i as f64, 0.9]).collect();
     let (min, med) = time(5, n, || {
         black_box(integrate(Rotation::IDENTITY, black_box(&omega), &[1e-3], Frame::Body).unwrap());

@@ -420,8 +420,8 @@ fn solve_inner_rates(dt: &[f64], r: &[Vec3], rates: &mut [Vec3]) -> Result<()> {
             if j < m - 1 {
                 next = axpy(dprime[j], -1.0, &mat_vec(&cprime[j], &rates[j + 2]));
             }
-            for c in 0..3 {
-                moved = moved.max((next[c] - rates[j + 1][c]).abs());
+            for (x, y) in next.iter().zip(&rates[j + 1]) {
+                moved = moved.max((x - y).abs());
             }
             rates[j + 1] = next;
         }

@@ -597,8 +597,8 @@ mod tests {
         let al = Rotation::align_vectors_with(&a, &b, None, opts).unwrap();
         let rb = al.rotation.rotate(b[1]).unwrap();
         let (na, nb) = (dot(&a[1], &a[1]).sqrt(), dot(&b[1], &b[1]).sqrt());
-        for i in 0..3 {
-            assert!((rb[i] / nb - a[1][i] / na).abs() < 1e-15, "{rb:?}");
+        for (x, y) in rb.iter().zip(&a[1]) {
+            assert!((x / nb - y / na).abs() < 1e-15, "{rb:?}");
         }
         // No other roll about the primary axis does better.
         let n = unit(&a[1]).unwrap();
