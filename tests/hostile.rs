@@ -340,16 +340,17 @@ async fn shed_requests_with_bodies_get_their_503_not_a_reset() {
     // A slot for one request, held by a body that never comes: every other request is shed.
     let server = Server::start(HttpConfig {
         max_concurrency: 1,
-        body_timeout: Duration::from_secs(20),
+        body_timeout: Duration::from_secs(60),
         ..HttpConfig::default()
     })
     .await;
     let mut holder = post_head(server.http, "/v1/convert", 1000, "").await;
     holder.write_all(b"{").await.unwrap();
-    // On a busy machine the holder may reach the server late: wait until it holds the slot.
+    // On a busy machine (CI runs the test binaries while others build) the holder may reach
+    // the server late: wait, up to 20 s, until it holds the slot.
     let norm = json!({"q": {"w": 1, "x": 0, "y": 0, "z": 0}});
     let mut held = false;
-    for _ in 0..100 {
+    for _ in 0..400 {
         let r = reqwest::Client::new().post(server.url("/v1/norm")).json(&norm).send().await;
         if r.is_ok_and(|r| r.status() == StatusCode::SERVICE_UNAVAILABLE) {
             held = true;

@@ -430,7 +430,22 @@ pub const DRAIN_TIME: Duration = Duration::from_secs(2);
 /// A longer body, one that does not arrive in [`DRAIN_TIME`], or one the client is waiting to
 /// be invited to send (`Expect: 100-continue`: reading it would invite it) is not read: the
 /// answer then says `Connection: close`, and the client learns the status without sending more.
-pub async fn refuse_unread<B>(req: Request<B>, mut resp: Response<Body>) -> Response<Body>
+pub async fn refuse_unread<B>(req: Request<B>, resp: Response<Body>) -> Response<Body>
+where
+    B: HttpBody + Send,
+    B::Data: Send,
+{
+    refuse_unread_up_to(req, resp, DRAIN_BYTES).await
+}
+
+/// [`refuse_unread`], reading and discarding up to `max` bytes of the body (a body refused for
+/// being over the limit is drained up to the limit and [`DRAIN_BYTES`] more, so one just over
+/// it does not end in a reset either).
+pub async fn refuse_unread_up_to<B>(
+    req: Request<B>,
+    mut resp: Response<Body>,
+    max: u64,
+) -> Response<Body>
 where
     B: HttpBody + Send,
     B::Data: Send,
@@ -442,23 +457,23 @@ where
         .and_then(|v| v.trim().parse::<u64>().ok());
     let expects = req.headers().contains_key(header::EXPECT);
     let drained = !expects
-        && declared.is_none_or(|len| len <= DRAIN_BYTES)
-        && tokio::time::timeout(DRAIN_TIME, drain(req.into_body())).await.unwrap_or(false);
+        && declared.is_none_or(|len| len <= max)
+        && tokio::time::timeout(DRAIN_TIME, drain(req.into_body(), max)).await.unwrap_or(false);
     if !drained {
         resp.headers_mut().insert(header::CONNECTION, HeaderValue::from_static("close"));
     }
     resp
 }
 
-/// Reads `body` to its end and throws it away; false past [`DRAIN_BYTES`] or on an error.
-async fn drain<B: HttpBody>(body: B) -> bool {
+/// Reads `body` to its end and throws it away; false past `max` bytes or on an error.
+async fn drain<B: HttpBody>(body: B, max: u64) -> bool {
     let mut body = std::pin::pin!(body);
     let mut seen = 0u64;
     while let Some(frame) = body.as_mut().frame().await {
         let Ok(frame) = frame else { return false };
         if let Some(data) = frame.data_ref() {
             seen += data.remaining() as u64;
-            if seen > DRAIN_BYTES {
+            if seen > max {
                 return false;
             }
         }

@@ -126,13 +126,14 @@ async fn handle<O: Operation>(State(state): State<AppState>, request: Request) -
     let limit = state.config.max_body_bytes;
     let declared = declared_length(&request);
     // Before the body is polled: hyper sends `100 Continue` only when it is, so a client that
-    // asked first learns the answer without sending the body.
+    // asked first learns the answer without sending the body (`refuse_unread` reads none then).
     if let Some(len) = declared.filter(|len| *len > limit) {
         let e = Error::new(
             ErrorCode::BatchTooLarge,
             format!("the request body of {len} bytes exceeds the limit of {limit} bytes"),
         );
-        return closing(Problem::from(e).into_response());
+        let drain = (limit as u64).saturating_add(guard::DRAIN_BYTES);
+        return guard::refuse_unread_up_to(request, Problem::from(e).into_response(), drain).await;
     }
     let compute = &state.config.compute;
     let ticket = match compute.admit(declared.unwrap_or(0)) {

@@ -458,7 +458,7 @@ fn one() -> u64 {
 #[serde(deny_unknown_fields)]
 pub struct RandomRequest {
     /// The SplitMix64 seed, any unsigned 64-bit integer; the same seed always gives the same
-    /// rotations. A whole number in a float's form (`7.0`) is taken up to 2⁵³.
+    /// rotations. A whole number in a float's form (`7.0`) is taken as the double it parses to.
     #[serde(deserialize_with = "wire::whole_u64")]
     #[schema(schema_with = seed_schema)]
     pub seed: u64,
@@ -469,11 +469,17 @@ pub struct RandomRequest {
     pub count: u64,
 }
 
+/// Also `convert`'s (src/ops/batch.rs).
+pub(crate) fn matrix_tolerance_schema() -> utoipa::openapi::schema::Object {
+    wire::tolerance_schema(true, "The largest accepted max|RᵀR − I|, finite and > 0; default 1e-6.")
+}
+
 fn seed_schema() -> utoipa::openapi::schema::Object {
     wire::uint64_schema(
         0,
         "The SplitMix64 seed, any unsigned 64-bit integer; the same seed always gives the same \
-         rotations. A whole number in a float's form (`7.0`) is taken up to 2^53.",
+         rotations. Below 2^64; a whole number in a float's form (`7.0`) is taken as the double it \
+         parses to (exactly the number written up to 2^53).",
     )
 }
 
@@ -522,7 +528,7 @@ pub struct FromMatrixRequest {
     pub orthonormalize: bool,
     /// The largest accepted max|RᵀR − I|, default 1e-6.
     #[serde(default, deserialize_with = "num_opt", skip_serializing_if = "Option::is_none")]
-    #[schema(value_type = wire::Number)]
+    #[schema(schema_with = matrix_tolerance_schema)]
     pub tolerance: Option<f64>,
 }
 

@@ -21,6 +21,7 @@ pub struct FromDavenportRequest {
     #[schema(value_type = wire::Matrix3)]
     pub axes: Mat3,
     /// "extrinsic" (or "e": about the fixed axes) or "intrinsic" (or "i": the rotating axes).
+    #[schema(schema_with = order_schema)]
     pub order: String,
     /// The three angles, in sequence order.
     #[serde(deserialize_with = "vec3")]
@@ -39,6 +40,7 @@ pub struct ToDavenportRequest {
     #[schema(value_type = wire::Matrix3)]
     pub axes: Mat3,
     /// "extrinsic" ("e") or "intrinsic" ("i").
+    #[schema(schema_with = order_schema)]
     pub order: String,
     #[serde(default)]
     pub degrees: bool,
@@ -52,7 +54,7 @@ pub struct ApproxEqualRequest {
     /// The angle below which a and b are equal, finite and ≥ 0; default 1e-8 rad (scipy's),
     /// in degrees with `degrees`.
     #[serde(default, deserialize_with = "num_opt", skip_serializing_if = "Option::is_none")]
-    #[schema(value_type = wire::Number)]
+    #[schema(schema_with = atol_schema)]
     pub atol: Option<f64>,
     /// `atol` and the answer's `angle` in degrees.
     #[serde(default)]
@@ -116,6 +118,26 @@ pub fn to_davenport(req: ToDavenportRequest, _: &Limits) -> Result<EulerResponse
 pub fn magnitude(req: super::QuaternionDegreesRequest, _: &Limits) -> Result<super::AngleResponse> {
     let q = rotation(req.q, "q")?;
     finished(super::AngleResponse { angle: angle_out(q.angle(), req.degrees) })
+}
+
+fn atol_schema() -> utoipa::openapi::schema::Object {
+    wire::tolerance_schema(
+        false,
+        "The angle below which a and b are equal, finite and ≥ 0; default 1e-8 rad (scipy's), in \
+         degrees with `degrees`.",
+    )
+}
+
+/// The Davenport `order` strings [`intrinsic`] reads.
+fn order_schema() -> utoipa::openapi::schema::Object {
+    utoipa::openapi::schema::ObjectBuilder::new()
+        .schema_type(utoipa::openapi::schema::Type::String)
+        .enum_values(Some(["extrinsic", "intrinsic", "e", "i"]))
+        .description(Some(
+            "\"extrinsic\" (or \"e\": about the fixed axes) or \"intrinsic\" (or \"i\": the \
+             rotating axes).",
+        ))
+        .build()
 }
 
 /// `atol` in radians: the default, or the request's, checked, converted from degrees.
@@ -213,7 +235,7 @@ pub struct ApproxEqualBatchRequest {
     pub layout: WireLayout,
     /// As `approx_equal`'s: one tolerance for every pair, default 1e-8 rad.
     #[serde(default, deserialize_with = "num_opt", skip_serializing_if = "Option::is_none")]
-    #[schema(value_type = wire::Number)]
+    #[schema(schema_with = atol_schema)]
     pub atol: Option<f64>,
     #[serde(default)]
     pub degrees: bool,

@@ -53,13 +53,15 @@ pub(crate) fn num<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Num::deserialize(d).map(|n| n.0)
 }
 
-/// The largest whole number taken in a float's form (`745873686.0`): 2⁵³, below which every
-/// integer is exactly a float, so the number read is the number written.
-pub const MAX_WHOLE_FLOAT: f64 = 9_007_199_254_740_992.0;
+/// The end of the range of a number in a float's form taken as an unsigned 64-bit integer:
+/// 2⁶⁴, exclusive (the schema's `exclusiveMaximum`).
+pub const U64_END: f64 = 18_446_744_073_709_551_616.0;
 
-/// An unsigned 64-bit integer (`seed`, `count`), also when written as a whole number in a
-/// float's form up to [`MAX_WHOLE_FLOAT`]: JSON does not tell integers from floats, and JSON
-/// Schema counts `1.0` as an integer, so a generated or reformatted request may say `7.0`.
+/// An unsigned 64-bit integer (`seed`, `count`), also when written in a float's form (`7.0`,
+/// `1e19`): JSON does not tell integers from floats, and JSON Schema counts `1.0` as an integer,
+/// so a generated or reformatted request may say `7.0`. Such a number is taken as the float it
+/// parses to when that is a whole number below 2⁶⁴; up to 2⁵³ that is always the number
+/// written, above it a float's form may already have rounded (write large seeds as integers).
 pub(crate) fn whole_u64<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
     struct V;
     impl Visitor<'_> for V {
@@ -74,8 +76,8 @@ pub(crate) fn whole_u64<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error
             u64::try_from(v).map_err(|_| E::invalid_value(de::Unexpected::Signed(v), &self))
         }
         fn visit_f64<E: de::Error>(self, v: f64) -> Result<u64, E> {
-            if v.fract() == 0.0 && (0.0..=MAX_WHOLE_FLOAT).contains(&v) {
-                // Exact: a whole float of at most 2⁵³ converts without rounding.
+            if v.fract() == 0.0 && (0.0..U64_END).contains(&v) {
+                // Exact: a whole float below 2⁶⁴ converts without rounding.
                 #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
                 return Ok(v as u64);
             }
@@ -92,8 +94,24 @@ pub(crate) fn uint64_schema(minimum: u8, description: &str) -> utoipa::openapi::
         .schema_type(utoipa::openapi::schema::Type::Integer)
         .format(Some(utoipa::openapi::schema::SchemaFormat::Custom("uint64".to_owned())))
         .minimum(Some(f64::from(minimum)))
+        .exclusive_maximum(Some(U64_END))
         .description(Some(description))
         .build()
+}
+
+/// The schema of a tolerance: a finite number (not the non-finite strings [`Num`] reads, which
+/// the operations refuse), at least 0, or above 0 when `positive`.
+pub(crate) fn tolerance_schema(
+    positive: bool,
+    description: &str,
+) -> utoipa::openapi::schema::Object {
+    let b = utoipa::openapi::schema::ObjectBuilder::new()
+        .schema_type(utoipa::openapi::schema::Type::Number)
+        .format(Some(utoipa::openapi::schema::SchemaFormat::KnownFormat(
+            utoipa::openapi::schema::KnownFormat::Double,
+        )))
+        .description(Some(description));
+    if positive { b.exclusive_minimum(Some(0.0)) } else { b.minimum(Some(0.0)) }.build()
 }
 
 pub(crate) fn num_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
