@@ -78,6 +78,12 @@ fn request_fields(op: &str) -> Vec<&'static str> {
     arrays(op).filter(|a| a.request.is_some()).map(|a| a.field).collect()
 }
 
+/// The request arrays a client must send: a lone `.npy` or raw body is the one of these when
+/// there is one.
+fn required_fields(op: &str) -> Vec<&'static str> {
+    arrays(op).filter(|a| a.request.is_some() && !a.optional).map(|a| a.field).collect()
+}
+
 /// The options of a request (everything but its arrays), as JSON values: the query string of a
 /// binary request, the top-level scalars of a JSON one.
 pub type Options = Vec<(String, Value)>;
@@ -182,7 +188,7 @@ pub fn json_options(body: &[u8]) -> Options {
 /// depends on is absent or not a representation (the operation then says so itself).
 fn resolve(width: Width, options: &Options) -> Option<usize> {
     match width {
-        Width::Fixed(n) => Some(n),
+        Width::Fixed(n) | Width::Single(n) => Some(n),
         Width::Of(option) => {
             let (_, v) = options.iter().find(|(k, _)| k == option)?;
             serde_json::from_value::<RepresentationName>(v.clone()).ok().map(|r| r.width())
@@ -227,13 +233,14 @@ pub fn request<R: DeserializeOwned>(
     let mut given: Vec<(String, Array)> = match kind {
         Kind::Npz => npy::read_npz(body)?,
         Kind::Npy | Kind::Raw => {
-            let [field] = fields.as_slice() else {
+            let required = required_fields(op);
+            let [field] = required.as_slice() else {
                 return Err(Error::new(
                     ErrorCode::MalformedRequest,
                     format!(
                         "{op} takes {} arrays ({}): send them as one application/x-npz (np.savez)",
-                        fields.len(),
-                        fields.join(", ")
+                        required.len(),
+                        required.join(", ")
                     ),
                 ));
             };
@@ -280,6 +287,29 @@ pub fn request<R: DeserializeOwned>(
     })
 }
 
+/// An array of a binary request, as a sequence; also as `Some` of one, for an optional array
+/// field (`mean_batch`'s `weights`), which a plain sequence deserializer cannot be.
+struct Floats(Vec<f64>);
+
+impl<'de> de::Deserializer<'de> for Floats {
+    type Error = serde_json::Error;
+    fn deserialize_any<V: Visitor<'de>>(self, v: V) -> std::result::Result<V::Value, Self::Error> {
+        de::value::SeqDeserializer::<_, serde_json::Error>::new(self.0.into_iter())
+            .deserialize_any(v)
+    }
+    fn deserialize_option<V: Visitor<'de>>(
+        self,
+        v: V,
+    ) -> std::result::Result<V::Value, Self::Error> {
+        v.visit_some(self)
+    }
+    serde::forward_to_deserialize_any! {
+        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf
+        unit unit_struct newtype_struct seq tuple tuple_struct map struct enum
+        identifier ignored_any
+    }
+}
+
 /// One field of a binary request: an option, or an array.
 enum Entry {
     Json(Value),
@@ -321,10 +351,7 @@ impl<'de, I: Iterator<Item = (String, Entry)>> MapAccess<'de> for Fields<I> {
     ) -> std::result::Result<V::Value, Self::Error> {
         match self.value.take() {
             Some(Entry::Json(v)) => seed.deserialize(v),
-            Some(Entry::Floats(f)) => seed
-                .deserialize(de::value::SeqDeserializer::<_, serde_json::Error>::new(
-                    f.into_iter(),
-                )),
+            Some(Entry::Floats(f)) => seed.deserialize(Floats(f)),
             None => Err(de::Error::custom("a value without its key")),
         }
     }
@@ -339,6 +366,10 @@ pub enum Column {
     Floats(Vec<f64>),
     /// Item indices (convert's `gimbal_lock`).
     Ints(Vec<u64>),
+    /// Per-item answers yes or no (`approx_equal_batch`'s `equal`), `|b1` in `.npy`.
+    Bools(Vec<bool>),
+    /// Words (`mean_batch`'s `warnings`), `<U` in `.npy`.
+    Texts(Vec<String>),
 }
 
 impl Column {
@@ -346,6 +377,8 @@ impl Column {
         match self {
             Column::Floats(v) => v.len(),
             Column::Ints(v) => v.len(),
+            Column::Bools(v) => v.len(),
+            Column::Texts(v) => v.len(),
         }
     }
 }
@@ -363,6 +396,7 @@ pub fn answer<T: Serialize>(op: &str, kind: Kind, options: &Options, resp: &T) -
     let shape = |field: &str, len: usize| -> Vec<usize> {
         let width = arrays(op).find(|a| a.field == field).and_then(|a| a.answer);
         match width.and_then(|w| resolve(w, options)) {
+            _ if matches!(width, Some(Width::Single(_))) => vec![len],
             Some(9) if len.is_multiple_of(9) => vec![len / 9, 3, 3],
             Some(w) if w > 1 && len.is_multiple_of(w) => vec![len / w, w],
             _ => vec![len],
@@ -371,6 +405,8 @@ pub fn answer<T: Serialize>(op: &str, kind: Kind, options: &Options, resp: &T) -
     let npy_of = |field: &str, c: &Column| match c {
         Column::Floats(v) => npy::write_npy(&shape(field, v.len()), v),
         Column::Ints(v) => npy::write_npy_i64(&[v.len()], v),
+        Column::Bools(v) => npy::write_npy_bool(&[v.len()], v),
+        Column::Texts(v) => npy::write_npy_text(v),
     };
     let omitted = |from: usize| -> Vec<&'static str> {
         columns.iter().skip(from).filter(|(_, c)| c.len() > 0).map(|(n, _)| *n).collect()
@@ -388,6 +424,8 @@ pub fn answer<T: Serialize>(op: &str, kind: Kind, options: &Options, resp: &T) -
             let body = match &first.1 {
                 Column::Floats(v) => npy::write_raw(v),
                 Column::Ints(v) => v.iter().flat_map(|i| i.to_le_bytes()).collect(),
+                Column::Bools(v) => v.iter().map(|b| u8::from(*b)).collect(),
+                Column::Texts(v) => v.join("\n").into_bytes(),
             };
             Answer { body, omitted: omitted(1) }
         }
@@ -502,13 +540,7 @@ macro_rules! no_compounds {
         ) -> std::result::Result<Self::Ok, NotArrays> {
             not_arrays("a unit")
         }
-        refuse!(
-            serialize_bool(bool),
-            serialize_char(char),
-            serialize_str(&str),
-            serialize_bytes(&[u8]),
-            serialize_unit()
-        );
+        refuse!(serialize_char(char), serialize_bytes(&[u8]), serialize_unit());
     };
 }
 
@@ -532,7 +564,9 @@ impl<'a> ser::Serializer for Top<'a> {
         serialize_u64(u64),
         serialize_f32(f32),
         serialize_f64(f64),
-        serialize_none()
+        serialize_none(),
+        serialize_bool(bool),
+        serialize_str(&str)
     );
     fn serialize_some<T: ?Sized + Serialize>(self, v: &T) -> std::result::Result<(), NotArrays> {
         v.serialize(self)
@@ -555,7 +589,17 @@ impl ser::SerializeStruct for Top<'_> {
     ) -> std::result::Result<(), NotArrays> {
         let mut col = Collect::default();
         value.serialize(&mut col)?;
-        let column = if col.floats.is_empty() && !col.ints.is_empty() {
+        let column = if !col.bools.is_empty() {
+            if !(col.floats.is_empty() && col.ints.is_empty() && col.texts.is_empty()) {
+                return not_arrays("a field of booleans and other things");
+            }
+            Column::Bools(col.bools)
+        } else if !col.texts.is_empty() {
+            if !(col.floats.is_empty() && col.ints.is_empty()) {
+                return not_arrays("a field of words and numbers");
+            }
+            Column::Texts(col.texts)
+        } else if col.floats.is_empty() && !col.ints.is_empty() {
             Column::Ints(col.ints)
         } else {
             Column::Floats(col.floats)
@@ -568,11 +612,14 @@ impl ser::SerializeStruct for Top<'_> {
     }
 }
 
-/// The numbers of one field, nested sequences flattened in order.
+/// The numbers of one field, nested sequences and structs (a `{w, x, y, z}` quaternion)
+/// flattened in order.
 #[derive(Default)]
 struct Collect {
     floats: Vec<f64>,
     ints: Vec<u64>,
+    bools: Vec<bool>,
+    texts: Vec<String>,
 }
 
 impl Collect {
@@ -596,8 +643,16 @@ impl ser::Serializer for &mut Collect {
     type Ok = ();
     type Error = NotArrays;
     type SerializeSeq = Self;
-    type SerializeStruct = ser::Impossible<(), NotArrays>;
+    type SerializeStruct = Self;
     no_compounds!();
+    fn serialize_bool(self, v: bool) -> std::result::Result<(), NotArrays> {
+        self.bools.push(v);
+        Ok(())
+    }
+    fn serialize_str(self, v: &str) -> std::result::Result<(), NotArrays> {
+        self.texts.push(v.to_owned());
+        Ok(())
+    }
     fn serialize_i8(self, v: i8) -> std::result::Result<(), NotArrays> {
         self.serialize_i64(v.into())
     }
@@ -644,12 +699,24 @@ impl ser::Serializer for &mut Collect {
         self.floats.reserve(n.unwrap_or(0));
         Ok(self)
     }
-    fn serialize_struct(
-        self,
+    fn serialize_struct(self, _: &'static str, _: usize) -> std::result::Result<Self, NotArrays> {
+        Ok(self)
+    }
+}
+
+/// A struct of numbers (a `{w, x, y, z}` quaternion): its fields in their declared order.
+impl ser::SerializeStruct for &mut Collect {
+    type Ok = ();
+    type Error = NotArrays;
+    fn serialize_field<T: ?Sized + Serialize>(
+        &mut self,
         _: &'static str,
-        _: usize,
-    ) -> std::result::Result<Self::SerializeStruct, NotArrays> {
-        not_arrays("a struct inside an array")
+        v: &T,
+    ) -> std::result::Result<(), NotArrays> {
+        v.serialize(&mut **self)
+    }
+    fn end(self) -> std::result::Result<(), NotArrays> {
+        Ok(())
     }
 }
 

@@ -62,6 +62,7 @@ fn read(bytes: &[u8], name: &str, indices: bool) -> Result<Array> {
         "<f8" => 8,
         "<f4" => 4,
         "<i8" if indices => 8,
+        "|b1" if indices => 1,
         d => {
             return Err(bad(&format!(
                 "dtype {d:?} is not little-endian float64 ('<f8') or float32 ('<f4')"
@@ -87,7 +88,9 @@ fn read(bytes: &[u8], name: &str, indices: bool) -> Result<Array> {
             body.len()
         )));
     }
-    let data = if h.descr == "<i8" {
+    let data = if h.descr == "|b1" {
+        body.iter().map(|b| f64::from(*b)).collect()
+    } else if h.descr == "<i8" {
         body.chunks_exact(8)
             .map(|c| i64::from_le_bytes(c.try_into().unwrap_or([0; 8])) as f64)
             .collect()
@@ -119,6 +122,62 @@ pub fn write_npy_i64(shape: &[usize], data: &[u64]) -> Vec<u8> {
         out.extend_from_slice(&i64::try_from(*x).unwrap_or(i64::MAX).to_le_bytes());
     }
     out
+}
+
+/// As [`write_npy`] for booleans (`|b1`, one byte each), such as `approx_equal_batch`'s `equal`.
+#[must_use]
+pub fn write_npy_bool(shape: &[usize], data: &[bool]) -> Vec<u8> {
+    let mut out = npy_preamble(shape, "|b1", data.len());
+    out.extend(data.iter().map(|b| u8::from(*b)));
+    out
+}
+
+/// A 1-D array of text (`<U{n}`: UTF-32LE code points, each item padded with zeros to the
+/// longest), as NumPy stores `np.array(["mean_not_unique"])`.
+#[must_use]
+pub fn write_npy_text(data: &[String]) -> Vec<u8> {
+    let width = data.iter().map(|s| s.chars().count()).max().unwrap_or(0).max(1);
+    let descr = format!("<U{width}");
+    let mut out = npy_preamble(&[data.len()], &descr, data.len() * width * 4);
+    for s in data {
+        let n = s.chars().count();
+        out.extend(s.chars().flat_map(|c| u32::from(c).to_le_bytes()));
+        out.extend(std::iter::repeat_n(0u8, (width - n) * 4));
+    }
+    out
+}
+
+/// The items of a 1-D `<U{n}` array written by [`write_npy_text`] (or NumPy): for clients of
+/// the answers.
+pub fn read_npy_text(bytes: &[u8], name: &str) -> Result<Vec<String>> {
+    let bad = |msg: &str| malformed(format!("`{name}` is not a text .npy: {msg}")).at(name);
+    if bytes.len() < 10 || &bytes[..6] != MAGIC || bytes[6] != 1 {
+        return Err(bad("it is not a version 1 .npy"));
+    }
+    let header_len = usize::from(u16::from_le_bytes([bytes[8], bytes[9]]));
+    let header = bytes.get(10..10 + header_len).ok_or_else(|| bad("truncated header"))?;
+    let header = std::str::from_utf8(header).map_err(|_| bad("the header is not text"))?;
+    let h = Header::parse(header).map_err(|e| bad(&e))?;
+    let width: usize = h
+        .descr
+        .strip_prefix("<U")
+        .and_then(|w| w.parse().ok())
+        .ok_or_else(|| bad(&format!("dtype {:?} is not <U", h.descr)))?;
+    let body = &bytes[10 + header_len..];
+    let [n] = h.shape.as_slice() else { return Err(bad("it is not 1-D")) };
+    if width == 0 || body.len() != n * width * 4 {
+        return Err(bad("its length does not match its shape"));
+    }
+    Ok(body
+        .chunks_exact(width * 4)
+        .map(|item| {
+            item.chunks_exact(4)
+                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                .take_while(|c| *c != 0)
+                .filter_map(char::from_u32)
+                .collect()
+        })
+        .collect())
 }
 
 fn npy_preamble(shape: &[usize], descr: &str, data_len: usize) -> Vec<u8> {
@@ -303,12 +362,24 @@ pub fn read_npz(bytes: &[u8]) -> Result<Vec<(String, Array)>> {
     read_zip(bytes, false)
 }
 
+fn read_zip(bytes: &[u8], indices: bool) -> Result<Vec<(String, Array)>> {
+    npz_members(bytes)?
+        .into_iter()
+        .map(|(key, data)| {
+            let a = read(data, &key, indices)?;
+            Ok((key, a))
+        })
+        .collect()
+}
+
 /// As [`read_npz`], with [`read_npy_or_indices`] for the members.
 pub fn read_npz_or_indices(bytes: &[u8]) -> Result<Vec<(String, Array)>> {
     read_zip(bytes, true)
 }
 
-fn read_zip(bytes: &[u8], indices: bool) -> Result<Vec<(String, Array)>> {
+/// The members of an `.npz` body undecoded, by name (without `.npy`), their CRC-32 checked:
+/// for a member that is not numbers (a text array of an answer, [`read_npy_text`]).
+pub fn npz_members(bytes: &[u8]) -> Result<Vec<(String, &[u8])>> {
     let bad =
         |msg: &str| malformed(format!("the body is not an .npz archive this service reads: {msg}"));
     // The end record is the last 22 bytes plus a comment of at most 64 KiB.
@@ -387,7 +458,7 @@ fn read_zip(bytes: &[u8], indices: bool) -> Result<Vec<(String, Array)>> {
         if crc32fast::hash(data) != crc {
             return Err(bad(&format!("member {name:?} fails its CRC-32 check")));
         }
-        out.push((key.clone(), read(data, &key, indices)?));
+        out.push((key, data));
         at += 46 + name_len + extra_len + comment_len;
     }
     Ok(out)

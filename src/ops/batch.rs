@@ -253,6 +253,9 @@ pub enum Width {
     Fixed(usize),
     /// The width of the representation named by this option of the request (`from`, `to`).
     Of(&'static str),
+    /// One item of this many numbers for the whole batch, shaped `(n,)` in an answer: a
+    /// reduction's (`mean_batch`'s quaternion).
+    Single(usize),
 }
 
 /// One array field of a batch operation, for the binary bodies (`.npy`, `.npz`, raw f64; see
@@ -263,6 +266,9 @@ pub struct BatchArray {
     pub field: &'static str,
     pub request: Option<Width>,
     pub answer: Option<Width>,
+    /// A request array the client may leave out (`mean_batch`'s `weights`): an operation
+    /// whose other request arrays are one also takes a lone `.npy` or raw body.
+    pub optional: bool,
 }
 
 const fn array(
@@ -271,17 +277,49 @@ const fn array(
     request: Option<Width>,
     answer: Option<Width>,
 ) -> BatchArray {
-    BatchArray { op, field, request, answer }
+    BatchArray { op, field, request, answer, optional: false }
 }
+
+const fn optional(op: &'static str, field: &'static str, request: Width) -> BatchArray {
+    BatchArray { op, field, request: Some(request), answer: None, optional: true }
+}
+
+const Q: Option<Width> = Some(Width::Fixed(4));
+const ONE: Option<Width> = Some(Width::Fixed(1));
 
 /// The arrays of the batch operations. An operation takes binary bodies when it has a line
 /// here per array field: its request arrays are checked against these widths (and shaped by
-/// them in answers), so a batch operation added to the table needs one line per array.
+/// them in answers), so a batch operation added to the table needs one line per array
+/// (`tests/binary.rs` fails for a batch operation of the table that has none).
 pub const ARRAYS: &[BatchArray] = &[
     array("convert", "data", Some(Width::Of("from")), Some(Width::Of("to"))),
-    array("rotate_vectors", "quaternions", Some(Width::Fixed(4)), None),
+    array("rotate_vectors", "quaternions", Q, None),
     array("rotate_vectors", "vectors", Some(Width::Fixed(3)), Some(Width::Fixed(3))),
-    array("compose", "a", Some(Width::Fixed(4)), None),
-    array("compose", "b", Some(Width::Fixed(4)), None),
-    array("compose", "quaternions", None, Some(Width::Fixed(4))),
+    array("compose", "a", Q, None),
+    array("compose", "b", Q, None),
+    array("compose", "quaternions", None, Q),
+    array("inverse_batch", "quaternions", Q, Q),
+    array("relative_batch", "a", Q, None),
+    array("relative_batch", "b", Q, None),
+    array("relative_batch", "quaternions", None, Q),
+    array("angular_distance_batch", "a", Q, None),
+    array("angular_distance_batch", "b", Q, None),
+    array("angular_distance_batch", "angles", None, ONE),
+    array("magnitude_batch", "quaternions", Q, None),
+    array("magnitude_batch", "angles", None, ONE),
+    array("power_batch", "quaternions", Q, Q),
+    array("power_batch", "t", ONE, None),
+    array("slerp_batch", "q0", Q, None),
+    array("slerp_batch", "q1", Q, None),
+    array("slerp_batch", "t", ONE, None),
+    array("slerp_batch", "quaternions", None, Q),
+    array("approx_equal_batch", "a", Q, None),
+    array("approx_equal_batch", "b", Q, None),
+    array("approx_equal_batch", "equal", None, ONE),
+    array("approx_equal_batch", "angles", None, ONE),
+    array("mean_batch", "quaternions", Q, None),
+    optional("mean_batch", "weights", Width::Fixed(1)),
+    // The mean itself: the JSON answer's `{w, x, y, z}` object, as 4 numbers in that order.
+    array("mean_batch", "quaternion", None, Some(Width::Single(4))),
+    array("mean_batch", "warnings", None, ONE),
 ];
