@@ -135,7 +135,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -290,7 +290,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -424,7 +424,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -453,6 +453,7 @@ paths:
       summary: Many angles between rotations at once
       operationId: angular_distance_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `a`, `b`. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -637,10 +638,14 @@ paths:
                   - 0.5170836080375439
                   - 0.5817578210904929
                   - -0.6187580331433379
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `angles`; `application/x-npy` or `application/octet-stream` of `angles` alone.'
           content:
             application/json:
               schema:
@@ -668,6 +673,18 @@ paths:
                     - 162.58222200335706
                     - 160.80825096887085
                     - 1.7254606470520564e-50
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -687,7 +704,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -850,7 +867,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -993,7 +1010,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -1022,6 +1039,7 @@ paths:
       summary: Many rotation comparisons within an angle at once
       operationId: approx_equal_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `a`, `b`. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -1158,10 +1176,19 @@ paths:
                   - -0.3408582043347775
                   - -0.6256342668971565
                   - 0.3927602634222568
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `equal`, `angles`; `application/x-npy` or `application/octet-stream` of `equal` alone, the others (`angles`) named in `Versor-Omitted-Arrays` when not empty.'
+          headers:
+            Versor-Omitted-Arrays:
+              schema:
+                type: string
+              description: 'On a `.npy` or raw answer: the answer''s other arrays that it leaves out'
           content:
             application/json:
               schema:
@@ -1193,6 +1220,18 @@ paths:
                     - true
                     - true
                     - true
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -1212,7 +1251,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -1258,6 +1297,7 @@ paths:
       summary: Many Hamilton products aᵢ·bᵢ at once
       operationId: compose
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `a`, `b`. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -1344,10 +1384,14 @@ paths:
                   - 0.0
                   - 0.0
                   - 0.0
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `quaternions`; `application/x-npy` or `application/octet-stream` of `quaternions` alone.'
           content:
             application/json:
               schema:
@@ -1377,6 +1421,18 @@ paths:
                     - -0.45521754142193877
                     - 0.3398840987895567
                     - 0.14785283952400508
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -1396,7 +1452,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -1535,7 +1591,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -1564,6 +1620,7 @@ paths:
       summary: Convert many rotations between any two representations
       operationId: convert
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `data`. `application/x-npy` or `application/octet-stream` (raw little-endian f64) is the array `data` alone. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -1646,10 +1703,27 @@ paths:
                   - 0.0
                   from: quaternion
                   to: matrix
+          application/octet-stream:
+            schema:
+              type: string
+              contentMediaType: application/octet-stream
+          application/x-npy:
+            schema:
+              type: string
+              contentMediaType: application/x-npy
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `data`, `gimbal_lock`; `application/x-npy` or `application/octet-stream` of `data` alone, the others (`gimbal_lock`) named in `Versor-Omitted-Arrays` when not empty.'
+          headers:
+            Versor-Omitted-Arrays:
+              schema:
+                type: string
+              description: 'On a `.npy` or raw answer: the answer''s other arrays that it leaves out'
           content:
             application/json:
               schema:
@@ -1728,6 +1802,18 @@ paths:
                     - -0.6697812614597858
                     - 0.6416898813050913
                     - 0.37366717547571116
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -1747,7 +1833,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -1906,7 +1992,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2048,7 +2134,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2182,7 +2268,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2304,7 +2390,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2425,7 +2511,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2575,7 +2661,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2718,7 +2804,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2849,7 +2935,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2982,7 +3068,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -3098,7 +3184,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -3258,7 +3344,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -3476,7 +3562,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -3598,7 +3684,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -3627,6 +3713,7 @@ paths:
       summary: Many inverses q*/|q|² at once
       operationId: inverse_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `quaternions`. `application/x-npy` or `application/octet-stream` (raw little-endian f64) is the array `quaternions` alone. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -3728,10 +3815,22 @@ paths:
                   - -0.6322300961556794
                   - -0.2778127613377038
                   - 0.38487297066561577
+          application/octet-stream:
+            schema:
+              type: string
+              contentMediaType: application/octet-stream
+          application/x-npy:
+            schema:
+              type: string
+              contentMediaType: application/x-npy
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `quaternions`; `application/x-npy` or `application/octet-stream` of `quaternions` alone.'
           content:
             application/json:
               schema:
@@ -3801,6 +3900,18 @@ paths:
                     - 0.19047619047619047
                     - -0.09523809523809523
                     - 0.0
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -3820,7 +3931,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -3959,7 +4070,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4073,7 +4184,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4102,6 +4213,7 @@ paths:
       summary: Many rotation angles at once
       operationId: magnitude_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `quaternions`. `application/x-npy` or `application/octet-stream` (raw little-endian f64) is the array `quaternions` alone. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -4211,10 +4323,22 @@ paths:
                   - -0.7156458613827025
                   - 0.5055809782037373
                   - -0.4815229046346638
+          application/octet-stream:
+            schema:
+              type: string
+              contentMediaType: application/octet-stream
+          application/x-npy:
+            schema:
+              type: string
+              contentMediaType: application/x-npy
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `angles`; `application/x-npy` or `application/octet-stream` of `angles` alone.'
           content:
             application/json:
               schema:
@@ -4244,6 +4368,18 @@ paths:
                     - 166.54816759627028
                     - 73.73979529168804
                     - 90.0
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -4263,7 +4399,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4412,7 +4548,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4441,6 +4577,7 @@ paths:
       summary: Weighted mean rotation of a flat array (Markley 2007)
       operationId: mean_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `quaternions`, `weights` (optional). `application/x-npy` or `application/octet-stream` (raw little-endian f64) is the array `quaternions` alone. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -4565,10 +4702,27 @@ paths:
                   - -0.012837444699035023
                   - 0.011555174497658156
                   - -0.0032155924762623115
+          application/octet-stream:
+            schema:
+              type: string
+              contentMediaType: application/octet-stream
+          application/x-npy:
+            schema:
+              type: string
+              contentMediaType: application/x-npy
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `quaternion`, `warnings`; `application/x-npy` or `application/octet-stream` of `quaternion` alone, the others (`warnings`) named in `Versor-Omitted-Arrays` when not empty.'
+          headers:
+            Versor-Omitted-Arrays:
+              schema:
+                type: string
+              description: 'On a `.npy` or raw answer: the answer''s other arrays that it leaves out'
           content:
             application/json:
               schema:
@@ -4590,6 +4744,18 @@ paths:
                       x: -0.00273481156846514
                       y: 0.004702553628828139
                       z: 0.04495964968844155
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -4609,7 +4775,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4768,7 +4934,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4882,7 +5048,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5004,7 +5170,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5130,7 +5296,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5159,6 +5325,7 @@ paths:
       summary: Many powers exp(tᵢ·log(qᵢ/|qᵢ|)) at once
       operationId: power_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `quaternions`, `t`. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -5268,10 +5435,14 @@ paths:
                   - 0.5
                   - -1.0
                   - 2.0
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `quaternions`; `application/x-npy` or `application/octet-stream` of `quaternions` alone.'
           content:
             application/json:
               schema:
@@ -5333,6 +5504,18 @@ paths:
                     - 0.154310704704127
                     - 0.6831595071034541
                     - 0.5350870295019251
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -5352,7 +5535,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5509,7 +5692,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5627,7 +5810,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5769,7 +5952,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5798,6 +5981,7 @@ paths:
       summary: Many relative rotations âᵢ⁻¹·b̂ᵢ at once
       operationId: relative_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `a`, `b`. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -5945,10 +6129,14 @@ paths:
                   - -0.8554364973116173
                   - 0.3115475385213214
                   - -0.08758128407490505
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `quaternions`; `application/x-npy` or `application/octet-stream` of `quaternions` alone.'
           content:
             application/json:
               schema:
@@ -6010,6 +6198,18 @@ paths:
                     - -0.2749751935804724
                     - 0.5875145187878204
                     - -0.19130829317682035
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -6029,7 +6229,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -6182,7 +6382,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -6211,6 +6411,7 @@ paths:
       summary: Rotate many vectors (N by N, or all by one)
       operationId: rotate_vectors
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `quaternions`, `vectors`. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -6280,10 +6481,14 @@ paths:
                   vectors:
                   - 1.0
                   - 0.0
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `vectors`; `application/x-npy` or `application/octet-stream` of `vectors` alone.'
           content:
             application/json:
               schema:
@@ -6306,6 +6511,18 @@ paths:
                     - -0.9589602753424236
                     - -0.08589529543562913
                     - -0.178336273737045
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -6325,7 +6542,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -6488,7 +6705,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -6517,6 +6734,7 @@ paths:
       summary: Many slerps, a t per item, at once
       operationId: slerp_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `q0`, `q1`, `t`. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -6656,10 +6874,14 @@ paths:
                   - 0.0
                   - 0.25
                   - 0.5
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `quaternions`; `application/x-npy` or `application/octet-stream` of `quaternions` alone.'
           content:
             application/json:
               schema:
@@ -6713,6 +6935,18 @@ paths:
                     - -0.07641731625034208
                     - 0.3628963626925935
                     - 0.649381402702459
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -6732,7 +6966,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -6891,7 +7125,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -7014,7 +7248,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -7168,7 +7402,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -7312,7 +7546,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -7444,7 +7678,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -7564,7 +7798,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -7685,7 +7919,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:

@@ -1,32 +1,40 @@
 #!/usr/bin/env python3
-"""What gzip costs a batch answer on loopback: 10^5 (or N) matrices -> quaternions, answered
-as JSON and as .npy, by servers run with --batch-compression off / fastest / default, fetched
-by curl (plain and --compressed) and by requests (its defaults, which ask for gzip, and with
-Accept-Encoding: identity). p50 of 5 runs, end to end from the client, and the answer's bytes
-on the wire.
+"""What compressing a batch answer costs end to end on loopback: N matrices -> quaternions,
+answered as JSON and as .npy, by servers run with --batch-compression off / fastest (gzip,
+zstd or brotli as the client asks) / zstd / br. The client is requests, asking for one
+encoding (identity, gzip, zstd, br) or sending its own default Accept-Encoding; the time is
+post to decoded numpy array (decompression and parsing included), p50 of RUNS runs, and the
+ratio to identity of the same body type in the same run.
 
-    python bench/compression.py N URL_OFF URL_FASTEST URL_DEFAULT   (bench/compression.sh)
+    python bench/compression.py URL_OFF URL_FASTEST URL_ZSTD URL_BR N [N ...]
 """
 
 import gzip
 import io
 import json
+import os
 import statistics
-import subprocess
 import sys
-import tempfile
 import time
 
+import brotli
 import numpy as np
 import requests
+import zstandard
 from scipy.spatial.transform import Rotation
 
-RUNS = 5
+RUNS = int(os.environ.get("RUNS", "5"))
 Q = "from=matrix&to=quaternion"
+DECODE = {
+    None: lambda b: b,
+    "gzip": gzip.decompress,
+    "zstd": lambda b: zstandard.ZstdDecompressor().decompressobj().decompress(b),
+    "br": brotli.decompress,
+}
 
 
 def p50(f):
-    times = []
+    times, size = [], None
     for _ in range(RUNS):
         t0 = time.perf_counter()
         size = f()
@@ -35,56 +43,61 @@ def p50(f):
 
 
 def main():
-    n = int(float(sys.argv[1]))
-    servers = dict(zip(["off", "fastest", "default"], sys.argv[2:5]))
-    m = Rotation.random(n, random_state=3).as_matrix()
-    json_body = json.dumps({"from": "matrix", "to": "quaternion", "data": m.ravel().tolist()})
-    buf = io.BytesIO()
-    np.save(buf, m)
-    npy_body = buf.getvalue()
-    files = {}
-    for name, body in [("json", json_body.encode()), ("npy", npy_body)]:
-        f = tempfile.NamedTemporaryFile(delete=False, suffix="." + name)
-        f.write(body)
-        f.close()
-        files[name] = f.name
+    off, fastest, zstd_url, br_url = sys.argv[1:5]
+    sizes = [int(float(a)) for a in sys.argv[5:]] or [10**5]
     session = requests.Session()
-    ctypes = {"json": "application/json", "npy": "application/x-npy"}
-    print(f"N = {n:,} matrices -> quaternions; request bodies: JSON {len(json_body):,} B, "
-          f".npy {len(npy_body):,} B")
-    print(f"{'server':9} {'body':5} {'client':28} {'p50 ms':>9} {'answer bytes':>13}")
-    for policy, url in servers.items():
+    default_ae = session.headers["Accept-Encoding"]
+    print(f"requests {requests.__version__} default Accept-Encoding: {default_ae!r}; "
+          f"p50 of {RUNS}; load: {os.getloadavg()[0]:.2f}")
+    # (label, server, Accept-Encoding or None for requests' default)
+    clients = [
+        ("identity", off, "identity"),
+        ("gzip fastest", fastest, "gzip"),
+        ("zstd fastest", zstd_url, "zstd"),
+        ("br fastest", br_url, "br"),
+        ("defaults, server off", off, None),
+        ("defaults, server fastest", fastest, None),
+        ("defaults, server zstd", zstd_url, None),
+    ]
+    print(f"{'N':>9} {'body':5} {'client':26} {'p50 ms':>9} {'x identity':>10} "
+          f"{'answer bytes':>13} {'encoding':>8}")
+    for n in sizes:
+        m = Rotation.random(n, random_state=3).as_matrix()
+        buf = io.BytesIO()
+        np.save(buf, m)
+        bodies = {
+            "json": json.dumps({"from": "matrix", "to": "quaternion",
+                                "data": m.ravel().tolist()}).encode(),
+            "npy": buf.getvalue(),
+        }
+        ctypes = {"json": "application/json", "npy": "application/x-npy"}
         for kind in ["json", "npy"]:
-            target = f"{url}/v1/convert" + (f"?{Q}" if kind == "npy" else "")
-            for client in ["curl", "curl --compressed", "requests defaults",
-                           "requests identity"]:
-                if client.startswith("curl"):
-                    def run(client=client, target=target, kind=kind):
-                        args = ["curl", "-sS", "-o", "/dev/null", "-w", "%{size_download}",
-                                "-H", f"Content-Type: {ctypes[kind]}",
-                                "--data-binary", "@" + files[kind], target]
-                        if "compressed" in client:
-                            args.insert(1, "--compressed")
-                        return int(subprocess.run(args, capture_output=True, text=True,
-                                                  check=True).stdout)
-                else:
-                    def run(client=client, target=target, kind=kind):
-                        headers = {"Content-Type": ctypes[kind]}
-                        if "identity" in client:
-                            headers["Accept-Encoding"] = "identity"
-                        body = json_body if kind == "json" else npy_body
-                        r = session.post(target, data=body, headers=headers, stream=True)
-                        raw = r.raw.read(decode_content=False)
-                        wire = len(raw)
-                        if r.headers.get("content-encoding") == "gzip":
-                            raw = gzip.decompress(raw)
-                        if kind == "json":
-                            np.array(json.loads(raw)["data"])
-                        else:
-                            np.load(io.BytesIO(raw))
-                        return wire
+            base = None
+            for label, url, ae in clients:
+                target = f"{url}/v1/convert" + (f"?{Q}" if kind == "npy" else "")
+                seen = {}
+
+                def run(target=target, kind=kind, ae=ae, seen=seen):
+                    headers = {"Content-Type": ctypes[kind]}
+                    if ae is not None:
+                        headers["Accept-Encoding"] = ae
+                    r = session.post(target, data=bodies[kind], headers=headers, stream=True)
+                    r.raise_for_status()
+                    raw = r.raw.read(decode_content=False)
+                    enc = r.headers.get("content-encoding")
+                    seen["enc"] = enc or "-"
+                    data = DECODE[enc](raw)
+                    if kind == "json":
+                        q = np.array(json.loads(data)["data"])
+                    else:
+                        q = np.load(io.BytesIO(data))
+                    assert q.size == 4 * n, q.shape
+                    return len(raw)
+
                 t, size = p50(run)
-                print(f"{policy:9} {kind:5} {client:28} {t * 1e3:9.1f} {size:13,}")
+                base = base or t
+                print(f"{n:>9,} {kind:5} {label:26} {t * 1e3:9.1f} {t / base:10.2f} "
+                      f"{size:13,} {seen['enc']:>8}", flush=True)
 
 
 if __name__ == "__main__":

@@ -1,31 +1,38 @@
 #!/usr/bin/env bash
-# gzip against identity for batch answers on loopback (bench/compression.py): three servers,
-# --batch-compression off / fastest / default, JSON and .npy answers, curl and requests.
+# Compression of batch answers against identity on loopback (bench/compression.py): four
+# servers, --batch-compression off / fastest / zstd / br, JSON and .npy answers, requests as
+# the client with each encoding and with its defaults.
 #
-#   bash bench/compression.sh [N, default 1e5]
+#   bash bench/compression.sh [N ...]      (default: 1e4 1e5 1e6; RUNS=5 runs each)
 #
-# Uses the venv of bench/python_clients.sh (.venv-bench) and the release binary. Not run by CI.
+# Uses the venv of bench/python_clients.sh (.venv-bench) plus zstandard and brotli, and the
+# release binary. Not run by CI.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV=${VERSOR_BENCH_VENV:-.venv-bench}
 [ -x "$VENV/bin/python" ] || python3 -m venv "$VENV"
-"$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -r bench/python_clients_requirements.txt
+"$VENV/bin/python" -m pip install --quiet --disable-pip-version-check \
+    -r bench/python_clients_requirements.txt zstandard==0.25.0 brotli==1.2.1
 bin=${CARGO_TARGET_DIR:-target}/release/versor
-[ -x "$bin" ] || cargo build --release --quiet --bin versor
+[ -x "$bin" ] || cargo build --release --locked --quiet --bin versor
 pids=()
 trap 'kill "${pids[@]}" 2>/dev/null || true' EXIT
 port=18280
-for policy in off fastest default; do
+urls=()
+for policy in off fastest zstd br; do
     "$bin" serve --http-addr 127.0.0.1:$port --grpc-addr 127.0.0.1:$((port + 1)) \
-        --max-body-bytes $((512 * 1024 * 1024)) --batch-compression $policy >/dev/null 2>&1 &
+        --max-body-bytes $((512 * 1024 * 1024)) \
+        --batch-compression $policy >/dev/null 2>&1 &
     pids+=($!)
+    urls+=(http://127.0.0.1:$port)
     port=$((port + 2))
 done
-for p in 18280 18282 18284; do
+for u in "${urls[@]}"; do
     for _ in $(seq 1 100); do
-        curl -fsS -o /dev/null http://127.0.0.1:$p/readyz 2>/dev/null && break
+        curl -fsS -o /dev/null "$u/readyz" 2>/dev/null && break
         sleep 0.1
     done
 done
-"$VENV/bin/python" bench/compression.py "${1:-1e5}" http://127.0.0.1:18280 \
-    http://127.0.0.1:18282 http://127.0.0.1:18284
+uptime
+if [ $# -eq 0 ]; then set -- 1e4 1e5 1e6; fi
+"$VENV/bin/python" bench/compression.py "${urls[@]}" "$@"

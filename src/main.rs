@@ -213,8 +213,9 @@ struct ServeArgs {
     /// (`http://collector:4317`). Off by default.
     #[arg(long, env = "VERSOR_OTLP_ENDPOINT")]
     otlp_endpoint: Option<String>,
-    /// gzip of batch answers for clients that accept it: off (the default: faster on any fast
-    /// link), fastest or default (for slow links; docs/batch.md).
+    /// Compression of batch answers for clients that accept it: off (the default: faster on
+    /// any fast link), fastest or default (gzip, zstd or brotli as the client prefers), zstd or
+    /// br (that codec alone, at its fastest level). For slow links; docs/batch.md.
     #[arg(long, env = "VERSOR_BATCH_COMPRESSION", value_enum, default_value = "off")]
     batch_compression: versor::http::BatchCompression,
 }

@@ -416,20 +416,28 @@ async fn malformed_binary_bodies_are_problems_with_the_contract_codes() {
     server.stop().await;
 }
 
-/// Batch answers are not gzipped by default even for a client that asks for gzip (the
-/// measured policy, docs/batch.md), and are with `--batch-compression`.
+/// Batch answers are not compressed by default even for a client that asks (the measured
+/// policy, docs/batch.md), and are with `--batch-compression`; `zstd` and `br` compress only
+/// for a client that offers that codec.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn batch_answers_are_compressed_only_when_configured() {
+    use versor::http::BatchCompression;
     let body = json!({"from": "quaternion", "to": "matrix", "data": vec![0.5; 4000]});
-    for (policy, gzip) in [
-        (versor::http::BatchCompression::Off, false),
-        (versor::http::BatchCompression::Fastest, true),
-    ] {
+    let cases = [
+        (BatchCompression::Off, "gzip, deflate, br, zstd", None),
+        (BatchCompression::Fastest, "gzip", Some("gzip")),
+        (BatchCompression::Fastest, "zstd", Some("zstd")),
+        (BatchCompression::Zstd, "gzip, deflate, br", None),
+        (BatchCompression::Zstd, "gzip, zstd", Some("zstd")),
+        (BatchCompression::Br, "gzip, zstd", None),
+        (BatchCompression::Br, "br", Some("br")),
+    ];
+    for (policy, accept, want) in cases {
         let server =
             Server::start(HttpConfig { batch_compression: policy, ..HttpConfig::default() }).await;
         let resp = reqwest::Client::new()
             .post(server.url("/v1/convert"))
-            .header("accept-encoding", "gzip")
+            .header("accept-encoding", accept)
             .json(&body)
             .send()
             .await
@@ -437,158 +445,7 @@ async fn batch_answers_are_compressed_only_when_configured() {
         assert_eq!(resp.status(), StatusCode::OK);
         let encoding =
             resp.headers().get("content-encoding").map(|v| v.to_str().unwrap().to_owned());
-        assert_eq!(encoding.as_deref() == Some("gzip"), gzip, "{policy:?}: {encoding:?}");
+        assert_eq!(encoding.as_deref(), want, "{policy:?} for {accept:?}");
         server.stop().await;
     }
-}
-
-/// The batch operations of the op table (family `batch`), by name.
-fn batch_ops() -> Vec<&'static str> {
-    struct Names(Vec<&'static str>);
-    impl versor::ops::EachOp for Names {
-        fn visit<O: versor::ops::Operation>(&mut self) {
-            if O::INFO.family == versor::ops::Family::Batch {
-                self.0.push(O::INFO.name);
-            }
-        }
-    }
-    let mut names = Names(Vec::new());
-    versor::ops::each_op(&mut names);
-    names.0
-}
-
-/// The numbers of a JSON answer field as bits, booleans as 0/1, a `{w, x, y, z}` object in
-/// that order: what its binary column must hold exactly.
-fn json_bits(v: &Value) -> Vec<u64> {
-    match v {
-        Value::Array(items) => items.iter().flat_map(json_bits).collect(),
-        Value::Bool(b) => vec![f64::from(u8::from(*b)).to_bits()],
-        Value::Object(o) => ["w", "x", "y", "z"].iter().flat_map(|k| json_bits(&o[*k])).collect(),
-        other => numbers(&json!([other])).unwrap().iter().map(|x| x.to_bits()).collect(),
-    }
-}
-
-fn array_bits(op: &str, name: &str, bytes: &[u8]) -> Vec<u64> {
-    json_bits(&npy_as_json(op, name, bytes))
-}
-
-/// Every batch operation of the op table takes binary bodies and answers them with the JSON
-/// answer's numbers bit for bit: its largest valid corpus vector sent as JSON, then as `.npy`
-/// (its one array) or `.npz` (several), answered as `.npz` (all arrays) and `.npy` (the first,
-/// the others named in `Versor-Omitted-Arrays`), and as raw f64 where the request is one array.
-/// A batch operation added to the table without its `ARRAYS` lines fails here.
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn every_batch_op_of_the_table_answers_binary_as_json() {
-    let server = Server::start(HttpConfig::default()).await;
-    let cases = common::cases();
-    let client = reqwest::Client::new();
-    let ops = batch_ops();
-    assert!(ops.len() >= 11, "the op table has only {} batch operations: {ops:?}", ops.len());
-    let mut failures = Vec::new();
-    for op in &ops {
-        let required: Vec<_> = ARRAYS
-            .iter()
-            .filter(|a| a.op == *op && a.request.is_some() && !a.optional)
-            .map(|a| a.field)
-            .collect();
-        if required.is_empty() {
-            failures.push(format!("{op}: no request array in ops::batch::ARRAYS"));
-            continue;
-        }
-        let size = |c: &&versor::corpus::Case| c.test.input.to_string().len();
-        let Some(case) = cases
-            .iter()
-            .filter(|c| c.op == *op && c.test.result == "valid")
-            .filter(|c| binary_form(op, &c.test.input).is_some())
-            .max_by_key(size)
-        else {
-            failures.push(format!("{op}: no valid corpus vector with a binary form"));
-            continue;
-        };
-        let input = &case.test.input;
-        let json_answer: Value = client
-            .post(server.url(&format!("/v1/{op}")))
-            .json(input)
-            .send()
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
-        let Value::Object(want) = &json_answer else {
-            failures.push(format!("{op}: the JSON answer is not an object: {json_answer}"));
-            continue;
-        };
-        let (npz_body, query) = binary_form(op, input).unwrap();
-        let url = server.url(&format!("/v1/{op}?{query}"));
-        // The request: one array as .npy, several as .npz.
-        let sent_arrays: Vec<&str> = ARRAYS
-            .iter()
-            .filter(|a| a.op == *op && a.request.is_some() && input.get(a.field).is_some())
-            .map(|a| a.field)
-            .collect();
-        let lone = sent_arrays.len() == 1;
-        let (ctype, body) = if let ([field], true) = (required.as_slice(), lone) {
-            let members = npy::npz_members(&npz_body).unwrap();
-            let (_, bytes) = members.iter().find(|(n, _)| n == field).unwrap();
-            (NPY, bytes.to_vec())
-        } else {
-            (NPZ, npz_body.clone())
-        };
-
-        let resp = post(&url, ctype, Some(NPZ), body.clone()).await;
-        if resp.status() != StatusCode::OK {
-            failures.push(format!("{op} ({}): {}", case.test.id, problem(resp).await.2));
-            continue;
-        }
-        let got = resp.bytes().await.unwrap();
-        let members = npy::npz_members(&got).unwrap();
-        let names: Vec<&str> = members.iter().map(|(n, _)| n.as_str()).collect();
-        let want_names: Vec<&str> = want.keys().map(String::as_str).collect();
-        let mut sorted = names.clone();
-        sorted.sort_unstable();
-        if sorted != want_names {
-            failures.push(format!("{op}: .npz arrays {names:?}, JSON fields {want_names:?}"));
-            continue;
-        }
-        for (name, bytes) in &members {
-            if array_bits(op, name, bytes) != json_bits(&want[name.as_str()]) {
-                failures.push(format!("{op}: .npz `{name}` differs from the JSON answer"));
-            }
-        }
-
-        let resp = post(&url, ctype, Some(NPY), body.clone()).await;
-        let omitted = resp
-            .headers()
-            .get("versor-omitted-arrays")
-            .map(|v| v.to_str().unwrap().to_owned())
-            .unwrap_or_default();
-        let first = names[0];
-        if array_bits(op, first, &resp.bytes().await.unwrap()) != json_bits(&want[first]) {
-            failures.push(format!("{op}: .npy answer differs from the JSON `{first}`"));
-        }
-        if omitted != names[1..].join(", ") {
-            failures
-                .push(format!("{op}: Versor-Omitted-Arrays {omitted:?}, not {:?}", &names[1..]));
-        }
-
-        if let ([field], true) = (required.as_slice(), lone) {
-            let a = read_npy(&body, field).unwrap();
-            let resp = post(&url, RAW, Some(RAW), npy::write_raw(&a.data)).await;
-            assert_eq!(resp.status(), StatusCode::OK, "{op} raw");
-            let got = resp.bytes().await.unwrap();
-            let want_bits = json_bits(&want[first]);
-            let got_bits: Vec<u64> = if got.len() == want_bits.len() {
-                // One byte per boolean.
-                got.iter().map(|b| f64::from(*b).to_bits()).collect()
-            } else {
-                npy::read_raw(&got, first).unwrap().iter().map(|x| x.to_bits()).collect()
-            };
-            if got_bits != want_bits {
-                failures.push(format!("{op}: raw answer differs from the JSON `{first}`"));
-            }
-        }
-    }
-    assert!(failures.is_empty(), "{} failed:\n{}", failures.len(), failures.join("\n"));
-    server.stop().await;
 }

@@ -74,6 +74,35 @@ pub fn is_batch(op: &str) -> bool {
     arrays(op).next().is_some()
 }
 
+/// The binary types a request of `op` may have: `.npz` for a batch operation; `.npy` and raw
+/// f64 too when it needs one array. Empty for the other operations. For the OpenAPI document.
+#[must_use]
+pub fn request_kinds(op: &str) -> Vec<Kind> {
+    match required_fields(op).len() {
+        0 if !is_batch(op) => Vec::new(),
+        1 => vec![Kind::Npy, Kind::Npz, Kind::Raw],
+        _ => vec![Kind::Npz],
+    }
+}
+
+/// The binary types of `op`'s answers (every one, for every batch operation).
+#[must_use]
+pub fn answer_kinds(op: &str) -> Vec<Kind> {
+    if is_batch(op) { vec![Kind::Npy, Kind::Npz, Kind::Raw] } else { Vec::new() }
+}
+
+/// The request arrays of `op` and whether each may be left out, in `ARRAYS` order.
+#[must_use]
+pub fn request_arrays(op: &str) -> Vec<(&'static str, bool)> {
+    arrays(op).filter(|a| a.request.is_some()).map(|a| (a.field, a.optional)).collect()
+}
+
+/// The answer arrays of `op`, in `ARRAYS` order (the answer's own field order).
+#[must_use]
+pub fn answer_arrays(op: &str) -> Vec<&'static str> {
+    arrays(op).filter(|a| a.answer.is_some()).map(|a| a.field).collect()
+}
+
 fn request_fields(op: &str) -> Vec<&'static str> {
     arrays(op).filter(|a| a.request.is_some()).map(|a| a.field).collect()
 }

@@ -34,17 +34,21 @@ use binary::Kind;
 use problem::Problem;
 
 /// Whether the answers that grow with the request (batches, `random`) are compressed for a
-/// client that accepts gzip. Off by default: on a fast link, gzip of float data costs more
+/// client that accepts it. Off by default: on a fast link, gzip of float data costs more
 /// time than the bytes it saves (docs/batch.md has the figures).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum BatchCompression {
     /// Never compressed: the right choice on loopback, a LAN or a data centre.
     #[default]
     Off,
-    /// gzip at its fastest level: for clients behind slow links.
+    /// gzip, zstd or brotli, as the client prefers, each at its fastest level: for slow links.
     Fastest,
-    /// gzip at its default level: the fewest bytes, at several times the time.
+    /// The same at their default levels: the fewest bytes, at several times the time.
     Default,
+    /// zstd at its fastest level, for clients that offer it; the others get identity.
+    Zstd,
+    /// brotli at its fastest level, for clients that offer it; the others get identity.
+    Br,
 }
 
 /// Settings of the HTTP server; every one is a documented, configurable limit.
@@ -70,7 +74,7 @@ pub struct HttpConfig {
     /// The compute pool and memory budget every operation is admitted through, shared with
     /// the gRPC door by `versor serve`.
     pub compute: compute::Compute,
-    /// gzip of batch answers (default off).
+    /// Compression of batch answers (default off).
     pub batch_compression: BatchCompression,
 }
 
@@ -293,13 +297,18 @@ fn op_routes(policy: BatchCompression) -> Router<AppState> {
     impl EachOp for Routes {
         fn visit<O: Operation>(&mut self) {
             let route = post(handle::<O>);
-            let route = match (O::INFO.output, self.1) {
-                (Output::Fixed, _) | (Output::Items, BatchCompression::Off) => route,
-                (Output::Items, BatchCompression::Fastest) => {
-                    route.layer(compression_at(CompressionLevel::Fastest))
-                }
-                (Output::Items, BatchCompression::Default) => route.layer(compression()),
-            };
+            let route =
+                match (O::INFO.output, self.1) {
+                    (Output::Fixed, _) | (Output::Items, BatchCompression::Off) => route,
+                    (Output::Items, BatchCompression::Fastest) => {
+                        route.layer(compression_at(CompressionLevel::Fastest))
+                    }
+                    (Output::Items, BatchCompression::Default) => route.layer(compression()),
+                    (Output::Items, BatchCompression::Zstd) => route
+                        .layer(only(CompressionLayer::new().no_br(), CompressionLevel::Fastest)),
+                    (Output::Items, BatchCompression::Br) => route
+                        .layer(only(CompressionLayer::new().no_zstd(), CompressionLevel::Fastest)),
+                };
             self.0 = self.0.take().map(|r| r.route(O::INFO.http_path, route));
         }
     }
@@ -337,13 +346,19 @@ pub fn app(state: AppState) -> guard::Guard<Router> {
     guard.layer(router)
 }
 
-/// gzip (when the client accepts it) for responses over 1 KiB.
+/// gzip, zstd or brotli (the one the client accepts, by its preference) for responses over
+/// 1 KiB.
 fn compression() -> CompressionLayer<SizeAbove> {
     compression_at(CompressionLevel::Default)
 }
 
 fn compression_at(level: CompressionLevel) -> CompressionLayer<SizeAbove> {
     CompressionLayer::new().quality(level).compress_when(SizeAbove::new(1024))
+}
+
+/// `layer` without gzip and deflate (what every default client offers), at `level`.
+fn only(layer: CompressionLayer, level: CompressionLevel) -> CompressionLayer<SizeAbove> {
+    layer.no_gzip().no_deflate().quality(level).compress_when(SizeAbove::new(1024))
 }
 
 async fn not_found(request: Request) -> Problem {

@@ -18,7 +18,7 @@ use utoipa::openapi::info::LicenseBuilder;
 use utoipa::openapi::path::{HttpMethod, OperationBuilder, PathItem};
 use utoipa::openapi::request_body::RequestBodyBuilder;
 use utoipa::openapi::response::ResponseBuilder;
-use utoipa::openapi::schema::ComponentsBuilder;
+use utoipa::openapi::schema::{ComponentsBuilder, ObjectBuilder, Type};
 use utoipa::openapi::server::ServerBuilder;
 use utoipa::openapi::tag::TagBuilder;
 use utoipa::openapi::{
@@ -27,6 +27,7 @@ use utoipa::openapi::{
 use utoipa_swagger_ui::Config;
 
 use super::AppState;
+use super::binary::{self, Kind};
 use super::problem::{PROBLEM_JSON, Problem, status_of};
 use crate::corpus::{self, Case};
 use crate::error::ErrorCode;
@@ -113,6 +114,83 @@ fn op_schemas(op: &str) -> Option<(String, String)> {
     ops::with_op(op, Names)
 }
 
+/// A binary body: bytes of one media type, described by the request or answer around it.
+fn bytes_of(kind: Kind) -> utoipa::openapi::Content {
+    ContentBuilder::new()
+        .schema(Some(
+            ObjectBuilder::new().schema_type(Type::String).content_media_type(kind.media()),
+        ))
+        .build()
+}
+
+fn quoted(names: &[&str]) -> String {
+    names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
+}
+
+/// A batch operation's binary request and answer types, from the array table
+/// (`ops::batch::ARRAYS`) through the same functions the handler uses.
+fn binary_forms(
+    op: &str,
+    mut body: RequestBodyBuilder,
+    mut ok: ResponseBuilder,
+) -> (RequestBodyBuilder, ResponseBuilder) {
+    let arrays = binary::request_arrays(op);
+    let names: Vec<String> = arrays
+        .iter()
+        .map(|(n, optional)| if *optional { format!("`{n}` (optional)") } else { format!("`{n}`") })
+        .collect();
+    let kinds = binary::request_kinds(op);
+    let lone = if kinds.contains(&Kind::Npy) {
+        let (first, _) = arrays[0];
+        format!(
+            " `{}` or `{}` (raw little-endian f64) is the array `{first}` alone.",
+            Kind::NPY,
+            Kind::RAW
+        )
+    } else {
+        String::new()
+    };
+    body = body.description(Some(format!(
+        "JSON, or the arrays as NumPy data (docs/batch.md): `{}` is `np.savez` of {}.{lone} \
+         A binary body's other fields go in the query string.",
+        Kind::NPZ,
+        names.join(", ")
+    )));
+    for kind in kinds {
+        body = body.content(kind.media(), bytes_of(kind));
+    }
+    let answers = binary::answer_arrays(op);
+    let (first, rest) = answers.split_first().map_or(("", &[][..]), |(f, r)| (*f, r));
+    let omitted = if rest.is_empty() {
+        String::new()
+    } else {
+        format!(", the others ({}) named in `Versor-Omitted-Arrays` when not empty", quoted(rest))
+    };
+    ok = ok.description(format!(
+        "The result, in the type `Accept` names, else the request's: JSON; `{}` of {}; `{}` or \
+         `{}` of `{first}` alone{omitted}.",
+        Kind::NPZ,
+        quoted(&answers),
+        Kind::NPY,
+        Kind::RAW
+    ));
+    for kind in binary::answer_kinds(op) {
+        ok = ok.content(kind.media(), bytes_of(kind));
+    }
+    if !rest.is_empty() {
+        ok = ok.header(
+            "Versor-Omitted-Arrays",
+            utoipa::openapi::header::HeaderBuilder::new()
+                .schema(Some(ObjectBuilder::new().schema_type(Type::String)))
+                .description(Some(
+                    "On a `.npy` or raw answer: the answer's other arrays that it leaves out",
+                ))
+                .build(),
+        );
+    }
+    (body, ok)
+}
+
 /// Builds the OpenAPI document. Fails only if the embedded corpus is unreadable.
 pub fn openapi() -> Result<OpenApi, String> {
     let cases = corpus::load_embedded()?;
@@ -161,28 +239,29 @@ pub fn openapi() -> Result<OpenApi, String> {
                 ContentBuilder::new().schema(Some(Ref::from_schema_name("Problem")))
             });
         }
+        let mut body = RequestBodyBuilder::new()
+            .required(Some(Required::True))
+            .content("application/json", req_content.build());
+        let mut ok = ResponseBuilder::new()
+            .description("The result")
+            .content("application/json", ok_content.build());
+        if binary::is_batch(info.name) {
+            (body, ok) = binary_forms(info.name, body, ok);
+        }
         let mut op = OperationBuilder::new()
             .operation_id(Some(info.name))
             .summary(Some(info.summary))
             .tag(info.family.as_str())
-            .request_body(Some(
-                RequestBodyBuilder::new()
-                    .required(Some(Required::True))
-                    .content("application/json", req_content.build())
-                    .build(),
-            ))
-            .response(
-                "200",
-                ResponseBuilder::new()
-                    .description("The result")
-                    .content("application/json", ok_content.build()),
-            );
+            .request_body(Some(body.build()))
+            .response("200", ok);
         for (status, content) in errors {
             let what = match status {
                 400 => "Malformed request (`malformed_request`)",
                 408 => "The request body did not arrive in time (`timeout`)",
                 413 => "Too large: the body or the answer it asks for (`batch_too_large`)",
-                415 => "The body is not `application/json` (`unsupported_media_type`)",
+                415 => {
+                    "The body is of a type the operation does not take (`unsupported_media_type`)"
+                }
                 503 => "Busy (`overloaded`, with `Retry-After`) or over the time limit (`timeout`)",
                 _ => "The input is not valid for this operation",
             };

@@ -293,6 +293,7 @@ const ONE: Option<Width> = Some(Width::Fixed(1));
 /// (`tests/binary.rs` fails for a batch operation of the table that has none).
 pub const ARRAYS: &[BatchArray] = &[
     array("convert", "data", Some(Width::Of("from")), Some(Width::Of("to"))),
+    array("convert", "gimbal_lock", None, ONE),
     array("rotate_vectors", "quaternions", Q, None),
     array("rotate_vectors", "vectors", Some(Width::Fixed(3)), Some(Width::Fixed(3))),
     array("compose", "a", Q, None),
