@@ -21,7 +21,7 @@ port=18280
 urls=()
 for policy in off fastest zstd br; do
     "$bin" serve --http-addr 127.0.0.1:$port --grpc-addr 127.0.0.1:$((port + 1)) \
-        --max-body-bytes $((512 * 1024 * 1024)) \
+        --max-body-bytes $((512 * 1024 * 1024)) --max-response-bytes $((512 * 1024 * 1024)) \
         --batch-compression $policy >/dev/null 2>&1 &
     pids+=($!)
     urls+=(http://127.0.0.1:$port)

@@ -20,7 +20,8 @@ stubs=$(mktemp -d)
 "$VENV/bin/python" -m grpc_tools.protoc -Iproto --python_out="$stubs" --grpc_python_out="$stubs" \
     proto/versor/v1/versor.proto
 "$bin" serve --http-addr 127.0.0.1:18181 --grpc-addr 127.0.0.1:18182 \
-    --max-body-bytes $((512 * 1024 * 1024)) >/dev/null 2>&1 &
+    --max-body-bytes $((512 * 1024 * 1024)) --max-response-bytes $((512 * 1024 * 1024)) \
+    >/dev/null 2>&1 &
 pid=$!
 trap 'kill $pid 2>/dev/null || true; rm -rf "$stubs"' EXIT
 for _ in $(seq 1 100); do
