@@ -135,7 +135,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -290,7 +290,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -424,7 +424,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -453,6 +453,7 @@ paths:
       summary: Many angles between rotations at once
       operationId: angular_distance_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `a`, `b`. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -637,10 +638,14 @@ paths:
                   - 0.5170836080375439
                   - 0.5817578210904929
                   - -0.6187580331433379
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `angles`; `application/x-npy` or `application/octet-stream` of `angles` alone.'
           content:
             application/json:
               schema:
@@ -668,6 +673,18 @@ paths:
                     - 162.58222200335706
                     - 160.80825096887085
                     - 1.7254606470520564e-50
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -687,7 +704,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -850,7 +867,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -993,7 +1010,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -1022,6 +1039,7 @@ paths:
       summary: Many rotation comparisons within an angle at once
       operationId: approx_equal_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `a`, `b`. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -1158,10 +1176,19 @@ paths:
                   - -0.3408582043347775
                   - -0.6256342668971565
                   - 0.3927602634222568
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `equal`, `angles`; `application/x-npy` or `application/octet-stream` of `equal` alone, the others (`angles`) named in `Versor-Omitted-Arrays` when not empty.'
+          headers:
+            Versor-Omitted-Arrays:
+              schema:
+                type: string
+              description: 'On a `.npy` or raw answer: the answer''s other arrays that it leaves out'
           content:
             application/json:
               schema:
@@ -1193,6 +1220,18 @@ paths:
                     - true
                     - true
                     - true
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -1212,7 +1251,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -1258,6 +1297,7 @@ paths:
       summary: Many Hamilton products aᵢ·bᵢ at once
       operationId: compose
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `a`, `b`. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -1344,10 +1384,14 @@ paths:
                   - 0.0
                   - 0.0
                   - 0.0
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `quaternions`; `application/x-npy` or `application/octet-stream` of `quaternions` alone.'
           content:
             application/json:
               schema:
@@ -1377,6 +1421,18 @@ paths:
                     - -0.45521754142193877
                     - 0.3398840987895567
                     - 0.14785283952400508
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -1396,7 +1452,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -1535,7 +1591,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -1564,6 +1620,7 @@ paths:
       summary: Convert many rotations between any two representations
       operationId: convert
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `data`. `application/x-npy` or `application/octet-stream` (raw little-endian f64) is the array `data` alone. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -1646,10 +1703,27 @@ paths:
                   - 0.0
                   from: quaternion
                   to: matrix
+          application/octet-stream:
+            schema:
+              type: string
+              contentMediaType: application/octet-stream
+          application/x-npy:
+            schema:
+              type: string
+              contentMediaType: application/x-npy
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `data`, `gimbal_lock`; `application/x-npy` or `application/octet-stream` of `data` alone, the others (`gimbal_lock`) named in `Versor-Omitted-Arrays` when not empty.'
+          headers:
+            Versor-Omitted-Arrays:
+              schema:
+                type: string
+              description: 'On a `.npy` or raw answer: the answer''s other arrays that it leaves out'
           content:
             application/json:
               schema:
@@ -1728,6 +1802,18 @@ paths:
                     - -0.6697812614597858
                     - 0.6416898813050913
                     - 0.37366717547571116
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -1747,7 +1833,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -1906,7 +1992,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2048,7 +2134,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2182,7 +2268,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2304,7 +2390,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2425,7 +2511,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2575,7 +2661,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2718,7 +2804,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2849,7 +2935,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -2982,7 +3068,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -3098,7 +3184,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -3127,6 +3213,7 @@ paths:
       summary: N identity rotations as a flat array (scipy Rotation.identity)
       operationId: identity
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of . A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -3149,10 +3236,14 @@ paths:
                 summary: 'count 2097151: above a limit (--max-items 10^7, or --max-response-bytes 64 MiB at 32 bytes per rotation) → batch_too_large'
                 value:
                   count: 2097151
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `quaternions`; `application/x-npy` or `application/octet-stream` of `quaternions` alone.'
           content:
             application/json:
               schema:
@@ -3166,6 +3257,18 @@ paths:
                   summary: 0 identity rotations, layout xyzw
                   value:
                     quaternions: []
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -3202,7 +3305,7 @@ paths:
                     title: The request is larger than the service accepts
                     type: urn:versor:problem:batch_too_large
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -3362,7 +3465,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -3580,7 +3683,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -3702,7 +3805,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -3731,6 +3834,7 @@ paths:
       summary: Many inverses q*/|q|² at once
       operationId: inverse_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `quaternions`. `application/x-npy` or `application/octet-stream` (raw little-endian f64) is the array `quaternions` alone. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -3832,10 +3936,22 @@ paths:
                   - -0.6322300961556794
                   - -0.2778127613377038
                   - 0.38487297066561577
+          application/octet-stream:
+            schema:
+              type: string
+              contentMediaType: application/octet-stream
+          application/x-npy:
+            schema:
+              type: string
+              contentMediaType: application/x-npy
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `quaternions`; `application/x-npy` or `application/octet-stream` of `quaternions` alone.'
           content:
             application/json:
               schema:
@@ -3905,6 +4021,18 @@ paths:
                     - 0.19047619047619047
                     - -0.09523809523809523
                     - 0.0
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -3924,7 +4052,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4063,7 +4191,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4177,7 +4305,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4206,6 +4334,7 @@ paths:
       summary: Many rotation angles at once
       operationId: magnitude_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `quaternions`. `application/x-npy` or `application/octet-stream` (raw little-endian f64) is the array `quaternions` alone. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -4315,10 +4444,22 @@ paths:
                   - -0.7156458613827025
                   - 0.5055809782037373
                   - -0.4815229046346638
+          application/octet-stream:
+            schema:
+              type: string
+              contentMediaType: application/octet-stream
+          application/x-npy:
+            schema:
+              type: string
+              contentMediaType: application/x-npy
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `angles`; `application/x-npy` or `application/octet-stream` of `angles` alone.'
           content:
             application/json:
               schema:
@@ -4348,6 +4489,18 @@ paths:
                     - 166.54816759627028
                     - 73.73979529168804
                     - 90.0
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -4367,7 +4520,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4516,7 +4669,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4545,6 +4698,7 @@ paths:
       summary: Weighted mean rotation of a flat array (Markley 2007)
       operationId: mean_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `quaternions`, `weights` (optional). `application/x-npy` or `application/octet-stream` (raw little-endian f64) is the array `quaternions` alone. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -4669,10 +4823,27 @@ paths:
                   - -0.012837444699035023
                   - 0.011555174497658156
                   - -0.0032155924762623115
+          application/octet-stream:
+            schema:
+              type: string
+              contentMediaType: application/octet-stream
+          application/x-npy:
+            schema:
+              type: string
+              contentMediaType: application/x-npy
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `quaternion`, `warnings`; `application/x-npy` or `application/octet-stream` of `quaternion` alone, the others (`warnings`) named in `Versor-Omitted-Arrays` when not empty.'
+          headers:
+            Versor-Omitted-Arrays:
+              schema:
+                type: string
+              description: 'On a `.npy` or raw answer: the answer''s other arrays that it leaves out'
           content:
             application/json:
               schema:
@@ -4694,6 +4865,18 @@ paths:
                       x: -0.00273481156846514
                       y: 0.004702553628828139
                       z: 0.04495964968844155
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -4713,7 +4896,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4872,7 +5055,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -4986,7 +5169,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5108,7 +5291,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5234,7 +5417,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5263,6 +5446,7 @@ paths:
       summary: Many powers exp(tᵢ·log(qᵢ/|qᵢ|)) at once
       operationId: power_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `quaternions`, `t`. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -5372,10 +5556,14 @@ paths:
                   - 0.5
                   - -1.0
                   - 2.0
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `quaternions`; `application/x-npy` or `application/octet-stream` of `quaternions` alone.'
           content:
             application/json:
               schema:
@@ -5437,6 +5625,18 @@ paths:
                     - 0.154310704704127
                     - 0.6831595071034541
                     - 0.5350870295019251
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -5456,7 +5656,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5613,7 +5813,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5731,7 +5931,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5873,7 +6073,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -5902,6 +6102,7 @@ paths:
       summary: Many relative rotations âᵢ⁻¹·b̂ᵢ at once
       operationId: relative_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `a`, `b`. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -6049,10 +6250,14 @@ paths:
                   - -0.8554364973116173
                   - 0.3115475385213214
                   - -0.08758128407490505
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `quaternions`; `application/x-npy` or `application/octet-stream` of `quaternions` alone.'
           content:
             application/json:
               schema:
@@ -6114,6 +6319,18 @@ paths:
                     - -0.2749751935804724
                     - 0.5875145187878204
                     - -0.19130829317682035
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -6133,7 +6350,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -6286,7 +6503,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -6315,6 +6532,7 @@ paths:
       summary: Rotate many vectors (N by N, or all by one)
       operationId: rotate_vectors
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `quaternions`, `vectors`. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -6384,10 +6602,14 @@ paths:
                   vectors:
                   - 1.0
                   - 0.0
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `vectors`; `application/x-npy` or `application/octet-stream` of `vectors` alone.'
           content:
             application/json:
               schema:
@@ -6410,6 +6632,18 @@ paths:
                     - -0.9589602753424236
                     - -0.08589529543562913
                     - -0.178336273737045
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -6429,7 +6663,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -6592,7 +6826,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -6621,6 +6855,7 @@ paths:
       summary: Many slerps, a t per item, at once
       operationId: slerp_batch
       requestBody:
+        description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `q0`, `q1`, `t`. A binary body''s other fields go in the query string.'
         content:
           application/json:
             schema:
@@ -6760,10 +6995,14 @@ paths:
                   - 0.0
                   - 0.25
                   - 0.5
+          application/x-npz:
+            schema:
+              type: string
+              contentMediaType: application/x-npz
         required: true
       responses:
         '200':
-          description: The result
+          description: 'The result, in the type `Accept` names, else the request''s: JSON; `application/x-npz` of `quaternions`; `application/x-npy` or `application/octet-stream` of `quaternions` alone.'
           content:
             application/json:
               schema:
@@ -6817,6 +7056,18 @@ paths:
                     - -0.07641731625034208
                     - 0.3628963626925935
                     - 0.649381402702459
+            application/x-npy:
+              schema:
+                type: string
+                contentMediaType: application/x-npy
+            application/x-npz:
+              schema:
+                type: string
+                contentMediaType: application/x-npz
+            application/octet-stream:
+              schema:
+                type: string
+                contentMediaType: application/octet-stream
         '400':
           description: Malformed request (`malformed_request`)
           content:
@@ -6836,7 +7087,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -7133,7 +7384,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -7275,7 +7526,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -7398,7 +7649,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -7552,7 +7803,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -7696,7 +7947,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -7828,7 +8079,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -7948,7 +8199,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -8069,7 +8320,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: The body is not `application/json` (`unsupported_media_type`)
+          description: The body is of a type the operation does not take (`unsupported_media_type`)
           content:
             application/problem+json:
               schema:
@@ -8246,8 +8497,10 @@ components:
         layout:
           $ref: '#/components/schemas/WireLayout'
         atol:
-          $ref: '#/components/schemas/Number'
-          description: 'As `approx_equal`''s: one tolerance for every pair, default 1e-8 rad.'
+          type: number
+          format: double
+          description: The angle below which a and b are equal, finite and ≥ 0; default 1e-8 rad (scipy's), in degrees with `degrees`.
+          minimum: 0
         degrees:
           type: boolean
       additionalProperties: false
@@ -8279,10 +8532,10 @@ components:
         b:
           $ref: '#/components/schemas/Quaternion'
         atol:
-          $ref: '#/components/schemas/Number'
-          description: |-
-            The angle below which a and b are equal, finite and ≥ 0; default 1e-8 rad (scipy's),
-            in degrees with `degrees`.
+          type: number
+          format: double
+          description: The angle below which a and b are equal, finite and ≥ 0; default 1e-8 rad (scipy's), in degrees with `degrees`.
+          minimum: 0
         degrees:
           type: boolean
           description: '`atol` and the answer''s `angle` in degrees.'
@@ -8503,6 +8756,11 @@ components:
         order:
           type: string
           description: '"extrinsic" (or "e": about the fixed axes) or "intrinsic" (or "i": the rotating axes).'
+          enum:
+          - extrinsic
+          - intrinsic
+          - e
+          - i
         angles:
           $ref: '#/components/schemas/Vector3'
           description: The three angles, in sequence order.
@@ -8536,8 +8794,10 @@ components:
           type: boolean
           description: Use the nearest rotation (SVD polar factor) instead of refusing a non-orthogonal matrix.
         tolerance:
-          $ref: '#/components/schemas/Number'
-          description: The largest accepted max|RᵀR − I|, default 1e-6.
+          type: number
+          format: double
+          description: The largest accepted max|RᵀR − I|, finite and > 0; default 1e-6.
+          exclusiveMinimum: 0
       additionalProperties: false
     FromMrpRequest:
       type: object
@@ -8567,6 +8827,7 @@ components:
           format: uint64
           description: How many identity rotations, default 1; 0 gives an empty array. At most `--max-items`, with an answer of at most `--max-response-bytes` (32 bytes per rotation).
           minimum: 0
+          exclusiveMaximum: 1.8446744073709552e+19
         layout:
           $ref: '#/components/schemas/WireLayout'
           description: The order of the four numbers of each quaternion. Default wxyz.
@@ -8957,13 +9218,15 @@ components:
         seed:
           type: integer
           format: uint64
-          description: The SplitMix64 seed, any unsigned 64-bit integer; the same seed always gives the same rotations. A whole number in a float's form (`7.0`) is taken up to 2^53.
+          description: The SplitMix64 seed, any unsigned 64-bit integer; the same seed always gives the same rotations. Below 2^64; a whole number in a float's form (`7.0`) is taken as the double it parses to (exactly the number written up to 2^53).
           minimum: 0
+          exclusiveMaximum: 1.8446744073709552e+19
         count:
           type: integer
           format: uint64
           description: 'How many rotations, default 1: at most `--max-items`, with an answer of at most `--max-response-bytes` (about 120 bytes of JSON per rotation).'
           minimum: 1
+          exclusiveMaximum: 1.8446744073709552e+19
       additionalProperties: false
     RelativeBatchRequest:
       type: object
@@ -9169,7 +9432,12 @@ components:
           description: As in `from_davenport`.
         order:
           type: string
-          description: '"extrinsic" ("e") or "intrinsic" ("i").'
+          description: '"extrinsic" (or "e": about the fixed axes) or "intrinsic" (or "i": the rotating axes).'
+          enum:
+          - extrinsic
+          - intrinsic
+          - e
+          - i
         degrees:
           type: boolean
       additionalProperties: false
