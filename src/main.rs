@@ -298,7 +298,13 @@ fn serve(args: &ServeArgs) -> ExitCode {
             .with_writer(std::io::stderr)
             .init();
     } else {
-        tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
+        // Colours only for a terminal: escape codes in a log file or a collector are noise.
+        use std::io::IsTerminal as _;
+        tracing_subscriber::fmt()
+            .with_env_filter(filter)
+            .with_ansi(std::io::stderr().is_terminal())
+            .with_writer(std::io::stderr)
+            .init();
     }
     // The decompositions are 3×3 and 4×4: threads would cost more than they save. The batch
     // engine chooses its own parallelism per call.

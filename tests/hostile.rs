@@ -92,6 +92,10 @@ fn quaternions(n: usize) -> Vec<f64> {
     (0..n).flat_map(|_| [1.0, 0.0, 0.0, 0.0]).collect()
 }
 
+fn q1() -> serde_json::Value {
+    json!({"w": 1, "x": 0, "y": 0, "z": 0})
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn answers_are_bounded_before_they_are_computed_on_both_doors() {
     // 64 MiB (the default) for random; 10 kB for the batches, so the batches stay small.
@@ -137,6 +141,19 @@ async fn answers_are_bounded_before_they_are_computed_on_both_doors() {
     for (op, body) in [
         ("compose", json!({"a": quaternions(100), "b": quaternions(1)})),
         ("rotate_vectors", json!({"quaternions": quaternions(1), "vectors": vec![1.0; 600]})),
+        // 100 query times or steps of a few bytes each, 100 quaternion objects out.
+        (
+            "interpolate",
+            json!({"times": [0, 1], "quaternions": [q1(), q1()], "query_times": vec![0.5; 100]}),
+        ),
+        (
+            "spline",
+            json!({"times": [0, 1], "quaternions": [q1(), q1()], "query_times": vec![0.5; 100]}),
+        ),
+        (
+            "integrate",
+            json!({"q0": q1(), "angular_velocities": vec![[0, 0, 1]; 100], "dt": vec![0.01; 100]}),
+        ),
     ] {
         let resp = client.post(server.url(&format!("/v1/{op}"))).json(&body).send().await.unwrap();
         assert_eq!(resp.status(), StatusCode::PAYLOAD_TOO_LARGE, "{op}");

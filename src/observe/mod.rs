@@ -340,13 +340,40 @@ pub fn sane_request_id(id: &[u8]) -> bool {
         && id.iter().all(|b| b.is_ascii_alphanumeric() || b".:_-/+=".contains(b))
 }
 
-/// A fresh request id: a UUID v7 (time-ordered, random in its low bits), unique across
+/// A fresh request id: a UUID v7 (time-ordered, random in its low 74 bits), unique across
 /// restarts and instances.
 #[must_use]
 pub fn new_request_id() -> axum::http::HeaderValue {
+    let millis = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| u64::try_from(d.as_millis()).unwrap_or(u64::MAX));
+    let id = uuid::Builder::from_unix_timestamp_millis(millis, &id_random_bytes()).into_uuid();
     let mut buf = [0u8; uuid::fmt::Hyphenated::LENGTH];
-    let text = uuid::Uuid::now_v7().hyphenated().encode_lower(&mut buf);
+    let text = id.hyphenated().encode_lower(&mut buf);
     axum::http::HeaderValue::from_str(text).expect("a UUID is a valid header value")
+}
+
+/// The random part of a request id, from a per-thread SplitMix64 seeded once from the OS:
+/// `Uuid::now_v7` asks the kernel (getrandom) for every id, a syscall per request that showed
+/// in the profile of the single-operation benchmark. Request ids need to be unique, not secret.
+fn id_random_bytes() -> [u8; 10] {
+    thread_local! {
+        static STATE: std::cell::Cell<u64> = std::cell::Cell::new({
+            let b = uuid::Uuid::new_v4().into_bytes();
+            u64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[8]])
+        });
+    }
+    let next = || {
+        STATE.with(|s| {
+            let mut z = s.get().wrapping_add(0x9E37_79B9_7F4A_7C15);
+            s.set(z);
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        })
+    };
+    let (a, b) = (next().to_le_bytes(), next().to_le_bytes());
+    [a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], b[0], b[1]]
 }
 
 /// The client's `x-request-id` when it is sane, else a fresh one.

@@ -109,6 +109,9 @@ pub struct InterpolateRequest {
     pub extrapolate: bool,
 }
 
+/// The most JSON bytes of one `{"w":…,"x":…,"y":…,"z":…}` in an answer.
+const QUATERNION_JSON_BYTES: usize = 4 * super::JSON_NUMBER_BYTES + 20;
+
 fn quaternions_response(rs: Vec<Rotation>) -> Result<QuaternionsResponse> {
     finished(QuaternionsResponse {
         quaternions: rs.into_iter().map(|r| r.quaternion().into()).collect(),
@@ -136,6 +139,12 @@ pub fn quaternion_derivative(
 pub fn integrate(req: IntegrateRequest, limits: &Limits) -> Result<QuaternionsResponse> {
     limits.check(req.angular_velocities.len(), "angular_velocities")?;
     limits.check(req.dt.len(), "dt")?;
+    // One quaternion object per step: bounded before the work, like every growing answer.
+    limits.check_response(
+        req.angular_velocities.len(),
+        QUATERNION_JSON_BYTES,
+        "angular_velocities",
+    )?;
     let q0 = rotation(req.q0, "q0")?;
     quaternions_response(motion::integrate(q0, &req.angular_velocities, &req.dt, req.frame.into())?)
 }
@@ -151,6 +160,8 @@ pub fn interpolate(req: InterpolateRequest, limits: &Limits) -> Result<Quaternio
     limits.check(req.times.len(), "times")?;
     limits.check(req.quaternions.len(), "quaternions")?;
     limits.check(req.query_times.len(), "query_times")?;
+    // One quaternion object per query time: a short time (`0,`) answers ~120 bytes.
+    limits.check_response(req.query_times.len(), QUATERNION_JSON_BYTES, "query_times")?;
     let keys = keys(req.quaternions)?;
     quaternions_response(motion::interpolate(&req.times, &keys, &req.query_times, req.extrapolate)?)
 }

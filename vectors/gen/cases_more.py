@@ -846,7 +846,8 @@ def e_identity(p, flags):
 
 def c_identity():
     out = []
-    for n in (0, 1, 2, 3, 7, 64, 1000):
+    # Around the powers of two, where a vectorised fill changes step.
+    for n in (0, 1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 32, 63, 64, 65, 255, 256, 1000):
         out.append(_case(f"count-{n}", f"{n} identity rotations", {"count": n}, ["Identity"]))
         out.append(_case(f"count-{n}-xyzw", f"{n} identity rotations, layout xyzw",
                          {"count": n, "layout": "xyzw"}, ["Identity", "Layout"]))
