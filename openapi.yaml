@@ -8367,9 +8367,7 @@ components:
           items:
             $ref: '#/components/schemas/Number'
         primary:
-          type:
-          - integer
-          - 'null'
+          type: integer
           format: int64
           description: |-
             The index of the primary pair, aligned exactly (scipy's infinite weight; its entry in
@@ -8826,8 +8824,8 @@ components:
           type: integer
           format: uint64
           description: How many identity rotations, default 1; 0 gives an empty array. At most `--max-items`, with an answer of at most `--max-response-bytes` (32 bytes per rotation).
+          maximum: 18446744073709551615
           minimum: 0
-          exclusiveMaximum: 1.8446744073709552e+19
         layout:
           $ref: '#/components/schemas/WireLayout'
           description: The order of the four numbers of each quaternion. Default wxyz.
@@ -9219,14 +9217,14 @@ components:
           type: integer
           format: uint64
           description: The SplitMix64 seed, any unsigned 64-bit integer; the same seed always gives the same rotations. Below 2^64; a whole number in a float's form (`7.0`) is taken as the double it parses to (exactly the number written up to 2^53).
+          maximum: 18446744073709551615
           minimum: 0
-          exclusiveMaximum: 1.8446744073709552e+19
         count:
           type: integer
           format: uint64
           description: 'How many rotations, default 1: at most `--max-items`, with an answer of at most `--max-response-bytes` (about 120 bytes of JSON per rotation).'
+          maximum: 18446744073709551615
           minimum: 1
-          exclusiveMaximum: 1.8446744073709552e+19
       additionalProperties: false
     RelativeBatchRequest:
       type: object

@@ -443,7 +443,7 @@ pub struct AlignVectorsRequest {
         deserialize_with = "more::index_opt",
         skip_serializing_if = "Option::is_none"
     )]
-    #[schema(value_type = Option<u64>, minimum = 0)]
+    #[schema(value_type = u64, minimum = 0)]
     pub primary: Option<u64>,
     /// Also return scipy's sensitivity matrix (two or more pairs, no primary). Default false.
     #[serde(default)]

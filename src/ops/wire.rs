@@ -54,7 +54,7 @@ pub(crate) fn num<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
 }
 
 /// The end of the range of a number in a float's form taken as an unsigned 64-bit integer:
-/// 2⁶⁴, exclusive (the schema's `exclusiveMaximum`).
+/// 2⁶⁴, exclusive (the schema says `maximum: 18446744073709551615`).
 pub const U64_END: f64 = 18_446_744_073_709_551_616.0;
 
 /// An unsigned 64-bit integer (`seed`, `count`), also when written in a float's form (`7.0`,
@@ -94,7 +94,8 @@ pub(crate) fn uint64_schema(minimum: u8, description: &str) -> utoipa::openapi::
         .schema_type(utoipa::openapi::schema::Type::Integer)
         .format(Some(utoipa::openapi::schema::SchemaFormat::Custom("uint64".to_owned())))
         .minimum(Some(f64::from(minimum)))
-        .exclusive_maximum(Some(U64_END))
+        // Written as the integer itself: as a double it would be 2⁶⁴, one past the end.
+        .maximum(Some(utoipa::Number::UInt(usize::try_from(u64::MAX).unwrap_or(usize::MAX))))
         .description(Some(description))
         .build()
 }
