@@ -86,7 +86,8 @@ test('convert: a batch of matrices to quaternions (corpus vector)', async () => 
     body: v.input as paths['/v1/convert']['post']['requestBody']['content']['application/json'],
   });
   assert.equal(response.status, 200);
-  assert.ok(data);
+  // A batch answer may also be .npy, .npz or raw f64 (typed string); a JSON request gets JSON.
+  assert.ok(data && typeof data !== 'string');
   const out: number[] = data.data;
   matches(v, { data: out });
 });
