@@ -384,43 +384,58 @@ async fn slow_requests_time_out_and_excess_load_is_shed() {
     assert_eq!((status, code.as_str()), (StatusCode::SERVICE_UNAVAILABLE, "timeout"));
     server.stop().await;
 
-    // One request at a time: while a long one runs, the next is refused at once.
+    // One request at a time: while a long one runs, the next is refused at once. On a busy
+    // machine a probe may reach the server before the long request and take the slot, which
+    // sheds the long one instead: then the round is tried again.
     let server = Server::start(HttpConfig { max_concurrency: 1, ..HttpConfig::default() }).await;
-    let slow = {
-        let (client, url) = (client.clone(), server.url("/v1/random"));
-        tokio::spawn(async move {
-            client
-                .post(url)
-                .json(&json!({"seed": 1, "count": 500_000}))
+    let mut outcome = None;
+    for _round in 0..5 {
+        let slow = {
+            let (client, url) = (client.clone(), server.url("/v1/random"));
+            tokio::spawn(async move {
+                client
+                    .post(url)
+                    .json(&json!({"seed": 1, "count": 500_000}))
+                    .send()
+                    .await
+                    .unwrap()
+                    .status()
+            })
+        };
+        // Give the long request a head start so that it, not a probe, holds the one slot.
+        tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+        let mut shed = None;
+        for _ in 0..200 {
+            tokio::time::sleep(std::time::Duration::from_millis(5)).await;
+            let resp = client
+                .post(server.url("/v1/norm"))
+                .json(&json!({"q": {"w": 1, "x": 0, "y": 0, "z": 0}}))
                 .send()
                 .await
-                .unwrap()
-                .status()
-        })
-    };
-    // Give the long request a head start so that it, not a probe, holds the one slot.
-    tokio::time::sleep(std::time::Duration::from_millis(100)).await;
-    let mut shed = None;
-    for _ in 0..200 {
-        tokio::time::sleep(std::time::Duration::from_millis(5)).await;
-        let resp = client
-            .post(server.url("/v1/norm"))
-            .json(&json!({"q": {"w": 1, "x": 0, "y": 0, "z": 0}}))
-            .send()
-            .await
-            .unwrap();
-        if resp.status() == StatusCode::SERVICE_UNAVAILABLE {
-            let retry =
-                resp.headers().get("retry-after").and_then(|v| v.to_str().ok()).map(String::from);
-            let (_, code, _) = problem(resp).await;
-            shed = Some((code, retry));
-            break;
+                .unwrap();
+            if resp.status() == StatusCode::SERVICE_UNAVAILABLE {
+                let retry = resp
+                    .headers()
+                    .get("retry-after")
+                    .and_then(|v| v.to_str().ok())
+                    .map(String::from);
+                let (_, code, _) = problem(resp).await;
+                shed = Some((code, retry));
+                break;
+            }
+            if slow.is_finished() {
+                break;
+            }
         }
-        if slow.is_finished() {
-            break;
+        let slow_status = slow.await.unwrap();
+        if slow_status == StatusCode::SERVICE_UNAVAILABLE {
+            continue;
         }
+        assert_eq!(slow_status, StatusCode::OK);
+        outcome = Some(shed);
+        break;
     }
-    assert_eq!(slow.await.unwrap(), StatusCode::OK);
+    let shed = outcome.expect("the long request was shed in every round");
     let (code, retry) = shed.expect("a request beyond the concurrency limit was not shed");
     assert_eq!(code, "overloaded");
     assert_eq!(retry.as_deref(), Some("1"));
