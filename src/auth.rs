@@ -122,26 +122,9 @@ fn read_digests(path: &Path) -> Result<Vec<[u8; 32]>, String> {
 }
 
 async fn watch(tokens: Weak<Tokens>) {
-    #[cfg(unix)]
-    let mut hup = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::hangup()).ok();
-    let mut tick = tokio::time::interval(crate::tls::POLL_INTERVAL);
-    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    let mut trigger = crate::tls::ReloadTrigger::new();
     loop {
-        #[cfg(unix)]
-        let hup_fut = async {
-            match hup.as_mut() {
-                Some(s) => {
-                    s.recv().await;
-                }
-                None => std::future::pending::<()>().await,
-            }
-        };
-        #[cfg(not(unix))]
-        let hup_fut = std::future::pending::<()>();
-        let forced = tokio::select! {
-            () = hup_fut => true,
-            _ = tick.tick() => false,
-        };
+        let forced = trigger.next().await;
         let Some(tokens) = tokens.upgrade() else { return };
         if (forced || tokens.changed())
             && let Err(e) = tokens.reload()

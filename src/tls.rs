@@ -162,15 +162,30 @@ impl TlsSource {
     }
 }
 
-async fn watch(source: TlsSource) {
+/// When to read reloadable files again: on SIGHUP (forced) or every [`POLL_INTERVAL`] (to
+/// check modification times). Shared by the TLS files and the tokens file.
+pub(crate) struct ReloadTrigger {
     #[cfg(unix)]
-    let mut hup = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::hangup()).ok();
-    let mut tick = tokio::time::interval(POLL_INTERVAL);
-    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
-    loop {
+    hup: Option<tokio::signal::unix::Signal>,
+    tick: tokio::time::Interval,
+}
+
+impl ReloadTrigger {
+    pub(crate) fn new() -> Self {
+        let mut tick = tokio::time::interval(POLL_INTERVAL);
+        tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+        ReloadTrigger {
+            #[cfg(unix)]
+            hup: tokio::signal::unix::signal(tokio::signal::unix::SignalKind::hangup()).ok(),
+            tick,
+        }
+    }
+
+    /// Waits for the next occasion; true when it is SIGHUP (reload whatever the times say).
+    pub(crate) async fn next(&mut self) -> bool {
         #[cfg(unix)]
-        let hup_fut = async {
-            match hup.as_mut() {
+        let hup = async {
+            match self.hup.as_mut() {
                 Some(s) => {
                     s.recv().await;
                 }
@@ -178,11 +193,18 @@ async fn watch(source: TlsSource) {
             }
         };
         #[cfg(not(unix))]
-        let hup_fut = std::future::pending::<()>();
-        let forced = tokio::select! {
-            () = hup_fut => true,
-            _ = tick.tick() => false,
-        };
+        let hup = std::future::pending::<()>();
+        tokio::select! {
+            () = hup => true,
+            _ = self.tick.tick() => false,
+        }
+    }
+}
+
+async fn watch(source: TlsSource) {
+    let mut trigger = ReloadTrigger::new();
+    loop {
+        let forced = trigger.next().await;
         // Only the tick and the signal hold the source: once every door is gone, the task
         // would keep the process's runtime busy for nothing, so it ends with them.
         if Arc::strong_count(&source.loaded) == 1 {

@@ -77,6 +77,9 @@ impl Default for Limits {
 /// comma: answer sizes are estimated from this worst case, never from the numbers' values.
 pub const JSON_NUMBER_BYTES: usize = 25;
 
+/// The most JSON bytes of one `{"w":…,"x":…,"y":…,"z":…}` in an answer.
+pub const QUATERNION_JSON_BYTES: usize = 4 * JSON_NUMBER_BYTES + 20;
+
 impl Limits {
     fn check(&self, n: usize, field: &str) -> Result<()> {
         if n > self.max_items {
@@ -923,7 +926,7 @@ pub fn random(req: RandomRequest, limits: &Limits) -> Result<QuaternionsResponse
         return Err(Error::new(ErrorCode::ShapeMismatch, "count must be at least 1").at("count"));
     }
     // `{"w":…,"x":…,"y":…,"z":…}`: four numbers, their names and the braces.
-    limits.check_response(count, 4 * JSON_NUMBER_BYTES + 20, "count")?;
+    limits.check_response(count, QUATERNION_JSON_BYTES, "count")?;
     let quaternions =
         Rotation::random(req.seed, count).into_iter().map(|r| r.quaternion().into()).collect();
     finished(QuaternionsResponse { quaternions })

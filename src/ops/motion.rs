@@ -109,9 +109,6 @@ pub struct InterpolateRequest {
     pub extrapolate: bool,
 }
 
-/// The most JSON bytes of one `{"w":…,"x":…,"y":…,"z":…}` in an answer.
-const QUATERNION_JSON_BYTES: usize = 4 * super::JSON_NUMBER_BYTES + 20;
-
 fn quaternions_response(rs: Vec<Rotation>) -> Result<QuaternionsResponse> {
     finished(QuaternionsResponse {
         quaternions: rs.into_iter().map(|r| r.quaternion().into()).collect(),
@@ -142,14 +139,15 @@ pub fn integrate(req: IntegrateRequest, limits: &Limits) -> Result<QuaternionsRe
     // One quaternion object per step: bounded before the work, like every growing answer.
     limits.check_response(
         req.angular_velocities.len(),
-        QUATERNION_JSON_BYTES,
+        super::QUATERNION_JSON_BYTES,
         "angular_velocities",
     )?;
     let q0 = rotation(req.q0, "q0")?;
     quaternions_response(motion::integrate(q0, &req.angular_velocities, &req.dt, req.frame.into())?)
 }
 
-fn keys(qs: Vec<WireQuaternion>) -> Result<Vec<Rotation>> {
+/// The key rotations of `interpolate` and `spline`, each error naming its key.
+pub(crate) fn keys(qs: Vec<WireQuaternion>) -> Result<Vec<Rotation>> {
     qs.into_iter()
         .enumerate()
         .map(|(i, q)| Rotation::new(q.into()).map_err(|e| e.at(format!("quaternions[{i}]"))))
@@ -161,7 +159,7 @@ pub fn interpolate(req: InterpolateRequest, limits: &Limits) -> Result<Quaternio
     limits.check(req.quaternions.len(), "quaternions")?;
     limits.check(req.query_times.len(), "query_times")?;
     // One quaternion object per query time: a short time (`0,`) answers ~120 bytes.
-    limits.check_response(req.query_times.len(), QUATERNION_JSON_BYTES, "query_times")?;
+    limits.check_response(req.query_times.len(), super::QUATERNION_JSON_BYTES, "query_times")?;
     let keys = keys(req.quaternions)?;
     quaternions_response(motion::interpolate(&req.times, &keys, &req.query_times, req.extrapolate)?)
 }

@@ -9,7 +9,7 @@ use super::motion::WireFrame;
 use super::wire::{self, AllFinite, WireQuaternion, num_list};
 use super::{JSON_NUMBER_BYTES, Limits, finished};
 use crate::error::{Error, ErrorCode, Result};
-use crate::rotation::{Rotation, Vec3};
+use crate::rotation::Vec3;
 use versor_core::spline;
 
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
@@ -70,13 +70,6 @@ fn order_of<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<u8, D
     u8::try_from(v).map_err(|_| serde::de::Error::custom(format!("order is 0, 1 or 2, not {v}")))
 }
 
-fn keys(qs: Vec<WireQuaternion>) -> Result<Vec<Rotation>> {
-    qs.into_iter()
-        .enumerate()
-        .map(|(i, q)| Rotation::new(q.into()).map_err(|e| e.at(format!("quaternions[{i}]"))))
-        .collect()
-}
-
 pub fn spline(req: SplineRequest, limits: &Limits) -> Result<SplineResponse> {
     limits.check(req.times.len(), "times")?;
     limits.check(req.quaternions.len(), "quaternions")?;
@@ -89,9 +82,9 @@ pub fn spline(req: SplineRequest, limits: &Limits) -> Result<SplineResponse> {
         .at("order"));
     }
     // A quaternion object and, per order, one more 3-vector: numbers, names and brackets.
-    let per = 4 * JSON_NUMBER_BYTES + 20 + usize::from(req.order) * (3 * JSON_NUMBER_BYTES + 4);
+    let per = super::QUATERNION_JSON_BYTES + usize::from(req.order) * (3 * JSON_NUMBER_BYTES + 4);
     limits.check_response(req.query_times.len(), per, "query_times")?;
-    let keys = keys(req.quaternions)?;
+    let keys = super::motion::keys(req.quaternions)?;
     let (rs, angular_rates, angular_accelerations) = spline::spline(
         &req.times,
         &keys,
