@@ -361,21 +361,30 @@ async fn shed_requests_with_bodies_get_their_503_not_a_reset() {
         ..HttpConfig::default()
     })
     .await;
-    let mut holder = post_head(server.http, "/v1/convert", 1000, "").await;
-    holder.write_all(b"{").await.unwrap();
     // On a busy machine (CI runs the test binaries while others build) the holder may reach
-    // the server late: wait, up to 20 s, until it holds the slot.
+    // the server late, after a probe has taken the slot; then the holder itself is shed and its
+    // connection closed. So this goes in rounds: a fresh holder, a pause that grows each round,
+    // then probes until one is shed (the holder has the slot) or the round is given up.
     let norm = json!({"q": {"w": 1, "x": 0, "y": 0, "z": 0}});
-    let mut held = false;
-    for _ in 0..400 {
-        let r = reqwest::Client::new().post(server.url("/v1/norm")).json(&norm).send().await;
-        if r.is_ok_and(|r| r.status() == StatusCode::SERVICE_UNAVAILABLE) {
-            held = true;
+    let mut held = None;
+    for round in 1..=10u64 {
+        let mut holder = post_head(server.http, "/v1/convert", 1000, "").await;
+        holder.write_all(b"{").await.unwrap();
+        tokio::time::sleep(Duration::from_millis(100 * round)).await;
+        for _ in 0..20 {
+            let r = reqwest::Client::new().post(server.url("/v1/norm")).json(&norm).send().await;
+            if r.is_ok_and(|r| r.status() == StatusCode::SERVICE_UNAVAILABLE) {
+                held = Some(holder);
+                break;
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+        if held.is_some() {
             break;
         }
-        tokio::time::sleep(Duration::from_millis(50)).await;
     }
-    assert!(held, "the stalled request never held the one slot");
+    let holder = held;
+    assert!(holder.is_some(), "the stalled request never held the one slot");
 
     // A 187 kB convert body, as in the issue.
     let data: Vec<f64> = (0..20_000).map(|i| f64::from(i % 7) * 0.125).collect();
