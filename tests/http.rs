@@ -279,7 +279,12 @@ async fn lecture_multiply_and_service_routes() {
     let resp = client.post(server.url("/v1/multiply")).json(&body).send().await.unwrap();
     assert_eq!(resp.status(), StatusCode::OK);
     let first = resp.headers().get("x-request-id").cloned().expect("no request id");
-    let got: Value = resp.json().await.unwrap();
+    // The answer says its length: sent chunked, it cost hyper more writes per request.
+    assert!(resp.headers().get("transfer-encoding").is_none(), "{:?}", resp.headers());
+    let length = resp.headers().get("content-length").map(|v| v.to_str().unwrap().to_owned());
+    let bytes = resp.bytes().await.unwrap();
+    assert_eq!(length, Some(bytes.len().to_string()));
+    let got: Value = serde_json::from_slice(&bytes).unwrap();
     // (1 + i)(2 − 2√3 j) = 2 + 2i − 2√3 j − 2√3 k
     let want = [2.0, 2.0, -2.0 * s3, -2.0 * s3];
     for (k, w) in ["w", "x", "y", "z"].iter().zip(want) {

@@ -314,6 +314,16 @@ async fn one_access_line_per_request_on_both_doors() {
         .await
         .unwrap();
     assert_eq!(r.status(), 422);
+    // A successful answer is counted too, to the byte.
+    let r = reqwest::Client::new()
+        .post(server.url("/v1/norm"))
+        .header("x-request-id", "access-http-2")
+        .json(&json!({"q": {"w": 1, "x": 2, "y": 2, "z": 4}}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    let answer_length = r.bytes().await.unwrap().len() as u64;
     let mut grpc = server.client().await;
     let mut req = tonic::Request::new(pb::NormRequest { q: q(1.0, 2.0, 2.0, 4.0) });
     req.metadata_mut().insert("x-request-id", "access-grpc-1".parse().unwrap());
@@ -336,6 +346,11 @@ async fn one_access_line_per_request_on_both_doors() {
     assert!(f["bytes_in"].as_u64().unwrap() > 0 && f["bytes_out"].as_u64().unwrap() > 0);
     assert!(f["duration_ms"].as_f64().unwrap() >= 0.0);
     assert!(f["peer"].as_str().unwrap().starts_with("127.0.0.1:"), "{f}");
+
+    let lines = access_lines("access-http-2");
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert_eq!(lines[0]["fields"]["status"], 200);
+    assert_eq!(lines[0]["fields"]["bytes_out"].as_u64(), Some(answer_length), "{}", lines[0]);
 
     let lines = access_lines("access-grpc-1");
     assert_eq!(lines.len(), 1, "{lines:?}");

@@ -215,14 +215,38 @@ fn closing(mut resp: Response) -> Response {
 /// until the body has been sent or dropped.
 fn held_response(bytes: Vec<u8>, media: &'static str, ticket: Option<compute::Ticket>) -> Response {
     let Some(ticket) = ticket else { return typed_response(bytes, media) };
-    // The closure owns the ticket, and the body owns the closure until it is dropped.
-    let body = http_body_util::Full::new(Bytes::from(bytes)).map_frame(move |frame| {
-        let _held = &ticket;
-        frame
-    });
+    let body = HeldBody { bytes: Some(Bytes::from(bytes)), _ticket: ticket };
     let mut resp = Response::new(Body::new(body));
     resp.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static(media));
     resp
+}
+
+/// One piece of bytes and the ticket that charges them. Its own type rather than
+/// `Full::map_frame`: a mapped body cannot say its length, so hyper sent every such answer
+/// chunked (and the access log had no `bytes_out` for it).
+struct HeldBody {
+    bytes: Option<Bytes>,
+    _ticket: compute::Ticket,
+}
+
+impl http_body::Body for HeldBody {
+    type Data = Bytes;
+    type Error = std::convert::Infallible;
+
+    fn poll_frame(
+        mut self: std::pin::Pin<&mut Self>,
+        _cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<Option<std::result::Result<http_body::Frame<Bytes>, Self::Error>>> {
+        std::task::Poll::Ready(self.bytes.take().map(|b| Ok(http_body::Frame::data(b))))
+    }
+
+    fn is_end_stream(&self) -> bool {
+        self.bytes.is_none()
+    }
+
+    fn size_hint(&self) -> http_body::SizeHint {
+        http_body::SizeHint::with_exact(self.bytes.as_ref().map_or(0, |b| b.len() as u64))
+    }
 }
 
 fn unsupported_media_type(batch: bool) -> Response {
