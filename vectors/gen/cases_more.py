@@ -521,7 +521,8 @@ def _gather(op, outs, layout, field):
     for body, rule, t in outs:
         assert rule in ("abs", "rel"), f"{op}: single rule {rule}: not a batch vector"
         nums = _qout(body["quaternion"], layout) if field == "quaternions" else [body["angle"]]
-        scale = max([abs(x) for x in nums] + [1.0]) if rule == "rel" else 1.0
+        # exactly the single `rel` rule's scale (rules.rel_scale): max |x|, or 1 when all are 0
+        scale = (max(abs(x) for x in nums) or 1.0) if rule == "rel" else 1.0
         vals += nums
         tol = max(tol, float(t) * scale)
     return {field: vals}, "abs", tol
@@ -624,6 +625,162 @@ def _flat(qs, layout="wxyz"):
     return out
 
 
+# ---- batches gathered from the single operation's vectors
+# Every valid vector of the single op also appears as an item of several batches (seeded
+# shuffles, batches of 1 to 16 items, both layouts), so each of its hard cases is tested at
+# several positions. The truth is still computed per item from the exact input by the single
+# evaluator (e_*_batch above). The batch rule is `abs` with the largest item tolerance, so items
+# are only gathered with items whose own tolerance is within GATHER_TOL_RATIO of theirs: no item
+# is checked more than that much more loosely than its single vector.
+GATHER_TOL_RATIO = 8.0
+GATHER_MIN = 40  # valid vectors per batch op, the issue's corpus rule
+# single op: ({single key: batch field}, batch-wide options)
+GATHER = {
+    "inverse": ({"q": "quaternions"}, ()),
+    "magnitude": ({"q": "quaternions"}, ("degrees",)),
+    "relative": ({"a": "a", "b": "b"}, ()),
+    "angular_distance": ({"a": "a", "b": "b"}, ("degrees",)),
+    "approx_equal": ({"a": "a", "b": "b"}, ("atol", "degrees")),
+    "power": ({"q": "quaternions", "t": "t"}, ()),
+    "slerp": ({"q0": "q0", "q1": "q1", "t": "t"}, ("shortest",)),
+}
+FLAGS["Gathered"] = ("A batch of the single operation's vectors: its comment names them "
+                     "({op}.json slugs), in item order. Each item's truth is that vector's.")
+
+
+def _singles(op):
+    """The single op's cases, each with its item tolerance (abs, or rel times the scale)."""
+    import cases
+    import expect
+    import generate
+    import rules
+    make = getattr(cases, "c_" + op, None) or globals()["c_" + op]
+    out = []
+    for c in make():
+        c = dict(c, input=generate.floats(c["input"]))
+        if "error" in c:
+            out.append((c, None))
+            continue
+        body, rule, tol, _ = expect.expect(op, c["input"])
+        out.append((c, tol * (rules.rel_scale(body) if rule == "rel" else 1.0)))
+    return out
+
+
+def _item_fields(op, inp):
+    """The batch-form fields of one single input, or None when it has no batch form."""
+    fields, opts = GATHER[op]
+    if not isinstance(inp, dict) or set(inp) - set(fields) - set(opts):
+        return None
+    out = {}
+    for k, f in fields.items():
+        v = inp.get(k)
+        if f == "t":
+            if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+                return None
+        elif not (isinstance(v, dict) and set(v) == set("wxyz")):
+            return None
+        out[f] = v
+    return out
+
+
+def _batch_input(op, items, opts, layout):
+    fields, _ = GATHER[op]
+    inp = {}
+    for f in fields.values():
+        col = [it[f] for it in items]
+        inp[f] = col if f == "t" else _flat(col, layout)
+    inp.update(opts)
+    if layout != "wxyz":
+        inp["layout"] = layout
+    return inp
+
+
+def _tol_buckets(items):
+    """Items (sorted by tolerance) in runs whose tolerances are within GATHER_TOL_RATIO."""
+    out = []
+    for it in sorted(items, key=lambda it: it[1]):
+        if out and (it[1] <= out[-1][0][1] * GATHER_TOL_RATIO or it[1] == out[-1][0][1]):
+            out[-1].append(it)
+        else:
+            out.append([it])
+    return out
+
+
+def _scipy_free(flags):
+    import scipy_check
+    return [f for f in flags if f not in scipy_check.REASONS]
+
+
+def _gathered_case(op, slug, members, opts, layout, extra_flags=(), error=None, note=""):
+    slugs = [c["slug"] for c in members]
+    items = [_item_fields(op, c["input"]) for c in members]
+    flags = {f for c in members for f in _scipy_free(c["flags"])} | {"Gathered"}
+    flags |= set(extra_flags)
+    if layout != "wxyz":
+        flags.add("Layout")
+    desc = ", ".join(f"{k} {v}" for k, v in opts.items())
+    comment = (f"{len(members)} item{'s' if len(members) > 1 else ''}"
+               f"{' (' + desc + ')' if desc else ''}{', layout ' + layout if layout != 'wxyz' else ''}"
+               f"{note}: {op}.json {', '.join(slugs)}")
+    return _case(slug, comment, _batch_input(op, items, opts, layout), sorted(flags), error)
+
+
+def _gathered(op):
+    """The valid and invalid batch vectors gathered from the single op's vectors."""
+    bop = op + "_batch"
+    singles = _singles(op)
+    valid = [(c, t) for c, t in singles if t is not None and _item_fields(op, c["input"])]
+    groups = {}
+    for c, t in valid:
+        key = tuple((k, c["input"][k]) for k in GATHER[op][1] if k in c["input"])
+        groups.setdefault(key, []).append((c, t))
+    buckets = [(dict(key), b) for key, g in groups.items() for b in _tol_buckets(g)]
+    out = []
+    rnd = 0
+    while len(out) < GATHER_MIN or rnd < 2:
+        for bi, (opts, bucket) in enumerate(buckets):
+            if len(bucket) < 3 and rnd >= 2:
+                continue  # two batches (one per layout) are enough for a handful
+            r = random.Random(f"versor/{bop}/gather/{rnd}/{bi}")
+            members = [c for c, _ in bucket]
+            r.shuffle(members)
+            if len(bucket) < 3 and rnd == 1:
+                # too few tolerance peers to move about: the second time, each item twice
+                members = members + members[::-1]
+            k = 0
+            while k < len(members):
+                n = len(members) if len(bucket) < 3 else min(r.randint(2, 16), len(members) - k)
+                chunk = members[k:k + n]
+                layout = "xyzw" if (rnd + len(out)) % 2 else "wxyz"
+                tag = "-".join(f"{o}-{str(v).lower()}" for o, v in opts.items())
+                slug = (f"gather-{rnd}-{chunk[0]['slug']}" + (f"-plus-{n - 1}" if n > 1 else "")
+                        + (f"-{tag}" if tag else "") + ("-xyzw" if layout == "xyzw" else ""))
+                out.append(_gathered_case(op, slug, chunk, opts, layout))
+                k += n
+        rnd += 1
+    # one item alone, in each layout: the op's first vector and its first near-half-turn one
+    plain = [c for c, _ in valid if not any(k in c["input"] for k in GATHER[op][1])]
+    hard = [c for c in plain if {"NearHalfTurn", "HalfTurn"} & set(c["flags"])] or plain
+    for c, layout in ((plain[0], "wxyz"), (hard[0], "xyzw")):
+        out.append(_gathered_case(op, f"one-{c['slug']}" + ("-xyzw" if layout != "wxyz" else ""),
+                                  [c], {}, layout))
+    # each invalid single input with a batch form, between ordinary items: the same error
+    ordinary = [c for c, _ in max(_tol_buckets([ct for ct in valid if ct[0] in plain]),
+                                  key=len)]
+    for j, (c, _) in enumerate(ct for ct in singles if ct[1] is None):
+        if c["error"] == "malformed_request" or not _item_fields(op, c["input"]):
+            continue
+        opts = {k: c["input"][k] for k in GATHER[op][1] if k in c["input"]}
+        r = random.Random(f"versor/{bop}/gather-invalid/{c['slug']}")
+        members = r.sample(ordinary, min(len(ordinary), r.randint(1, 9)))
+        pos = r.randint(0, len(members))
+        members.insert(pos, c)
+        layout = "xyzw" if j % 2 else "wxyz"
+        out.append(_gathered_case(op, f"gather-invalid-{c['slug']}", members, opts, layout,
+                                  error=c["error"], note=f", item {pos} invalid"))
+    return out
+
+
 def _batch_invalid(op, base, fields, rot):
     """Per-item errors, shapes and the generic malformed cases of a batch op."""
     import cases
@@ -676,7 +833,7 @@ def c_inverse_batch():
     inp = {"quaternions": _flat(qs[:1]) + [0.0, 0.0, 0.0, 0.0]}
     out.append(_case("zero-item", "item 1 is zero: no inverse", inp, ["ZeroQuaternion"],
                      "invalid_quaternion"))
-    return out
+    return out + _gathered("inverse")
 
 
 def c_relative_batch():
@@ -691,7 +848,7 @@ def c_relative_batch():
            _case("empty", "no items", {"a": [], "b": []}, [])]
     out += _batch_invalid("relative_batch", {"a": _flat(a[:3]), "b": _flat(b[:3])}, ["a", "b"],
                           True)
-    return out
+    return out + _gathered("relative")
 
 
 def c_angular_distance_batch():
@@ -705,10 +862,12 @@ def c_angular_distance_batch():
            _case("broadcast", "one a for all b", {"a": _flat(a[:1]), "b": _flat(b)},
                  ["Broadcast"]),
            _case("xyzw", "layout xyzw", {"a": _flat(a, "xyzw"), "b": _flat(b, "xyzw"),
-                                         "layout": "xyzw"}, ["Layout"])]
+                                         "layout": "xyzw"}, ["Layout"]),
+           _case("empty", "no items: an empty answer (the service allows N = 0)",
+                 {"a": [], "b": []}, [])]
     out += _batch_invalid("angular_distance_batch", {"a": _flat(a[:3]), "b": _flat(b[:3])},
                           ["a", "b"], True)
-    return out
+    return out + _gathered("angular_distance")
 
 
 def c_magnitude_batch():
@@ -721,7 +880,7 @@ def c_magnitude_batch():
                  ["Layout"]),
            _case("empty", "no items", {"quaternions": []}, [])]
     out += _batch_invalid("magnitude_batch", {"quaternions": _flat(qs[:3])}, ["quaternions"], True)
-    return out
+    return out + _gathered("magnitude")
 
 
 def c_power_batch():
@@ -737,7 +896,8 @@ def c_power_batch():
                                                                       0.0, 2.0, 0.0, 0.0],
                                                         "t": [0.5, 0.5]}, ["NonUnit"]),
            _case("xyzw", "layout xyzw", {"quaternions": _flat(qs, "xyzw"), "t": ts,
-                                         "layout": "xyzw"}, ["Layout"])]
+                                         "layout": "xyzw"}, ["Layout"]),
+           _case("empty", "no items: an empty answer", {"quaternions": [], "t": []}, [])]
     base = {"quaternions": _flat(qs[:3]), "t": ts[:3]}
     out += _batch_invalid("power_batch", base, ["quaternions", "t"], False)
     for slug, bad in (("nan", "NaN"), ("infinity", "Infinity"), ("minus-infinity", "-Infinity")):
@@ -746,7 +906,7 @@ def c_power_batch():
     out.append(_case("zero-item", "item 2 is zero", dict(base, quaternions=_flat(qs[:2]) +
                                                         [0.0] * 4), ["ZeroQuaternion"],
                      "invalid_quaternion"))
-    return [c for c in out if c["slug"] != "shape-t"]
+    return [c for c in out if c["slug"] != "shape-t"] + _gathered("power")
 
 
 def c_slerp_batch():
@@ -763,7 +923,8 @@ def c_slerp_batch():
            _case("xyzw", "layout xyzw", {"q0": _flat(a, "xyzw"), "q1": _flat(b, "xyzw"), "t": ts,
                                          "layout": "xyzw"}, ["Layout"]),
            _case("same-ends", "q0 = q1 (no division by sin 0)",
-                 {"q0": _flat(a[:1]), "q1": _flat(a[:1]), "t": [0.5, 2.0]}, ["NearlyEqual"])]
+                 {"q0": _flat(a[:1]), "q1": _flat(a[:1]), "t": [0.5, 2.0]}, ["NearlyEqual"]),
+           _case("empty", "no items: an empty answer", {"q0": [], "q1": [], "t": []}, [])]
     base = {"q0": _flat(a[:3]), "q1": _flat(b[:3]), "t": ts[:3]}
     out += _batch_invalid("slerp_batch", base, ["q0", "q1"], True)
     for slug, bad in (("nan", "NaN"), ("infinity", "Infinity"), ("minus-infinity", "-Infinity")):
@@ -771,7 +932,7 @@ def c_slerp_batch():
                          dict(base, t=[0.5, 1.0, bad]), ["NonFinite"], "non_finite_input"))
     out.append(_case("t-count", "two t for three pairs", dict(base, t=[0.5, 1.0]),
                      ["ShapeMismatch"], "shape_mismatch"))
-    return out
+    return out + _gathered("slerp")
 
 
 def c_approx_equal_batch():
@@ -783,13 +944,14 @@ def c_approx_equal_batch():
            _case("degrees", "atol 90 degrees", {"a": _flat(a), "b": _flat(b), "atol": 90.0,
                                                  "degrees": True}, ["Degrees"]),
            _case("broadcast", "one a for all b", {"a": _flat(a[:1]), "b": _flat(b)},
-                 ["Broadcast"])]
+                 ["Broadcast"]),
+           _case("empty", "no items: empty answers", {"a": [], "b": []}, [])]
     base = {"a": _flat(a[:3]), "b": _flat(b[:3])}
     out += _batch_invalid("approx_equal_batch", base, ["a", "b"], True)
     for slug, atol in (("negative", -1.0), ("nan", "NaN"), ("infinity", "Infinity")):
         out.append(_case(f"atol-{slug}", f"atol {atol}", dict(base, atol=atol), ["BadTolerance"],
                          "malformed_request"))
-    return out
+    return out + _gathered("approx_equal")
 
 
 def c_mean_batch():
@@ -819,7 +981,7 @@ def c_mean_batch():
                           ("nan", [1.0, "NaN", 1.0], "non_finite_input")):
         out.append(_case(f"weights-{slug}", f"weights {w}", dict(base, weights=w),
                          ["BadWeights"], code))
-    return out
+    return out + _gathered_mean()
 
 
 # ---------------------------------------------------------------- identity
@@ -1232,3 +1394,24 @@ def c_align_vectors_with_extensions(base):
     def c_align_vectors():
         return base() + c_align_vectors_more()
     return c_align_vectors
+
+
+def _gathered_mean():
+    """Each valid and invalid mean vector (with a batch form) as one mean_batch vector: the
+    members flat, the layouts in turn."""
+    out = []
+    for j, (c, _) in enumerate(_singles("mean")):
+        inp = c["input"]
+        if c.get("error") == "malformed_request" or set(inp) - {"quaternions", "weights"} or \
+                not all(isinstance(q, dict) and set(q) == set("wxyz") for q in inp["quaternions"]):
+            continue
+        layout = "xyzw" if j % 2 else "wxyz"
+        body = dict(inp, quaternions=_flat(inp["quaternions"], layout))
+        if layout != "wxyz":
+            body["layout"] = layout
+        flags = set(_scipy_free(c["flags"])) | {"Gathered"} | ({"Layout"} if j % 2 else set())
+        n = len(inp["quaternions"])
+        out.append(_case(f"gather-{c['slug']}" + ("-xyzw" if j % 2 else ""),
+                         f"{n} member{'s' if n != 1 else ''}{', layout xyzw' if j % 2 else ''}: "
+                         f"mean.json {c['slug']}", body, sorted(flags), c.get("error")))
+    return out
