@@ -410,6 +410,8 @@ def _qd(x):
 
 def scipy_body(op, p, expected):
     from scipy.spatial.transform import Rotation as R
+    if op in BATCH_WIRE:
+        return _scipy_batch(op, p, expected)
     deg = p.get("degrees", False)
     if op == "identity":
         n = p.get("count", 1)
@@ -617,6 +619,62 @@ def e_mean_batch(p, flags):
     return expect.e_mean(single, flags)
 
 
+def _single_inputs(op, p):
+    """The single op's inputs of a batch's items (broadcast as the service does)."""
+    lay = p.get("layout", "wxyz")
+    if op == "mean_batch":
+        single = {"quaternions": [_q_rot(c, lay) for c in _items(p, "quaternions")]}
+        return [dict(single, weights=p["weights"]) if "weights" in p else single]
+    fields, opts = GATHER[op[:-len("_batch")]]
+    cols = {k: (p["t"] if f == "t" else _items(p, f)) for k, f in fields.items()}
+    n = _count(*(len(c) for c in cols.values()))
+    out = []
+    for i in range(n):
+        item = {k: (_pick(c, i) if k == "t" else _q_alg(_pick(c, i), lay))
+                for k, c in cols.items()}
+        item.update({k: p[k] for k in opts if k in p})
+        out.append(item)
+    return out
+
+
+def _scipy_batch(op, p, expected):
+    """scipy's answer to a batch: the single op's scipy witness (scipy_check.scipy_body) item by
+    item, each quaternion item given the expected item's sign (scipy keeps no particular sign;
+    the single vectors compare it up to sign). None when scipy has no answer for some item."""
+    import scipy_check
+    single = op[:-len("_batch")]
+    lay = p.get("layout", "wxyz")
+    items = _single_inputs(op, p)
+    if op == "mean_batch":
+        got = scipy_check.scipy_body("mean", items[0], expected)
+        if got is None:
+            return None
+        q = _qout(got["quaternion"], "wxyz")
+        e = _qout(expected["quaternion"], "wxyz")
+        if sum(a * b for a, b in zip(q, e)) < 0:
+            got["quaternion"] = {k: -v for k, v in got["quaternion"].items()}
+        return got
+    field = "angles" if "angles" in expected else "quaternions"
+    nums, equal = [], []
+    for i, sp in enumerate(items):
+        got = scipy_check.scipy_body(single, sp, {})
+        if got is None:
+            return None
+        if field == "angles":
+            nums.append(float(got["angle"]))
+            equal.append(got.get("equal"))
+            continue
+        q = _qout(got["quaternion"], lay)
+        e = expected["quaternions"][4 * i:4 * i + 4]
+        if sum(a * b for a, b in zip(q, e)) < 0:
+            q = [-c for c in q]
+        nums += q
+    body = {field: nums}
+    if op == "approx_equal_batch":
+        body["equal"] = equal
+    return body
+
+
 def _flat(qs, layout="wxyz"):
     out = []
     for q in qs:
@@ -706,15 +764,11 @@ def _tol_buckets(items):
     return out
 
 
-def _scipy_free(flags):
-    import scipy_check
-    return [f for f in flags if f not in scipy_check.REASONS]
-
-
 def _gathered_case(op, slug, members, opts, layout, extra_flags=(), error=None, note=""):
     slugs = [c["slug"] for c in members]
     items = [_item_fields(op, c["input"]) for c in members]
-    flags = {f for c in members for f in _scipy_free(c["flags"])} | {"Gathered"}
+    # the items' scipy hints stay: build_test keeps only those the batch's witness confirms
+    flags = {f for c in members for f in c["flags"]} | {"Gathered"}
     flags |= set(extra_flags)
     if layout != "wxyz":
         flags.add("Layout")
@@ -886,17 +940,19 @@ def c_magnitude_batch():
 def c_power_batch():
     qs = _batch_qs("power_batch", 6)
     ts = [0.5, -1.0, 2.0, 0.0, 3.25, -0.1]
+    # ScipyShortArc: some random items have w < 0, where versor keeps the principal branch
     out = [_case("six", "six quaternions, six exponents", {"quaternions": _flat(qs), "t": ts},
-                 ["Random"]),
+                 ["Random", "PrincipalBranch", "ScipyShortArc"]),
            _case("one-t", "one exponent for all", {"quaternions": _flat(qs), "t": [0.5]},
-                 ["Broadcast"]),
+                 ["Broadcast", "PrincipalBranch", "ScipyShortArc"]),
            _case("one-q", "one quaternion, six exponents", {"quaternions": _flat(qs[:1]),
                                                             "t": ts}, ["Broadcast"]),
            _case("non-unit", "a quaternion of norm 4", {"quaternions": [4.0, 0.0, 0.0, 0.0,
                                                                       0.0, 2.0, 0.0, 0.0],
                                                         "t": [0.5, 0.5]}, ["NonUnit"]),
            _case("xyzw", "layout xyzw", {"quaternions": _flat(qs, "xyzw"), "t": ts,
-                                         "layout": "xyzw"}, ["Layout"]),
+                                         "layout": "xyzw"}, ["Layout", "PrincipalBranch",
+                                                             "ScipyShortArc"]),
            _case("empty", "no items: an empty answer", {"quaternions": [], "t": []}, [])]
     base = {"quaternions": _flat(qs[:3]), "t": ts[:3]}
     out += _batch_invalid("power_batch", base, ["quaternions", "t"], False)
@@ -919,7 +975,7 @@ def c_slerp_batch():
            _case("one-t", "five pairs at one t", {"q0": _flat(a), "q1": _flat(b), "t": [0.3]},
                  ["Broadcast"]),
            _case("long-arc", "shortest: false", {"q0": _flat(a), "q1": _flat(b), "t": ts,
-                                                 "shortest": False}, []),
+                                                 "shortest": False}, ["LongArc", "ScipyShortArc"]),
            _case("xyzw", "layout xyzw", {"q0": _flat(a, "xyzw"), "q1": _flat(b, "xyzw"), "t": ts,
                                          "layout": "xyzw"}, ["Layout"]),
            _case("same-ends", "q0 = q1 (no division by sin 0)",
@@ -1409,7 +1465,7 @@ def _gathered_mean():
         body = dict(inp, quaternions=_flat(inp["quaternions"], layout))
         if layout != "wxyz":
             body["layout"] = layout
-        flags = set(_scipy_free(c["flags"])) | {"Gathered"} | ({"Layout"} if j % 2 else set())
+        flags = set(c["flags"]) | {"Gathered"} | ({"Layout"} if j % 2 else set())
         n = len(inp["quaternions"])
         out.append(_case(f"gather-{c['slug']}" + ("-xyzw" if j % 2 else ""),
                          f"{n} member{'s' if n != 1 else ''}{', layout xyzw' if j % 2 else ''}: "
