@@ -773,9 +773,9 @@ def _gathered_case(op, slug, members, opts, layout, extra_flags=(), error=None, 
     if layout != "wxyz":
         flags.add("Layout")
     desc = ", ".join(f"{k} {v}" for k, v in opts.items())
+    lay = f", layout {layout}" if layout != "wxyz" else ""
     comment = (f"{len(members)} item{'s' if len(members) > 1 else ''}"
-               f"{' (' + desc + ')' if desc else ''}{', layout ' + layout if layout != 'wxyz' else ''}"
-               f"{note}: {op}.json {', '.join(slugs)}")
+               f"{' (' + desc + ')' if desc else ''}{lay}{note}: {op}.json {', '.join(slugs)}")
     return _case(slug, comment, _batch_input(op, items, opts, layout), sorted(flags), error)
 
 
@@ -794,7 +794,7 @@ def _gathered(op):
     while len(out) < GATHER_MIN or rnd < 2:
         for bi, (opts, bucket) in enumerate(buckets):
             if len(bucket) < 3 and rnd >= 2:
-                continue  # two batches (one per layout) are enough for a handful
+                continue  # two rounds are enough for a handful of items
             r = random.Random(f"versor/{bop}/gather/{rnd}/{bi}")
             members = [c for c, _ in bucket]
             r.shuffle(members)
