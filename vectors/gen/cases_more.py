@@ -710,12 +710,10 @@ def _singles(op):
     """The single op's cases, each with its item tolerance (abs, or rel times the scale)."""
     import cases
     import expect
-    import generate
     import rules
     make = getattr(cases, "c_" + op, None) or globals()["c_" + op]
     out = []
     for c in make():
-        c = dict(c, input=generate.floats(c["input"]))
         if "error" in c:
             out.append((c, None))
             continue
