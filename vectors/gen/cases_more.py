@@ -755,19 +755,18 @@ def _tol_buckets(items):
     """Items (sorted by tolerance) in runs whose tolerances are within GATHER_TOL_RATIO."""
     out = []
     for it in sorted(items, key=lambda it: it[1]):
-        if out and (it[1] <= out[-1][0][1] * GATHER_TOL_RATIO or it[1] == out[-1][0][1]):
+        if out and it[1] <= out[-1][0][1] * GATHER_TOL_RATIO:
             out[-1].append(it)
         else:
             out.append([it])
     return out
 
 
-def _gathered_case(op, slug, members, opts, layout, extra_flags=(), error=None, note=""):
+def _gathered_case(op, slug, members, opts, layout, error=None, note=""):
     slugs = [c["slug"] for c in members]
     items = [_item_fields(op, c["input"]) for c in members]
     # the items' scipy hints stay: build_test keeps only those the batch's witness confirms
     flags = {f for c in members for f in c["flags"]} | {"Gathered"}
-    flags |= set(extra_flags)
     if layout != "wxyz":
         flags.add("Layout")
     desc = ", ".join(f"{k} {v}" for k, v in opts.items())
