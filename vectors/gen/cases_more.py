@@ -776,6 +776,13 @@ def _gathered_case(op, slug, members, opts, layout, error=None, note=""):
     return _case(slug, comment, _batch_input(op, items, opts, layout), sorted(flags), error)
 
 
+def _gather_slug(rnd, chunk, opts, layout):
+    tag = "".join(f"-{o}-{str(v).lower()}" for o, v in opts.items())
+    return (f"gather-{rnd}-{chunk[0]['slug']}" + (f"-plus-{len(chunk) - 1}" if len(chunk) > 1
+                                                   else "")
+            + tag + ("-xyzw" if layout == "xyzw" else ""))
+
+
 def _gathered(op):
     """The valid and invalid batch vectors gathered from the single op's vectors."""
     bop = op + "_batch"
@@ -786,7 +793,7 @@ def _gathered(op):
         key = tuple((k, c["input"][k]) for k in GATHER[op][1] if k in c["input"])
         groups.setdefault(key, []).append((c, t))
     buckets = [(dict(key), b) for key, g in groups.items() for b in _tol_buckets(g)]
-    out = []
+    out, seen = [], {}  # seen: slug -> the layouts it was gathered in
     rnd = 0
     while len(out) < GATHER_MIN or rnd < 2:
         for bi, (opts, bucket) in enumerate(buckets):
@@ -798,17 +805,27 @@ def _gathered(op):
             if len(bucket) < 3 and rnd == 1:
                 # too few tolerance peers to move about: the second time, each item twice
                 members = members + members[::-1]
-            k = 0
+            k = chunk_no = 0
             while k < len(members):
                 n = len(members) if len(bucket) < 3 else min(r.randint(2, 16), len(members) - k)
                 chunk = members[k:k + n]
-                layout = "xyzw" if (rnd + len(out)) % 2 else "wxyz"
-                tag = "-".join(f"{o}-{str(v).lower()}" for o, v in opts.items())
-                slug = (f"gather-{rnd}-{chunk[0]['slug']}" + (f"-plus-{n - 1}" if n > 1 else "")
-                        + (f"-{tag}" if tag else "") + ("-xyzw" if layout == "xyzw" else ""))
-                out.append(_gathered_case(op, slug, chunk, opts, layout))
+                # the layouts in turn, starting with the other one each round
+                layout = "xyzw" if (rnd + chunk_no) % 2 else "wxyz"
+                chunk_no += 1
+                out.append(_gathered_case(op, _gather_slug(rnd, chunk, opts, layout), chunk,
+                                          opts, layout))
+                for c in chunk:
+                    seen.setdefault(c["slug"], set()).add(layout)
                 k += n
         rnd += 1
+    # whatever the shuffles left in one layout only, once more in the other
+    for opts, bucket in buckets:
+        for layout in ("wxyz", "xyzw"):
+            left = [c for c, _ in bucket if layout not in seen[c["slug"]]]
+            for k in range(0, len(left), 16):
+                chunk = left[k:k + 16]
+                out.append(_gathered_case(op, _gather_slug("layout", chunk, opts, layout), chunk,
+                                          opts, layout))
     # one item alone, in each layout: the op's first vector and its first near-half-turn one
     plain = [c for c, _ in valid if not any(k in c["input"] for k in GATHER[op][1])]
     hard = [c for c in plain if {"NearHalfTurn", "HalfTurn"} & set(c["flags"])] or plain
