@@ -410,6 +410,8 @@ def _qd(x):
 
 def scipy_body(op, p, expected):
     from scipy.spatial.transform import Rotation as R
+    if op in BATCH_WIRE:
+        return _scipy_batch(op, p, expected)
     deg = p.get("degrees", False)
     if op == "identity":
         n = p.get("count", 1)
@@ -521,7 +523,8 @@ def _gather(op, outs, layout, field):
     for body, rule, t in outs:
         assert rule in ("abs", "rel"), f"{op}: single rule {rule}: not a batch vector"
         nums = _qout(body["quaternion"], layout) if field == "quaternions" else [body["angle"]]
-        scale = max([abs(x) for x in nums] + [1.0]) if rule == "rel" else 1.0
+        # exactly the single `rel` rule's scale (rules.rel_scale): max |x|, or 1 when all are 0
+        scale = (max(abs(x) for x in nums) or 1.0) if rule == "rel" else 1.0
         vals += nums
         tol = max(tol, float(t) * scale)
     return {field: vals}, "abs", tol
@@ -616,11 +619,233 @@ def e_mean_batch(p, flags):
     return expect.e_mean(single, flags)
 
 
+def _single_inputs(op, p):
+    """The single op's inputs of a batch's items (broadcast as the service does)."""
+    lay = p.get("layout", "wxyz")
+    if op == "mean_batch":
+        single = {"quaternions": [_q_rot(c, lay) for c in _items(p, "quaternions")]}
+        return [dict(single, weights=p["weights"]) if "weights" in p else single]
+    fields, opts = GATHER[op[:-len("_batch")]]
+    cols = {k: (p["t"] if f == "t" else _items(p, f)) for k, f in fields.items()}
+    n = _count(*(len(c) for c in cols.values()))
+    out = []
+    for i in range(n):
+        item = {k: (_pick(c, i) if k == "t" else _q_alg(_pick(c, i), lay))
+                for k, c in cols.items()}
+        item.update({k: p[k] for k in opts if k in p})
+        out.append(item)
+    return out
+
+
+def _scipy_batch(op, p, expected):
+    """scipy's answer to a batch: the single op's scipy witness (scipy_check.scipy_body) item by
+    item, each quaternion item given the expected item's sign (scipy keeps no particular sign;
+    the single vectors compare it up to sign). None when scipy has no answer for some item."""
+    import scipy_check
+    single = op[:-len("_batch")]
+    lay = p.get("layout", "wxyz")
+    items = _single_inputs(op, p)
+    if op == "mean_batch":
+        got = scipy_check.scipy_body("mean", items[0], expected)
+        if got is None:
+            return None
+        q = _qout(got["quaternion"], "wxyz")
+        e = _qout(expected["quaternion"], "wxyz")
+        if sum(a * b for a, b in zip(q, e)) < 0:
+            got["quaternion"] = {k: -v for k, v in got["quaternion"].items()}
+        return got
+    field = "angles" if "angles" in expected else "quaternions"
+    nums, equal = [], []
+    for i, sp in enumerate(items):
+        got = scipy_check.scipy_body(single, sp, {})
+        if got is None:
+            return None
+        if field == "angles":
+            nums.append(float(got["angle"]))
+            equal.append(got.get("equal"))
+            continue
+        q = _qout(got["quaternion"], lay)
+        e = expected["quaternions"][4 * i:4 * i + 4]
+        if sum(a * b for a, b in zip(q, e)) < 0:
+            q = [-c for c in q]
+        nums += q
+    body = {field: nums}
+    if op == "approx_equal_batch":
+        body["equal"] = equal
+    return body
+
+
 def _flat(qs, layout="wxyz"):
     out = []
     for q in qs:
         w, x, y, z = q["w"], q["x"], q["y"], q["z"]
         out += [w, x, y, z] if layout == "wxyz" else [x, y, z, w]
+    return out
+
+
+# ---- batches gathered from the single operation's vectors
+# Every valid vector of the single op also appears as an item of several batches (seeded
+# shuffles, batches of 1 to 16 items, both layouts), so each of its hard cases is tested at
+# several positions. The truth is still computed per item from the exact input by the single
+# evaluator (e_*_batch above). The batch rule is `abs` with the largest item tolerance, so items
+# are only gathered with items whose own tolerance is within GATHER_TOL_RATIO of theirs: no item
+# is checked more than that much more loosely than its single vector.
+GATHER_TOL_RATIO = 8.0
+GATHER_MIN = 40  # valid vectors per batch op, the issue's corpus rule
+# single op: ({single key: batch field}, batch-wide options)
+GATHER = {
+    "inverse": ({"q": "quaternions"}, ()),
+    "magnitude": ({"q": "quaternions"}, ("degrees",)),
+    "relative": ({"a": "a", "b": "b"}, ()),
+    "angular_distance": ({"a": "a", "b": "b"}, ("degrees",)),
+    "approx_equal": ({"a": "a", "b": "b"}, ("atol", "degrees")),
+    "power": ({"q": "quaternions", "t": "t"}, ()),
+    "slerp": ({"q0": "q0", "q1": "q1", "t": "t"}, ("shortest",)),
+}
+FLAGS["Gathered"] = ("A batch of the single operation's vectors: its comment names them "
+                     "({op}.json slugs), in item order. Each item's truth is that vector's.")
+
+
+def _singles(op):
+    """The single op's cases, each with its item tolerance (abs, or rel times the scale)."""
+    import cases
+    import expect
+    import rules
+    make = getattr(cases, "c_" + op, None) or globals()["c_" + op]
+    out = []
+    for c in make():
+        if "error" in c:
+            out.append((c, None))
+            continue
+        body, rule, tol, _ = expect.expect(op, c["input"])
+        out.append((c, tol * (rules.rel_scale(body) if rule == "rel" else 1.0)))
+    return out
+
+
+def _item_fields(op, inp):
+    """The batch-form fields of one single input, or None when it has no batch form."""
+    fields, opts = GATHER[op]
+    if not isinstance(inp, dict) or set(inp) - set(fields) - set(opts):
+        return None
+    out = {}
+    for k, f in fields.items():
+        v = inp.get(k)
+        if f == "t":
+            if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+                return None
+        elif not (isinstance(v, dict) and set(v) == set("wxyz")):
+            return None
+        out[f] = v
+    return out
+
+
+def _batch_input(op, items, opts, layout):
+    fields, _ = GATHER[op]
+    inp = {}
+    for f in fields.values():
+        col = [it[f] for it in items]
+        inp[f] = col if f == "t" else _flat(col, layout)
+    inp.update(opts)
+    if layout != "wxyz":
+        inp["layout"] = layout
+    return inp
+
+
+def _tol_buckets(items):
+    """Items (sorted by tolerance) in runs whose tolerances are within GATHER_TOL_RATIO."""
+    out = []
+    for it in sorted(items, key=lambda it: it[1]):
+        if out and it[1] <= out[-1][0][1] * GATHER_TOL_RATIO:
+            out[-1].append(it)
+        else:
+            out.append([it])
+    return out
+
+
+def _gathered_case(op, slug, members, opts, layout, error=None, note=""):
+    slugs = [c["slug"] for c in members]
+    items = [_item_fields(op, c["input"]) for c in members]
+    # the items' scipy hints stay: build_test keeps only those the batch's witness confirms
+    flags = {f for c in members for f in c["flags"]} | {"Gathered"}
+    if layout != "wxyz":
+        flags.add("Layout")
+    desc = ", ".join(f"{k} {v}" for k, v in opts.items())
+    lay = f", layout {layout}" if layout != "wxyz" else ""
+    comment = (f"{len(members)} item{'s' if len(members) > 1 else ''}"
+               f"{' (' + desc + ')' if desc else ''}{lay}{note}: {op}.json {', '.join(slugs)}")
+    return _case(slug, comment, _batch_input(op, items, opts, layout), sorted(flags), error)
+
+
+def _gather_slug(rnd, chunk, opts, layout):
+    tag = "".join(f"-{o}-{str(v).lower()}" for o, v in opts.items())
+    return (f"gather-{rnd}-{chunk[0]['slug']}" + (f"-plus-{len(chunk) - 1}" if len(chunk) > 1
+                                                   else "")
+            + tag + ("-xyzw" if layout == "xyzw" else ""))
+
+
+def _gathered(op):
+    """The valid and invalid batch vectors gathered from the single op's vectors."""
+    bop = op + "_batch"
+    singles = _singles(op)
+    valid = [(c, t) for c, t in singles if t is not None and _item_fields(op, c["input"])]
+    groups = {}
+    for c, t in valid:
+        key = tuple((k, c["input"][k]) for k in GATHER[op][1] if k in c["input"])
+        groups.setdefault(key, []).append((c, t))
+    buckets = [(dict(key), b) for key, g in groups.items() for b in _tol_buckets(g)]
+    out, seen = [], {}  # seen: slug -> the layouts it was gathered in
+    rnd = 0
+    while len(out) < GATHER_MIN or rnd < 2:
+        for bi, (opts, bucket) in enumerate(buckets):
+            if len(bucket) < 3 and rnd >= 2:
+                continue  # two rounds are enough for a handful of items
+            r = random.Random(f"versor/{bop}/gather/{rnd}/{bi}")
+            members = [c for c, _ in bucket]
+            r.shuffle(members)
+            if len(bucket) < 3 and rnd == 1:
+                # too few tolerance peers to move about: the second time, each item twice
+                members = members + members[::-1]
+            k = chunk_no = 0
+            while k < len(members):
+                n = len(members) if len(bucket) < 3 else min(r.randint(2, 16), len(members) - k)
+                chunk = members[k:k + n]
+                # the layouts in turn, starting with the other one each round
+                layout = "xyzw" if (rnd + chunk_no) % 2 else "wxyz"
+                chunk_no += 1
+                out.append(_gathered_case(op, _gather_slug(rnd, chunk, opts, layout), chunk,
+                                          opts, layout))
+                for c in chunk:
+                    seen.setdefault(c["slug"], set()).add(layout)
+                k += n
+        rnd += 1
+    # whatever the shuffles left in one layout only, once more in the other
+    for opts, bucket in buckets:
+        for layout in ("wxyz", "xyzw"):
+            left = [c for c, _ in bucket if layout not in seen[c["slug"]]]
+            for k in range(0, len(left), 16):
+                chunk = left[k:k + 16]
+                out.append(_gathered_case(op, _gather_slug("layout", chunk, opts, layout), chunk,
+                                          opts, layout))
+    # one item alone, in each layout: the op's first vector and its first near-half-turn one
+    plain = [c for c, _ in valid if not any(k in c["input"] for k in GATHER[op][1])]
+    hard = [c for c in plain if {"NearHalfTurn", "HalfTurn"} & set(c["flags"])] or plain
+    for c, layout in ((plain[0], "wxyz"), (hard[0], "xyzw")):
+        out.append(_gathered_case(op, f"one-{c['slug']}" + ("-xyzw" if layout != "wxyz" else ""),
+                                  [c], {}, layout))
+    # each invalid single input with a batch form, between ordinary items: the same error
+    ordinary = [c for c, _ in max(_tol_buckets([ct for ct in valid if ct[0] in plain]),
+                                  key=len)]
+    for j, (c, _) in enumerate(ct for ct in singles if ct[1] is None):
+        if c["error"] == "malformed_request" or not _item_fields(op, c["input"]):
+            continue
+        opts = {k: c["input"][k] for k in GATHER[op][1] if k in c["input"]}
+        r = random.Random(f"versor/{bop}/gather-invalid/{c['slug']}")
+        members = r.sample(ordinary, min(len(ordinary), r.randint(1, 9)))
+        pos = r.randint(0, len(members))
+        members.insert(pos, c)
+        layout = "xyzw" if j % 2 else "wxyz"
+        out.append(_gathered_case(op, f"gather-invalid-{c['slug']}", members, opts, layout,
+                                  error=c["error"], note=f", item {pos} invalid"))
     return out
 
 
@@ -676,7 +901,7 @@ def c_inverse_batch():
     inp = {"quaternions": _flat(qs[:1]) + [0.0, 0.0, 0.0, 0.0]}
     out.append(_case("zero-item", "item 1 is zero: no inverse", inp, ["ZeroQuaternion"],
                      "invalid_quaternion"))
-    return out
+    return out + _gathered("inverse")
 
 
 def c_relative_batch():
@@ -691,7 +916,7 @@ def c_relative_batch():
            _case("empty", "no items", {"a": [], "b": []}, [])]
     out += _batch_invalid("relative_batch", {"a": _flat(a[:3]), "b": _flat(b[:3])}, ["a", "b"],
                           True)
-    return out
+    return out + _gathered("relative")
 
 
 def c_angular_distance_batch():
@@ -705,10 +930,12 @@ def c_angular_distance_batch():
            _case("broadcast", "one a for all b", {"a": _flat(a[:1]), "b": _flat(b)},
                  ["Broadcast"]),
            _case("xyzw", "layout xyzw", {"a": _flat(a, "xyzw"), "b": _flat(b, "xyzw"),
-                                         "layout": "xyzw"}, ["Layout"])]
+                                         "layout": "xyzw"}, ["Layout"]),
+           _case("empty", "no items: an empty answer (the service allows N = 0)",
+                 {"a": [], "b": []}, [])]
     out += _batch_invalid("angular_distance_batch", {"a": _flat(a[:3]), "b": _flat(b[:3])},
                           ["a", "b"], True)
-    return out
+    return out + _gathered("angular_distance")
 
 
 def c_magnitude_batch():
@@ -721,23 +948,26 @@ def c_magnitude_batch():
                  ["Layout"]),
            _case("empty", "no items", {"quaternions": []}, [])]
     out += _batch_invalid("magnitude_batch", {"quaternions": _flat(qs[:3])}, ["quaternions"], True)
-    return out
+    return out + _gathered("magnitude")
 
 
 def c_power_batch():
     qs = _batch_qs("power_batch", 6)
     ts = [0.5, -1.0, 2.0, 0.0, 3.25, -0.1]
+    # ScipyShortArc: some random items have w < 0, where versor keeps the principal branch
     out = [_case("six", "six quaternions, six exponents", {"quaternions": _flat(qs), "t": ts},
-                 ["Random"]),
+                 ["Random", "PrincipalBranch", "ScipyShortArc"]),
            _case("one-t", "one exponent for all", {"quaternions": _flat(qs), "t": [0.5]},
-                 ["Broadcast"]),
+                 ["Broadcast", "PrincipalBranch", "ScipyShortArc"]),
            _case("one-q", "one quaternion, six exponents", {"quaternions": _flat(qs[:1]),
                                                             "t": ts}, ["Broadcast"]),
            _case("non-unit", "a quaternion of norm 4", {"quaternions": [4.0, 0.0, 0.0, 0.0,
                                                                       0.0, 2.0, 0.0, 0.0],
                                                         "t": [0.5, 0.5]}, ["NonUnit"]),
            _case("xyzw", "layout xyzw", {"quaternions": _flat(qs, "xyzw"), "t": ts,
-                                         "layout": "xyzw"}, ["Layout"])]
+                                         "layout": "xyzw"}, ["Layout", "PrincipalBranch",
+                                                             "ScipyShortArc"]),
+           _case("empty", "no items: an empty answer", {"quaternions": [], "t": []}, [])]
     base = {"quaternions": _flat(qs[:3]), "t": ts[:3]}
     out += _batch_invalid("power_batch", base, ["quaternions", "t"], False)
     for slug, bad in (("nan", "NaN"), ("infinity", "Infinity"), ("minus-infinity", "-Infinity")):
@@ -746,7 +976,7 @@ def c_power_batch():
     out.append(_case("zero-item", "item 2 is zero", dict(base, quaternions=_flat(qs[:2]) +
                                                         [0.0] * 4), ["ZeroQuaternion"],
                      "invalid_quaternion"))
-    return [c for c in out if c["slug"] != "shape-t"]
+    return [c for c in out if c["slug"] != "shape-t"] + _gathered("power")
 
 
 def c_slerp_batch():
@@ -759,11 +989,12 @@ def c_slerp_batch():
            _case("one-t", "five pairs at one t", {"q0": _flat(a), "q1": _flat(b), "t": [0.3]},
                  ["Broadcast"]),
            _case("long-arc", "shortest: false", {"q0": _flat(a), "q1": _flat(b), "t": ts,
-                                                 "shortest": False}, []),
+                                                 "shortest": False}, ["LongArc", "ScipyShortArc"]),
            _case("xyzw", "layout xyzw", {"q0": _flat(a, "xyzw"), "q1": _flat(b, "xyzw"), "t": ts,
                                          "layout": "xyzw"}, ["Layout"]),
            _case("same-ends", "q0 = q1 (no division by sin 0)",
-                 {"q0": _flat(a[:1]), "q1": _flat(a[:1]), "t": [0.5, 2.0]}, ["NearlyEqual"])]
+                 {"q0": _flat(a[:1]), "q1": _flat(a[:1]), "t": [0.5, 2.0]}, ["NearlyEqual"]),
+           _case("empty", "no items: an empty answer", {"q0": [], "q1": [], "t": []}, [])]
     base = {"q0": _flat(a[:3]), "q1": _flat(b[:3]), "t": ts[:3]}
     out += _batch_invalid("slerp_batch", base, ["q0", "q1"], True)
     for slug, bad in (("nan", "NaN"), ("infinity", "Infinity"), ("minus-infinity", "-Infinity")):
@@ -771,7 +1002,7 @@ def c_slerp_batch():
                          dict(base, t=[0.5, 1.0, bad]), ["NonFinite"], "non_finite_input"))
     out.append(_case("t-count", "two t for three pairs", dict(base, t=[0.5, 1.0]),
                      ["ShapeMismatch"], "shape_mismatch"))
-    return out
+    return out + _gathered("slerp")
 
 
 def c_approx_equal_batch():
@@ -783,13 +1014,14 @@ def c_approx_equal_batch():
            _case("degrees", "atol 90 degrees", {"a": _flat(a), "b": _flat(b), "atol": 90.0,
                                                  "degrees": True}, ["Degrees"]),
            _case("broadcast", "one a for all b", {"a": _flat(a[:1]), "b": _flat(b)},
-                 ["Broadcast"])]
+                 ["Broadcast"]),
+           _case("empty", "no items: empty answers", {"a": [], "b": []}, [])]
     base = {"a": _flat(a[:3]), "b": _flat(b[:3])}
     out += _batch_invalid("approx_equal_batch", base, ["a", "b"], True)
     for slug, atol in (("negative", -1.0), ("nan", "NaN"), ("infinity", "Infinity")):
         out.append(_case(f"atol-{slug}", f"atol {atol}", dict(base, atol=atol), ["BadTolerance"],
                          "malformed_request"))
-    return out
+    return out + _gathered("approx_equal")
 
 
 def c_mean_batch():
@@ -819,7 +1051,7 @@ def c_mean_batch():
                           ("nan", [1.0, "NaN", 1.0], "non_finite_input")):
         out.append(_case(f"weights-{slug}", f"weights {w}", dict(base, weights=w),
                          ["BadWeights"], code))
-    return out
+    return out + _gathered_mean()
 
 
 # ---------------------------------------------------------------- identity
@@ -1232,3 +1464,24 @@ def c_align_vectors_with_extensions(base):
     def c_align_vectors():
         return base() + c_align_vectors_more()
     return c_align_vectors
+
+
+def _gathered_mean():
+    """Each valid and invalid mean vector (with a batch form) as one mean_batch vector: the
+    members flat, the layouts in turn."""
+    out = []
+    for j, (c, _) in enumerate(_singles("mean")):
+        inp = c["input"]
+        if c.get("error") == "malformed_request" or set(inp) - {"quaternions", "weights"} or \
+                not all(isinstance(q, dict) and set(q) == set("wxyz") for q in inp["quaternions"]):
+            continue
+        layout = "xyzw" if j % 2 else "wxyz"
+        body = dict(inp, quaternions=_flat(inp["quaternions"], layout))
+        if layout != "wxyz":
+            body["layout"] = layout
+        flags = set(c["flags"]) | {"Gathered"} | ({"Layout"} if j % 2 else set())
+        n = len(inp["quaternions"])
+        out.append(_case(f"gather-{c['slug']}" + ("-xyzw" if j % 2 else ""),
+                         f"{n} member{'s' if n != 1 else ''}{', layout xyzw' if j % 2 else ''}: "
+                         f"mean.json {c['slug']}", body, sorted(flags), c.get("error")))
+    return out
