@@ -361,7 +361,9 @@ async fn convert_stream_of_nothing_answers_nothing() {
 
 #[tokio::test]
 async fn health_is_serving_then_not_serving_while_draining() {
-    let config = GrpcConfig { drain_timeout: Duration::from_millis(300), ..GrpcConfig::default() };
+    // Long enough that a busy machine still delivers the NOT_SERVING update on the stream
+    // before the drain deadline closes its connection.
+    let config = GrpcConfig { drain_timeout: Duration::from_secs(1), ..GrpcConfig::default() };
     let server = Server::start(config).await;
     let mut health = HealthClient::new(server.channel().await);
     for service in ["", "versor.v1.VersorService"] {

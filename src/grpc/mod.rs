@@ -165,14 +165,25 @@ pub async fn serve_door(
     // JSON, which is never smaller than protobuf), so the encoder never refuses one.
     .max_encoding_message_size(config.max_message_bytes.max(config.limits.max_response_bytes));
 
+    // Health goes NOT_SERVING in a task of its own, not in the shutdown signal tonic polls:
+    // when the drain also ends the accept loop, tonic may see the connections' stream end first
+    // and never poll the signal again, and open Watch streams then never heard NOT_SERVING.
     let (drain_tx, drain_rx) = tokio::sync::oneshot::channel::<()>();
+    let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
     let signal_registry = registry.clone();
-    let signal = async move {
+    let not_serving = tokio::spawn(async move {
         signal_registry.drain_started().await;
         health.set_service_status("", ServingStatus::NotServing).await;
         health.set_service_status(SERVICE_NAME, ServingStatus::NotServing).await;
         tracing::info!("gRPC server draining");
         let _ = drain_tx.send(());
+        let _ = stop_tx.send(());
+    });
+    // Aborted when serve returns, which a server that ends without a drain would otherwise
+    // leave waiting for one.
+    let _not_serving = AbortOnDrop(not_serving);
+    let signal = async move {
+        let _ = stop_rx.await;
     };
 
     let limit = config.max_message_bytes;
@@ -215,6 +226,15 @@ pub async fn serve_door(
         () = deadline => tracing::warn!(?drain_timeout, "gRPC calls still open after the drain timeout; stopping"),
     }
     Ok(())
+}
+
+/// Aborts its task when dropped.
+struct AbortOnDrop(tokio::task::JoinHandle<()>);
+
+impl Drop for AbortOnDrop {
+    fn drop(&mut self) {
+        self.0.abort();
+    }
 }
 
 /// tonic refuses a message above the decoding limit with `OUT_OF_RANGE` and no details; the
