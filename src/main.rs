@@ -290,20 +290,28 @@ fn main() -> ExitCode {
 fn serve(args: &ServeArgs) -> ExitCode {
     let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
     // Logs go to standard error, as the README says: standard output stays free for what a
-    // command prints (`versor openapi`), and a supervisor can keep the two apart.
+    // command prints (`versor openapi`), and a supervisor can keep the two apart. The request
+    // threads only format a line; one thread writes them, gathered in a buffer that it flushes
+    // whenever no line is waiting, so a busy server makes one write per many lines instead of
+    // one per line. Not lossy: when LOG_LINES_WAITING lines wait, a request waits for the writer
+    // rather than its line being dropped, so the memory they take stays bounded (a few MiB).
+    // `_log_flush` writes what is left when serve returns.
+    const LOG_LINES_WAITING: usize = 8192;
+    use std::io::IsTerminal as _;
+    let ansi = std::io::stderr().is_terminal();
+    let (writer, _log_flush) = tracing_appender::non_blocking::NonBlockingBuilder::default()
+        .lossy(false)
+        .buffered_lines_limit(LOG_LINES_WAITING)
+        .thread_name("versor-log")
+        .finish(std::io::BufWriter::with_capacity(64 * 1024, std::io::stderr()));
     if args.log_json {
-        tracing_subscriber::fmt()
-            .json()
-            .with_env_filter(filter)
-            .with_writer(std::io::stderr)
-            .init();
+        tracing_subscriber::fmt().json().with_env_filter(filter).with_writer(writer).init();
     } else {
         // Colours only for a terminal: escape codes in a log file or a collector are noise.
-        use std::io::IsTerminal as _;
         tracing_subscriber::fmt()
             .with_env_filter(filter)
-            .with_ansi(std::io::stderr().is_terminal())
-            .with_writer(std::io::stderr)
+            .with_ansi(ansi)
+            .with_writer(writer)
             .init();
     }
     // The decompositions are 3×3 and 4×4: threads would cost more than they save. The batch

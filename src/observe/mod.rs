@@ -12,12 +12,14 @@
 pub mod grpc;
 pub mod otlp;
 
+use std::cell::RefCell;
+use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::net::SocketAddr;
 use std::sync::LazyLock;
 use std::time::Duration;
 
-use metrics::{counter, gauge, histogram};
+use metrics::{Counter, Gauge, Histogram, counter, gauge, histogram};
 use metrics_exporter_prometheus::{Matcher, PrometheusBuilder, PrometheusHandle};
 
 use crate::error::ErrorCode;
@@ -173,13 +175,20 @@ pub fn batch_items(door: Door, op: &'static str, items: usize) {
 }
 
 /// One request in flight on `door`, counted until it is dropped.
-pub struct InFlight(metrics::Gauge);
+pub struct InFlight(&'static Gauge);
+
+static IN_FLIGHT: [LazyLock<Gauge>; 2] =
+    [LazyLock::new(|| in_flight_gauge(Door::Http)), LazyLock::new(|| in_flight_gauge(Door::Grpc))];
+
+fn in_flight_gauge(door: Door) -> Gauge {
+    init();
+    gauge!(names::IN_FLIGHT, "door" => door.as_str())
+}
 
 impl InFlight {
     #[must_use]
     pub fn start(door: Door) -> InFlight {
-        init();
-        let g = gauge!(names::IN_FLIGHT, "door" => door.as_str());
+        let g: &'static Gauge = &IN_FLIGHT[door as usize];
         g.increment(1.0);
         InFlight(g)
     }
@@ -189,6 +198,55 @@ impl Drop for InFlight {
     fn drop(&mut self) {
         self.0.decrement(1.0);
     }
+}
+
+/// A label string's identity: its address and length. Every label value is a `'static` string
+/// from a fixed set, so a map keyed by them stays small; two equal strings at different
+/// addresses only make two entries for the same series.
+type LabelKey = (usize, usize);
+
+fn label_key(s: &'static str) -> LabelKey {
+    (s.as_ptr() as usize, s.len())
+}
+
+/// The series of one operation on one door.
+struct OpSeries {
+    duration: Histogram,
+    request_bytes: Histogram,
+    response_bytes: Histogram,
+}
+
+thread_local! {
+    // Each request's series, looked up once per thread rather than on every request: the
+    // registry builds and hashes a key each time, a measurable share of a small request.
+    static OP_SERIES: RefCell<HashMap<(Door, LabelKey), OpSeries>> =
+        RefCell::new(HashMap::new());
+    static REQUEST_COUNTERS: RefCell<HashMap<(Door, LabelKey, LabelKey), Counter>> =
+        RefCell::new(HashMap::new());
+}
+
+fn with_op_series<R>(door: Door, op: &'static str, f: impl FnOnce(&OpSeries) -> R) -> R {
+    OP_SERIES.with(|m| {
+        let mut m = m.borrow_mut();
+        let d = door.as_str();
+        let series = m.entry((door, label_key(op))).or_insert_with(|| OpSeries {
+            duration: histogram!(names::DURATION, "door" => d, "op" => op),
+            request_bytes: histogram!(names::REQUEST_BYTES, "door" => d, "op" => op),
+            response_bytes: histogram!(names::RESPONSE_BYTES, "door" => d, "op" => op),
+        });
+        f(series)
+    })
+}
+
+fn count_request(door: Door, op: &'static str, code: &'static str) {
+    REQUEST_COUNTERS.with(|m| {
+        m.borrow_mut()
+            .entry((door, label_key(op), label_key(code)))
+            .or_insert_with(
+                || counter!(names::REQUESTS, "door" => door.as_str(), "op" => op, "code" => code),
+            )
+            .increment(1);
+    });
 }
 
 /// The `op` label of an HTTP path: the operation's name, one of the service's own routes, or
@@ -268,14 +326,16 @@ pub struct Record<'a> {
 pub fn finish(r: &Record<'_>) {
     init();
     let door = r.door.as_str();
-    counter!(names::REQUESTS, "door" => door, "op" => r.op, "code" => r.code).increment(1);
-    histogram!(names::DURATION, "door" => door, "op" => r.op).record(r.duration.as_secs_f64());
-    if let Some(n) = r.bytes_in {
-        histogram!(names::REQUEST_BYTES, "door" => door, "op" => r.op).record(n as f64);
-    }
-    if let Some(n) = r.bytes_out {
-        histogram!(names::RESPONSE_BYTES, "door" => door, "op" => r.op).record(n as f64);
-    }
+    count_request(r.door, r.op, r.code);
+    with_op_series(r.door, r.op, |series| {
+        series.duration.record(r.duration.as_secs_f64());
+        if let Some(n) = r.bytes_in {
+            series.request_bytes.record(n as f64);
+        }
+        if let Some(n) = r.bytes_out {
+            series.response_bytes.record(n as f64);
+        }
+    });
     match r.code {
         "overloaded" => counter!(names::SHED, "door" => door).increment(1),
         "timeout" => counter!(names::TIMED_OUT, "door" => door).increment(1),
