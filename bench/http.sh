@@ -4,6 +4,7 @@
 # loopback. Prints requests/s, p99 latency, and the versor / baseline ratios.
 #
 #   bash bench/http.sh [seconds per run, default 10]
+#   VERSOR_BENCH_ROUNDS=N (default 3): rounds, each versor then baseline, per operation
 #
 # VERSOR_BENCH_LOG=FILE keeps versor's log (the access log included) in FILE instead of /dev/null.
 # Needs wrk (Debian: apt-get install wrk). Both servers and wrk share this machine's cores, so
@@ -39,13 +40,22 @@ LUA
 multiply='{"a": {"w": 1, "x": 1, "y": 0, "z": 0}, "b": {"w": 2, "x": 0, "y": -3.4641016151377544, "z": 0}}'
 from_matrix='{"matrix": [[-0.5, 0, -0.8660254037844386], [0, 1, 0], [0.8660254037844386, 0, -0.5]]}'
 
-printf '%-12s %-9s %12s %10s %8s\n' op server req/s p99_ms non2xx
+# Rounds alternate versor and the baseline, so a slow spell of this shared machine (other
+# tenants move it by tens of per cent within a minute) falls on both; the median round ratio
+# is the result.
+rounds=${VERSOR_BENCH_ROUNDS:-3}
+printf '%-12s %-6s %-9s %12s %10s %8s\n' op round server req/s p99_ms non2xx
 for op in multiply from_matrix; do
   body=${!op}
-  read -r vr vp vbad < <(run "http://127.0.0.1:18081/v1/$op" "$body")
-  read -r br bp bbad < <(run "http://127.0.0.1:18090/v1/$op" "$body")
-  printf '%-12s %-9s %12s %10s %8s\n' "$op" versor "$vr" "$vp" "$vbad"
-  printf '%-12s %-9s %12s %10s %8s\n' "$op" baseline "$br" "$bp" "$bbad"
-  awk -v a="$vr" -v b="$br" -v pa="$vp" -v pb="$bp" -v op="$op" \
-    'BEGIN {printf "%-12s ratio     req/s %.2f   p99 %.2f (versor/baseline)\n", op, a/b, pa/pb}'
+  ratios=()
+  for round in $(seq 1 "$rounds"); do
+    read -r vr vp vbad < <(run "http://127.0.0.1:18081/v1/$op" "$body")
+    read -r br bp bbad < <(run "http://127.0.0.1:18090/v1/$op" "$body")
+    printf '%-12s %-6s %-9s %12s %10s %8s\n' "$op" "$round" versor "$vr" "$vp" "$vbad"
+    printf '%-12s %-6s %-9s %12s %10s %8s\n' "$op" "$round" baseline "$br" "$bp" "$bbad"
+    ratios+=("$(awk -v a="$vr" -v b="$br" 'BEGIN {printf "%.3f", a/b}')")
+  done
+  printf '%s\n' "${ratios[@]}" | sort -n | awk -v op="$op" '
+    {r[NR]=$1} END {m=(NR%2)?r[(NR+1)/2]:(r[NR/2]+r[NR/2+1])/2;
+      printf "%-12s ratio  req/s median %.2f  (rounds: min %.2f, max %.2f; versor/baseline)\n", op, m, r[1], r[NR]}'
 done
