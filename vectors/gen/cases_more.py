@@ -881,6 +881,14 @@ def _batch_invalid(op, base, fields, rot):
     out.append(_case("layout-unknown", "layout \"zyxw\"", dict(base, layout="zyxw"),
                      ["Malformed"], "malformed_request"))
     out += cases.malformed(op, base)
+    f = fields[0]
+    # Last, so that the OpenAPI examples (the first vectors of each kind) stay as they were:
+    # two more lengths that are not whole items (three numbers short, one too many), so that
+    # each batch op has at least three vectors of shape_mismatch.
+    for slug, numbers, text in (("less-3", base[f][:-3], "three numbers short"),
+                                ("one-more", list(base[f]) + [0.5], "one number too many")):
+        out.append(_case(f"shape-{f}-{slug}", f"{f} is {text} of whole items",
+                         dict(base, **{f: numbers}), ["ShapeMismatch"], "shape_mismatch"))
     return out
 
 
