@@ -270,9 +270,8 @@ def numbers(v, what):
 
 def keys_of(inp):
     times = numbers(inp["times"], "times")
-    qs = quats(inp["quaternions"])
-    if not qs:
-        raise no_form("quaternions is empty (scipy cannot build an empty Rotation from it)")
+    # An (n, 4) stack even when n is 0, so that scipy itself judges too few keys.
+    qs = np.array(quats(inp["quaternions"]), dtype=float).reshape(-1, 4)
     return times, R.from_quat(qs, scalar_first=True), numbers(inp["query_times"], "query_times")
 
 
