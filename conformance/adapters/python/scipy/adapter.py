@@ -158,9 +158,8 @@ def align_vectors(inp):
         # versor names the primary pair by its index; scipy's form is an infinite weight there
         # (scipy >= 1.11), which is what versor's `primary` is defined as.
         weights = list(weights) if weights is not None else [1.0] * len(a)
-        if k >= len(weights):
-            raise Unsupported("a primary index beyond the weights has no scipy form")
-        weights[k] = np.inf
+        if k < len(weights):  # weights shorter than the pairs: scipy refuses their length
+            weights[k] = np.inf
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
