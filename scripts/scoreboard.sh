@@ -7,6 +7,7 @@
 #   bash scripts/scoreboard.sh                 # everything
 #   bash scripts/scoreboard.sh python/scipy    # only these adapters (plus versor's row)
 #   VERSOR=path/to/versor bash scripts/scoreboard.sh   # skip the build
+# The vectors are this checkout's (vectors/), not the copy built into the binary.
 #   SCOREBOARD_OUT=dir ...                     # where the JSON reports go (default target/scoreboard)
 #   SCOREBOARD_PAGE=file ...                   # the page (default docs/scoreboard.md)
 set -uo pipefail
@@ -51,7 +52,8 @@ for dir in "${dirs[@]}"; do
     fi
     cmd=$(head -n1 "$dir/command")
     t0=$SECONDS
-    (cd "$dir" && "$VERSOR" conformance --exec "$cmd" --exec-timeout-secs "$timeout" --format json) \
+    (cd "$dir" && "$VERSOR" conformance --vectors "$root/vectors" --exec "$cmd" \
+        --exec-timeout-secs "$timeout" --format json) \
         > "$out/$name.json" 2> "$out/$name.stderr"
     rc=$?
     if [ $rc -gt 1 ] || ! python3 -c 'import json,sys; json.load(open(sys.argv[1]))' "$out/$name.json" 2>/dev/null; then
@@ -66,7 +68,7 @@ PY
 done
 
 echo "==> versor (built-in adapter around versor-core)"
-"$VERSOR" conformance --exec "'$VERSOR' conformance --adapter" --format json > "$out/versor.json" 2> "$out/versor.stderr"
+"$VERSOR" conformance --vectors "$root/vectors" --exec "'$VERSOR' conformance --adapter" --format json > "$out/versor.json" 2> "$out/versor.stderr"
 echo "==> $page"
 python3 scripts/scoreboard.py "$out" > "$page.tmp" && mv "$page.tmp" "$page" || status=1
 exit $status
