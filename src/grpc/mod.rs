@@ -168,7 +168,6 @@ pub async fn serve_door(
     // Health goes NOT_SERVING in a task of its own, not in the shutdown signal tonic polls:
     // when the drain also ends the accept loop, tonic may see the connections' stream end first
     // and never poll the signal again, and open Watch streams then never heard NOT_SERVING.
-    let (drain_tx, drain_rx) = tokio::sync::oneshot::channel::<()>();
     let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
     let signal_registry = registry.clone();
     let not_serving = tokio::spawn(async move {
@@ -176,7 +175,6 @@ pub async fn serve_door(
         health.set_service_status("", ServingStatus::NotServing).await;
         health.set_service_status(SERVICE_NAME, ServingStatus::NotServing).await;
         tracing::info!("gRPC server draining");
-        let _ = drain_tx.send(());
         let _ = stop_tx.send(());
     });
     // Aborted when serve returns, which a server that ends without a drain would otherwise
@@ -213,12 +211,10 @@ pub async fn serve_door(
 
     // The registry closes every connection at the drain deadline, which ends the server; this
     // is the backstop should a connection task outlive its socket.
+    // A server that ends without a drain ends the select first: nothing to time out then.
     let drain_timeout = conn.drain_timeout;
     let deadline = async move {
-        if drain_rx.await.is_err() {
-            // The server ended without a shutdown: nothing to time out.
-            std::future::pending::<()>().await;
-        }
+        registry.drain_started().await;
         tokio::time::sleep(drain_timeout + Duration::from_millis(500)).await;
     };
     tokio::select! {
