@@ -241,7 +241,7 @@ async fn the_memory_budget_and_the_concurrency_limit_shed_on_both_doors() {
     let server =
         Server::start(HttpConfig { compute: compute.clone(), ..HttpConfig::default() }).await;
     let client = reqwest::Client::new();
-    let norm = json!({"q": {"w": 1, "x": 0, "y": 0, "z": 0}});
+    let norm = json!({"q": q1()});
     let mut grpc = server.grpc().await;
     let norm_pb = || pb::NormRequest { q: Some(pb::Quaternion { w: 1.0, x: 0.0, y: 0.0, z: 0.0 }) };
 
@@ -365,7 +365,7 @@ async fn shed_requests_with_bodies_get_their_503_not_a_reset() {
     // the server late, after a probe has taken the slot; then the holder itself is shed and its
     // connection closed. So this goes in rounds: a fresh holder, a pause that grows each round,
     // then probes until one is shed (the holder has the slot) or the round is given up.
-    let norm = json!({"q": {"w": 1, "x": 0, "y": 0, "z": 0}});
+    let norm = json!({"q": q1()});
     let mut held = None;
     for round in 1..=10u64 {
         let mut holder = post_head(server.http, "/v1/convert", 1000, "").await;
