@@ -47,6 +47,10 @@ use crate::tls::TlsSource;
 /// request is answered with `Connection: close`; one quiet for this long is not in a loop.
 pub const DRAIN_IDLE_GRACE: Duration = Duration::from_millis(500);
 
+/// At most this many connections are taken from a listener's queue when the drain closes it
+/// (Linux's default `somaxconn`), so clients that keep connecting cannot hold the close off.
+const DRAIN_ACCEPT_MAX: usize = 4096;
+
 /// File descriptors kept free for everything that is not a client connection (listeners, the
 /// runtime's epoll and event fds, TLS files being reloaded, logs).
 pub const FD_RESERVE: u64 = 64;
@@ -251,6 +255,10 @@ pub struct Registry {
     /// 1 + the drain deadline (ms since `epoch`), 0 while not draining.
     drain_deadline: AtomicU64,
     drain_tx: watch::Sender<bool>,
+    /// Listeners still open ([`Door::accept`] counts them).
+    listening: AtomicUsize,
+    /// True once draining and every listener is closed: from then on clients are told to go.
+    closed_tx: watch::Sender<bool>,
 }
 
 impl Registry {
@@ -266,6 +274,8 @@ impl Registry {
             epoch: Instant::now(),
             drain_deadline: AtomicU64::new(0),
             drain_tx: watch::channel(false).0,
+            listening: AtomicUsize::new(0),
+            closed_tx: watch::channel(false).0,
         });
         tokio::spawn(sweep(Arc::downgrade(&registry)));
         registry
@@ -299,6 +309,11 @@ impl Registry {
 
     /// Begins the drain: accept loops stop, HTTP/1 answers carry `Connection: close`, HTTP/2
     /// connections get GOAWAY, and after `drain_timeout` the sweeper closes what is left.
+    ///
+    /// Clients are told to go only once every listener is closed ([`Self::accepting_stopped`]):
+    /// a client told earlier reconnects at once, the kernel completes that connection into a
+    /// listener about to close, and the close resets it with the request already sent. Told
+    /// later, the reconnect is refused, which every client takes as "go elsewhere".
     pub fn start_drain(&self) {
         let deadline = self.now_ms() + ms(self.config.drain_timeout);
         let _ = self.drain_deadline.compare_exchange(
@@ -308,6 +323,28 @@ impl Registry {
             Ordering::Acquire,
         );
         self.drain_tx.send_replace(true);
+        if self.listening.load(Ordering::Acquire) == 0 {
+            self.closed_tx.send_replace(true);
+        }
+    }
+
+    /// A listener has closed; the last one to close during a drain lets clients be told.
+    fn listener_closed(&self) {
+        if self.listening.fetch_sub(1, Ordering::AcqRel) == 1 && self.draining() {
+            self.closed_tx.send_replace(true);
+        }
+    }
+
+    /// Whether the drain has begun and no listener is open any more.
+    #[must_use]
+    pub fn accepting_stopped(&self) -> bool {
+        *self.closed_tx.borrow()
+    }
+
+    /// Resolves once the drain has begun and every listener is closed.
+    pub async fn wait_accepting_stopped(&self) {
+        let mut rx = self.closed_tx.subscribe();
+        let _ = rx.wait_for(|d| *d).await;
     }
 
     /// Whether the drain has begun.
@@ -466,11 +503,14 @@ pub struct Door {
 impl Door {
     /// Accepts on `listener` until the drain begins, admitting each connection to the
     /// registry and completing its TLS handshake (each in its own task, so a slow handshake
-    /// holds up no one), and sends the ready connections to the returned channel. The channel
-    /// closes when accepting has stopped and every handshake under way has ended.
+    /// holds up no one), and sends the ready connections to the returned channel. When the
+    /// drain begins it takes what the kernel has already queued, closes the listener and only
+    /// then counts it closed ([`Registry::accepting_stopped`]). The channel closes when
+    /// accepting has stopped and every handshake under way has ended.
     pub fn accept(&self, listener: TcpListener) -> mpsc::Receiver<io::Result<Conn>> {
         let (tx, rx) = mpsc::channel(64);
         let door = self.clone();
+        door.registry.listening.fetch_add(1, Ordering::AcqRel);
         tokio::spawn(async move {
             let mut last_warn: Option<Instant> = None;
             loop {
@@ -479,8 +519,8 @@ impl Door {
                     () = door.registry.drain_started() => break,
                     a = listener.accept() => a,
                 };
-                let (tcp, remote) = match accepted {
-                    Ok(a) => a,
+                match accepted {
+                    Ok((tcp, remote)) => door.hand_over(tcp, remote, &tx),
                     Err(e) => {
                         // EMFILE and its kind leave the connection in the backlog: say so at
                         // most once a second, make room, and try again shortly.
@@ -490,46 +530,65 @@ impl Door {
                         }
                         Registry::evict(&mut door.registry.lock());
                         tokio::time::sleep(Duration::from_millis(10)).await;
-                        continue;
                     }
-                };
-                let Ok(local) = tcp.local_addr() else { continue };
-                let Some(state) = door.registry.admit(local, remote) else { continue };
-                let _ = tcp.set_nodelay(true);
-                let tx = tx.clone();
-                let door = door.clone();
-                tokio::spawn(async move {
-                    let io = match &door.tls {
-                        None => Io::Plain(tcp),
-                        Some(tls) => {
-                            let handshake = tls.accept(tcp, door.alpn);
-                            let done = tokio::select! {
-                                r = handshake => r,
-                                () = state.killed() => return,
-                            };
-                            match done {
-                                Ok(s) => Io::Tls(Box::new(s)),
-                                Err(e) => {
-                                    tracing::debug!(peer = %remote, "TLS handshake failed: {e}");
-                                    door.registry.remove(&state);
-                                    return;
-                                }
-                            }
-                        }
-                    };
-                    let conn = Conn {
-                        io,
-                        state,
-                        registry: door.registry.clone(),
-                        sniffed: 0,
-                        local,
-                        remote,
-                    };
-                    let _ = tx.send(Ok(conn)).await;
-                });
+                }
             }
+            // Closing a listener resets the connections in its queue, whose clients may have
+            // sent a request already: serve those (their answers say `Connection: close`).
+            // The queue is read with plain non-blocking accepts, which see what the kernel
+            // holds now rather than what the reactor last reported.
+            if let Ok(std_listener) = listener.into_std() {
+                let mut taken = 0usize;
+                while taken < DRAIN_ACCEPT_MAX
+                    && let Ok((tcp, remote)) = std_listener.accept()
+                {
+                    let tcp = tcp.set_nonblocking(true).and_then(|()| TcpStream::from_std(tcp));
+                    if let Ok(tcp) = tcp {
+                        door.hand_over(tcp, remote, &tx);
+                        taken += 1;
+                    }
+                }
+                drop(std_listener);
+                if taken > 0 {
+                    tracing::debug!(taken, "connections taken from the listen queue at the drain");
+                }
+            }
+            door.registry.listener_closed();
         });
         rx
+    }
+
+    /// Admits one accepted socket and, in a task of its own, completes its TLS handshake and
+    /// sends it on to the door's server.
+    fn hand_over(&self, tcp: TcpStream, remote: SocketAddr, tx: &mpsc::Sender<io::Result<Conn>>) {
+        let Ok(local) = tcp.local_addr() else { return };
+        let Some(state) = self.registry.admit(local, remote) else { return };
+        let _ = tcp.set_nodelay(true);
+        let tx = tx.clone();
+        let door = self.clone();
+        tokio::spawn(async move {
+            let io = match &door.tls {
+                None => Io::Plain(tcp),
+                Some(tls) => {
+                    let handshake = tls.accept(tcp, door.alpn);
+                    let done = tokio::select! {
+                        r = handshake => r,
+                        () = state.killed() => return,
+                    };
+                    match done {
+                        Ok(s) => Io::Tls(Box::new(s)),
+                        Err(e) => {
+                            tracing::debug!(peer = %remote, "TLS handshake failed: {e}");
+                            door.registry.remove(&state);
+                            return;
+                        }
+                    }
+                }
+            };
+            let conn =
+                Conn { io, state, registry: door.registry.clone(), sniffed: 0, local, remote };
+            let _ = tx.send(Ok(conn)).await;
+        });
     }
 }
 

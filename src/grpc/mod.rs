@@ -175,6 +175,8 @@ pub async fn serve_door(
         health.set_service_status("", ServingStatus::NotServing).await;
         health.set_service_status(SERVICE_NAME, ServingStatus::NotServing).await;
         tracing::info!("gRPC server draining");
+        // GOAWAY only once the listeners are closed, so reconnects are refused, not reset.
+        signal_registry.wait_accepting_stopped().await;
         let _ = stop_tx.send(());
     });
     // Aborted when serve returns, which a server that ends without a drain would otherwise

@@ -509,7 +509,7 @@ pub async fn serve_door(
                 tokio::select! {
                     _ = conn.as_mut() => break,
                     () = state.killed() => break,
-                    () = registry.drain_started(), if !told => {
+                    () = registry.wait_accepting_stopped(), if !told => {
                         told = true;
                         // HTTP/2 is told by GOAWAY; HTTP/1 by `Connection: close` on its next
                         // answer (ConnService), or closed by the sweeper when it stays quiet.
@@ -559,7 +559,7 @@ where
         let registry = self.registry.clone();
         Box::pin(async move {
             let mut resp = tower::ServiceExt::oneshot(inner, req.map(Body::new)).await?;
-            if http1 && registry.draining() {
+            if http1 && registry.accepting_stopped() {
                 resp.headers_mut().insert(header::CONNECTION, HeaderValue::from_static("close"));
             }
             Ok(resp.map(|b| Tracked::new(b, Some(guard))))
