@@ -259,6 +259,8 @@ pub struct Registry {
     listening: AtomicUsize,
     /// True once draining and every listener is closed: from then on clients are told to go.
     closed_tx: watch::Sender<bool>,
+    /// The same, for the per-request check (a watch's value sits behind a lock).
+    closed: AtomicBool,
 }
 
 impl Registry {
@@ -276,6 +278,7 @@ impl Registry {
             drain_tx: watch::channel(false).0,
             listening: AtomicUsize::new(0),
             closed_tx: watch::channel(false).0,
+            closed: AtomicBool::new(false),
         });
         tokio::spawn(sweep(Arc::downgrade(&registry)));
         registry
@@ -324,21 +327,26 @@ impl Registry {
         );
         self.drain_tx.send_replace(true);
         if self.listening.load(Ordering::Acquire) == 0 {
-            self.closed_tx.send_replace(true);
+            self.mark_accepting_stopped();
         }
     }
 
     /// A listener has closed; the last one to close during a drain lets clients be told.
     fn listener_closed(&self) {
         if self.listening.fetch_sub(1, Ordering::AcqRel) == 1 && self.draining() {
-            self.closed_tx.send_replace(true);
+            self.mark_accepting_stopped();
         }
+    }
+
+    fn mark_accepting_stopped(&self) {
+        self.closed.store(true, Ordering::Release);
+        self.closed_tx.send_replace(true);
     }
 
     /// Whether the drain has begun and no listener is open any more.
     #[must_use]
     pub fn accepting_stopped(&self) -> bool {
-        *self.closed_tx.borrow()
+        self.closed.load(Ordering::Acquire)
     }
 
     /// Resolves once the drain has begun and every listener is closed.

@@ -304,6 +304,25 @@ fn serve(args: &ServeArgs) -> ExitCode {
         .buffered_lines_limit(LOG_LINES_WAITING)
         .thread_name("versor-log")
         .finish(std::io::BufWriter::with_capacity(64 * 1024, std::io::stderr()));
+    // Access lines skip the formatter (src/observe/access.rs), but go to the same writer in
+    // the same shape; a terminal gets them from the formatter, in colour like the rest.
+    if args.log_json || !ansi {
+        use std::io::Write as _;
+        let access = writer.clone();
+        versor::observe::set_access_sink(versor::observe::access::Sink {
+            json: args.log_json,
+            // A writer per thread: one clone each, not one per line.
+            write: Box::new(move |line| {
+                thread_local! {
+                    static W: std::cell::RefCell<Option<tracing_appender::non_blocking::NonBlocking>> =
+                        const { std::cell::RefCell::new(None) };
+                }
+                W.with(|w| {
+                    let _ = w.borrow_mut().get_or_insert_with(|| access.clone()).write_all(line);
+                });
+            }),
+        });
+    }
     if args.log_json {
         tracing_subscriber::fmt().json().with_env_filter(filter).with_writer(writer).init();
     } else {

@@ -396,4 +396,29 @@ async fn keep_alive_clients_lose_no_request_in_a_drain_under_load() {
     assert_eq!(sent, answered);
     assert!(closes >= 1, "no answer carried Connection: close during the drain");
     assert!(took < Duration::from_secs(5), "the drain waited for idle clients: {took:?}");
+    // Every answer has its JSON access line, none lost at the exit (the binary formats them
+    // itself: src/observe/access.rs). The log reader may still be catching up.
+    let access_200 = || {
+        let log = server.log.lock().unwrap();
+        let mut n = 0u64;
+        for line in log.iter() {
+            let v: serde_json::Value = serde_json::from_str(line)
+                .unwrap_or_else(|e| panic!("a log line that is not JSON ({e}): {line}"));
+            if v["target"] == "versor::access" {
+                let f = &v["fields"];
+                assert_eq!(f["door"], "http", "{line}");
+                assert!(f["request_id"].as_str().is_some_and(|id| id.len() == 36), "{line}");
+                assert!(f["duration_ms"].as_f64().is_some_and(|d| d >= 0.0), "{line}");
+                if f["path"] == "/v1/multiply" && f["status"] == 200 && f["code"] == "ok" {
+                    n += 1;
+                }
+            }
+        }
+        n
+    };
+    let start = Instant::now();
+    while access_200() < answered && start.elapsed() < Duration::from_secs(5) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert_eq!(access_200(), answered, "access lines of 200s");
 }

@@ -9,6 +9,7 @@
 //! from a fixed set (the operation table, the error codes, a few route names), so no client
 //! input can grow the number of series.
 
+pub mod access;
 pub mod grpc;
 pub mod otlp;
 
@@ -16,7 +17,7 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::net::SocketAddr;
-use std::sync::LazyLock;
+use std::sync::{LazyLock, OnceLock};
 use std::time::Duration;
 
 use metrics::{Counter, Gauge, Histogram, counter, gauge, histogram};
@@ -345,8 +346,29 @@ pub fn finish(r: &Record<'_>) {
     otlp::record(r);
 }
 
+static ACCESS_SINK: OnceLock<access::Sink> = OnceLock::new();
+
+/// Sends access lines, formatted here ([`access`]), to `sink` instead of through `tracing`'s
+/// formatter; `RUST_LOG` still decides whether they are written. For the binary, whose log
+/// writer it is; once per process (a second call is ignored and answers false).
+pub fn set_access_sink(sink: access::Sink) -> bool {
+    ACCESS_SINK.set(sink).is_ok()
+}
+
 fn access_log(r: &Record<'_>) {
     if !tracing::enabled!(target: "versor::access", tracing::Level::INFO) {
+        return;
+    }
+    if let Some(sink) = ACCESS_SINK.get() {
+        thread_local! {
+            static LINE: RefCell<String> = RefCell::new(String::with_capacity(512));
+        }
+        LINE.with(|line| {
+            let mut line = line.borrow_mut();
+            line.clear();
+            access::format(&mut line, r, sink.json, std::time::SystemTime::now());
+            (sink.write)(line.as_bytes());
+        });
         return;
     }
     let mut trace_id = String::new();
