@@ -14,11 +14,14 @@ use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use super::{Bounded, Record};
 
+/// Writes one whole line.
+pub type WriteLine = dyn Fn(&[u8]) + Send + Sync;
+
 /// Where hand-formatted access lines go: the binary's log writer, one call per whole line.
 pub struct Sink {
     /// JSON lines (`--log-json`) instead of text.
     pub json: bool,
-    pub write: Box<dyn Fn(&[u8]) + Send + Sync>,
+    pub write: Box<WriteLine>,
 }
 
 /// Appends `r`'s access line (ending in a newline) to `out`, as of `now`.
