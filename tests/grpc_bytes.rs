@@ -153,3 +153,198 @@ async fn both_forms_or_a_ragged_byte_length_is_malformed_request() {
     let _ = stop.send(());
     task.await.unwrap().unwrap();
 }
+
+/// Unit quaternions (the rotation operations' input), `n` of them.
+fn unit(n: usize) -> Vec<f64> {
+    let mut q = quaternions(n);
+    for c in q.chunks_exact_mut(4) {
+        let norm = c.iter().map(|x| x * x).sum::<f64>().sqrt();
+        c.iter_mut().for_each(|x| *x /= norm);
+    }
+    q
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_batch_form_answers_bytes_with_the_bits_of_its_packed_answer() {
+    let (addr, stop, task) = start().await;
+    let mut c = client(addr).await;
+    let n = 3_000;
+    let (a, b) = (unit(n), unit(n + 1)[4..].to_vec());
+    let t: Vec<f64> = (0..n).map(|i| i as f64 / n as f64 * 2.0 - 0.5).collect();
+    let w: Vec<f64> = (0..n).map(|i| 1.0 + (i % 7) as f64).collect();
+
+    let packed = c
+        .inverse_batch(pb::InverseBatchRequest { quaternions: a.clone(), ..Default::default() })
+        .await
+        .unwrap()
+        .into_inner();
+    let bytes = c
+        .inverse_batch(pb::InverseBatchRequest { quaternions_le: le(&a), ..Default::default() })
+        .await
+        .unwrap()
+        .into_inner();
+    assert!(bytes.quaternions.is_empty() && packed.quaternions_le.is_empty());
+    assert_eq!(packed.quaternions.len(), a.len());
+    assert_eq!(bytes.quaternions_le, le(&packed.quaternions), "inverse_batch");
+
+    let packed = c
+        .relative_batch(pb::RelativeBatchRequest {
+            a: a.clone(),
+            b: b.clone(),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    // One array as bytes is enough for a bytes answer.
+    let bytes = c
+        .relative_batch(pb::RelativeBatchRequest {
+            a: a.clone(),
+            b_le: le(&b),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert!(bytes.quaternions.is_empty());
+    assert_eq!(bytes.quaternions_le, le(&packed.quaternions), "relative_batch");
+
+    let packed = c
+        .angular_distance_batch(pb::AngularDistanceBatchRequest {
+            a: a.clone(),
+            b: b.clone(),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let bytes = c
+        .angular_distance_batch(pb::AngularDistanceBatchRequest {
+            a_le: le(&a),
+            b_le: le(&b),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(packed.angles.len(), n);
+    assert_eq!(bytes.angles_le, le(&packed.angles), "angular_distance_batch");
+
+    let packed = c
+        .magnitude_batch(pb::MagnitudeBatchRequest { quaternions: a.clone(), ..Default::default() })
+        .await
+        .unwrap()
+        .into_inner();
+    let bytes = c
+        .magnitude_batch(pb::MagnitudeBatchRequest { quaternions_le: le(&a), ..Default::default() })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(bytes.angles_le, le(&packed.angles), "magnitude_batch");
+
+    let packed = c
+        .power_batch(pb::PowerBatchRequest {
+            quaternions: a.clone(),
+            t: t.clone(),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let bytes = c
+        .power_batch(pb::PowerBatchRequest {
+            quaternions_le: le(&a),
+            t_le: le(&t),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(bytes.quaternions_le, le(&packed.quaternions), "power_batch");
+
+    let packed = c
+        .slerp_batch(pb::SlerpBatchRequest {
+            q0: a.clone(),
+            q1: b.clone(),
+            t: t.clone(),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let bytes = c
+        .slerp_batch(pb::SlerpBatchRequest {
+            q0_le: le(&a),
+            q1_le: le(&b),
+            t_le: le(&t),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(bytes.quaternions_le, le(&packed.quaternions), "slerp_batch");
+
+    // `equal` stays booleans; the angles move to bytes.
+    let close: Vec<f64> = a.iter().map(|x| x * (1.0 + 1e-9)).collect();
+    let packed = c
+        .approx_equal_batch(pb::ApproxEqualBatchRequest {
+            a: a.clone(),
+            b: close.clone(),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let bytes = c
+        .approx_equal_batch(pb::ApproxEqualBatchRequest {
+            a_le: le(&a),
+            b_le: le(&close),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(packed.equal.len(), n);
+    assert!(packed.equal.iter().all(|e| *e), "a rotation is approximately equal to itself");
+    assert_eq!(bytes.equal, packed.equal);
+    assert!(bytes.angles.is_empty());
+    assert_eq!(bytes.angles_le, le(&packed.angles), "approx_equal_batch");
+
+    let packed = c
+        .mean_batch(pb::MeanBatchRequest {
+            quaternions: a.clone(),
+            weights: w.clone(),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let bytes = c
+        .mean_batch(pb::MeanBatchRequest {
+            quaternions_le: le(&a),
+            weights_le: le(&w),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let (p, q) = (packed.quaternion.unwrap(), bytes.quaternion.unwrap());
+    assert_eq!(bits(&[p.w, p.x, p.y, p.z]), bits(&[q.w, q.x, q.y, q.z]), "mean_batch");
+    assert_eq!(bytes.warnings, packed.warnings);
+
+    // The refusals hold for the new twins too.
+    let st = c
+        .slerp_batch(pb::SlerpBatchRequest {
+            q0: a[..4].to_vec(),
+            q1: b[..4].to_vec(),
+            t: vec![0.5],
+            t_le: le(&[0.5]),
+            ..Default::default()
+        })
+        .await
+        .expect_err("both forms of t");
+    assert_eq!(st.get_details_error_info().unwrap().reason, "malformed_request");
+    assert_eq!(st.get_details_bad_request().unwrap().field_violations[0].field, "t_le");
+    let _ = stop.send(());
+    task.await.unwrap().unwrap();
+}

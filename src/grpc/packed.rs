@@ -74,6 +74,23 @@ packed! {
     RotateVectorsResponse { vectors => vectors_le }
     ComposeRequest { a => a_le, b => b_le }
     ComposeResponse { quaternions => quaternions_le }
+    InverseBatchRequest { quaternions => quaternions_le }
+    InverseBatchResponse { quaternions => quaternions_le }
+    RelativeBatchRequest { a => a_le, b => b_le }
+    RelativeBatchResponse { quaternions => quaternions_le }
+    AngularDistanceBatchRequest { a => a_le, b => b_le }
+    AngularDistanceBatchResponse { angles => angles_le }
+    MagnitudeBatchRequest { quaternions => quaternions_le }
+    MagnitudeBatchResponse { angles => angles_le }
+    PowerBatchRequest { quaternions => quaternions_le, t => t_le }
+    PowerBatchResponse { quaternions => quaternions_le }
+    SlerpBatchRequest { q0 => q0_le, q1 => q1_le, t => t_le }
+    SlerpBatchResponse { quaternions => quaternions_le }
+    ApproxEqualBatchRequest { a => a_le, b => b_le }
+    // `equal` (booleans) has no bytes form; only the angles move.
+    ApproxEqualBatchResponse { angles => angles_le }
+    // The answer is one quaternion: nothing to move.
+    MeanBatchRequest { quaternions => quaternions_le, weights => weights_le }
 }
 
 #[cfg(test)]
