@@ -323,8 +323,14 @@ struct Floats(Vec<f64>);
 impl<'de> de::Deserializer<'de> for Floats {
     type Error = serde_json::Error;
     fn deserialize_any<V: Visitor<'de>>(self, v: V) -> std::result::Result<V::Value, Self::Error> {
-        de::value::SeqDeserializer::<_, serde_json::Error>::new(self.0.into_iter())
-            .deserialize_any(v)
+        // A `NumList` field takes the vector whole (src/ops/wire.rs); others number by number.
+        match crate::ops::wire::hand_over_whole(self.0) {
+            Ok(()) => v.visit_unit(),
+            Err(numbers) => {
+                de::value::SeqDeserializer::<_, serde_json::Error>::new(numbers.into_iter())
+                    .deserialize_any(v)
+            }
+        }
     }
     fn deserialize_option<V: Visitor<'de>>(
         self,

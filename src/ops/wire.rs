@@ -143,6 +143,25 @@ pub(crate) fn num_list<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::E
 /// wrapper allocation or second copy.
 struct NumList(Vec<f64>);
 
+// A binary request's arrays are already `Vec<f64>` (src/http/binary.rs). Fed to serde one
+// number at a time, with the path tracked for each, 9×10⁶ numbers took about 80 ms; instead
+// the binary deserializer hands the whole vector over, but only to a `NumList`, which says so
+// while it deserializes. Any other field type gets the numbers one by one as before.
+thread_local! {
+    static TAKES_WHOLE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    static HANDED: std::cell::RefCell<Option<Vec<f64>>> = const { std::cell::RefCell::new(None) };
+}
+
+/// For a binary deserializer: whether the field being read takes a whole `Vec<f64>`, and if it
+/// does, the vector, to be followed by `visit_unit` on the visitor it was given.
+pub(crate) fn hand_over_whole(numbers: Vec<f64>) -> Result<(), Vec<f64>> {
+    if !TAKES_WHOLE.get() {
+        return Err(numbers);
+    }
+    HANDED.with(|h| *h.borrow_mut() = Some(numbers));
+    Ok(())
+}
+
 impl<'de> Deserialize<'de> for NumList {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         struct V;
@@ -150,6 +169,12 @@ impl<'de> Deserialize<'de> for NumList {
             type Value = NumList;
             fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
                 f.write_str("an array of numbers")
+            }
+            fn visit_unit<E: de::Error>(self) -> Result<NumList, E> {
+                match HANDED.with(|h| h.borrow_mut().take()) {
+                    Some(numbers) => Ok(NumList(numbers)),
+                    None => Err(E::invalid_type(de::Unexpected::Unit, &self)),
+                }
             }
             fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<NumList, A::Error> {
                 // The size hint comes from the client; cap the pre-allocation so a lying hint
@@ -161,6 +186,16 @@ impl<'de> Deserialize<'de> for NumList {
                 Ok(NumList(out))
             }
         }
+        // Reset even when deserializing fails, so no later field is taken for a NumList.
+        struct Reset;
+        impl Drop for Reset {
+            fn drop(&mut self) {
+                TAKES_WHOLE.set(false);
+                HANDED.with(|h| h.borrow_mut().take());
+            }
+        }
+        let _reset = Reset;
+        TAKES_WHOLE.set(true);
         d.deserialize_seq(V)
     }
 }
