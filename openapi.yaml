@@ -452,6 +452,19 @@ paths:
       - batch
       summary: Many angles between rotations at once
       operationId: angular_distance_batch
+      parameters:
+      - name: layout
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `layout`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/WireLayout'
+      - name: degrees
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `degrees`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          type: boolean
       requestBody:
         description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `a`, `b`. A binary body''s other fields go in the query string.'
         content:
@@ -1038,6 +1051,28 @@ paths:
       - batch
       summary: Many rotation comparisons within an angle at once
       operationId: approx_equal_batch
+      parameters:
+      - name: layout
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `layout`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/WireLayout'
+      - name: atol
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `atol`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          type: number
+          format: double
+          description: The angle below which a and b are equal, finite and ≥ 0; default 1e-8 rad (scipy's), in degrees with `degrees`.
+          minimum: 0
+      - name: degrees
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `degrees`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          type: boolean
       requestBody:
         description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `a`, `b`. A binary body''s other fields go in the query string.'
         content:
@@ -1296,6 +1331,13 @@ paths:
       - batch
       summary: Many Hamilton products aᵢ·bᵢ at once
       operationId: compose
+      parameters:
+      - name: layout
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `layout`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/WireLayout'
       requestBody:
         description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `a`, `b`. A binary body''s other fields go in the query string.'
         content:
@@ -1619,6 +1661,68 @@ paths:
       - batch
       summary: Convert many rotations between any two representations
       operationId: convert
+      parameters:
+      - name: from
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `from`, as in JSON. Required with a binary body. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/RepresentationName'
+      - name: to
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `to`, as in JSON. Required with a binary body. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/RepresentationName'
+      - name: layout
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `layout`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/WireLayout'
+          description: Quaternion order of the input (and of the output unless `to_layout`), default "wxyz".
+      - name: to_layout
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `to_layout`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/WireLayout'
+          description: Quaternion order of the output, default `layout`.
+      - name: seq
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `seq`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/EulerSequence'
+          description: The Euler sequence of the input (and of the output unless `to_seq`).
+      - name: to_seq
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `to_seq`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/EulerSequence'
+          description: The Euler sequence of the output, default `seq`.
+      - name: degrees
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `degrees`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          type: boolean
+          description: Angles (Euler, axis-angle, rotation vector) in degrees, in and out.
+      - name: orthonormalize
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `orthonormalize`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          type: boolean
+          description: 'Matrices: use the nearest rotation (SVD polar factor) of each.'
+      - name: tolerance
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `tolerance`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/Number'
+          description: 'Matrices: the largest accepted max|RᵀR − I|, default 1e-6.'
       requestBody:
         description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `data`. `application/x-npy` or `application/octet-stream` (raw little-endian f64) is the array `data` alone. A binary body''s other fields go in the query string.'
         content:
@@ -3212,6 +3316,24 @@ paths:
       - batch
       summary: N identity rotations as a flat array (scipy Rotation.identity)
       operationId: identity
+      parameters:
+      - name: count
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `count`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          type: integer
+          format: uint64
+          description: How many identity rotations, default 1; 0 gives an empty array. At most `--max-items`, with an answer of at most `--max-response-bytes` (32 bytes per rotation).
+          maximum: 18446744073709551615
+          minimum: 0
+      - name: layout
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `layout`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/WireLayout'
+          description: The order of the four numbers of each quaternion. Default wxyz.
       requestBody:
         description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of . A binary body''s other fields go in the query string.'
         content:
@@ -3833,6 +3955,13 @@ paths:
       - batch
       summary: Many inverses q*/|q|² at once
       operationId: inverse_batch
+      parameters:
+      - name: layout
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `layout`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/WireLayout'
       requestBody:
         description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `quaternions`. `application/x-npy` or `application/octet-stream` (raw little-endian f64) is the array `quaternions` alone. A binary body''s other fields go in the query string.'
         content:
@@ -4333,6 +4462,19 @@ paths:
       - batch
       summary: Many rotation angles at once
       operationId: magnitude_batch
+      parameters:
+      - name: layout
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `layout`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/WireLayout'
+      - name: degrees
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `degrees`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          type: boolean
       requestBody:
         description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `quaternions`. `application/x-npy` or `application/octet-stream` (raw little-endian f64) is the array `quaternions` alone. A binary body''s other fields go in the query string.'
         content:
@@ -4697,6 +4839,13 @@ paths:
       - batch
       summary: Weighted mean rotation of a flat array (Markley 2007)
       operationId: mean_batch
+      parameters:
+      - name: layout
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `layout`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/WireLayout'
       requestBody:
         description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `quaternions`, `weights` (optional). `application/x-npy` or `application/octet-stream` (raw little-endian f64) is the array `quaternions` alone. A binary body''s other fields go in the query string.'
         content:
@@ -5445,6 +5594,13 @@ paths:
       - batch
       summary: Many powers exp(tᵢ·log(qᵢ/|qᵢ|)) at once
       operationId: power_batch
+      parameters:
+      - name: layout
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `layout`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/WireLayout'
       requestBody:
         description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `quaternions`, `t`. A binary body''s other fields go in the query string.'
         content:
@@ -6101,6 +6257,13 @@ paths:
       - batch
       summary: Many relative rotations âᵢ⁻¹·b̂ᵢ at once
       operationId: relative_batch
+      parameters:
+      - name: layout
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `layout`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/WireLayout'
       requestBody:
         description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `a`, `b`. A binary body''s other fields go in the query string.'
         content:
@@ -6531,6 +6694,13 @@ paths:
       - batch
       summary: Rotate many vectors (N by N, or all by one)
       operationId: rotate_vectors
+      parameters:
+      - name: layout
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `layout`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/WireLayout'
       requestBody:
         description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `quaternions`, `vectors`. A binary body''s other fields go in the query string.'
         content:
@@ -6854,6 +7024,20 @@ paths:
       - batch
       summary: Many slerps, a t per item, at once
       operationId: slerp_batch
+      parameters:
+      - name: layout
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `layout`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/WireLayout'
+      - name: shortest
+        in: query
+        description: 'With a binary body only (docs/batch.md): the request''s `shortest`, as in JSON. A JSON request carries it in its body; the query string is then not read.'
+        required: false
+        schema:
+          type: boolean
+          description: As `slerp`'s, for every item. Default true.
       requestBody:
         description: 'JSON, or the arrays as NumPy data (docs/batch.md): `application/x-npz` is `np.savez` of `q0`, `q1`, `t`. A binary body''s other fields go in the query string.'
         content:

@@ -191,6 +191,49 @@ fn binary_forms(
     (body, ok)
 }
 
+/// The query parameters of a batch operation: every field of its JSON request that is not an
+/// array, with the field's schema, for a binary body (which carries only the arrays). Optional
+/// in the document because a JSON request carries them in its body, and ignores the query.
+fn query_options(op: &str) -> Vec<utoipa::openapi::path::Parameter> {
+    use utoipa::PartialSchema;
+    use utoipa::openapi::path::{ParameterBuilder, ParameterIn};
+    use utoipa::openapi::{RefOr, Schema};
+    struct Props;
+    impl WithOp for Props {
+        type Output = Vec<(String, RefOr<Schema>, bool)>;
+        fn visit<O: Operation>(self) -> Self::Output {
+            match <O::Request as PartialSchema>::schema() {
+                RefOr::T(Schema::Object(o)) => o
+                    .properties
+                    .iter()
+                    .map(|(k, v)| (k.clone(), v.clone(), o.required.contains(k)))
+                    .collect(),
+                _ => Vec::new(),
+            }
+        }
+    }
+    let arrays: Vec<&str> = binary::request_arrays(op).into_iter().map(|(n, _)| n).collect();
+    ops::with_op(op, Props)
+        .unwrap_or_default()
+        .into_iter()
+        .filter(|(name, _, _)| !arrays.contains(&name.as_str()))
+        .map(|(name, schema, required)| {
+            let need = if required { " Required with a binary body." } else { "" };
+            ParameterBuilder::new()
+                .name(name.clone())
+                .parameter_in(ParameterIn::Query)
+                .required(Required::False)
+                .schema(Some(schema))
+                .description(Some(format!(
+                    "With a binary body only (docs/batch.md): the request's `{name}`, as in \
+                     JSON.{need} A JSON request carries it in its body; the query string is \
+                     then not read."
+                )))
+                .build()
+        })
+        .collect()
+}
+
 /// Builds the OpenAPI document. Fails only if the embedded corpus is unreadable.
 pub fn openapi() -> Result<OpenApi, String> {
     let cases = corpus::load_embedded()?;
@@ -254,6 +297,11 @@ pub fn openapi() -> Result<OpenApi, String> {
             .tag(info.family.as_str())
             .request_body(Some(body.build()))
             .response("200", ok);
+        if binary::is_batch(info.name) {
+            for p in query_options(info.name) {
+                op = op.parameter(p);
+            }
+        }
         for (status, content) in errors {
             let what = match status {
                 400 => "Malformed request (`malformed_request`)",
