@@ -164,6 +164,16 @@ fn unit(n: usize) -> Vec<f64> {
     q
 }
 
+/// One call with the packed request and one with its bytes twin: the two answers.
+macro_rules! both {
+    ($c:expr, $method:ident, $packed:expr, $bytes:expr $(,)?) => {
+        (
+            $c.$method($packed).await.unwrap().into_inner(),
+            $c.$method($bytes).await.unwrap().into_inner(),
+        )
+    };
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn every_batch_form_answers_bytes_with_the_bits_of_its_packed_answer() {
     let (addr, stop, task) = start().await;
@@ -173,161 +183,79 @@ async fn every_batch_form_answers_bytes_with_the_bits_of_its_packed_answer() {
     let t: Vec<f64> = (0..n).map(|i| i as f64 / n as f64 * 2.0 - 0.5).collect();
     let w: Vec<f64> = (0..n).map(|i| 1.0 + (i % 7) as f64).collect();
 
-    let packed = c
-        .inverse_batch(pb::InverseBatchRequest { quaternions: a.clone(), ..Default::default() })
-        .await
-        .unwrap()
-        .into_inner();
-    let bytes = c
-        .inverse_batch(pb::InverseBatchRequest { quaternions_le: le(&a), ..Default::default() })
-        .await
-        .unwrap()
-        .into_inner();
+    let (packed, bytes) = both!(
+        c,
+        inverse_batch,
+        pb::InverseBatchRequest { quaternions: a.clone(), ..Default::default() },
+        pb::InverseBatchRequest { quaternions_le: le(&a), ..Default::default() }
+    );
     assert!(bytes.quaternions.is_empty() && packed.quaternions_le.is_empty());
     assert_eq!(packed.quaternions.len(), a.len());
     assert_eq!(bytes.quaternions_le, le(&packed.quaternions), "inverse_batch");
 
-    let packed = c
-        .relative_batch(pb::RelativeBatchRequest {
-            a: a.clone(),
-            b: b.clone(),
-            ..Default::default()
-        })
-        .await
-        .unwrap()
-        .into_inner();
     // One array as bytes is enough for a bytes answer.
-    let bytes = c
-        .relative_batch(pb::RelativeBatchRequest {
-            a: a.clone(),
-            b_le: le(&b),
-            ..Default::default()
-        })
-        .await
-        .unwrap()
-        .into_inner();
+    let (packed, bytes) = both!(
+        c,
+        relative_batch,
+        pb::RelativeBatchRequest { a: a.clone(), b: b.clone(), ..Default::default() },
+        pb::RelativeBatchRequest { a: a.clone(), b_le: le(&b), ..Default::default() }
+    );
     assert!(bytes.quaternions.is_empty());
     assert_eq!(bytes.quaternions_le, le(&packed.quaternions), "relative_batch");
 
-    let packed = c
-        .angular_distance_batch(pb::AngularDistanceBatchRequest {
-            a: a.clone(),
-            b: b.clone(),
-            ..Default::default()
-        })
-        .await
-        .unwrap()
-        .into_inner();
-    let bytes = c
-        .angular_distance_batch(pb::AngularDistanceBatchRequest {
-            a_le: le(&a),
-            b_le: le(&b),
-            ..Default::default()
-        })
-        .await
-        .unwrap()
-        .into_inner();
+    let (packed, bytes) = both!(
+        c,
+        angular_distance_batch,
+        pb::AngularDistanceBatchRequest { a: a.clone(), b: b.clone(), ..Default::default() },
+        pb::AngularDistanceBatchRequest { a_le: le(&a), b_le: le(&b), ..Default::default() }
+    );
     assert_eq!(packed.angles.len(), n);
     assert_eq!(bytes.angles_le, le(&packed.angles), "angular_distance_batch");
 
-    let packed = c
-        .magnitude_batch(pb::MagnitudeBatchRequest { quaternions: a.clone(), ..Default::default() })
-        .await
-        .unwrap()
-        .into_inner();
-    let bytes = c
-        .magnitude_batch(pb::MagnitudeBatchRequest { quaternions_le: le(&a), ..Default::default() })
-        .await
-        .unwrap()
-        .into_inner();
+    let (packed, bytes) = both!(
+        c,
+        magnitude_batch,
+        pb::MagnitudeBatchRequest { quaternions: a.clone(), ..Default::default() },
+        pb::MagnitudeBatchRequest { quaternions_le: le(&a), ..Default::default() }
+    );
     assert_eq!(bytes.angles_le, le(&packed.angles), "magnitude_batch");
 
-    let packed = c
-        .power_batch(pb::PowerBatchRequest {
-            quaternions: a.clone(),
-            t: t.clone(),
-            ..Default::default()
-        })
-        .await
-        .unwrap()
-        .into_inner();
-    let bytes = c
-        .power_batch(pb::PowerBatchRequest {
-            quaternions_le: le(&a),
-            t_le: le(&t),
-            ..Default::default()
-        })
-        .await
-        .unwrap()
-        .into_inner();
+    let (packed, bytes) = both!(
+        c,
+        power_batch,
+        pb::PowerBatchRequest { quaternions: a.clone(), t: t.clone(), ..Default::default() },
+        pb::PowerBatchRequest { quaternions_le: le(&a), t_le: le(&t), ..Default::default() }
+    );
     assert_eq!(bytes.quaternions_le, le(&packed.quaternions), "power_batch");
 
-    let packed = c
-        .slerp_batch(pb::SlerpBatchRequest {
-            q0: a.clone(),
-            q1: b.clone(),
-            t: t.clone(),
-            ..Default::default()
-        })
-        .await
-        .unwrap()
-        .into_inner();
-    let bytes = c
-        .slerp_batch(pb::SlerpBatchRequest {
-            q0_le: le(&a),
-            q1_le: le(&b),
-            t_le: le(&t),
-            ..Default::default()
-        })
-        .await
-        .unwrap()
-        .into_inner();
+    let (packed, bytes) = both!(
+        c,
+        slerp_batch,
+        pb::SlerpBatchRequest { q0: a.clone(), q1: b.clone(), t: t.clone(), ..Default::default() },
+        pb::SlerpBatchRequest { q0_le: le(&a), q1_le: le(&b), t_le: le(&t), ..Default::default() }
+    );
     assert_eq!(bytes.quaternions_le, le(&packed.quaternions), "slerp_batch");
 
     // `equal` stays booleans; the angles move to bytes.
     let close: Vec<f64> = a.iter().map(|x| x * (1.0 + 1e-9)).collect();
-    let packed = c
-        .approx_equal_batch(pb::ApproxEqualBatchRequest {
-            a: a.clone(),
-            b: close.clone(),
-            ..Default::default()
-        })
-        .await
-        .unwrap()
-        .into_inner();
-    let bytes = c
-        .approx_equal_batch(pb::ApproxEqualBatchRequest {
-            a_le: le(&a),
-            b_le: le(&close),
-            ..Default::default()
-        })
-        .await
-        .unwrap()
-        .into_inner();
+    let (packed, bytes) = both!(
+        c,
+        approx_equal_batch,
+        pb::ApproxEqualBatchRequest { a: a.clone(), b: close.clone(), ..Default::default() },
+        pb::ApproxEqualBatchRequest { a_le: le(&a), b_le: le(&close), ..Default::default() }
+    );
     assert_eq!(packed.equal.len(), n);
     assert!(packed.equal.iter().all(|e| *e), "a rotation is approximately equal to itself");
     assert_eq!(bytes.equal, packed.equal);
     assert!(bytes.angles.is_empty());
     assert_eq!(bytes.angles_le, le(&packed.angles), "approx_equal_batch");
 
-    let packed = c
-        .mean_batch(pb::MeanBatchRequest {
-            quaternions: a.clone(),
-            weights: w.clone(),
-            ..Default::default()
-        })
-        .await
-        .unwrap()
-        .into_inner();
-    let bytes = c
-        .mean_batch(pb::MeanBatchRequest {
-            quaternions_le: le(&a),
-            weights_le: le(&w),
-            ..Default::default()
-        })
-        .await
-        .unwrap()
-        .into_inner();
+    let (packed, bytes) = both!(
+        c,
+        mean_batch,
+        pb::MeanBatchRequest { quaternions: a.clone(), weights: w.clone(), ..Default::default() },
+        pb::MeanBatchRequest { quaternions_le: le(&a), weights_le: le(&w), ..Default::default() }
+    );
     let (p, q) = (packed.quaternion.unwrap(), bytes.quaternion.unwrap());
     assert_eq!(bits(&[p.w, p.x, p.y, p.z]), bits(&[q.w, q.x, q.y, q.z]), "mean_batch");
     assert_eq!(bytes.warnings, packed.warnings);
