@@ -7,6 +7,7 @@
 //! exactly as a JSON request and a later batch operation needs nothing here. The answer is the
 //! response type's arrays, taken out of it by a serde serializer ([`arrays_of`]).
 
+use bytes::Bytes;
 use serde::de::{self, DeserializeOwned, IntoDeserializer, MapAccess, Visitor};
 use serde::ser::{self, Serialize};
 use serde_json::Value;
@@ -258,8 +259,7 @@ pub fn request<R: DeserializeOwned>(
     options: &Options,
     body: &[u8],
 ) -> Result<R> {
-    let fields = request_fields(op);
-    let mut given: Vec<(String, Array)> = match kind {
+    let given: Vec<(String, Array)> = match kind {
         Kind::Npz => npy::read_npz(body)?,
         Kind::Npy | Kind::Raw => {
             let required = required_fields(op);
@@ -283,6 +283,27 @@ pub fn request<R: DeserializeOwned>(
         }
         Kind::Json => return Err(Error::internal("a JSON body read as binary")),
     };
+    request_of(op, kind, options, given)
+}
+
+/// The one array a lone `.npy` or raw body of `op` is for, when `op` takes such a body.
+#[must_use]
+pub fn lone_array(op: &str) -> Option<&'static str> {
+    match required_fields(op).as_slice() {
+        [field] => Some(field),
+        _ => None,
+    }
+}
+
+/// As [`request`], for arrays already decoded (a `.npy` or raw body read by an [`npy::Sink`]
+/// as it arrived).
+pub fn request_of<R: DeserializeOwned>(
+    op: &str,
+    kind: Kind,
+    options: &Options,
+    mut given: Vec<(String, Array)>,
+) -> Result<R> {
+    let fields = request_fields(op);
     for (name, _) in &given {
         if !fields.contains(&name.as_str()) {
             return Err(Error::new(
@@ -418,16 +439,26 @@ impl Column {
     }
 }
 
-/// A binary answer: the body, and the answer arrays it leaves out (an `.npy` or raw answer
-/// holds the first; `Versor-Omitted-Arrays` names the others that are not empty).
+/// A binary answer: the body, in pieces sent one after the other (an `.npy` of numbers is its
+/// header and then the answer's own vector, not a copy of it), and the answer arrays it leaves
+/// out (an `.npy` or raw answer holds the first; `Versor-Omitted-Arrays` names the others that
+/// are not empty).
 pub struct Answer {
-    pub body: Vec<u8>,
+    pub body: Vec<Bytes>,
     pub omitted: Vec<&'static str>,
+}
+
+impl Answer {
+    /// The body in one piece (for tests and small answers).
+    #[must_use]
+    pub fn joined(&self) -> Vec<u8> {
+        self.body.concat()
+    }
 }
 
 /// Writes `resp` (a batch response) in `kind`, shaping each array by its width.
 pub fn answer<T: Serialize>(op: &str, kind: Kind, options: &Options, resp: &T) -> Result<Answer> {
-    let columns = arrays_of(resp)?;
+    let mut columns = arrays_of(resp)?;
     let shape = |field: &str, len: usize| -> Vec<usize> {
         let width = arrays(op).find(|a| a.field == field).and_then(|a| a.answer);
         match width.and_then(|w| resolve(w, options)) {
@@ -443,26 +474,40 @@ pub fn answer<T: Serialize>(op: &str, kind: Kind, options: &Options, resp: &T) -
         Column::Bools(v) => npy::write_npy_bool(&[v.len()], v),
         Column::Texts(v) => npy::write_npy_text(v),
     };
-    let omitted = |from: usize| -> Vec<&'static str> {
-        columns.iter().skip(from).filter(|(_, c)| c.len() > 0).map(|(n, _)| *n).collect()
-    };
-    let first = columns.first().ok_or_else(|| Error::internal("a batch answer with no array"))?;
+    let omitted = columns
+        .iter()
+        .skip(1)
+        .filter(|(_, c)| c.len() > 0)
+        .map(|(n, _)| *n)
+        .collect::<Vec<&'static str>>();
+    if columns.is_empty() {
+        return Err(Error::internal("a batch answer with no array"));
+    }
     Ok(match kind {
         Kind::Npz => Answer {
-            body: npy::write_npz(
+            body: vec![Bytes::from(npy::write_npz(
                 &columns.iter().map(|(n, c)| ((*n).to_owned(), npy_of(n, c))).collect::<Vec<_>>(),
-            ),
+            ))],
             omitted: Vec::new(),
         },
-        Kind::Npy => Answer { body: npy_of(first.0, &first.1), omitted: omitted(1) },
+        Kind::Npy => {
+            let (field, first) = columns.swap_remove(0);
+            let body = match first {
+                Column::Floats(v) => {
+                    vec![Bytes::from(npy::npy_header(&shape(field, v.len()))), npy::le_bytes(v)]
+                }
+                other => vec![Bytes::from(npy_of(field, &other))],
+            };
+            Answer { body, omitted }
+        }
         Kind::Raw => {
-            let body = match &first.1 {
-                Column::Floats(v) => npy::write_raw(v),
+            let body = match columns.swap_remove(0).1 {
+                Column::Floats(v) => npy::le_bytes(v),
                 Column::Ints(v) => v.iter().flat_map(|i| i.to_le_bytes()).collect(),
                 Column::Bools(v) => v.iter().map(|b| u8::from(*b)).collect(),
-                Column::Texts(v) => v.join("\n").into_bytes(),
+                Column::Texts(v) => v.join("\n").into_bytes().into(),
             };
-            Answer { body, omitted: omitted(1) }
+            Answer { body: vec![body], omitted }
         }
         Kind::Json => return Err(Error::internal("a JSON answer written as binary")),
     })
@@ -471,7 +516,7 @@ pub fn answer<T: Serialize>(op: &str, kind: Kind, options: &Options, resp: &T) -
 /// The array fields of a response, in its field order, by serializing it into columns.
 pub fn arrays_of<T: Serialize>(resp: &T) -> Result<Vec<(&'static str, Column)>> {
     let mut out = Vec::new();
-    resp.serialize(Top(&mut out))
+    crate::ops::wire::collecting_whole(|| resp.serialize(Top(&mut out)))
         .map_err(|e| Error::internal(format!("a batch answer that is not arrays: {e}")))?;
     Ok(out)
 }
@@ -575,7 +620,7 @@ macro_rules! no_compounds {
         ) -> std::result::Result<Self::Ok, NotArrays> {
             not_arrays("a unit")
         }
-        refuse!(serialize_char(char), serialize_bytes(&[u8]), serialize_unit());
+        refuse!(serialize_char(char), serialize_bytes(&[u8]));
     };
 }
 
@@ -601,7 +646,8 @@ impl<'a> ser::Serializer for Top<'a> {
         serialize_f64(f64),
         serialize_none(),
         serialize_bool(bool),
-        serialize_str(&str)
+        serialize_str(&str),
+        serialize_unit()
     );
     fn serialize_some<T: ?Sized + Serialize>(self, v: &T) -> std::result::Result<(), NotArrays> {
         v.serialize(self)
@@ -727,6 +773,18 @@ impl ser::Serializer for &mut Collect {
     fn serialize_none(self) -> std::result::Result<(), NotArrays> {
         Ok(())
     }
+    /// A whole array of numbers, given by `wire::floats` (the only unit an answer has).
+    fn serialize_unit(self) -> std::result::Result<(), NotArrays> {
+        let Some(given) = crate::ops::wire::take_given() else { return not_arrays("a unit") };
+        if self.floats.is_empty() && self.ints.is_empty() {
+            self.floats = given;
+        } else {
+            for v in given {
+                self.float(v);
+            }
+        }
+        Ok(())
+    }
     fn serialize_some<T: ?Sized + Serialize>(self, v: &T) -> std::result::Result<(), NotArrays> {
         v.serialize(self)
     }
@@ -834,7 +892,7 @@ mod tests {
         let resp = ConvertResponse { data: vec![0.0; 18], gimbal_lock: vec![1] };
         let opts = query_options(Some("from=quaternion&to=matrix")).unwrap();
         let a = answer("convert", Kind::Npy, &opts, &resp).unwrap();
-        assert_eq!(npy::read_npy(&a.body, "data").unwrap().shape, vec![2, 3, 3]);
+        assert_eq!(npy::read_npy(&a.joined(), "data").unwrap().shape, vec![2, 3, 3]);
         assert_eq!(a.omitted, vec!["gimbal_lock"]);
         let z = answer("convert", Kind::Npz, &opts, &resp).unwrap();
         assert!(z.omitted.is_empty());

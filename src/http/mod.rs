@@ -146,9 +146,19 @@ async fn handle<O: Operation>(State(state): State<AppState>, request: Request) -
             return guard::refuse_unread(request, Problem::from(e).into_response()).await;
         }
     };
-    let read =
-        tokio::time::timeout(state.config.body_timeout, read_body(request.into_body(), limit));
-    let body = match read.await {
+    // A lone `.npy` or raw body is decoded as it arrives, into the vector the operation takes.
+    let sink = match (kind, binary::lone_array(O::INFO.name)) {
+        (Kind::Npy, Some(field)) => Some(npy::Sink::npy(field, declared)),
+        (Kind::Raw, Some(field)) => Some(npy::Sink::raw(field, declared)),
+        _ => None,
+    };
+    let read = async {
+        match sink {
+            Some(sink) => read_array(request.into_body(), limit, sink).await.map(Received::Array),
+            None => read_body(request.into_body(), limit).await.map(Received::Bytes),
+        }
+    };
+    let body = match tokio::time::timeout(state.config.body_timeout, read).await {
         Ok(Ok(b)) => b,
         Ok(Err(p)) => return closing(p.into_response()),
         Err(_) => return closing(guard::body_timed_out()),
@@ -160,20 +170,32 @@ async fn handle<O: Operation>(State(state): State<AppState>, request: Request) -
     }
     let limits = state.config.limits;
     let size = body.len();
-    let work = move || -> Result<(Vec<u8>, Vec<&'static str>)> {
-        let (req, options): (O::Request, binary::Options) = if kind == Kind::Json {
-            let req = ops::parse_json(&body)?;
-            // Only a binary answer needs the options (its shape may depend on `to`).
-            let options =
-                if answer_kind == Kind::Json { Vec::new() } else { binary::json_options(&body) };
-            (req, options)
-        } else {
-            let options = binary::query_options(query.as_deref())?;
-            (binary::request(O::INFO.name, kind, &options, &body)?, options)
+    let work = move || -> Result<(Vec<Bytes>, Vec<&'static str>)> {
+        let (req, options): (O::Request, binary::Options) = match body {
+            Received::Bytes(body) if kind == Kind::Json => {
+                let req = ops::parse_json(&body)?;
+                // Only a binary answer needs the options (its shape may depend on `to`).
+                let options = if answer_kind == Kind::Json {
+                    Vec::new()
+                } else {
+                    binary::json_options(&body)
+                };
+                (req, options)
+            }
+            Received::Bytes(body) => {
+                let options = binary::query_options(query.as_deref())?;
+                (binary::request(O::INFO.name, kind, &options, &body)?, options)
+            }
+            Received::Array(sink) => {
+                let options = binary::query_options(query.as_deref())?;
+                let field = sink.name().to_owned();
+                let given = vec![(field, sink.finish()?)];
+                (binary::request_of(O::INFO.name, kind, &options, given)?, options)
+            }
         };
         let resp = O::run(req, &limits)?;
         if answer_kind == Kind::Json {
-            return Ok((ops::to_json(&resp)?, Vec::new()));
+            return Ok((vec![Bytes::from(ops::to_json(&resp)?)], Vec::new()));
         }
         let a = binary::answer(O::INFO.name, answer_kind, &options, &resp)?;
         Ok((a.body, a.omitted))
@@ -213,20 +235,31 @@ fn closing(mut resp: Response) -> Response {
 
 /// An answer whose bytes stay charged to the memory budget (the call's [`compute::Ticket`])
 /// until the body has been sent or dropped.
-fn held_response(bytes: Vec<u8>, media: &'static str, ticket: Option<compute::Ticket>) -> Response {
-    let Some(ticket) = ticket else { return typed_response(bytes, media) };
-    let body = HeldBody { bytes: Some(Bytes::from(bytes)), _ticket: ticket };
-    let mut resp = Response::new(Body::new(body));
+fn held_response(
+    mut pieces: Vec<Bytes>,
+    media: &'static str,
+    ticket: Option<compute::Ticket>,
+) -> Response {
+    let body = match (ticket, pieces.len()) {
+        (None, 0 | 1) => Body::from(pieces.pop().unwrap_or_default()),
+        (ticket, _) => {
+            let left = pieces.iter().map(|b| b.len() as u64).sum();
+            pieces.reverse();
+            Body::new(HeldBody { pieces, left, _ticket: ticket })
+        }
+    };
+    let mut resp = Response::new(body);
     resp.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static(media));
     resp
 }
 
-/// One piece of bytes and the ticket that charges them. Its own type rather than
-/// `Full::map_frame`: a mapped body cannot say its length, so hyper sent every such answer
+/// The pieces of an answer (last first) and the ticket that charges them. Its own type rather
+/// than `Full::map_frame`: a mapped body cannot say its length, so hyper sent every such answer
 /// chunked (and the access log had no `bytes_out` for it).
 struct HeldBody {
-    bytes: Option<Bytes>,
-    _ticket: compute::Ticket,
+    pieces: Vec<Bytes>,
+    left: u64,
+    _ticket: Option<compute::Ticket>,
 }
 
 impl http_body::Body for HeldBody {
@@ -237,15 +270,17 @@ impl http_body::Body for HeldBody {
         mut self: std::pin::Pin<&mut Self>,
         _cx: &mut std::task::Context<'_>,
     ) -> std::task::Poll<Option<std::result::Result<http_body::Frame<Bytes>, Self::Error>>> {
-        std::task::Poll::Ready(self.bytes.take().map(|b| Ok(http_body::Frame::data(b))))
+        let piece = self.pieces.pop();
+        self.left -= piece.as_ref().map_or(0, |b| b.len() as u64);
+        std::task::Poll::Ready(piece.map(|b| Ok(http_body::Frame::data(b))))
     }
 
     fn is_end_stream(&self) -> bool {
-        self.bytes.is_none()
+        self.pieces.is_empty()
     }
 
     fn size_hint(&self) -> http_body::SizeHint {
-        http_body::SizeHint::with_exact(self.bytes.as_ref().map_or(0, |b| b.len() as u64))
+        http_body::SizeHint::with_exact(self.left)
     }
 }
 
@@ -265,12 +300,6 @@ fn unsupported_media_type(batch: bool) -> Response {
     .into_response()
 }
 
-fn typed_response(bytes: Vec<u8>, media: &'static str) -> Response {
-    let mut resp = Response::new(Body::from(bytes));
-    resp.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static(media));
-    resp
-}
-
 /// The body's type: JSON, or one of the binary kinds; anything else is 415, so a form post is
 /// not mistaken for a request.
 fn content_kind(request: &Request) -> Option<Kind> {
@@ -281,6 +310,52 @@ fn content_kind(request: &Request) -> Option<Kind> {
         .and_then(Kind::of_media)
 }
 
+/// A request body as read: its bytes, or the array a [`npy::Sink`] decoded as it came.
+enum Received {
+    Bytes(Bytes),
+    Array(npy::Sink),
+}
+
+impl Received {
+    fn len(&self) -> usize {
+        match self {
+            Received::Bytes(b) => b.len(),
+            Received::Array(sink) => sink.received(),
+        }
+    }
+}
+
+fn unreadable_body(e: impl std::fmt::Display) -> Problem {
+    Problem::from(Error::new(
+        ErrorCode::MalformedRequest,
+        format!("the request body could not be read: {e}"),
+    ))
+}
+
+fn body_too_large(limit: usize) -> Problem {
+    Problem::from(Error::new(
+        ErrorCode::BatchTooLarge,
+        format!("the request body exceeds the limit of {limit} bytes"),
+    ))
+}
+
+/// A lone `.npy` or raw body, into `sink` as it arrives; past `limit` bytes, 413
+/// `batch_too_large`, as [`read_body`].
+async fn read_array(
+    mut body: Body,
+    limit: usize,
+    mut sink: npy::Sink,
+) -> std::result::Result<npy::Sink, Problem> {
+    while let Some(frame) = body.frame().await {
+        let Ok(data) = frame.map_err(unreadable_body)?.into_data() else { continue };
+        if sink.received() + data.len() > limit {
+            return Err(body_too_large(limit));
+        }
+        sink.push(&data);
+    }
+    Ok(sink)
+}
+
 /// The whole request body; past `limit` bytes, 413 `batch_too_large`. A body that arrives in
 /// one piece, as a small request's does, is passed on as it came: `axum::body::to_bytes` would
 /// queue the frame and copy it out again, a measurable share of a small request.
@@ -288,18 +363,9 @@ async fn read_body(mut body: Body, limit: usize) -> std::result::Result<Bytes, P
     let mut first: Option<Bytes> = None;
     let mut more = Vec::new();
     while let Some(frame) = body.frame().await {
-        let frame = frame.map_err(|e| {
-            Problem::from(Error::new(
-                ErrorCode::MalformedRequest,
-                format!("the request body could not be read: {e}"),
-            ))
-        })?;
-        let Ok(data) = frame.into_data() else { continue };
+        let Ok(data) = frame.map_err(unreadable_body)?.into_data() else { continue };
         if first.as_ref().map_or(0, Bytes::len) + more.len() + data.len() > limit {
-            return Err(Problem::from(Error::new(
-                ErrorCode::BatchTooLarge,
-                format!("the request body exceeds the limit of {limit} bytes"),
-            )));
+            return Err(body_too_large(limit));
         }
         if first.is_none() && more.is_empty() {
             first = Some(data);

@@ -82,11 +82,7 @@ fn read(bytes: &[u8], name: &str, indices: bool) -> Result<Array> {
     let body = &bytes[start + header_len..];
     let expected = count.checked_mul(itemsize).ok_or_else(|| bad("its shape is too large"))?;
     if body.len() != expected {
-        return Err(bad(&format!(
-            "shape {:?} needs {expected} bytes of data, the file has {}",
-            h.shape,
-            body.len()
-        )));
+        return Err(bad(&data_length(&h.shape, expected, body.len())));
     }
     let data = if h.descr == "|b1" {
         body.iter().map(|b| f64::from(*b)).collect()
@@ -102,6 +98,182 @@ fn read(bytes: &[u8], name: &str, indices: bool) -> Result<Array> {
             .collect()
     };
     Ok(Array { shape: h.shape, data })
+}
+
+fn data_length(shape: &[usize], expected: usize, got: usize) -> String {
+    format!("shape {shape:?} needs {expected} bytes of data, the file has {got}")
+}
+
+fn not_whole_f64(len: usize, name: &str) -> Error {
+    malformed(format!(
+        "`{name}`: {len} bytes is not a whole number of little-endian f64 (8 bytes each)"
+    ))
+    .at(name)
+}
+
+/// A `.npy` or raw f64 body read as it arrives: the numbers of a `<f8` file go straight into
+/// the `Vec<f64>` the operation gets, instead of gathering the body and then decoding it into a
+/// second buffer as large. For 10⁶ matrices that is 72 MB less to allocate, fault in and copy.
+/// Anything but a C-ordered `<f8` `.npy` (`<f4`, a malformed header) is gathered whole and read
+/// by [`read_npy`], so every error is the one it gives.
+pub struct Sink {
+    name: String,
+    /// The length the client declared, which bounds what is reserved up front.
+    declared: Option<usize>,
+    state: SinkState,
+    received: usize,
+}
+
+enum SinkState {
+    /// The start of a `.npy`, until its header is whole.
+    Head(Vec<u8>),
+    /// The numbers so far and the bytes of one cut in two by the frames.
+    Floats { shape: Option<Vec<usize>>, data: Vec<f64>, carry: Vec<u8> },
+    /// A file [`read_npy`] reads once it is whole.
+    Whole(Vec<u8>),
+}
+
+impl Sink {
+    /// A sink for a `.npy` body for field `name`.
+    #[must_use]
+    pub fn npy(name: &str, declared: Option<usize>) -> Sink {
+        Sink { name: name.to_owned(), declared, state: SinkState::Head(Vec::new()), received: 0 }
+    }
+
+    /// A sink for a raw little-endian f64 body for field `name`.
+    #[must_use]
+    pub fn raw(name: &str, declared: Option<usize>) -> Sink {
+        let data = Vec::with_capacity(declared.unwrap_or(0) / 8);
+        let state = SinkState::Floats { shape: None, data, carry: Vec::new() };
+        Sink { name: name.to_owned(), declared, state, received: 0 }
+    }
+
+    /// The field the array is for.
+    #[must_use]
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The bytes received so far.
+    #[must_use]
+    pub fn received(&self) -> usize {
+        self.received
+    }
+
+    /// Takes the next piece of the body.
+    pub fn push(&mut self, bytes: &[u8]) {
+        self.received += bytes.len();
+        match &mut self.state {
+            SinkState::Head(head) => {
+                head.extend_from_slice(bytes);
+                if let Some(state) = after_header(head, self.declared) {
+                    self.state = state;
+                }
+            }
+            SinkState::Floats { data, carry, .. } => extend_le(data, carry, bytes),
+            SinkState::Whole(all) => all.extend_from_slice(bytes),
+        }
+    }
+
+    /// The array, once the body has ended.
+    pub fn finish(self) -> Result<Array> {
+        let name = self.name.as_str();
+        match self.state {
+            SinkState::Head(bytes) | SinkState::Whole(bytes) => read_npy(&bytes, name),
+            SinkState::Floats { shape: None, data, carry } => {
+                if carry.is_empty() {
+                    Ok(Array { shape: vec![data.len()], data })
+                } else {
+                    Err(not_whole_f64(self.received, name))
+                }
+            }
+            SinkState::Floats { shape: Some(shape), data, carry } => {
+                let expected = shape.iter().product::<usize>() * 8;
+                let got = data.len() * 8 + carry.len();
+                if got != expected {
+                    return Err(malformed(format!(
+                        "`{name}` is not a .npy array this service reads: {}",
+                        data_length(&shape, expected, got)
+                    ))
+                    .at(name));
+                }
+                Ok(Array { shape, data })
+            }
+        }
+    }
+}
+
+/// What a `.npy` sink does once `head` holds the whole header: the numbers of a C-ordered
+/// `<f8` go to a vector, anything else is gathered whole. `None` while the header is not whole.
+fn after_header(head: &mut Vec<u8>, declared: Option<usize>) -> Option<SinkState> {
+    match plan(head)? {
+        None => Some(SinkState::Whole(std::mem::take(head))),
+        Some((shape, count, end)) => {
+            // Reserve what the client declared it sends, never what the header alone claims.
+            let room = declared.unwrap_or(0).saturating_sub(end) / 8;
+            let mut data = Vec::with_capacity(count.min(room));
+            let mut carry = Vec::new();
+            extend_le(&mut data, &mut carry, &head[end..]);
+            Some(SinkState::Floats { shape: Some(shape), data, carry })
+        }
+    }
+}
+
+/// For the start of a `.npy`: `None` while its header is not whole; then `Some(None)` unless
+/// it is a C-ordered `<f8` whose shape, element count and data offset are given.
+#[allow(clippy::option_option)]
+fn plan(head: &[u8]) -> Option<Option<(Vec<usize>, usize, usize)>> {
+    if head.len() < 12 {
+        return None;
+    }
+    if &head[..6] != MAGIC {
+        return Some(None);
+    }
+    let (header_len, start): (usize, usize) = match head[6] {
+        1 => (usize::from(u16::from_le_bytes([head[8], head[9]])), 10),
+        2 | 3 => {
+            let n = u32::from_le_bytes([head[8], head[9], head[10], head[11]]);
+            (usize::try_from(n).unwrap_or(usize::MAX), 12)
+        }
+        _ => return Some(None),
+    };
+    let end = start.saturating_add(header_len);
+    if head.len() < end {
+        // A header is a few hundred bytes; one claiming more is left to `read_npy` to judge.
+        return if header_len > 65_536 { Some(None) } else { None };
+    }
+    let Some(h) = std::str::from_utf8(&head[start..end]).ok().and_then(|t| Header::parse(t).ok())
+    else {
+        return Some(None);
+    };
+    let count = h
+        .shape
+        .iter()
+        .try_fold(1usize, |n, d| n.checked_mul(*d))
+        .filter(|n| n.checked_mul(8).is_some());
+    match count {
+        Some(count) if h.descr == "<f8" && !(h.fortran_order && h.shape.len() > 1) => {
+            Some(Some((h.shape, count, end)))
+        }
+        _ => Some(None),
+    }
+}
+
+/// Appends the little-endian f64 in `carry` and then `bytes` to `data`, keeping in `carry` the
+/// start of a number the next piece ends.
+fn extend_le(data: &mut Vec<f64>, carry: &mut Vec<u8>, mut bytes: &[u8]) {
+    if !carry.is_empty() {
+        let take = (8 - carry.len()).min(bytes.len());
+        carry.extend_from_slice(&bytes[..take]);
+        bytes = &bytes[take..];
+        if let Ok(b) = <[u8; 8]>::try_from(carry.as_slice()) {
+            data.push(f64::from_le_bytes(b));
+            carry.clear();
+        }
+    }
+    let chunks = bytes.chunks_exact(8);
+    carry.extend_from_slice(chunks.remainder());
+    data.extend(chunks.map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))));
 }
 
 /// Writes `data` as a version 1 `.npy` of `<f8` with `shape` (whose product must be its length).
@@ -200,14 +372,36 @@ fn npy_preamble(shape: &[usize], descr: &str, data_len: usize) -> Vec<u8> {
     out
 }
 
+/// The preamble and header of a version 1 `.npy` of `<f8` with `shape`, for data sent after it.
+#[must_use]
+pub fn npy_header(shape: &[usize]) -> Vec<u8> {
+    npy_preamble(shape, "<f8", 0)
+}
+
+/// The numbers as raw little-endian f64, without a copy where the machine is little-endian:
+/// the bytes are the vector's own.
+#[must_use]
+pub fn le_bytes(data: Vec<f64>) -> bytes::Bytes {
+    #[cfg(target_endian = "little")]
+    {
+        struct Le(Vec<f64>);
+        impl AsRef<[u8]> for Le {
+            fn as_ref(&self) -> &[u8] {
+                bytemuck::cast_slice(&self.0)
+            }
+        }
+        bytes::Bytes::from_owner(Le(data))
+    }
+    #[cfg(not(target_endian = "little"))]
+    {
+        bytes::Bytes::from(write_raw(&data))
+    }
+}
+
 /// Raw little-endian f64, as `a.astype('<f8').tobytes()` gives.
 pub fn read_raw(bytes: &[u8], name: &str) -> Result<Vec<f64>> {
     if !bytes.len().is_multiple_of(8) {
-        return Err(malformed(format!(
-            "`{name}`: {} bytes is not a whole number of little-endian f64 (8 bytes each)",
-            bytes.len()
-        ))
-        .at(name));
+        return Err(not_whole_f64(bytes.len(), name));
     }
     Ok(bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect())
 }
@@ -516,6 +710,61 @@ pub fn write_npz(members: &[(String, Vec<u8>)]) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every file through a sink, cut into pieces of every size from 1 byte to the whole: the
+    /// same array, or the same error, as `read_npy` (or `read_raw`) of the file at once.
+    fn sink_agrees(file: &[u8], raw: bool) {
+        let at_once = if raw {
+            read_raw(file, "data").map(|data| Array { shape: vec![data.len()], data })
+        } else {
+            read_npy(file, "data")
+        };
+        for piece in 1..=file.len().max(1) {
+            for declared in [None, Some(file.len())] {
+                let mut sink =
+                    if raw { Sink::raw("data", declared) } else { Sink::npy("data", declared) };
+                for part in file.chunks(piece) {
+                    sink.push(part);
+                }
+                assert_eq!(sink.received(), file.len());
+                let got = sink.finish();
+                match (&got, &at_once) {
+                    (Ok(a), Ok(b)) => assert_eq!(a, b, "pieces of {piece}"),
+                    (Err(a), Err(b)) => {
+                        assert_eq!((a.code, &a.message, &a.field), (b.code, &b.message, &b.field));
+                    }
+                    _ => panic!("pieces of {piece}: {got:?} against {at_once:?}"),
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_sink_reads_what_read_npy_reads_however_the_body_is_cut() {
+        let good = numpy_file();
+        sink_agrees(&good, false);
+        sink_agrees(&good[..good.len() - 3], false);
+        sink_agrees(&good[..40], false);
+        sink_agrees(&good[..7], false);
+        sink_agrees(b"", false);
+        let mut longer = good.clone();
+        longer.extend_from_slice(&[0; 8]);
+        sink_agrees(&longer, false);
+        let f4 = String::from_utf8_lossy(&good).replace("<f8", "<f4").into_bytes();
+        sink_agrees(&f4, false);
+        let fortran = String::from_utf8_lossy(&good).replace("False", "True ").into_bytes();
+        sink_agrees(&fortran, false);
+        let mut v2 = good.clone();
+        v2[6] = 9;
+        sink_agrees(&v2, false);
+        let written = write_npy(&[3, 3, 3], &(0..27).map(f64::from).collect::<Vec<_>>());
+        sink_agrees(&written, false);
+        sink_agrees(&written[..written.len() - 8], false);
+        let raw = write_raw(&[1.5, -2.0, f64::MAX]);
+        sink_agrees(&raw, true);
+        sink_agrees(&raw[..raw.len() - 1], true);
+        sink_agrees(b"", true);
+    }
 
     /// `np.save(f, np.arange(6, dtype='<f8').reshape(2, 3))`, as NumPy 1.26 writes it.
     fn numpy_file() -> Vec<u8> {

@@ -89,6 +89,7 @@ pub struct ConvertRequest {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct ConvertResponse {
     /// The items, flat: `width(to)` numbers each.
+    #[serde(serialize_with = "super::wire::floats")]
     pub data: Vec<f64>,
     /// Indices of the items whose Euler angles are in gimbal lock; absent when none is.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -119,6 +120,7 @@ pub struct RotateVectorsRequest {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct RotateVectorsResponse {
     /// R(qᵢ) vᵢ, flat.
+    #[serde(serialize_with = "super::wire::floats")]
     pub vectors: Vec<f64>,
 }
 
@@ -145,6 +147,7 @@ pub struct ComposeRequest {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct ComposeResponse {
     /// aᵢ·bᵢ (Hamilton, not normalised), flat, in `layout` order.
+    #[serde(serialize_with = "super::wire::floats")]
     pub quaternions: Vec<f64>,
 }
 

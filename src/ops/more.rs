@@ -301,6 +301,7 @@ pub struct MeanBatchRequest {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct QuaternionsBatchResponse {
     /// One quaternion per item, flat, in `layout` order.
+    #[serde(serialize_with = "super::wire::floats")]
     pub quaternions: Vec<f64>,
 }
 
@@ -313,6 +314,7 @@ impl AllFinite for QuaternionsBatchResponse {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct AnglesBatchResponse {
     /// One angle per item, in [0, π] (or [0, 180] with `degrees`).
+    #[serde(serialize_with = "super::wire::floats")]
     pub angles: Vec<f64>,
 }
 
@@ -327,6 +329,7 @@ pub struct ApproxEqualBatchResponse {
     /// Per pair: the angle is strictly below `atol`.
     pub equal: Vec<bool>,
     /// Per pair: the angle of âᵢ⁻¹·b̂ᵢ, in [0, π] (or [0, 180] with `degrees`).
+    #[serde(serialize_with = "super::wire::floats")]
     pub angles: Vec<f64>,
 }
 
