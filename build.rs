@@ -24,6 +24,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     std::fs::write(out_dir.join("versor_descriptor.bin"), fds.encode_to_vec())?;
 
     tonic_prost_build::configure()
+        // The bytes twins of the batch arrays (`data_le`, …, the proto's only `bytes` fields)
+        // as `Bytes`: a request's are then slices of the received message, not copies, and an
+        // answer's are the answer's own numbers (10^6 matrices: 72 MB not copied on the way in).
+        .bytes(".versor.v1")
         .build_server(true)
         .build_client(true)
         .emit_rerun_if_changed(false)

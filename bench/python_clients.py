@@ -13,6 +13,7 @@ than scipy in-process), and the load average before and after.
 """
 
 import io
+import json
 import os
 import statistics
 import sys
@@ -40,6 +41,23 @@ def same_up_to_sign(got, want):
     return float(np.max(np.abs(got * sign - want))) if len(want) else 0.0
 
 
+class NpyBody:
+    """The bytes `np.save` writes, without copying the array: its header, then its own memory
+    (as docs/batch.md shows). requests sends it with a Content-Length, in one `sendall` each."""
+
+    def __init__(self, a):
+        a = np.ascontiguousarray(a, "<f8")
+        head = io.BytesIO()
+        np.lib.format.write_array_header_1_0(head, np.lib.format.header_data_from_array_1_0(a))
+        self.parts = [head.getvalue(), memoryview(a).cast("B")]
+
+    def __len__(self):
+        return sum(len(p) for p in self.parts)
+
+    def __iter__(self):
+        return iter(self.parts)
+
+
 def paths(http, pb, stub):
     session = requests.Session()
 
@@ -51,6 +69,8 @@ def paths(http, pb, stub):
         return np.array(r.json()["data"]).reshape(-1, 4)
 
     def http_npy(m):
+        # The plain idiom: np.save to a buffer, np.load of the answer's bytes (four copies of
+        # the numbers in the client, each into fresh memory).
         buf = io.BytesIO()
         np.save(buf, m)
         r = session.post(f"{http}/v1/convert", params=OPTIONS, data=buf.getvalue(),
@@ -58,11 +78,19 @@ def paths(http, pb, stub):
         r.raise_for_status()
         return np.load(io.BytesIO(r.content))
 
-    def http_raw(m):
-        r = session.post(f"{http}/v1/convert", params=OPTIONS, data=m.astype("<f8").tobytes(),
-                         headers={"Content-Type": "application/octet-stream"})
+    def http_npy_copy_free(m):
+        # The array's own memory out; the answer read from the socket straight into its array.
+        r = session.post(f"{http}/v1/convert", params=OPTIONS, data=NpyBody(m),
+                         headers={"Content-Type": "application/x-npy"}, stream=True)
         r.raise_for_status()
-        return np.frombuffer(r.content, "<f8").reshape(-1, 4)
+        return np.lib.format.read_array(r.raw)
+
+    def http_raw(m):
+        r = session.post(f"{http}/v1/convert", params=OPTIONS,
+                         data=memoryview(np.ascontiguousarray(m, "<f8")).cast("B"),
+                         headers={"Content-Type": "application/octet-stream"}, stream=True)
+        r.raise_for_status()
+        return np.frombuffer(r.raw.read(), "<f8").reshape(-1, 4)
 
     def request(**arrays):
         return pb.ConvertRequest(**{"from": pb.REPRESENTATION_MATRIX},
@@ -83,8 +111,10 @@ def paths(http, pb, stub):
         parts = [np.frombuffer(a.chunk.data_le, "<f8") for a in stub.ConvertStream(chunks)]
         return np.concatenate(parts).reshape(-1, 4)
 
-    return [("HTTP JSON (requests defaults)", http_json), ("HTTP .npy", http_npy),
-            ("HTTP octet-stream", http_raw), ("gRPC packed doubles", grpc_packed),
+    return [("HTTP JSON (requests defaults)", http_json),
+            ("HTTP .npy, np.save / np.load", http_npy),
+            ("HTTP .npy, copy-free", http_npy_copy_free),
+            ("HTTP octet-stream, copy-free", http_raw), ("gRPC packed doubles", grpc_packed),
             ("gRPC bytes", grpc_bytes), (f"ConvertStream bytes x{STREAM_CHUNK}", convert_stream)]
 
 
@@ -115,6 +145,13 @@ def main():
         print(f"\nN = {n:,}")
         print(f"  {'path':34} {'p50 ms':>9} {'rotations/s':>13} {'x scipy':>8}  max |err|")
         print(f"  {'scipy in-process':34} {base * 1e3:9.2f} {n / base:13.3e} {1.0:8.2f}")
+        # What bounds HTTP JSON from Python: encoding the request and decoding an answer of
+        # the same size, with no server at all.
+        answer_text = json.dumps({"data": want.ravel().tolist()})
+        bound = p50(lambda m: (json.dumps(dict(OPTIONS, data=m.ravel().tolist())),
+                               json.loads(answer_text)), m)
+        print(f"  {'(json.dumps + json.loads alone)':34} {bound * 1e3:9.2f} {n / bound:13.3e} "
+              f"{base / bound:8.2f}")
         for name, f in paths(http, pb, stub):
             err = same_up_to_sign(f(m), want)
             if err > 1e-12:

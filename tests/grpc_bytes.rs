@@ -30,8 +30,8 @@ async fn client(addr: SocketAddr) -> VersorServiceClient<Channel> {
     VersorServiceClient::new(ch)
 }
 
-fn le(v: &[f64]) -> Vec<u8> {
-    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+fn le(v: &[f64]) -> bytes::Bytes {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>().into()
 }
 
 fn bits(v: &[f64]) -> Vec<u64> {
@@ -49,7 +49,7 @@ async fn bytes_and_packed_doubles_give_the_same_bits() {
     let mut c = client(addr).await;
     // 20,000 items: above the size at which work moves to the blocking pool.
     let q = quaternions(20_000);
-    let convert = |data: Vec<f64>, data_le: Vec<u8>| pb::ConvertRequest {
+    let convert = |data: Vec<f64>, data_le: bytes::Bytes| pb::ConvertRequest {
         from: pb::Representation::Quaternion.into(),
         to: pb::Representation::Euler.into(),
         seq: Some("ZYX".into()),
@@ -57,7 +57,7 @@ async fn bytes_and_packed_doubles_give_the_same_bits() {
         data_le,
         ..Default::default()
     };
-    let packed = c.convert(convert(q.clone(), vec![])).await.unwrap().into_inner();
+    let packed = c.convert(convert(q.clone(), bytes::Bytes::new())).await.unwrap().into_inner();
     let bytes = c.convert(convert(vec![], le(&q))).await.unwrap().into_inner();
     assert!(bytes.data.is_empty(), "a bytes request is answered in bytes");
     assert!(packed.data_le.is_empty());
@@ -105,7 +105,7 @@ async fn bytes_and_packed_doubles_give_the_same_bits() {
         chunk: Some(if bytes {
             convert(vec![], le(&q[..400]))
         } else {
-            convert(q[..400].to_vec(), vec![])
+            convert(q[..400].to_vec(), bytes::Bytes::new())
         }),
     };
     let answers: Vec<_> = c
@@ -137,7 +137,10 @@ async fn both_forms_or_a_ragged_byte_length_is_malformed_request() {
             },
             "a_le",
         ),
-        (pb::ComposeRequest { a: one.to_vec(), b_le: vec![0; 31], ..Default::default() }, "b_le"),
+        (
+            pb::ComposeRequest { a: one.to_vec(), b_le: vec![0; 31].into(), ..Default::default() },
+            "b_le",
+        ),
     ] {
         let st = c.compose(req).await.expect_err("refused");
         assert_eq!(st.code(), Code::InvalidArgument, "{st:?}");

@@ -22,14 +22,6 @@ fn decode(bytes: &[u8], field: &str) -> Result<Vec<f64>> {
     Ok(bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect())
 }
 
-fn encode(numbers: &[f64]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(numbers.len() * 8);
-    for x in numbers {
-        out.extend_from_slice(&x.to_le_bytes());
-    }
-    out
-}
-
 /// One line per batch message: each repeated double field and its bytes twin. A batch message
 /// added to the proto with a bytes form needs its line here.
 macro_rules! packed {
@@ -60,7 +52,7 @@ macro_rules! packed {
         /// Moves the numbers of an answer into its bytes fields.
         pub(super) fn pack(message: &mut dyn Any) {
             $(if let Some(m) = message.downcast_mut::<pb::$msg>() {
-                $(m.$bytes = encode(&std::mem::take(&mut m.$field));)*
+                $(m.$bytes = crate::ops::wire::le_bytes(std::mem::take(&mut m.$field));)*
                 return;
             })*
         }
@@ -97,6 +89,11 @@ packed! {
 mod tests {
     use super::*;
 
+    /// The bytes form written out plainly, to check `le_bytes` against.
+    fn encode(numbers: &[f64]) -> bytes::Bytes {
+        numbers.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>().into()
+    }
+
     #[test]
     fn bytes_become_numbers_and_back_bit_for_bit() {
         let numbers = [1.0, -0.0, f64::MIN_POSITIVE, 1e308, 0.1];
@@ -118,7 +115,7 @@ mod tests {
         let mut m = pb::ComposeRequest { a: vec![1.0], a_le: encode(&[1.0]), ..Default::default() };
         let e = unpack(&mut m).unwrap_err();
         assert_eq!((e.code, e.field.as_deref()), (ErrorCode::MalformedRequest, Some("a_le")));
-        let mut m = pb::ComposeRequest { b_le: vec![0; 12], ..Default::default() };
+        let mut m = pb::ComposeRequest { b_le: vec![0; 12].into(), ..Default::default() };
         assert_eq!(unpack(&mut m).unwrap_err().field.as_deref(), Some("b_le"));
         let mut plain = pb::ComposeRequest { a: vec![1.0], ..Default::default() };
         assert!(!unpack(&mut plain).unwrap());

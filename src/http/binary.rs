@@ -494,7 +494,10 @@ pub fn answer<T: Serialize>(op: &str, kind: Kind, options: &Options, resp: &T) -
             let (field, first) = columns.swap_remove(0);
             let body = match first {
                 Column::Floats(v) => {
-                    vec![Bytes::from(npy::npy_header(&shape(field, v.len()))), npy::le_bytes(v)]
+                    vec![
+                        Bytes::from(npy::npy_header(&shape(field, v.len()))),
+                        crate::ops::wire::le_bytes(v),
+                    ]
                 }
                 other => vec![Bytes::from(npy_of(field, &other))],
             };
@@ -502,7 +505,7 @@ pub fn answer<T: Serialize>(op: &str, kind: Kind, options: &Options, resp: &T) -
         }
         Kind::Raw => {
             let body = match columns.swap_remove(0).1 {
-                Column::Floats(v) => npy::le_bytes(v),
+                Column::Floats(v) => crate::ops::wire::le_bytes(v),
                 Column::Ints(v) => v.iter().flat_map(|i| i.to_le_bytes()).collect(),
                 Column::Bools(v) => v.iter().map(|b| u8::from(*b)).collect(),
                 Column::Texts(v) => v.join("\n").into_bytes().into(),

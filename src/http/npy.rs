@@ -378,26 +378,6 @@ pub fn npy_header(shape: &[usize]) -> Vec<u8> {
     npy_preamble(shape, "<f8", 0)
 }
 
-/// The numbers as raw little-endian f64, without a copy where the machine is little-endian:
-/// the bytes are the vector's own.
-#[must_use]
-pub fn le_bytes(data: Vec<f64>) -> bytes::Bytes {
-    #[cfg(target_endian = "little")]
-    {
-        struct Le(Vec<f64>);
-        impl AsRef<[u8]> for Le {
-            fn as_ref(&self) -> &[u8] {
-                bytemuck::cast_slice(&self.0)
-            }
-        }
-        bytes::Bytes::from_owner(Le(data))
-    }
-    #[cfg(not(target_endian = "little"))]
-    {
-        bytes::Bytes::from(write_raw(&data))
-    }
-}
-
 /// Raw little-endian f64, as `a.astype('<f8').tobytes()` gives.
 pub fn read_raw(bytes: &[u8], name: &str) -> Result<Vec<f64>> {
     if !bytes.len().is_multiple_of(8) {

@@ -236,6 +236,26 @@ pub(crate) fn take_given() -> Option<Vec<f64>> {
     GIVEN.with(|g| g.borrow_mut().take())
 }
 
+/// The numbers as raw little-endian f64, without a copy where the machine is little-endian:
+/// the bytes are the vector's own.
+#[must_use]
+pub fn le_bytes(data: Vec<f64>) -> bytes::Bytes {
+    #[cfg(target_endian = "little")]
+    {
+        struct Le(Vec<f64>);
+        impl AsRef<[u8]> for Le {
+            fn as_ref(&self) -> &[u8] {
+                bytemuck::cast_slice(&self.0)
+            }
+        }
+        bytes::Bytes::from_owner(Le(data))
+    }
+    #[cfg(not(target_endian = "little"))]
+    {
+        bytes::Bytes::from(data.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>())
+    }
+}
+
 /// The byte offset of serde_json's error position: `line` is 1-based, `column` counts the bytes
 /// of that line read so far. Line 0 (an error with no position, as from a `Value`) gives 0.
 pub(crate) fn offset_of(body: &[u8], line: usize, column: usize) -> usize {
