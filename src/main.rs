@@ -287,6 +287,42 @@ fn main() -> ExitCode {
     }
 }
 
+/// The access lines of one thread not yet handed to the log writer.
+struct AccessLines {
+    /// The thread's clone of the writer (one per thread, not one per line).
+    writer: Option<tracing_appender::non_blocking::NonBlocking>,
+    lines: Vec<u8>,
+    /// Whether lines are gathered: only on a runtime worker, from its first park on, since
+    /// its park hook is what hands them over ([`hand_over_access_lines`]).
+    gather: bool,
+}
+
+thread_local! {
+    static ACCESS_LINES: std::cell::RefCell<AccessLines> = const {
+        std::cell::RefCell::new(AccessLines { writer: None, lines: Vec::new(), gather: false })
+    };
+}
+
+/// Gathered lines are handed over at this size, or when their worker goes idle.
+const ACCESS_GATHER_BYTES: usize = 16 * 1024;
+
+/// A runtime worker going idle (or stopping) hands its gathered access lines to the log writer
+/// in one message. A line per message cost the request threads a channel send each and woke
+/// the writer thread that often: about 4 % of a small request's CPU. A line waits at most until
+/// its worker runs out of work, which under load is a few requests later.
+fn hand_over_access_lines() {
+    use std::io::Write as _;
+    ACCESS_LINES.with(|a| {
+        let mut a = a.borrow_mut();
+        let a = &mut *a;
+        a.gather = a.writer.is_some();
+        if let (Some(w), false) = (a.writer.as_mut(), a.lines.is_empty()) {
+            let _ = w.write_all(&a.lines);
+            a.lines.clear();
+        }
+    });
+}
+
 fn serve(args: &ServeArgs) -> ExitCode {
     let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
     // Logs go to standard error, as the README says: standard output stays free for what a
@@ -311,14 +347,20 @@ fn serve(args: &ServeArgs) -> ExitCode {
         let access = writer.clone();
         versor::observe::set_access_sink(versor::observe::access::Sink {
             json: args.log_json,
-            // A writer per thread: one clone each, not one per line.
             write: Box::new(move |line| {
-                thread_local! {
-                    static W: std::cell::RefCell<Option<tracing_appender::non_blocking::NonBlocking>> =
-                        const { std::cell::RefCell::new(None) };
-                }
-                W.with(|w| {
-                    let _ = w.borrow_mut().get_or_insert_with(|| access.clone()).write_all(line);
+                ACCESS_LINES.with(|a| {
+                    let mut a = a.borrow_mut();
+                    let a = &mut *a;
+                    let w = a.writer.get_or_insert_with(|| access.clone());
+                    if a.gather {
+                        a.lines.extend_from_slice(line);
+                        if a.lines.len() >= ACCESS_GATHER_BYTES {
+                            let _ = w.write_all(&a.lines);
+                            a.lines.clear();
+                        }
+                    } else {
+                        let _ = w.write_all(line);
+                    }
                 });
             }),
         });
@@ -404,7 +446,12 @@ fn serve(args: &ServeArgs) -> ExitCode {
             _ => None,
         },
     };
-    let runtime = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
+    let runtime = match tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .on_thread_park(hand_over_access_lines)
+        .on_thread_stop(hand_over_access_lines)
+        .build()
+    {
         Ok(rt) => rt,
         Err(e) => {
             eprintln!("versor: cannot start the runtime: {e}");

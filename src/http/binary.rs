@@ -36,14 +36,11 @@ impl Kind {
     /// The kind of a `Content-Type` or of one media range of `Accept`.
     #[must_use]
     pub fn of_media(media: &str) -> Option<Kind> {
-        let essence = media.split(';').next().unwrap_or("").trim().to_ascii_lowercase();
-        match essence.as_str() {
-            "application/json" => Some(Kind::Json),
-            Self::NPY => Some(Kind::Npy),
-            Self::NPZ => Some(Kind::Npz),
-            Self::RAW => Some(Kind::Raw),
-            _ => None,
-        }
+        // Compared without case and without allocating: this runs on every request.
+        let essence = media.split(';').next().unwrap_or("").trim();
+        [Kind::Json, Kind::Npy, Kind::Npz, Kind::Raw]
+            .into_iter()
+            .find(|k| k.media().eq_ignore_ascii_case(essence))
     }
 
     #[must_use]

@@ -147,10 +147,15 @@ async fn handle<O: Operation>(State(state): State<AppState>, request: Request) -
         }
     };
     // A lone `.npy` or raw body is decoded as it arrives, into the vector the operation takes.
-    let sink = match (kind, binary::lone_array(O::INFO.name)) {
-        (Kind::Npy, Some(field)) => Some(npy::Sink::npy(field, declared)),
-        (Kind::Raw, Some(field)) => Some(npy::Sink::raw(field, declared)),
-        _ => None,
+    let sink = match kind {
+        Kind::Npy | Kind::Raw => binary::lone_array(O::INFO.name).map(|field| {
+            if kind == Kind::Npy {
+                npy::Sink::npy(field, declared)
+            } else {
+                npy::Sink::raw(field, declared)
+            }
+        }),
+        Kind::Json | Kind::Npz => None,
     };
     let read = async {
         match sink {
@@ -158,7 +163,14 @@ async fn handle<O: Operation>(State(state): State<AppState>, request: Request) -
             None => read_body(request.into_body(), limit).await.map(Received::Bytes),
         }
     };
-    let body = match tokio::time::timeout(state.config.body_timeout, read).await {
+    // A small body is complete with its headers: read at once, it needs no timer.
+    let mut read = std::pin::pin!(read);
+    let first = std::future::poll_fn(|cx| std::task::Poll::Ready(read.as_mut().poll(cx))).await;
+    let read = match first {
+        std::task::Poll::Ready(r) => Ok(r),
+        std::task::Poll::Pending => tokio::time::timeout(state.config.body_timeout, read).await,
+    };
+    let body = match read {
         Ok(Ok(b)) => b,
         Ok(Err(p)) => return closing(p.into_response()),
         Err(_) => return closing(guard::body_timed_out()),
