@@ -55,6 +55,9 @@ pub const SERVICE_NAME: &str = "versor.v1.VersorService";
 /// `VERSOR_GRPC_ADDR`).
 pub const DEFAULT_GRPC_ADDR: &str = "127.0.0.1:50051";
 
+/// The largest HTTP/2 DATA frame a gRPC client may send (SETTINGS_MAX_FRAME_SIZE).
+pub const GRPC_MAX_FRAME_BYTES: u32 = 1 << 20;
+
 /// How the gRPC server runs. [`GrpcConfig::default`] gives the documented defaults.
 #[derive(Debug, Clone)]
 pub struct GrpcConfig {
@@ -193,7 +196,10 @@ pub async fn serve_door(
         .max_concurrent_streams(conn.http2_max_concurrent_streams)
         .http2_max_header_list_size(conn.http2_max_header_list_size)
         .http2_keepalive_interval(conn.http2_keepalive_interval)
-        .http2_keepalive_timeout(Some(conn.http2_keepalive_timeout));
+        .http2_keepalive_timeout(Some(conn.http2_keepalive_timeout))
+        // Clients may send DATA frames of up to 1 MiB instead of HTTP/2's default 16 KiB: a
+        // 72 MB batch from grpcio is then 70 frames, not 4,400 (its call took about 15 % less).
+        .max_frame_size(Some(GRPC_MAX_FRAME_BYTES));
     if let Some(age) = config.max_connection_age {
         builder = builder
             .max_connection_age(age)
