@@ -198,7 +198,7 @@ pub async fn serve_door(
         .http2_keepalive_interval(conn.http2_keepalive_interval)
         .http2_keepalive_timeout(Some(conn.http2_keepalive_timeout))
         // Clients may send DATA frames of up to 1 MiB instead of HTTP/2's default 16 KiB: a
-        // 72 MB batch from grpcio is then 70 frames, not 4,400 (its call took about 15 % less).
+        // 72 MB batch from grpcio is then 70 frames, not 4,400 (449 ms instead of 663).
         .max_frame_size(Some(GRPC_MAX_FRAME_BYTES));
     if let Some(age) = config.max_connection_age {
         builder = builder
