@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use clap::{Args, Parser, Subcommand};
+use tracing_appender::non_blocking::NonBlocking;
 
 /// A request allocates a few dozen small, short-lived blocks (headers, bodies, futures);
 /// mimalloc serves those markedly cheaper than the system allocator.
@@ -290,7 +291,7 @@ fn main() -> ExitCode {
 /// The access lines of one thread not yet handed to the log writer.
 struct AccessLines {
     /// The thread's clone of the writer (one per thread, not one per line).
-    writer: Option<tracing_appender::non_blocking::NonBlocking>,
+    writer: Option<NonBlocking>,
     lines: Vec<u8>,
     /// Whether lines are gathered: only on a runtime worker, from its first park on, since
     /// its park hook is what hands them over ([`hand_over_access_lines`]).
@@ -304,22 +305,37 @@ thread_local! {
 }
 
 /// Gathered lines are handed over at this size, or when their worker goes idle.
-const ACCESS_GATHER_BYTES: usize = 16 * 1024;
+const ACCESS_GATHER_BYTES: usize = 8 * 1024;
+
+impl AccessLines {
+    /// One line: gathered on a worker that has parked, else written at once.
+    fn push(&mut self, line: &[u8], writer: impl FnOnce() -> NonBlocking) {
+        self.writer.get_or_insert_with(writer);
+        self.lines.extend_from_slice(line);
+        if !self.gather || self.lines.len() >= ACCESS_GATHER_BYTES {
+            self.hand_over();
+        }
+    }
+
+    /// Writes what is gathered, in one message to the log thread.
+    fn hand_over(&mut self) {
+        use std::io::Write as _;
+        if let (Some(w), false) = (self.writer.as_mut(), self.lines.is_empty()) {
+            let _ = w.write_all(&self.lines);
+            self.lines.clear();
+        }
+    }
+}
 
 /// A runtime worker going idle (or stopping) hands its gathered access lines to the log writer
 /// in one message. A line per message cost the request threads a channel send each and woke
 /// the writer thread that often: about 4 % of a small request's CPU. A line waits at most until
 /// its worker runs out of work, which under load is a few requests later.
 fn hand_over_access_lines() {
-    use std::io::Write as _;
     ACCESS_LINES.with(|a| {
         let mut a = a.borrow_mut();
-        let a = &mut *a;
         a.gather = a.writer.is_some();
-        if let (Some(w), false) = (a.writer.as_mut(), a.lines.is_empty()) {
-            let _ = w.write_all(&a.lines);
-            a.lines.clear();
-        }
+        a.hand_over();
     });
 }
 
@@ -329,10 +345,11 @@ fn serve(args: &ServeArgs) -> ExitCode {
     // command prints (`versor openapi`), and a supervisor can keep the two apart. The request
     // threads only format a line; one thread writes them, gathered in a buffer that it flushes
     // whenever no line is waiting, so a busy server makes one write per many lines instead of
-    // one per line. Not lossy: when LOG_LINES_WAITING lines wait, a request waits for the writer
-    // rather than its line being dropped, so the memory they take stays bounded (a few MiB).
+    // one per line. Not lossy: when LOG_LINES_WAITING messages wait (each one line, or up to
+    // ACCESS_GATHER_BYTES of a worker's access lines), a request waits for the writer rather
+    // than its line being dropped, so the memory they take stays bounded (about 4 MiB).
     // `_log_flush` writes what is left when serve returns.
-    const LOG_LINES_WAITING: usize = 8192;
+    const LOG_LINES_WAITING: usize = 512;
     use std::io::IsTerminal as _;
     let ansi = std::io::stderr().is_terminal();
     let (writer, _log_flush) = tracing_appender::non_blocking::NonBlockingBuilder::default()
@@ -343,25 +360,11 @@ fn serve(args: &ServeArgs) -> ExitCode {
     // Access lines skip the formatter (src/observe/access.rs), but go to the same writer in
     // the same shape; a terminal gets them from the formatter, in colour like the rest.
     if args.log_json || !ansi {
-        use std::io::Write as _;
         let access = writer.clone();
         versor::observe::set_access_sink(versor::observe::access::Sink {
             json: args.log_json,
             write: Box::new(move |line| {
-                ACCESS_LINES.with(|a| {
-                    let mut a = a.borrow_mut();
-                    let a = &mut *a;
-                    let w = a.writer.get_or_insert_with(|| access.clone());
-                    if a.gather {
-                        a.lines.extend_from_slice(line);
-                        if a.lines.len() >= ACCESS_GATHER_BYTES {
-                            let _ = w.write_all(&a.lines);
-                            a.lines.clear();
-                        }
-                    } else {
-                        let _ = w.write_all(line);
-                    }
-                });
+                ACCESS_LINES.with(|a| a.borrow_mut().push(line, || access.clone()));
             }),
         });
     }

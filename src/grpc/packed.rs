@@ -19,7 +19,7 @@ fn decode(bytes: &[u8], field: &str) -> Result<Vec<f64>> {
         )
         .at(field));
     }
-    Ok(bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect())
+    Ok(crate::ops::wire::le_f64s(bytes).collect())
 }
 
 /// One line per batch message: each repeated double field and its bytes twin. A batch message

@@ -9,6 +9,7 @@
 //! multiple of 64 bytes and ended by `\n`, then the numbers.
 
 use crate::error::{Error, ErrorCode, Result};
+use crate::ops::wire::le_f64s;
 
 const MAGIC: &[u8] = b"\x93NUMPY";
 
@@ -36,9 +37,7 @@ pub fn read_npy_or_indices(bytes: &[u8], name: &str) -> Result<Array> {
 }
 
 fn read(bytes: &[u8], name: &str, indices: bool) -> Result<Array> {
-    let bad = |msg: &str| {
-        malformed(format!("`{name}` is not a .npy array this service reads: {msg}")).at(name)
-    };
+    let bad = |msg: &str| not_readable(name, msg);
     if bytes.len() < 10 || &bytes[..6] != MAGIC {
         return Err(bad("it does not start with the .npy magic \\x93NUMPY"));
     }
@@ -91,13 +90,17 @@ fn read(bytes: &[u8], name: &str, indices: bool) -> Result<Array> {
             .map(|c| i64::from_le_bytes(c.try_into().unwrap_or([0; 8])) as f64)
             .collect()
     } else if itemsize == 8 {
-        body.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect()
+        le_f64s(body).collect()
     } else {
         body.chunks_exact(4)
             .map(|c| f64::from(f32::from_le_bytes(c.try_into().unwrap_or([0; 4]))))
             .collect()
     };
     Ok(Array { shape: h.shape, data })
+}
+
+fn not_readable(name: &str, msg: &str) -> Error {
+    malformed(format!("`{name}` is not a .npy array this service reads: {msg}")).at(name)
 }
 
 fn data_length(shape: &[usize], expected: usize, got: usize) -> String {
@@ -127,8 +130,9 @@ pub struct Sink {
 enum SinkState {
     /// The start of a `.npy`, until its header is whole.
     Head(Vec<u8>),
-    /// The numbers so far and the bytes of one cut in two by the frames.
-    Floats { shape: Option<Vec<usize>>, data: Vec<f64>, carry: Vec<u8> },
+    /// The numbers so far and the bytes of one cut in two by the frames; for a `.npy`, the
+    /// shape its header gave and that shape's count of numbers.
+    Floats { shape: Option<(Vec<usize>, usize)>, data: Vec<f64>, carry: Vec<u8> },
     /// A file [`read_npy`] reads once it is whole.
     Whole(Vec<u8>),
 }
@@ -187,15 +191,10 @@ impl Sink {
                     Err(not_whole_f64(self.received, name))
                 }
             }
-            SinkState::Floats { shape: Some(shape), data, carry } => {
-                let expected = shape.iter().product::<usize>() * 8;
+            SinkState::Floats { shape: Some((shape, count)), data, carry } => {
                 let got = data.len() * 8 + carry.len();
-                if got != expected {
-                    return Err(malformed(format!(
-                        "`{name}` is not a .npy array this service reads: {}",
-                        data_length(&shape, expected, got)
-                    ))
-                    .at(name));
+                if data.len() != count || !carry.is_empty() {
+                    return Err(not_readable(name, &data_length(&shape, count * 8, got)));
                 }
                 Ok(Array { shape, data })
             }
@@ -203,48 +202,55 @@ impl Sink {
     }
 }
 
-/// What a `.npy` sink does once `head` holds the whole header: the numbers of a C-ordered
-/// `<f8` go to a vector, anything else is gathered whole. `None` while the header is not whole.
+/// What a `.npy` sink does once `head` holds the whole header; `None` while it does not.
 fn after_header(head: &mut Vec<u8>, declared: Option<usize>) -> Option<SinkState> {
-    match plan(head)? {
-        None => Some(SinkState::Whole(std::mem::take(head))),
-        Some((shape, count, end)) => {
+    match plan(head) {
+        Plan::Wait => None,
+        Plan::Whole => Some(SinkState::Whole(std::mem::take(head))),
+        Plan::Floats { shape, count, start } => {
             // Reserve what the client declared it sends, never what the header alone claims.
-            let room = declared.unwrap_or(0).saturating_sub(end) / 8;
+            let room = declared.unwrap_or(0).saturating_sub(start) / 8;
             let mut data = Vec::with_capacity(count.min(room));
             let mut carry = Vec::new();
-            extend_le(&mut data, &mut carry, &head[end..]);
-            Some(SinkState::Floats { shape: Some(shape), data, carry })
+            extend_le(&mut data, &mut carry, &head[start..]);
+            Some(SinkState::Floats { shape: Some((shape, count)), data, carry })
         }
     }
 }
 
-/// For the start of a `.npy`: `None` while its header is not whole; then `Some(None)` unless
-/// it is a C-ordered `<f8` whose shape, element count and data offset are given.
-#[allow(clippy::option_option)]
-fn plan(head: &[u8]) -> Option<Option<(Vec<usize>, usize, usize)>> {
+/// What the start of a `.npy` body calls for.
+enum Plan {
+    /// Its header is not whole yet.
+    Wait,
+    /// Not a C-ordered `<f8` (or not a `.npy`): gather it whole for [`read_npy`].
+    Whole,
+    /// A C-ordered `<f8` of `shape` (`count` numbers) whose data begins at byte `start`.
+    Floats { shape: Vec<usize>, count: usize, start: usize },
+}
+
+fn plan(head: &[u8]) -> Plan {
     if head.len() < 12 {
-        return None;
+        return Plan::Wait;
     }
     if &head[..6] != MAGIC {
-        return Some(None);
+        return Plan::Whole;
     }
-    let (header_len, start): (usize, usize) = match head[6] {
+    let (header_len, at): (usize, usize) = match head[6] {
         1 => (usize::from(u16::from_le_bytes([head[8], head[9]])), 10),
         2 | 3 => {
             let n = u32::from_le_bytes([head[8], head[9], head[10], head[11]]);
             (usize::try_from(n).unwrap_or(usize::MAX), 12)
         }
-        _ => return Some(None),
+        _ => return Plan::Whole,
     };
-    let end = start.saturating_add(header_len);
-    if head.len() < end {
+    let start = at.saturating_add(header_len);
+    if head.len() < start {
         // A header is a few hundred bytes; one claiming more is left to `read_npy` to judge.
-        return if header_len > 65_536 { Some(None) } else { None };
+        return if header_len > 65_536 { Plan::Whole } else { Plan::Wait };
     }
-    let Some(h) = std::str::from_utf8(&head[start..end]).ok().and_then(|t| Header::parse(t).ok())
+    let Some(h) = std::str::from_utf8(&head[at..start]).ok().and_then(|t| Header::parse(t).ok())
     else {
-        return Some(None);
+        return Plan::Whole;
     };
     let count = h
         .shape
@@ -253,9 +259,9 @@ fn plan(head: &[u8]) -> Option<Option<(Vec<usize>, usize, usize)>> {
         .filter(|n| n.checked_mul(8).is_some());
     match count {
         Some(count) if h.descr == "<f8" && !(h.fortran_order && h.shape.len() > 1) => {
-            Some(Some((h.shape, count, end)))
+            Plan::Floats { shape: h.shape, count, start }
         }
-        _ => Some(None),
+        _ => Plan::Whole,
     }
 }
 
@@ -271,9 +277,9 @@ fn extend_le(data: &mut Vec<f64>, carry: &mut Vec<u8>, mut bytes: &[u8]) {
             carry.clear();
         }
     }
-    let chunks = bytes.chunks_exact(8);
-    carry.extend_from_slice(chunks.remainder());
-    data.extend(chunks.map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))));
+    let whole = bytes.len() / 8 * 8;
+    data.extend(le_f64s(&bytes[..whole]));
+    carry.extend_from_slice(&bytes[whole..]);
 }
 
 /// Writes `data` as a version 1 `.npy` of `<f8` with `shape` (whose product must be its length).
@@ -383,7 +389,7 @@ pub fn read_raw(bytes: &[u8], name: &str) -> Result<Vec<f64>> {
     if !bytes.len().is_multiple_of(8) {
         return Err(not_whole_f64(bytes.len(), name));
     }
-    Ok(bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect())
+    Ok(le_f64s(bytes).collect())
 }
 
 /// The numbers as raw little-endian f64.

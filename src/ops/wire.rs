@@ -143,23 +143,69 @@ pub(crate) fn num_list<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::E
 /// wrapper allocation or second copy.
 struct NumList(Vec<f64>);
 
-// A binary request's arrays are already `Vec<f64>` (src/http/binary.rs). Fed to serde one
-// number at a time, with the path tracked for each, 9×10⁶ numbers took about 80 ms; instead
-// the binary deserializer hands the whole vector over, but only to a `NumList`, which says so
-// while it deserializes. Any other field type gets the numbers one by one as before.
+/// A whole `Vec<f64>` handed between the two ends of a serde call, which can only pass numbers
+/// one at a time: the end that can take the vector says so for the length of the call
+/// ([`wanting`]), the other end [`offer`]s it and then passes a unit, and the first [`take`]s
+/// it on seeing that unit. Fed number by number, with serde's bookkeeping for each, 9×10⁶
+/// numbers took about 80 ms on the way in and 4×10⁶ about 10 ms on the way out.
+struct Handoff {
+    wanted: std::cell::Cell<bool>,
+    slot: std::cell::RefCell<Option<Vec<f64>>>,
+}
+
+type HandoffKey = std::thread::LocalKey<Handoff>;
+
 thread_local! {
-    static TAKES_WHOLE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-    static HANDED: std::cell::RefCell<Option<Vec<f64>>> = const { std::cell::RefCell::new(None) };
+    /// A binary request's arrays (src/http/binary.rs) into a `NumList` field.
+    static INTO_NUM_LIST: Handoff = const {
+        Handoff { wanted: std::cell::Cell::new(false), slot: std::cell::RefCell::new(None) }
+    };
+    /// A [`floats`] field of an answer into the binary answer collecting it.
+    static OUT_OF_ANSWER: Handoff = const {
+        Handoff { wanted: std::cell::Cell::new(false), slot: std::cell::RefCell::new(None) }
+    };
+}
+
+/// Runs `f` with a whole vector wanted through `key`; reset afterwards even when `f` fails, so
+/// no later call is handed one.
+fn wanting<T>(key: &'static HandoffKey, f: impl FnOnce() -> T) -> T {
+    struct Reset(&'static HandoffKey);
+    impl Drop for Reset {
+        fn drop(&mut self) {
+            self.0.with(|h| {
+                h.wanted.set(false);
+                h.slot.take();
+            });
+        }
+    }
+    key.with(|h| h.wanted.set(true));
+    let _reset = Reset(key);
+    f()
+}
+
+fn is_wanted(key: &'static HandoffKey) -> bool {
+    key.with(|h| h.wanted.get())
+}
+
+/// Leaves `numbers` to be taken when they are wanted; else gives them back.
+fn offer(key: &'static HandoffKey, numbers: Vec<f64>) -> Result<(), Vec<f64>> {
+    key.with(|h| {
+        if !h.wanted.get() {
+            return Err(numbers);
+        }
+        *h.slot.borrow_mut() = Some(numbers);
+        Ok(())
+    })
+}
+
+fn take(key: &'static HandoffKey) -> Option<Vec<f64>> {
+    key.with(|h| h.slot.take())
 }
 
 /// For a binary deserializer: whether the field being read takes a whole `Vec<f64>`, and if it
 /// does, the vector, to be followed by `visit_unit` on the visitor it was given.
 pub(crate) fn hand_over_whole(numbers: Vec<f64>) -> Result<(), Vec<f64>> {
-    if !TAKES_WHOLE.get() {
-        return Err(numbers);
-    }
-    HANDED.with(|h| *h.borrow_mut() = Some(numbers));
-    Ok(())
+    offer(&INTO_NUM_LIST, numbers)
 }
 
 impl<'de> Deserialize<'de> for NumList {
@@ -171,7 +217,7 @@ impl<'de> Deserialize<'de> for NumList {
                 f.write_str("an array of numbers")
             }
             fn visit_unit<E: de::Error>(self) -> Result<NumList, E> {
-                match HANDED.with(|h| h.borrow_mut().take()) {
+                match take(&INTO_NUM_LIST) {
                     Some(numbers) => Ok(NumList(numbers)),
                     None => Err(E::invalid_type(de::Unexpected::Unit, &self)),
                 }
@@ -186,54 +232,35 @@ impl<'de> Deserialize<'de> for NumList {
                 Ok(NumList(out))
             }
         }
-        // Reset even when deserializing fails, so no later field is taken for a NumList.
-        struct Reset;
-        impl Drop for Reset {
-            fn drop(&mut self) {
-                TAKES_WHOLE.set(false);
-                HANDED.with(|h| h.borrow_mut().take());
-            }
-        }
-        let _reset = Reset;
-        TAKES_WHOLE.set(true);
-        d.deserialize_seq(V)
+        wanting(&INTO_NUM_LIST, || d.deserialize_seq(V))
     }
 }
 
-/// Serializes an answer's array of numbers; for a binary answer (src/http/binary.rs), which
-/// asks for it while it collects, the whole array is copied in one `memcpy` instead of going
-/// through serde number by number: for 4×10⁶ numbers, about 10 ms less per answer.
+/// Serializes an answer's array of numbers; a binary answer (src/http/binary.rs), which wants
+/// it whole while it collects, gets it in one `memcpy` instead of number by number.
 pub(crate) fn floats<S: serde::Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
-    if GIVES_WHOLE.get() {
-        GIVEN.with(|g| *g.borrow_mut() = Some(v.to_vec()));
+    if is_wanted(&OUT_OF_ANSWER) {
+        let _ = offer(&OUT_OF_ANSWER, v.to_vec());
         return s.serialize_unit();
     }
     s.collect_seq(v)
 }
 
-thread_local! {
-    static GIVES_WHOLE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-    static GIVEN: std::cell::RefCell<Option<Vec<f64>>> = const { std::cell::RefCell::new(None) };
-}
-
 /// Runs `f` (a serializer collecting an answer's arrays) with every [`floats`] field giving its
 /// array whole, to be taken by [`take_given`] when the serializer sees `serialize_unit`.
 pub(crate) fn collecting_whole<T>(f: impl FnOnce() -> T) -> T {
-    struct Reset;
-    impl Drop for Reset {
-        fn drop(&mut self) {
-            GIVES_WHOLE.set(false);
-            GIVEN.with(|g| g.borrow_mut().take());
-        }
-    }
-    let _reset = Reset;
-    GIVES_WHOLE.set(true);
-    f()
+    wanting(&OUT_OF_ANSWER, f)
 }
 
 /// The array a [`floats`] field gave, if it just gave one.
 pub(crate) fn take_given() -> Option<Vec<f64>> {
-    GIVEN.with(|g| g.borrow_mut().take())
+    take(&OUT_OF_ANSWER)
+}
+
+/// The little-endian f64 in `bytes`, a trailing part of a number ignored (callers check the
+/// length first, with their own error).
+pub fn le_f64s(bytes: &[u8]) -> impl Iterator<Item = f64> + '_ {
+    bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
 }
 
 /// The numbers as raw little-endian f64, without a copy where the machine is little-endian:
