@@ -11,6 +11,7 @@
 
 pub mod access;
 pub mod grpc;
+pub mod hist;
 pub mod otlp;
 
 use std::cell::RefCell;
@@ -20,8 +21,8 @@ use std::net::SocketAddr;
 use std::sync::{LazyLock, OnceLock};
 use std::time::Duration;
 
-use metrics::{Counter, Gauge, Histogram, counter, gauge, histogram};
-use metrics_exporter_prometheus::{Matcher, PrometheusBuilder, PrometheusHandle};
+use metrics::{Counter, Gauge, counter, gauge};
+use metrics_exporter_prometheus::{PrometheusBuilder, PrometheusHandle};
 
 use crate::error::ErrorCode;
 use crate::ops::OPS;
@@ -57,32 +58,58 @@ pub mod names {
     pub const BUILD_INFO: &str = "versor_build_info";
 }
 
-/// Powers of `factor` from `start`, `count` of them.
-fn buckets(start: f64, factor: f64, count: i32) -> Vec<f64> {
-    (0..count).map(|i| start * factor.powi(i)).collect()
-}
-
 /// The process's recorder, installed the first time anything is recorded or rendered. The
-/// registry is process-wide: a scrape sees every door and every server of the process.
+/// registry is process-wide: a scrape sees every door and every server of the process. It
+/// holds the counters and gauges; the histograms are [`hist`]'s.
 static HANDLE: LazyLock<PrometheusHandle> = LazyLock::new(install);
 
+// 50 µs to ~100 s: a small operation answers in tens of microseconds, a large batch in seconds;
+// the time limit is 30 s by default.
+static DURATION: LazyLock<hist::Family> = LazyLock::new(|| {
+    hist::Family::new(
+        names::DURATION,
+        "Time from a request's arrival to its answer, by door and operation",
+        1e9,
+        50_000,
+        2,
+        22,
+    )
+});
+// 64 B to 64 MiB (the default body limit), by factors of 4.
+static REQUEST_BYTES: LazyLock<hist::Family> = LazyLock::new(|| {
+    hist::Family::new(
+        names::REQUEST_BYTES,
+        "Request body sizes (HTTP Content-Length where sent, gRPC bytes), by door and operation",
+        1.0,
+        64,
+        4,
+        11,
+    )
+});
+static RESPONSE_BYTES: LazyLock<hist::Family> = LazyLock::new(|| {
+    hist::Family::new(
+        names::RESPONSE_BYTES,
+        "Response body sizes where known, by door and operation",
+        1.0,
+        64,
+        4,
+        11,
+    )
+});
+// 1 to ~16 M items (the default item limit is 10 M), by factors of 4.
+static BATCH_ITEMS: LazyLock<hist::Family> = LazyLock::new(|| {
+    hist::Family::new(
+        names::BATCH_ITEMS,
+        "Items per batch request, by door and operation",
+        1.0,
+        1,
+        4,
+        13,
+    )
+});
+
 fn install() -> PrometheusHandle {
-    let builder = PrometheusBuilder::new()
-        // 50 µs to ~100 s: a small operation answers in tens of microseconds, a large batch
-        // in seconds; the time limit is 30 s by default.
-        .set_buckets_for_metric(Matcher::Full(names::DURATION.into()), &buckets(0.000_05, 2.0, 22))
-        // 64 B to 64 MiB (the default body limit), by factors of 4.
-        .and_then(|b| {
-            b.set_buckets_for_metric(Matcher::Suffix("_size_bytes".into()), &buckets(64.0, 4.0, 11))
-        })
-        // 1 to ~16 M items (the default item limit is 10 M), by factors of 4.
-        .and_then(|b| {
-            b.set_buckets_for_metric(
-                Matcher::Full(names::BATCH_ITEMS.into()),
-                &buckets(1.0, 4.0, 13),
-            )
-        })
-        .expect("the bucket lists are not empty");
+    let builder = PrometheusBuilder::new();
     let recorder = builder.build_recorder();
     let handle = recorder.handle();
     // Only fails when a recorder is already installed (an embedding program's own): versor's
@@ -109,27 +136,11 @@ fn simd_level() -> &'static str {
 }
 
 fn describe() {
-    use metrics::{Unit, describe_counter, describe_gauge, describe_histogram};
+    use metrics::{describe_counter, describe_gauge};
     describe_counter!(
         names::REQUESTS,
         "Requests answered, by door, operation (op) and outcome code (ok or the error code)"
     );
-    describe_histogram!(
-        names::DURATION,
-        Unit::Seconds,
-        "Time from a request's arrival to its answer, by door and operation"
-    );
-    describe_histogram!(
-        names::REQUEST_BYTES,
-        Unit::Bytes,
-        "Request body sizes (HTTP Content-Length where sent, gRPC bytes), by door and operation"
-    );
-    describe_histogram!(
-        names::RESPONSE_BYTES,
-        Unit::Bytes,
-        "Response body sizes where known, by door and operation"
-    );
-    describe_histogram!(names::BATCH_ITEMS, "Items per batch request, by door and operation");
     describe_gauge!(names::IN_FLIGHT, "Requests being served now, by door");
     describe_counter!(
         names::SHED,
@@ -154,7 +165,11 @@ pub fn init() {
 /// The metrics in the Prometheus text exposition format (version 0.0.4).
 #[must_use]
 pub fn render() -> String {
-    HANDLE.render()
+    let mut text = HANDLE.render();
+    for family in [&DURATION, &REQUEST_BYTES, &RESPONSE_BYTES, &BATCH_ITEMS] {
+        family.render(&mut text);
+    }
+    text
 }
 
 /// The content type of [`render`]'s text.
@@ -169,10 +184,8 @@ pub fn set_queue_depth(n: usize) {
 }
 
 /// For a batch operation that knows its item count: one observation of `versor_batch_items`.
-#[allow(clippy::cast_precision_loss)]
 pub fn batch_items(door: Door, op: &'static str, items: usize) {
-    init();
-    histogram!(names::BATCH_ITEMS, "door" => door.as_str(), "op" => op).record(items as f64);
+    BATCH_ITEMS.series(door, op).record(u64::try_from(items).unwrap_or(u64::MAX));
 }
 
 /// One request in flight on `door`, counted until it is dropped.
@@ -212,9 +225,9 @@ fn label_key(s: &'static str) -> LabelKey {
 
 /// The series of one operation on one door.
 struct OpSeries {
-    duration: Histogram,
-    request_bytes: Histogram,
-    response_bytes: Histogram,
+    duration: &'static hist::Series,
+    request_bytes: &'static hist::Series,
+    response_bytes: &'static hist::Series,
 }
 
 thread_local! {
@@ -229,11 +242,10 @@ thread_local! {
 fn with_op_series<R>(door: Door, op: &'static str, f: impl FnOnce(&OpSeries) -> R) -> R {
     OP_SERIES.with(|m| {
         let mut m = m.borrow_mut();
-        let d = door.as_str();
         let series = m.entry((door, label_key(op))).or_insert_with(|| OpSeries {
-            duration: histogram!(names::DURATION, "door" => d, "op" => op),
-            request_bytes: histogram!(names::REQUEST_BYTES, "door" => d, "op" => op),
-            response_bytes: histogram!(names::RESPONSE_BYTES, "door" => d, "op" => op),
+            duration: DURATION.series(door, op),
+            request_bytes: REQUEST_BYTES.series(door, op),
+            response_bytes: RESPONSE_BYTES.series(door, op),
         });
         f(series)
     })
@@ -323,18 +335,17 @@ pub struct Record<'a> {
 
 /// Counts the request in the metrics and writes its access log line (INFO, target
 /// `versor::access`; `RUST_LOG=versor::access=off` silences it).
-#[allow(clippy::cast_precision_loss)]
 pub fn finish(r: &Record<'_>) {
     init();
     let door = r.door.as_str();
     count_request(r.door, r.op, r.code);
     with_op_series(r.door, r.op, |series| {
-        series.duration.record(r.duration.as_secs_f64());
+        series.duration.record(u64::try_from(r.duration.as_nanos()).unwrap_or(u64::MAX));
         if let Some(n) = r.bytes_in {
-            series.request_bytes.record(n as f64);
+            series.request_bytes.record(n);
         }
         if let Some(n) = r.bytes_out {
-            series.response_bytes.record(n as f64);
+            series.response_bytes.record(n);
         }
     });
     match r.code {
