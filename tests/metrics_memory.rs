@@ -17,7 +17,7 @@ fn resident_bytes() -> u64 {
 
 fn record(i: u64) {
     observe::finish(&Record {
-        door: if i % 2 == 0 { Door::Http } else { Door::Grpc },
+        door: if i.is_multiple_of(2) { Door::Http } else { Door::Grpc },
         op: "multiply",
         method: "POST",
         path: "/v1/multiply",

@@ -3,6 +3,7 @@
 //! it with the core's parser, call the core's function, write JSON. No math, no checks.
 
 pub mod binary;
+pub mod dispatch;
 pub mod guard;
 pub mod npy;
 pub mod openapi;
@@ -31,6 +32,7 @@ use crate::error::{Error, ErrorCode, Result};
 use crate::listen::{ConnConfig, ConnState, Door, Registry, Tracked};
 use crate::ops::{self, EachOp, Limits, Operation, Output, compute};
 use binary::Kind;
+pub use dispatch::Dispatch;
 use problem::Problem;
 
 /// Whether the answers that grow with the request (batches, `random`) are compressed for a
@@ -397,15 +399,25 @@ async fn read_body(mut body: Body, limit: usize) -> std::result::Result<Bytes, P
 
 /// One route per operation of the table; only the operations whose answers grow with the
 /// request pay for the compression layer, which costs a measurable share of a small request's
-/// time even when it compresses nothing.
-fn op_routes(policy: BatchCompression) -> Router<AppState> {
-    struct Routes(Option<Router<AppState>>, BatchCompression);
+/// time even when it compresses nothing. The operations without a layer of their own are also
+/// given as [`dispatch::Direct`] handlers, for [`Dispatch`] to call without the router.
+fn op_routes(
+    policy: BatchCompression,
+) -> (Router<AppState>, Vec<(&'static str, dispatch::Direct)>) {
+    struct Routes(
+        Option<Router<AppState>>,
+        BatchCompression,
+        Vec<(&'static str, dispatch::Direct)>,
+    );
     impl EachOp for Routes {
         fn visit<O: Operation>(&mut self) {
             let route = post(handle::<O>);
             let route =
                 match (O::INFO.output, self.1) {
-                    (Output::Fixed, _) | (Output::Items, BatchCompression::Off) => route,
+                    (Output::Fixed, _) | (Output::Items, BatchCompression::Off) => {
+                        self.2.push((O::INFO.http_path, direct::<O>));
+                        route
+                    }
                     (Output::Items, BatchCompression::Fastest) => {
                         route.layer(compression_at(CompressionLevel::Fastest))
                     }
@@ -418,9 +430,14 @@ fn op_routes(policy: BatchCompression) -> Router<AppState> {
             self.0 = self.0.take().map(|r| r.route(O::INFO.http_path, route));
         }
     }
-    let mut routes = Routes(Some(Router::new()), policy);
+    let mut routes = Routes(Some(Router::new()), policy, Vec::new());
     ops::each_op(&mut routes);
-    routes.0.unwrap_or_default()
+    (routes.0.unwrap_or_default(), routes.2)
+}
+
+/// [`handle`] for operation `O`, as a [`dispatch::Direct`] handler.
+fn direct<O: Operation>(state: AppState, request: Request) -> dispatch::DirectFuture {
+    Box::pin(async move { Ok(handle::<O>(State(state), request).await) })
 }
 
 /// The whole HTTP application, ready for `axum::serve` or `tower::ServiceExt::oneshot`: the
@@ -430,25 +447,23 @@ fn op_routes(policy: BatchCompression) -> Router<AppState> {
 /// 503) carry the CORS headers a page needs to read them.
 pub fn app(
     state: AppState,
-) -> tower::util::Either<tower_http::cors::Cors<guard::Guard<Router>>, guard::Guard<Router>> {
+) -> tower::util::Either<tower_http::cors::Cors<guard::Guard<Dispatch>>, guard::Guard<Dispatch>> {
     let guard = guard::GuardLayer::new(state.config.max_concurrency, state.config.request_timeout)
         .with_auth(state.config.auth.clone());
     let cors = crate::cors::layer(&state.config.cors_allow_origins);
+    let (ops, direct) = op_routes(state.config.batch_compression);
     let router = Router::new()
-        .merge(
-            op_routes(state.config.batch_compression)
-                .method_not_allowed_fallback(method_not_allowed),
-        )
+        .merge(ops.method_not_allowed_fallback(method_not_allowed))
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
         .route("/metrics", get(metrics))
         .merge(openapi::routes().layer(compression()))
         .merge(playground::routes().layer(compression()))
         .fallback(not_found)
-        .with_state(state);
+        .with_state(state.clone());
     // Around the router rather than `Router::layer`, which would wrap, box and clone every
     // route separately.
-    let guarded = guard.layer(router);
+    let guarded = guard.layer(Dispatch::new(direct, state, router));
     match cors {
         Some(cors) => tower::util::Either::Left(cors.layer(guarded)),
         None => tower::util::Either::Right(guarded),
