@@ -594,7 +594,15 @@ impl Door {
                 }
             };
             let conn =
-                Conn { io, state, registry: door.registry.clone(), sniffed: 0, local, remote };
+                Conn {
+                    io,
+                    state,
+                    registry: door.registry.clone(),
+                    sniffed: 0,
+                    local,
+                    remote,
+                    kill_wakes: true,
+                };
             let _ = tx.send(Ok(conn)).await;
         });
     }
@@ -614,6 +622,8 @@ pub struct Conn {
     sniffed: u8,
     local: SocketAddr,
     remote: SocketAddr,
+    /// Whether a pending read or write is woken by a kill (see [`Conn::killed_by_its_task`]).
+    kill_wakes: bool,
 }
 
 impl Conn {
@@ -627,6 +637,16 @@ impl Conn {
     #[must_use]
     pub fn remote_addr(&self) -> SocketAddr {
         self.remote
+    }
+
+    /// For a door whose connection task itself waits for [`ConnState::killed`] and drops the
+    /// connection then (HTTP's): its reads and writes need not register to be woken by the
+    /// kill, which saves two atomic exchanges on every read and write. They still fail once
+    /// the connection is killed.
+    #[must_use]
+    pub fn killed_by_its_task(mut self) -> Conn {
+        self.kill_wakes = false;
+        self
     }
 }
 
@@ -647,7 +667,9 @@ impl AsyncRead for Conn {
         buf: &mut ReadBuf<'_>,
     ) -> Poll<io::Result<()>> {
         let this = self.get_mut();
-        this.state.read_waker.register(cx.waker());
+        if this.kill_wakes {
+            this.state.read_waker.register(cx.waker());
+        }
         if this.state.killed.load(Ordering::Acquire) {
             return Poll::Ready(Err(killed_error()));
         }
@@ -670,7 +692,9 @@ impl AsyncWrite for Conn {
         data: &[u8],
     ) -> Poll<io::Result<usize>> {
         let this = self.get_mut();
-        this.state.write_waker.register(cx.waker());
+        if this.kill_wakes {
+            this.state.write_waker.register(cx.waker());
+        }
         if this.state.killed.load(Ordering::Acquire) {
             return Poll::Ready(Err(killed_error()));
         }
@@ -686,7 +710,9 @@ impl AsyncWrite for Conn {
         bufs: &[io::IoSlice<'_>],
     ) -> Poll<io::Result<usize>> {
         let this = self.get_mut();
-        this.state.write_waker.register(cx.waker());
+        if this.kill_wakes {
+            this.state.write_waker.register(cx.waker());
+        }
         if this.state.killed.load(Ordering::Acquire) {
             return Poll::Ready(Err(killed_error()));
         }

@@ -149,7 +149,7 @@ fn unauthenticated() -> Response<Body> {
 /// What the access log and the metrics need of a request, taken before it is handed on.
 struct Seen {
     method: axum::http::Method,
-    path: String,
+    path: std::borrow::Cow<'static, str>,
     op: &'static str,
     bytes_in: Option<u64>,
     peer: Option<std::net::SocketAddr>,
@@ -160,10 +160,11 @@ struct Seen {
 impl Seen {
     fn of<B>(req: &Request<B>) -> Seen {
         let path = req.uri().path();
+        let (op, known) = observe::http_route(path);
         Seen {
             method: req.method().clone(),
-            op: observe::http_op(path),
-            path: path.to_owned(),
+            op,
+            path: known.map_or_else(|| path.to_owned().into(), Into::into),
             bytes_in: req
                 .headers()
                 .get(axum::http::header::CONTENT_LENGTH)

@@ -583,6 +583,8 @@ pub async fn serve_door(
     let (alive_tx, mut alive_rx) = tokio::sync::mpsc::channel::<()>(1);
     while let Some(conn) = incoming.recv().await {
         let Ok(conn) = conn else { continue };
+        // The task below waits for the kill itself.
+        let conn = conn.killed_by_its_task();
         let state = conn.state().clone();
         let registry = door.registry.clone();
         let svc = ConnService {

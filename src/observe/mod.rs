@@ -3,9 +3,11 @@
 //! through one function, [`finish`], so the metrics and the log lines of HTTP and gRPC are the
 //! same by construction; only how a door learns the facts (its guard, its tower layer) differs.
 //!
-//! The metrics live in one process-wide recorder (the `metrics` crate's, exported by
-//! `metrics-exporter-prometheus`): a scrape sees the whole
-//! process, whichever door or server instance served the request. Every label value is taken
+//! The metrics are process-wide: a scrape sees the whole process, whichever door or server
+//! instance served the request. Counters and the other gauges live in the `metrics` crate's
+//! recorder, exported by `metrics-exporter-prometheus`; the histograms ([`hist`]) and the
+//! in-flight gauge are versor's own atomics, rendered beside them, because they change on every
+//! request and must neither grow nor contend. Every label value is taken
 //! from a fixed set (the operation table, the error codes, a few route names), so no client
 //! input can grow the number of series.
 
@@ -18,10 +20,11 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::net::SocketAddr;
+use std::sync::atomic::{AtomicI64, Ordering};
 use std::sync::{LazyLock, OnceLock};
 use std::time::Duration;
 
-use metrics::{Counter, Gauge, counter, gauge};
+use metrics::{Counter, counter, gauge};
 use metrics_exporter_prometheus::{PrometheusBuilder, PrometheusHandle};
 
 use crate::error::ErrorCode;
@@ -141,7 +144,6 @@ fn describe() {
         names::REQUESTS,
         "Requests answered, by door, operation (op) and outcome code (ok or the error code)"
     );
-    describe_gauge!(names::IN_FLIGHT, "Requests being served now, by door");
     describe_counter!(
         names::SHED,
         "Requests refused at once because too many were in flight (code overloaded), by door"
@@ -166,6 +168,7 @@ pub fn init() {
 #[must_use]
 pub fn render() -> String {
     let mut text = HANDLE.render();
+    render_in_flight(&mut text);
     for family in [&DURATION, &REQUEST_BYTES, &RESPONSE_BYTES, &BATCH_ITEMS] {
         family.render(&mut text);
     }
@@ -189,29 +192,35 @@ pub fn batch_items(door: Door, op: &'static str, items: usize) {
 }
 
 /// One request in flight on `door`, counted until it is dropped.
-pub struct InFlight(&'static Gauge);
+pub struct InFlight(Door);
 
-static IN_FLIGHT: [LazyLock<Gauge>; 2] =
-    [LazyLock::new(|| in_flight_gauge(Door::Http)), LazyLock::new(|| in_flight_gauge(Door::Grpc))];
-
-fn in_flight_gauge(door: Door) -> Gauge {
-    init();
-    gauge!(names::IN_FLIGHT, "door" => door.as_str())
-}
+/// Requests in flight, by door: plain integers rather than the exporter's gauges, whose every
+/// change is a floating-point compare-and-swap loop, two per request on a counter every worker
+/// shares.
+static IN_FLIGHT: [AtomicI64; 2] = [AtomicI64::new(0), AtomicI64::new(0)];
 
 impl InFlight {
     #[must_use]
     pub fn start(door: Door) -> InFlight {
-        let g: &'static Gauge = &IN_FLIGHT[door as usize];
-        g.increment(1.0);
-        InFlight(g)
+        IN_FLIGHT[door as usize].fetch_add(1, Ordering::Relaxed);
+        InFlight(door)
     }
 }
 
 impl Drop for InFlight {
     fn drop(&mut self) {
-        self.0.decrement(1.0);
+        IN_FLIGHT[self.0 as usize].fetch_sub(1, Ordering::Relaxed);
     }
+}
+
+fn render_in_flight(out: &mut String) {
+    let name = names::IN_FLIGHT;
+    let _ = write!(out, "# HELP {name} Requests being served now, by door\n# TYPE {name} gauge\n");
+    for door in [Door::Http, Door::Grpc] {
+        let n = IN_FLIGHT[door as usize].load(Ordering::Relaxed);
+        let _ = writeln!(out, "{name}{{door=\"{}\"}} {n}", door.as_str());
+    }
+    out.push('\n');
 }
 
 /// A label string's identity: its address and length. Every label value is a `'static` string
@@ -266,14 +275,24 @@ fn count_request(door: Door, op: &'static str, code: &'static str) {
 /// `other` (so that probing random paths cannot create series).
 #[must_use]
 pub fn http_op(path: &str) -> &'static str {
+    http_route(path).0
+}
+
+/// [`http_op`], and the path itself as a `'static` string when it is one of the service's
+/// (`None` for `other`), so that the common case keeps it without a copy.
+#[must_use]
+pub fn http_route(path: &str) -> (&'static str, Option<&'static str>) {
     if let Some(name) = path.strip_prefix("/v1/") {
-        return OPS.iter().find(|o| o.name == name).map_or("other", |o| o.name);
+        return OPS
+            .iter()
+            .find(|o| o.name == name)
+            .map_or(("other", None), |o| (o.name, Some(o.http_path)));
     }
     match path {
-        "/healthz" => "healthz",
-        "/readyz" => "readyz",
-        "/metrics" => "metrics",
-        _ => "other",
+        "/healthz" => ("healthz", Some("/healthz")),
+        "/readyz" => ("readyz", Some("/readyz")),
+        "/metrics" => ("metrics", Some("/metrics")),
+        _ => ("other", None),
     }
 }
 
