@@ -593,16 +593,15 @@ impl Door {
                     }
                 }
             };
-            let conn =
-                Conn {
-                    io,
-                    state,
-                    registry: door.registry.clone(),
-                    sniffed: 0,
-                    local,
-                    remote,
-                    kill_wakes: true,
-                };
+            let conn = Conn {
+                io,
+                state,
+                registry: door.registry.clone(),
+                sniffed: 0,
+                local,
+                remote,
+                kill_wakes: true,
+            };
             let _ = tx.send(Ok(conn)).await;
         });
     }

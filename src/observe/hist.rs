@@ -2,7 +2,7 @@
 //! counters and gauges.
 //!
 //! Not the exporter's own histograms: those keep every observation until the next scrape
-//! reads them, about 58 bytes per request, so a server that nobody scraped grew by megabytes a
+//! reads them, about 60 bytes per request, so a server that nobody scraped grew by megabytes a
 //! second under load, without bound. Here a series is its bucket counts and its sum, whatever
 //! the traffic, and an observation is two atomic additions.
 
