@@ -232,6 +232,33 @@ fn label_key(s: &'static str) -> LabelKey {
     (s.as_ptr() as usize, s.len())
 }
 
+/// Hashes label keys with a multiply per word rather than SipHash, whose defence against
+/// chosen keys these do not need: versor's own addresses and lengths, never a client's text.
+#[derive(Default)]
+struct LabelHasher(u64);
+
+impl std::hash::Hasher for LabelHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.write_u64(u64::from(*b));
+        }
+    }
+
+    fn write_u64(&mut self, n: u64) {
+        self.0 = (self.0.rotate_left(5) ^ n).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+
+    fn write_usize(&mut self, n: usize) {
+        self.write_u64(n as u64);
+    }
+}
+
+type LabelMap<K, V> = HashMap<K, V, std::hash::BuildHasherDefault<LabelHasher>>;
+
 /// The series of one operation on one door.
 struct OpSeries {
     duration: &'static hist::Series,
@@ -242,10 +269,10 @@ struct OpSeries {
 thread_local! {
     // Each request's series, looked up once per thread rather than on every request: the
     // registry builds and hashes a key each time, a measurable share of a small request.
-    static OP_SERIES: RefCell<HashMap<(Door, LabelKey), OpSeries>> =
-        RefCell::new(HashMap::new());
-    static REQUEST_COUNTERS: RefCell<HashMap<(Door, LabelKey, LabelKey), Counter>> =
-        RefCell::new(HashMap::new());
+    static OP_SERIES: RefCell<LabelMap<(Door, LabelKey), OpSeries>> =
+        RefCell::new(LabelMap::default());
+    static REQUEST_COUNTERS: RefCell<LabelMap<(Door, LabelKey, LabelKey), Counter>> =
+        RefCell::new(LabelMap::default());
 }
 
 fn with_op_series<R>(door: Door, op: &'static str, f: impl FnOnce(&OpSeries) -> R) -> R {
@@ -546,7 +573,9 @@ impl TraceParent {
 /// The caller's trace context from a request's headers, when its `traceparent` is valid.
 #[must_use]
 pub fn trace_parent(headers: &axum::http::HeaderMap) -> Option<TraceParent> {
-    headers.get("traceparent").and_then(|v| TraceParent::parse(v.as_bytes()))
+    // A `HeaderName` made once: looking up by `&str` parses the name on every request.
+    static TRACEPARENT: axum::http::HeaderName = axum::http::HeaderName::from_static("traceparent");
+    headers.get(&TRACEPARENT).and_then(|v| TraceParent::parse(v.as_bytes()))
 }
 
 fn hex_byte(two: &[u8]) -> Option<u8> {
