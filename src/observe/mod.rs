@@ -299,14 +299,9 @@ fn count_request(door: Door, op: &'static str, code: &'static str) {
 }
 
 /// The `op` label of an HTTP path: the operation's name, one of the service's own routes, or
-/// `other` (so that probing random paths cannot create series).
-#[must_use]
-pub fn http_op(path: &str) -> &'static str {
-    http_route(path).0
-}
-
-/// [`http_op`], and the path itself as a `'static` string when it is one of the service's
-/// (`None` for `other`), so that the common case keeps it without a copy.
+/// `other` (so that probing random paths cannot create series); and the path itself as a
+/// `'static` string when it is one of the service's (`None` for `other`), so that the common
+/// case keeps it without a copy.
 #[must_use]
 pub fn http_route(path: &str) -> (&'static str, Option<&'static str>) {
     if let Some(name) = path.strip_prefix("/v1/") {
@@ -363,7 +358,7 @@ pub struct ErrorTag(pub &'static str);
 /// What a door knows of a request once it is answered.
 pub struct Record<'a> {
     pub door: Door,
-    /// The `op` label ([`http_op`], [`grpc_op`]).
+    /// The `op` label ([`http_route`], [`grpc_op`]).
     pub op: &'static str,
     pub method: &'a str,
     pub path: &'a str,
@@ -644,9 +639,10 @@ mod tests {
 
     #[test]
     fn labels_come_from_fixed_sets() {
-        assert_eq!(http_op("/v1/multiply"), "multiply");
-        assert_eq!(http_op("/v1/no_such_op"), "other");
-        assert_eq!(http_op("/random/path"), "other");
+        assert_eq!(http_route("/v1/multiply"), ("multiply", Some("/v1/multiply")));
+        assert_eq!(http_route("/v1/no_such_op"), ("other", None));
+        assert_eq!(http_route("/random/path"), ("other", None));
+        assert_eq!(http_route("/healthz"), ("healthz", Some("/healthz")));
         assert_eq!(grpc_op("/versor.v1.VersorService/Multiply"), "multiply");
         assert_eq!(grpc_op("/versor.v1.VersorService/Nope"), "other");
         assert_eq!(grpc_op("/grpc.health.v1.Health/Check"), "health");
