@@ -21,10 +21,11 @@ pub mod corpus;
 pub mod cors;
 pub mod grpc;
 pub mod http;
-pub mod listen;
 pub mod observe;
 pub mod ops;
 pub mod server;
+pub mod serving;
+pub mod sys;
 pub mod tls;
 
 pub use versor_core::motion;

@@ -14,36 +14,14 @@ use tracing_appender::non_blocking::NonBlocking;
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
-// Part of mimalloc's C API, linked in by libmimalloc-sys, which declares the function but not
-// the option below.
-unsafe extern "C" {
-    fn mi_option_set(option: std::ffi::c_int, value: std::ffi::c_long);
-}
-
-/// `mi_option_purge_delay`: its place in `mi_option_e`, the same in the v2 and v3 headers of
-/// the locked libmimalloc-sys (0.1.49).
-const MI_OPTION_PURGE_DELAY: std::ffi::c_int = 15;
-
-/// mimalloc gives freed memory back to the OS lazily: 10 ms after the free by default, but only
-/// when the thread that owns the pages allocates or frees again. A compute or async worker that
-/// goes idle after a burst of large batches then keeps its pages for good: 246 MiB resident 10 s
-/// after a load that peaked at 252, against 66 idle (scripts/soak/memory.sh). Purging at once
-/// returns them as they are freed (59 MiB after, the same load). `MIMALLOC_PURGE_DELAY` in the
-/// environment, which mimalloc reads itself, still wins.
-fn return_freed_memory_at_once() {
-    if std::env::var_os("MIMALLOC_PURGE_DELAY").is_none() {
-        // SAFETY: sets one integer option; mimalloc allows it at any time, from any thread.
-        unsafe { mi_option_set(MI_OPTION_PURGE_DELAY, 0) };
-    }
-}
 use tracing_subscriber::EnvFilter;
 
 use versor::grpc::GrpcConfig;
 use versor::http::HttpConfig;
-use versor::listen::ConnConfig;
 use versor::ops::Limits;
-use versor::ops::compute::{Compute, ComputeConfig};
 use versor::server::{self, ServerConfig};
+use versor::serving::compute::{Compute, ComputeConfig};
+use versor::serving::listen::ConnConfig;
 use versor::tls::TlsConfig;
 
 #[derive(Parser)]
@@ -268,7 +246,7 @@ fn parse_cli() -> Cli {
 }
 
 fn main() -> ExitCode {
-    return_freed_memory_at_once();
+    versor::sys::return_freed_memory_at_once();
     let cli = parse_cli();
     match cli.command {
         Some(Command::Openapi) => match versor::http::openapi::openapi_yaml() {

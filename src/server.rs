@@ -11,7 +11,7 @@ use tokio::net::TcpListener;
 
 use crate::grpc::{self, GrpcConfig};
 use crate::http::{self, AppState, HttpConfig};
-use crate::listen::{ConnConfig, Door, Registry};
+use crate::serving::listen::{ConnConfig, Endpoint, Registry};
 use crate::tls::{ALPN_GRPC, ALPN_HTTP, TlsConfig, TlsSource};
 
 /// Everything `run` needs besides the listeners.
@@ -20,7 +20,7 @@ pub struct ServerConfig {
     pub http: HttpConfig,
     /// The gRPC front door's settings (used when `run` is given a gRPC listener).
     pub grpc: GrpcConfig,
-    /// Connection limits and the drain, for both doors together ([`crate::listen`]).
+    /// Connection limits and the drain, for both doors together ([`crate::serving::listen`]).
     pub conn: ConnConfig,
     /// TLS for both doors; `None`: cleartext.
     pub tls: Option<TlsConfig>,
@@ -78,13 +78,13 @@ pub async fn run(
     let state = AppState::new(config.http.clone(), draining);
     let scheme = if tls.is_some() { "HTTPS" } else { "HTTP" };
     tracing::info!(addr = %http_listener.local_addr()?, "{scheme} listening");
-    let http_door = Door { registry: registry.clone(), tls: tls.clone(), alpn: ALPN_HTTP };
+    let http_door = Endpoint { registry: registry.clone(), tls: tls.clone(), alpn: ALPN_HTTP };
     let http = http::serve_door(http_listener, state, http_door);
     let Some(grpc_listener) = grpc_listener else {
         return http.await;
     };
     tracing::info!(addr = %grpc_listener.local_addr()?, tls = tls.is_some(), "gRPC listening");
-    let grpc_door = Door { registry, tls, alpn: ALPN_GRPC };
+    let grpc_door = Endpoint { registry, tls, alpn: ALPN_GRPC };
     let grpc = async {
         grpc::serve_door(grpc_listener, config.grpc, grpc_door).await.map_err(std::io::Error::other)
     };

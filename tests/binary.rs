@@ -12,7 +12,32 @@ use tokio::sync::oneshot;
 use versor::http::HttpConfig;
 use versor::http::npy::{self, read_npy, write_npy, write_npz};
 use versor::ops::Limits;
-use versor::ops::batch::{ARRAYS, RepresentationName, Width};
+use versor::ops::{RepresentationName, Width};
+
+/// One array of one operation, as the table declares it (`OpInfo::arrays`).
+struct Row {
+    op: &'static str,
+    field: &'static str,
+    request: Option<Width>,
+    answer: Option<Width>,
+    optional: bool,
+}
+
+/// Every operation's arrays, read off the table: what the door takes binary bodies for.
+static ARRAYS: std::sync::LazyLock<Vec<Row>> = std::sync::LazyLock::new(|| {
+    versor::ops::OPS
+        .iter()
+        .flat_map(|op| {
+            op.arrays.iter().map(move |a| Row {
+                op: op.name,
+                field: a.field,
+                request: a.request,
+                answer: a.answer,
+                optional: a.optional,
+            })
+        })
+        .collect()
+});
 use versor::server::{self, ServerConfig};
 
 const NPY: &str = "application/x-npy";
@@ -487,7 +512,7 @@ fn array_bits(op: &str, name: &str, bytes: &[u8]) -> Vec<u64> {
 /// answer's numbers bit for bit: its largest valid corpus vector sent as JSON, then as `.npy`
 /// (its one array) or `.npz` (several), answered as `.npz` (all arrays) and `.npy` (the first,
 /// the others named in `Versor-Omitted-Arrays`), and as raw f64 where the request is one array.
-/// A batch operation added to the table without its `ARRAYS` lines fails here.
+/// A batch operation added to the table without its arrays fails here.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn every_batch_op_of_the_table_answers_binary_as_json() {
     let server = Server::start(HttpConfig::default()).await;
@@ -616,7 +641,7 @@ async fn answers_only(
     op: &str,
 ) -> Result<(), String> {
     let Some(first) = ARRAYS.iter().find(|a| a.op == op && a.answer.is_some()) else {
-        return Err(format!("{op}: no array at all in ops::batch::ARRAYS"));
+        return Err(format!("{op}: no array at all in its row of the table"));
     };
     let client = reqwest::Client::new();
     let url = server.url(&format!("/v1/{op}"));

@@ -18,8 +18,8 @@ use std::time::{Duration, Instant};
 use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
 use tokio::net::{TcpListener, TcpStream};
 use tokio::sync::oneshot;
-use versor::listen::ConnConfig;
 use versor::server::{self, ServerConfig};
+use versor::serving::listen::ConnConfig;
 
 struct Server {
     http: SocketAddr,
@@ -257,6 +257,7 @@ impl Proc {
         Proc { child, http, log }
     }
 
+    #[allow(unsafe_code, reason = "a signal to our own child: the one thing std cannot send")]
     fn term(&self) {
         let pid = i32::try_from(self.child.id()).unwrap();
         // SAFETY: kill(2) with the pid of our own child and a valid signal number.

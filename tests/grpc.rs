@@ -223,7 +223,7 @@ async fn large_batches_go_through_the_blocking_pool_with_the_same_answer() {
         .into_inner();
     let want = versor::ops::compose(
         versor::ops::ComposeRequest { a, b, layout: Default::default() },
-        &versor::ops::Limits::default(),
+        &mut versor::ops::Call::new(&versor::ops::Limits::default()),
     )
     .unwrap();
     assert_eq!(resp.quaternions, want.quaternions);

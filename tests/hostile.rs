@@ -19,8 +19,8 @@ use versor::grpc::pb::versor_service_client::VersorServiceClient;
 use versor::grpc::{GrpcConfig, pb};
 use versor::http::HttpConfig;
 use versor::ops::Limits;
-use versor::ops::compute::{Compute, ComputeConfig};
 use versor::server::{self, ServerConfig};
+use versor::serving::compute::{Compute, ComputeConfig};
 
 /// Both doors of one `server::run`, sharing one compute pool and budget as `versor serve` does.
 struct Server {

@@ -321,6 +321,7 @@ async fn a_changed_certificate_file_is_served_without_a_restart() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[allow(unsafe_code, reason = "signals to our own child: what std cannot send")]
 async fn sighup_reloads_the_certificate_in_the_real_binary() {
     use std::io::{BufRead as _, BufReader};
     let dir = temp_dir();

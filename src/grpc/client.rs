@@ -11,8 +11,9 @@ use tonic::codegen::http::uri::PathAndQuery;
 use tonic::transport::Channel;
 use tonic_types::StatusExt;
 
+use super::table::{GrpcOp, WithGrpcOp, with_grpc_op};
 use crate::corpus::Answer;
-use crate::ops::{self, Operation, WithOp};
+use crate::ops;
 
 /// A client of any versor gRPC server: the generic tonic client, as every RPC is reached
 /// through the operation table (its path and message types) rather than a generated method.
@@ -64,20 +65,20 @@ pub async fn call(client: &mut Client, op: &str, input: &Value) -> GrpcAnswer {
         client: &'a mut Client,
         input: &'a Value,
     }
-    impl<'a> WithOp for Call<'a> {
+    impl<'a> WithGrpcOp for Call<'a> {
         type Output = Pin<Box<dyn Future<Output = GrpcAnswer> + Send + 'a>>;
-        fn visit<O: Operation>(self) -> Self::Output {
+        fn visit<O: GrpcOp>(self) -> Self::Output {
             Box::pin(call_op::<O>(self.client, self.input))
         }
     }
-    match ops::with_op(op, Call { client, input }) {
+    match with_grpc_op(op, Call { client, input }) {
         Some(answer) => answer.await,
         None => GrpcAnswer::Broken(format!("no operation {op:?}")),
     }
 }
 
 /// One unary call of operation `O`, through the same JSON reader as the HTTP door.
-async fn call_op<O: Operation>(client: &mut Client, input: &Value) -> GrpcAnswer {
+async fn call_op<O: GrpcOp>(client: &mut Client, input: &Value) -> GrpcAnswer {
     let req: O::Request = match ops::json::from_value(input) {
         Ok(req) => req,
         Err(e) => return GrpcAnswer::JsonOnly(e.code.as_str().to_string()),
@@ -88,7 +89,7 @@ async fn call_op<O: Operation>(client: &mut Client, input: &Value) -> GrpcAnswer
     let path = PathAndQuery::from_static(O::INFO.grpc_path);
     let codec = tonic_prost::ProstCodec::<O::PbRequest, O::PbResponse>::default();
     match client.unary(tonic::Request::new(O::PbRequest::from(req)), path, codec).await {
-        Ok(resp) => match O::Response::try_from(resp.into_inner()) {
+        Ok(resp) => match TryInto::<O::Response>::try_into(resp.into_inner()) {
             Ok(r) => json_answer(r),
             Err(e) => GrpcAnswer::Broken(format!("bad response message: {e:?}")),
         },

@@ -9,14 +9,19 @@
 //! - `convert`: the mechanical conversions between `pb` messages and the core's request and
 //!   response types.
 //! - [`status`]: `versor::Error` → `tonic::Status` with `google.rpc.ErrorInfo` / `BadRequest`.
+//! - [`guard`]: identity, trace context, authentication and the byte counts of every call,
+//!   reported to [`crate::observe`] (the twin of `http::guard`).
+//! - [`table`]: each operation's protobuf messages ([`GrpcOp`]); [`packed`]: the bytes twins.
 //!
 //! [`serve`] is the one entry point; `versor serve` calls it beside the HTTP server with a
 //! shutdown future of its own, and the tests call it on `127.0.0.1:0`.
 
 mod convert;
 mod error;
-mod packed;
+pub mod guard;
+pub mod packed;
 mod service;
+pub mod table;
 
 use std::future::Future;
 use std::time::Duration;
@@ -30,12 +35,14 @@ use tonic_health::ServingStatus;
 
 pub mod client;
 pub use error::{ERROR_DOMAIN, chunk_status, grpc_code, status};
+pub use packed::Packed;
 pub use service::Versor;
+pub use table::{EachGrpcOp, GrpcOp, WithGrpcOp, each_grpc_op, with_grpc_op};
 
 use crate::error::{Error, ErrorCode};
-use crate::listen::{ConnConfig, Door, Registry, RequestGuard, Tracked};
 use crate::ops::Limits;
-use crate::ops::compute::Compute;
+use crate::serving::compute::Compute;
+use crate::serving::listen::{ConnConfig, Endpoint, Registry, RequestGuard, Tracked};
 use crate::tls::TlsSource;
 
 /// The generated protobuf messages, the `VersorService` server and its client.
@@ -131,11 +138,11 @@ pub async fn serve(
             registry.start_drain();
         });
     }
-    let door = Door { registry, tls: config.tls.clone(), alpn: crate::tls::ALPN_GRPC };
+    let door = Endpoint { registry, tls: config.tls.clone(), alpn: crate::tls::ALPN_GRPC };
     serve_door(listener, config, door).await
 }
 
-/// As [`serve`], on the connections of `door` ([`crate::listen`]): its registry's limits and
+/// As [`serve`], on the connections of `door` ([`crate::serving::listen`]): its registry's limits and
 /// drain apply (the drain deadline is the registry's `drain_timeout`).
 ///
 /// # Errors
@@ -143,7 +150,7 @@ pub async fn serve(
 pub async fn serve_door(
     listener: TcpListener,
     config: GrpcConfig,
-    door: Door,
+    door: Endpoint,
 ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     let registry = door.registry.clone();
     let conn = registry.config().clone();
@@ -209,7 +216,7 @@ pub async fn serve_door(
         // Outermost the connection tracking (it only counts calls), then request id, token,
         // metrics and the access log, which see every call's final answer.
         .layer(TrackLayer { registry: registry.clone() })
-        .layer(crate::observe::grpc::ObserveLayer::new(config.auth.clone()))
+        .layer(guard::GuardLayer::new(config.auth.clone()))
         .layer(tower::util::MapResponseLayer::new(move |resp| too_large_is_exhausted(resp, limit)))
         .add_service(versor)
         .add_service(health_service)
@@ -256,10 +263,10 @@ fn too_large_is_exhausted(resp: http::Response<Body>, limit: usize) -> http::Res
 }
 
 /// The door's connections as the stream tonic serves.
-struct Incoming(tokio::sync::mpsc::Receiver<std::io::Result<crate::listen::Conn>>);
+struct Incoming(tokio::sync::mpsc::Receiver<std::io::Result<crate::serving::listen::Conn>>);
 
 impl tokio_stream::Stream for Incoming {
-    type Item = std::io::Result<crate::listen::Conn>;
+    type Item = std::io::Result<crate::serving::listen::Conn>;
 
     fn poll_next(
         self: std::pin::Pin<&mut Self>,
@@ -337,5 +344,18 @@ where
         let resp = std::task::ready!(this.inner.poll(cx))?;
         let guard = this.guard.take();
         std::task::Poll::Ready(Ok(resp.map(|b| Tracked::new(b, guard))))
+    }
+}
+
+/// tonic learns each connection's addresses from this (its `TcpConnectInfo`, read by the guard
+/// for the access log).
+impl tonic::transport::server::Connected for crate::serving::listen::Conn {
+    type ConnectInfo = TcpConnectInfo;
+
+    fn connect_info(&self) -> Self::ConnectInfo {
+        TcpConnectInfo {
+            local_addr: Some(self.local_addr()),
+            remote_addr: Some(self.remote_addr()),
+        }
     }
 }

@@ -9,11 +9,13 @@ use tonic::codegen::BoxStream;
 use tonic::{Code, Request, Response, Status, Streaming};
 
 use crate::error::{Error, ErrorCode};
-use crate::ops::compute::Compute;
-use crate::ops::{Limits, Operation, op};
+use crate::ops::{Call, Limits, op};
+use crate::serving::compute::Compute;
 
+use super::packed::Packed as _;
 use super::pb::versor_service_server::VersorService;
-use super::{chunk_status, packed, pb, status};
+use super::table::GrpcOp;
+use super::{chunk_status, pb, status};
 
 /// Response chunks of a `ConvertStream` computed ahead of the client reading them: enough to
 /// overlap the client's sending with the server's converting, few enough to bound memory.
@@ -25,7 +27,7 @@ pub struct Versor {
     /// Passed to every core operation, so both front doors enforce the same limits.
     limits: Limits,
     /// The pool and memory budget, shared with the HTTP door: both doors admit and schedule
-    /// calls in the same place ([`crate::ops::compute`]).
+    /// calls in the same place ([`crate::serving::compute`]).
     compute: Compute,
 }
 
@@ -43,7 +45,7 @@ impl Versor {
 
     /// Every unary RPC: protobuf request → core request → the operation, run where
     /// [`compute`] says → protobuf response; a core error becomes a status in one place.
-    async fn unary<O: Operation>(
+    async fn unary<O: GrpcOp>(
         &self,
         request: Request<O::PbRequest>,
     ) -> Result<Response<O::PbResponse>, Status> {
@@ -55,27 +57,28 @@ impl Versor {
 /// One call through the shared admission: the decoded request is charged to the budget at its
 /// encoded size, and the response estimate is added by the operation before it computes. The
 /// ticket is given back when the response message is handed to tonic to encode.
-async fn run<O: Operation>(
+async fn run<O: GrpcOp>(
     mut message: O::PbRequest,
     limits: Limits,
     compute: &Compute,
 ) -> crate::Result<O::PbResponse> {
     let size = message.encoded_len();
     let ticket = compute.admit(size)?;
-    let work = move || {
+    let work = move |ticket: &mut crate::serving::compute::Ticket| {
         // Arrays sent as bytes (`data_le`, …) become the repeated fields the mapping reads,
         // and the answer goes back in the form the request came in.
-        let as_bytes = packed::unpack(&mut message)?;
-        let req = O::Request::try_from(message)?;
-        let mut answer = O::run(req, &limits).map(O::PbResponse::from)?;
+        let as_bytes = message.unpack()?;
+        let req: O::Request = message.try_into()?;
+        let mut call = Call::charged(&limits, ticket);
+        let mut answer = O::run(req, &mut call).map(O::PbResponse::from)?;
         if as_bytes {
-            packed::pack(&mut answer);
+            answer.pack();
         }
-        Ok(answer)
+        Ok((answer, call.items()))
     };
-    let (resp, ticket) = compute.run(ticket, &O::INFO, size, work).await?;
-    if let Some(n) = ticket.as_ref().map(crate::ops::compute::Ticket::items).filter(|&n| n > 0) {
-        crate::observe::batch_items(crate::observe::Door::Grpc, O::INFO.name, n);
+    let ((resp, items), _ticket) = compute.run(ticket, &O::INFO, size, work).await?;
+    if items > 0 {
+        crate::observe::batch_items(crate::observe::Door::Grpc, O::INFO.name, items);
     }
     Ok(resp)
 }
@@ -143,7 +146,7 @@ type R<T> = Result<Response<T>, Status>;
 /// operation: written by the table, not by hand. `ConvertStream` is the one RPC that is not
 /// an operation of its own (it is `convert`, chunked), so it is named here.
 macro_rules! service {
-    ($(($name:ident, $pascal:ident, $req:ident, $resp:ident, $family:ident, $work:ident, $output:ident, $summary:literal)),* $(,)?) => {
+    ($(($name:ident, $pascal:ident, $($rest:tt)*)),* $(,)?) => {
         paste::paste! {
             #[tonic::async_trait]
             impl VersorService for Versor {

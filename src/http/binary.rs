@@ -1,5 +1,5 @@
-//! Binary batch bodies on the HTTP door: the batch operations (those with arrays in
-//! [`ops::batch::ARRAYS`]) also take and give NumPy `.npy`, `.npz` and raw little-endian f64,
+//! Binary batch bodies on the HTTP door: the batch operations (those whose row declares arrays,
+//! [`OpInfo::arrays`]) also take and give NumPy `.npy`, `.npz` and raw little-endian f64,
 //! so that a numpy client sends `np.save` bytes instead of millions of decimal numbers.
 //!
 //! A binary request is turned into the operation's own JSON request type: the options from the
@@ -14,7 +14,7 @@ use serde_json::Value;
 
 use super::npy::{self, Array};
 use crate::error::{Error, ErrorCode, Result};
-use crate::ops::batch::{ARRAYS, BatchArray, RepresentationName, Width};
+use crate::ops::{BatchArray, OpInfo, RepresentationName, Width};
 
 /// The body formats of a batch operation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -61,23 +61,17 @@ impl Kind {
     }
 }
 
-/// The arrays of operation `op`.
-fn arrays(op: &str) -> impl Iterator<Item = &'static BatchArray> + '_ {
-    ARRAYS.iter().filter(move |a| a.op == op)
-}
-
-/// Whether `op` takes binary bodies.
-#[must_use]
-pub fn is_batch(op: &str) -> bool {
-    arrays(op).next().is_some()
+/// The arrays of operation `op`, as its row of the table declares them.
+fn arrays(op: &OpInfo) -> impl Iterator<Item = &'static BatchArray> {
+    op.arrays.iter()
 }
 
 /// The binary types a request of `op` may have: `.npz` for a batch operation; `.npy` and raw
 /// f64 too when it needs one array. Empty for the other operations. For the OpenAPI document.
 #[must_use]
-pub fn request_kinds(op: &str) -> Vec<Kind> {
+pub fn request_kinds(op: &OpInfo) -> Vec<Kind> {
     match required_fields(op).len() {
-        0 if !is_batch(op) => Vec::new(),
+        0 if !op.is_batch() => Vec::new(),
         1 => vec![Kind::Npy, Kind::Npz, Kind::Raw],
         _ => vec![Kind::Npz],
     }
@@ -85,29 +79,29 @@ pub fn request_kinds(op: &str) -> Vec<Kind> {
 
 /// The binary types of `op`'s answers (every one, for every batch operation).
 #[must_use]
-pub fn answer_kinds(op: &str) -> Vec<Kind> {
-    if is_batch(op) { vec![Kind::Npy, Kind::Npz, Kind::Raw] } else { Vec::new() }
+pub fn answer_kinds(op: &OpInfo) -> Vec<Kind> {
+    if op.is_batch() { vec![Kind::Npy, Kind::Npz, Kind::Raw] } else { Vec::new() }
 }
 
 /// The request arrays of `op` and whether each may be left out, in `ARRAYS` order.
 #[must_use]
-pub fn request_arrays(op: &str) -> Vec<(&'static str, bool)> {
+pub fn request_arrays(op: &OpInfo) -> Vec<(&'static str, bool)> {
     arrays(op).filter(|a| a.request.is_some()).map(|a| (a.field, a.optional)).collect()
 }
 
 /// The answer arrays of `op`, in `ARRAYS` order (the answer's own field order).
 #[must_use]
-pub fn answer_arrays(op: &str) -> Vec<&'static str> {
+pub fn answer_arrays(op: &OpInfo) -> Vec<&'static str> {
     arrays(op).filter(|a| a.answer.is_some()).map(|a| a.field).collect()
 }
 
-fn request_fields(op: &str) -> Vec<&'static str> {
+fn request_fields(op: &OpInfo) -> Vec<&'static str> {
     arrays(op).filter(|a| a.request.is_some()).map(|a| a.field).collect()
 }
 
 /// The request arrays a client must send: a lone `.npy` or raw body is the one of these when
 /// there is one.
-fn required_fields(op: &str) -> Vec<&'static str> {
+fn required_fields(op: &OpInfo) -> Vec<&'static str> {
     arrays(op).filter(|a| a.request.is_some() && !a.optional).map(|a| a.field).collect()
 }
 
@@ -251,7 +245,7 @@ fn check_shape(a: &Array, width: usize, field: &str) -> Result<()> {
 /// A binary request: `op`'s request type from the options and the body's arrays, each array's
 /// shape checked against its field's item width first.
 pub fn request<R: DeserializeOwned>(
-    op: &str,
+    op: &OpInfo,
     kind: Kind,
     options: &Options,
     body: &[u8],
@@ -264,7 +258,8 @@ pub fn request<R: DeserializeOwned>(
                 return Err(Error::new(
                     ErrorCode::MalformedRequest,
                     format!(
-                        "{op} takes {} arrays ({}): send them as one application/x-npz (np.savez)",
+                        "{} takes {} arrays ({}): send them as one application/x-npz (np.savez)",
+                        op.name,
                         required.len(),
                         required.join(", ")
                     ),
@@ -285,7 +280,7 @@ pub fn request<R: DeserializeOwned>(
 
 /// The one array a lone `.npy` or raw body of `op` is for, when `op` takes such a body.
 #[must_use]
-pub fn lone_array(op: &str) -> Option<&'static str> {
+pub fn lone_array(op: &OpInfo) -> Option<&'static str> {
     match required_fields(op).as_slice() {
         [field] => Some(field),
         _ => None,
@@ -295,7 +290,7 @@ pub fn lone_array(op: &str) -> Option<&'static str> {
 /// As [`request`], for arrays already decoded (a `.npy` or raw body read by an [`npy::Sink`]
 /// as it arrived).
 pub fn request_of<R: DeserializeOwned>(
-    op: &str,
+    op: &OpInfo,
     kind: Kind,
     options: &Options,
     mut given: Vec<(String, Array)>,
@@ -305,7 +300,7 @@ pub fn request_of<R: DeserializeOwned>(
         if !fields.contains(&name.as_str()) {
             return Err(Error::new(
                 ErrorCode::MalformedRequest,
-                format!("unknown array `{name}`: {op} takes {}", fields.join(", ")),
+                format!("unknown array `{name}`: {} takes {}", op.name, fields.join(", ")),
             )
             .at(name.clone()));
         }
@@ -454,7 +449,12 @@ impl Answer {
 }
 
 /// Writes `resp` (a batch response) in `kind`, shaping each array by its width.
-pub fn answer<T: Serialize>(op: &str, kind: Kind, options: &Options, resp: &T) -> Result<Answer> {
+pub fn answer<T: Serialize>(
+    op: &OpInfo,
+    kind: Kind,
+    options: &Options,
+    resp: &T,
+) -> Result<Answer> {
     let mut columns = arrays_of(resp)?;
     let shape = |field: &str, len: usize| -> Vec<usize> {
         let width = arrays(op).find(|a| a.field == field).and_then(|a| a.answer);
@@ -830,7 +830,7 @@ impl ser::SerializeSeq for &mut Collect {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ops::{ConvertRequest, ConvertResponse, RotateVectorsRequest};
+    use crate::ops::{ConvertRequest, ConvertResponse, Operation, RotateVectorsRequest, op};
 
     #[test]
     fn accept_picks_the_first_of_ours_else_the_request_kind() {
@@ -847,12 +847,12 @@ mod tests {
         ))
         .unwrap();
         let m = npy::write_npy(&[1, 3, 3], &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
-        let req: ConvertRequest = request("convert", Kind::Npy, &opts, &m).unwrap();
+        let req: ConvertRequest = request(&op::Convert::INFO, Kind::Npy, &opts, &m).unwrap();
         assert_eq!(req.data.len(), 9);
         assert_eq!(req.tolerance, Some(1e-3));
         assert!(req.degrees);
         let e = request::<ConvertRequest>(
-            "convert",
+            &op::Convert::INFO,
             Kind::Npy,
             &query_options(Some("from=quaternion&to=matrix")).unwrap(),
             &m,
@@ -861,7 +861,7 @@ mod tests {
         assert_eq!(e.code, ErrorCode::ShapeMismatch);
         assert_eq!(e.field.as_deref(), Some("data"));
         let e = request::<ConvertRequest>(
-            "convert",
+            &op::Convert::INFO,
             Kind::Npy,
             &query_options(Some("from=matrix&to=quaternion&colour=red")).unwrap(),
             &m,
@@ -875,15 +875,15 @@ mod tests {
         let q = npy::write_npy(&[4], &[1.0, 0.0, 0.0, 0.0]);
         let v = npy::write_npy(&[2, 3], &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
         let z = npy::write_npz(&[("quaternions".into(), q.clone()), ("vectors".into(), v)]);
-        let req: RotateVectorsRequest = request("rotate_vectors", Kind::Npz, &vec![], &z).unwrap();
+        let req: RotateVectorsRequest = request(&op::RotateVectors::INFO, Kind::Npz, &vec![], &z).unwrap();
         assert_eq!(req.quaternions, vec![1.0, 0.0, 0.0, 0.0]);
         assert_eq!(req.vectors.len(), 6);
         let e =
-            request::<RotateVectorsRequest>("rotate_vectors", Kind::Npy, &vec![], &q).unwrap_err();
+            request::<RotateVectorsRequest>(&op::RotateVectors::INFO, Kind::Npy, &vec![], &q).unwrap_err();
         assert!(e.message.contains("application/x-npz"), "{}", e.message);
         let z = npy::write_npz(&[("quaternions".into(), q)]);
         let e =
-            request::<RotateVectorsRequest>("rotate_vectors", Kind::Npz, &vec![], &z).unwrap_err();
+            request::<RotateVectorsRequest>(&op::RotateVectors::INFO, Kind::Npz, &vec![], &z).unwrap_err();
         assert_eq!(e.code, ErrorCode::MalformedRequest);
     }
 
@@ -891,10 +891,10 @@ mod tests {
     fn answers_take_their_natural_shape() {
         let resp = ConvertResponse { data: vec![0.0; 18], gimbal_lock: vec![1] };
         let opts = query_options(Some("from=quaternion&to=matrix")).unwrap();
-        let a = answer("convert", Kind::Npy, &opts, &resp).unwrap();
+        let a = answer(&op::Convert::INFO, Kind::Npy, &opts, &resp).unwrap();
         assert_eq!(npy::read_npy(&a.joined(), "data").unwrap().shape, vec![2, 3, 3]);
         assert_eq!(a.omitted, vec!["gimbal_lock"]);
-        let z = answer("convert", Kind::Npz, &opts, &resp).unwrap();
+        let z = answer(&op::Convert::INFO, Kind::Npz, &opts, &resp).unwrap();
         assert!(z.omitted.is_empty());
         let cols = arrays_of(&resp).unwrap();
         assert_eq!(cols[1], ("gimbal_lock", Column::Ints(vec![1])));

@@ -29,8 +29,9 @@ use tower_http::compression::CompressionLayer;
 use tower_http::compression::predicate::SizeAbove;
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::listen::{ConnConfig, ConnState, Door, Registry, Tracked};
-use crate::ops::{self, EachOp, Limits, Operation, Output, compute};
+use crate::ops::{self, EachOp, Limits, Operation, Output};
+use crate::serving::compute;
+use crate::serving::listen::{ConnConfig, ConnState, Endpoint, Registry, Tracked};
 use binary::Kind;
 pub use dispatch::Dispatch;
 use problem::Problem;
@@ -116,7 +117,7 @@ impl AppState {
 /// operation where [`compute`] says, write the answer. Batch operations also take and give the
 /// binary bodies of [`binary`]; the answer's type follows `Accept`, else the request's.
 async fn handle<O: Operation>(State(state): State<AppState>, request: Request) -> Response {
-    let batch = binary::is_batch(O::INFO.name);
+    let batch = O::INFO.is_batch();
     let kind = match content_kind(&request) {
         Some(Kind::Json) => Kind::Json,
         Some(kind) if batch => kind,
@@ -150,7 +151,7 @@ async fn handle<O: Operation>(State(state): State<AppState>, request: Request) -
     };
     // A lone `.npy` or raw body is decoded as it arrives, into the vector the operation takes.
     let sink = match kind {
-        Kind::Npy | Kind::Raw => binary::lone_array(O::INFO.name).map(|field| {
+        Kind::Npy | Kind::Raw => binary::lone_array(&O::INFO).map(|field| {
             if kind == Kind::Npy {
                 npy::Sink::npy(field, declared)
             } else {
@@ -184,42 +185,45 @@ async fn handle<O: Operation>(State(state): State<AppState>, request: Request) -
     }
     let limits = state.config.limits;
     let size = body.len();
-    let work = move || -> Result<(Vec<Bytes>, Vec<&'static str>)> {
-        let (req, options): (O::Request, binary::Options) = match body {
-            Received::Bytes(body) if kind == Kind::Json => {
-                let req = ops::parse_json(&body)?;
-                // Only a binary answer needs the options (its shape may depend on `to`).
-                let options = if answer_kind == Kind::Json {
-                    Vec::new()
-                } else {
-                    binary::json_options(&body)
-                };
-                (req, options)
+    let work =
+        move |ticket: &mut compute::Ticket| -> Result<(Vec<Bytes>, Vec<&'static str>, usize)> {
+            let (req, options): (O::Request, binary::Options) = match body {
+                Received::Bytes(body) if kind == Kind::Json => {
+                    let req = ops::parse_json(&body)?;
+                    // Only a binary answer needs the options (its shape may depend on `to`).
+                    let options = if answer_kind == Kind::Json {
+                        Vec::new()
+                    } else {
+                        binary::json_options(&body)
+                    };
+                    (req, options)
+                }
+                Received::Bytes(body) => {
+                    let options = binary::query_options(query.as_deref())?;
+                    (binary::request(&O::INFO, kind, &options, &body)?, options)
+                }
+                Received::Array(sink) => {
+                    let options = binary::query_options(query.as_deref())?;
+                    let field = sink.name().to_owned();
+                    let given = vec![(field, sink.finish()?)];
+                    (binary::request_of(&O::INFO, kind, &options, given)?, options)
+                }
+            };
+            let mut call = ops::Call::charged(&limits, ticket);
+            let resp = O::run(req, &mut call)?;
+            let items = call.items();
+            if answer_kind == Kind::Json {
+                return Ok((vec![Bytes::from(ops::to_json(&resp)?)], Vec::new(), items));
             }
-            Received::Bytes(body) => {
-                let options = binary::query_options(query.as_deref())?;
-                (binary::request(O::INFO.name, kind, &options, &body)?, options)
-            }
-            Received::Array(sink) => {
-                let options = binary::query_options(query.as_deref())?;
-                let field = sink.name().to_owned();
-                let given = vec![(field, sink.finish()?)];
-                (binary::request_of(O::INFO.name, kind, &options, given)?, options)
-            }
+            let a = binary::answer(&O::INFO, answer_kind, &options, &resp)?;
+            Ok((a.body, a.omitted, items))
         };
-        let resp = O::run(req, &limits)?;
-        if answer_kind == Kind::Json {
-            return Ok((vec![Bytes::from(ops::to_json(&resp)?)], Vec::new()));
-        }
-        let a = binary::answer(O::INFO.name, answer_kind, &options, &resp)?;
-        Ok((a.body, a.omitted))
-    };
     match compute.run(ticket, &O::INFO, size, work).await {
-        Ok(((bytes, omitted), ticket)) => {
-            if let Some(n) = ticket.as_ref().map(compute::Ticket::items).filter(|&n| n > 0) {
-                crate::observe::batch_items(crate::observe::Door::Http, O::INFO.name, n);
+        Ok(((bytes, omitted, items), ticket)) => {
+            if items > 0 {
+                crate::observe::batch_items(crate::observe::Door::Http, O::INFO.name, items);
             }
-            let mut resp = held_response(bytes, answer_kind.media(), ticket);
+            let mut resp = held_response(bytes, answer_kind.media(), Some(ticket));
             if !omitted.is_empty()
                 && let Ok(v) = HeaderValue::from_str(&omitted.join(", "))
             {
@@ -550,18 +554,18 @@ pub async fn serve(
             registry.start_drain();
         });
     }
-    serve_door(listener, state, Door { registry, tls: None, alpn: crate::tls::ALPN_HTTP }).await
+    serve_door(listener, state, Endpoint { registry, tls: None, alpn: crate::tls::ALPN_HTTP }).await
 }
 
 /// Serves HTTP/1.1 and HTTP/2 (over TLS when the door has it, cleartext otherwise) on
-/// `listener` with the connection limits of `door` ([`crate::listen`]), until its registry
+/// `listener` with the connection limits of `door` ([`crate::serving::listen`]), until its registry
 /// drains: then it stops accepting, answers every HTTP/1 request still to come with
 /// `Connection: close`, sends GOAWAY on HTTP/2, and returns once every connection has ended,
 /// which the registry's drain deadline guarantees.
 pub async fn serve_door(
     listener: tokio::net::TcpListener,
     state: AppState,
-    door: Door,
+    door: Endpoint,
 ) -> std::io::Result<()> {
     use hyper_util::rt::{TokioExecutor, TokioIo, TokioTimer};
     let app = app(state);

@@ -12,7 +12,6 @@
 //! input can grow the number of series.
 
 pub mod access;
-pub mod grpc;
 pub mod hist;
 pub mod otlp;
 

@@ -17,31 +17,32 @@
 //! The answer is written with zmij, the formatter serde_json itself uses, so the bytes are the
 //! ones `serde_json::to_vec` gives (tests below).
 
-use std::any::Any;
-
+use super::json::{RequestBody, ResponseBody};
 use super::wire::WireQuaternion;
 use super::{FromMatrixRequest, PairRequest, QuaternionRequest, QuaternionResponse};
 
-/// The request `T` read from `body` by the fast path, or `None` to use serde. Dispatching on the
-/// type here (rather than a trait every request would have to implement) keeps the fast path
-/// out of the operation table.
-pub(crate) fn parse<T: 'static>(body: &[u8]) -> Option<T> {
-    let mut out: Option<T> = None;
-    let slot = &mut out as &mut dyn Any;
-    if let Some(slot) = slot.downcast_mut::<Option<PairRequest>>() {
-        *slot = pair(body);
-    } else if let Some(slot) = slot.downcast_mut::<Option<QuaternionRequest>>() {
-        *slot = single(body);
-    } else if let Some(slot) = slot.downcast_mut::<Option<FromMatrixRequest>>() {
-        *slot = from_matrix(body);
+impl RequestBody for PairRequest {
+    fn parse_fast(body: &[u8]) -> Option<Self> {
+        pair(body)
     }
-    out
 }
 
-/// The JSON of `resp`, when the fast path knows its type, or `None` to use serde.
-pub(crate) fn write<T: 'static>(resp: &T) -> Option<Vec<u8>> {
-    let resp = resp as &dyn Any;
-    resp.downcast_ref::<QuaternionResponse>().and_then(quaternion_response)
+impl RequestBody for QuaternionRequest {
+    fn parse_fast(body: &[u8]) -> Option<Self> {
+        single(body)
+    }
+}
+
+impl RequestBody for FromMatrixRequest {
+    fn parse_fast(body: &[u8]) -> Option<Self> {
+        from_matrix(body)
+    }
+}
+
+impl ResponseBody for QuaternionResponse {
+    fn write_fast(&self) -> Option<Vec<u8>> {
+        quaternion_response(self)
+    }
 }
 
 fn pair(body: &[u8]) -> Option<PairRequest> {
@@ -327,16 +328,12 @@ fn quaternion_response(resp: &QuaternionResponse) -> Option<Vec<u8>> {
 #[cfg(test)]
 mod tests {
     use proptest::prelude::*;
-    use serde::de::DeserializeOwned;
 
     use super::*;
 
     /// The fast path agrees with serde wherever it answers: same values, same bits.
-    fn agrees<T>(body: &str) -> bool
-    where
-        T: DeserializeOwned + serde::Serialize + 'static,
-    {
-        let Some(fast) = parse::<T>(body.as_bytes()) else {
+    fn agrees<T: RequestBody>(body: &str) -> bool {
+        let Some(fast) = T::parse_fast(body.as_bytes()) else {
             return false;
         };
         let slow: T = serde_json::from_str(body)
@@ -412,7 +409,7 @@ mod tests {
             "{}",
             "",
         ] {
-            assert!(parse::<PairRequest>(body.as_bytes()).is_none(), "taken: {body}");
+            assert!(PairRequest::parse_fast(body.as_bytes()).is_none(), "taken: {body}");
         }
         for body in [
             r#"{"matrix": [[1,0,0],[0,1,0]]}"#,
@@ -422,10 +419,15 @@ mod tests {
             r#"{"matrix": [[1,0,0],[0,1,0],[0,0,1]], "degrees": true}"#,
             r#"{"matrix": [[1,0,0],[0,1,0],[0,0,"Infinity"]]}"#,
         ] {
-            assert!(parse::<FromMatrixRequest>(body.as_bytes()).is_none(), "taken: {body}");
+            assert!(FromMatrixRequest::parse_fast(body.as_bytes()).is_none(), "taken: {body}");
         }
-        // Types the fast path does not know are never taken.
-        assert!(parse::<super::super::NormResponse>(b"{\"norm\": 1}").is_none());
+        // Types without a fast reader are never taken.
+        assert!(
+            crate::ops::PowerRequest::parse_fast(
+                br#"{"q": {"w": 1, "x": 0, "y": 0, "z": 0}, "t": 1}"#
+            )
+            .is_none()
+        );
     }
 
     fn any_f64() -> impl Strategy<Value = f64> {
@@ -513,7 +515,7 @@ mod tests {
             let resp = QuaternionResponse {
                 quaternion: WireQuaternion { w: q[0], x: q[1], y: q[2], z: q[3] },
             };
-            prop_assert_eq!(write(&resp).unwrap(), serde_json::to_vec(&resp).unwrap());
+            prop_assert_eq!(resp.write_fast().unwrap(), serde_json::to_vec(&resp).unwrap());
         }
 
         #[test]
@@ -525,7 +527,7 @@ mod tests {
             let at = cut.min(body.len() - 1);
             body[at] = byte;
             if let Ok(text) = std::str::from_utf8(&body)
-                && parse::<PairRequest>(text.as_bytes()).is_some()
+                && PairRequest::parse_fast(text.as_bytes()).is_some()
             {
                 prop_assert!(agrees::<PairRequest>(text));
             }

@@ -4,13 +4,35 @@
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::Value;
+use utoipa::ToSchema;
 
-use super::*;
+use super::wire::AllFinite;
+use super::{Call, Limits, Operation, WithOp, with_op};
+use crate::error::{Error, ErrorCode, Result};
+
+/// A request type of the table: read from JSON by serde, or by a hand-written reader of its own
+/// where it has one ([`RequestBody::parse_fast`], for the commonest small bodies: src/ops/fast.rs).
+pub trait RequestBody: DeserializeOwned + Serialize + ToSchema + Send + 'static {
+    /// The request read from `body` without serde, or `None` to leave it to serde (which then
+    /// answers every error and every odd but valid body).
+    fn parse_fast(_body: &[u8]) -> Option<Self> {
+        None
+    }
+}
+
+/// A response type of the table: written as JSON by serde, or by a writer of its own where it
+/// has one ([`ResponseBody::write_fast`]); every one is checked finite before it leaves.
+pub trait ResponseBody: Serialize + ToSchema + AllFinite + Send + 'static {
+    /// The JSON of the answer, exactly the bytes serde would write, or `None` to use serde.
+    fn write_fast(&self) -> Option<Vec<u8>> {
+        None
+    }
+}
 
 /// Parses a request body. Syntax and type errors are `malformed_request` naming the offending
 /// field; a number too large for an f64 (`1e999`) is `non_finite_input`, which is what it is.
-pub fn parse_json<T: DeserializeOwned + 'static>(body: &[u8]) -> Result<T> {
-    if let Some(value) = super::fast::parse(body) {
+pub fn parse_json<T: RequestBody>(body: &[u8]) -> Result<T> {
+    if let Some(value) = T::parse_fast(body) {
         return Ok(value);
     }
     // Every request is an object; serde would also read a struct from an array by position.
@@ -32,10 +54,14 @@ pub fn parse_json<T: DeserializeOwned + 'static>(body: &[u8]) -> Result<T> {
 }
 
 /// A response body, as `serde_json::to_vec` writes it.
-pub fn to_json<T: Serialize + 'static>(resp: &T) -> Result<Vec<u8>> {
-    if let Some(bytes) = super::fast::write(resp) {
-        return Ok(bytes);
+pub fn to_json<T: ResponseBody>(resp: &T) -> Result<Vec<u8>> {
+    match resp.write_fast() {
+        Some(bytes) => Ok(bytes),
+        None => serde_bytes(resp),
     }
+}
+
+fn serde_bytes<T: Serialize>(resp: &T) -> Result<Vec<u8>> {
     // Every response type serialises (no maps with non-string keys, non-finite numbers are
     // refused before this): a failure here is a bug, not the request's fault.
     serde_json::to_vec(resp).map_err(|e| Error::internal(format!("response not serialisable: {e}")))
@@ -116,19 +142,19 @@ fn malformed(body: &[u8], e: &serde_json::Error, field: Option<String>) -> Error
 /// Runs operation `op` on a JSON request body and returns the JSON response body: the whole
 /// contract of `POST /v1/{op}` without the HTTP.
 pub fn call_json(op: &str, input: &Value, limits: &Limits) -> Result<Value> {
-    struct Call<'a> {
+    struct Visit<'a> {
         input: &'a Value,
         limits: &'a Limits,
     }
-    impl WithOp for Call<'_> {
+    impl WithOp for Visit<'_> {
         type Output = Result<Value>;
         fn visit<O: Operation>(self) -> Result<Value> {
-            let resp = O::run(from_value(self.input)?, self.limits)?;
+            let resp = O::run(from_value(self.input)?, &mut Call::new(self.limits))?;
             serde_json::to_value(resp)
                 .map_err(|e| Error::internal(format!("response not serialisable: {e}")))
         }
     }
-    with_op(op, Call { input, limits }).unwrap_or_else(|| {
+    with_op(op, Visit { input, limits }).unwrap_or_else(|| {
         Err(Error::new(ErrorCode::MalformedRequest, format!("unknown operation {op:?}")))
     })
 }
@@ -137,7 +163,9 @@ pub fn call_json(op: &str, input: &Value, limits: &Limits) -> Result<Value> {
 mod tests {
     use super::*;
 
-    fn refusal<T: DeserializeOwned + std::fmt::Debug + 'static>(body: &str) -> (ErrorCode, String) {
+    use crate::ops::{ConvertRequest, FromEulerRequest, PairRequest};
+
+    fn refusal<T: RequestBody + std::fmt::Debug>(body: &str) -> (ErrorCode, String) {
         let e = parse_json::<T>(body.as_bytes()).expect_err(body);
         (e.code, e.field.unwrap_or_default())
     }
@@ -195,6 +223,6 @@ mod tests {
     fn a_response_that_cannot_be_written_is_internal() {
         let mut bad = std::collections::HashMap::new();
         bad.insert(vec![1u8], 1.0);
-        assert_eq!(to_json(&bad).unwrap_err().code, ErrorCode::Internal);
+        assert_eq!(serde_bytes(&bad).unwrap_err().code, ErrorCode::Internal);
     }
 }

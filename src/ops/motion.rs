@@ -6,12 +6,22 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::wire::{self, AllFinite, WireQuaternion, num, num_list, vec3, vec3_list};
-use super::{Limits, QuaternionResponse, QuaternionsResponse, finished, rotation};
+use super::check::{Call, finished, rotation};
+use super::schema;
+use super::shapes::{QuaternionResponse, QuaternionsResponse};
+use super::shapes::{requests, response};
+use super::wire::{WireQuaternion, num, num_list, vec3, vec3_list};
 use crate::error::Result;
 use crate::motion::{self, Frame};
 use crate::quaternion::Quaternion;
 use crate::rotation::{Rotation, Vec3};
+
+requests!(
+    AngularVelocityRequest,
+    QuaternionDerivativeRequest,
+    IntegrateRequest,
+    InterpolateRequest
+);
 
 /// The frame of an angular velocity: `body` (the rotating frame, q̇ = ½·q·ω; a strapped-down
 /// gyroscope's) or `world` (the fixed frame, q̇ = ½·ω·q). Default `body`.
@@ -41,7 +51,7 @@ pub struct AngularVelocityRequest {
     pub q1: WireQuaternion,
     /// The time step, > 0 (any unit: the rate is in radians per that unit).
     #[serde(deserialize_with = "num")]
-    #[schema(value_type = wire::Number)]
+    #[schema(value_type = schema::Number)]
     pub dt: f64,
     #[serde(default)]
     pub frame: WireFrame,
@@ -50,14 +60,10 @@ pub struct AngularVelocityRequest {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct AngularVelocityResponse {
     /// ω = 2·log(q0⁻¹·q1)/Δt (body) or 2·log(q1·q0⁻¹)/Δt (world), along the shorter arc.
-    #[schema(value_type = wire::Vector3Result)]
+    #[schema(value_type = schema::Vector3Result)]
     pub angular_velocity: Vec3,
 }
-impl AllFinite for AngularVelocityResponse {
-    fn all_finite(&self) -> bool {
-        self.angular_velocity.all_finite()
-    }
-}
+response!(AngularVelocityResponse { angular_velocity });
 
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
@@ -66,7 +72,7 @@ pub struct QuaternionDerivativeRequest {
     pub q: WireQuaternion,
     /// ω in radians per unit time, in `frame`.
     #[serde(deserialize_with = "vec3")]
-    #[schema(value_type = wire::Vector3)]
+    #[schema(value_type = schema::Vector3)]
     pub angular_velocity: Vec3,
     #[serde(default)]
     pub frame: WireFrame,
@@ -79,11 +85,11 @@ pub struct IntegrateRequest {
     pub q0: WireQuaternion,
     /// One angular velocity per step, each held constant over its step, in `frame`.
     #[serde(deserialize_with = "vec3_list")]
-    #[schema(value_type = Vec<wire::Vector3>)]
+    #[schema(value_type = Vec<schema::Vector3>)]
     pub angular_velocities: Vec<Vec3>,
     /// The time steps: one per angular velocity, or one for all. Any finite value.
     #[serde(deserialize_with = "num_list")]
-    #[schema(value_type = Vec<wire::Number>, min_items = 1)]
+    #[schema(value_type = Vec<schema::Number>, min_items = 1)]
     pub dt: Vec<f64>,
     #[serde(default)]
     pub frame: WireFrame,
@@ -94,14 +100,14 @@ pub struct IntegrateRequest {
 pub struct InterpolateRequest {
     /// The key times, strictly increasing, at least two.
     #[serde(deserialize_with = "num_list")]
-    #[schema(value_type = Vec<wire::Number>, min_items = 2)]
+    #[schema(value_type = Vec<schema::Number>, min_items = 2)]
     pub times: Vec<f64>,
     /// The key rotations, one per key time (normalised first).
     #[schema(min_items = 2)]
     pub quaternions: Vec<WireQuaternion>,
     /// The times to interpolate at.
     #[serde(deserialize_with = "num_list")]
-    #[schema(value_type = Vec<wire::Number>)]
+    #[schema(value_type = Vec<schema::Number>)]
     pub query_times: Vec<f64>,
     /// Continue the first and last segments beyond the keys instead of refusing a query time
     /// outside them (`out_of_range`). Default false, as scipy's `Slerp`.
@@ -117,7 +123,7 @@ fn quaternions_response(rs: Vec<Rotation>) -> Result<QuaternionsResponse> {
 
 pub fn angular_velocity(
     req: AngularVelocityRequest,
-    _: &Limits,
+    _: &mut Call<'_>,
 ) -> Result<AngularVelocityResponse> {
     let (q0, q1) = (rotation(req.q0, "q0")?, rotation(req.q1, "q1")?);
     let w = motion::angular_velocity(q0, q1, req.dt, req.frame.into())?;
@@ -126,18 +132,18 @@ pub fn angular_velocity(
 
 pub fn quaternion_derivative(
     req: QuaternionDerivativeRequest,
-    _: &Limits,
+    _: &mut Call<'_>,
 ) -> Result<QuaternionResponse> {
     let q = rotation(req.q, "q")?;
     let d: Quaternion = motion::quaternion_derivative(q, req.angular_velocity, req.frame.into())?;
     finished(QuaternionResponse { quaternion: d.into() })
 }
 
-pub fn integrate(req: IntegrateRequest, limits: &Limits) -> Result<QuaternionsResponse> {
-    limits.check(req.angular_velocities.len(), "angular_velocities")?;
-    limits.check(req.dt.len(), "dt")?;
+pub fn integrate(req: IntegrateRequest, call: &mut Call<'_>) -> Result<QuaternionsResponse> {
+    call.check(req.angular_velocities.len(), "angular_velocities")?;
+    call.check(req.dt.len(), "dt")?;
     // One quaternion object per step: bounded before the work, like every growing answer.
-    limits.check_response(
+    call.check_response(
         req.angular_velocities.len(),
         super::QUATERNION_JSON_BYTES,
         "angular_velocities",
@@ -154,12 +160,12 @@ pub(crate) fn keys(qs: Vec<WireQuaternion>) -> Result<Vec<Rotation>> {
         .collect()
 }
 
-pub fn interpolate(req: InterpolateRequest, limits: &Limits) -> Result<QuaternionsResponse> {
-    limits.check(req.times.len(), "times")?;
-    limits.check(req.quaternions.len(), "quaternions")?;
-    limits.check(req.query_times.len(), "query_times")?;
+pub fn interpolate(req: InterpolateRequest, call: &mut Call<'_>) -> Result<QuaternionsResponse> {
+    call.check(req.times.len(), "times")?;
+    call.check(req.quaternions.len(), "quaternions")?;
+    call.check(req.query_times.len(), "query_times")?;
     // One quaternion object per query time: a short time (`0,`) answers ~120 bytes.
-    limits.check_response(req.query_times.len(), super::QUATERNION_JSON_BYTES, "query_times")?;
+    call.check_response(req.query_times.len(), super::QUATERNION_JSON_BYTES, "query_times")?;
     let keys = keys(req.quaternions)?;
     quaternions_response(motion::interpolate(&req.times, &keys, &req.query_times, req.extrapolate)?)
 }

@@ -87,34 +87,6 @@ pub(crate) fn whole_u64<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error
     d.deserialize_any(V)
 }
 
-/// The schema of a [`whole_u64`] field: an integer of the unsigned 64-bit range (`format:
-/// uint64`; utoipa would say int64), from `minimum` up.
-pub(crate) fn uint64_schema(minimum: u8, description: &str) -> utoipa::openapi::schema::Object {
-    utoipa::openapi::schema::ObjectBuilder::new()
-        .schema_type(utoipa::openapi::schema::Type::Integer)
-        .format(Some(utoipa::openapi::schema::SchemaFormat::Custom("uint64".to_owned())))
-        .minimum(Some(f64::from(minimum)))
-        // Written as the integer itself: as a double it would be 2⁶⁴, one past the end.
-        .maximum(Some(utoipa::Number::UInt(usize::try_from(u64::MAX).unwrap_or(usize::MAX))))
-        .description(Some(description))
-        .build()
-}
-
-/// The schema of a tolerance: a finite number (not the non-finite strings [`Num`] reads, which
-/// the operations refuse), at least 0, or above 0 when `positive`.
-pub(crate) fn tolerance_schema(
-    positive: bool,
-    description: &str,
-) -> utoipa::openapi::schema::Object {
-    let b = utoipa::openapi::schema::ObjectBuilder::new()
-        .schema_type(utoipa::openapi::schema::Type::Number)
-        .format(Some(utoipa::openapi::schema::SchemaFormat::KnownFormat(
-            utoipa::openapi::schema::KnownFormat::Double,
-        )))
-        .description(Some(description));
-    if positive { b.exclusive_minimum(Some(0.0)) } else { b.minimum(Some(0.0)) }.build()
-}
-
 pub(crate) fn num_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
     Option::<Num>::deserialize(d).map(|n| n.map(|n| n.0))
 }
@@ -384,13 +356,13 @@ fn number_overflows(token: &[u8]) -> bool {
 // For the schema (`additionalProperties: false`): the Deserialize below refuses unknown fields.
 #[serde(deny_unknown_fields)]
 pub struct WireQuaternion {
-    #[schema(value_type = Number)]
+    #[schema(value_type = crate::ops::schema::Number)]
     pub w: f64,
-    #[schema(value_type = Number)]
+    #[schema(value_type = crate::ops::schema::Number)]
     pub x: f64,
-    #[schema(value_type = Number)]
+    #[schema(value_type = crate::ops::schema::Number)]
     pub y: f64,
-    #[schema(value_type = Number)]
+    #[schema(value_type = crate::ops::schema::Number)]
     pub z: f64,
 }
 
@@ -438,7 +410,8 @@ impl From<Quaternion> for WireQuaternion {
 
 /// Implemented by every response: the last guard that no NaN or infinity reaches a client
 /// (serde_json would print it as `null`, and a gRPC client would get it silently).
-pub(crate) trait AllFinite {
+pub trait AllFinite {
+    /// No NaN and no infinity anywhere in the value.
     fn all_finite(&self) -> bool;
 }
 
@@ -482,155 +455,6 @@ impl<T: AllFinite> AllFinite for Option<T> {
     fn all_finite(&self) -> bool {
         self.as_ref().is_none_or(AllFinite::all_finite)
     }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Schema-only types for the OpenAPI document. Requests accept a number or one of the three
-// proto3 strings wherever a number goes (see the module doc); responses never carry a
-// non-finite value, so their numbers are plain `number`s. Keeping the two apart gives client
-// generators a plain `float` / `number` for every result.
-
-use utoipa::openapi::schema::{
-    ArrayBuilder, ObjectBuilder, OneOfBuilder, Schema, SchemaFormat, Type,
-};
-use utoipa::openapi::{KnownFormat, RefOr};
-
-fn double() -> ObjectBuilder {
-    ObjectBuilder::new()
-        .schema_type(Type::Number)
-        .format(Some(SchemaFormat::KnownFormat(KnownFormat::Double)))
-}
-
-fn fixed<I: Into<RefOr<Schema>>>(item: I, n: usize) -> ArrayBuilder {
-    let item: RefOr<Schema> = item.into();
-    ArrayBuilder::new().items(item).min_items(Some(n)).max_items(Some(n))
-}
-
-fn reference<T: ToSchema>() -> RefOr<Schema> {
-    utoipa::openapi::Ref::from_schema_name(T::name()).into()
-}
-
-macro_rules! schema_type {
-    ($(#[$doc:meta])* $name:ident => $body:expr) => {
-        $(#[$doc])*
-        pub struct $name;
-
-        impl utoipa::PartialSchema for $name {
-            fn schema() -> RefOr<Schema> {
-                $body.into()
-            }
-        }
-
-        impl ToSchema for $name {
-            fn name() -> std::borrow::Cow<'static, str> {
-                stringify!($name).into()
-            }
-        }
-    };
-}
-
-schema_type!(
-    /// The three strings that stand for non-finite doubles (proto3 JSON mapping).
-    NonFinite => ObjectBuilder::new()
-        .schema_type(Type::String)
-        .enum_values(Some(["NaN", "Infinity", "-Infinity"]))
-        .description(Some(
-            "A non-finite double, written as in the proto3 JSON mapping. Accepted so that such \
-             input is reported as `non_finite_input` rather than as unparseable JSON; no \
-             operation accepts it as a value.",
-        ))
-);
-
-schema_type!(
-    /// A number in a request: a JSON number, or one of the [`NonFinite`] strings.
-    Number => OneOfBuilder::new()
-        .item(double())
-        .item(reference::<NonFinite>())
-        .description(Some("A JSON number (or one of the NonFinite strings, which are refused)."))
-);
-
-schema_type!(
-    /// A 3-vector `[x, y, z]` in a request.
-    Vector3 => fixed(reference::<Number>(), 3).description(Some("[x, y, z]"))
-);
-
-schema_type!(
-    /// A row-major 3×3 matrix in a request.
-    Matrix3 => fixed(fixed(reference::<Number>(), 3), 3)
-        .description(Some("row-major [[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]]"))
-);
-
-schema_type!(
-    /// A 3-vector `[x, y, z]` in a response: always finite.
-    Vector3Result => fixed(double(), 3).description(Some("[x, y, z]"))
-);
-
-schema_type!(
-    /// A row-major 3×3 matrix in a response: always finite.
-    Matrix3Result => fixed(fixed(double(), 3), 3)
-        .description(Some("row-major [[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]]"))
-);
-
-schema_type!(
-    /// A quaternion in a response: always finite.
-    QuaternionResult => ObjectBuilder::new()
-        .property("w", double())
-        .property("x", double())
-        .property("y", double())
-        .property("z", double())
-        .required("w")
-        .required("x")
-        .required("y")
-        .required("z")
-        .description(Some("A quaternion w + x i + y j + z k (Hamilton)."))
-);
-
-/// The 24 Euler sequences: UPPERCASE intrinsic, lowercase extrinsic.
-pub const EULER_SEQUENCES: [&str; 24] = [
-    "XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "XYX", "XZX", "YXY", "YZY", "ZXZ", "ZYZ", "xyz",
-    "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz",
-];
-
-/// `INTRINSIC_XYZ` for "XYZ", `EXTRINSIC_XYZ` for "xyz".
-fn euler_member_name(seq: &str) -> String {
-    let kind = if seq.starts_with(char::is_uppercase) { "INTRINSIC" } else { "EXTRINSIC" };
-    format!("{kind}_{}", seq.to_ascii_uppercase())
-}
-
-schema_type!(
-    /// An Euler sequence in scipy's syntax.
-    EulerSequence => ObjectBuilder::new()
-        .schema_type(Type::String)
-        .enum_values(Some(EULER_SEQUENCES))
-        // Names for generated enums: "XYZ" and "xyz" differ only in case, which most
-        // languages' enum member names cannot show.
-        .extensions(Some(
-            utoipa::openapi::extensions::ExtensionsBuilder::new()
-                .add("x-enum-varnames", EULER_SEQUENCES.map(euler_member_name).to_vec())
-                .build(),
-        ))
-        .description(Some(
-            "scipy's syntax: UPPERCASE intrinsic (rotating axes), lowercase extrinsic (fixed \
-             axes); 6 Tait–Bryan and 6 proper Euler orders each.",
-        ))
-);
-
-/// Every schema-only type above, for the document's components.
-pub fn schemas() -> Vec<(String, RefOr<Schema>)> {
-    fn entry<T: ToSchema>() -> (String, RefOr<Schema>) {
-        (T::name().into_owned(), T::schema())
-    }
-    vec![
-        entry::<NonFinite>(),
-        entry::<Number>(),
-        entry::<Vector3>(),
-        entry::<Matrix3>(),
-        entry::<Vector3Result>(),
-        entry::<Matrix3Result>(),
-        entry::<QuaternionResult>(),
-        entry::<EulerSequence>(),
-        entry::<super::motion::WireFrame>(),
-    ]
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! Connections, for both front doors: accepting them (optionally through TLS), bounding how many
 //! are open, closing the idle and the slow ones, and the connection side of a drain.
 //!
-//! Both doors take their sockets from [`Door::accept`], so a limit is enforced the same way on
+//! Both doors take their sockets from [`Endpoint::accept`], so a limit is enforced the same way on
 //! the HTTP and the gRPC port. What a connection does is recorded in its [`ConnState`] by the
 //! transport (bytes read, in [`Conn`]) and by the request layer of each door (a request began or
 //! ended, [`ConnState::begin`]); one sweeper task per process looks at every connection a few
@@ -103,16 +103,13 @@ pub fn fd_budget(wanted: usize) -> usize {
     #[cfg(unix)]
     {
         let need = (wanted as u64).saturating_add(FD_RESERVE);
-        let mut lim = libc::rlimit { rlim_cur: 0, rlim_max: 0 };
-        // SAFETY: getrlimit writes one rlimit struct, which `lim` is.
-        if unsafe { libc::getrlimit(libc::RLIMIT_NOFILE, &raw mut lim) } != 0 {
+        let Some(mut lim) = crate::sys::open_file_limit() else {
             tracing::warn!("cannot read the open-file limit; keeping max-connections {wanted}");
             return wanted;
-        }
+        };
         if lim.rlim_cur < need && lim.rlim_cur < lim.rlim_max {
             let raised = libc::rlimit { rlim_cur: need.min(lim.rlim_max), rlim_max: lim.rlim_max };
-            // SAFETY: setrlimit reads one rlimit struct.
-            if unsafe { libc::setrlimit(libc::RLIMIT_NOFILE, &raw const raised) } == 0 {
+            if crate::sys::set_open_file_limit(raised) {
                 lim.rlim_cur = raised.rlim_cur;
             }
         }
@@ -255,7 +252,7 @@ pub struct Registry {
     /// 1 + the drain deadline (ms since `epoch`), 0 while not draining.
     drain_deadline: AtomicU64,
     drain_tx: watch::Sender<bool>,
-    /// Listeners still open ([`Door::accept`] counts them).
+    /// Listeners still open ([`Endpoint::accept`] counts them).
     listening: AtomicUsize,
     /// True once draining and every listener is closed: from then on clients are told to go.
     closed_tx: watch::Sender<bool>,
@@ -501,14 +498,14 @@ async fn sweep(registry: Weak<Registry>) {
 
 /// One door's source of connections: its listener, the shared registry, and TLS if any.
 #[derive(Clone)]
-pub struct Door {
+pub struct Endpoint {
     pub registry: Arc<Registry>,
     pub tls: Option<TlsSource>,
     /// ALPN protocols offered on TLS (`h2`, `http/1.1` for HTTP; `h2` for gRPC).
     pub alpn: &'static [&'static [u8]],
 }
 
-impl Door {
+impl Endpoint {
     /// Accepts on `listener` until the drain begins, admitting each connection to the
     /// registry and completing its TLS handshake (each in its own task, so a slow handshake
     /// holds up no one), and sends the ready connections to the returned channel. When the
@@ -638,6 +635,12 @@ impl Conn {
         self.remote
     }
 
+    /// The address the client connected to.
+    #[must_use]
+    pub fn local_addr(&self) -> SocketAddr {
+        self.local
+    }
+
     /// For a door whose connection task itself waits for [`ConnState::killed`] and drops the
     /// connection then (HTTP's): its reads and writes need not register to be woken by the
     /// kill, which saves two atomic exchanges on every read and write. They still fail once
@@ -747,17 +750,6 @@ impl AsyncWrite for Conn {
         match &mut this.io {
             Io::Plain(s) => Pin::new(s).poll_shutdown(cx),
             Io::Tls(s) => Pin::new(s.as_mut()).poll_shutdown(cx),
-        }
-    }
-}
-
-impl tonic::transport::server::Connected for Conn {
-    type ConnectInfo = tonic::transport::server::TcpConnectInfo;
-
-    fn connect_info(&self) -> Self::ConnectInfo {
-        tonic::transport::server::TcpConnectInfo {
-            local_addr: Some(self.local),
-            remote_addr: Some(self.remote),
         }
     }
 }

@@ -5,7 +5,8 @@
 //!   work starts. A ticket holds one of `max_concurrency` slots and the request's bytes against
 //!   a global budget of bytes in flight (`max_inflight_bytes`). The response the operation will
 //!   produce is added to the same ticket once the request is parsed and before anything is
-//!   computed ([`reserve_response`], called by [`Limits::check_response`](super::Limits)).
+//!   computed (the ticket is the call's [`Budget`](crate::ops::Budget), charged by
+//!   [`Call::check_response`](crate::ops::Call::check_response)).
 //!   When a slot or the budget is missing the call is shed with `overloaded` (HTTP 503 with
 //!   `Retry-After`, gRPC `UNAVAILABLE`) instead of growing memory without bound.
 //! - **Scheduling** ([`Compute::run`]): light work on small messages runs where it was read,
@@ -14,15 +15,14 @@
 //!   is shed as `overloaded` too. Unlike tokio's blocking pool (up to 512 threads, each with
 //!   its own allocator heaps), this keeps the threads that hold large buffers few and fixed.
 
-use std::cell::RefCell;
 use std::fmt;
 use std::panic::AssertUnwindSafe;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError};
 use std::sync::{Arc, Mutex, OnceLock};
 
-use super::{OpInfo, Work};
 use crate::error::{Error, ErrorCode, Result};
+use crate::ops::{OpInfo, Work};
 
 /// Messages (HTTP bodies, encoded gRPC requests) above this size are parsed and computed on the
 /// pool whatever the operation: parsing them alone takes longer than a thread hop.
@@ -96,8 +96,6 @@ impl Default for Compute {
 pub struct Ticket {
     inner: Arc<Inner>,
     bytes: usize,
-    /// The most items the operation checked against `Limits::max_items`, for the metrics.
-    items: usize,
 }
 
 impl fmt::Debug for Ticket {
@@ -152,57 +150,12 @@ impl Ticket {
     pub fn bytes(&self) -> usize {
         self.bytes
     }
+}
 
-    /// The items of the call's batch (the largest count it checked), 0 for a one-item call.
-    #[must_use]
-    pub fn items(&self) -> usize {
-        self.items
+impl crate::ops::Budget for Ticket {
+    fn reserve(&mut self, bytes: usize) -> Result<()> {
+        self.grow(bytes)
     }
-}
-
-thread_local! {
-    // The ticket of the call whose work runs on this thread now: the work is synchronous, so
-    // it is the only one, and the operation can add its response to it without the table's
-    // functions knowing about the server.
-    static CURRENT: RefCell<Option<Ticket>> = const { RefCell::new(None) };
-}
-
-/// Adds an operation's estimated response bytes to the budget held by the call running on this
-/// thread. Outside a served call (the corpus runner, unit tests) there is no budget to charge.
-pub fn reserve_response(bytes: usize) -> Result<()> {
-    CURRENT.with(|c| match c.borrow_mut().as_mut() {
-        Some(ticket) => ticket.grow(bytes),
-        None => Ok(()),
-    })
-}
-
-/// Notes the item count an operation checked, on the call running on this thread, so the door
-/// can count it in `versor_batch_items` without the table's functions knowing of metrics.
-pub fn note_items(n: usize) {
-    CURRENT.with(|c| {
-        if let Some(ticket) = c.borrow_mut().as_mut() {
-            ticket.items = ticket.items.max(n);
-        }
-    });
-}
-
-/// Runs `work` with `ticket` as the current one, and gives the ticket back (as it is then,
-/// with the response's bytes) for the caller to hold until the answer is sent.
-fn with_ticket<T>(ticket: Ticket, work: impl FnOnce() -> Result<T>) -> (Result<T>, Option<Ticket>) {
-    // Cleared even when `work` panics, so the next call on this thread starts clean (and the
-    // ticket is released).
-    struct Clear;
-    impl Drop for Clear {
-        fn drop(&mut self) {
-            CURRENT.with(|c| c.borrow_mut().take());
-        }
-    }
-    CURRENT.with(|c| *c.borrow_mut() = Some(ticket));
-    let clear = Clear;
-    let result = work();
-    let ticket = CURRENT.with(|c| c.borrow_mut().take());
-    drop(clear);
-    (result, ticket)
 }
 
 impl Compute {
@@ -239,7 +192,7 @@ impl Compute {
     /// budget).
     pub fn admit(&self, request_bytes: usize) -> Result<Ticket> {
         let before = self.inner.calls.fetch_add(1, Ordering::AcqRel);
-        let mut ticket = Ticket { inner: self.inner.clone(), bytes: 0, items: 0 };
+        let mut ticket = Ticket { inner: self.inner.clone(), bytes: 0 };
         if before >= self.inner.config.max_concurrency {
             return Err(overloaded("too many requests in flight"));
         }
@@ -265,18 +218,19 @@ impl Compute {
     }
 
     /// Runs `work` for a call admitted with `ticket`, where [`on_pool`] says, and gives the
-    /// ticket back with the answer. A panic inside the work is a bug of versor, never the
-    /// client's fault: it is answered as such ([`panicked`]).
+    /// ticket back with the answer. The work is handed the ticket, to charge the answer it will
+    /// produce to the budget before computing it. A panic inside the work is a bug of versor,
+    /// never the client's fault: it is answered as such ([`panicked`]), and the ticket is
+    /// released as the work unwinds.
     pub async fn run<T: Send + 'static>(
         &self,
-        ticket: Ticket,
+        mut ticket: Ticket,
         op: &OpInfo,
         message_bytes: usize,
-        work: impl FnOnce() -> Result<T> + Send + 'static,
-    ) -> Result<(T, Option<Ticket>)> {
+        work: impl FnOnce(&mut Ticket) -> Result<T> + Send + 'static,
+    ) -> Result<(T, Ticket)> {
         if !on_pool(op, message_bytes) {
-            let (result, ticket) = with_ticket(ticket, work);
-            return result.map(|t| (t, ticket));
+            return work(&mut ticket).map(|t| (t, ticket));
         }
         let (tx, rx) = tokio::sync::oneshot::channel();
         let job: Job = Box::new(move || {
@@ -284,7 +238,10 @@ impl Compute {
             if tx.is_closed() {
                 return;
             }
-            let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| with_ticket(ticket, work)));
+            let outcome = std::panic::catch_unwind(AssertUnwindSafe(move || {
+                let result = work(&mut ticket);
+                (result, ticket)
+            }));
             let _ = tx.send(outcome.map_err(|_| ()));
         });
         match self.queue().try_send(job) {
@@ -357,15 +314,18 @@ mod tests {
     }
 
     #[test]
-    fn responses_are_charged_to_the_running_call_only() {
+    fn answers_are_charged_to_their_own_call() {
+        use crate::ops::{Call, Limits};
         let c = compute(1000, 10);
-        assert!(reserve_response(10_000).is_ok(), "no call, no budget");
-        let (result, ticket) = with_ticket(c.admit(100).unwrap(), || reserve_response(400));
-        assert!(result.is_ok());
-        assert_eq!(ticket.as_ref().map(Ticket::bytes), Some(500));
-        let (result, ticket) = with_ticket(c.admit(0).unwrap(), || reserve_response(600));
-        assert_eq!(result.unwrap_err().code, ErrorCode::Overloaded);
-        drop(ticket);
+        let limits = Limits::default();
+        assert!(Call::new(&limits).check_response(10_000, 1, "x").is_ok(), "no call, no budget");
+        let mut t = c.admit(100).unwrap();
+        assert!(Call::charged(&limits, &mut t).check_response(336, 1, "x").is_ok());
+        assert_eq!(t.bytes(), 500);
+        let mut u = c.admit(0).unwrap();
+        let e = Call::charged(&limits, &mut u).check_response(536, 1, "x").unwrap_err();
+        assert_eq!((e.code, e.field.as_deref()), (ErrorCode::Overloaded, Some("x")));
+        drop(u);
         assert_eq!(c.bytes_in_flight(), 500);
     }
 }

@@ -1,9 +1,9 @@
-//! The gRPC door's observer: one tower layer around the whole tonic server (every service:
-//! versor, health, reflection). Per call it settles the request id (the client's when sane,
+//! The gRPC door's guard, the twin of `http::guard`: one tower layer around the whole tonic
+//! server (every service: versor, health, reflection). Per call it settles the request id (the client's when sane,
 //! else a UUID v7) and sends it back as `x-request-id` metadata, reads the caller's
 //! `traceparent`, checks the bearer token when authentication is on, counts the bytes each
 //! way, and when the response body ends (or is dropped) reports the call to
-//! [`super::finish`] with the gRPC code and the error code of `google.rpc.ErrorInfo`.
+//! [`crate::observe::finish`] with the gRPC code and the error code of `google.rpc.ErrorInfo`.
 
 use std::future::Future;
 use std::net::SocketAddr;
@@ -22,34 +22,34 @@ use tonic::transport::server::TcpConnectInfo;
 use tonic_types::StatusExt as _;
 use tower::{Layer, Service};
 
-use super::{Door, InFlight, Record, TraceParent};
 use crate::auth::{Auth, UNAUTHENTICATED_DETAIL};
 use crate::error::{Error, ErrorCode};
+use crate::observe::{self, Door, InFlight, Record, TraceParent};
 
 static X_REQUEST_ID: axum::http::HeaderName = axum::http::HeaderName::from_static("x-request-id");
 
 /// The layer; see the module's documentation.
 #[derive(Clone, Default)]
-pub struct ObserveLayer {
+pub struct GuardLayer {
     auth: Auth,
 }
 
-impl ObserveLayer {
+impl GuardLayer {
     #[must_use]
     pub fn new(auth: Auth) -> Self {
-        ObserveLayer { auth }
+        GuardLayer { auth }
     }
 }
 
-impl<S> Layer<S> for ObserveLayer {
-    type Service = Observe<S>;
+impl<S> Layer<S> for GuardLayer {
+    type Service = Guard<S>;
     fn layer(&self, inner: S) -> Self::Service {
-        Observe { inner, auth: self.auth.clone() }
+        Guard { inner, auth: self.auth.clone() }
     }
 }
 
 #[derive(Clone)]
-pub struct Observe<S> {
+pub struct Guard<S> {
     inner: S,
     auth: Auth,
 }
@@ -73,7 +73,7 @@ impl Pending {
     fn finish(self) {
         // No status at all: the client went away before the answer was complete.
         let (code, label) = self.code.unwrap_or((Code::Cancelled, "cancelled"));
-        super::finish(&Record {
+        observe::finish(&Record {
             door: Door::Grpc,
             op: self.op,
             method: "POST",
@@ -100,7 +100,7 @@ fn outcome(headers: &HeaderMap) -> Option<(Code, &'static str)> {
     }
     let reason = tonic::Status::from_header_map(headers)
         .and_then(|st| st.get_details_error_info())
-        .map(|info| super::code_label(&info.reason));
+        .map(|info| observe::code_label(&info.reason));
     Some((code, reason.unwrap_or_else(|| code_name(code))))
 }
 
@@ -131,13 +131,13 @@ fn exempt(path: &str) -> bool {
     path.starts_with("/grpc.health.v1.Health/")
 }
 
-impl<S> Service<Request<Body>> for Observe<S>
+impl<S> Service<Request<Body>> for Guard<S>
 where
     S: Service<Request<Body>, Response = Response<Body>>,
 {
-    type Response = Response<ObservedBody>;
+    type Response = Response<GuardedBody>;
     type Error = S::Error;
-    type Future = ObserveFuture<S::Future>;
+    type Future = GuardFuture<S::Future>;
 
     fn poll_ready(&mut self, cx: &mut Context<'_>) -> Poll<Result<(), Self::Error>> {
         self.inner.poll_ready(cx)
@@ -146,12 +146,12 @@ where
     fn call(&mut self, req: Request<Body>) -> Self::Future {
         let start = Instant::now();
         let path = req.uri().path().to_owned();
-        let request_id = super::request_id(req.headers().get(&X_REQUEST_ID));
+        let request_id = observe::request_id(req.headers().get(&X_REQUEST_ID));
         let peer = req.extensions().get::<TcpConnectInfo>().and_then(TcpConnectInfo::remote_addr);
-        let trace = super::trace_parent(req.headers());
+        let trace = observe::trace_parent(req.headers());
         let bytes_in = Arc::new(AtomicU64::new(0));
         let pending = Pending {
-            op: super::grpc_op(&path),
+            op: observe::grpc_op(&path),
             path,
             start,
             request_id,
@@ -169,15 +169,15 @@ where
             let refused =
                 crate::grpc::status(Error::new(ErrorCode::Unauthenticated, UNAUTHENTICATED_DETAIL))
                     .into_http::<Body>();
-            return ObserveFuture { inner: None, refused: Some(refused), pending: Some(pending) };
+            return GuardFuture { inner: None, refused: Some(refused), pending: Some(pending) };
         }
         let req = req.map(|body| Body::new(CountIn { inner: body, count: bytes_in }));
-        ObserveFuture { inner: Some(self.inner.call(req)), refused: None, pending: Some(pending) }
+        GuardFuture { inner: Some(self.inner.call(req)), refused: None, pending: Some(pending) }
     }
 }
 
 pin_project_lite::pin_project! {
-    pub struct ObserveFuture<F> {
+    pub struct GuardFuture<F> {
         #[pin]
         inner: Option<F>,
         refused: Option<Response<Body>>,
@@ -185,11 +185,11 @@ pin_project_lite::pin_project! {
     }
 }
 
-impl<F, E> Future for ObserveFuture<F>
+impl<F, E> Future for GuardFuture<F>
 where
     F: Future<Output = Result<Response<Body>, E>>,
 {
-    type Output = Result<Response<ObservedBody>, E>;
+    type Output = Result<Response<GuardedBody>, E>;
 
     fn poll(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<Self::Output> {
         let this = self.project();
@@ -200,19 +200,19 @@ where
         let mut pending = this.pending.take().expect("polled after completion");
         pending.code = outcome(resp.headers());
         resp.headers_mut().insert(X_REQUEST_ID.clone(), pending.request_id.clone());
-        Poll::Ready(Ok(resp.map(|inner| ObservedBody { inner, pending: Some(Box::new(pending)) })))
+        Poll::Ready(Ok(resp.map(|inner| GuardedBody { inner, pending: Some(Box::new(pending)) })))
     }
 }
 
 pin_project_lite::pin_project! {
     /// The response body, counted, reporting the call when it ends.
-    pub struct ObservedBody {
+    pub struct GuardedBody {
         #[pin]
         inner: Body,
         pending: Option<Box<Pending>>,
     }
 
-    impl PinnedDrop for ObservedBody {
+    impl PinnedDrop for GuardedBody {
         fn drop(this: Pin<&mut Self>) {
             if let Some(pending) = this.project().pending.take() {
                 pending.finish();
@@ -221,7 +221,7 @@ pin_project_lite::pin_project! {
     }
 }
 
-impl http_body::Body for ObservedBody {
+impl http_body::Body for GuardedBody {
     type Data = Bytes;
     type Error = tonic::Status;
 
