@@ -52,7 +52,9 @@ impl F64x4 {
     }
 }
 
-// SAFETY (every block below): a value of F64x4 exists only where the CPU has AVX2 (above).
+// Every unsafe block below runs AVX2 (or AVX) instructions, and is sound because a value of
+// F64x4 exists only where the CPU has AVX2 (above): each block names the F64x4 or the token
+// it holds.
 impl Lane for F64x4 {
     type Mask = F64x4;
     type Token = Avx2;
@@ -66,61 +68,74 @@ impl Lane for F64x4 {
     #[inline(always)]
     fn store(self, s: &mut [f64]) {
         assert!(s.len() >= 4);
-        // SAFETY: 4 numbers in bounds (asserted).
+        // SAFETY: 4 numbers in bounds (asserted); `self` is an F64x4: the CPU has AVX2.
         unsafe { _mm256_storeu_pd(s.as_mut_ptr(), self.0) }
     }
     #[inline(always)]
     fn mask_bits(m: Self) -> u32 {
+        // SAFETY: `m` is an F64x4: the CPU has AVX2; no memory is accessed.
         unsafe { _mm256_movemask_pd(m.0) as u32 }
     }
     #[inline(always)]
     fn splat(self, x: f64) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_set1_pd(x) })
     }
     #[inline(always)]
     fn splat_mask(self, b: bool) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_castsi256_pd(_mm256_set1_epi64x(-i64::from(b))) })
     }
     #[inline(always)]
     fn add(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_add_pd(self.0, b.0) })
     }
     #[inline(always)]
     fn sub(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_sub_pd(self.0, b.0) })
     }
     #[inline(always)]
     fn mul(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_mul_pd(self.0, b.0) })
     }
     #[inline(always)]
     fn div(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_div_pd(self.0, b.0) })
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_sqrt_pd(self.0) })
     }
     #[inline(always)]
     fn abs(self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0) })
     }
     // vminpd / vmaxpd return the second operand unless the first is strictly smaller /
     // larger: `b < a ? b : a` is min(b, a) in that order.
     #[inline(always)]
     fn min(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_min_pd(b.0, self.0) })
     }
     #[inline(always)]
     fn max(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_max_pd(b.0, self.0) })
     }
     #[inline(always)]
     fn neg_where(self, m: Self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_xor_pd(self.0, _mm256_and_pd(m.0, _mm256_set1_pd(-0.0))) })
     }
     #[inline(always)]
     fn copysign(self, s: Self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         unsafe {
             let sign = _mm256_set1_pd(-0.0);
             F64x4(_mm256_or_pd(_mm256_andnot_pd(sign, self.0), _mm256_and_pd(sign, s.0)))
@@ -129,6 +144,7 @@ impl Lane for F64x4 {
     #[inline(always)]
     fn sign_bit(self) -> Self {
         // Arithmetic shift of the sign bit across the lane: all ones where it is set.
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         unsafe {
             let bits = _mm256_castpd_si256(self.0);
             F64x4(_mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_setzero_si256(), bits)))
@@ -136,38 +152,47 @@ impl Lane for F64x4 {
     }
     #[inline(always)]
     fn lt(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_cmp_pd::<_CMP_LT_OQ>(self.0, b.0) })
     }
     #[inline(always)]
     fn le(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_cmp_pd::<_CMP_LE_OQ>(self.0, b.0) })
     }
     #[inline(always)]
     fn gt(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, b.0) })
     }
     #[inline(always)]
     fn ge(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_cmp_pd::<_CMP_GE_OQ>(self.0, b.0) })
     }
     #[inline(always)]
     fn eq(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_cmp_pd::<_CMP_EQ_OQ>(self.0, b.0) })
     }
     #[inline(always)]
     fn and(a: Self, b: Self) -> Self {
+        // SAFETY: `a` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_and_pd(a.0, b.0) })
     }
     #[inline(always)]
     fn or(a: Self, b: Self) -> Self {
+        // SAFETY: `a` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_or_pd(a.0, b.0) })
     }
     #[inline(always)]
     fn select(m: Self, a: Self, b: Self) -> Self {
+        // SAFETY: `m` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_blendv_pd(b.0, a.0, m.0) })
     }
     #[inline(always)]
     fn pow2_neg_exponent(self, ok: Self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         unsafe {
             let biased = _mm256_and_si256(
                 _mm256_srli_epi64::<52>(_mm256_castpd_si256(self.0)),
@@ -180,6 +205,7 @@ impl Lane for F64x4 {
     }
     #[inline(always)]
     fn pow2_exponent(self, ok: Self) -> Self {
+        // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         unsafe {
             let e = _mm256_and_pd(self.0, _mm256_set1_pd(f64::INFINITY));
             F64x4(_mm256_blendv_pd(_mm256_set1_pd(1.0), e, ok.0))

@@ -47,7 +47,9 @@ use super::{Avx512, finish_group};
 #[repr(transparent)]
 pub(crate) struct F64x8(__m512d);
 
-// SAFETY (every block below): a value of F64x8 exists only where the CPU has AVX-512 F and DQ.
+// Every unsafe block below runs AVX-512 F or DQ instructions, and is sound because a value of
+// F64x8 exists only where the CPU has both (above): each block names the F64x8 or the token it
+// holds.
 impl Lane for F64x8 {
     type Mask = __mmask8;
     type Token = Avx512;
@@ -61,7 +63,7 @@ impl Lane for F64x8 {
     #[inline(always)]
     fn store(self, s: &mut [f64]) {
         assert!(s.len() >= 8);
-        // SAFETY: 8 numbers in bounds (asserted).
+        // SAFETY: 8 numbers in bounds (asserted); `self` is an F64x8: the CPU has AVX-512 F.
         unsafe { _mm512_storeu_pd(s.as_mut_ptr(), self.0) }
     }
     #[inline(always)]
@@ -70,6 +72,7 @@ impl Lane for F64x8 {
     }
     #[inline(always)]
     fn splat(self, x: f64) -> Self {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         F64x8(unsafe { _mm512_set1_pd(x) })
     }
     #[inline(always)]
@@ -78,44 +81,54 @@ impl Lane for F64x8 {
     }
     #[inline(always)]
     fn add(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         F64x8(unsafe { _mm512_add_pd(self.0, b.0) })
     }
     #[inline(always)]
     fn sub(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         F64x8(unsafe { _mm512_sub_pd(self.0, b.0) })
     }
     #[inline(always)]
     fn mul(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         F64x8(unsafe { _mm512_mul_pd(self.0, b.0) })
     }
     #[inline(always)]
     fn div(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         F64x8(unsafe { _mm512_div_pd(self.0, b.0) })
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         F64x8(unsafe { _mm512_sqrt_pd(self.0) })
     }
     #[inline(always)]
     fn abs(self) -> Self {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         F64x8(unsafe { _mm512_abs_pd(self.0) })
     }
     // As vminpd / vmaxpd on AVX2: the second operand unless the first is strictly
     // smaller / larger.
     #[inline(always)]
     fn min(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         F64x8(unsafe { _mm512_min_pd(b.0, self.0) })
     }
     #[inline(always)]
     fn max(self, b: Self) -> Self {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         F64x8(unsafe { _mm512_max_pd(b.0, self.0) })
     }
     #[inline(always)]
     fn neg_where(self, m: __mmask8) -> Self {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         F64x8(unsafe { _mm512_mask_xor_pd(self.0, m, self.0, _mm512_set1_pd(-0.0)) })
     }
     #[inline(always)]
     fn copysign(self, s: Self) -> Self {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         unsafe {
             let sign = _mm512_set1_pd(-0.0);
             F64x8(_mm512_or_pd(_mm512_andnot_pd(sign, self.0), _mm512_and_pd(sign, s.0)))
@@ -123,26 +136,32 @@ impl Lane for F64x8 {
     }
     #[inline(always)]
     fn sign_bit(self) -> __mmask8 {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         unsafe { _mm512_movepi64_mask(_mm512_castpd_si512(self.0)) }
     }
     #[inline(always)]
     fn lt(self, b: Self) -> __mmask8 {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         unsafe { _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, b.0) }
     }
     #[inline(always)]
     fn le(self, b: Self) -> __mmask8 {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         unsafe { _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.0, b.0) }
     }
     #[inline(always)]
     fn gt(self, b: Self) -> __mmask8 {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, b.0) }
     }
     #[inline(always)]
     fn ge(self, b: Self) -> __mmask8 {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         unsafe { _mm512_cmp_pd_mask::<_CMP_GE_OQ>(self.0, b.0) }
     }
     #[inline(always)]
     fn eq(self, b: Self) -> __mmask8 {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         unsafe { _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(self.0, b.0) }
     }
     #[inline(always)]
@@ -155,10 +174,12 @@ impl Lane for F64x8 {
     }
     #[inline(always)]
     fn select(m: __mmask8, a: Self, b: Self) -> Self {
+        // SAFETY: `a` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         F64x8(unsafe { _mm512_mask_blend_pd(m, b.0, a.0) })
     }
     #[inline(always)]
     fn pow2_neg_exponent(self, ok: __mmask8) -> Self {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         unsafe {
             let biased = _mm512_and_si512(
                 _mm512_srli_epi64::<52>(_mm512_castpd_si512(self.0)),
@@ -170,6 +191,7 @@ impl Lane for F64x8 {
     }
     #[inline(always)]
     fn pow2_exponent(self, ok: __mmask8) -> Self {
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         unsafe {
             let e = _mm512_and_pd(self.0, _mm512_set1_pd(f64::INFINITY));
             F64x8(_mm512_mask_blend_pd(ok, _mm512_set1_pd(1.0), e))

@@ -98,14 +98,18 @@ pub(super) fn convert(
     use Representation::{Euler, Matrix, Quaternion};
     let mut done = 0;
     if let Some(w) = wide {
-        // SAFETY (each call): the token proves AVX-512 F and DQ, and AVX2.
+        // Each callee is compiled for AVX2, AVX-512 F and AVX-512 DQ, and `w` is the Avx512
+        // token, which `tokens` hands out only when the detection found all three.
         done = match (from, to) {
+            // SAFETY: `w` proves AVX2, AVX-512 F and DQ, the callee's target features.
             (Matrix, Quaternion(layout)) => unsafe {
                 avx512::matrix_to_quaternion(w, input, output, layout, base, opts, locks, stream)?
             },
+            // SAFETY: `w` proves AVX2, AVX-512 F and DQ, the callee's target features.
             (Quaternion(layout), Matrix) if stream => unsafe {
                 avx512::quaternion_to_matrix_streamed(w, input, output, layout, base, opts, locks)?
             },
+            // SAFETY: `w` proves AVX2, AVX-512 F and DQ, the callee's target features.
             (Matrix | Quaternion(_), Euler(_)) => unsafe {
                 avx512::euler(w, from, to, input, output, base, opts, locks)?
             },
