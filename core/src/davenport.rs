@@ -74,6 +74,7 @@ impl DavenportAxes {
         self.axes
     }
 
+    /// true: about the rotating axes (intrinsic); false: about the fixed axes (extrinsic).
     #[must_use]
     pub const fn is_intrinsic(self) -> bool {
         self.intrinsic

@@ -9,15 +9,30 @@ use std::fmt;
 /// `snake_case` name is the wire code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ErrorCode {
+    /// A quaternion used as a rotation is zero, subnormal-only or non-finite; or normalize,
+    /// inverse, ln or a power of a zero quaternion, or a division by a zero quaternion.
     InvalidQuaternion,
+    /// A matrix that is not a rotation: orthogonality error above the tolerance, or det ≤ 0
+    /// (a reflection, refused even with orthonormalize).
     NotARotation,
+    /// A sequence that is not one of the 24 (`"ZYX"`, `"zyx"`, …).
     InvalidEulerSequence,
+    /// An axis with no direction (a zero axis with a non-zero angle, a zero vector in
+    /// align_vectors' only or primary pair), or adjacent Davenport axes not orthogonal.
     InvalidAxis,
+    /// A negative weight, or all weights zero (mean, align_vectors).
     InvalidWeights,
+    /// Inputs whose lengths do not fit together: empty lists, lists of different lengths, a
+    /// flat batch that is not a whole number of items.
     ShapeMismatch,
+    /// More items (or a larger answer) than the service accepts.
     BatchTooLarge,
+    /// NaN or ±∞ anywhere except inside a quaternion used as a rotation.
     NonFiniteInput,
+    /// A request that cannot be read as one: a wrong type, an unknown or missing field, an
+    /// option out of its range (a `tolerance` that is not a finite number > 0).
     MalformedRequest,
+    /// The exact result is not a finite f64 (the sum of two 1e308s, exp of w = 1000).
     Overflow,
     /// Key times not strictly increasing, or a time step that is not positive
     /// (`interpolate`, `spline`, `angular_velocity`).
@@ -38,6 +53,8 @@ pub enum ErrorCode {
 }
 
 impl ErrorCode {
+    /// Every code, in declaration order: for tables of codes (the docs, the doors' status
+    /// maps) and for [`ErrorCode::parse`].
     pub const ALL: [ErrorCode; 15] = [
         ErrorCode::InvalidQuaternion,
         ErrorCode::NotARotation,
@@ -78,6 +95,8 @@ impl ErrorCode {
         }
     }
 
+    /// The code of a wire name ([`ErrorCode::as_str`]'s inverse); `None` for any other text,
+    /// case included (`"Internal"` is not a code).
     #[must_use]
     pub fn parse(s: &str) -> Option<ErrorCode> {
         ErrorCode::ALL.into_iter().find(|c| c.as_str() == s)
@@ -119,9 +138,12 @@ impl fmt::Display for ErrorCode {
 /// index of the failing item.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Error {
+    /// What went wrong, for programs: the one part of an error a client should branch on.
     pub code: ErrorCode,
     /// For people; its wording may change, so no program should parse it.
     pub message: String,
+    /// The request field the error concerns (`"q"`, `"matrix"`, `"weights[3]"`), where there
+    /// is one; the innermost layer that knows it names it ([`Error::at`]).
     pub field: Option<String>,
     /// The 0-based index of the failing item of a batch (`convert`, `rotate_vectors`,
     /// `compose`): an item spans several numbers of the flat `field`, so it is not an index into
@@ -131,6 +153,8 @@ pub struct Error {
 }
 
 impl Error {
+    /// An error with its code and message (cut to [`MAX_MESSAGE_CHARS`]), naming no field and
+    /// no item yet: [`Error::at`] and [`Error::item`] add them.
     #[must_use]
     pub fn new(code: ErrorCode, message: impl Into<String>) -> Self {
         Error { code, message: bounded(message.into(), MAX_MESSAGE_CHARS), field: None, item: None }
@@ -208,6 +232,7 @@ impl fmt::Display for Error {
 
 impl std::error::Error for Error {}
 
+/// The result of every fallible function of the core: a value, or the typed [`Error`].
 pub type Result<T> = std::result::Result<T, Error>;
 
 #[cfg(test)]

@@ -14,11 +14,14 @@ pub struct SplitMix64 {
 }
 
 impl SplitMix64 {
+    /// The generator whose state is `seed`: the same seed draws the same numbers, everywhere.
     #[must_use]
     pub const fn new(seed: u64) -> Self {
         SplitMix64 { state: seed }
     }
 
+    /// The next 64 bits: the state advanced by the golden-ratio increment, then mixed by
+    /// SplitMix64's finaliser (two xor-shift-multiplies and a final xor-shift).
     #[must_use]
     pub fn next_u64(&mut self) -> u64 {
         self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);

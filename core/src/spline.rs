@@ -229,8 +229,11 @@ pub struct Spline {
 /// acceleration (in the frame asked for) when `order` asked for them (else zero).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SplinePoint {
+    /// R(t), the spline's rotation at the time.
     pub rotation: Rotation,
+    /// ω (rad per unit of time) for `order` ≥ 1, in the frame asked for; zero for `order` 0.
     pub angular_rate: Vec3,
+    /// α (rad per unit of time²) for `order` 2, in the frame asked for; zero otherwise.
     pub angular_acceleration: Vec3,
 }
 

@@ -137,6 +137,7 @@ pub enum SimdLevel {
 }
 
 impl SimdLevel {
+    /// Every level, lowest first: what tests and benchmarks run each batch function at.
     pub const ALL: [SimdLevel; 3] = [SimdLevel::Portable, SimdLevel::Avx2, SimdLevel::Avx512];
 
     /// The highest level this CPU runs (detected once).
