@@ -13,42 +13,102 @@ use crate::scale::{exponent, ldexp};
 /// A quaternion with named components, so scalar-first / scalar-last order cannot be confused.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Quaternion {
+    /// The scalar (real) part; cos(θ/2) for a unit quaternion rotating by θ.
     pub w: f64,
+    /// The coefficient of i; with y and z the vector part, sin(θ/2)·axis for a rotation.
     pub x: f64,
+    /// The coefficient of j.
     pub y: f64,
+    /// The coefficient of k.
     pub z: f64,
 }
 
 impl Quaternion {
+    /// 1, the multiplicative identity: as a rotation, the rotation by 0.
     pub const IDENTITY: Quaternion = Quaternion { w: 1.0, x: 0.0, y: 0.0, z: 0.0 };
+    /// 0, the additive identity. Not a rotation: `invalid_quaternion` wherever one is needed.
     pub const ZERO: Quaternion = Quaternion { w: 0.0, x: 0.0, y: 0.0, z: 0.0 };
 
+    /// Scalar-first order, the contract's (and the wire's default layout).
+    ///
+    /// ```
+    /// use versor_core::Quaternion;
+    ///
+    /// let q = Quaternion::from_wxyz(1.0, 2.0, 3.0, 4.0);
+    /// assert_eq!((q.w, q.x, q.y, q.z), (1.0, 2.0, 3.0, 4.0));
+    /// assert_eq!(q, Quaternion::from_xyzw(2.0, 3.0, 4.0, 1.0));
+    /// ```
     #[must_use]
     pub const fn from_wxyz(w: f64, x: f64, y: f64, z: f64) -> Self {
         Quaternion { w, x, y, z }
     }
 
     /// Scalar-last order, as scipy, ROS and Eigen's storage use.
+    ///
+    /// ```
+    /// use versor_core::Quaternion;
+    ///
+    /// // k, written scalar-last.
+    /// let k = Quaternion::from_xyzw(0.0, 0.0, 1.0, 0.0);
+    /// assert_eq!(k.to_wxyz(), [0.0, 0.0, 0.0, 1.0]);
+    /// ```
     #[must_use]
     pub const fn from_xyzw(x: f64, y: f64, z: f64, w: f64) -> Self {
         Quaternion { w, x, y, z }
     }
 
+    /// The components scalar-first, `[w, x, y, z]`: [`Quaternion::from_wxyz`]'s inverse.
+    ///
+    /// ```
+    /// use versor_core::Quaternion;
+    ///
+    /// let q = Quaternion::from_wxyz(1.0, 2.0, 3.0, 4.0);
+    /// assert_eq!(q.to_wxyz(), [1.0, 2.0, 3.0, 4.0]);
+    /// ```
     #[must_use]
     pub const fn to_wxyz(self) -> [f64; 4] {
         [self.w, self.x, self.y, self.z]
     }
 
+    /// The components scalar-last, `[x, y, z, w]`, for scipy, ROS and Eigen.
+    ///
+    /// ```
+    /// use versor_core::Quaternion;
+    ///
+    /// let q = Quaternion::from_wxyz(1.0, 2.0, 3.0, 4.0);
+    /// assert_eq!(q.to_xyzw(), [2.0, 3.0, 4.0, 1.0]);
+    /// let [x, y, z, w] = q.to_xyzw();
+    /// assert_eq!(Quaternion::from_xyzw(x, y, z, w), q);
+    /// ```
     #[must_use]
     pub const fn to_xyzw(self) -> [f64; 4] {
         [self.x, self.y, self.z, self.w]
     }
 
+    /// No component is NaN or ±∞: what every operation checks its inputs for
+    /// (`non_finite_input` otherwise).
+    ///
+    /// ```
+    /// use versor_core::Quaternion;
+    ///
+    /// assert!(Quaternion::from_wxyz(1e308, 0.0, -1e308, 0.0).is_finite());
+    /// assert!(!Quaternion::from_wxyz(1.0, f64::NAN, 0.0, 0.0).is_finite());
+    /// assert!(!Quaternion::from_wxyz(1.0, 0.0, 0.0, f64::NEG_INFINITY).is_finite());
+    /// ```
     #[must_use]
     pub fn is_finite(self) -> bool {
         self.w.is_finite() && self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
     }
 
+    /// The largest |component|: the magnitude the scaled algorithms bring into [1, 2) by a
+    /// power of two, and 0 only for a zero quaternion.
+    ///
+    /// ```
+    /// use versor_core::Quaternion;
+    ///
+    /// assert_eq!(Quaternion::from_wxyz(1.0, -3.0, 2.0, 0.0).max_abs(), 3.0);
+    /// assert_eq!(Quaternion::ZERO.max_abs(), 0.0);
+    /// ```
     #[must_use]
     pub fn max_abs(self) -> f64 {
         self.w.abs().max(self.x.abs()).max(self.y.abs()).max(self.z.abs())
@@ -57,6 +117,17 @@ impl Quaternion {
     /// q and −q are the same rotation; the canonical one has w > 0, or, where w = 0, the first
     /// non-zero of x, y, z positive. Negative zeros are turned into +0 so that the canonical
     /// form is unique to the bit.
+    ///
+    /// ```
+    /// use versor_core::Quaternion;
+    ///
+    /// let q = Quaternion::from_wxyz(-0.5, 0.5, -0.5, 0.5).canonical();
+    /// assert_eq!(q.to_wxyz(), [0.5, -0.5, 0.5, -0.5]);
+    /// // w = 0: the first non-zero of x, y, z decides, and no −0 is left.
+    /// let q = Quaternion::from_wxyz(-0.0, 0.0, -1.0, 0.0).canonical();
+    /// assert_eq!(q.to_wxyz(), [0.0, 0.0, 1.0, 0.0]);
+    /// assert!(q.to_wxyz().iter().all(|c| c.is_sign_positive()));
+    /// ```
     #[must_use]
     pub fn canonical(self) -> Self {
         let negate = if self.w != 0.0 {
@@ -72,6 +143,15 @@ impl Quaternion {
         Quaternion { w: q.w + 0.0, x: q.x + 0.0, y: q.y + 0.0, z: q.z + 0.0 }
     }
 
+    /// Every component times `s`, unchecked: the four products, which may overflow to ∞ (the
+    /// checked operations then refuse the result). Scaling by a power of two is exact.
+    ///
+    /// ```
+    /// use versor_core::Quaternion;
+    ///
+    /// let q = Quaternion::from_wxyz(1.0, 2.0, 3.0, 4.0).scale(0.5);
+    /// assert_eq!(q.to_wxyz(), [0.5, 1.0, 1.5, 2.0]);
+    /// ```
     #[must_use]
     pub fn scale(self, s: f64) -> Self {
         Quaternion { w: self.w * s, x: self.x * s, y: self.y * s, z: self.z * s }
@@ -80,12 +160,29 @@ impl Quaternion {
 
 impl Quaternion {
     /// The vector part [x, y, z].
+    ///
+    /// ```
+    /// use versor_core::Quaternion;
+    ///
+    /// assert_eq!(Quaternion::from_wxyz(1.0, 2.0, 3.0, 4.0).vector(), [2.0, 3.0, 4.0]);
+    /// ```
     #[must_use]
     pub const fn vector(self) -> [f64; 3] {
         [self.x, self.y, self.z]
     }
 
     /// a + b, component-wise. Overflow only when the exact sum is beyond f64::MAX.
+    ///
+    /// ```
+    /// use versor_core::{ErrorCode, Quaternion};
+    ///
+    /// let qa = Quaternion::from_wxyz(1.0, 1.0, 0.0, 0.0);
+    /// let qb = Quaternion::from_wxyz(2.0, 0.0, -2.0 * 3f64.sqrt(), 0.0);
+    /// assert_eq!(qa.add(qb)?.to_wxyz(), [3.0, 1.0, -2.0 * 3f64.sqrt(), 0.0]);
+    /// let big = Quaternion::from_wxyz(1e308, 0.0, 0.0, 0.0);
+    /// assert_eq!(big.add(big).unwrap_err().code, ErrorCode::Overflow);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[allow(clippy::should_implement_trait)] // fallible: `std::ops` cannot return Result
     pub fn add(self, b: Quaternion) -> Result<Quaternion> {
         check(self, "a")?;
@@ -95,6 +192,16 @@ impl Quaternion {
     }
 
     /// a − b, component-wise.
+    ///
+    /// ```
+    /// use versor_core::Quaternion;
+    ///
+    /// let qa = Quaternion::from_wxyz(1.0, 1.0, 0.0, 0.0);
+    /// let qb = Quaternion::from_wxyz(2.0, 0.0, -2.0 * 3f64.sqrt(), 0.0);
+    /// assert_eq!(qa.sub(qb)?.to_wxyz(), [-1.0, 1.0, 2.0 * 3f64.sqrt(), 0.0]);
+    /// assert_eq!(qa.sub(qa)?, Quaternion::ZERO);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[allow(clippy::should_implement_trait)] // fallible: `std::ops` cannot return Result
     pub fn sub(self, b: Quaternion) -> Result<Quaternion> {
         check(self, "a")?;
@@ -106,6 +213,20 @@ impl Quaternion {
     /// The Hamilton product self·b. Computed in the scaled frame: a single term a_i·b_j can
     /// overflow while the product is finite (|a_i b_j| ≤ |a||b| = |ab|, but the largest
     /// component of ab may be as small as |ab|/2), and tiny factors must not underflow to zero early.
+    ///
+    /// ```
+    /// use versor_core::Quaternion;
+    ///
+    /// // The lecture's qa·qb, and Hamilton's ij = k.
+    /// let qa = Quaternion::from_wxyz(1.0, 1.0, 0.0, 0.0);
+    /// let qb = Quaternion::from_wxyz(2.0, 0.0, -2.0 * 3f64.sqrt(), 0.0);
+    /// let s = 2.0 * 3f64.sqrt();
+    /// assert_eq!(qa.mul(qb)?.to_wxyz(), [2.0, 2.0, -s, -s]);
+    /// let i = Quaternion::from_wxyz(0.0, 1.0, 0.0, 0.0);
+    /// let j = Quaternion::from_wxyz(0.0, 0.0, 1.0, 0.0);
+    /// assert_eq!(i.mul(j)?.to_wxyz(), [0.0, 0.0, 0.0, 1.0]);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[allow(clippy::should_implement_trait)] // fallible: `std::ops` cannot return Result
     pub fn mul(self, b: Quaternion) -> Result<Quaternion> {
         check(self, "a")?;
@@ -120,12 +241,34 @@ impl Quaternion {
     }
 
     /// q* = [w, −v].
+    ///
+    /// ```
+    /// use versor_core::{ErrorCode, Quaternion};
+    ///
+    /// let qa = Quaternion::from_wxyz(1.0, 1.0, 0.0, 0.0);
+    /// assert_eq!(qa.conjugate()?.to_wxyz(), [1.0, -1.0, 0.0, 0.0]);
+    /// // q·q* = |q|², a real number.
+    /// assert_eq!(qa.mul(qa.conjugate()?)?.to_wxyz(), [2.0, 0.0, 0.0, 0.0]);
+    /// let nan = Quaternion::from_wxyz(f64::NAN, 0.0, 0.0, 0.0);
+    /// assert_eq!(nan.conjugate().unwrap_err().code, ErrorCode::NonFiniteInput);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn conjugate(self) -> Result<Quaternion> {
         check(self, "q")?;
         Ok(Quaternion::from_wxyz(self.w, -self.x, -self.y, -self.z))
     }
 
     /// |q|, scaled: 1e300 components give 2e300, not infinity.
+    ///
+    /// ```
+    /// use versor_core::Quaternion;
+    ///
+    /// let qb = Quaternion::from_wxyz(2.0, 0.0, -2.0 * 3f64.sqrt(), 0.0);
+    /// assert!((qb.norm()? - 4.0).abs() < 1e-15);
+    /// let huge = Quaternion::from_wxyz(1e300, 1e300, 1e300, 1e300);
+    /// assert!((huge.norm()? / 2e300 - 1.0).abs() < 1e-15);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn norm(self) -> Result<f64> {
         check(self, "q")?;
         let n = norm_of(self.to_wxyz());
@@ -134,6 +277,17 @@ impl Quaternion {
 
     /// q / |q|, the sign kept. Zero and subnormal-only quaternions are `invalid_quaternion`,
     /// as for every quaternion used as a rotation.
+    ///
+    /// ```
+    /// use versor_core::{ErrorCode, Quaternion};
+    ///
+    /// let u = Quaternion::from_wxyz(1.0, 1.0, 0.0, 0.0).normalize()?;
+    /// let h = std::f64::consts::FRAC_1_SQRT_2;
+    /// assert!((u.w - h).abs() < 1e-15 && (u.x - h).abs() < 1e-15);
+    /// let e = Quaternion::ZERO.normalize().unwrap_err();
+    /// assert_eq!(e.code, ErrorCode::InvalidQuaternion);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn normalize(self) -> Result<Quaternion> {
         check(self, "q")?;
         Rotation::new(self).map(Rotation::quaternion).map_err(|e| e.at("q"))
@@ -141,6 +295,17 @@ impl Quaternion {
 
     /// q⁻¹ = q*/|q|². With q = p·2^e: q⁻¹ = (p*/|p|²)·2^−e, so 1e-200 and 1e200 invert without
     /// their squares underflowing or overflowing.
+    ///
+    /// ```
+    /// use versor_core::{ErrorCode, Quaternion};
+    ///
+    /// let qa = Quaternion::from_wxyz(1.0, 1.0, 0.0, 0.0);
+    /// assert_eq!(qa.inverse()?.to_wxyz(), [0.5, -0.5, 0.0, 0.0]);
+    /// assert_eq!(qa.mul(qa.inverse()?)?, Quaternion::IDENTITY);
+    /// let e = Quaternion::ZERO.inverse().unwrap_err();
+    /// assert_eq!(e.code, ErrorCode::InvalidQuaternion);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn inverse(self) -> Result<Quaternion> {
         check(self, "q")?;
         let (p, e) = split_q(self).ok_or_else(|| zero_quaternion("q"))?;
@@ -151,6 +316,19 @@ impl Quaternion {
 
     /// self⁻¹·b = self*·b / |self|², all in the scaled frame, so that a⁻¹ need not be
     /// representable on its own for the quotient to be.
+    ///
+    /// ```
+    /// use versor_core::{ErrorCode, Quaternion};
+    ///
+    /// let qa = Quaternion::from_wxyz(1.0, 1.0, 0.0, 0.0);
+    /// let qb = Quaternion::from_wxyz(2.0, 0.0, -2.0 * 3f64.sqrt(), 0.0);
+    /// // a·(a⁻¹·b) = b.
+    /// let back = qa.mul(qa.divide_left(qb)?)?;
+    /// assert!(back.sub(qb)?.max_abs() < 1e-15);
+    /// let e = Quaternion::ZERO.divide_left(qb).unwrap_err();
+    /// assert_eq!(e.code, ErrorCode::InvalidQuaternion);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn divide_left(self, b: Quaternion) -> Result<Quaternion> {
         check(self, "a")?;
         check(b, "b")?;
@@ -164,6 +342,19 @@ impl Quaternion {
     }
 
     /// self·b⁻¹ = self·b* / |b|², scaled as [`Quaternion::divide_left`].
+    ///
+    /// ```
+    /// use versor_core::{ErrorCode, Quaternion};
+    ///
+    /// let qa = Quaternion::from_wxyz(1.0, 1.0, 0.0, 0.0);
+    /// let qb = Quaternion::from_wxyz(2.0, 0.0, -2.0 * 3f64.sqrt(), 0.0);
+    /// // (a·b⁻¹)·b = a.
+    /// let back = qa.divide_right(qb)?.mul(qb)?;
+    /// assert!(back.sub(qa)?.max_abs() < 1e-15);
+    /// let e = qa.divide_right(Quaternion::ZERO).unwrap_err();
+    /// assert_eq!(e.code, ErrorCode::InvalidQuaternion);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn divide_right(self, b: Quaternion) -> Result<Quaternion> {
         check(self, "a")?;
         check(b, "b")?;
@@ -177,6 +368,16 @@ impl Quaternion {
     }
 
     /// The 4-D dot product, scaled like [`Quaternion::mul`].
+    ///
+    /// ```
+    /// use versor_core::Quaternion;
+    ///
+    /// let qa = Quaternion::from_wxyz(1.0, 1.0, 0.0, 0.0);
+    /// let qb = Quaternion::from_wxyz(2.0, 0.0, -2.0 * 3f64.sqrt(), 0.0);
+    /// assert_eq!(qa.dot(qb)?, 2.0);
+    /// assert_eq!(qa.dot(qa)?, 2.0); // |qa|²
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn dot(self, b: Quaternion) -> Result<f64> {
         check(self, "a")?;
         check(b, "b")?;
@@ -191,6 +392,18 @@ impl Quaternion {
     /// e^q = e^w [cos|v|, sin|v|·v/|v|]. For |v| < 1 the vector part is v·sinc|v| (v is exact,
     /// sinc needs no division near 0); for |v| ≥ 1 it is (v/|v|)·sin|v|, which avoids forming
     /// sin|v|/|v| when that would be subnormal (|v| near 1e308).
+    ///
+    /// ```
+    /// use std::f64::consts::FRAC_PI_2;
+    /// use versor_core::{ErrorCode, Quaternion};
+    ///
+    /// // e^(iπ/2) = i.
+    /// let q = Quaternion::from_wxyz(0.0, FRAC_PI_2, 0.0, 0.0).exp()?;
+    /// assert!(q.sub(Quaternion::from_wxyz(0.0, 1.0, 0.0, 0.0))?.max_abs() < 1e-15);
+    /// let e = Quaternion::from_wxyz(1000.0, 0.0, 0.0, 0.0).exp().unwrap_err();
+    /// assert_eq!(e.code, ErrorCode::Overflow);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn exp(self) -> Result<Quaternion> {
         check(self, "q")?;
         let v = self.vector();
@@ -220,6 +433,16 @@ impl Quaternion {
     /// The principal logarithm [ln|q|, atan2(|v|, w)·v/|v|], so exp(ln q) = q. atan2 keeps the
     /// angle accurate both near 0 and near π, where acos(w/|q|) would lose half the digits.
     /// A negative real q has no unique axis; the i axis is used: [ln|w|, π, 0, 0].
+    ///
+    /// ```
+    /// use versor_core::Quaternion;
+    ///
+    /// let qb = Quaternion::from_wxyz(2.0, 0.0, -2.0 * 3f64.sqrt(), 0.0);
+    /// assert!(qb.ln()?.exp()?.sub(qb)?.max_abs() < 1e-14);
+    /// let l = Quaternion::from_wxyz(-1.0, 0.0, 0.0, 0.0).ln()?;
+    /// assert_eq!(l.to_wxyz(), [0.0, std::f64::consts::PI, 0.0, 0.0]);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn ln(self) -> Result<Quaternion> {
         check(self, "q")?;
         if self.max_abs() == 0.0 {
@@ -242,6 +465,17 @@ impl Quaternion {
 
     /// q^t = exp(t·ln(q/|q|)). The scalar part of ln(q/|q|) is 0 exactly (|q/|q|| = 1), and is
     /// set so: its rounding residue multiplied by a large t would otherwise scale the result.
+    ///
+    /// ```
+    /// use std::f64::consts::FRAC_PI_8;
+    /// use versor_core::Quaternion;
+    ///
+    /// // The square root of a quarter turn about z is the eighth turn, whatever |q|.
+    /// let q = Quaternion::from_wxyz(3.0, 0.0, 0.0, 3.0).powf(0.5)?;
+    /// let want = Quaternion::from_wxyz(FRAC_PI_8.cos(), 0.0, 0.0, FRAC_PI_8.sin());
+    /// assert!(q.sub(want)?.max_abs() < 1e-15);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn powf(self, t: f64) -> Result<Quaternion> {
         check(self, "q")?;
         if !t.is_finite() {
@@ -262,12 +496,22 @@ impl Quaternion {
 /// Layouts of a flat batch of quaternions: `[w, x, y, z, ...]` by default, or scalar-last.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Layout {
+    /// Scalar first, `[w, x, y, z]`: the contract's order.
     #[default]
     Wxyz,
+    /// Scalar last, `[x, y, z, w]`: scipy's, ROS's and Eigen's storage order.
     Xyzw,
 }
 
 impl Layout {
+    /// The layout's name as requests spell it, `"wxyz"` or `"xyzw"`.
+    ///
+    /// ```
+    /// use versor_core::Layout;
+    ///
+    /// assert_eq!(Layout::default().as_str(), "wxyz");
+    /// assert_eq!(Layout::Xyzw.as_str(), "xyzw");
+    /// ```
     #[must_use]
     pub const fn as_str(self) -> &'static str {
         match self {
@@ -276,6 +520,15 @@ impl Layout {
         }
     }
 
+    /// The quaternion of one item's four numbers, `c`, in this layout.
+    ///
+    /// ```
+    /// use versor_core::{Layout, Quaternion};
+    ///
+    /// let q = Quaternion::from_wxyz(1.0, 2.0, 3.0, 4.0);
+    /// assert_eq!(Layout::Wxyz.read([1.0, 2.0, 3.0, 4.0]), q);
+    /// assert_eq!(Layout::Xyzw.read([2.0, 3.0, 4.0, 1.0]), q);
+    /// ```
     #[must_use]
     pub const fn read(self, c: [f64; 4]) -> Quaternion {
         match self {
@@ -284,6 +537,17 @@ impl Layout {
         }
     }
 
+    /// The four numbers of `q` in this layout: [`Layout::read`]'s inverse.
+    ///
+    /// ```
+    /// use versor_core::{Layout, Quaternion};
+    ///
+    /// let q = Quaternion::from_wxyz(1.0, 2.0, 3.0, 4.0);
+    /// assert_eq!(Layout::Xyzw.write(q), [2.0, 3.0, 4.0, 1.0]);
+    /// for layout in [Layout::Wxyz, Layout::Xyzw] {
+    ///     assert_eq!(layout.read(layout.write(q)), q);
+    /// }
+    /// ```
     #[must_use]
     pub const fn write(self, q: Quaternion) -> [f64; 4] {
         match self {
