@@ -6,6 +6,7 @@ use crate::lanes::{Lane, finite};
 use crate::quaternion::{Quaternion, direction, hamilton, norm_of, split};
 use crate::scale::{P1001, P1023, PM1000, ldexp, pow2_scale};
 
+/// A 3-vector [x, y, z]: a vector to rotate, an axis, a rotation vector, MRPs, Euler angles.
 pub type Vec3 = [f64; 3];
 /// Row-major: `m[row][col]`.
 pub type Mat3 = [[f64; 3]; 3];
@@ -18,11 +19,23 @@ pub struct Rotation {
 }
 
 impl Rotation {
+    /// The rotation by 0: the quaternion 1.
     pub const IDENTITY: Rotation = Rotation { q: Quaternion::IDENTITY };
 
     /// Normalises q. Zero, subnormal-only and non-finite quaternions are `invalid_quaternion`:
     /// they have no direction worth trusting. The scaling by a power of two is exact, so
     /// 1e-150 and 1e150 normalise as accurately as 1.
+    ///
+    /// ```
+    /// use versor_core::{ErrorCode, Quaternion, Rotation};
+    ///
+    /// let r = Rotation::new(Quaternion::from_wxyz(1e-150, 1e-150, 0.0, 0.0))?;
+    /// let h = std::f64::consts::FRAC_1_SQRT_2;
+    /// assert!(r.quaternion().sub(Quaternion::from_wxyz(h, h, 0.0, 0.0))?.max_abs() < 1e-15);
+    /// let e = Rotation::new(Quaternion::ZERO).unwrap_err();
+    /// assert_eq!(e.code, ErrorCode::InvalidQuaternion);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn new(q: Quaternion) -> Result<Rotation> {
         let [w, x, y, z] = unit_lanes(Rotation::scaled(q)?.to_wxyz());
         Ok(Rotation { q: Quaternion::from_wxyz(w, x, y, z) })
@@ -57,6 +70,18 @@ impl Rotation {
         Rotation { q }
     }
 
+    /// The unit quaternion, for its components or for [`Quaternion`]'s algebra.
+    ///
+    /// ```
+    /// use std::f64::consts::FRAC_PI_2;
+    /// use versor_core::{Quaternion, Rotation};
+    ///
+    /// assert_eq!(Rotation::IDENTITY.quaternion(), Quaternion::IDENTITY);
+    /// // About x by 90°: [cos 45°, sin 45°, 0, 0] = [0.7071…, 0.7071…, 0, 0].
+    /// let q = Rotation::from_axis_angle([1.0, 0.0, 0.0], FRAC_PI_2)?.quaternion();
+    /// assert!((q.w - 0.5f64.sqrt()).abs() < 1e-15 && (q.x - 0.5f64.sqrt()).abs() < 1e-15);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[must_use]
     pub const fn quaternion(self) -> Quaternion {
         self.q
@@ -149,12 +174,32 @@ fn half_angle(q: Quaternion) -> f64 {
 
 impl Rotation {
     /// The same rotation with the canonical sign ([`Quaternion::canonical`]).
+    ///
+    /// ```
+    /// use versor_core::{Quaternion, Rotation};
+    ///
+    /// // −1 is the identity rotation too; its canonical sign is +1.
+    /// let r = Rotation::new(Quaternion::from_wxyz(-1.0, 0.0, 0.0, 0.0))?;
+    /// assert_eq!(r.quaternion().w, -1.0);
+    /// assert_eq!(r.canonical(), Rotation::IDENTITY);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[must_use]
     pub fn canonical(self) -> Rotation {
         Rotation { q: self.q.canonical() }
     }
 
     /// For a unit quaternion the inverse is the conjugate.
+    ///
+    /// ```
+    /// use versor_core::Rotation;
+    ///
+    /// let r = Rotation::from_axis_angle([1.0, 2.0, 3.0], 0.7)?;
+    /// let q = r.quaternion();
+    /// assert_eq!(r.inverse().quaternion().to_wxyz(), [q.w, -q.x, -q.y, -q.z]);
+    /// assert!(r.compose(r.inverse()).angle() < 1e-15);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[must_use]
     pub fn inverse(self) -> Rotation {
         let q = self.q;
@@ -164,24 +209,68 @@ impl Rotation {
     /// self·b: b is applied first, R(self·b) = R(self) R(b). Not renormalised: the product of
     /// two unit quaternions is unit to a few ulps, and callers of `multiply` expect the plain
     /// Hamilton product.
+    ///
+    /// ```
+    /// use std::f64::consts::FRAC_PI_2;
+    /// use versor_core::Rotation;
+    ///
+    /// let a = Rotation::from_axis_angle([1.0, 0.0, 0.0], FRAC_PI_2)?;
+    /// let b = Rotation::from_axis_angle([0.0, 0.0, 1.0], FRAC_PI_2)?;
+    /// // b first: x goes to y (b), then y to z (a).
+    /// let v = a.compose(b).rotate([1.0, 0.0, 0.0])?;
+    /// assert!((v[2] - 1.0).abs() < 1e-15 && v[0].abs() < 1e-15 && v[1].abs() < 1e-15);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[must_use]
     pub fn compose(self, b: Rotation) -> Rotation {
         Rotation { q: hamilton(self.q, b.q) }
     }
 
     /// self⁻¹·b, the rotation taking frame self to frame b; the sign is left as computed.
+    ///
+    /// ```
+    /// use versor_core::Rotation;
+    ///
+    /// let a = Rotation::from_axis_angle([1.0, 0.0, 0.0], 0.4)?;
+    /// let b = Rotation::from_axis_angle([0.0, 1.0, 1.0], -1.3)?;
+    /// // a·(a⁻¹·b) = b.
+    /// assert!(a.compose(a.relative(b)).angle_to(b) < 1e-15);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[must_use]
     pub fn relative(self, b: Rotation) -> Rotation {
         self.inverse().compose(b)
     }
 
     /// The rotation angle in [0, π]. |w| makes q and −q give the same angle.
+    ///
+    /// ```
+    /// use std::f64::consts::TAU;
+    /// use versor_core::Rotation;
+    ///
+    /// let r = Rotation::from_axis_angle([0.0, 0.0, 1.0], 1.0)?;
+    /// assert!((r.angle() - 1.0).abs() < 1e-15);
+    /// // 4 rad one way is 2π − 4 the other.
+    /// let r = Rotation::from_axis_angle([0.0, 0.0, 1.0], 4.0)?;
+    /// assert!((r.angle() - (TAU - 4.0)).abs() < 1e-15);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[must_use]
     pub fn angle(self) -> f64 {
         2.0 * f64::atan2(norm_of(self.q.vector()), self.q.w.abs())
     }
 
     /// The angle of self⁻¹·b, in [0, π].
+    ///
+    /// ```
+    /// use versor_core::Rotation;
+    ///
+    /// let a = Rotation::from_axis_angle([0.0, 0.0, 1.0], 0.25)?;
+    /// let b = Rotation::from_axis_angle([0.0, 0.0, 1.0], 1.0)?;
+    /// assert!((a.angle_to(b) - 0.75).abs() < 1e-15);
+    /// assert_eq!(a.angle_to(a), 0.0);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[must_use]
     pub fn angle_to(self, b: Rotation) -> f64 {
         self.relative(b).angle()
@@ -191,6 +280,18 @@ impl Rotation {
     /// fewer than the sandwich and accurate to a few ulps of |v|. v is first brought to the
     /// scaled frame, so 1e300 vectors do not overflow in 2 u × v and subnormal ones keep their
     /// digits.
+    ///
+    /// ```
+    /// use versor_core::{ErrorCode, Rotation};
+    ///
+    /// // A quarter turn about x takes y to z.
+    /// let r = Rotation::from_axis_angle([1.0, 0.0, 0.0], std::f64::consts::FRAC_PI_2)?;
+    /// let v = r.rotate([0.0, 1.0, 0.0])?;
+    /// assert!(v[0] == 0.0 && v[1].abs() < 1e-15 && (v[2] - 1.0).abs() < 1e-15);
+    /// let e = r.rotate([f64::NAN, 0.0, 0.0]).unwrap_err();
+    /// assert_eq!(e.code, ErrorCode::NonFiniteInput);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn rotate(self, v: Vec3) -> Result<Vec3> {
         check_vec(v, "v")?;
         let Some((p, e)) = split(v) else {
@@ -249,6 +350,19 @@ impl Rotation {
     /// frame (1e-200 and 1e200 axes are fine). A zero axis has no direction: an error unless
     /// θ = 0, which is the identity whatever the axis. A subnormal-only axis is treated as zero,
     /// as a subnormal-only quaternion is by [`Rotation::new`]: its digits are not worth trusting.
+    ///
+    /// ```
+    /// use std::f64::consts::{FRAC_1_SQRT_2 as H, FRAC_PI_2};
+    /// use versor_core::{ErrorCode, Rotation};
+    ///
+    /// // The lecture's rotation about x by 90°: [0.7071…, 0.7071…, 0, 0].
+    /// let q = Rotation::from_axis_angle([2.0, 0.0, 0.0], FRAC_PI_2)?.quaternion();
+    /// assert!((q.w - H).abs() < 1e-15 && (q.x - H).abs() < 1e-15 && q.y == 0.0 && q.z == 0.0);
+    /// let e = Rotation::from_axis_angle([0.0; 3], 1.0).unwrap_err();
+    /// assert_eq!(e.code, ErrorCode::InvalidAxis);
+    /// assert_eq!(Rotation::from_axis_angle([0.0; 3], 0.0)?, Rotation::IDENTITY);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn from_axis_angle(axis: Vec3, angle: f64) -> Result<Rotation> {
         check_vec(axis, "axis")?;
         if !angle.is_finite() {
@@ -273,6 +387,16 @@ impl Rotation {
     /// The axis and the angle θ ∈ [0, π]. The canonical sign is taken first (w ≥ 0, so θ ≤ π;
     /// where w = 0, θ = π and the axis has its first non-zero component positive). The
     /// identity has no axis; [1, 0, 0] is returned with angle 0.
+    ///
+    /// ```
+    /// use versor_core::Rotation;
+    ///
+    /// let (axis, angle) = Rotation::from_axis_angle([0.0, 0.0, 2.0], 1.0)?.to_axis_angle();
+    /// assert_eq!(axis, [0.0, 0.0, 1.0]);
+    /// assert!((angle - 1.0).abs() < 1e-15);
+    /// assert_eq!(Rotation::IDENTITY.to_axis_angle(), ([1.0, 0.0, 0.0], 0.0));
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[must_use]
     pub fn to_axis_angle(self) -> (Vec3, f64) {
         let q = self.q.canonical();
@@ -285,6 +409,17 @@ impl Rotation {
     /// θ = |v|, q = [cos(θ/2), sin(θ/2)·v/θ]. Not canonicalised: θ > π gives w < 0, as scipy.
     /// For θ < 1 the vector part is v·(sin(θ/2)/θ), with the Taylor series of that factor near
     /// 0 (no 0/0); for θ ≥ 1 it is (v/θ)·sin(θ/2), so that the factor is never subnormal.
+    ///
+    /// ```
+    /// use std::f64::consts::FRAC_PI_2;
+    /// use versor_core::Rotation;
+    ///
+    /// let r = Rotation::from_rotation_vector([FRAC_PI_2, 0.0, 0.0])?;
+    /// let a = Rotation::from_axis_angle([1.0, 0.0, 0.0], FRAC_PI_2)?;
+    /// assert!(r.angle_to(a) < 1e-15);
+    /// assert_eq!(Rotation::from_rotation_vector([0.0; 3])?, Rotation::IDENTITY);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn from_rotation_vector(v: Vec3) -> Result<Rotation> {
         check_vec(v, "rotation_vector")?;
         let theta = norm_of(v);
@@ -309,6 +444,15 @@ impl Rotation {
 
     /// axis·angle with angle ∈ [0, π] (see [`Rotation::to_axis_angle`]). The direction is taken
     /// in the scaled frame, so tiny angles keep their relative accuracy.
+    ///
+    /// ```
+    /// use versor_core::Rotation;
+    ///
+    /// let v = [0.1, -0.2, 0.3];
+    /// let back = Rotation::from_rotation_vector(v)?.to_rotation_vector();
+    /// assert!(v.iter().zip(back).all(|(a, b)| (a - b).abs() < 1e-15));
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[must_use]
     pub fn to_rotation_vector(self) -> Vec3 {
         let q = self.q.canonical();
@@ -325,6 +469,16 @@ impl Rotation {
     /// With s = |p| and û = p/s this is [(1 − s)(1 + s), 2s·û]/(1 + s²) for s ≤ 1 (the factored
     /// 1 − s² keeps w accurate near s = 1) and, dividing through by s², [r² − 1, 2r·û]/(r² + 1)
     /// with r = 1/s for s > 1, which cannot overflow: |p| → ∞ tends to q = −1, the identity.
+    ///
+    /// ```
+    /// use versor_core::Rotation;
+    ///
+    /// // |p| = tan(θ/4) = 1: the half turn about x, exactly.
+    /// let r = Rotation::from_mrp([1.0, 0.0, 0.0])?;
+    /// assert_eq!(r.quaternion().to_wxyz(), [0.0, 1.0, 0.0, 0.0]);
+    /// assert_eq!(Rotation::from_mrp([0.0; 3])?, Rotation::IDENTITY);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn from_mrp(p: Vec3) -> Result<Rotation> {
         check_vec(p, "mrp")?;
         let Some((u, n, e)) = direction(p) else {
@@ -348,6 +502,17 @@ impl Rotation {
 
     /// p = v/(1 + w) after negating q when w < 0, so |p| ≤ 1 (tan(θ/4) with θ ≤ π), as scipy's
     /// `as_mrp`. At w = 0 the sign is kept, again as scipy.
+    ///
+    /// ```
+    /// use versor_core::Rotation;
+    ///
+    /// // A quarter turn about x: p = tan(π/8)·x = (√2 − 1)·x.
+    /// let p = Rotation::from_axis_angle([1.0, 0.0, 0.0], std::f64::consts::FRAC_PI_2)?.to_mrp();
+    /// assert!((p[0] - (2f64.sqrt() - 1.0)).abs() < 1e-15 && p[1] == 0.0 && p[2] == 0.0);
+    /// let back = Rotation::from_mrp(p)?.to_mrp();
+    /// assert!((back[0] - p[0]).abs() < 1e-15);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[must_use]
     pub fn to_mrp(self) -> Vec3 {
         let q = if self.q.w < 0.0 { self.q.scale(-1.0) } else { self.q };
