@@ -29,6 +29,16 @@ pub struct EulerSequence {
 
 impl EulerSequence {
     /// All 24 sequences: the 6 Tait–Bryan then the 6 proper orders, intrinsic then extrinsic.
+    ///
+    /// ```
+    /// use versor_core::EulerSequence;
+    ///
+    /// let all = EulerSequence::all();
+    /// assert_eq!((all[0].to_string(), all[23].to_string()), ("XYZ".into(), "zyz".into()));
+    /// assert_eq!(all.iter().filter(|s| s.is_proper()).count(), 12);
+    /// assert!(all.contains(&"zyx".parse()?));
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[must_use]
     pub const fn all() -> [EulerSequence; 24] {
         const ORDERS: [[usize; 3]; 12] = [
@@ -55,18 +65,42 @@ impl EulerSequence {
     }
 
     /// The axes in sequence order (0 = x, 1 = y, 2 = z).
+    ///
+    /// ```
+    /// use versor_core::EulerSequence;
+    ///
+    /// let seq: EulerSequence = "ZYX".parse()?;
+    /// assert_eq!(seq.axes(), [2, 1, 0]);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[must_use]
     pub const fn axes(self) -> [usize; 3] {
         self.axes
     }
 
     /// true for UPPERCASE (rotating axes), false for lowercase (fixed axes).
+    ///
+    /// ```
+    /// use versor_core::EulerSequence;
+    ///
+    /// assert!("ZYX".parse::<EulerSequence>()?.is_intrinsic());
+    /// assert!(!"zyx".parse::<EulerSequence>()?.is_intrinsic());
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[must_use]
     pub const fn is_intrinsic(self) -> bool {
         self.intrinsic
     }
 
     /// Proper Euler (first axis = third axis, e.g. "ZYZ") rather than Tait–Bryan ("ZYX").
+    ///
+    /// ```
+    /// use versor_core::EulerSequence;
+    ///
+    /// assert!("ZYZ".parse::<EulerSequence>()?.is_proper());
+    /// assert!(!"ZYX".parse::<EulerSequence>()?.is_proper());
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[must_use]
     pub const fn is_proper(self) -> bool {
         self.axes[0] == self.axes[2]
@@ -140,6 +174,19 @@ pub struct EulerAngles {
 impl Rotation {
     /// The rotation of Euler angles (radians, in sequence order), canonical. Extrinsic "xyz"
     /// (a, b, c) is R = Rz(c) Ry(b) Rx(a); intrinsic "XYZ" (a, b, c) is R = Rx(a) Ry(b) Rz(c).
+    ///
+    /// ```
+    /// use versor_core::{ErrorCode, EulerSequence, Rotation};
+    ///
+    /// // Intrinsic "XYZ" (a, b, c) is extrinsic "zyx" (c, b, a).
+    /// let r = Rotation::from_euler("XYZ".parse()?, [0.1, 0.2, 0.3])?;
+    /// assert!(r.angle_to(Rotation::from_euler("zyx".parse()?, [0.3, 0.2, 0.1])?) < 1e-15);
+    /// let e = Rotation::from_euler("XYZ".parse()?, [f64::NAN, 0.0, 0.0]).unwrap_err();
+    /// assert_eq!(e.code, ErrorCode::NonFiniteInput);
+    /// let e = "XXY".parse::<EulerSequence>().unwrap_err();
+    /// assert_eq!(e.code, ErrorCode::InvalidEulerSequence);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     pub fn from_euler(seq: EulerSequence, angles: Vec3) -> crate::error::Result<Rotation> {
         if !angles.iter().all(|a| a.is_finite()) {
             return Err(
@@ -193,6 +240,19 @@ impl Rotation {
 /// checks and errors, then [`euler_angles`] of q scaled by a power of two (exact) rather than
 /// normalised. The angles do not depend on |q|, so the normalisation's rounding (and its
 /// four divisions, in the batch engine) are skipped. This is the `to_euler` operation.
+///
+/// ```
+/// use versor_core::euler::quaternion_to_euler;
+/// use versor_core::{ErrorCode, Quaternion};
+///
+/// // A quarter turn about z, of length 2√2: yaw π/2 in "ZYX".
+/// let e = quaternion_to_euler(Quaternion::from_wxyz(2.0, 0.0, 0.0, 2.0), "ZYX".parse()?)?;
+/// assert!((e.angles[0] - std::f64::consts::FRAC_PI_2).abs() < 1e-15 && !e.gimbal_lock);
+/// assert!(e.angles[1].abs() < 1e-15 && e.angles[2].abs() < 1e-15);
+/// let e = quaternion_to_euler(Quaternion::ZERO, "ZYX".parse()?).unwrap_err();
+/// assert_eq!(e.code, ErrorCode::InvalidQuaternion);
+/// # Ok::<(), versor_core::Error>(())
+/// ```
 pub fn quaternion_to_euler(q: Quaternion, seq: EulerSequence) -> crate::error::Result<EulerAngles> {
     let p = Rotation::scaled(q)?;
     let (angles, gimbal_lock) = euler_angles([p.w, p.x, p.y, p.z], seq);

@@ -31,6 +31,19 @@ impl Rotation {
     /// The rotation matrix of the contract: for the unit q = (w, x, y, z),
     /// R = [[1−2(y²+z²), 2(xy−wz), 2(xz+wy)], [2(xy+wz), 1−2(x²+z²), 2(yz−wx)],
     /// [2(xz−wy), 2(yz+wx), 1−2(x²+y²)]], so that R v = q v q*.
+    ///
+    /// ```
+    /// use std::f64::consts::FRAC_PI_2;
+    /// use versor_core::Rotation;
+    ///
+    /// // A quarter turn about z: x to y, y to −x.
+    /// let m = Rotation::from_axis_angle([0.0, 0.0, 1.0], FRAC_PI_2)?.to_matrix();
+    /// let want = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
+    /// for (row, w) in m.iter().zip(want) {
+    ///     assert!(row.iter().zip(w).all(|(a, b)| (a - b).abs() < 1e-15));
+    /// }
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
     #[must_use]
     pub fn to_matrix(self) -> Mat3 {
         let m = unit_matrix_lanes(self.quaternion().to_wxyz());
@@ -142,6 +155,19 @@ pub(crate) fn unit_matrix_lanes<L: Lane>(q: [L; 4]) -> [L; 9] {
 /// rounds every unit component on the way. q is used as it is when |q|² is in
 /// [2^-200, 2^200); otherwise it is first scaled by a power of two (exact, and R does not
 /// depend on |q|), and a non-finite or zero q is `invalid_quaternion`, as for `Rotation::new`.
+///
+/// ```
+/// use versor_core::matrix::matrix_of_quaternion;
+/// use versor_core::{ErrorCode, Quaternion, Rotation};
+///
+/// // |q| = 2√2 does not matter: the matrix of q/|q|, the quarter turn about z.
+/// let m = matrix_of_quaternion(Quaternion::from_wxyz(2.0, 0.0, 0.0, 2.0))?;
+/// let r = Rotation::new(Quaternion::from_wxyz(2.0, 0.0, 0.0, 2.0))?.to_matrix();
+/// assert!(m.iter().flatten().zip(r.iter().flatten()).all(|(a, b)| (a - b).abs() < 1e-15));
+/// let e = matrix_of_quaternion(Quaternion::ZERO).unwrap_err();
+/// assert_eq!(e.code, ErrorCode::InvalidQuaternion);
+/// # Ok::<(), versor_core::Error>(())
+/// ```
 pub fn matrix_of_quaternion(q: Quaternion) -> Result<Mat3> {
     let (mut m, ok) = matrix_of_quaternion_lanes::<f64>([q.w, q.x, q.y, q.z]);
     if !ok {
