@@ -13,6 +13,10 @@
 //! - [`http`]: the axum HTTP JSON front door and its OpenAPI document.
 //! - [`grpc`]: the tonic gRPC front door (`versor.v1.VersorService`), health and reflection.
 //! - [`server`]: `run`, which serves the front doors until shutdown.
+//! - [`serving`]: the plumbing both doors share (connections, admission, the compute pool).
+//! - [`observe`]: metrics, access logs and spans; it only observes.
+//! - [`registry`]: the operation table as data (`versor ops`).
+//! - [`sys`]: the service's only unsafe code (libc, mimalloc), audited in one place.
 
 pub mod auth;
 pub mod config;
@@ -23,6 +27,7 @@ pub mod grpc;
 pub mod http;
 pub mod observe;
 pub mod ops;
+pub mod registry;
 pub mod server;
 pub mod serving;
 pub mod sys;

@@ -41,10 +41,20 @@ enum Command {
     Serve(ServeArgs),
     /// Print the OpenAPI 3.1 document (YAML) to standard output.
     Openapi,
+    /// List the operations of the table: one line each, or with --json the whole registry
+    /// (fields and their kinds, arrays, gRPC messages and bytes twins) as JSON.
+    Ops(OpsArgs),
     /// Run the test-vector corpus against a running server and report per operation.
     Conformance(ConformanceArgs),
     /// Probe a running server: exit 0 when it answers healthy, 1 otherwise.
     Health(HealthArgs),
+}
+
+#[derive(Args, Clone)]
+struct OpsArgs {
+    /// The whole registry as JSON (what vectors/gen/registry.json holds).
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args, Clone)]
@@ -259,6 +269,15 @@ fn main() -> ExitCode {
                 ExitCode::FAILURE
             }
         },
+        Some(Command::Ops(args)) => {
+            if args.json {
+                let text = serde_json::to_string_pretty(&versor::registry::registry());
+                println!("{}", text.unwrap_or_default());
+            } else {
+                print!("{}", versor::registry::registry_text());
+            }
+            ExitCode::SUCCESS
+        }
         Some(Command::Serve(args)) => serve(&args),
         Some(Command::Conformance(args)) => conformance(&args),
         Some(Command::Health(args)) => health(&args),

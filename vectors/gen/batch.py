@@ -23,16 +23,6 @@ WIDTH = {"quaternion": 4, "matrix": 9, "axis_angle": 4, "rotation_vector": 3, "e
 REPRS = tuple(WIDTH)
 LAYOUTS = ("wxyz", "xyzw")
 
-WIRE = {
-    "convert": ("batch", {"from": "repr", "to": "repr", "data": "listnum"},
-                {"layout": "layout", "to_layout": "layout", "seq": "seq", "to_seq": "seq",
-                 "degrees": "bool", "orthonormalize": "bool", "tolerance": "num"},
-                (), {"data": "listnum", "gimbal_lock?": "listint"}),
-    "rotate_vectors": ("batch", {"quaternions": "listnum", "vectors": "listnum"},
-                       {"layout": "layout"}, (), {"vectors": "listnum"}),
-    "compose": ("batch", {"a": "listnum", "b": "listnum"}, {"layout": "layout"}, (),
-                {"quaternions": "listnum"}),
-}
 # fields whose numbers are checked per item (the code depends on the representation)
 PER_ITEM = {"data", "quaternions", "vectors", "a", "b"}
 

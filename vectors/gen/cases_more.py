@@ -1,5 +1,5 @@
 """The rest of scipy's Rotation (issue 18, second half): from_davenport, to_davenport,
-magnitude, approx_equal. Wire shapes (WIRE, merged into wire.OPS), expected values at 50
+magnitude, approx_equal. Their rotation fields (WIRE, merged into wire.ROTATION_FIELDS), expected values at 50
 digits (e_*), cases (c_*) and the scipy witness (scipy_body), in one file beside cases.py.
 
 Davenport angles: axes n1, n2, n3 (normalised; adjacent ones orthogonal within 1e-7, else
@@ -21,15 +21,9 @@ U = 2.0 ** -53
 DEG = 180 / mp.pi
 PI = math.pi
 
-WIRE = {
-    "from_davenport": ("conversion", {"axes": "M", "order": "seq", "angles": "V"},
-                       {"degrees": "bool"}, (), {"quaternion": "Q"}),
-    "to_davenport": ("conversion", {"q": "Q", "axes": "M", "order": "seq"}, {"degrees": "bool"},
-                     ("q",), {"angles": "V", "gimbal_lock": "bool"}),
-    "magnitude": ("rotation", {"q": "Q"}, {"degrees": "bool"}, ("q",), {"angle": "num"}),
-    "approx_equal": ("rotation", {"a": "Q", "b": "Q"}, {"atol": "num", "degrees": "bool"},
-                     ("a", "b"), {"equal": "bool", "angle": "num"}),
-}
+# Each operation of this module and its rotation-quaternion fields (merged into
+# wire.ROTATION_FIELDS; the wire names and kinds come from registry.json).
+WIRE = {"from_davenport": (), "to_davenport": ("q",), "magnitude": ("q",), "approx_equal": ("a", "b")}
 
 FLAGS = {
     "Davenport": "Davenport axes that are not coordinate axes (oblique, or n3 at an angle "
@@ -451,25 +445,10 @@ def rotation_of(inp, angles):
 
 # ---------------------------------------------------------------- batch forms
 # Each item is the single operation's expected value (expect.e_*), from the exact f64 item.
-LQ = "listnum"
-BATCH_WIRE = {
-    "inverse_batch": ({"quaternions": LQ}, {"layout": "layout"}, {"quaternions": LQ}),
-    "relative_batch": ({"a": LQ, "b": LQ}, {"layout": "layout"}, {"quaternions": LQ}),
-    "angular_distance_batch": ({"a": LQ, "b": LQ}, {"layout": "layout", "degrees": "bool"},
-                               {"angles": LQ}),
-    "magnitude_batch": ({"quaternions": LQ}, {"layout": "layout", "degrees": "bool"},
-                        {"angles": LQ}),
-    "power_batch": ({"quaternions": LQ, "t": LQ}, {"layout": "layout"}, {"quaternions": LQ}),
-    "slerp_batch": ({"q0": LQ, "q1": LQ, "t": LQ}, {"layout": "layout", "shortest": "bool"},
-                    {"quaternions": LQ}),
-    "approx_equal_batch": ({"a": LQ, "b": LQ}, {"layout": "layout", "atol": "num",
-                                                "degrees": "bool"},
-                           {"equal": "listbool", "angles": LQ}),
-    "mean_batch": ({"quaternions": LQ}, {"weights": LQ, "layout": "layout"},
-                   {"quaternion": "Q", "warnings?": "liststr"}),
-}
-for _op, (_req, _opt, _resp) in BATCH_WIRE.items():
-    WIRE[_op] = ("batch", _req, _opt, (), _resp)
+BATCH_WIRE = ("inverse_batch", "relative_batch", "angular_distance_batch", "magnitude_batch",
+              "power_batch", "slerp_batch", "approx_equal_batch", "mean_batch")
+for _op in BATCH_WIRE:
+    WIRE[_op] = ()
 
 
 def _per_item_fields():
@@ -1065,8 +1044,7 @@ def c_mean_batch():
 # ---------------------------------------------------------------- identity
 # N identity rotations as one flat array (scipy's Rotation.identity(num)). The truth needs no
 # arithmetic: each item is exactly [1, 0, 0, 0] in wxyz order, [0, 0, 0, 1] in xyzw.
-WIRE["identity"] = ("batch", {}, {"count": "u64", "layout": "layout"}, (),
-                    {"quaternions": LQ})
+WIRE["identity"] = ()
 IDENTITY_MAX = 10_000_000  # the service's default --max-items
 # The default --max-response-bytes (64 MiB) over 32 bytes per rotation, less the 64-byte
 # allowance the service adds: the most identities one answer may hold.
@@ -1125,10 +1103,7 @@ def c_identity():
 #   checked by R b^k = a^k and by the objective not growing at phi +- 1e-20.
 # - sensitivity: scipy's mean(w) / zeta * (kappa I + B B^T), B = sum w_i a_i b_i^T, from the
 #   singular values of B (mpmath's SVD) with the smallest negated when det B < 0.
-WIRE["align_vectors"] = ("rotation", {"a": "listV", "b": "listV"},
-                         {"weights": "listnum", "primary": "u64", "return_sensitivity": "bool"},
-                         (), {"quaternion": "Q", "rssd": "num", "sensitivity?": "M",
-                              "warnings?": "liststr"})
+WIRE["align_vectors"] = ()
 
 
 def _mvec(v):

@@ -12,19 +12,10 @@ Frames (docs/conventions.md, "Rotations over time"): body, q' = q w / 2; world, 
 import bisect
 import math
 
-# op: (family, required fields, optional fields, rotation-quaternion fields, response fields).
-# `frame` is read as a string ("seq") and checked here: "body" or "world".
-WIRE = {
-    "angular_velocity": ("rotation", {"q0": "Q", "q1": "Q", "dt": "num"}, {"frame": "seq"},
-                         ("q0", "q1"), {"angular_velocity": "V"}),
-    "quaternion_derivative": ("rotation", {"q": "Q", "angular_velocity": "V"},
-                              {"frame": "seq"}, ("q",), {"quaternion": "Q"}),
-    "integrate": ("rotation", {"q0": "Q", "angular_velocities": "listV", "dt": "listnum"},
-                  {"frame": "seq"}, ("q0",), {"quaternions": "listQ"}),
-    "interpolate": ("rotation", {"times": "listnum", "quaternions": "listQ",
-                                 "query_times": "listnum"}, {"extrapolate": "bool"},
-                    ("quaternions",), {"quaternions": "listQ"}),
-}
+# op: its rotation-quaternion fields (merged into wire.ROTATION_FIELDS; the wire names and kinds,
+# `frame` a string checked here as "body" or "world", come from registry.json).
+WIRE = {"angular_velocity": ("q0", "q1"), "quaternion_derivative": ("q",), "integrate": ("q0",),
+        "interpolate": ("quaternions",)}
 
 FLAGS = {
     "BodyFrame": "Angular velocity in the body (rotating) frame: q' = q w / 2 (the default).",

@@ -19,12 +19,9 @@ import math
 
 from mpmath import mp, mpf
 
-WIRE = {
-    "spline": ("rotation", {"times": "listnum", "quaternions": "listQ", "query_times": "listnum"},
-               {"order": "num", "frame": "seq", "extrapolate": "bool"}, ("quaternions",),
-               {"quaternions": "listQ", "angular_rates?": "listV",
-                "angular_accelerations?": "listV"}),
-}
+# op: its rotation-quaternion fields (merged into wire.ROTATION_FIELDS; the wire names and kinds
+# come from registry.json).
+WIRE = {"spline": ("quaternions",)}
 
 FLAGS = {
     "SplineOrder1": "spline with \"order\": 1: rotations and angular rates.",

@@ -13,70 +13,64 @@ from mpmath import mpf
 from mpq import Refused
 
 # field types: Q quaternion object, V 3-vector, M 3x3 matrix, num, bool, seq (string),
-# u64 (integer 0..2^64-1), listQ, listV, listnum
-ALGEBRA2 = {"a": "Q", "b": "Q"}
-ALGEBRA1 = {"q": "Q"}
+# u64 (integer 0..2^64-1), listQ, listV, listnum, liststr, listbool, listint, layout, repr.
+# The fields of every operation and their kinds are read from registry.json, which
+# `versor ops --json` writes from the service's operation table (a Rust test fails when the copy
+# here drifts from it); this module only maps the registry's kinds to the parser's.
+KINDS = {
+    "quaternion": "Q", "vector3": "V", "matrix3": "M", "number": "num", "bool": "bool",
+    "string": "seq", "euler_sequence": "seq", "frame": "seq", "layout": "layout",
+    "representation": "repr", "u64": "u64", "integer": "u64",
+    "list<number>": "listnum", "list<quaternion>": "listQ", "list<vector3>": "listV",
+    "list<string>": "liststr", "list<bool>": "listbool", "list<integer>": "listint",
+}
+# Where the parser reads a field more loosely than its kind, on purpose: spline's `order` is
+# read as any number, so that the service (not this parser) refuses a fraction or a 3.
+KIND_OVERRIDES = {("spline", "order"): "num"}
 
+# The fields of each operation that are quaternions used as rotations (normalised, so a zero or
+# non-finite one is invalid_quaternion): semantics the wire names cannot tell. The modules of
+# later operations add theirs (their WIRE: op -> fields).
+ROTATION_FIELDS = {
+    "rotate_vector": ("q",), "relative": ("a", "b"), "angular_distance": ("a", "b"),
+    "slerp": ("q0", "q1"), "mean": ("quaternions",), "to_axis_angle": ("q",),
+    "to_rotation_vector": ("q",), "to_matrix": ("q",), "to_euler": ("q",), "to_mrp": ("q",),
+}
+
+
+def _registry():
+    import json
+    import os
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "registry.json")
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)["operations"]
+
+
+def _kind(op, field):
+    return KIND_OVERRIDES.get((op, field["name"]), KINDS[field["kind"]])
+
+
+import cases_more  # noqa: E402
+import cases_motion  # noqa: E402
+import cases_spline  # noqa: E402
+
+for _module in (cases_more, cases_motion, cases_spline):
+    ROTATION_FIELDS.update(_module.WIRE)
+
+# op: (family, required fields, optional fields, rotation-quaternion fields, response fields;
+# an optional response field is named with a trailing "?").
 OPS = {
-    # op: (family, required fields, optional fields, rotation-quaternion fields, response fields)
-    "add": ("algebra", ALGEBRA2, {}, (), {"quaternion": "Q"}),
-    "subtract": ("algebra", ALGEBRA2, {}, (), {"quaternion": "Q"}),
-    "multiply": ("algebra", ALGEBRA2, {}, (), {"quaternion": "Q"}),
-    "conjugate": ("algebra", ALGEBRA1, {}, (), {"quaternion": "Q"}),
-    "norm": ("algebra", ALGEBRA1, {}, (), {"norm": "num"}),
-    "normalize": ("algebra", ALGEBRA1, {}, (), {"quaternion": "Q"}),
-    "inverse": ("algebra", ALGEBRA1, {}, (), {"quaternion": "Q"}),
-    "divide_left": ("algebra", ALGEBRA2, {}, (), {"quaternion": "Q"}),
-    "divide_right": ("algebra", ALGEBRA2, {}, (), {"quaternion": "Q"}),
-    "dot": ("algebra", ALGEBRA2, {}, (), {"dot": "num"}),
-    "exp": ("algebra", ALGEBRA1, {}, (), {"quaternion": "Q"}),
-    "log": ("algebra", ALGEBRA1, {}, (), {"quaternion": "Q"}),
-    "power": ("algebra", {"q": "Q", "t": "num"}, {}, (), {"quaternion": "Q"}),
-    "rotate_vector": ("rotation", {"q": "Q", "v": "V"}, {"inverse": "bool"}, ("q",),
-                      {"vector": "V"}),
-    "relative": ("rotation", ALGEBRA2, {}, ("a", "b"), {"quaternion": "Q"}),
-    "angular_distance": ("rotation", ALGEBRA2, {"degrees": "bool"}, ("a", "b"), {"angle": "num"}),
-    "slerp": ("rotation", {"q0": "Q", "q1": "Q", "t": "num"}, {"shortest": "bool"},
-              ("q0", "q1"), {"quaternion": "Q"}),
-    "mean": ("rotation", {"quaternions": "listQ"}, {"weights": "listnum"}, ("quaternions",),
-             {"quaternion": "Q", "warnings?": "liststr"}),
-    "align_vectors": ("rotation", {"a": "listV", "b": "listV"}, {"weights": "listnum"}, (),
-                      {"quaternion": "Q", "rssd": "num", "warnings?": "liststr"}),
-    "random": ("rotation", {"seed": "u64"}, {"count": "u64"}, (), {"quaternions": "listQ"}),
-    "from_axis_angle": ("conversion", {"axis": "V", "angle": "num"}, {"degrees": "bool"}, (),
-                        {"quaternion": "Q"}),
-    "to_axis_angle": ("conversion", ALGEBRA1, {"degrees": "bool"}, ("q",),
-                      {"axis": "V", "angle": "num"}),
-    "from_rotation_vector": ("conversion", {"rotation_vector": "V"}, {"degrees": "bool"}, (),
-                             {"quaternion": "Q"}),
-    "to_rotation_vector": ("conversion", ALGEBRA1, {"degrees": "bool"}, ("q",),
-                           {"rotation_vector": "V"}),
-    "from_matrix": ("conversion", {"matrix": "M"}, {"orthonormalize": "bool", "tolerance": "num"},
-                    (), {"quaternion": "Q"}),
-    "to_matrix": ("conversion", ALGEBRA1, {}, ("q",), {"matrix": "M"}),
-    "from_euler": ("conversion", {"seq": "seq", "angles": "V"}, {"degrees": "bool"}, (),
-                   {"quaternion": "Q"}),
-    "to_euler": ("conversion", {"q": "Q", "seq": "seq"}, {"degrees": "bool"}, ("q",),
-                 {"angles": "V", "gimbal_lock": "bool"}),
-    "from_mrp": ("conversion", {"mrp": "V"}, {}, (), {"quaternion": "Q"}),
-    "to_mrp": ("conversion", ALGEBRA1, {}, ("q",), {"mrp": "V"}),
+    o["name"]: (
+        o["family"],
+        {f["name"]: _kind(o["name"], f) for f in o["request"] if f["required"]},
+        {f["name"]: _kind(o["name"], f) for f in o["request"] if not f["required"]},
+        ROTATION_FIELDS.get(o["name"], ()),
+        {f["name"] + ("" if f["required"] else "?"): _kind(o["name"], f) for f in o["response"]},
+    )
+    for o in _registry()
 }
 
 import batch  # noqa: E402
-
-OPS.update(batch.WIRE)
-
-import cases_more  # noqa: E402
-
-OPS.update(cases_more.WIRE)
-
-import cases_motion  # noqa: E402
-
-OPS.update(cases_motion.WIRE)
-
-import cases_spline  # noqa: E402
-
-OPS.update(cases_spline.WIRE)
 
 SPECIAL = {"NaN": math.nan, "Infinity": math.inf, "-Infinity": -math.inf}
 U64_MAX = 2**64 - 1
