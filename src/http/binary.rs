@@ -875,15 +875,16 @@ mod tests {
         let q = npy::write_npy(&[4], &[1.0, 0.0, 0.0, 0.0]);
         let v = npy::write_npy(&[2, 3], &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
         let z = npy::write_npz(&[("quaternions".into(), q.clone()), ("vectors".into(), v)]);
-        let req: RotateVectorsRequest = request(&op::RotateVectors::INFO, Kind::Npz, &vec![], &z).unwrap();
+        let req: RotateVectorsRequest =
+            request(&op::RotateVectors::INFO, Kind::Npz, &vec![], &z).unwrap();
         assert_eq!(req.quaternions, vec![1.0, 0.0, 0.0, 0.0]);
         assert_eq!(req.vectors.len(), 6);
-        let e =
-            request::<RotateVectorsRequest>(&op::RotateVectors::INFO, Kind::Npy, &vec![], &q).unwrap_err();
+        let e = request::<RotateVectorsRequest>(&op::RotateVectors::INFO, Kind::Npy, &vec![], &q)
+            .unwrap_err();
         assert!(e.message.contains("application/x-npz"), "{}", e.message);
         let z = npy::write_npz(&[("quaternions".into(), q)]);
-        let e =
-            request::<RotateVectorsRequest>(&op::RotateVectors::INFO, Kind::Npz, &vec![], &z).unwrap_err();
+        let e = request::<RotateVectorsRequest>(&op::RotateVectors::INFO, Kind::Npz, &vec![], &z)
+            .unwrap_err();
         assert_eq!(e.code, ErrorCode::MalformedRequest);
     }
 
