@@ -391,8 +391,18 @@ macro_rules! messages {
     };
 }
 
+/// The fields of a message that its mapping line names; with its bytes twins, they must be all
+/// of the message's fields in proto/ (a test below reads the descriptor), so a field added to the
+/// proto cannot be left at its default by a line that forgot it.
+pub trait Mapped {
+    const FIELDS: &'static [&'static str];
+}
+
 macro_rules! message {
     ($core:ident, $pb:ident, { $($field:ident: $kind:ident),* $(,)? }) => {
+        impl Mapped for pb::$pb {
+            const FIELDS: &'static [&'static str] = &[$(stringify!($field)),*];
+        }
         impl TryFrom<pb::$pb> for $core {
             type Error = Error;
             fn try_from(m: pb::$pb) -> Result<Self> {
@@ -586,6 +596,44 @@ mod tests {
         let err = ComposeRequest::try_from(pb::ComposeRequest { layout: 7, ..Default::default() })
             .unwrap_err();
         assert_eq!((err.code, err.field.as_deref()), (ErrorCode::MalformedRequest, Some("layout")));
+    }
+
+    /// Every field of every message of the table's RPCs is mapped (or is a bytes twin).
+    #[test]
+    fn every_field_of_the_proto_is_mapped() {
+        use prost::Message as _;
+
+        use crate::grpc::{EachGrpcOp, GrpcOp, Packed, each_grpc_op};
+        struct Check(Vec<String>, prost_types::FileDescriptorSet);
+        impl Check {
+            fn message<M: Mapped + Packed>(&mut self) {
+                let full = std::any::type_name::<M>();
+                let name = full.rsplit("::").next().unwrap_or(full);
+                let Some(desc) =
+                    self.1.file.iter().flat_map(|f| &f.message_type).find(|m| m.name() == name)
+                else {
+                    return self.0.push(format!("{name}: not in proto/"));
+                };
+                let mut want: Vec<&str> = desc.field.iter().map(|f| f.name()).collect();
+                let mut have: Vec<&str> = M::FIELDS.to_vec();
+                have.extend(M::TWINS.iter().map(|(_, bytes)| *bytes));
+                want.sort_unstable();
+                have.sort_unstable();
+                if want != have {
+                    self.0.push(format!("{name}: proto has {want:?}, the mapping {have:?}"));
+                }
+            }
+        }
+        impl EachGrpcOp for Check {
+            fn visit<O: GrpcOp>(&mut self) {
+                self.message::<O::PbRequest>();
+                self.message::<O::PbResponse>();
+            }
+        }
+        let fds = prost_types::FileDescriptorSet::decode(pb::FILE_DESCRIPTOR_SET).unwrap();
+        let mut check = Check(Vec::new(), fds);
+        each_grpc_op(&mut check);
+        assert!(check.0.is_empty(), "{:#?}", check.0);
     }
 
     #[test]

@@ -16,7 +16,7 @@
 //! [`serve`] is the one entry point; `versor serve` calls it beside the HTTP server with a
 //! shutdown future of its own, and the tests call it on `127.0.0.1:0`.
 
-mod convert;
+pub mod convert;
 mod error;
 pub mod guard;
 pub mod packed;

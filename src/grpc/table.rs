@@ -5,6 +5,7 @@
 
 use std::fmt;
 
+use super::convert::Mapped;
 use super::packed::Packed;
 use super::pb;
 use crate::error::Error;
@@ -18,6 +19,7 @@ pub trait GrpcOp: Operation {
         + From<Self::Request>
         + TryInto<Self::Request, Error = Error>
         + Packed
+        + Mapped
         + Send
         + 'static;
     type PbResponse: prost::Message
@@ -25,6 +27,7 @@ pub trait GrpcOp: Operation {
         + From<Self::Response>
         + TryInto<Self::Response, Error: fmt::Debug>
         + Packed
+        + Mapped
         + Send
         + 'static;
 }
