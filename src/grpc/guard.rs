@@ -30,13 +30,13 @@ static X_REQUEST_ID: axum::http::HeaderName = axum::http::HeaderName::from_stati
 
 /// The layer; see the module's documentation.
 #[derive(Clone, Default)]
-pub struct GuardLayer {
+pub(crate) struct GuardLayer {
     auth: Auth,
 }
 
 impl GuardLayer {
     #[must_use]
-    pub fn new(auth: Auth) -> Self {
+    pub(crate) fn new(auth: Auth) -> Self {
         GuardLayer { auth }
     }
 }
@@ -49,7 +49,7 @@ impl<S> Layer<S> for GuardLayer {
 }
 
 #[derive(Clone)]
-pub struct Guard<S> {
+pub(crate) struct Guard<S> {
     inner: S,
     auth: Auth,
 }

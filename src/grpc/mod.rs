@@ -16,12 +16,12 @@
 //! [`serve`] is the one entry point; `versor serve` calls it beside the HTTP server with a
 //! shutdown future of its own, and the tests call it on `127.0.0.1:0`.
 
-pub mod convert;
+pub(crate) mod convert;
 mod error;
-pub mod guard;
-pub mod packed;
+pub(crate) mod guard;
+pub(crate) mod packed;
 mod service;
-pub mod table;
+pub(crate) mod table;
 
 use std::future::Future;
 use std::time::Duration;

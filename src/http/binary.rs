@@ -18,7 +18,7 @@ use crate::ops::{BatchArray, OpInfo, RepresentationName, Width};
 
 /// The body formats of a batch operation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Kind {
+pub(crate) enum Kind {
     Json,
     /// One `.npy` array: operations of one request array (convert).
     Npy,
@@ -29,13 +29,13 @@ pub enum Kind {
 }
 
 impl Kind {
-    pub const NPY: &'static str = "application/x-npy";
-    pub const NPZ: &'static str = "application/x-npz";
-    pub const RAW: &'static str = "application/octet-stream";
+    pub(crate) const NPY: &'static str = "application/x-npy";
+    pub(crate) const NPZ: &'static str = "application/x-npz";
+    pub(crate) const RAW: &'static str = "application/octet-stream";
 
     /// The kind of a `Content-Type` or of one media range of `Accept`.
     #[must_use]
-    pub fn of_media(media: &str) -> Option<Kind> {
+    pub(crate) fn of_media(media: &str) -> Option<Kind> {
         // Compared without case and without allocating: this runs on every request.
         let essence = media.split(';').next().unwrap_or("").trim();
         [Kind::Json, Kind::Npy, Kind::Npz, Kind::Raw]
@@ -44,7 +44,7 @@ impl Kind {
     }
 
     #[must_use]
-    pub const fn media(self) -> &'static str {
+    pub(crate) const fn media(self) -> &'static str {
         match self {
             Kind::Json => "application/json",
             Kind::Npy => Self::NPY,
@@ -56,7 +56,7 @@ impl Kind {
     /// The answer's kind: the first type of `Accept` that is one of ours; else (no `Accept`,
     /// `*/*`, or none of ours) the request's own.
     #[must_use]
-    pub fn answer(accept: Option<&str>, request: Kind) -> Kind {
+    pub(crate) fn answer(accept: Option<&str>, request: Kind) -> Kind {
         accept.into_iter().flat_map(|a| a.split(',')).find_map(Kind::of_media).unwrap_or(request)
     }
 }
@@ -69,7 +69,7 @@ fn arrays(op: &OpInfo) -> impl Iterator<Item = &'static BatchArray> {
 /// The binary types a request of `op` may have: `.npz` for a batch operation; `.npy` and raw
 /// f64 too when it needs one array. Empty for the other operations. For the OpenAPI document.
 #[must_use]
-pub fn request_kinds(op: &OpInfo) -> Vec<Kind> {
+pub(crate) fn request_kinds(op: &OpInfo) -> Vec<Kind> {
     match required_fields(op).len() {
         0 if !op.is_batch() => Vec::new(),
         1 => vec![Kind::Npy, Kind::Npz, Kind::Raw],
@@ -79,19 +79,19 @@ pub fn request_kinds(op: &OpInfo) -> Vec<Kind> {
 
 /// The binary types of `op`'s answers (every one, for every batch operation).
 #[must_use]
-pub fn answer_kinds(op: &OpInfo) -> Vec<Kind> {
+pub(crate) fn answer_kinds(op: &OpInfo) -> Vec<Kind> {
     if op.is_batch() { vec![Kind::Npy, Kind::Npz, Kind::Raw] } else { Vec::new() }
 }
 
 /// The request arrays of `op` and whether each may be left out, in `ARRAYS` order.
 #[must_use]
-pub fn request_arrays(op: &OpInfo) -> Vec<(&'static str, bool)> {
+pub(crate) fn request_arrays(op: &OpInfo) -> Vec<(&'static str, bool)> {
     arrays(op).filter(|a| a.request.is_some()).map(|a| (a.field, a.optional)).collect()
 }
 
 /// The answer arrays of `op`, in `ARRAYS` order (the answer's own field order).
 #[must_use]
-pub fn answer_arrays(op: &OpInfo) -> Vec<&'static str> {
+pub(crate) fn answer_arrays(op: &OpInfo) -> Vec<&'static str> {
     arrays(op).filter(|a| a.answer.is_some()).map(|a| a.field).collect()
 }
 
@@ -107,11 +107,11 @@ fn required_fields(op: &OpInfo) -> Vec<&'static str> {
 
 /// The options of a request (everything but its arrays), as JSON values: the query string of a
 /// binary request, the top-level scalars of a JSON one.
-pub type Options = Vec<(String, Value)>;
+pub(crate) type Options = Vec<(String, Value)>;
 
 /// A query string's options: `true`/`false` are booleans, numbers are numbers, anything else a
 /// string (no option of a batch operation is a string that reads as a number).
-pub fn query_options(query: Option<&str>) -> Result<Options> {
+pub(crate) fn query_options(query: Option<&str>) -> Result<Options> {
     let pairs: Vec<(String, String)> = serde_urlencoded::from_str(query.unwrap_or(""))
         .map_err(|e| Error::new(ErrorCode::MalformedRequest, format!("the query string: {e}")))?;
     Ok(pairs
@@ -131,7 +131,7 @@ pub fn query_options(query: Option<&str>) -> Result<Options> {
 /// The top-level scalar options of a JSON request body, its arrays skipped unread; used only
 /// to shape a binary answer to a JSON request.
 #[must_use]
-pub fn json_options(body: &[u8]) -> Options {
+pub(crate) fn json_options(body: &[u8]) -> Options {
     struct Top(Options);
     impl<'de> serde::Deserialize<'de> for Top {
         fn deserialize<D: de::Deserializer<'de>>(d: D) -> std::result::Result<Top, D::Error> {
@@ -244,7 +244,7 @@ fn check_shape(a: &Array, width: usize, field: &str) -> Result<()> {
 
 /// A binary request: `op`'s request type from the options and the body's arrays, each array's
 /// shape checked against its field's item width first.
-pub fn request<R: DeserializeOwned>(
+pub(crate) fn request<R: DeserializeOwned>(
     op: &OpInfo,
     kind: Kind,
     options: &Options,
@@ -280,7 +280,7 @@ pub fn request<R: DeserializeOwned>(
 
 /// The one array a lone `.npy` or raw body of `op` is for, when `op` takes such a body.
 #[must_use]
-pub fn lone_array(op: &OpInfo) -> Option<&'static str> {
+pub(crate) fn lone_array(op: &OpInfo) -> Option<&'static str> {
     match required_fields(op).as_slice() {
         [field] => Some(field),
         _ => None,
@@ -289,7 +289,7 @@ pub fn lone_array(op: &OpInfo) -> Option<&'static str> {
 
 /// As [`request`], for arrays already decoded (a `.npy` or raw body read by an [`npy::Sink`]
 /// as it arrived).
-pub fn request_of<R: DeserializeOwned>(
+pub(crate) fn request_of<R: DeserializeOwned>(
     op: &OpInfo,
     kind: Kind,
     options: &Options,
@@ -410,7 +410,7 @@ impl<'de, I: Iterator<Item = (String, Entry)>> MapAccess<'de> for Fields<I> {
 
 /// The numbers of one array of an answer.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Column {
+pub(crate) enum Column {
     Floats(Vec<f64>),
     /// Item indices (convert's `gimbal_lock`).
     Ints(Vec<u64>),
@@ -435,21 +435,22 @@ impl Column {
 /// header and then the answer's own vector, not a copy of it), and the answer arrays it leaves
 /// out (an `.npy` or raw answer holds the first; `Versor-Omitted-Arrays` names the others that
 /// are not empty).
-pub struct Answer {
+pub(crate) struct Answer {
     pub body: Vec<Bytes>,
     pub omitted: Vec<&'static str>,
 }
 
+#[cfg(test)]
 impl Answer {
-    /// The body in one piece (for tests and small answers).
+    /// The body in one piece.
     #[must_use]
-    pub fn joined(&self) -> Vec<u8> {
+    pub(crate) fn joined(&self) -> Vec<u8> {
         self.body.concat()
     }
 }
 
 /// Writes `resp` (a batch response) in `kind`, shaping each array by its width.
-pub fn answer<T: Serialize>(
+pub(crate) fn answer<T: Serialize>(
     op: &OpInfo,
     kind: Kind,
     options: &Options,
@@ -514,7 +515,7 @@ pub fn answer<T: Serialize>(
 }
 
 /// The array fields of a response, in its field order, by serializing it into columns.
-pub fn arrays_of<T: Serialize>(resp: &T) -> Result<Vec<(&'static str, Column)>> {
+pub(crate) fn arrays_of<T: Serialize>(resp: &T) -> Result<Vec<(&'static str, Column)>> {
     let mut out = Vec::new();
     crate::ops::wire::collecting_whole(|| resp.serialize(Top(&mut out)))
         .map_err(|e| Error::internal(format!("a batch answer that is not arrays: {e}")))?;

@@ -23,10 +23,10 @@ use tower::Service;
 use super::AppState;
 
 /// What a direct handler gives: the answer, boxed as axum boxes a handler's.
-pub type DirectFuture = Pin<Box<dyn Future<Output = Result<Response, Infallible>> + Send>>;
+pub(crate) type DirectFuture = Pin<Box<dyn Future<Output = Result<Response, Infallible>> + Send>>;
 
 /// The handler of one operation, called without the router.
-pub type Direct = fn(AppState, Request) -> DirectFuture;
+pub(crate) type Direct = fn(AppState, Request) -> DirectFuture;
 
 struct Inner {
     /// By path, sorted, for a binary search.

@@ -42,7 +42,7 @@ use super::problem::Problem;
 use crate::auth::{Auth, UNAUTHENTICATED_DETAIL};
 use crate::observe::{self, Door, InFlight, TraceParent};
 
-pub static X_REQUEST_ID: HeaderName = HeaderName::from_static("x-request-id");
+pub(crate) static X_REQUEST_ID: HeaderName = HeaderName::from_static("x-request-id");
 
 struct Shared {
     in_flight: AtomicUsize,
@@ -53,12 +53,12 @@ struct Shared {
 
 /// The layer; clones share one in-flight count and one id counter.
 #[derive(Clone)]
-pub struct GuardLayer {
+pub(crate) struct GuardLayer {
     shared: Arc<Shared>,
 }
 
 impl GuardLayer {
-    pub fn new(max_concurrency: usize, timeout: Duration) -> Self {
+    pub(crate) fn new(max_concurrency: usize, timeout: Duration) -> Self {
         GuardLayer {
             shared: Arc::new(Shared {
                 in_flight: AtomicUsize::new(0),
@@ -71,7 +71,7 @@ impl GuardLayer {
 
     /// With bearer-token authentication ([`crate::auth`]); off unless called.
     #[must_use]
-    pub fn with_auth(self, auth: Auth) -> Self {
+    pub(crate) fn with_auth(self, auth: Auth) -> Self {
         let Shared { max_concurrency, timeout, .. } = *self.shared;
         GuardLayer {
             shared: Arc::new(Shared {
@@ -408,7 +408,7 @@ fn timed_out() -> Response<Body> {
 /// 408 `timeout`: the request body did not arrive within the body timeout. The client was
 /// slow, not the server, so it is a 4xx; the connection is closed with it (what is left of the
 /// body cannot be told from a next request).
-pub fn body_timed_out() -> Response<Body> {
+pub(crate) fn body_timed_out() -> Response<Body> {
     let mut resp = Problem::new(
         StatusCode::REQUEST_TIMEOUT,
         "timeout",
@@ -422,8 +422,8 @@ pub fn body_timed_out() -> Response<Body> {
 
 /// The most bytes of a refused request's body that are read and thrown away before the
 /// refusal is sent (1 MiB), and the most time spent on it (2 s).
-pub const DRAIN_BYTES: u64 = 1 << 20;
-pub const DRAIN_TIME: Duration = Duration::from_secs(2);
+pub(crate) const DRAIN_BYTES: u64 = 1 << 20;
+pub(crate) const DRAIN_TIME: Duration = Duration::from_secs(2);
 
 /// Answers `resp` to a request whose body was not read. Closing a socket that still has unread
 /// bytes makes the kernel send a reset, which can destroy the answer before the client reads
@@ -431,7 +431,7 @@ pub const DRAIN_TIME: Duration = Duration::from_secs(2);
 /// A longer body, one that does not arrive in [`DRAIN_TIME`], or one the client is waiting to
 /// be invited to send (`Expect: 100-continue`: reading it would invite it) is not read: the
 /// answer then says `Connection: close`, and the client learns the status without sending more.
-pub async fn refuse_unread<B>(req: Request<B>, resp: Response<Body>) -> Response<Body>
+pub(crate) async fn refuse_unread<B>(req: Request<B>, resp: Response<Body>) -> Response<Body>
 where
     B: HttpBody + Send,
     B::Data: Send,
@@ -442,7 +442,7 @@ where
 /// [`refuse_unread`], reading and discarding up to `max` bytes of the body (a body refused for
 /// being over the limit is drained up to the limit and [`DRAIN_BYTES`] more, so one just over
 /// it does not end in a reset either).
-pub async fn refuse_unread_up_to<B>(
+pub(crate) async fn refuse_unread_up_to<B>(
     req: Request<B>,
     mut resp: Response<Body>,
     max: u64,

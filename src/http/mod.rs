@@ -2,13 +2,13 @@
 //! readiness, the OpenAPI document and its Swagger UI. Handlers are thin: read the body, parse
 //! it with the core's parser, call the core's function, write JSON. No math, no checks.
 
-pub mod binary;
-pub mod dispatch;
-pub mod guard;
+pub(crate) mod binary;
+pub(crate) mod dispatch;
+pub(crate) mod guard;
 pub mod npy;
 pub mod openapi;
 pub mod playground;
-pub mod problem;
+pub(crate) mod problem;
 
 use std::future::Future;
 use std::sync::Arc;

@@ -8,11 +8,11 @@ use utoipa::ToSchema;
 
 use crate::error::{Error, ErrorCode};
 
-pub const PROBLEM_JSON: &str = "application/problem+json";
+pub(crate) const PROBLEM_JSON: &str = "application/problem+json";
 
 /// An `application/problem+json` body.
 #[derive(Debug, Clone, Serialize, ToSchema)]
-pub struct Problem {
+pub(crate) struct Problem {
     /// `urn:versor:problem:{code}`.
     #[serde(rename = "type")]
     pub kind: String,
@@ -39,7 +39,7 @@ pub struct Problem {
 /// The HTTP status of a contract error code. Every code is listed, so a new one must be given
 /// its status here deliberately.
 #[must_use]
-pub fn status_of(code: ErrorCode) -> StatusCode {
+pub(crate) fn status_of(code: ErrorCode) -> StatusCode {
     match code {
         ErrorCode::MalformedRequest => StatusCode::BAD_REQUEST,
         ErrorCode::BatchTooLarge => StatusCode::PAYLOAD_TOO_LARGE,
@@ -61,7 +61,12 @@ pub fn status_of(code: ErrorCode) -> StatusCode {
 
 impl Problem {
     #[must_use]
-    pub fn new(status: StatusCode, code: &str, title: &str, detail: impl Into<String>) -> Self {
+    pub(crate) fn new(
+        status: StatusCode,
+        code: &str,
+        title: &str,
+        detail: impl Into<String>,
+    ) -> Self {
         Problem {
             kind: format!("urn:versor:problem:{code}"),
             title: title.to_string(),
@@ -76,7 +81,7 @@ impl Problem {
 }
 
 /// Seconds a shed client is asked to wait (`Retry-After`, and gRPC `RetryInfo`).
-pub const RETRY_AFTER_SECS: u32 = 1;
+pub(crate) const RETRY_AFTER_SECS: u32 = 1;
 
 impl From<Error> for Problem {
     fn from(e: Error) -> Self {

@@ -14,7 +14,7 @@ use super::Door;
 
 /// One histogram metric: its name, help text and bucket bounds, and its series (one per door
 /// and operation seen so far).
-pub struct Family {
+pub(crate) struct Family {
     name: &'static str,
     help: &'static str,
     /// Counted units per rendered unit (durations are counted in nanoseconds and rendered in
@@ -30,14 +30,14 @@ pub struct Family {
 
 /// One series: a count per bucket (not cumulative; the last is above every bound) and the sum
 /// of the observations, in counted units.
-pub struct Series {
+pub(crate) struct Series {
     bounds: &'static [u64],
     counts: Box<[AtomicU64]>,
     sum: AtomicU64,
 }
 
 impl Series {
-    pub fn record(&self, value: u64) {
+    pub(crate) fn record(&self, value: u64) {
         let i = self.bounds.partition_point(|b| *b < value);
         self.counts[i].fetch_add(1, Ordering::Relaxed);
         self.sum.fetch_add(value, Ordering::Relaxed);
@@ -48,7 +48,7 @@ impl Family {
     /// `count` bounds `start`, `start × factor`, …, in counted units, of which `per_unit` make
     /// one rendered unit.
     #[must_use]
-    pub fn new(
+    pub(crate) fn new(
         name: &'static str,
         help: &'static str,
         per_unit: f64,
@@ -64,7 +64,7 @@ impl Family {
 
     /// The series of `door` and `op`, made the first time it is asked for. Callers keep what
     /// this gives: it takes a lock.
-    pub fn series(&'static self, door: Door, op: &'static str) -> &'static Series {
+    pub(crate) fn series(&'static self, door: Door, op: &'static str) -> &'static Series {
         let mut all = self.series.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         if let Some((_, _, s)) = all.iter().find(|(d, o, _)| *d == door && *o == op) {
             return s;
@@ -78,7 +78,7 @@ impl Family {
 
     /// The Prometheus text of this family (nothing while it has no series), each series's
     /// buckets cumulative as the format wants.
-    pub fn render(&self, out: &mut String) {
+    pub(crate) fn render(&self, out: &mut String) {
         let mut all = self.series.lock().unwrap_or_else(std::sync::PoisonError::into_inner).clone();
         if all.is_empty() {
             return;

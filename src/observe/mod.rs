@@ -12,7 +12,7 @@
 //! input can grow the number of series.
 
 pub mod access;
-pub mod hist;
+pub(crate) mod hist;
 pub mod otlp;
 
 use std::cell::RefCell;

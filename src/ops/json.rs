@@ -68,7 +68,7 @@ fn serde_bytes<T: Serialize>(resp: &T) -> Result<Vec<u8>> {
 }
 
 /// As [`parse_json`], from an already parsed JSON value.
-pub fn from_value<T: DeserializeOwned>(value: &Value) -> Result<T> {
+pub(crate) fn from_value<T: DeserializeOwned>(value: &Value) -> Result<T> {
     if value.is_array() {
         return Err(not_an_object());
     }

@@ -17,21 +17,21 @@
 //! [`rotation`], [`conversion`], [`davenport`], [`compare`], [`motion`], [`spline`], [`batch`]
 //! (convert, rotate_vectors, compose) and [`batch_forms`] (the `_batch` operations).
 
-pub mod algebra;
-pub mod batch;
-pub mod batch_forms;
-pub mod check;
-pub mod compare;
-pub mod conversion;
-pub mod davenport;
+pub(crate) mod algebra;
+pub(crate) mod batch;
+pub(crate) mod batch_forms;
+pub(crate) mod check;
+pub(crate) mod compare;
+pub(crate) mod conversion;
+pub(crate) mod davenport;
 mod fast;
-pub mod json;
-pub mod motion;
-pub mod rotation;
-pub mod schema;
-pub mod shapes;
-pub mod spline;
-pub mod wire;
+pub(crate) mod json;
+pub(crate) mod motion;
+pub(crate) mod rotation;
+pub(crate) mod schema;
+pub(crate) mod shapes;
+pub(crate) mod spline;
+pub(crate) mod wire;
 
 pub use algebra::*;
 pub use batch::*;

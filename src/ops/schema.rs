@@ -57,7 +57,7 @@ fn reference<T: ToSchema>() -> RefOr<Schema> {
 macro_rules! schema_type {
     ($(#[$doc:meta])* $name:ident => $body:expr) => {
         $(#[$doc])*
-        pub struct $name;
+        pub(crate) struct $name;
 
         impl utoipa::PartialSchema for $name {
             fn schema() -> RefOr<Schema> {
@@ -130,7 +130,7 @@ schema_type!(
 );
 
 /// The 24 Euler sequences: UPPERCASE intrinsic, lowercase extrinsic.
-pub const EULER_SEQUENCES: [&str; 24] = [
+pub(crate) const EULER_SEQUENCES: [&str; 24] = [
     "XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "XYX", "XZX", "YXY", "YZY", "ZXZ", "ZYZ", "xyz",
     "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz",
 ];
@@ -160,7 +160,7 @@ schema_type!(
 );
 
 /// Every schema-only type above, for the document's components.
-pub fn schemas() -> Vec<(String, RefOr<Schema>)> {
+pub(crate) fn schemas() -> Vec<(String, RefOr<Schema>)> {
     fn entry<T: ToSchema>() -> (String, RefOr<Schema>) {
         (T::name().into_owned(), T::schema())
     }

@@ -55,7 +55,7 @@ pub(crate) fn num<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
 
 /// The end of the range of a number in a float's form taken as an unsigned 64-bit integer:
 /// 2⁶⁴, exclusive (the schema says `maximum: 18446744073709551615`).
-pub const U64_END: f64 = 18_446_744_073_709_551_616.0;
+pub(crate) const U64_END: f64 = 18_446_744_073_709_551_616.0;
 
 /// An unsigned 64-bit integer (`seed`, `count`), also when written in a float's form (`7.0`,
 /// `1e19`): JSON does not tell integers from floats, and JSON Schema counts `1.0` as an integer,
@@ -231,14 +231,14 @@ pub(crate) fn take_given() -> Option<Vec<f64>> {
 
 /// The little-endian f64 in `bytes`, a trailing part of a number ignored (callers check the
 /// length first, with their own error).
-pub fn le_f64s(bytes: &[u8]) -> impl Iterator<Item = f64> + '_ {
+pub(crate) fn le_f64s(bytes: &[u8]) -> impl Iterator<Item = f64> + '_ {
     bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
 }
 
 /// The numbers as raw little-endian f64, without a copy where the machine is little-endian:
 /// the bytes are the vector's own.
 #[must_use]
-pub fn le_bytes(data: Vec<f64>) -> bytes::Bytes {
+pub(crate) fn le_bytes(data: Vec<f64>) -> bytes::Bytes {
     #[cfg(target_endian = "little")]
     {
         struct Le(Vec<f64>);
