@@ -11,6 +11,12 @@
 use crate::error::{Error, ErrorCode, Result};
 use crate::ops::wire::le_f64s;
 
+mod npz;
+mod sink;
+
+pub use npz::{npz_members, read_npz, read_npz_or_indices, write_npz};
+pub use sink::Sink;
+
 const MAGIC: &[u8] = b"\x93NUMPY";
 
 /// A decoded array: its shape, and its numbers in C order, widened to f64 where they were f32
@@ -112,174 +118,6 @@ fn not_whole_f64(len: usize, name: &str) -> Error {
         "`{name}`: {len} bytes is not a whole number of little-endian f64 (8 bytes each)"
     ))
     .at(name)
-}
-
-/// A `.npy` or raw f64 body read as it arrives: the numbers of a `<f8` file go straight into
-/// the `Vec<f64>` the operation gets, instead of gathering the body and then decoding it into a
-/// second buffer as large. For 10⁶ matrices that is 72 MB less to allocate, fault in and copy.
-/// Anything but a C-ordered `<f8` `.npy` (`<f4`, a malformed header) is gathered whole and read
-/// by [`read_npy`], so every error is the one it gives.
-pub struct Sink {
-    name: String,
-    /// The length the client declared, which bounds what is reserved up front.
-    declared: Option<usize>,
-    state: SinkState,
-    received: usize,
-}
-
-enum SinkState {
-    /// The start of a `.npy`, until its header is whole.
-    Head(Vec<u8>),
-    /// The numbers so far and the bytes of one cut in two by the frames; for a `.npy`, the
-    /// shape its header gave and that shape's count of numbers.
-    Floats { shape: Option<(Vec<usize>, usize)>, data: Vec<f64>, carry: Vec<u8> },
-    /// A file [`read_npy`] reads once it is whole.
-    Whole(Vec<u8>),
-}
-
-impl Sink {
-    /// A sink for a `.npy` body for field `name`.
-    #[must_use]
-    pub fn npy(name: &str, declared: Option<usize>) -> Sink {
-        Sink { name: name.to_owned(), declared, state: SinkState::Head(Vec::new()), received: 0 }
-    }
-
-    /// A sink for a raw little-endian f64 body for field `name`.
-    #[must_use]
-    pub fn raw(name: &str, declared: Option<usize>) -> Sink {
-        let data = Vec::with_capacity(declared.unwrap_or(0) / 8);
-        let state = SinkState::Floats { shape: None, data, carry: Vec::new() };
-        Sink { name: name.to_owned(), declared, state, received: 0 }
-    }
-
-    /// The field the array is for.
-    #[must_use]
-    pub fn name(&self) -> &str {
-        &self.name
-    }
-
-    /// The bytes received so far.
-    #[must_use]
-    pub fn received(&self) -> usize {
-        self.received
-    }
-
-    /// Takes the next piece of the body.
-    pub fn push(&mut self, bytes: &[u8]) {
-        self.received += bytes.len();
-        match &mut self.state {
-            SinkState::Head(head) => {
-                head.extend_from_slice(bytes);
-                if let Some(state) = after_header(head, self.declared) {
-                    self.state = state;
-                }
-            }
-            SinkState::Floats { data, carry, .. } => extend_le(data, carry, bytes),
-            SinkState::Whole(all) => all.extend_from_slice(bytes),
-        }
-    }
-
-    /// The array, once the body has ended.
-    pub fn finish(self) -> Result<Array> {
-        let name = self.name.as_str();
-        match self.state {
-            SinkState::Head(bytes) | SinkState::Whole(bytes) => read_npy(&bytes, name),
-            SinkState::Floats { shape: None, data, carry } => {
-                if carry.is_empty() {
-                    Ok(Array { shape: vec![data.len()], data })
-                } else {
-                    Err(not_whole_f64(self.received, name))
-                }
-            }
-            SinkState::Floats { shape: Some((shape, count)), data, carry } => {
-                let got = data.len() * 8 + carry.len();
-                if data.len() != count || !carry.is_empty() {
-                    return Err(not_readable(name, &data_length(&shape, count * 8, got)));
-                }
-                Ok(Array { shape, data })
-            }
-        }
-    }
-}
-
-/// What a `.npy` sink does once `head` holds the whole header; `None` while it does not.
-fn after_header(head: &mut Vec<u8>, declared: Option<usize>) -> Option<SinkState> {
-    match plan(head) {
-        Plan::Wait => None,
-        Plan::Whole => Some(SinkState::Whole(std::mem::take(head))),
-        Plan::Floats { shape, count, start } => {
-            // Reserve what the client declared it sends, never what the header alone claims.
-            let room = declared.unwrap_or(0).saturating_sub(start) / 8;
-            let mut data = Vec::with_capacity(count.min(room));
-            let mut carry = Vec::new();
-            extend_le(&mut data, &mut carry, &head[start..]);
-            Some(SinkState::Floats { shape: Some((shape, count)), data, carry })
-        }
-    }
-}
-
-/// What the start of a `.npy` body calls for.
-enum Plan {
-    /// Its header is not whole yet.
-    Wait,
-    /// Not a C-ordered `<f8` (or not a `.npy`): gather it whole for [`read_npy`].
-    Whole,
-    /// A C-ordered `<f8` of `shape` (`count` numbers) whose data begins at byte `start`.
-    Floats { shape: Vec<usize>, count: usize, start: usize },
-}
-
-fn plan(head: &[u8]) -> Plan {
-    if head.len() < 12 {
-        return Plan::Wait;
-    }
-    if &head[..6] != MAGIC {
-        return Plan::Whole;
-    }
-    let (header_len, at): (usize, usize) = match head[6] {
-        1 => (usize::from(u16::from_le_bytes([head[8], head[9]])), 10),
-        2 | 3 => {
-            let n = u32::from_le_bytes([head[8], head[9], head[10], head[11]]);
-            (usize::try_from(n).unwrap_or(usize::MAX), 12)
-        }
-        _ => return Plan::Whole,
-    };
-    let start = at.saturating_add(header_len);
-    if head.len() < start {
-        // A header is a few hundred bytes; one claiming more is left to `read_npy` to judge.
-        return if header_len > 65_536 { Plan::Whole } else { Plan::Wait };
-    }
-    let Some(h) = std::str::from_utf8(&head[at..start]).ok().and_then(|t| Header::parse(t).ok())
-    else {
-        return Plan::Whole;
-    };
-    let count = h
-        .shape
-        .iter()
-        .try_fold(1usize, |n, d| n.checked_mul(*d))
-        .filter(|n| n.checked_mul(8).is_some());
-    match count {
-        Some(count) if h.descr == "<f8" && !(h.fortran_order && h.shape.len() > 1) => {
-            Plan::Floats { shape: h.shape, count, start }
-        }
-        _ => Plan::Whole,
-    }
-}
-
-/// Appends the little-endian f64 in `carry` and then `bytes` to `data`, keeping in `carry` the
-/// start of a number the next piece ends.
-fn extend_le(data: &mut Vec<f64>, carry: &mut Vec<u8>, mut bytes: &[u8]) {
-    if !carry.is_empty() {
-        let take = (8 - carry.len()).min(bytes.len());
-        carry.extend_from_slice(&bytes[..take]);
-        bytes = &bytes[take..];
-        if let Ok(b) = <[u8; 8]>::try_from(carry.as_slice()) {
-            data.push(f64::from_le_bytes(b));
-            carry.clear();
-        }
-    }
-    let whole = bytes.len() / 8 * 8;
-    data.extend(le_f64s(&bytes[..whole]));
-    carry.extend_from_slice(&bytes[whole..]);
 }
 
 /// Writes `data` as a version 1 `.npy` of `<f8` with `shape` (whose product must be its length).
@@ -518,181 +356,6 @@ impl Lit<'_> {
     }
 }
 
-// ---------------------------------------------------------------------------------------------
-// .npz: a zip archive of `NAME.npy` members. Read through the central directory (which
-// `np.savez` always writes with the true sizes, zip64 or not), members stored or deflated
-// are both what NumPy makes (`savez` / `savez_compressed`); only stored ones are read here.
-
-const EOCD: u32 = 0x0605_4b50;
-const CENTRAL: u32 = 0x0201_4b50;
-const LOCAL: u32 = 0x0403_4b50;
-
-fn u16_at(b: &[u8], at: usize) -> Option<u16> {
-    Some(u16::from_le_bytes(b.get(at..at + 2)?.try_into().ok()?))
-}
-fn u32_at(b: &[u8], at: usize) -> Option<u32> {
-    Some(u32::from_le_bytes(b.get(at..at + 4)?.try_into().ok()?))
-}
-fn u64_at(b: &[u8], at: usize) -> Option<u64> {
-    Some(u64::from_le_bytes(b.get(at..at + 8)?.try_into().ok()?))
-}
-
-/// The members of an `.npz` body, by name (without `.npy`), each decoded by [`read_npy`].
-pub fn read_npz(bytes: &[u8]) -> Result<Vec<(String, Array)>> {
-    read_zip(bytes, false)
-}
-
-fn read_zip(bytes: &[u8], indices: bool) -> Result<Vec<(String, Array)>> {
-    npz_members(bytes)?
-        .into_iter()
-        .map(|(key, data)| {
-            let a = read(data, &key, indices)?;
-            Ok((key, a))
-        })
-        .collect()
-}
-
-/// As [`read_npz`], with [`read_npy_or_indices`] for the members.
-pub fn read_npz_or_indices(bytes: &[u8]) -> Result<Vec<(String, Array)>> {
-    read_zip(bytes, true)
-}
-
-/// The members of an `.npz` body undecoded, by name (without `.npy`), their CRC-32 checked:
-/// for a member that is not numbers (a text array of an answer, [`read_npy_text`]).
-pub fn npz_members(bytes: &[u8]) -> Result<Vec<(String, &[u8])>> {
-    let bad =
-        |msg: &str| malformed(format!("the body is not an .npz archive this service reads: {msg}"));
-    // The end record is the last 22 bytes plus a comment of at most 64 KiB.
-    let from = bytes.len().saturating_sub(22 + 65_535);
-    let eocd = (from..=bytes.len().saturating_sub(22))
-        .rev()
-        .find(|&i| u32_at(bytes, i) == Some(EOCD))
-        .ok_or_else(|| bad("no end of central directory"))?;
-    let entries = u16_at(bytes, eocd + 10).ok_or_else(|| bad("truncated end record"))?;
-    let mut at = u32_at(bytes, eocd + 16).ok_or_else(|| bad("truncated end record"))? as usize;
-    let mut out = Vec::new();
-    for _ in 0..entries {
-        let field = |off: usize| u32_at(bytes, at + off);
-        if field(0) != Some(CENTRAL) {
-            return Err(bad("a central directory entry is missing"));
-        }
-        let method = u16_at(bytes, at + 10).ok_or_else(|| bad("truncated entry"))?;
-        let mut size = u64::from(field(20).ok_or_else(|| bad("truncated entry"))?);
-        let name_len = usize::from(u16_at(bytes, at + 28).ok_or_else(|| bad("truncated entry"))?);
-        let extra_len = usize::from(u16_at(bytes, at + 30).ok_or_else(|| bad("truncated entry"))?);
-        let comment_len =
-            usize::from(u16_at(bytes, at + 32).ok_or_else(|| bad("truncated entry"))?);
-        let mut local = u64::from(field(42).ok_or_else(|| bad("truncated entry"))?);
-        let name = bytes.get(at + 46..at + 46 + name_len).ok_or_else(|| bad("truncated name"))?;
-        let name = std::str::from_utf8(name).map_err(|_| bad("a member name is not text"))?;
-        let extra = bytes
-            .get(at + 46 + name_len..at + 46 + name_len + extra_len)
-            .ok_or_else(|| bad("truncated extra field"))?;
-        // Zip64: the 64-bit values follow in the extra field, in this order, for each 32-bit
-        // field that is all ones.
-        let (uncompressed, compressed) = (field(24).unwrap_or(0), field(20).unwrap_or(0));
-        let mut e = 0;
-        while e + 4 <= extra.len() {
-            let (id, len) =
-                (u16_at(extra, e).unwrap_or(0), usize::from(u16_at(extra, e + 2).unwrap_or(0)));
-            if id == 1 {
-                let mut p = e + 4;
-                let mut next = || {
-                    let v = u64_at(extra, p);
-                    p += 8;
-                    v.ok_or_else(|| bad("truncated zip64 field"))
-                };
-                if uncompressed == u32::MAX {
-                    next()?;
-                }
-                if compressed == u32::MAX {
-                    size = next()?;
-                }
-                if local == u64::from(u32::MAX) {
-                    local = next()?;
-                }
-            }
-            e += 4 + len;
-        }
-        if method != 0 {
-            return Err(bad(&format!(
-                "member {name:?} is compressed (method {method}); send np.savez, not savez_compressed"
-            )));
-        }
-        let key = name.strip_suffix(".npy").unwrap_or(name).to_owned();
-        let local = usize::try_from(local)
-            .ok()
-            .filter(|l| *l < bytes.len())
-            .ok_or_else(|| bad(&format!("member {name:?} starts past the end")))?;
-        if u32_at(bytes, local) != Some(LOCAL) {
-            return Err(bad(&format!("member {name:?} has no local header")));
-        }
-        let lname = usize::from(u16_at(bytes, local + 26).ok_or_else(|| bad("truncated"))?);
-        let lextra = usize::from(u16_at(bytes, local + 28).ok_or_else(|| bad("truncated"))?);
-        let start = local + 30 + lname + lextra;
-        let size = usize::try_from(size).map_err(|_| bad("member too large"))?;
-        let data = bytes
-            .get(start..start.saturating_add(size))
-            .ok_or_else(|| bad(&format!("member {name:?} is truncated")))?;
-        let crc = field(16).ok_or_else(|| bad("truncated entry"))?;
-        if crc32fast::hash(data) != crc {
-            return Err(bad(&format!("member {name:?} fails its CRC-32 check")));
-        }
-        out.push((key, data));
-        at += 46 + name_len + extra_len + comment_len;
-    }
-    Ok(out)
-}
-
-/// An `.npz` (stored, no zip64: answers are bounded far below 4 GiB) of the given members.
-#[must_use]
-pub fn write_npz(members: &[(String, Vec<u8>)]) -> Vec<u8> {
-    let mut out = Vec::new();
-    let mut central = Vec::new();
-    for (name, data) in members {
-        let file = format!("{name}.npy");
-        let crc = crc32fast::hash(data);
-        let offset = out.len() as u32;
-        let size = data.len() as u32;
-        // Version needed 2.0, no flags, stored, no time (1980-01-01).
-        let common = |v: &mut Vec<u8>| {
-            v.extend_from_slice(&20u16.to_le_bytes());
-            v.extend_from_slice(&0u16.to_le_bytes());
-            v.extend_from_slice(&0u16.to_le_bytes());
-            v.extend_from_slice(&0u16.to_le_bytes());
-            v.extend_from_slice(&0x21u16.to_le_bytes());
-            v.extend_from_slice(&crc.to_le_bytes());
-            v.extend_from_slice(&size.to_le_bytes());
-            v.extend_from_slice(&size.to_le_bytes());
-            v.extend_from_slice(&(file.len() as u16).to_le_bytes());
-            v.extend_from_slice(&0u16.to_le_bytes());
-        };
-        out.extend_from_slice(&LOCAL.to_le_bytes());
-        common(&mut out);
-        out.extend_from_slice(file.as_bytes());
-        out.extend_from_slice(data);
-        central.extend_from_slice(&CENTRAL.to_le_bytes());
-        central.extend_from_slice(&20u16.to_le_bytes());
-        common(&mut central);
-        central.extend_from_slice(&[0; 6]); // comment length, disk, internal attributes
-        central.extend_from_slice(&0u32.to_le_bytes()); // external attributes
-        central.extend_from_slice(&offset.to_le_bytes());
-        central.extend_from_slice(file.as_bytes());
-    }
-    let cd_offset = out.len() as u32;
-    let cd_len = central.len() as u32;
-    out.extend_from_slice(&central);
-    out.extend_from_slice(&EOCD.to_le_bytes());
-    out.extend_from_slice(&[0; 4]);
-    let n = members.len() as u16;
-    out.extend_from_slice(&n.to_le_bytes());
-    out.extend_from_slice(&n.to_le_bytes());
-    out.extend_from_slice(&cd_len.to_le_bytes());
-    out.extend_from_slice(&cd_offset.to_le_bytes());
-    out.extend_from_slice(&0u16.to_le_bytes());
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -860,29 +523,30 @@ mod tests {
     /// savez_compressed and numpy.lib.format.write_array).
     #[test]
     fn files_numpy_wrote() {
-        let a = read_npy(include_bytes!("../../tests/data/numpy/arange6_2x3_f8.npy"), "d").unwrap();
+        let a =
+            read_npy(include_bytes!("../../../tests/data/numpy/arange6_2x3_f8.npy"), "d").unwrap();
         assert_eq!((a.shape, a.data), (vec![2, 3], vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0]));
         assert_eq!(
             write_npy(&[2, 3], &[0.0, 1.0, 2.0, 3.0, 4.0, 5.0]),
-            include_bytes!("../../tests/data/numpy/arange6_2x3_f8.npy")
+            include_bytes!("../../../tests/data/numpy/arange6_2x3_f8.npy")
         );
-        let a = read_npy(include_bytes!("../../tests/data/numpy/q_f4_v2.npy"), "d").unwrap();
+        let a = read_npy(include_bytes!("../../../tests/data/numpy/q_f4_v2.npy"), "d").unwrap();
         assert_eq!(a.data, vec![f64::from(0.1f32), -2.5, 3.0, 4.0]);
-        let a = read_npy(include_bytes!("../../tests/data/numpy/q_f8_v3.npy"), "d").unwrap();
+        let a = read_npy(include_bytes!("../../../tests/data/numpy/q_f8_v3.npy"), "d").unwrap();
         assert_eq!((a.shape, a.data), (vec![1, 4], vec![1.0, 0.0, 0.0, 0.0]));
         let e =
-            read_npy(include_bytes!("../../tests/data/numpy/fortran_3x3.npy"), "d").unwrap_err();
+            read_npy(include_bytes!("../../../tests/data/numpy/fortran_3x3.npy"), "d").unwrap_err();
         assert!(e.message.contains("Fortran"), "{}", e.message);
         // savez writes zip64 local headers (sizes 0xFFFFFFFF) with the true sizes in the
         // central directory.
-        let z = read_npz(include_bytes!("../../tests/data/numpy/q_v.npz")).unwrap();
+        let z = read_npz(include_bytes!("../../../tests/data/numpy/q_v.npz")).unwrap();
         assert_eq!(
             z.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>(),
             ["quaternions", "vectors"]
         );
         assert_eq!(z[1].1.shape, vec![2, 3]);
         assert_eq!(z[1].1.data, vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
-        let e = read_npz(include_bytes!("../../tests/data/numpy/compressed.npz")).unwrap_err();
+        let e = read_npz(include_bytes!("../../../tests/data/numpy/compressed.npz")).unwrap_err();
         assert!(e.message.contains("savez_compressed"), "{}", e.message);
     }
 
