@@ -12,7 +12,8 @@
 use std::net::SocketAddr;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
-use super::{Bounded, Record};
+use super::Record;
+use super::record::Bounded;
 
 /// Writes one whole line.
 pub type WriteLine = dyn Fn(&[u8]) + Send + Sync;
