@@ -1,7 +1,7 @@
 //! The bytes form of the batch messages' arrays (`data_le` beside `data`, …: little-endian f64,
 //! what numpy's `tobytes()` gives). The server moves a request's bytes into its repeated fields
 //! before the ordinary conversion, and moves the answer's numbers into bytes when the request
-//! came that way, so the operation and the mapping of `convert.rs` see one form only. Which
+//! came that way, so the operation and the mapping of `convert/mod.rs` see one form only. Which
 //! fields are twins is read off the proto by build.rs: every message has its [`Packed`] impl.
 
 use super::pb;

@@ -1,7 +1,7 @@
 //! The gRPC door's side of the operation table: each operation's protobuf messages. The door
 //! expands `ops::op_table!` once more, so every row has its [`GrpcOp`] impl naming
 //! `pb::{Pascal}Request` and `pb::{Pascal}Response`: a row whose RPC or messages are missing
-//! from proto/, or whose messages have no mapping in `convert.rs`, does not compile.
+//! from proto/, or whose messages have no mapping in `convert/mod.rs`, does not compile.
 
 use std::fmt;
 
@@ -12,7 +12,7 @@ use crate::error::Error;
 use crate::ops::{Operation, op};
 
 /// An operation of the table with its RPC's messages, each convertible to and from the
-/// operation's JSON types (`convert.rs`).
+/// operation's JSON types (`convert/mod.rs`).
 pub trait GrpcOp: Operation {
     type PbRequest: prost::Message
         + Default
