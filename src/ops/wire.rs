@@ -128,7 +128,7 @@ struct Handoff {
 type HandoffKey = std::thread::LocalKey<Handoff>;
 
 thread_local! {
-    /// A binary request's arrays (src/http/binary.rs) into a `NumList` field.
+    /// A binary request's arrays (src/http/binary/mod.rs) into a `NumList` field.
     static INTO_NUM_LIST: Handoff = const {
         Handoff { wanted: std::cell::Cell::new(false), slot: std::cell::RefCell::new(None) }
     };
@@ -208,8 +208,8 @@ impl<'de> Deserialize<'de> for NumList {
     }
 }
 
-/// Serializes an answer's array of numbers; a binary answer (src/http/binary.rs), which wants
-/// it whole while it collects, gets it in one `memcpy` instead of number by number.
+/// Serializes an answer's array of numbers; a binary answer (src/http/binary/answer.rs), which
+/// wants it whole while it collects, gets it in one `memcpy` instead of number by number.
 pub(crate) fn floats<S: serde::Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
     if is_wanted(&OUT_OF_ANSWER) {
         let _ = offer(&OUT_OF_ANSWER, v.to_vec());
