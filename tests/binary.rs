@@ -4,48 +4,17 @@
 
 mod common;
 
-use std::net::SocketAddr;
-
+use common::Server;
 use reqwest::StatusCode;
 use serde_json::{Value, json};
-use tokio::sync::oneshot;
 use versor::http::HttpConfig;
 use versor::http::npy::{self, read_npy, write_npy, write_npz};
 use versor::ops::Limits;
 use versor::ops::batch::{ARRAYS, RepresentationName, Width};
-use versor::server::{self, ServerConfig};
 
 const NPY: &str = "application/x-npy";
 const NPZ: &str = "application/x-npz";
 const RAW: &str = "application/octet-stream";
-
-struct Server {
-    addr: SocketAddr,
-    stop: Option<oneshot::Sender<()>>,
-    task: tokio::task::JoinHandle<std::io::Result<()>>,
-}
-
-impl Server {
-    async fn start(http: HttpConfig) -> Server {
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let addr = listener.local_addr().unwrap();
-        let (stop, stopped) = oneshot::channel::<()>();
-        let config = ServerConfig { http, ..ServerConfig::default() };
-        let task = tokio::spawn(server::run(listener, None, config, async {
-            let _ = stopped.await;
-        }));
-        Server { addr, stop: Some(stop), task }
-    }
-
-    fn url(&self, path: &str) -> String {
-        format!("http://{}{path}", self.addr)
-    }
-
-    async fn stop(mut self) {
-        let _ = self.stop.take().unwrap().send(());
-        self.task.await.unwrap().unwrap();
-    }
-}
 
 async fn post(url: &str, ctype: &str, accept: Option<&str>, body: Vec<u8>) -> reqwest::Response {
     let mut req = reqwest::Client::new().post(url).header("content-type", ctype).body(body);
@@ -159,7 +128,7 @@ fn npy_as_json(op: &str, name: &str, bytes: &[u8]) -> Value {
 /// array back into JSON, judged by the corpus as the JSON door's answers are.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn every_batch_vector_as_npz() {
-    let server = Server::start(HttpConfig::default()).await;
+    let server = Server::http(HttpConfig::default()).await;
     // Ops with an array in; `identity` (none) is covered by the table test below.
     let cases: Vec<_> = common::cases()
         .into_iter()
@@ -195,7 +164,7 @@ async fn every_batch_vector_as_npz() {
 /// 1000 items through each binary form give the JSON answer's numbers, bit for bit.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn binary_answers_are_the_json_answers_bit_for_bit() {
-    let server = Server::start(HttpConfig::default()).await;
+    let server = Server::http(HttpConfig::default()).await;
     let quats: Vec<f64> = (0..4000).map(|i| ((i * 7919) % 1000) as f64 / 250.0 - 2.0).collect();
     let url = server.url("/v1/convert?from=quaternion&to=matrix");
     let json_resp: Value = reqwest::Client::new()
@@ -257,7 +226,7 @@ async fn binary_answers_are_the_json_answers_bit_for_bit() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn two_operands_as_npz_and_the_answer_as_npy() {
-    let server = Server::start(HttpConfig::default()).await;
+    let server = Server::http(HttpConfig::default()).await;
     let a: Vec<f64> = (0..400).map(|i| f64::from(i % 13) - 6.0).collect();
     let b: Vec<f64> = (0..400).map(|i| f64::from(i % 7) - 3.0).collect();
     let want: Value = reqwest::Client::new()
@@ -283,7 +252,7 @@ async fn two_operands_as_npz_and_the_answer_as_npy() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn malformed_binary_bodies_are_problems_with_the_contract_codes() {
-    let server = Server::start(HttpConfig {
+    let server = Server::http(HttpConfig {
         max_body_bytes: 64 * 1024,
         limits: Limits { max_items: 100, ..Limits::default() },
         ..HttpConfig::default()
@@ -437,7 +406,7 @@ async fn batch_answers_are_compressed_only_when_configured() {
     ];
     for (policy, accept, want) in cases {
         let server =
-            Server::start(HttpConfig { batch_compression: policy, ..HttpConfig::default() }).await;
+            Server::http(HttpConfig { batch_compression: policy, ..HttpConfig::default() }).await;
         let resp = reqwest::Client::new()
             .post(server.url("/v1/convert"))
             .header("accept-encoding", accept)
@@ -490,7 +459,7 @@ fn array_bits(op: &str, name: &str, bytes: &[u8]) -> Vec<u64> {
 /// A batch operation added to the table without its `ARRAYS` lines fails here.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn every_batch_op_of_the_table_answers_binary_as_json() {
-    let server = Server::start(HttpConfig::default()).await;
+    let server = Server::http(HttpConfig::default()).await;
     let cases = common::cases();
     let client = reqwest::Client::new();
     let ops = batch_ops();

@@ -9,55 +9,29 @@
 //! -n N; exec versor serve …'`. The long forms, with the numbers, are
 //! `scripts/soak/connections.py` (docs/operations.md).
 
+mod common;
+
 use std::io::{BufRead as _, BufReader};
 use std::net::SocketAddr;
 use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use common::Server;
 use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
-use tokio::net::{TcpListener, TcpStream};
-use tokio::sync::oneshot;
+use tokio::net::TcpStream;
 use versor::listen::ConnConfig;
-use versor::server::{self, ServerConfig};
+use versor::server::ServerConfig;
 
-struct Server {
-    http: SocketAddr,
-    grpc: SocketAddr,
-    stop: Option<oneshot::Sender<()>>,
-    task: tokio::task::JoinHandle<std::io::Result<()>>,
-}
-
-impl Server {
-    async fn start(conn: ConnConfig) -> Server {
-        let http = TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let grpc = TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let (http_addr, grpc_addr) = (http.local_addr().unwrap(), grpc.local_addr().unwrap());
-        let (stop, stopped) = oneshot::channel::<()>();
-        let config = ServerConfig { conn, ..ServerConfig::default() };
-        let task = tokio::spawn(server::run(http, Some(grpc), config, async {
-            let _ = stopped.await;
-        }));
-        Server { http: http_addr, grpc: grpc_addr, stop: Some(stop), task }
-    }
-
-    async fn stop(mut self) {
-        let _ = self.stop.take().unwrap().send(());
-        tokio::time::timeout(Duration::from_secs(10), self.task)
-            .await
-            .expect("the server stops")
-            .unwrap()
-            .unwrap();
-    }
-}
-
-fn short(header: u64, idle: u64) -> ConnConfig {
-    ConnConfig {
+/// Both doors with these header-read and idle timeouts (ms) and a drain of 2 s.
+fn short(header: u64, idle: u64) -> ServerConfig {
+    let conn = ConnConfig {
         header_read_timeout: Duration::from_millis(header),
         idle_timeout: Duration::from_millis(idle),
         drain_timeout: Duration::from_secs(2),
         ..ConnConfig::default()
-    }
+    };
+    ServerConfig { conn, ..ServerConfig::default() }
 }
 
 /// Reads (and discards) until the peer closes; the time that took, or `None` if it was still
@@ -108,8 +82,8 @@ async fn get(stream: &mut TcpStream, path: &str) -> String {
 
 #[tokio::test]
 async fn an_idle_keep_alive_connection_is_closed_after_the_idle_timeout() {
-    let server = Server::start(short(5_000, 800)).await;
-    let mut s = TcpStream::connect(server.http).await.unwrap();
+    let server = Server::both(short(5_000, 800)).await;
+    let mut s = TcpStream::connect(server.http_addr()).await.unwrap();
     assert!(get(&mut s, "/healthz").await.starts_with("HTTP/1.1 200"));
     let took = closed_within(&mut s, Duration::from_secs(5)).await;
     let took = took.expect("an idle connection must be closed after the idle timeout");
@@ -119,8 +93,8 @@ async fn an_idle_keep_alive_connection_is_closed_after_the_idle_timeout() {
 
 #[tokio::test]
 async fn a_connection_in_use_is_not_idle() {
-    let server = Server::start(short(5_000, 800)).await;
-    let mut s = TcpStream::connect(server.http).await.unwrap();
+    let server = Server::both(short(5_000, 800)).await;
+    let mut s = TcpStream::connect(server.http_addr()).await.unwrap();
     // Requests every 300 ms for 2.4 s: three idle timeouts long, never 800 ms quiet.
     for _ in 0..8 {
         assert!(get(&mut s, "/healthz").await.starts_with("HTTP/1.1 200"));
@@ -131,8 +105,8 @@ async fn a_connection_in_use_is_not_idle() {
 
 #[tokio::test]
 async fn a_header_sent_byte_by_byte_is_cut_off_at_the_header_timeout() {
-    let server = Server::start(short(1_000, 30_000)).await;
-    let mut s = TcpStream::connect(server.http).await.unwrap();
+    let server = Server::both(short(1_000, 30_000)).await;
+    let mut s = TcpStream::connect(server.http_addr()).await.unwrap();
     s.write_all(b"POST /v1/multiply HTTP/1.1\r\n").await.unwrap();
     let start = Instant::now();
     // A byte every 150 ms keeps the socket busy, so only a header deadline closes it.
@@ -157,8 +131,8 @@ async fn a_header_sent_byte_by_byte_is_cut_off_at_the_header_timeout() {
 
 #[tokio::test]
 async fn a_connection_that_sends_nothing_is_closed_on_both_doors() {
-    let server = Server::start(short(700, 30_000)).await;
-    for addr in [server.http, server.grpc] {
+    let server = Server::both(short(700, 30_000)).await;
+    for addr in [server.http_addr(), server.grpc_addr()] {
         let mut s = TcpStream::connect(addr).await.unwrap();
         let took = closed_within(&mut s, Duration::from_secs(4)).await;
         assert!(took.is_some(), "a silent connection to {addr} stayed open");
@@ -168,8 +142,8 @@ async fn a_connection_that_sends_nothing_is_closed_on_both_doors() {
 
 #[tokio::test]
 async fn an_idle_http2_connection_is_closed_on_the_grpc_door() {
-    let server = Server::start(short(700, 1_200)).await;
-    let mut s = TcpStream::connect(server.grpc).await.unwrap();
+    let server = Server::both(short(700, 1_200)).await;
+    let mut s = TcpStream::connect(server.grpc_addr()).await.unwrap();
     // The HTTP/2 preface and an empty SETTINGS frame: a client that connected and made no call.
     s.write_all(b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n\x00\x00\x00\x04\x00\x00\x00\x00\x00")
         .await
@@ -185,13 +159,8 @@ async fn an_idle_http2_connection_is_closed_on_the_grpc_door() {
 async fn a_grpc_call_keeps_its_connection_and_answers() {
     use tonic_health::pb::HealthCheckRequest;
     use tonic_health::pb::health_client::HealthClient;
-    let server = Server::start(short(700, 1_000)).await;
-    let channel = tonic::transport::Channel::from_shared(format!("http://{}", server.grpc))
-        .unwrap()
-        .connect()
-        .await
-        .unwrap();
-    let mut health = HealthClient::new(channel);
+    let server = Server::both(short(700, 1_000)).await;
+    let mut health = HealthClient::new(server.channel().await);
     // An open Watch stream is a call in flight: its connection is not idle, however quiet.
     let mut watch =
         health.watch(HealthCheckRequest { service: String::new() }).await.unwrap().into_inner();

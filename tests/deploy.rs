@@ -2,20 +2,22 @@
 //! server from an absent one, and the gRPC `max_connection_age` makes a long-lived client
 //! reconnect, so that it is balanced afresh when instances are added.
 
+mod common;
+
 use std::net::SocketAddr;
 use std::process::Command;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 
+use common::Server;
 use tokio::net::{TcpListener, TcpStream};
-use tokio::sync::oneshot;
 use tonic::transport::Channel;
 use tonic_health::pb::HealthCheckRequest;
 use tonic_health::pb::health_client::HealthClient;
 
 use versor::grpc::GrpcConfig;
-use versor::server::{self, ServerConfig};
+use versor::server::ServerConfig;
 
 /// Runs `versor health ARGS` and returns its exit code.
 async fn health(args: Vec<String>) -> i32 {
@@ -39,13 +41,8 @@ async fn closed_port() -> SocketAddr {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn health_command_tells_up_from_down() {
-    let http = TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let grpc = TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let (h, g) = (http.local_addr().unwrap(), grpc.local_addr().unwrap());
-    let (tx, rx) = oneshot::channel::<()>();
-    let task = tokio::spawn(server::run(http, Some(grpc), ServerConfig::default(), async {
-        let _ = rx.await;
-    }));
+    let server = Server::both(ServerConfig::default()).await;
+    let (h, g) = (server.http_addr(), server.grpc_addr());
 
     let up = |a: &[&str]| a.iter().map(ToString::to_string).collect::<Vec<_>>();
     assert_eq!(health(up(&["--http", &h.to_string()])).await, 0, "HTTP /healthz");
@@ -61,8 +58,7 @@ async fn health_command_tells_up_from_down() {
     // Neither door named is a usage error (clap's exit code 2), not a health verdict.
     assert_eq!(health(vec![]).await, 2);
 
-    let _ = tx.send(());
-    tokio::time::timeout(Duration::from_secs(15), task).await.unwrap().unwrap().unwrap();
+    server.stop_within(Duration::from_secs(15)).await;
 }
 
 /// A TCP relay to `upstream` that counts the connections clients open through it.
@@ -87,18 +83,13 @@ async fn counting_relay(upstream: SocketAddr) -> (SocketAddr, Arc<AtomicUsize>) 
 /// Connections opened by one client channel calling health Check every 50 ms for 1.5 s against
 /// a gRPC server with the given maximum connection age.
 async fn connections_over_time(max_age: Option<Duration>) -> usize {
-    let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let server_addr = listener.local_addr().unwrap();
     let config = GrpcConfig {
         max_connection_age: max_age,
         max_connection_age_grace: Duration::from_millis(200),
         ..GrpcConfig::default()
     };
-    let (tx, rx) = oneshot::channel::<()>();
-    let task = tokio::spawn(versor::grpc::serve(listener, config, async {
-        let _ = rx.await;
-    }));
-    let (relay, count) = counting_relay(server_addr).await;
+    let server = Server::grpc(config).await;
+    let (relay, count) = counting_relay(server.grpc_addr()).await;
     let channel = Channel::from_shared(format!("http://{relay}")).unwrap().connect().await.unwrap();
     let mut client = HealthClient::new(channel);
     let mut ok = 0;
@@ -110,8 +101,7 @@ async fn connections_over_time(max_age: Option<Duration>) -> usize {
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
     assert!(ok >= 25, "only {ok} of 30 health checks answered");
-    let _ = tx.send(());
-    let _ = tokio::time::timeout(Duration::from_secs(15), task).await;
+    server.stop_unchecked().await;
     count.load(Ordering::SeqCst)
 }
 

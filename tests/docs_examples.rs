@@ -7,11 +7,13 @@
 //! the block: that is the expected output. `localhost:8080` is replaced by the test server's
 //! address; nothing else is changed.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use tokio::sync::oneshot;
-use versor::server::{self, ServerConfig};
+use common::Server;
+use versor::http::HttpConfig;
 
 struct Example {
     /// `file:line` of the `$ curl` line, for the failure message.
@@ -85,12 +87,8 @@ fn every_curl_example_in_the_docs_prints_what_the_docs_show() {
 
     let rt =
         tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().unwrap();
-    let listener = rt.block_on(tokio::net::TcpListener::bind("127.0.0.1:0")).unwrap();
-    let addr = listener.local_addr().unwrap();
-    let (stop, stopped) = oneshot::channel::<()>();
-    let task = rt.spawn(server::run(listener, None, ServerConfig::default(), async {
-        let _ = stopped.await;
-    }));
+    let server = rt.block_on(Server::http(HttpConfig::default()));
+    let addr = server.http_addr();
 
     let mut failures = Vec::new();
     for ex in &examples {
@@ -114,8 +112,7 @@ fn every_curl_example_in_the_docs_prints_what_the_docs_show() {
             ));
         }
     }
-    let _ = stop.send(());
-    rt.block_on(task).unwrap().unwrap();
+    rt.block_on(server.stop());
     assert!(
         failures.is_empty(),
         "{} of {} examples drifted:\n{}",

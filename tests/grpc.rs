@@ -1,59 +1,19 @@
 //! The gRPC front door through a real socket: the server of `versor::grpc::serve` on
 //! `127.0.0.1:0`, driven by the generated tonic client, the health client and reflection.
 
-use std::net::SocketAddr;
+mod common;
+
 use std::time::Duration;
 
-use tokio::net::TcpListener;
-use tokio::sync::oneshot;
-use tokio::task::JoinHandle;
+use common::Server;
 use tokio_stream::StreamExt;
 use tonic::Code;
-use tonic::transport::Channel;
 use tonic_health::pb::HealthCheckRequest;
 use tonic_health::pb::health_check_response::ServingStatus;
 use tonic_health::pb::health_client::HealthClient;
 use tonic_types::StatusExt;
 
-use versor::grpc::pb::versor_service_client::VersorServiceClient;
 use versor::grpc::{GrpcConfig, pb};
-
-type ServerResult = Result<(), Box<dyn std::error::Error + Send + Sync>>;
-
-struct Server {
-    addr: SocketAddr,
-    shutdown: Option<oneshot::Sender<()>>,
-    task: JoinHandle<ServerResult>,
-}
-
-impl Server {
-    async fn start(config: GrpcConfig) -> Server {
-        let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let addr = listener.local_addr().unwrap();
-        let (tx, rx) = oneshot::channel::<()>();
-        let task = tokio::spawn(versor::grpc::serve(listener, config, async {
-            let _ = rx.await;
-        }));
-        Server { addr, shutdown: Some(tx), task }
-    }
-
-    async fn channel(&self) -> Channel {
-        Channel::from_shared(format!("http://{}", self.addr)).unwrap().connect().await.unwrap()
-    }
-
-    async fn client(&self) -> VersorServiceClient<Channel> {
-        VersorServiceClient::new(self.channel().await)
-    }
-
-    async fn stop(mut self) {
-        let _ = self.shutdown.take().unwrap().send(());
-        tokio::time::timeout(Duration::from_secs(10), self.task)
-            .await
-            .expect("server stops")
-            .unwrap()
-            .unwrap();
-    }
-}
 
 fn q(w: f64, x: f64, y: f64, z: f64) -> Option<pb::Quaternion> {
     Some(pb::Quaternion { w, x, y, z })
@@ -67,7 +27,7 @@ fn assert_close(got: &pb::Quaternion, want: [f64; 4]) {
 
 #[tokio::test]
 async fn lecture_multiply() {
-    let server = Server::start(GrpcConfig::default()).await;
+    let server = Server::grpc(GrpcConfig::default()).await;
     let mut client = server.client().await;
     let s3 = 3f64.sqrt();
     let resp = client
@@ -82,7 +42,7 @@ async fn lecture_multiply() {
 
 #[tokio::test]
 async fn lecture_from_axis_angle_about_x_by_90_degrees() {
-    let server = Server::start(GrpcConfig::default()).await;
+    let server = Server::grpc(GrpcConfig::default()).await;
     let mut client = server.client().await;
     let h = std::f64::consts::FRAC_1_SQRT_2;
     let resp = client
@@ -111,7 +71,7 @@ async fn lecture_from_axis_angle_about_x_by_90_degrees() {
 
 #[tokio::test]
 async fn zero_quaternion_is_invalid_argument_with_error_info() {
-    let server = Server::start(GrpcConfig::default()).await;
+    let server = Server::grpc(GrpcConfig::default()).await;
     let mut client = server.client().await;
     let st = client
         .normalize(pb::NormalizeRequest { q: q(0.0, 0.0, 0.0, 0.0) })
@@ -128,7 +88,7 @@ async fn zero_quaternion_is_invalid_argument_with_error_info() {
 
 #[tokio::test]
 async fn absent_required_field_is_malformed_request() {
-    let server = Server::start(GrpcConfig::default()).await;
+    let server = Server::grpc(GrpcConfig::default()).await;
     let mut client = server.client().await;
     let st = client
         .multiply(pb::MultiplyRequest { a: None, b: q(1.0, 0.0, 0.0, 0.0) })
@@ -142,7 +102,7 @@ async fn absent_required_field_is_malformed_request() {
 
 #[tokio::test]
 async fn non_finite_input_is_refused() {
-    let server = Server::start(GrpcConfig::default()).await;
+    let server = Server::grpc(GrpcConfig::default()).await;
     let mut client = server.client().await;
     let st = client
         .add(pb::AddRequest { a: q(f64::NAN, 0.0, 0.0, 0.0), b: q(1.0, 0.0, 0.0, 0.0) })
@@ -155,7 +115,7 @@ async fn non_finite_input_is_refused() {
 #[tokio::test]
 async fn message_over_the_limit_is_resource_exhausted() {
     let config = GrpcConfig { max_message_bytes: 1024, ..GrpcConfig::default() };
-    let server = Server::start(config).await;
+    let server = Server::grpc(config).await;
     let mut client = server.client().await;
     let quaternions = vec![pb::Quaternion { w: 1.0, x: 0.0, y: 0.0, z: 0.0 }; 100];
     let st = client
@@ -169,7 +129,7 @@ async fn message_over_the_limit_is_resource_exhausted() {
 
 #[tokio::test]
 async fn convert_packed_doubles_both_ways() {
-    let server = Server::start(GrpcConfig::default()).await;
+    let server = Server::grpc(GrpcConfig::default()).await;
     let mut client = server.client().await;
     let h = std::f64::consts::FRAC_1_SQRT_2;
     // 90° about x, then the identity, as matrices → quaternions in xyzw order.
@@ -199,7 +159,7 @@ async fn convert_packed_doubles_both_ways() {
 
 #[tokio::test]
 async fn convert_unspecified_representation_is_malformed_request() {
-    let server = Server::start(GrpcConfig::default()).await;
+    let server = Server::grpc(GrpcConfig::default()).await;
     let mut client = server.client().await;
     let st = client.convert(pb::ConvertRequest::default()).await.expect_err("from is required");
     assert_eq!(st.code(), Code::InvalidArgument);
@@ -210,7 +170,7 @@ async fn convert_unspecified_representation_is_malformed_request() {
 
 #[tokio::test]
 async fn large_batches_go_through_the_blocking_pool_with_the_same_answer() {
-    let server = Server::start(GrpcConfig::default()).await;
+    let server = Server::grpc(GrpcConfig::default()).await;
     let mut client = server.client().await;
     // 40,000 products (1.25 MiB): above the blocking threshold and the parallel threshold.
     let n = 40_000;
@@ -264,7 +224,7 @@ fn z_matrices(range: std::ops::Range<u32>) -> Vec<f64> {
 async fn convert_stream_answers_each_chunk_in_order_as_convert_does() {
     // Each chunk (1,000 matrices, 72 KB) is under the 100 KB message limit; the stream is not.
     let config = GrpcConfig { max_message_bytes: 100_000, ..GrpcConfig::default() };
-    let server = Server::start(config).await;
+    let server = Server::grpc(config).await;
     let mut client = server.client().await;
     let chunks: Vec<Vec<f64>> = (0..5).map(|c| z_matrices(c * 1000..(c + 1) * 1000)).collect();
     let requests: Vec<_> = chunks.iter().cloned().map(matrices_to_quaternions).collect();
@@ -286,7 +246,7 @@ async fn convert_stream_answers_each_chunk_in_order_as_convert_does() {
 
 #[tokio::test]
 async fn convert_stream_error_names_the_chunk_and_item_and_ends_the_stream() {
-    let server = Server::start(GrpcConfig::default()).await;
+    let server = Server::grpc(GrpcConfig::default()).await;
     let mut client = server.client().await;
     let mut bad = z_matrices(0..10);
     bad[7 * 9] = 2.0; // item 7 of chunk 1 is not orthogonal
@@ -324,7 +284,7 @@ async fn convert_stream_error_names_the_chunk_and_item_and_ends_the_stream() {
 #[tokio::test]
 async fn convert_stream_chunk_over_the_limit_is_resource_exhausted() {
     let config = GrpcConfig { max_message_bytes: 10_000, ..GrpcConfig::default() };
-    let server = Server::start(config).await;
+    let server = Server::grpc(config).await;
     let mut client = server.client().await;
     let requests = vec![
         matrices_to_quaternions(z_matrices(0..10)),
@@ -343,7 +303,7 @@ async fn convert_stream_chunk_over_the_limit_is_resource_exhausted() {
 
 #[tokio::test]
 async fn convert_stream_of_nothing_answers_nothing() {
-    let server = Server::start(GrpcConfig::default()).await;
+    let server = Server::grpc(GrpcConfig::default()).await;
     let mut client = server.client().await;
     let none: Vec<pb::ConvertStreamRequest> = vec![];
     let mut answers = client.convert_stream(tokio_stream::iter(none)).await.unwrap().into_inner();
@@ -364,7 +324,7 @@ async fn health_is_serving_then_not_serving_while_draining() {
     // Long enough that a busy machine still delivers the NOT_SERVING update on the stream
     // before the drain deadline closes its connection.
     let config = GrpcConfig { drain_timeout: Duration::from_secs(1), ..GrpcConfig::default() };
-    let server = Server::start(config).await;
+    let mut server = Server::grpc(config).await;
     let mut health = HealthClient::new(server.channel().await);
     for service in ["", "versor.v1.VersorService"] {
         let resp = health
@@ -382,11 +342,10 @@ async fn health_is_serving_then_not_serving_while_draining() {
     assert_eq!(watch.next().await.unwrap().unwrap().status(), ServingStatus::Serving);
     // The open Watch stream never ends by itself: the server must still stop, after the drain
     // timeout, and report NOT_SERVING first.
-    let Server { shutdown, task, .. } = server;
-    shutdown.unwrap().send(()).unwrap();
+    assert!(server.signal_stop(), "the server was still running");
     let next = tokio::time::timeout(Duration::from_secs(5), watch.next()).await.unwrap();
     assert_eq!(next.unwrap().unwrap().status(), ServingStatus::NotServing);
-    tokio::time::timeout(Duration::from_secs(5), task).await.unwrap().unwrap().unwrap();
+    server.stop_within(Duration::from_secs(5)).await;
 }
 
 #[tokio::test]
@@ -396,7 +355,7 @@ async fn reflection_lists_the_services() {
     use tonic_reflection::pb::v1::server_reflection_request::MessageRequest;
     use tonic_reflection::pb::v1::server_reflection_response::MessageResponse;
 
-    let server = Server::start(GrpcConfig::default()).await;
+    let server = Server::grpc(GrpcConfig::default()).await;
     let mut reflection = ServerReflectionClient::new(server.channel().await);
     let request = ServerReflectionRequest {
         host: String::new(),

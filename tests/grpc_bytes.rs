@@ -1,34 +1,14 @@
 //! The bytes form of the gRPC batch arrays (`data_le`, …) against the packed-double form, bit
 //! for bit, through a real server and the generated tonic client; and its two refusals.
 
-use std::net::SocketAddr;
+mod common;
 
-use tokio::net::TcpListener;
-use tokio::sync::oneshot;
+use common::Server;
 use tokio_stream::StreamExt;
 use tonic::Code;
-use tonic::transport::Channel;
 use tonic_types::StatusExt;
 
-use versor::grpc::pb::versor_service_client::VersorServiceClient;
 use versor::grpc::{GrpcConfig, pb};
-
-type ServerResult = Result<(), Box<dyn std::error::Error + Send + Sync>>;
-
-async fn start() -> (SocketAddr, oneshot::Sender<()>, tokio::task::JoinHandle<ServerResult>) {
-    let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let addr = listener.local_addr().unwrap();
-    let (tx, rx) = oneshot::channel::<()>();
-    let task = tokio::spawn(versor::grpc::serve(listener, GrpcConfig::default(), async {
-        let _ = rx.await;
-    }));
-    (addr, tx, task)
-}
-
-async fn client(addr: SocketAddr) -> VersorServiceClient<Channel> {
-    let ch = Channel::from_shared(format!("http://{addr}")).unwrap().connect().await.unwrap();
-    VersorServiceClient::new(ch)
-}
 
 fn le(v: &[f64]) -> bytes::Bytes {
     v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>().into()
@@ -45,8 +25,8 @@ fn quaternions(n: usize) -> Vec<f64> {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn bytes_and_packed_doubles_give_the_same_bits() {
-    let (addr, stop, task) = start().await;
-    let mut c = client(addr).await;
+    let server = Server::grpc(GrpcConfig::default()).await;
+    let mut c = server.client().await;
     // 20,000 items: above the size at which work moves to the blocking pool.
     let q = quaternions(20_000);
     let convert = |data: Vec<f64>, data_le: bytes::Bytes| pb::ConvertRequest {
@@ -118,14 +98,13 @@ async fn bytes_and_packed_doubles_give_the_same_bits() {
         .unwrap();
     let (first, second) = (answers[0].chunk.as_ref().unwrap(), answers[1].chunk.as_ref().unwrap());
     assert_eq!(second.data_le, le(&first.data));
-    let _ = stop.send(());
-    task.await.unwrap().unwrap();
+    server.stop().await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn both_forms_or_a_ragged_byte_length_is_malformed_request() {
-    let (addr, stop, task) = start().await;
-    let mut c = client(addr).await;
+    let server = Server::grpc(GrpcConfig::default()).await;
+    let mut c = server.client().await;
     let one = [1.0, 0.0, 0.0, 0.0];
     for (req, field) in [
         (
@@ -153,8 +132,7 @@ async fn both_forms_or_a_ragged_byte_length_is_malformed_request() {
         .await
         .expect_err("5 numbers");
     assert_eq!(st.get_details_error_info().unwrap().reason, "shape_mismatch");
-    let _ = stop.send(());
-    task.await.unwrap().unwrap();
+    server.stop().await;
 }
 
 /// Unit quaternions (the rotation operations' input), `n` of them.
@@ -179,8 +157,8 @@ macro_rules! both {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn every_batch_form_answers_bytes_with_the_bits_of_its_packed_answer() {
-    let (addr, stop, task) = start().await;
-    let mut c = client(addr).await;
+    let server = Server::grpc(GrpcConfig::default()).await;
+    let mut c = server.client().await;
     let n = 3_000;
     let (a, b) = (unit(n), unit(n + 1)[4..].to_vec());
     let t: Vec<f64> = (0..n).map(|i| i as f64 / n as f64 * 2.0 - 0.5).collect();
@@ -276,6 +254,5 @@ async fn every_batch_form_answers_bytes_with_the_bits_of_its_packed_answer() {
         .expect_err("both forms of t");
     assert_eq!(st.get_details_error_info().unwrap().reason, "malformed_request");
     assert_eq!(st.get_details_bad_request().unwrap().field_violations[0].field, "t_le");
-    let _ = stop.send(());
-    task.await.unwrap().unwrap();
+    server.stop().await;
 }

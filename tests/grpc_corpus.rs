@@ -14,9 +14,7 @@
 
 mod common;
 
-use tokio::net::TcpListener;
-use tokio::sync::oneshot;
-
+use common::Server;
 use versor::corpus;
 use versor::grpc::GrpcConfig;
 use versor::grpc::client::{GrpcAnswer, call, connect};
@@ -27,13 +25,8 @@ const GRPC_GAPS: &[(&str, &str)] = &[];
 #[tokio::test]
 async fn every_vector_passes_through_grpc() {
     let cases = common::cases();
-    let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let addr = listener.local_addr().unwrap();
-    let (stop, stopped) = oneshot::channel::<()>();
-    let server = tokio::spawn(versor::grpc::serve(listener, GrpcConfig::default(), async {
-        let _ = stopped.await;
-    }));
-    let mut client = connect(format!("http://{addr}")).await.unwrap();
+    let server = Server::grpc(GrpcConfig::default()).await;
+    let mut client = connect(server.grpc_url()).await.unwrap();
 
     let (mut failures, mut stale, mut json_only) = (Vec::new(), Vec::new(), Vec::new());
     for case in &cases {
@@ -67,6 +60,5 @@ async fn every_vector_passes_through_grpc() {
     );
     assert!(sent * 2 > cases.len(), "most vectors must reach the gRPC door");
 
-    let _ = stop.send(());
-    server.await.unwrap().unwrap();
+    server.stop().await;
 }

@@ -4,63 +4,30 @@
 //! bodies answered without a reset, a stalled body, `Expect: 100-continue` over the limit.
 //! Every test is bounded in time and size and fails without the limit it checks.
 
+mod common;
+
 use std::net::SocketAddr;
 use std::time::Duration;
 
+use common::Server;
 use reqwest::StatusCode;
 use serde_json::{Value, json};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
-use tokio::net::{TcpListener, TcpStream};
-use tokio::sync::oneshot;
+use tokio::net::TcpStream;
 use tonic::Code;
 use tonic_types::StatusExt;
 
-use versor::grpc::pb::versor_service_client::VersorServiceClient;
 use versor::grpc::{GrpcConfig, pb};
 use versor::http::HttpConfig;
 use versor::ops::Limits;
 use versor::ops::compute::{Compute, ComputeConfig};
-use versor::server::{self, ServerConfig};
+use versor::server::ServerConfig;
 
 /// Both doors of one `server::run`, sharing one compute pool and budget as `versor serve` does.
-struct Server {
-    http: SocketAddr,
-    grpc: SocketAddr,
-    stop: Option<oneshot::Sender<()>>,
-    task: tokio::task::JoinHandle<std::io::Result<()>>,
-}
-
-impl Server {
-    async fn start(http: HttpConfig) -> Server {
-        let grpc = GrpcConfig {
-            limits: http.limits,
-            compute: http.compute.clone(),
-            ..GrpcConfig::default()
-        };
-        let h = TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let g = TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let (http_addr, grpc_addr) = (h.local_addr().unwrap(), g.local_addr().unwrap());
-        let (stop, stopped) = oneshot::channel::<()>();
-        let config = ServerConfig { http, grpc, ..ServerConfig::default() };
-        let task = tokio::spawn(server::run(h, Some(g), config, async {
-            let _ = stopped.await;
-        }));
-        Server { http: http_addr, grpc: grpc_addr, stop: Some(stop), task }
-    }
-
-    fn url(&self, path: &str) -> String {
-        format!("http://{}{path}", self.http)
-    }
-
-    async fn grpc(&self) -> VersorServiceClient<tonic::transport::Channel> {
-        let url = format!("http://{}", self.grpc);
-        VersorServiceClient::connect(url).await.unwrap()
-    }
-
-    async fn stop(mut self) {
-        let _ = self.stop.take().unwrap().send(());
-        let _ = tokio::time::timeout(Duration::from_secs(15), self.task).await;
-    }
+async fn start(http: HttpConfig) -> Server {
+    let grpc =
+        GrpcConfig { limits: http.limits, compute: http.compute.clone(), ..GrpcConfig::default() };
+    Server::both(ServerConfig { http, grpc, ..ServerConfig::default() }).await
 }
 
 fn limits(max_response_bytes: usize) -> Limits {
@@ -99,7 +66,7 @@ fn q1() -> serde_json::Value {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn answers_are_bounded_before_they_are_computed_on_both_doors() {
     // 64 MiB (the default) for random; 10 kB for the batches, so the batches stay small.
-    let server = Server::start(HttpConfig::default()).await;
+    let server = start(HttpConfig::default()).await;
     let client = reqwest::Client::new();
     // 30 bytes asking for a gigabyte.
     let resp = client
@@ -114,17 +81,16 @@ async fn answers_are_bounded_before_they_are_computed_on_both_doors() {
         (body["code"].as_str(), body["field"].as_str()),
         (Some("batch_too_large"), Some("count"))
     );
-    let mut grpc = server.grpc().await;
+    let mut grpc = server.client().await;
     let st = grpc.random(pb::RandomRequest { seed: 7, count: Some(3_000_000) }).await.unwrap_err();
     assert_eq!(st.code(), Code::ResourceExhausted, "{st:?}");
     assert_eq!(info(&st).reason, "batch_too_large");
     // A count under the bound is served, on both doors.
     let ok = grpc.random(pb::RandomRequest { seed: 7, count: Some(1000) }).await.unwrap();
     assert_eq!(ok.into_inner().quaternions.len(), 1000);
-    server.stop().await;
+    server.stop_unchecked().await;
 
-    let server =
-        Server::start(HttpConfig { limits: limits(10_000), ..HttpConfig::default() }).await;
+    let server = start(HttpConfig { limits: limits(10_000), ..HttpConfig::default() }).await;
     // 100 quaternions to 100 matrices: 900 numbers, over 10 kB of JSON.
     let data = quaternions(100);
     let resp = client
@@ -158,7 +124,7 @@ async fn answers_are_bounded_before_they_are_computed_on_both_doors() {
         let resp = client.post(server.url(&format!("/v1/{op}"))).json(&body).send().await.unwrap();
         assert_eq!(resp.status(), StatusCode::PAYLOAD_TOO_LARGE, "{op}");
     }
-    let mut grpc = server.grpc().await;
+    let mut grpc = server.client().await;
     let st = grpc
         .convert(pb::ConvertRequest {
             from: pb::Representation::Quaternion.into(),
@@ -180,12 +146,12 @@ async fn answers_are_bounded_before_they_are_computed_on_both_doors() {
         .await
         .unwrap();
     assert_eq!(resp.status(), StatusCode::OK);
-    server.stop().await;
+    server.stop_unchecked().await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn error_answers_do_not_echo_huge_inputs() {
-    let server = Server::start(HttpConfig::default()).await;
+    let server = start(HttpConfig::default()).await;
     let key = "k".repeat(1_000_000);
     let body = format!(r#"{{"q": {{"w": 1, "x": 0, "y": 0, "z": 0}}, "{key}": 1}}"#);
     let resp = reqwest::Client::new()
@@ -204,7 +170,7 @@ async fn error_answers_do_not_echo_huge_inputs() {
 
     // A 5,000-character Euler sequence over gRPC: a typed error whose trailers fit in the
     // 16 KiB a grpc-core client accepts.
-    let mut grpc = server.grpc().await;
+    let mut grpc = server.client().await;
     let seq = "xyz".repeat(5000 / 3 + 1);
     let st = grpc
         .to_euler(pb::ToEulerRequest {
@@ -228,7 +194,7 @@ async fn error_answers_do_not_echo_huge_inputs() {
     let (status, _, body) = problem(resp).await;
     assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY);
     assert!(body.to_string().len() < 2048, "{}", body.to_string().len());
-    server.stop().await;
+    server.stop_unchecked().await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -238,11 +204,10 @@ async fn the_memory_budget_and_the_concurrency_limit_shed_on_both_doors() {
         max_concurrency: 4,
         ..ComputeConfig::default()
     });
-    let server =
-        Server::start(HttpConfig { compute: compute.clone(), ..HttpConfig::default() }).await;
+    let server = start(HttpConfig { compute: compute.clone(), ..HttpConfig::default() }).await;
     let client = reqwest::Client::new();
     let norm = json!({"q": q1()});
-    let mut grpc = server.grpc().await;
+    let mut grpc = server.client().await;
     let norm_pb = || pb::NormRequest { q: Some(pb::Quaternion { w: 1.0, x: 0.0, y: 0.0, z: 0.0 }) };
 
     // Other calls hold all of the budget but a few bytes.
@@ -285,7 +250,7 @@ async fn the_memory_budget_and_the_concurrency_limit_shed_on_both_doors() {
     let resp = client.post(server.url("/v1/norm")).json(&norm).send().await.unwrap();
     assert_eq!(resp.status(), StatusCode::OK);
     settled(&compute).await;
-    server.stop().await;
+    server.stop_unchecked().await;
 }
 
 /// Waits (a second at most) for the budget to be all given back: an HTTP answer's bytes are
@@ -330,7 +295,7 @@ async fn read_head(s: &mut TcpStream) -> String {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_stalled_body_is_408_and_an_expected_body_over_the_limit_is_413_at_once() {
-    let server = Server::start(HttpConfig {
+    let server = start(HttpConfig {
         body_timeout: Duration::from_millis(300),
         request_timeout: Duration::from_secs(5),
         max_body_bytes: 1000,
@@ -338,7 +303,7 @@ async fn a_stalled_body_is_408_and_an_expected_body_over_the_limit_is_413_at_onc
     })
     .await;
     // Content-Length 100, five bytes sent, then nothing.
-    let mut s = post_head(server.http, "/v1/norm", 100, "").await;
+    let mut s = post_head(server.http_addr(), "/v1/norm", 100, "").await;
     s.write_all(b"{\"q\":").await.unwrap();
     let head = read_head(&mut s).await;
     assert!(head.starts_with("HTTP/1.1 408"), "{head}");
@@ -346,16 +311,16 @@ async fn a_stalled_body_is_408_and_an_expected_body_over_the_limit_is_413_at_onc
     assert!(head.to_ascii_lowercase().contains("connection: close"), "{head}");
 
     // Asks before sending 2,000 bytes over a 1,000-byte limit: no `100 Continue`, a 413.
-    let mut s = post_head(server.http, "/v1/norm", 2000, "Expect: 100-continue\r\n").await;
+    let mut s = post_head(server.http_addr(), "/v1/norm", 2000, "Expect: 100-continue\r\n").await;
     let head = read_head(&mut s).await;
     assert!(head.starts_with("HTTP/1.1 413"), "{head}");
-    server.stop().await;
+    server.stop_unchecked().await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn shed_requests_with_bodies_get_their_503_not_a_reset() {
     // A slot for one request, held by a body that never comes: every other request is shed.
-    let server = Server::start(HttpConfig {
+    let server = start(HttpConfig {
         max_concurrency: 1,
         body_timeout: Duration::from_secs(60),
         ..HttpConfig::default()
@@ -368,7 +333,7 @@ async fn shed_requests_with_bodies_get_their_503_not_a_reset() {
     let norm = json!({"q": q1()});
     let mut held = None;
     for round in 1..=10u64 {
-        let mut holder = post_head(server.http, "/v1/convert", 1000, "").await;
+        let mut holder = post_head(server.http_addr(), "/v1/convert", 1000, "").await;
         holder.write_all(b"{").await.unwrap();
         tokio::time::sleep(Duration::from_millis(100 * round)).await;
         for _ in 0..20 {
@@ -436,18 +401,18 @@ async fn shed_requests_with_bodies_get_their_503_not_a_reset() {
     assert_eq!(closed, 0, "shed answers closed their connections");
 
     // On one connection: the shed answer, then the same connection serves the next request.
-    let mut s = post_head(server.http, "/v1/convert", body.len(), "").await;
+    let mut s = post_head(server.http_addr(), "/v1/convert", body.len(), "").await;
     s.write_all(body.as_bytes()).await.unwrap();
     let head = read_head(&mut s).await;
     assert!(head.starts_with("HTTP/1.1 503"), "{head}");
     assert!(head.to_ascii_lowercase().contains("retry-after: 1"), "{head}");
     drop(holder);
-    server.stop().await;
+    server.stop_unchecked().await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn convert_refuses_a_bad_sequence_it_does_not_use() {
-    let server = Server::start(HttpConfig::default()).await;
+    let server = start(HttpConfig::default()).await;
     let resp = reqwest::Client::new()
         .post(server.url("/v1/convert"))
         .json(&json!({"from": "mrp", "to": "axis_angle", "seq": "bogus", "data": [0.1, 0.2, 0.3]}))
@@ -460,5 +425,5 @@ async fn convert_refuses_a_bad_sequence_it_does_not_use() {
         (body["code"].as_str(), body["field"].as_str()),
         (Some("invalid_euler_sequence"), Some("seq"))
     );
-    server.stop().await;
+    server.stop_unchecked().await;
 }

@@ -3,42 +3,11 @@
 
 mod common;
 
-use std::net::SocketAddr;
-
+use common::Server;
 use reqwest::StatusCode;
 use serde_json::{Value, json};
-use tokio::sync::oneshot;
 use versor::http::HttpConfig;
 use versor::ops::Limits;
-use versor::server::{self, ServerConfig};
-
-struct Server {
-    addr: SocketAddr,
-    stop: Option<oneshot::Sender<()>>,
-    task: tokio::task::JoinHandle<std::io::Result<()>>,
-}
-
-impl Server {
-    async fn start(http: HttpConfig) -> Server {
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let addr = listener.local_addr().unwrap();
-        let (stop, stopped) = oneshot::channel::<()>();
-        let config = ServerConfig { http, ..ServerConfig::default() };
-        let task = tokio::spawn(server::run(listener, None, config, async {
-            let _ = stopped.await;
-        }));
-        Server { addr, stop: Some(stop), task }
-    }
-
-    fn url(&self, path: &str) -> String {
-        format!("http://{}{path}", self.addr)
-    }
-
-    async fn stop(mut self) {
-        let _ = self.stop.take().unwrap().send(());
-        self.task.await.unwrap().unwrap();
-    }
-}
 
 fn status_for(code: &str) -> StatusCode {
     match code {
@@ -64,7 +33,7 @@ async fn problem(resp: reqwest::Response) -> (StatusCode, String, Value) {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn every_vector_over_http() {
-    let server = Server::start(HttpConfig::default()).await;
+    let server = Server::http(HttpConfig::default()).await;
     let client = reqwest::Client::new();
     let cases = common::cases();
     let mut answers = Vec::with_capacity(cases.len());
@@ -110,7 +79,7 @@ async fn bad_input_is_a_typed_4xx_and_the_server_stays_up() {
         limits: Limits { max_items: 1000, ..Limits::default() },
         ..HttpConfig::default()
     };
-    let server = Server::start(config).await;
+    let server = Server::http(config).await;
     let client = reqwest::Client::new();
     let multiply = server.url("/v1/multiply");
     let q = json!({"w": 1, "x": 0, "y": 0, "z": 0});
@@ -272,7 +241,7 @@ async fn bad_input_is_a_typed_4xx_and_the_server_stays_up() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn lecture_multiply_and_service_routes() {
-    let server = Server::start(HttpConfig::default()).await;
+    let server = Server::http(HttpConfig::default()).await;
     let client = reqwest::Client::new();
     let s3 = 3f64.sqrt();
     let body = json!({"a": {"w": 1, "x": 1, "y": 0, "z": 0}, "b": {"w": 2, "x": 0, "y": -2.0 * s3, "z": 0}});
@@ -328,7 +297,7 @@ fn committed_openapi_yaml_is_what_the_code_generates() {
 async fn long_answers_are_gzipped_when_asked_for() {
     // Answers that grow with the request are gzipped only when the server is told to
     // (`--batch-compression`; off by default, tests/binary.rs).
-    let server = Server::start(HttpConfig {
+    let server = Server::http(HttpConfig {
         batch_compression: versor::http::BatchCompression::Fastest,
         ..HttpConfig::default()
     })
@@ -356,7 +325,7 @@ async fn long_answers_are_gzipped_when_asked_for() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn long_bodies_arrive_whole() {
     // ~200 KB: many frames, and past the size that is computed on the blocking pool.
-    let server = Server::start(HttpConfig::default()).await;
+    let server = Server::http(HttpConfig::default()).await;
     let q = json!({"w": 0.5, "x": 0.5, "y": 0.5, "z": 0.5});
     let body = json!({"quaternions": vec![q; 5000]});
     let resp =
@@ -373,7 +342,7 @@ async fn long_bodies_arrive_whole() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn slow_requests_time_out_and_excess_load_is_shed() {
     // A request timeout of 1 ms: a million random rotations cannot be produced and sent in it.
-    let server = Server::start(HttpConfig {
+    let server = Server::http(HttpConfig {
         request_timeout: std::time::Duration::from_millis(1),
         ..HttpConfig::default()
     })
@@ -392,7 +361,7 @@ async fn slow_requests_time_out_and_excess_load_is_shed() {
     // One request at a time: while a long one runs, the next is refused at once. On a busy
     // machine a probe may reach the server before the long request and take the slot, which
     // sheds the long one instead: then the round is tried again.
-    let server = Server::start(HttpConfig { max_concurrency: 1, ..HttpConfig::default() }).await;
+    let server = Server::http(HttpConfig { max_concurrency: 1, ..HttpConfig::default() }).await;
     let mut outcome = None;
     for _round in 0..5 {
         let slow = {

@@ -4,50 +4,35 @@
 //! `invalid_times` 422 / INVALID_ARGUMENT). The numbers themselves are the corpus's business
 //! (vectors/{angular_velocity,quaternion_derivative,integrate,interpolate}.json).
 
-use std::net::SocketAddr;
+mod common;
+
 use std::time::Duration;
 
+use common::Server;
 use reqwest::StatusCode;
 use serde_json::{Value, json};
-use tokio::net::TcpListener;
-use tokio::sync::oneshot;
 use tonic::Code;
 use tonic_types::StatusExt;
 use versor::grpc::pb::versor_service_client::VersorServiceClient;
 use versor::grpc::{GrpcConfig, pb};
 use versor::http::HttpConfig;
 use versor::ops::Limits;
-use versor::server::{self, ServerConfig};
 
 const LIMITS: Limits = Limits { max_items: 4, max_response_bytes: 64 * 1024 * 1024 };
 
-async fn http_server() -> (SocketAddr, oneshot::Sender<()>) {
-    let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let addr = listener.local_addr().unwrap();
-    let (stop, stopped) = oneshot::channel::<()>();
-    let http = HttpConfig { limits: LIMITS, ..HttpConfig::default() };
-    let config = ServerConfig { http, ..ServerConfig::default() };
-    tokio::spawn(server::run(listener, None, config, async {
-        let _ = stopped.await;
-    }));
-    (addr, stop)
+async fn http_server() -> Server {
+    Server::http(HttpConfig { limits: LIMITS, ..HttpConfig::default() }).await
 }
 
-async fn grpc_client() -> (VersorServiceClient<tonic::transport::Channel>, oneshot::Sender<()>) {
-    let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let addr = listener.local_addr().unwrap();
-    let (stop, stopped) = oneshot::channel::<()>();
-    let config = GrpcConfig { limits: LIMITS, ..GrpcConfig::default() };
-    tokio::spawn(versor::grpc::serve(listener, config, async {
-        let _ = stopped.await;
-    }));
-    let channel = tonic::transport::Channel::from_shared(format!("http://{addr}"))
+async fn grpc_client() -> (VersorServiceClient<tonic::transport::Channel>, Server) {
+    let server = Server::grpc(GrpcConfig { limits: LIMITS, ..GrpcConfig::default() }).await;
+    let channel = tonic::transport::Channel::from_shared(server.grpc_url())
         .unwrap()
         .connect_timeout(Duration::from_secs(5))
         .connect()
         .await
         .unwrap();
-    (VersorServiceClient::new(channel), stop)
+    (VersorServiceClient::new(channel), server)
 }
 
 fn jq() -> Value {
@@ -129,10 +114,10 @@ fn http_cases() -> Vec<(&'static str, Value, StatusCode, &'static str, &'static 
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn limits_and_time_errors_over_http() {
-    let (addr, stop) = http_server().await;
+    let mut server = http_server().await;
     let client = reqwest::Client::new();
     for (op, body, status, code, field) in http_cases() {
-        let resp = client.post(format!("http://{addr}/v1/{op}")).json(&body).send().await.unwrap();
+        let resp = client.post(server.url(&format!("/v1/{op}"))).json(&body).send().await.unwrap();
         assert_eq!(resp.status(), status, "{op} {body}");
         let problem: Value = resp.json().await.unwrap();
         assert_eq!(problem["code"], code, "{op}: {problem}");
@@ -141,16 +126,16 @@ async fn limits_and_time_errors_over_http() {
     // Within the limit the same shapes are answered.
     let ok =
         json!({"q0": jq(), "angular_velocities": vec![json!([0.0, 0.0, 1.0]); 4], "dt": [0.1]});
-    let resp = client.post(format!("http://{addr}/v1/integrate")).json(&ok).send().await.unwrap();
+    let resp = client.post(server.url("/v1/integrate")).json(&ok).send().await.unwrap();
     assert_eq!(resp.status(), StatusCode::OK);
     let body: Value = resp.json().await.unwrap();
     assert_eq!(body["quaternions"].as_array().map(Vec::len), Some(4));
-    let _ = stop.send(());
+    server.signal_stop();
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn limits_and_time_errors_over_grpc() {
-    let (mut client, stop) = grpc_client().await;
+    let (mut client, mut server) = grpc_client().await;
     let integrate = |ws: usize, dts: usize| pb::IntegrateRequest {
         q0: Some(pq()),
         angular_velocities: vec![pv(); ws],
@@ -237,5 +222,5 @@ async fn limits_and_time_errors_over_grpc() {
     let mut req = interpolate(vec![0.0, 1.0], 2, vec![0.5, 2.0]);
     req.extrapolate = Some(true);
     assert_eq!(client.interpolate(req).await.unwrap().into_inner().quaternions.len(), 2);
-    let _ = stop.send(());
+    server.signal_stop();
 }

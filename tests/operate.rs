@@ -2,60 +2,23 @@
 //! request ids, the access log line, bearer tokens on both doors, and the configuration file's
 //! precedence (the real binary).
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::io::Write as _;
-use std::net::SocketAddr;
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
 
+use common::Server;
 use serde_json::{Value, json};
 use tokio::net::TcpListener;
-use tokio::sync::oneshot;
 use tonic::Code;
-use tonic::transport::Channel;
 use tonic_types::StatusExt as _;
 
 use versor::auth::{Auth, Tokens};
-use versor::grpc::pb::versor_service_client::VersorServiceClient;
 use versor::grpc::{GrpcConfig, pb};
 use versor::http::HttpConfig;
-use versor::server::{self, ServerConfig};
-
-/// Both doors of one server on loopback ports.
-struct Server {
-    http: SocketAddr,
-    grpc: SocketAddr,
-    stop: Option<oneshot::Sender<()>>,
-    task: tokio::task::JoinHandle<std::io::Result<()>>,
-}
-
-impl Server {
-    async fn start(config: ServerConfig) -> Server {
-        let h = TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let g = TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let (http, grpc) = (h.local_addr().unwrap(), g.local_addr().unwrap());
-        let (stop, stopped) = oneshot::channel::<()>();
-        let task = tokio::spawn(server::run(h, Some(g), config, async {
-            let _ = stopped.await;
-        }));
-        Server { http, grpc, stop: Some(stop), task }
-    }
-
-    fn url(&self, path: &str) -> String {
-        format!("http://{}{path}", self.http)
-    }
-
-    async fn client(&self) -> VersorServiceClient<Channel> {
-        let channel =
-            Channel::from_shared(format!("http://{}", self.grpc)).unwrap().connect().await.unwrap();
-        VersorServiceClient::new(channel)
-    }
-
-    async fn stop(mut self) {
-        let _ = self.stop.take().unwrap().send(());
-        let _ = tokio::time::timeout(Duration::from_secs(15), self.task).await;
-    }
-}
+use versor::server::ServerConfig;
 
 fn q(w: f64, x: f64, y: f64, z: f64) -> Option<pb::Quaternion> {
     Some(pb::Quaternion { w, x, y, z })
@@ -100,7 +63,7 @@ fn requests(text: &str, door: &str, op: &str, code: &str) -> f64 {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn counters_move_for_each_outcome_on_both_doors() {
-    let server = Server::start(ServerConfig::default()).await;
+    let server = Server::both(ServerConfig::default()).await;
     let http = reqwest::Client::new();
     let mut grpc = server.client().await;
     let before = scrape(&server).await;
@@ -172,10 +135,10 @@ async fn counters_move_for_each_outcome_on_both_doors() {
     assert_eq!(sample(&after, "versor_build_info", &[("version", env!("CARGO_PKG_VERSION"))]), 1.0);
     assert!(after.contains("versor_request_duration_seconds_bucket{"), "{after}");
     assert!(after.contains("# TYPE versor_requests_total counter"));
-    server.stop().await;
+    server.stop_unchecked().await;
 
     // Shed: a server that admits no operation at all.
-    let shedding = Server::start(ServerConfig {
+    let shedding = Server::both(ServerConfig {
         http: HttpConfig { max_concurrency: 0, ..HttpConfig::default() },
         ..ServerConfig::default()
     })
@@ -201,7 +164,7 @@ async fn counters_move_for_each_outcome_on_both_doors() {
     // Client-chosen paths do not make series of their own.
     let _ = http.get(shedding.url("/no/such/path/4711")).send().await.unwrap();
     assert!(!scrape(&shedding).await.contains("4711"));
-    shedding.stop().await;
+    shedding.stop_unchecked().await;
 }
 
 fn is_uuid_v7(id: &str) -> bool {
@@ -216,7 +179,7 @@ fn uuid_like(id: &str) -> bool {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn request_ids_are_uuid_v7_or_the_clients_own_when_sane() {
-    let server = Server::start(ServerConfig::default()).await;
+    let server = Server::both(ServerConfig::default()).await;
     let http = reqwest::Client::new();
     let get = |id: Option<String>| {
         let mut r = http.get(server.url("/healthz"));
@@ -258,7 +221,7 @@ async fn request_ids_are_uuid_v7_or_the_clients_own_when_sane() {
     // An error answer carries it too.
     let st = grpc.norm(call(Some(own)).map(|_| pb::NormRequest { q: None })).await.unwrap_err();
     assert_eq!(st.metadata().get("x-request-id").unwrap(), own);
-    server.stop().await;
+    server.stop_unchecked().await;
 }
 
 /// Everything the process logs, as JSON lines, for the access-log test.
@@ -302,7 +265,7 @@ fn access_lines(request_id: &str) -> Vec<Value> {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn one_access_line_per_request_on_both_doors() {
     captured_log();
-    let server = Server::start(ServerConfig::default()).await;
+    let server = Server::both(ServerConfig::default()).await;
     let trace = "4bf92f3577b34da6a3ce929d0e0e4736";
     let traceparent = format!("00-{trace}-00f067aa0ba902b7-01");
     let r = reqwest::Client::new()
@@ -361,7 +324,7 @@ async fn one_access_line_per_request_on_both_doors() {
     assert_eq!(f["trace_id"], trace);
     assert!(f["peer"].as_str().unwrap().starts_with("127.0.0.1:"), "{f}");
     assert!(f["bytes_in"].as_u64().unwrap() > 0 && f["bytes_out"].as_u64().unwrap() > 0);
-    server.stop().await;
+    server.stop_unchecked().await;
 }
 
 fn auth(tokens: &str, metrics_public: bool) -> Auth {
@@ -385,7 +348,7 @@ async fn bearer_tokens_on_both_doors() {
         grpc: GrpcConfig { auth: auth(&tokens, false), ..GrpcConfig::default() },
         ..ServerConfig::default()
     };
-    let server = Server::start(config).await;
+    let server = Server::both(config).await;
     let http = reqwest::Client::new();
     let body =
         json!({"a": {"w": 1, "x": 0, "y": 0, "z": 0}, "b": {"w": 0, "x": 1, "y": 0, "z": 0}});
@@ -427,16 +390,15 @@ async fn bearer_tokens_on_both_doors() {
     let ok = grpc.norm(call(Some("Bearer hashed-token"))).await.unwrap().into_inner();
     assert_eq!(ok.norm, 5.0);
     // gRPC health is exempt.
-    let channel =
-        Channel::from_shared(format!("http://{}", server.grpc)).unwrap().connect().await.unwrap();
+    let channel = server.channel().await;
     let health = tonic_health::pb::health_client::HealthClient::new(channel)
         .check(tonic_health::pb::HealthCheckRequest { service: String::new() })
         .await
         .unwrap();
     assert_eq!(health.into_inner().status, 1);
-    server.stop().await;
+    server.stop_unchecked().await;
 
-    let public = Server::start(ServerConfig {
+    let public = Server::both(ServerConfig {
         http: HttpConfig { auth: auth("t", true), ..HttpConfig::default() },
         ..ServerConfig::default()
     })
@@ -444,7 +406,7 @@ async fn bearer_tokens_on_both_doors() {
     assert_eq!(http.get(public.url("/metrics")).send().await.unwrap().status(), 200);
     let r = http.post(public.url("/v1/multiply")).json(&body).send().await.unwrap();
     assert_eq!(r.status(), 401);
-    public.stop().await;
+    public.stop_unchecked().await;
 }
 
 /// A browser's preflight carries no token, and a page must be able to read a 401: with both
@@ -452,7 +414,7 @@ async fn bearer_tokens_on_both_doors() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn cors_preflight_needs_no_token_and_a_401_is_readable_cross_origin() {
     let origin = "http://127.0.0.1:9";
-    let server = Server::start(ServerConfig {
+    let server = Server::both(ServerConfig {
         http: HttpConfig {
             auth: auth("t0ken", false),
             cors_allow_origins: vec![origin.to_owned()],
@@ -493,7 +455,7 @@ async fn cors_preflight_needs_no_token_and_a_401_is_readable_cross_origin() {
         .unwrap();
     assert_eq!(r.status(), 200);
     assert!(r.headers().get("access-control-allow-origin").is_none());
-    server.stop().await;
+    server.stop_unchecked().await;
 }
 
 fn sha256(data: &[u8]) -> [u8; 32] {
@@ -653,7 +615,7 @@ async fn spans_reach_an_otlp_receiver_with_the_callers_trace() {
     );
     versor::observe::otlp::install(&format!("http://{addr}")).unwrap();
 
-    let server = Server::start(ServerConfig::default()).await;
+    let server = Server::both(ServerConfig::default()).await;
     let trace_hex = "0af7651916cd43dd8448eb211c80319c";
     let parent_hex = "b7ad6b7169203331";
     let traceparent = format!("00-{trace_hex}-{parent_hex}-01");
@@ -697,5 +659,5 @@ async fn spans_reach_an_otlp_receiver_with_the_callers_trace() {
     }
     names.sort();
     assert_eq!(names, ["POST /v1/multiply", "versor.v1.VersorService/Norm"]);
-    server.stop().await;
+    server.stop_unchecked().await;
 }

@@ -6,20 +6,21 @@
 //!
 //! The Python grpcio check (`ssl_channel_credentials`) is scripts/tls/grpcio-tls.sh, run by CI.
 
+mod common;
+
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 
+use common::Server;
 use rcgen::{BasicConstraints, CertificateParams, DnType, IsCa, Issuer, KeyPair};
 use rustls::pki_types::pem::PemObject as _;
 use rustls::pki_types::{CertificateDer, PrivateKeyDer};
-use tokio::net::TcpListener;
-use tokio::sync::oneshot;
 use tonic::transport::{Certificate, Channel, ClientTlsConfig, Identity};
 use tonic_health::pb::HealthCheckRequest;
 use tonic_health::pb::health_client::HealthClient;
-use versor::server::{self, ServerConfig};
+use versor::server::ServerConfig;
 use versor::tls::TlsConfig;
 
 /// A CA: its certificate (PEM) and what signs with it.
@@ -64,30 +65,9 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     path
 }
 
-struct Server {
-    http: SocketAddr,
-    grpc: SocketAddr,
-    stop: Option<oneshot::Sender<()>>,
-    task: tokio::task::JoinHandle<std::io::Result<()>>,
-}
-
-impl Server {
-    async fn start(tls: TlsConfig) -> Server {
-        let http = TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let grpc = TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let (http_addr, grpc_addr) = (http.local_addr().unwrap(), grpc.local_addr().unwrap());
-        let (stop, stopped) = oneshot::channel::<()>();
-        let config = ServerConfig { tls: Some(tls), ..ServerConfig::default() };
-        let task = tokio::spawn(server::run(http, Some(grpc), config, async {
-            let _ = stopped.await;
-        }));
-        Server { http: http_addr, grpc: grpc_addr, stop: Some(stop), task }
-    }
-
-    async fn stop(mut self) {
-        let _ = self.stop.take().unwrap().send(());
-        tokio::time::timeout(Duration::from_secs(10), self.task).await.unwrap().unwrap().unwrap();
-    }
+/// Both doors with `tls`.
+async fn start(tls: TlsConfig) -> Server {
+    Server::both(ServerConfig { tls: Some(tls), ..ServerConfig::default() }).await
 }
 
 /// A rustls client configuration trusting `ca_pem`, presenting `identity` (cert PEM, key PEM)
@@ -223,19 +203,27 @@ async fn a_good_certificate_connects_and_another_ca_is_refused() {
     };
     let ca_path = write(&dir, "ca.pem", &good.pem);
     let other_path = write(&dir, "other.pem", &other.pem);
-    let server = Server::start(tls).await;
+    let server = start(tls).await;
 
-    let answer = https_get(server.http, &good.pem, None).await.expect("HTTPS with the right CA");
+    let answer =
+        https_get(server.http_addr(), &good.pem, None).await.expect("HTTPS with the right CA");
     assert_eq!(answer, "h2 ok", "ALPN should pick HTTP/2");
-    grpc_check(server.grpc, &good.pem, None).await.expect("gRPC over TLS with the right CA");
-    assert!(https_get(server.http, &other.pem, None).await.is_err(), "a wrong CA must fail");
-    assert!(grpc_check(server.grpc, &other.pem, None).await.is_err(), "a wrong CA must fail");
+    grpc_check(server.grpc_addr(), &good.pem, None).await.expect("gRPC over TLS with the right CA");
+    assert!(https_get(server.http_addr(), &other.pem, None).await.is_err(), "a wrong CA must fail");
+    assert!(
+        grpc_check(server.grpc_addr(), &other.pem, None).await.is_err(),
+        "a wrong CA must fail"
+    );
     // Cleartext on a TLS port is refused too, not served.
-    let plain = reqwest::Client::new().get(format!("http://{}/healthz", server.http)).send().await;
+    let plain = reqwest::Client::new().get(server.url("/healthz")).send().await;
     assert!(plain.is_err() || plain.unwrap().status() != 200);
-    if let Some(ok) = curl(server.http, &ca_path, None).await {
+    if let Some(ok) = curl(server.http_addr(), &ca_path, None).await {
         assert!(ok, "curl with --cacert must get ok");
-        assert_eq!(curl(server.http, &other_path, None).await, Some(false), "curl, wrong CA");
+        assert_eq!(
+            curl(server.http_addr(), &other_path, None).await,
+            Some(false),
+            "curl, wrong CA"
+        );
     }
     server.stop().await;
     let _ = std::fs::remove_dir_all(dir);
@@ -255,22 +243,39 @@ async fn mtls_needs_a_client_certificate_from_the_client_ca() {
     };
     let ca_path = write(&dir, "ca.pem", &server_ca.pem);
     let (ccert_path, ckey_path) = (write(&dir, "c.pem", &ccert), write(&dir, "c.key", &ckey));
-    let server = Server::start(tls).await;
+    let server = start(tls).await;
 
     let id = Some((ccert.as_str(), ckey.as_str()));
-    https_get(server.http, &server_ca.pem, id).await.expect("HTTPS with a client certificate");
-    grpc_check(server.grpc, &server_ca.pem, id).await.expect("gRPC with a client certificate");
-    assert!(https_get(server.http, &server_ca.pem, None).await.is_err(), "no client cert: refused");
+    https_get(server.http_addr(), &server_ca.pem, id)
+        .await
+        .expect("HTTPS with a client certificate");
+    grpc_check(server.grpc_addr(), &server_ca.pem, id)
+        .await
+        .expect("gRPC with a client certificate");
     assert!(
-        grpc_check(server.grpc, &server_ca.pem, None).await.is_err(),
+        https_get(server.http_addr(), &server_ca.pem, None).await.is_err(),
+        "no client cert: refused"
+    );
+    assert!(
+        grpc_check(server.grpc_addr(), &server_ca.pem, None).await.is_err(),
         "no client cert: refused"
     );
     let stranger = Some((scert.as_str(), skey.as_str()));
-    assert!(https_get(server.http, &server_ca.pem, stranger).await.is_err(), "other CA: refused");
-    assert!(grpc_check(server.grpc, &server_ca.pem, stranger).await.is_err(), "other CA: refused");
-    if let Some(ok) = curl(server.http, &ca_path, Some((&ccert_path, &ckey_path))).await {
+    assert!(
+        https_get(server.http_addr(), &server_ca.pem, stranger).await.is_err(),
+        "other CA: refused"
+    );
+    assert!(
+        grpc_check(server.grpc_addr(), &server_ca.pem, stranger).await.is_err(),
+        "other CA: refused"
+    );
+    if let Some(ok) = curl(server.http_addr(), &ca_path, Some((&ccert_path, &ckey_path))).await {
         assert!(ok, "curl with --cert must get ok");
-        assert_eq!(curl(server.http, &ca_path, None).await, Some(false), "curl without --cert");
+        assert_eq!(
+            curl(server.http_addr(), &ca_path, None).await,
+            Some(false),
+            "curl without --cert"
+        );
     }
     server.stop().await;
     let _ = std::fs::remove_dir_all(dir);
@@ -302,20 +307,20 @@ async fn a_changed_certificate_file_is_served_without_a_restart() {
         key: write(&dir, "server.key", &key),
         client_ca: None,
     };
-    let server = Server::start(tls).await;
-    https_get(server.http, &old_ca.pem, None).await.expect("the first certificate");
+    let server = start(tls).await;
+    https_get(server.http_addr(), &old_ca.pem, None).await.expect("the first certificate");
     let (cert, key) = leaf(&new_ca, "new");
     write(&dir, "server.key", &key);
     write(&dir, "server.pem", &cert);
-    let (addr, pem) = (server.http, new_ca.pem.clone());
+    let (addr, pem) = (server.http_addr(), new_ca.pem.clone());
     let served = eventually(Duration::from_secs(8), || {
         let pem = pem.clone();
         async move { https_get(addr, &pem, None).await.is_ok() }
     })
     .await;
     assert!(served, "the new certificate was not served within 8 s");
-    assert!(https_get(server.http, &old_ca.pem, None).await.is_err(), "the old one is gone");
-    grpc_check(server.grpc, &new_ca.pem, None).await.expect("gRPC serves the new one too");
+    assert!(https_get(server.http_addr(), &old_ca.pem, None).await.is_err(), "the old one is gone");
+    grpc_check(server.grpc_addr(), &new_ca.pem, None).await.expect("gRPC serves the new one too");
     server.stop().await;
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -5,6 +5,11 @@ use std::path::PathBuf;
 
 use versor::corpus::{self, Case};
 
+pub mod server;
+
+#[allow(unused_imports)] // Not every test binary starts a server.
+pub use server::Server;
+
 /// The corpus as committed (not the copy embedded in the binary), so a test run sees edits.
 pub fn cases() -> Vec<Case> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("vectors");
