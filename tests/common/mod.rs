@@ -7,7 +7,6 @@ use versor::corpus::{self, Case};
 
 pub mod server;
 
-#[allow(unused_imports)] // Not every test binary starts a server.
 pub use server::Server;
 
 /// The corpus as committed (not the copy embedded in the binary), so a test run sees edits.

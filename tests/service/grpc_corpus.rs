@@ -12,9 +12,7 @@
 //! very error the vector expects; any other refusal is a failure. Known gaps of the gRPC door
 //! are listed by id in [`GRPC_GAPS`], and a listed vector that passes fails the test.
 
-mod common;
-
-use common::Server;
+use crate::common::{self, Server};
 use versor::corpus;
 use versor::grpc::GrpcConfig;
 use versor::grpc::client::{GrpcAnswer, call, connect};

@@ -2,9 +2,7 @@
 //! corpus's batch vectors sent as NumPy arrays, the binary answers against the JSON ones bit for
 //! bit, and every malformed body a 4xx problem with the contract's codes.
 
-mod common;
-
-use common::Server;
+use crate::common::{self, Server};
 use reqwest::StatusCode;
 use serde_json::{Value, json};
 use versor::http::HttpConfig;

@@ -2,14 +2,12 @@
 //! request ids, the access log line, bearer tokens on both doors, and the configuration file's
 //! precedence (the real binary).
 
-mod common;
-
 use std::collections::BTreeMap;
 use std::io::Write as _;
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
 
-use common::Server;
+use crate::common::Server;
 use serde_json::{Value, json};
 use tokio::net::TcpListener;
 use tonic::Code;

@@ -1,7 +1,6 @@
 //! Every vector of the corpus, run through the core's operation table (no transport).
 
-mod common;
-
+use crate::common;
 use versor::ops::{self, Limits};
 
 #[test]

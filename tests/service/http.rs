@@ -1,9 +1,7 @@
 //! The HTTP front door, through a real socket: the real server on a loopback port and a real
 //! client (reqwest). Every corpus vector, then the inputs a hostile or careless client sends.
 
-mod common;
-
-use common::Server;
+use crate::common::{self, Server};
 use reqwest::StatusCode;
 use serde_json::{Value, json};
 use versor::http::HttpConfig;
@@ -296,7 +294,7 @@ fn committed_openapi_yaml_is_what_the_code_generates() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn long_answers_are_gzipped_when_asked_for() {
     // Answers that grow with the request are gzipped only when the server is told to
-    // (`--batch-compression`; off by default, tests/binary.rs).
+    // (`--batch-compression`; off by default, binary.rs).
     let server = Server::http(HttpConfig {
         batch_compression: versor::http::BatchCompression::Fastest,
         ..HttpConfig::default()

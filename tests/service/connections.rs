@@ -9,15 +9,13 @@
 //! -n N; exec versor serve …'`. The long forms, with the numbers, are
 //! `scripts/soak/connections.py` (docs/operations.md).
 
-mod common;
-
 use std::io::{BufRead as _, BufReader};
 use std::net::SocketAddr;
 use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use common::Server;
+use crate::common::Server;
 use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
 use tokio::net::TcpStream;
 use versor::listen::ConnConfig;

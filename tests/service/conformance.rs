@@ -3,8 +3,7 @@
 //! `norm` and never answers `dot`. Its bookkeeping must lose no vector (a panicking transport's
 //! vectors are errored), count skipped vectors apart from passed ones, and honour `--op`.
 
-mod common;
-
+use crate::common;
 use std::collections::BTreeSet;
 use std::time::Duration;
 

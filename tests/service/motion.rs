@@ -4,11 +4,9 @@
 //! `invalid_times` 422 / INVALID_ARGUMENT). The numbers themselves are the corpus's business
 //! (vectors/{angular_velocity,quaternion_derivative,integrate,interpolate}.json).
 
-mod common;
-
 use std::time::Duration;
 
-use common::Server;
+use crate::common::Server;
 use reqwest::StatusCode;
 use serde_json::{Value, json};
 use tonic::Code;

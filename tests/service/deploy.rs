@@ -2,15 +2,13 @@
 //! server from an absent one, and the gRPC `max_connection_age` makes a long-lived client
 //! reconnect, so that it is balanced afresh when instances are added.
 
-mod common;
-
 use std::net::SocketAddr;
 use std::process::Command;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 
-use common::Server;
+use crate::common::Server;
 use tokio::net::{TcpListener, TcpStream};
 use tonic::transport::Channel;
 use tonic_health::pb::HealthCheckRequest;

@@ -7,12 +7,10 @@
 //! the block: that is the expected output. `localhost:8080` is replaced by the test server's
 //! address; nothing else is changed.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::Server;
+use crate::common::Server;
 use versor::http::HttpConfig;
 
 struct Example {

@@ -1,11 +1,9 @@
 //! The gRPC front door through a real socket: the server of `versor::grpc::serve` on
 //! `127.0.0.1:0`, driven by the generated tonic client, the health client and reflection.
 
-mod common;
-
 use std::time::Duration;
 
-use common::Server;
+use crate::common::Server;
 use tokio_stream::StreamExt;
 use tonic::Code;
 use tonic_health::pb::HealthCheckRequest;

@@ -4,8 +4,7 @@
 //! The answers must be bit-identical to the single operation's, and an invalid input must fail
 //! with the same code. Exceptions would be named in `EXPLAINED`; there are none.
 
-mod common;
-
+use crate::common;
 use serde_json::{Value, json};
 use versor::batch::PAR_MIN_ITEMS;
 use versor::ops::{self, Limits};

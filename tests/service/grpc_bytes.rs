@@ -1,9 +1,7 @@
 //! The bytes form of the gRPC batch arrays (`data_le`, …) against the packed-double form, bit
 //! for bit, through a real server and the generated tonic client; and its two refusals.
 
-mod common;
-
-use common::Server;
+use crate::common::Server;
 use tokio_stream::StreamExt;
 use tonic::Code;
 use tonic_types::StatusExt;

@@ -4,12 +4,10 @@
 //! bodies answered without a reset, a stalled body, `Expect: 100-continue` over the limit.
 //! Every test is bounded in time and size and fails without the limit it checks.
 
-mod common;
-
 use std::net::SocketAddr;
 use std::time::Duration;
 
-use common::Server;
+use crate::common::Server;
 use reqwest::StatusCode;
 use serde_json::{Value, json};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
