@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::io::Write as _;
 use std::sync::{Arc, Mutex, OnceLock};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use crate::common::Server;
 use serde_json::{Value, json};
@@ -45,6 +45,11 @@ fn sample(text: &str, name: &str, labels: &[(&str, &str)]) -> f64 {
         }
     }
     0.0
+}
+
+/// A sample line's series (its name and labels, without the value); a comment line whole.
+fn series_of(line: &str) -> &str {
+    if line.starts_with('#') { line } else { line.rsplit_once(' ').map_or(line, |(s, _)| s) }
 }
 
 async fn scrape(server: &Server) -> String {
@@ -159,9 +164,12 @@ async fn counters_move_for_each_outcome_on_both_doors() {
     );
     let shed = |t: &str| sample(t, "versor_shed_requests_total", &[("door", "http")]);
     assert!(shed(&after) - shed(&before) >= 1.0, "{after}");
-    // Client-chosen paths do not make series of their own.
+    // Client-chosen paths do not make series of their own. Only the series are searched, not
+    // their values: the registry is the process's, and its sums of every test's bytes and
+    // seconds may hold these digits.
     let _ = http.get(shedding.url("/no/such/path/4711")).send().await.unwrap();
-    assert!(!scrape(&shedding).await.contains("4711"));
+    let text = scrape(&shedding).await;
+    assert!(!text.lines().any(|l| series_of(l).contains("4711")), "{text}");
     shedding.stop_unchecked().await;
 }
 
@@ -250,6 +258,13 @@ fn captured_log() -> &'static Captured {
     })
 }
 
+/// Whether a line with this request id has been logged (a cheap test before [`access_lines`]).
+fn logged(request_id: &str) -> bool {
+    let log = captured_log().0.lock().unwrap();
+    let needle = format!("\"request_id\":\"{request_id}\"");
+    String::from_utf8_lossy(&log).contains(&needle)
+}
+
 fn access_lines(request_id: &str) -> Vec<Value> {
     let bytes = captured_log().0.lock().unwrap().clone();
     String::from_utf8(bytes)
@@ -290,8 +305,14 @@ async fn one_access_line_per_request_on_both_doors() {
     req.metadata_mut().insert("x-request-id", "access-grpc-1".parse().unwrap());
     req.metadata_mut().insert("traceparent", traceparent.parse().unwrap());
     grpc.norm(req).await.unwrap();
-    // The gRPC line is written when the answer's body ends, just after the client has it.
-    tokio::time::sleep(Duration::from_millis(200)).await;
+    // The gRPC line is written when the answer's body ends, just after the client has it: wait
+    // for each request's line (10 s at most; the log holds every test's requests).
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while !["access-http-1", "access-http-2", "access-grpc-1"].iter().all(|id| logged(id))
+        && Instant::now() < deadline
+    {
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
 
     let lines = access_lines("access-http-1");
     assert_eq!(lines.len(), 1, "{lines:?}");
