@@ -5,8 +5,12 @@ use std::path::PathBuf;
 
 use versor::corpus::{self, Case};
 
+pub(crate) mod server;
+
+pub(crate) use server::Server;
+
 /// The corpus as committed (not the copy embedded in the binary), so a test run sees edits.
-pub fn cases() -> Vec<Case> {
+pub(crate) fn cases() -> Vec<Case> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("vectors");
     let cases = corpus::load_dir(&dir).expect("the corpus loads");
     assert!(!cases.is_empty(), "the corpus in {} is empty", dir.display());
@@ -15,10 +19,10 @@ pub fn cases() -> Vec<Case> {
 
 /// Ids of vectors that are known to fail, each with the reason. A listed vector that passes is
 /// an error too, so this list cannot go stale.
-pub const KNOWN_GAPS: &[(&str, &str)] = &[];
+pub(crate) const KNOWN_GAPS: &[(&str, &str)] = &[];
 
 /// Runs `answer` for every case and fails with the ids (and reasons) of every failure.
-pub fn run_all(cases: &[Case], mut answer: impl FnMut(&Case) -> corpus::Answer) {
+pub(crate) fn run_all(cases: &[Case], mut answer: impl FnMut(&Case) -> corpus::Answer) {
     let mut failures = Vec::new();
     let mut stale = Vec::new();
     for case in cases {
