@@ -65,7 +65,7 @@ fn status_with(err: Error, mut metadata: HashMap<String, String>) -> Status {
     let err = err.bounded();
     let mut details = ErrorDetails::new();
     if err.code == ErrorCode::Overloaded {
-        let secs = u64::from(crate::http::problem::RETRY_AFTER_SECS);
+        let secs = u64::from(crate::serving::compute::RETRY_AFTER_SECS);
         details.set_retry_info(Some(std::time::Duration::from_secs(secs)));
     }
     if let Some(item) = err.item {

@@ -401,7 +401,7 @@ fn timed_out() -> Response<Body> {
         "The request took too long",
         "the request exceeded the server's time limit",
     );
-    p.retry_after = Some(super::problem::RETRY_AFTER_SECS);
+    p.retry_after = Some(crate::serving::compute::RETRY_AFTER_SECS);
     p.into_response()
 }
 

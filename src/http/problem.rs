@@ -7,6 +7,7 @@ use serde::Serialize;
 use utoipa::ToSchema;
 
 use crate::error::{Error, ErrorCode};
+use crate::serving::compute::RETRY_AFTER_SECS;
 
 pub(crate) const PROBLEM_JSON: &str = "application/problem+json";
 
@@ -79,9 +80,6 @@ impl Problem {
         }
     }
 }
-
-/// Seconds a shed client is asked to wait (`Retry-After`, and gRPC `RetryInfo`).
-pub(crate) const RETRY_AFTER_SECS: u32 = 1;
 
 impl From<Error> for Problem {
     fn from(e: Error) -> Self {

@@ -24,6 +24,9 @@ use std::sync::{Arc, Mutex, OnceLock};
 use crate::error::{Error, ErrorCode, Result};
 use crate::ops::{OpInfo, Work};
 
+/// Seconds a shed client is asked to wait, by both doors (HTTP `Retry-After`, gRPC `RetryInfo`).
+pub(crate) const RETRY_AFTER_SECS: u32 = 1;
+
 /// Messages (HTTP bodies, encoded gRPC requests) above this size are parsed and computed on the
 /// pool whatever the operation: parsing them alone takes longer than a thread hop.
 pub const LARGE_MESSAGE_BYTES: usize = 64 * 1024;
