@@ -6,8 +6,11 @@
 //! alone in it:
 //! - the metrics registry: a scrape of `/metrics` holds every test's requests, so tests compare
 //!   a scrape with an earlier one and ask for "at least" (operate.rs);
-//! - the `tracing` subscriber: operate.rs installs one that captures access lines, and finds its
-//!   own by request id; the OTLP exporter it installs sees every test's sampled requests;
+//! - the `tracing` subscriber: operate.rs installs one that captures access lines (every test's,
+//!   from then on), and finds its own by request id;
+//! - the OTLP exporter, installable once: operate.rs's receiver gets the spans of every test's
+//!   requests while its test runs, and keeps those of its own trace; after that test the
+//!   exporter is gone with its runtime, and spans are dropped;
 //! - the environment, the working directory, rlimits and signals: no test here changes them for
 //!   itself; those that need a file-descriptor limit or a signal run the `versor` binary.
 //!
