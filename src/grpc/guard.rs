@@ -126,6 +126,28 @@ fn code_name(code: Code) -> &'static str {
     }
 }
 
+/// tonic answers a request whose bytes are not its message's protobuf with INTERNAL and no
+/// details (gRPC's code for a peer's bad encoding). For versor that is the client's malformed
+/// request, and INTERNAL is kept for versor's own faults (the error-rate alert of
+/// docs/operations.md counts it): the status is rewritten in place as every other bad request
+/// is answered, INVALID_ARGUMENT with ErrorInfo `malformed_request`, for every service (Health
+/// and reflection included, whose codecs are tonic's own).
+fn refuse_undecodable(headers: &mut HeaderMap) {
+    let Some(st) = tonic::Status::from_header_map(headers) else { return };
+    if st.code() != Code::Internal
+        || !st.message().starts_with("failed to decode Protobuf message")
+        || st.get_details_error_info().is_some()
+    {
+        return;
+    }
+    let message = format!("the request is not a valid protobuf message: {}", st.message());
+    let refused = crate::grpc::status(Error::new(ErrorCode::MalformedRequest, message));
+    for name in ["grpc-status", "grpc-message", "grpc-status-details-bin"] {
+        headers.remove(name);
+    }
+    let _ = refused.add_header(headers);
+}
+
 /// Health checks answer without a token, so that probes need no secret.
 fn exempt(path: &str) -> bool {
     path.starts_with("/grpc.health.v1.Health/")
@@ -198,6 +220,7 @@ where
             None => this.refused.take().expect("polled after completion"),
         };
         let mut pending = this.pending.take().expect("polled after completion");
+        refuse_undecodable(resp.headers_mut());
         pending.code = outcome(resp.headers());
         resp.headers_mut().insert(X_REQUEST_ID.clone(), pending.request_id.clone());
         Poll::Ready(Ok(resp.map(|inner| GuardedBody { inner, pending: Some(Box::new(pending)) })))
@@ -230,11 +253,14 @@ impl http_body::Body for GuardedBody {
         cx: &mut Context<'_>,
     ) -> Poll<Option<Result<Frame<Self::Data>, Self::Error>>> {
         let this = self.project();
-        let frame = ready!(this.inner.poll_frame(cx));
-        match &frame {
+        let mut frame = ready!(this.inner.poll_frame(cx));
+        match &mut frame {
             Some(Ok(f)) => {
                 if let (Some(data), Some(p)) = (f.data_ref(), this.pending.as_mut()) {
                     p.bytes_out += data.len() as u64;
+                }
+                if let Some(trailers) = f.trailers_mut() {
+                    refuse_undecodable(trailers);
                 }
                 if let (Some(trailers), Some(p)) = (f.trailers_ref(), this.pending.as_mut())
                     && let Some(code) = outcome(trailers)

@@ -391,3 +391,43 @@ fn every_operation_has_its_rpc_with_request_and_response_messages() {
         assert!(service.method.iter().any(|m| m.name() == batch), "no RPC {batch}");
     }
 }
+
+/// Bytes that are not the message's protobuf are the client's malformed request, answered
+/// INVALID_ARGUMENT with ErrorInfo `malformed_request` as every other bad request is, never
+/// INTERNAL (which the error-rate alert counts as versor's fault); also for Health/Check,
+/// whose codec is tonic's own.
+#[tokio::test]
+async fn bytes_that_are_not_protobuf_are_malformed_requests() {
+    use http_body_util::BodyExt as _;
+    use tower::ServiceExt as _;
+
+    let server = Server::grpc(GrpcConfig::default()).await;
+    for (path, payload) in [
+        ("/versor.v1.VersorService/Norm", vec![0x00]),
+        ("/versor.v1.VersorService/Convert", vec![0x0a, 0xff, 0xff]),
+        ("/grpc.health.v1.Health/Check", vec![0x00]),
+    ] {
+        // One gRPC frame by hand: uncompressed, its length, then the bytes.
+        let len = u32::try_from(payload.len()).unwrap();
+        let mut frame = vec![0u8];
+        frame.extend_from_slice(&len.to_be_bytes());
+        frame.extend_from_slice(&payload);
+        let request = tonic::codegen::http::Request::builder()
+            .method("POST")
+            .uri(format!("{}{path}", server.grpc_url()))
+            .header("content-type", "application/grpc")
+            .header("te", "trailers")
+            .body(tonic::body::Body::new(http_body_util::Full::new(bytes::Bytes::from(frame))))
+            .unwrap();
+        let resp = server.channel().await.oneshot(request).await.unwrap();
+        let headers = resp.headers().clone();
+        let trailers = resp.into_body().collect().await.unwrap().trailers().cloned();
+        let st = tonic::Status::from_header_map(trailers.as_ref().unwrap_or(&headers))
+            .unwrap_or_else(|| panic!("{path}: no grpc-status"));
+        assert_eq!(st.code(), Code::InvalidArgument, "{path}: {st:?}");
+        let info = st.get_details_error_info().unwrap_or_else(|| panic!("{path}: no ErrorInfo"));
+        assert_eq!(info.reason, "malformed_request", "{path}");
+        assert!(st.message().contains("not a valid protobuf message"), "{path}: {}", st.message());
+    }
+    server.stop().await;
+}
