@@ -133,6 +133,10 @@ fn code_name(code: Code) -> &'static str {
 /// is answered, INVALID_ARGUMENT with ErrorInfo `malformed_request`, for every service (Health
 /// and reflection included, whose codecs are tonic's own).
 fn refuse_undecodable(headers: &mut HeaderMap) {
+    // Every answer passes here: only an INTERNAL one is parsed any further.
+    if headers.get("grpc-status").is_none_or(|v| v.as_bytes() != b"13") {
+        return;
+    }
     let Some(st) = tonic::Status::from_header_map(headers) else { return };
     if st.code() != Code::Internal
         || !st.message().starts_with("failed to decode Protobuf message")

@@ -69,11 +69,7 @@ pub(crate) fn atol_schema() -> utoipa::openapi::schema::Object {
 /// with a fast writer of their own are in `src/ops/fast.rs`, not here).
 macro_rules! response {
     ($ty:ident { $($field:ident),* }) => {
-        impl $crate::ops::wire::AllFinite for $ty {
-            fn all_finite(&self) -> bool {
-                true $(&& $crate::ops::wire::AllFinite::all_finite(&self.$field))*
-            }
-        }
+        response!($ty { $($field),* } fast);
         impl $crate::ops::json::ResponseBody for $ty {}
     };
     ($ty:ident { $($field:ident),* } fast) => {
