@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # docs/batch.md's Python examples (HTTP .npy with requests, gRPC bytes with grpcio), run as a
 # numpy user would against the release binary, their printed output compared with the page's.
-# Its venv: scripts/consumer/batch_requirements.txt (numpy, requests, grpcio, grpcio-tools).
+# Its venv: scripts/consumer/batch_requirements.txt (numpy, requests, grpcio, grpcio-tools, scipy).
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 BATCH_VENV=${VERSOR_BATCH_VENV:-$ROOT/.venv-batch}
 [ -x "$BATCH_VENV/bin/python" ] || "${PYTHON:-python3}" -m venv "$BATCH_VENV"
