@@ -1,14 +1,20 @@
-"""Runs the README's gRPC snippets (the ```python block and the ```js block of its gRPC
-section) against the real server and compares what they print with the output the README
-shows in their comments: each `# ...` line after a Python statement, and the `// ...`
-comment of the Node `console.log` line. The address 127.0.0.1:50051 is replaced by the test
-server's. Usage: readme_snippets.py PYTHON_WITH_GRPCIO NODE_CLIENT_DIR STUB_DIR
+"""Runs the README's gRPC snippets against the real server, as a reader would, and compares
+what they print with the output the README shows in their comments:
+- Python: the ```sh block of the section (a venv, grpcio-tools stubs into `stubs/`, the run)
+  executed as written in a fresh folder outside the clone, with `VERSOR` set to the clone and
+  the ```python block that follows saved there as quickstart.py; each `# ...` line after a
+  Python statement is what the last command must print.
+- Node: the ```js block, run from clients/node; the `// ...` comment of its `console.log` line.
+The address 127.0.0.1:50051 is replaced by the test server's.
+Usage: readme_snippets.py NODE_CLIENT_DIR
 """
 
 import os
 import re
+import shlex
 import subprocess
 import sys
+import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -20,21 +26,35 @@ def block(text, lang, after):
 
 
 def main():
-    python, node_dir, stubs = sys.argv[1:4]
+    node_dir = sys.argv[1]
     target = os.environ["VERSOR_GRPC_TARGET"]
     readme = open(os.path.join(ROOT, "README.md")).read()
     failures = 0
 
+    shell = block(readme, "sh", "From Python")
+    # One command per entry: a line ending in a backslash continues on the next.
+    commands = [c.strip() for c in shell.replace("\\\n", " ").splitlines() if c.strip()]
     py = block(readme, "python", "From Python").replace("127.0.0.1:50051", target)
     want = [line[2:] for line in py.splitlines() if line.startswith("# ")]
-    got = subprocess.run([python, "-c", py], cwd=stubs, capture_output=True, text=True,
-                         timeout=60)
-    if got.stdout.splitlines() != want or got.returncode:
+    env = dict(os.environ, VERSOR=ROOT)
+    with tempfile.TemporaryDirectory(prefix="versor-readme-") as folder:
+        with open(os.path.join(folder, "quickstart.py"), "w") as f:
+            f.write(py)
+        setup = subprocess.run(["bash", "-euo", "pipefail", "-c", "\n".join(commands[:-1])],
+                               cwd=folder, env=env, capture_output=True, text=True, timeout=600)
+        got = subprocess.run(["bash", "-euo", "pipefail", "-c", commands[-1]], cwd=folder,
+                             env=env, capture_output=True, text=True, timeout=60)
+    if setup.returncode:
+        failures += 1
+        print(f"FAIL README Python set-up ({shlex.join(commands[:-1])}):\n{setup.stdout}"
+              f"{setup.stderr}")
+    elif got.stdout.splitlines() != want or got.returncode:
         failures += 1
         print(f"FAIL README Python snippet printed:\n{got.stdout}{got.stderr}expected:\n"
               + "\n".join(want))
     else:
-        print(f"README Python snippet printed its {len(want)} lines exactly")
+        print(f"README Python quick start ran from a folder outside the clone and printed its "
+              f"{len(want)} lines exactly")
 
     js = block(readme, "js", "From Node").replace("127.0.0.1:50051", target)
     want = [m.group(1) for m in re.finditer(r"console\.log\(.*?\);\s*// (.*)", js)]
