@@ -214,7 +214,10 @@ impl Rotation {
     /// angles are computed whenever they are defined, so the angles reproduce the rotation to
     /// rounding error. Only at an exact singularity, where (a, b) or (c, d) is exactly zero and
     /// its atan2 undefined, is the third angle set to 0 and the first given the whole rotation.
-    #[must_use]
+    ///
+    /// The service's `to_euler` takes the request's quaternion as given
+    /// ([`quaternion_to_euler`]), without rounding q/|q| first, so it can differ from this in
+    /// the last bit.
     ///
     /// ```
     /// use versor_core::{EulerSequence, Rotation};
@@ -229,6 +232,7 @@ impl Rotation {
     /// assert!(r.angle_to(back) < 1e-15);
     /// # Ok::<(), versor_core::Error>(())
     /// ```
+    #[must_use]
     pub fn to_euler(self, seq: EulerSequence) -> EulerAngles {
         let q = self.quaternion();
         let (angles, gimbal_lock) = euler_angles([q.w, q.x, q.y, q.z], seq);

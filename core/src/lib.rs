@@ -2,7 +2,13 @@
 //!
 //! The exact quaternion and 3-D rotation math of versor, with no I/O: no networking, no
 //! serialisation, no logging. The versor service (HTTP and gRPC) is a thin layer over this
-//! crate, so a Rust program that depends on it alone gets the same bits as the service.
+//! crate, so a Rust program that depends on it alone gets the same bits as the service when it
+//! calls the function the operation calls (each is in the service's `src/ops/<family>.rs`).
+//! Two of them take a quaternion of any length as given, where the method of the same name
+//! takes a [`Rotation`] (already normalised, so one rounding more, which can show in the last
+//! bit): `to_matrix` is [`matrix::matrix_of_quaternion`], not `Rotation::to_matrix`, and
+//! `to_euler` is [`euler::quaternion_to_euler`], not `Rotation::to_euler`. `examples/core.rs`
+//! prints the lecture's examples this way, and a test checks it against the server.
 //!
 //! Conventions (the contract, `docs/conventions.md`): Hamilton quaternions `w + xi + yj + zk`;
 //! active rotations of column vectors, v' = q v q*; `a.mul(b)` applies `b` first; row-major

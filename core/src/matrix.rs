@@ -32,6 +32,10 @@ impl Rotation {
     /// R = [[1−2(y²+z²), 2(xy−wz), 2(xz+wy)], [2(xy+wz), 1−2(x²+z²), 2(yz−wx)],
     /// [2(xz−wy), 2(yz+wx), 1−2(x²+y²)]], so that R v = q v q*.
     ///
+    /// This is the matrix of the rotation's stored unit quaternion. The service's `to_matrix`
+    /// takes the request's quaternion as given instead ([`matrix_of_quaternion`]), which skips
+    /// the rounding of q/|q| and can differ from this in the last bit.
+    ///
     /// ```
     /// use std::f64::consts::FRAC_PI_2;
     /// use versor_core::Rotation;
