@@ -1,11 +1,15 @@
 //! Compiles `proto/` for the gRPC front door (`src/grpc`). No system `protoc`: protox parses
 //! the protos in pure Rust, tonic-prost-build generates the messages, the server and the client,
 //! and the encoded file descriptor set (with source info, so comments) is written beside them
-//! for server reflection.
+//! for server reflection. It also renders docs/*.md into the HTML pages the server serves
+//! (build/docs.rs).
 
 use std::path::PathBuf;
 
 use protox::prost::Message as _;
+
+#[path = "build/docs.rs"]
+mod docs;
 
 const PROTOS: &[&str] = &["proto/versor/v1/versor.proto"];
 const INCLUDES: &[&str] = &["proto"];
@@ -34,6 +38,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .emit_rerun_if_changed(false)
         .compile_fds(fds)?;
     git_commit();
+    docs::render(std::path::Path::new("docs"), &out_dir)?;
     Ok(())
 }
 

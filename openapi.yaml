@@ -4,7 +4,7 @@ openapi: 3.1.0
 info:
   title: versor API
   description: |-
-    Quaternion and 3-D rotation math as a service. Conventions: Hamilton quaternions {w, x, y, z}; active rotations v' = q v q*; radians unless `degrees: true`; Euler sequences in scipy's syntax. Errors are RFC 9457 problem+json with a `code`. The contract: [conventions](/docs/conventions.md) (docs/conventions.md, served by this server).
+    Quaternion and 3-D rotation math as a service. Conventions: Hamilton quaternions {w, x, y, z}; active rotations v' = q v q*; radians unless `degrees: true`; Euler sequences in scipy's syntax. Errors are RFC 9457 problem+json with a `code`. The contract: [conventions](/docs/conventions.html) (docs/conventions.md, served by this server).
 
     Wherever a request takes a number it also takes the strings `"NaN"`, `"Infinity"` and `"-Infinity"` (schema `Number`), only to refuse them as `non_finite_input`; responses hold finite numbers only.
   license:
@@ -13,7 +13,7 @@ info:
   version: 0.1.0
 servers:
 - url: /
-  description: The server that serves this document (`versor serve`; default http://127.0.0.1:8080)
+  description: The server that serves this document (versor serve; by default http://127.0.0.1:8080)
 paths:
   /v1/add:
     post:
@@ -9682,5 +9682,5 @@ tags:
 - name: batch
   description: Many items at once, as flat arrays of numbers
 externalDocs:
-  url: /docs/conventions.md
+  url: /docs/conventions.html
   description: 'The conventions: the contract every operation follows'

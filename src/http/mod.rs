@@ -8,6 +8,7 @@ pub(crate) mod guard;
 mod handler;
 pub mod npy;
 pub mod openapi;
+pub mod pages;
 pub mod playground;
 pub(crate) mod problem;
 mod serve;
@@ -172,6 +173,7 @@ pub fn app(
         .route("/metrics", get(metrics))
         .merge(openapi::routes().layer(compression()))
         .merge(playground::routes().layer(compression()))
+        .merge(pages::routes().layer(compression()))
         .fallback(not_found)
         .with_state(state.clone());
     // Around the router rather than `Router::layer`, which would wrap, box and clone every

@@ -21,13 +21,11 @@ pub const FILES: &[(&str, &str, &str)] = &[
     ("/play/view.js", JS, include_str!("../../web/view.js")),
     ("/play/slerp.js", JS, include_str!("../../web/slerp.js")),
     ("/play/examples.js", JS, include_str!("../../web/examples.js")),
-    ("/conventions.md", MARKDOWN, include_str!("../../docs/conventions.md")),
 ];
 
 const HTML: &str = "text/html; charset=utf-8";
 const CSS: &str = "text/css; charset=utf-8";
 const JS: &str = "text/javascript; charset=utf-8";
-const MARKDOWN: &str = "text/markdown; charset=utf-8";
 
 /// Only this origin may be reached, whatever the page's code tries: the playground must not
 /// depend on (or leak to) anything outside the server that serves it.
