@@ -169,6 +169,33 @@ mod tests {
         );
     }
 
+    /// "N operations" in README.md or a page of docs/ is the table's count: a new row that the
+    /// prose does not follow fails here.
+    #[test]
+    fn the_docs_count_the_operations_of_the_table() {
+        let root = env!("CARGO_MANIFEST_DIR");
+        let mut files = vec![format!("{root}/README.md")];
+        for e in std::fs::read_dir(format!("{root}/docs")).unwrap() {
+            let path = e.unwrap().path();
+            if path.extension().is_some_and(|x| x == "md") {
+                files.push(path.display().to_string());
+            }
+        }
+        let mut stated = 0;
+        for file in &files {
+            let text = std::fs::read_to_string(file).unwrap();
+            let words: Vec<&str> = text.split_whitespace().collect();
+            for pair in words.windows(2) {
+                if let (Ok(n), true) = (pair[0].parse::<usize>(), pair[1].starts_with("operations"))
+                {
+                    assert_eq!(n, OPS.len(), "{file} says \"{} {}\"", pair[0], pair[1]);
+                    stated += 1;
+                }
+            }
+        }
+        assert!(stated > 0, "the README states the number of operations");
+    }
+
     #[test]
     fn every_operation_is_in_the_document_the_proto_the_clients_and_the_corpus() {
         let doc = crate::http::openapi::openapi().unwrap();
