@@ -9,7 +9,7 @@ use tonic::codegen::BoxStream;
 use tonic::{Code, Request, Response, Status, Streaming};
 
 use crate::error::{Error, ErrorCode};
-use crate::ops::{Call, Limits, op};
+use crate::ops::{Call, Encoding, Limits, op};
 use crate::serving::compute::Compute;
 
 use super::packed::Packed as _;
@@ -69,7 +69,8 @@ async fn run<O: GrpcOp>(
         // and the answer goes back in the form the request came in.
         let as_bytes = message.unpack()?;
         let req: O::Request = message.try_into()?;
-        let mut call = Call::charged(&limits, ticket);
+        // Every gRPC answer is protobuf: packed doubles, not JSON text.
+        let mut call = Call::charged(&limits, ticket).answered_as(Encoding::Packed);
         let mut answer = O::run(req, &mut call).map(O::PbResponse::from)?;
         if as_bytes {
             answer.pack();

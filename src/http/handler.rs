@@ -115,7 +115,9 @@ pub(super) async fn handle<O: Operation>(
                     (binary::request_of(&O::INFO, kind, &options, given)?, options)
                 }
             };
-            let mut call = ops::Call::charged(&limits, ticket);
+            let encoding =
+                if answer_kind == Kind::Json { ops::Encoding::Json } else { ops::Encoding::Packed };
+            let mut call = ops::Call::charged(&limits, ticket).answered_as(encoding);
             let resp = O::run(req, &mut call)?;
             let items = call.items();
             if answer_kind == Kind::Json {

@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::check::{Call, JSON_NUMBER_BYTES, finished, matrix_options};
+use super::check::{Call, ItemBytes, finished, matrix_options};
 use super::shapes::{requests, response};
 use super::wire::{num_list, num_opt};
 use super::{BatchArray, Width};
@@ -200,9 +200,12 @@ pub fn convert(req: ConvertRequest, call: &mut Call<'_>) -> Result<ConvertRespon
     let to = representation(req.to, to_layout, to_seq, to_seq_field, "`to`")?;
     items(req.data.len(), from.width(), call, "data")?;
     // Up to one gimbal-lock index per item besides the numbers, when the answer is Euler.
-    let index_bytes = if matches!(to, Representation::Euler(_)) { 12 } else { 0 };
+    let mut per_item = ItemBytes::numbers(to.width());
+    if matches!(to, Representation::Euler(_)) {
+        per_item = per_item.and(ItemBytes::INDEX);
+    }
     let n = req.data.len() / from.width();
-    call.check_response(n, to.width() * JSON_NUMBER_BYTES + index_bytes, "data")?;
+    call.check_response(n, per_item, "data")?;
     let opts = ConvertOptions {
         degrees: req.degrees,
         matrix: matrix_options(req.orthonormalize, req.tolerance)?,
@@ -218,7 +221,7 @@ pub fn rotate_vectors(
     items(req.quaternions.len(), 4, call, "quaternions")?;
     items(req.vectors.len(), 3, call, "vectors")?;
     let n = (req.quaternions.len() / 4).max(req.vectors.len() / 3);
-    call.check_response(n, 3 * JSON_NUMBER_BYTES, "vectors")?;
+    call.check_response(n, ItemBytes::numbers(3), "vectors")?;
     let vectors = batch::rotate_vectors(&req.quaternions, req.layout.into(), &req.vectors)?;
     finished(RotateVectorsResponse { vectors })
 }
@@ -227,7 +230,7 @@ pub fn compose(req: ComposeRequest, call: &mut Call<'_>) -> Result<ComposeRespon
     items(req.a.len(), 4, call, "a")?;
     items(req.b.len(), 4, call, "b")?;
     let n = (req.a.len() / 4).max(req.b.len() / 4);
-    call.check_response(n, 4 * JSON_NUMBER_BYTES, "a")?;
+    call.check_response(n, ItemBytes::numbers(4), "a")?;
     let quaternions = batch::compose(&req.a, &req.b, req.layout.into())?;
     finished(ComposeResponse { quaternions })
 }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::batch::WireLayout;
-use super::check::{Call, angle_out, atol_of, finished, weights_of};
+use super::check::{Call, ItemBytes, angle_out, atol_of, finished, weights_of};
 use super::schema;
 use super::shapes::{MeanResponse, atol_schema, one, yes};
 use super::shapes::{requests, response};
@@ -292,10 +292,10 @@ pub fn mean_batch(req: MeanBatchRequest, call: &mut Call<'_>) -> Result<MeanResp
 // identity: N identity rotations in the batch shape, for a client that builds a batch around
 // them (scipy's `Rotation.identity(num)`).
 
-/// The bytes one identity quaternion takes in an answer: four numbers of 8 bytes, the packed
-/// protobuf form and the larger of the two (each JSON number is `1.0` or `0.0` and its comma,
-/// 4 bytes). Exact, not a worst case, since every item is known before it is computed.
-const IDENTITY_BYTES: usize = 4 * 8;
+/// The bytes one identity quaternion takes in an answer: four numbers of 8 bytes packed, and
+/// as JSON each number is `1.0` or `0.0` and its comma, 4 bytes. Exact, not a worst case,
+/// since every item is known before it is computed.
+const IDENTITY_BYTES: ItemBytes = ItemBytes { json: 4 * 4, packed: 4 * 8 };
 
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]

@@ -19,7 +19,8 @@ use versor_core::compare::{DEFAULT_ATOL, check_atol};
 pub struct Limits {
     /// The most items one request may carry: list lengths, batch items, `random`'s `count`.
     pub max_items: usize,
-    /// The largest answer one request may produce, in bytes of JSON, estimated from the
+    /// The largest answer one request may produce, in bytes of the encoding it will be sent
+    /// in (JSON, or the packed doubles of `.npy`, raw f64 and protobuf), estimated from the
     /// request before anything is computed (`--max-response-bytes`, default 64 MiB). Larger is
     /// `batch_too_large`, so a 30-byte `random` cannot ask for a gigabyte.
     pub max_response_bytes: usize,
@@ -38,6 +39,62 @@ pub const JSON_NUMBER_BYTES: usize = 25;
 /// The most JSON bytes of one `{"w":…,"x":…,"y":…,"z":…}` in an answer.
 pub const QUATERNION_JSON_BYTES: usize = 4 * JSON_NUMBER_BYTES + 20;
 
+/// How a call's answer will be sent, which decides how many bytes each number takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Encoding {
+    /// JSON text: up to [`JSON_NUMBER_BYTES`] per number.
+    #[default]
+    Json,
+    /// Packed little-endian doubles: a binary HTTP body (`.npy`, `.npz`, raw f64) or a
+    /// protobuf message, 8 bytes per number and a few bytes of framing.
+    Packed,
+}
+
+/// The most bytes one item of an answer takes in each encoding: see
+/// [`Call::check_response`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ItemBytes {
+    /// As JSON.
+    pub json: usize,
+    /// As packed doubles or protobuf.
+    pub packed: usize,
+}
+
+impl ItemBytes {
+    /// `n` numbers of a flat array: in protobuf a packed `repeated double`, in `.npy` f64.
+    #[must_use]
+    pub const fn numbers(n: usize) -> Self {
+        ItemBytes { json: n * JSON_NUMBER_BYTES, packed: n * 8 }
+    }
+
+    /// One quaternion object: in protobuf a `Quaternion` message in a repeated field (its tag
+    /// and length, then four tagged doubles).
+    pub const QUATERNION: Self = ItemBytes { json: QUATERNION_JSON_BYTES, packed: 2 + 4 * 9 };
+
+    /// One 3-vector object in a list: `[x, y, z]` in JSON, a `Vector3` message in protobuf.
+    pub const VECTOR: Self = ItemBytes { json: 3 * JSON_NUMBER_BYTES + 4, packed: 2 + 3 * 9 };
+
+    /// An item index (convert's `gimbal_lock`): a JSON integer, a protobuf varint or an
+    /// `.npy` int64.
+    pub const INDEX: Self = ItemBytes { json: 12, packed: 10 };
+
+    /// Both together.
+    #[must_use]
+    pub const fn and(self, other: ItemBytes) -> Self {
+        ItemBytes { json: self.json + other.json, packed: self.packed + other.packed }
+    }
+
+    /// `k` times this.
+    #[must_use]
+    pub const fn times(self, k: usize) -> Self {
+        ItemBytes { json: self.json * k, packed: self.packed * k }
+    }
+}
+
+/// The framing an answer has besides its items: JSON's braces and names, an `.npy` header
+/// (128 bytes), an `.npz` archive's headers for a few arrays, a protobuf message's tags.
+const ANSWER_FRAMING_BYTES: usize = 1024;
+
 /// What a served call's answer is charged to: the memory budget of the server that admitted it
 /// (`serving::compute::Ticket`). The operations know only this trait, not the server.
 pub trait Budget {
@@ -51,6 +108,7 @@ pub trait Budget {
 pub struct Call<'a> {
     limits: &'a Limits,
     budget: Option<&'a mut dyn Budget>,
+    encoding: Encoding,
     items: usize,
 }
 
@@ -58,13 +116,20 @@ impl<'a> Call<'a> {
     /// A call outside any server (the corpus runner, unit tests): nothing to charge.
     #[must_use]
     pub fn new(limits: &'a Limits) -> Self {
-        Call { limits, budget: None, items: 0 }
+        Call { limits, budget: None, encoding: Encoding::Json, items: 0 }
     }
 
     /// A call served under `budget`.
     #[must_use]
     pub fn charged(limits: &'a Limits, budget: &'a mut dyn Budget) -> Self {
-        Call { limits, budget: Some(budget), items: 0 }
+        Call { limits, budget: Some(budget), encoding: Encoding::Json, items: 0 }
+    }
+
+    /// The same call, its answer to be sent in `encoding` (JSON unless the door says so).
+    #[must_use]
+    pub fn answered_as(mut self, encoding: Encoding) -> Self {
+        self.encoding = encoding;
+        self
     }
 
     /// The most items the operation checked against `Limits::max_items`: 0 for a one-item call.
@@ -86,17 +151,27 @@ impl<'a> Call<'a> {
         Ok(())
     }
 
-    /// Bounds the answer of `items` items of `item_bytes` JSON bytes each (see
-    /// [`Limits::max_response_bytes`]), and charges it to the call's [`Budget`]. Called by the
-    /// operations whose answer grows with the request, after parsing and before computing.
-    pub fn check_response(&mut self, items: usize, item_bytes: usize, field: &str) -> Result<()> {
-        let bytes = items.saturating_mul(item_bytes).saturating_add(64);
+    /// Bounds the answer of `items` items of `per_item` bytes each, in the encoding the answer
+    /// will be sent in (see [`Limits::max_response_bytes`]), and charges it to the call's
+    /// [`Budget`]. Called by the operations whose answer grows with the request, after parsing
+    /// and before computing.
+    pub fn check_response(&mut self, items: usize, per_item: ItemBytes, field: &str) -> Result<()> {
+        let item_bytes = match self.encoding {
+            Encoding::Json => per_item.json,
+            Encoding::Packed => per_item.packed,
+        };
+        let bytes = items.saturating_mul(item_bytes).saturating_add(ANSWER_FRAMING_BYTES);
         let max = self.limits.max_response_bytes;
         if bytes > max {
+            let form = match self.encoding {
+                Encoding::Json => "as JSON",
+                Encoding::Packed => "as packed doubles",
+            };
             return Err(Error::new(
                 ErrorCode::BatchTooLarge,
                 format!(
-                    "the answer would take about {bytes} bytes, over the limit of {max} per response"
+                    "the answer would take about {bytes} bytes {form}, over the limit of {max} \
+                     per response"
                 ),
             )
             .at(field));

@@ -36,7 +36,9 @@ pub(crate) mod wire;
 pub use algebra::*;
 pub use batch::*;
 pub use batch_forms::*;
-pub use check::{Budget, Call, JSON_NUMBER_BYTES, Limits, QUATERNION_JSON_BYTES};
+pub use check::{
+    Budget, Call, Encoding, ItemBytes, JSON_NUMBER_BYTES, Limits, QUATERNION_JSON_BYTES,
+};
 pub use compare::*;
 pub use conversion::*;
 pub use davenport::*;

@@ -145,7 +145,7 @@ pub fn integrate(req: IntegrateRequest, call: &mut Call<'_>) -> Result<Quaternio
     // One quaternion object per step: bounded before the work, like every growing answer.
     call.check_response(
         req.angular_velocities.len(),
-        super::QUATERNION_JSON_BYTES,
+        super::ItemBytes::QUATERNION,
         "angular_velocities",
     )?;
     let q0 = rotation(req.q0, "q0")?;
@@ -165,7 +165,7 @@ pub fn interpolate(req: InterpolateRequest, call: &mut Call<'_>) -> Result<Quate
     call.check(req.quaternions.len(), "quaternions")?;
     call.check(req.query_times.len(), "query_times")?;
     // One quaternion object per query time: a short time (`0,`) answers ~120 bytes.
-    call.check_response(req.query_times.len(), super::QUATERNION_JSON_BYTES, "query_times")?;
+    call.check_response(req.query_times.len(), super::ItemBytes::QUATERNION, "query_times")?;
     let keys = keys(req.quaternions)?;
     quaternions_response(motion::interpolate(&req.times, &keys, &req.query_times, req.extrapolate)?)
 }

@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::check::{
-    Call, QUATERNION_JSON_BYTES, angle_out, finished, finite, finite3, quaternion_response,
-    rotation, weights_of,
+    Call, ItemBytes, angle_out, finished, finite, finite3, quaternion_response, rotation,
+    weights_of,
 };
 use super::schema;
 use super::shapes::requests;
@@ -218,7 +218,7 @@ pub fn random(req: RandomRequest, call: &mut Call<'_>) -> Result<QuaternionsResp
         return Err(Error::new(ErrorCode::ShapeMismatch, "count must be at least 1").at("count"));
     }
     // `{"w":…,"x":…,"y":…,"z":…}`: four numbers, their names and the braces.
-    call.check_response(count, QUATERNION_JSON_BYTES, "count")?;
+    call.check_response(count, ItemBytes::QUATERNION, "count")?;
     let quaternions =
         Rotation::random(req.seed, count).into_iter().map(|r| r.quaternion().into()).collect();
     finished(QuaternionsResponse { quaternions })

@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::check::{Call, JSON_NUMBER_BYTES, finished};
+use super::check::{Call, ItemBytes, finished};
 use super::motion::WireFrame;
 use super::schema;
 use super::shapes::{requests, response};
@@ -80,8 +80,8 @@ pub fn spline(req: SplineRequest, call: &mut Call<'_>) -> Result<SplineResponse>
         )
         .at("order"));
     }
-    // A quaternion object and, per order, one more 3-vector: numbers, names and brackets.
-    let per = super::QUATERNION_JSON_BYTES + usize::from(req.order) * (3 * JSON_NUMBER_BYTES + 4);
+    // A quaternion object and, per order, one more 3-vector.
+    let per = ItemBytes::QUATERNION.and(ItemBytes::VECTOR.times(usize::from(req.order)));
     call.check_response(req.query_times.len(), per, "query_times")?;
     let keys = super::motion::keys(req.quaternions)?;
     let (rs, angular_rates, angular_accelerations) = spline::spline(

@@ -318,17 +318,19 @@ mod tests {
 
     #[test]
     fn answers_are_charged_to_their_own_call() {
-        use crate::ops::{Call, Limits};
-        let c = compute(1000, 10);
+        use crate::ops::{Call, ItemBytes, Limits};
+        // One byte per item, plus the 1024 bytes every answer is allowed for its framing.
+        let one = ItemBytes { json: 1, packed: 1 };
+        let c = compute(3000, 10);
         let limits = Limits::default();
-        assert!(Call::new(&limits).check_response(10_000, 1, "x").is_ok(), "no call, no budget");
+        assert!(Call::new(&limits).check_response(10_000, one, "x").is_ok(), "no call, no budget");
         let mut t = c.admit(100).unwrap();
-        assert!(Call::charged(&limits, &mut t).check_response(336, 1, "x").is_ok());
-        assert_eq!(t.bytes(), 500);
+        assert!(Call::charged(&limits, &mut t).check_response(376, one, "x").is_ok());
+        assert_eq!(t.bytes(), 1500);
         let mut u = c.admit(0).unwrap();
-        let e = Call::charged(&limits, &mut u).check_response(536, 1, "x").unwrap_err();
+        let e = Call::charged(&limits, &mut u).check_response(477, one, "x").unwrap_err();
         assert_eq!((e.code, e.field.as_deref()), (ErrorCode::Overloaded, Some("x")));
         drop(u);
-        assert_eq!(c.bytes_in_flight(), 500);
+        assert_eq!(c.bytes_in_flight(), 1500);
     }
 }

@@ -122,12 +122,14 @@ async fn answers_are_bounded_before_they_are_computed_on_both_doors() {
         let resp = client.post(server.url(&format!("/v1/{op}"))).json(&body).send().await.unwrap();
         assert_eq!(resp.status(), StatusCode::PAYLOAD_TOO_LARGE, "{op}");
     }
+    // Over gRPC a matrix is 72 bytes of packed doubles, not up to 225 of JSON: 150 of them
+    // (10,800 bytes) are over the bound.
     let mut grpc = server.client().await;
     let st = grpc
         .convert(pb::ConvertRequest {
             from: pb::Representation::Quaternion.into(),
             to: pb::Representation::Matrix.into(),
-            data: data.clone(),
+            data: quaternions(150),
             ..Default::default()
         })
         .await
@@ -423,5 +425,57 @@ async fn convert_refuses_a_bad_sequence_it_does_not_use() {
         (body["code"].as_str(), body["field"].as_str()),
         (Some("invalid_euler_sequence"), Some("seq"))
     );
+    server.stop_unchecked().await;
+}
+
+/// The answer bound counts the bytes of the encoding that will be sent (issue 34): 1,000
+/// quaternions are 32,000 bytes as raw f64 or protobuf but up to 100,000 as JSON, so under a
+/// 40 kB bound the binary and gRPC answers are served and the JSON one is refused; and the
+/// packed forms are still bounded (1,300 quaternions are 41,600 bytes).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn each_answer_is_bounded_in_its_own_encoding() {
+    let server = start(HttpConfig { limits: limits(40_000), ..HttpConfig::default() }).await;
+    let client = reqwest::Client::new();
+    let angles = |n: usize| vec![0.25; 3 * n];
+    let raw: Vec<u8> = angles(1000).iter().flat_map(|x: &f64| x.to_le_bytes()).collect();
+    let resp = client
+        .post(server.url("/v1/convert?from=euler&to=quaternion&seq=xyz"))
+        .header("content-type", "application/octet-stream")
+        .body(raw)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), StatusCode::OK);
+    assert_eq!(resp.bytes().await.unwrap().len(), 32_000);
+
+    let resp = client
+        .post(server.url("/v1/convert"))
+        .json(&json!({"from": "euler", "to": "quaternion", "seq": "xyz", "data": angles(1000)}))
+        .send()
+        .await
+        .unwrap();
+    let (status, _, body) = problem(resp).await;
+    assert_eq!(
+        (status, body["code"].as_str()),
+        (StatusCode::PAYLOAD_TOO_LARGE, Some("batch_too_large"))
+    );
+    assert!(body["detail"].as_str().unwrap().contains("as JSON"), "{body}");
+
+    let mut grpc = server.client().await;
+    let convert = |n: usize| pb::ConvertRequest {
+        from: pb::Representation::Euler.into(),
+        to: pb::Representation::Quaternion.into(),
+        seq: Some("xyz".into()),
+        data: angles(n),
+        ..Default::default()
+    };
+    let ok = grpc.convert(convert(1000)).await.unwrap().into_inner();
+    assert_eq!(ok.data.len(), 4000);
+    let st = grpc.convert(convert(1300)).await.unwrap_err();
+    assert_eq!(
+        (st.code(), info(&st).reason.as_str()),
+        (Code::ResourceExhausted, "batch_too_large")
+    );
+    assert!(st.message().contains("as packed doubles"), "{st:?}");
     server.stop_unchecked().await;
 }
