@@ -1,12 +1,14 @@
 // Calls to the versor HTTP API (POST /v1/{op}) on the page's own origin. Errors come back as
-// ApiError carrying the API's problem+json `code`, so the page can show it as the API said it.
+// ApiError carrying the API's problem+json `code`, `detail` and `field` (the request field it
+// names, e.g. `q.x`, `matrix[1][2]`, `angle`), so the page can show them as the API said them.
 
 export class ApiError extends Error {
-  constructor(code, detail, status) {
+  constructor(code, detail, status, field = null) {
     super(`${code}: ${detail}`);
     this.code = code;
     this.detail = detail;
     this.status = status;
+    this.field = field;
   }
 }
 
@@ -29,7 +31,7 @@ export async function call(op, body) {
     throw new ApiError('bad_response', `not JSON (HTTP ${resp.status})`, resp.status);
   }
   if (!resp.ok) {
-    throw new ApiError(json.code ?? `http_${resp.status}`, json.detail ?? '', resp.status);
+    throw new ApiError(json.code ?? `http_${resp.status}`, json.detail ?? '', resp.status, json.field ?? null);
   }
   return json;
 }

@@ -58,7 +58,9 @@ function el(tag, attrs = {}, children = []) {
 export function buildCards(container, opts, { onEdit, onOption }) {
   for (const rep of REPS) {
     const n = labels(rep, opts).length;
-    const fields = el('div', { class: `fields fields-${n === 9 ? 'matrix' : n}` });
+    // .fields is the size container its grid (.grid) is laid out by (style.css).
+    const grid = el('div', { class: 'grid' });
+    const fields = el('div', { class: `fields fields-${n === 9 ? 'matrix' : n}` }, [grid]);
     for (let i = 0; i < n; i++) {
       const input = el('input', {
         type: 'text',
@@ -72,7 +74,7 @@ export function buildCards(container, opts, { onEdit, onOption }) {
         delete input.dataset.value;
         onEdit(rep);
       });
-      fields.append(el('label', { class: 'field' }, [el('span', { class: 'label' }), input]));
+      grid.append(el('label', { class: 'field' }, [el('span', { class: 'label' }), input]));
     }
     const head = el('div', { class: 'card-head' }, [el('h3', { text: TITLES[rep] })]);
     if (rep === 'quaternion') {
@@ -99,7 +101,12 @@ export function buildCards(container, opts, { onEdit, onOption }) {
       box.addEventListener('change', () => onOption('orthonormalize', box.checked));
       head.append(el('label', { class: 'check' }, [box, ' orthonormalize']));
     }
-    container.append(el('div', { class: 'card', id: `card-${rep}`, 'data-rep': rep }, [head, fields]));
+    const error = el('p', { class: 'card-error', id: `error-${rep}`, role: 'alert', hidden: '' }, [
+      el('code', { class: 'code' }),
+      el('span', { class: 'where' }),
+      el('span', { class: 'detail' }),
+    ]);
+    container.append(el('div', { class: 'card', id: `card-${rep}`, 'data-rep': rep }, [head, fields, error]));
   }
   relabel(opts);
 }
@@ -158,4 +165,51 @@ export function mark(rep, { source, stale }) {
   const card = document.getElementById(`card-${rep}`);
   card.classList.toggle('source', source);
   card.classList.toggle('stale', stale);
+}
+
+// The card's fields that the API's `field` names, as indices into the card: `q.x` (by layout),
+// `matrix[1][2]`, `axis`, `angle`, `angles[1]`, ...; a bare array name is every field it fills,
+// and a name the card does not hold (`seq`) none.
+export function fieldIndices(rep, field, { layout }) {
+  const m = /^([a-z_]+)(?:\.([wxyz]))?((?:\[\d+\])*)$/.exec(field ?? '');
+  if (!m) return [];
+  const [, name, part, brackets] = m;
+  const idx = [...brackets.matchAll(/\d+/g)].map(Number);
+  const all = (n) => Array.from({ length: n }, (_, i) => i);
+  switch (`${rep}:${name}`) {
+    case 'quaternion:q':
+      return part ? [layout.indexOf(part)] : all(4);
+    case 'matrix:matrix':
+      if (idx.length === 2) return [3 * idx[0] + idx[1]];
+      return idx.length === 1 ? [0, 1, 2].map((j) => 3 * idx[0] + j) : all(9);
+    case 'axis_angle:axis':
+      return idx.length ? [idx[0]] : all(3);
+    case 'axis_angle:angle':
+      return [3];
+    case 'rotation_vector:rotation_vector':
+    case 'euler:angles':
+    case 'mrp:mrp':
+      return idx.length ? [idx[0]] : all(3);
+    default:
+      return [];
+  }
+}
+
+// Fills an error box (.code, .where, .detail) with an ApiError, or hides it for none.
+export function renderError(box, e) {
+  box.hidden = !e;
+  box.querySelector('.code').textContent = e ? e.code : '';
+  box.querySelector('.where').textContent = e && e.field ? e.field : '';
+  box.querySelector('.detail').textContent = e ? e.detail : '';
+}
+
+// Shows an ApiError in the card it is about (null clears it): the API's code, the field it
+// names and its detail, word for word; the named inputs are marked invalid.
+export function showError(rep, e, opts) {
+  renderError(document.getElementById(`error-${rep}`), e);
+  const bad = new Set(e ? fieldIndices(rep, e.field, opts) : []);
+  inputs(rep).forEach((input, i) => {
+    if (bad.has(i)) input.setAttribute('aria-invalid', 'true');
+    else input.removeAttribute('aria-invalid');
+  });
 }

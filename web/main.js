@@ -1,5 +1,6 @@
-// The playground's wiring: one state object, the cards kept in sync through POST /v1/convert
-// (the edited card → every representation), the 3-D view, slerp and the lecture examples.
+// The playground's wiring: one state object, the cards kept in sync through the single
+// operations (the edited card's from_* to a quaternion, then every card's to_*), the 3-D view,
+// slerp and the lecture examples.
 
 import { call, wireNumber } from './api.js';
 import * as forms from './forms.js';
@@ -18,30 +19,47 @@ const state = {
   seqno: 0, // answers of an older edit are dropped
   timer: 0,
   rotation: null, // the current rotation as wxyz numbers (the API's), for slerp's "use current"
-  errors: new Map(), // where → ApiError, shown while any is set
+  errors: new Map(), // where (a card's rep, 'example', 'slerp') → ApiError, shown there while set
   view: null,
   slerp: null,
 };
 
-function convertRequest(to, toLayout = state.layout) {
-  const from = state.source;
-  const body = { from, to, data: forms.read(from, wireNumber) };
-  if (from === 'quaternion' || to === 'quaternion') {
-    body.layout = state.layout;
-    body.to_layout = toLayout;
-  }
-  if (from === 'euler' || to === 'euler') body.seq = state.seq;
-  if (ANGLED.has(from) || ANGLED.has(to)) body.degrees = state.units === 'degrees';
-  if (from === 'matrix') body.orthonormalize = state.orthonormalize;
-  return body;
+// The single operations behind the cards (docs/api.md, "Conversions"). A card other than the
+// quaternion is read with its `from_*` operation; every card is then written from the
+// quaternion with its `to_*` operation, the one a user of the API would call. These are the
+// numbers `convert` gives too (docs/api.md: convert is to_Y(from_X(item))), but an error names
+// the card's own field (`matrix[1][2]`, `angle`, `q.x`) and no batch item.
+const FROM = {
+  matrix: (d) => ['from_matrix', { matrix: rows(d), orthonormalize: state.orthonormalize }],
+  axis_angle: (d) => ['from_axis_angle', { axis: d.slice(0, 3), angle: d[3], degrees: degrees() }],
+  rotation_vector: (d) => ['from_rotation_vector', { rotation_vector: d, degrees: degrees() }],
+  euler: (d) => ['from_euler', { seq: state.seq, angles: d, degrees: degrees() }],
+  mrp: (d) => ['from_mrp', { mrp: d }],
+};
+
+const TO = {
+  matrix: (q) => ['to_matrix', { q }, (a) => a.matrix.flat()],
+  axis_angle: (q) => ['to_axis_angle', { q, degrees: degrees() }, (a) => [...a.axis, a.angle]],
+  rotation_vector: (q) => ['to_rotation_vector', { q, degrees: degrees() }, (a) => a.rotation_vector],
+  euler: (q) => ['to_euler', { q, seq: state.seq, degrees: degrees() }, (a) => a.angles],
+  mrp: (q) => ['to_mrp', { q }, (a) => a.mrp],
+};
+
+function degrees() {
+  return state.units === 'degrees';
+}
+
+// The quaternion card's numbers as the object {w, x, y, z}, whatever its layout.
+function typedQuaternion() {
+  const d = forms.read('quaternion', wireNumber);
+  return Object.fromEntries('wxyz'.split('').map((c) => [c, d[state.layout.indexOf(c)]]));
 }
 
 function showErrors() {
-  const box = document.getElementById('error');
-  const first = state.errors.values().next().value;
-  box.hidden = !first;
-  document.getElementById('error-code').textContent = first ? first.code : '';
-  document.getElementById('error-detail').textContent = first ? first.detail : '';
+  for (const rep of forms.REPS) forms.showError(rep, state.errors.get(rep) ?? null, state);
+  for (const where of ['example', 'slerp']) {
+    forms.renderError(document.getElementById(`error-${where}`), state.errors.get(where));
+  }
 }
 
 function setError(where, e) {
@@ -58,31 +76,66 @@ function rows(d) {
   return [d.slice(0, 3), d.slice(3, 6), d.slice(6, 9)];
 }
 
+// From the source card to the rotation (q, wxyz object) and every card's numbers.
+async function compute(source) {
+  let q;
+  let rotation;
+  if (source === 'quaternion') {
+    q = typedQuaternion();
+    // The rotation itself, for slerp's "use current": the typed quaternion normalised.
+    rotation = call('normalize', { q }).then((a) => a.quaternion);
+  } else {
+    const [op, body] = FROM[source](forms.read(source, wireNumber));
+    q = (await call(op, body)).quaternion;
+    rotation = Promise.resolve(q);
+  }
+  const reps = Object.keys(TO);
+  const settled = await Promise.allSettled([
+    ...reps.map((rep) => {
+      const [op, body, numbers] = TO[rep](q);
+      return call(op, body).then((a) => ({ numbers: numbers(a), gimbal_lock: a.gimbal_lock }));
+    }),
+    rotation,
+  ]);
+  // The first failure in the order above, not the first to arrive: the same input always shows
+  // the same error (for a typed quaternion, to_matrix's).
+  const failed = settled.find((s) => s.status === 'rejected');
+  if (failed) throw failed.reason;
+  const answers = settled.map((s) => s.value);
+  const out = Object.fromEntries(reps.map((rep, i) => [rep, answers[i]]));
+  const wxyz = answers[reps.length];
+  out.quaternion = { numbers: state.layout.split('').map((c) => q[c]) };
+  return { out, rotation: ['w', 'x', 'y', 'z'].map((c) => wxyz[c]) };
+}
+
 async function sync() {
   const seqno = ++state.seqno;
+  const source = state.source;
   document.body.dataset.sync = 'busy';
-  const requests = forms.REPS.map((to) => call('convert', convertRequest(to)));
-  requests.push(call('convert', convertRequest('quaternion', 'wxyz')));
-  const settled = await Promise.allSettled(requests);
-  if (seqno !== state.seqno) return;
-  const failed = settled.find((s) => s.status === 'rejected');
-  if (failed) {
-    setError('input', failed.reason);
-    for (const rep of forms.REPS) forms.mark(rep, { source: rep === state.source, stale: rep !== state.source });
+  let result;
+  try {
+    result = await compute(source);
+  } catch (e) {
+    if (seqno !== state.seqno) return;
+    for (const rep of forms.REPS) state.errors.delete(rep);
+    setError(source, e);
+    for (const rep of forms.REPS) forms.mark(rep, { source: rep === source, stale: rep !== source });
     document.body.dataset.sync = 'error';
     return;
   }
-  clearError('input');
-  const answers = Object.fromEntries(forms.REPS.map((rep, i) => [rep, settled[i].value]));
+  if (seqno !== state.seqno) return;
+  for (const rep of forms.REPS) state.errors.delete(rep);
+  showErrors();
+  const { out, rotation } = result;
   for (const rep of forms.REPS) {
-    if (rep !== state.source) forms.write(rep, answers[rep].data);
-    forms.mark(rep, { source: rep === state.source, stale: false });
+    if (rep !== source) forms.write(rep, out[rep].numbers);
+    forms.mark(rep, { source: rep === source, stale: false });
   }
-  state.rotation = settled[forms.REPS.length].value.data;
-  const lock = (answers.euler.gimbal_lock ?? []).includes(0);
+  state.rotation = rotation;
+  const lock = out.euler.gimbal_lock === true;
   document.getElementById('gimbal-badge').hidden = !lock;
   document.getElementById('gimbal-flag').hidden = !lock;
-  state.view.setBody(rows(answers.matrix.data));
+  state.view.setBody(rows(out.matrix.numbers));
   document.body.dataset.sync = 'done';
 }
 
@@ -156,7 +209,7 @@ function start() {
   }
   state.view = createView(document.getElementById('view'));
   const slerpCanvas = document.getElementById('slerp-view');
-  state.slerp = createSlerp(createView(slerpCanvas, { scale: 0.3 }), slerpCanvas, {
+  state.slerp = createSlerp(createView(slerpCanvas, { scale: 0.34 }), slerpCanvas, {
     current: () => state.rotation,
     onError: setError,
     onOk: clearError,

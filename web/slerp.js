@@ -1,13 +1,21 @@
 // Slerp between two rotations: q0 and q1 typed as quaternions (wxyz), a slider for t, an
 // animation, and the path traced by the body axes. The samples of the path and the rotation at
-// t are all answers of POST /v1/slerp; their matrices come from POST /v1/convert.
+// t are all answers of POST /v1/slerp; the matrix at t comes from POST /v1/to_matrix, the 25
+// of the path from one POST /v1/convert (a batch: these are the API's own quaternions).
 
 import { call, quat, wireNumber } from './api.js';
 import { format } from './forms.js';
 
 const SAMPLES = 24;
 
+// One end's row: its tag and "use current" above, the four fields (laid out like a card's,
+// style.css) below.
 function quatRow(container, id, initial) {
+  const grid = document.createElement('div');
+  grid.className = 'grid';
+  const fields = document.createElement('div');
+  fields.className = 'fields fields-4';
+  fields.append(grid);
   const inputs = 'wxyz'.split('').map((name, i) => {
     const input = document.createElement('input');
     input.type = 'text';
@@ -21,14 +29,15 @@ function quatRow(container, id, initial) {
     span.className = 'label';
     span.textContent = name;
     label.append(span, input);
-    container.append(label);
+    grid.append(label);
     return input;
   });
   const use = document.createElement('button');
   use.type = 'button';
   use.id = `${id}-use`;
   use.textContent = 'use current';
-  container.append(use);
+  container.querySelector('.slerp-end-head').append(use);
+  container.append(fields);
   return { inputs, use };
 }
 
@@ -98,7 +107,7 @@ export function createSlerp(view, canvas, { current, onError, onOk }) {
     try {
       const { q0, q1 } = ends();
       const { quaternion } = await call('slerp', { q0, q1, t });
-      const [m] = await matrices([quaternion]);
+      const m = (await call('to_matrix', { q: quaternion })).matrix;
       result.replaceChildren(
         ...wxyz(quaternion).map((v, i) => {
           const span = document.createElement('span');

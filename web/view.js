@@ -154,7 +154,9 @@ export function createView(canvas, { scale = 0.34 } = {}) {
   };
   canvas.addEventListener('pointerup', end);
   canvas.addEventListener('pointercancel', end);
-  window.addEventListener('resize', draw);
+  // The layout sizes the canvas (style.css): the view stretches with the cards beside it, so
+  // it is redrawn whenever its box changes, not only when the window does.
+  new ResizeObserver(() => draw()).observe(canvas);
 
   return {
     // m: the 3x3 row-major matrix from the API, or null for none.

@@ -1,10 +1,14 @@
 """The playground in a real browser (headless Chromium): what the page shows must be what the
-API answers for the same input, fetched here by the test with the single operations (the page
-itself uses the batch `convert`); the lecture examples must give the corpus's values
-(vectors/lecture.json). Screenshots go to VERSOR_PLAYGROUND_SHOTS when it is set."""
+API answers for the same input, fetched here by the test with the single operations the page
+calls too (a card's from_*, then every card's to_*), and an error in a card must be the single
+operation's problem (code, field, detail) word for word; the lecture examples must give the
+corpus's values (vectors/lecture.json); every number field shows a 17-digit value whole at
+every width, and the desktop's columns end together. Screenshots go to VERSOR_PLAYGROUND_SHOTS
+when it is set."""
 
 import base64
 import json
+from urllib.parse import urlsplit
 import math
 import os
 import time
@@ -22,13 +26,31 @@ ROOT = Path(__file__).resolve().parents[2]
 LECTURE = {t["id"]: t for t in json.loads((ROOT / "vectors/lecture.json").read_text())["tests"]}
 # The cards show six decimals; the full value is in each field's data-value.
 DISPLAY_TOL = 1e-6
+# The longest text a number field must show whole: a sign, "0." and 17 significant digits (the
+# most an f64 needs to round-trip), which also covers any angle in degrees to 17 digits
+# (-359.99999999999994 is shorter).
+LONG_NUMBER = "-0.49999999999999994"
+# The operations the page calls after an edit of each card: its from_* (none for the
+# quaternion, whose typed numbers are sent to every to_* and to normalize for slerp's
+# "use current"), then every to_*.
+TO_OPS = {"to_matrix", "to_axis_angle", "to_rotation_vector", "to_euler", "to_mrp"}
+CARD_OPS = {
+    "quaternion": TO_OPS | {"normalize"},
+    "matrix": TO_OPS | {"from_matrix"},
+    "axis_angle": TO_OPS | {"from_axis_angle"},
+    "rotation_vector": TO_OPS | {"from_rotation_vector"},
+    "euler": TO_OPS | {"from_euler"},
+    "mrp": TO_OPS | {"from_mrp"},
+}
 
 
 def api(base_url, op, body):
-    """POST /v1/{op}: (status, JSON body)."""
+    """POST /v1/{op}: (status, JSON body). The body is encoded as the page's JSON.stringify
+    does (no spaces, keys in the order given), so a detail that quotes a column of the body
+    reads the same for the page's request and the test's."""
     req = urllib.request.Request(
         f"{base_url}/v1/{op}",
-        data=json.dumps(body).encode(),
+        data=json.dumps(body, separators=(",", ":")).encode(),
         headers={"Content-Type": "application/json"},
     )
     try:
@@ -141,19 +163,87 @@ def test_quaternion_shows_every_representation(page, base_url):
     assert_all_from_quaternion(page, base_url, q, "ZYX", degrees=False)
 
 
+def assert_all_from_card(driver, base_url, rep, op, body, seq):
+    """The quaternion card shows the card's from_* answer, every other card (but the source)
+    the to_* answer for that quaternion."""
+    q = ok(base_url, op, body)["quaternion"]
+    assert_card(driver, "quaternion", [q[c] for c in "wxyz"])
+    expected = {
+        "matrix": lambda: flat(ok(base_url, "to_matrix", {"q": q})["matrix"]),
+        "axis_angle": lambda: (lambda a: [*a["axis"], a["angle"]])(
+            ok(base_url, "to_axis_angle", {"q": q, "degrees": True})
+        ),
+        "rotation_vector": lambda: ok(base_url, "to_rotation_vector", {"q": q, "degrees": True})[
+            "rotation_vector"
+        ],
+        "euler": lambda: ok(base_url, "to_euler", {"q": q, "seq": seq, "degrees": True})["angles"],
+        "mrp": lambda: ok(base_url, "to_mrp", {"q": q})["mrp"],
+    }
+    for other, want in expected.items():
+        if other != rep:
+            assert_card(driver, other, want())
+
+
 def test_other_cards_as_input(page, base_url):
+    # Typed field by field, a matrix is not yet a rotation when the page may send it.
+    page.allowed_statuses = {422}
     settle(page)
     Select(page.find_element(By.ID, "seq")).select_by_value("XYZ")
     settle(page)
     assert type_card(page, "euler", [10, 20, 30]) == "done"
-    want = ok(base_url, "from_euler", {"seq": "XYZ", "angles": [10, 20, 30], "degrees": True})
-    assert_card(page, "quaternion", [want["quaternion"][c] for c in "wxyz"])
+    body = {"seq": "XYZ", "angles": [10, 20, 30], "degrees": True}
+    assert_all_from_card(page, base_url, "euler", "from_euler", body, "XYZ")
     assert type_card(page, "rotation_vector", [0, 0, 45]) == "done"
-    want = ok(base_url, "from_rotation_vector", {"rotation_vector": [0, 0, 45], "degrees": True})
-    assert_card(page, "quaternion", [want["quaternion"][c] for c in "wxyz"])
+    body = {"rotation_vector": [0, 0, 45], "degrees": True}
+    assert_all_from_card(page, base_url, "rotation_vector", "from_rotation_vector", body, "XYZ")
     assert type_card(page, "mrp", [0.1, 0.2, -0.3]) == "done"
-    want = ok(base_url, "from_mrp", {"mrp": [0.1, 0.2, -0.3]})
-    assert_card(page, "quaternion", [want["quaternion"][c] for c in "wxyz"])
+    assert_all_from_card(page, base_url, "mrp", "from_mrp", {"mrp": [0.1, 0.2, -0.3]}, "XYZ")
+    assert type_card(page, "axis_angle", [1, 2, 2, 2.0943951023931957]) == "done"
+    body = {"axis": [1, 2, 2], "angle": 2.0943951023931957, "degrees": True}
+    assert_all_from_card(page, base_url, "axis_angle", "from_axis_angle", body, "XYZ")
+    m = [0, -1, 0, 1, 0, 0, 0, 0, 1]
+    assert type_card(page, "matrix", m) == "done"
+    body = {"matrix": [m[0:3], m[3:6], m[6:9]], "orthonormalize": False}
+    assert_all_from_card(page, base_url, "matrix", "from_matrix", body, "XYZ")
+
+
+def page_requests(driver, origin):
+    """The paths of the requests the page sent since the last call (this reads, and so empties,
+    Chromium's network log: the origin check of conftest is repeated here for them)."""
+    paths = []
+    for entry in driver.get_log("performance"):
+        message = json.loads(entry["message"])["message"]
+        if message.get("method") == "Network.requestWillBeSent":
+            url = message["params"]["request"]["url"]
+            if url.startswith("data:"):
+                continue
+            assert url.startswith(origin + "/"), f"a request to another origin: {url}"
+            paths.append(urlsplit(url).path)
+    return paths
+
+
+def test_cards_call_the_single_operations(page, base_url):
+    """An edit of a card sends its from_* and the to_* of the others, never a one-item batch."""
+    page.allowed_statuses = {422}  # a half-typed matrix, as in test_other_cards_as_input
+    origin = "{0.scheme}://{0.netloc}".format(urlsplit(base_url))
+    settle(page)
+    WebDriverWait(page, 10).until(
+        lambda d: d.find_element(By.ID, "slerp-view").get_attribute("data-samples") == "25"
+    )
+    page_requests(page, origin)  # the page's loading and slerp's first path: not an edit
+    edits = {
+        "quaternion": [0.3, -0.5, 0.7, 0.2],
+        "matrix": [0, -1, 0, 1, 0, 0, 0, 0, 1],
+        "axis_angle": [0, 0, 1, 30],
+        "rotation_vector": [10, 0, 0],
+        "euler": [10, 20, 30],
+        "mrp": [0.1, 0.2, -0.3],
+    }
+    for rep, values in edits.items():
+        assert type_card(page, rep, values) == "done"
+        ops = [p.removeprefix("/v1/") for p in page_requests(page, origin)]
+        # A set: a pause between two fields may let the page send a half-typed card first.
+        assert set(ops) == CARD_OPS[rep], (rep, ops)
 
 
 def test_euler_sequence_and_gimbal_lock(page, base_url):
@@ -182,37 +272,104 @@ def test_euler_sequence_and_gimbal_lock(page, base_url):
     assert visible(page, "gimbal-badge") and visible(page, "gimbal-flag")
 
 
-def test_errors_show_the_api_code(page, base_url):
+def card_error(driver, rep):
+    """What the card's error box shows: None when hidden, else (code, field, detail, the
+    indices of the fields marked invalid)."""
+    return driver.execute_script(
+        "const box = document.getElementById(`error-${arguments[0]}`);"
+        "if (box.hidden) return null;"
+        "const inputs = [...document.querySelectorAll(`#card-${arguments[0]} input[type=text]`)];"
+        "return [box.querySelector('.code').textContent, box.querySelector('.where').textContent,"
+        " box.querySelector('.detail').textContent,"
+        " inputs.flatMap((i, n) => i.getAttribute('aria-invalid') === 'true' ? [n] : [])];",
+        rep,
+    )
+
+
+def assert_card_error(driver, base_url, rep, op, body, invalid):
+    """The card shows the single operation's problem for the request the page sent: its code,
+    its field and its detail word for word (no batch item anywhere), the fields it names marked
+    invalid; no other card shows an error."""
+    status, problem = api(base_url, op, body)
+    assert status in (400, 422), (op, body, status, problem)
+    assert "item" not in problem, problem
+    shown = card_error(driver, rep)
+    assert shown is not None, f"{rep} shows no error for {op} {body}: {problem}"
+    code, field, detail, marked = shown
+    assert (code, field, detail) == (problem["code"], problem["field"], problem["detail"]), (
+        shown,
+        problem,
+    )
+    assert "item" not in detail, detail
+    assert marked == invalid, (rep, field, marked, invalid)
+    for other in CARD_OPS:
+        if other != rep:
+            assert card_error(driver, other) is None, f"{other} shows an error too"
+    return problem
+
+
+def test_errors_show_the_api_problem_in_the_card(page, base_url):
     page.allowed_statuses = {400, 422}
     settle(page)
-    assert not visible(page, "error")
+    assert all(card_error(page, rep) is None for rep in CARD_OPS)
+    # A typed quaternion goes to every to_*; the card shows to_matrix's problem.
     assert type_card(page, "quaternion", [0, 0, 0, 0]) == "error"
-    status, problem = api(base_url, "to_matrix", {"q": {"w": 0, "x": 0, "y": 0, "z": 0}})
-    assert status == 422
-    assert visible(page, "error")
-    assert page.find_element(By.ID, "error-code").text == problem["code"] == "invalid_quaternion"
+    zero = {"q": {"w": 0, "x": 0, "y": 0, "z": 0}}
+    problem = assert_card_error(page, base_url, "quaternion", "to_matrix", zero, [0, 1, 2, 3])
+    assert (problem["code"], problem["field"]) == ("invalid_quaternion", "q")
     assert type_card(page, "quaternion", [1, "abc", 0, 0]) == "error"
-    status, problem = api(base_url, "to_matrix", {"q": {"w": 1, "x": "abc", "y": 0, "z": 0}})
-    assert status == 400
-    assert page.find_element(By.ID, "error-code").text == problem["code"] == "malformed_request"
-    # The other layout moves the text as typed (x comes first in xyzw); it is still refused.
+    body = {"q": {"w": 1, "x": "abc", "y": 0, "z": 0}}
+    problem = assert_card_error(page, base_url, "quaternion", "to_matrix", body, [1])
+    assert (problem["code"], problem["field"]) == ("malformed_request", "q.x")
+    # The other layout moves the text as typed (x comes first in xyzw); it is still refused,
+    # and the field marked is where x now is.
     Select(page.find_element(By.ID, "layout")).select_by_value("xyzw")
     assert settle(page) == "error"
     assert [shown for shown, _ in card(page, "quaternion")] == ["abc", "0", "0", "1"]
-    assert page.find_element(By.ID, "error-code").text == "malformed_request"
+    assert_card_error(page, base_url, "quaternion", "to_matrix", body, [0])
     Select(page.find_element(By.ID, "layout")).select_by_value("wxyz")
     settle(page)
     # A matrix that is not a rotation, then the same with orthonormalize.
     bad = [1, 0.1, 0, 0, 1, 0, 0, 0, 1]
     assert type_card(page, "matrix", bad) == "error"
     rows = [bad[0:3], bad[3:6], bad[6:9]]
-    status, problem = api(base_url, "from_matrix", {"matrix": rows})
-    assert page.find_element(By.ID, "error-code").text == problem["code"] == "not_a_rotation"
+    body = {"matrix": rows, "orthonormalize": False}
+    problem = assert_card_error(page, base_url, "matrix", "from_matrix", body, list(range(9)))
+    assert (problem["code"], problem["field"]) == ("not_a_rotation", "matrix")
     page.find_element(By.ID, "orthonormalize").click()
     assert settle(page) == "done"
-    assert not visible(page, "error")
+    assert card_error(page, "matrix") is None
     want = ok(base_url, "from_matrix", {"matrix": rows, "orthonormalize": True})["quaternion"]
     assert_card(page, "quaternion", [want[c] for c in "wxyz"])
+    # One field of a vector: the problem names it, and only it is marked.
+    assert type_card(page, "axis_angle", [1, 0, 0, "x"]) == "error"
+    body = {"axis": [1, 0, 0], "angle": "x", "degrees": True}
+    problem = assert_card_error(page, base_url, "axis_angle", "from_axis_angle", body, [3])
+    assert (problem["code"], problem["field"]) == ("malformed_request", "angle")
+    assert type_card(page, "axis_angle", [0, 0, 0, 30]) == "error"
+    body = {"axis": [0, 0, 0], "angle": 30, "degrees": True}
+    problem = assert_card_error(page, base_url, "axis_angle", "from_axis_angle", body, [0, 1, 2])
+    assert (problem["code"], problem["field"]) == ("invalid_axis", "axis")
+    assert type_card(page, "euler", [10, "abc", 30]) == "error"
+    body = {"seq": "ZYX", "angles": [10, "abc", 30], "degrees": True}
+    problem = assert_card_error(page, base_url, "euler", "from_euler", body, [1])
+    assert (problem["code"], problem["field"]) == ("malformed_request", "angles[1]")
+    # Slerp's errors are shown in its own panel, as the API gave them.
+    type_into(page, "slerp-q0-0", "0")
+    for i in range(1, 4):
+        type_into(page, f"slerp-q0-{i}", "0")
+    WebDriverWait(page, 10).until(lambda d: visible(d, "error-slerp"))
+    q1 = {"w": 0.5, "x": 0.5, "y": 0.5, "z": 0.5}
+    t = float(page.find_element(By.ID, "slerp-t").get_attribute("value"))
+    status, problem = api(
+        base_url, "slerp", {"q0": {"w": 0, "x": 0, "y": 0, "z": 0}, "q1": q1, "t": t}
+    )
+    shown = page.execute_script(
+        "const box = document.getElementById('error-slerp');"
+        "return ['.code', '.where', '.detail'].map((s) => box.querySelector(s).textContent);"
+    )
+    assert shown == [problem["code"], problem["field"], problem["detail"]], (shown, problem)
+    assert problem["field"] == "q0"
 
 
 def close(got, want, rule, tol):
@@ -333,6 +490,69 @@ def screenshot(driver, name, height):
     (Path(out) / name).write_bytes(base64.b64decode(shot["data"]))
 
 
+# Window sizes for the layout checks: the suite's desktop, a 1280x800 laptop, the narrowest
+# two-column layout's neighbourhood, a phone (390 px, the screenshot's).
+SIZES = [(1400, 1000), (1280, 800), (1024, 768), (390, 844)]
+
+
+@pytest.mark.parametrize("width, height", SIZES)
+def test_number_fields_show_long_numbers_whole(page, width, height):
+    """Every number field on the page (the cards', slerp's) shows LONG_NUMBER without cutting it
+    off: its text is no wider than its box."""
+    page.set_window_size(width, height)
+    settle(page)
+    cut = page.execute_script(
+        "const cut = [];"
+        "for (const i of document.querySelectorAll('input[type=text]')) {"
+        "  const v = i.value; i.value = arguments[0];"
+        "  if (i.scrollWidth > i.clientWidth) cut.push([i.id, i.scrollWidth, i.clientWidth]);"
+        "  i.value = v;"
+        "}"
+        "return [document.querySelectorAll('input[type=text]').length, cut];",
+        LONG_NUMBER,
+    )
+    count, too_narrow = cut
+    assert count == 26 + 8, f"{count} number fields"
+    assert not too_narrow, f"fields that cut {LONG_NUMBER} off at {width}px: {too_narrow}"
+    # And as typed: the axis-angle angle keeps what was typed, all of it in view.
+    type_into(page, "axis_angle-3", "2.0943951023931957")
+    field = page.find_element(By.ID, "axis_angle-3")
+    assert field.get_attribute("value") == "2.0943951023931957"
+    assert page.execute_script("return arguments[0].scrollWidth <= arguments[0].clientWidth", field)
+    settle(page)
+
+
+# How far apart the two columns of a row may end: 16 px, the grid's gap (1rem), i.e. a column
+# ends no further short of its neighbour than the space between two panels.
+COLUMN_END_TOL = 16
+
+
+@pytest.mark.parametrize("width, height", SIZES[:2])
+def test_desktop_columns_end_together(page, width, height):
+    """On a desktop the cards' column and the view's column end together (the view takes the
+    height the cards leave, the lecture examples under it), and so do slerp's panel and its
+    canvas; the view keeps a sensible shape while doing so."""
+    page.set_window_size(width, height)
+    settle(page)
+    page.find_element(By.ID, "example-qa-qb").click()
+    settle(page)
+    box = page.execute_script(
+        "return Object.fromEntries(arguments[0].map((s) => {"
+        "  const r = document.querySelector(s).getBoundingClientRect();"
+        "  return [s, {left: r.left, top: r.top, bottom: r.bottom, width: r.width, height: r.height}];"
+        "}));",
+        ["#cards", "#examples", ".slerp-panel", ".slerp-canvas", "#view"],
+    )
+    cards, examples = box["#cards"], box["#examples"]
+    assert examples["left"] > cards["left"] + cards["width"], "not two columns"
+    assert abs(cards["bottom"] - examples["bottom"]) <= COLUMN_END_TOL, box
+    panel, canvas = box[".slerp-panel"], box[".slerp-canvas"]
+    assert abs(panel["top"] - canvas["top"]) <= 1, box
+    assert abs(panel["bottom"] - canvas["bottom"]) <= COLUMN_END_TOL, box
+    view = box["#view"]
+    assert 0.75 <= view["height"] / view["width"] <= 2.0, f"the view is {view}"
+
+
 def test_screenshots_desktop_and_phone(page, base_url):
     settle(page)
     page.find_element(By.ID, "example-qa-qb").click()
@@ -345,4 +565,4 @@ def test_screenshots_desktop_and_phone(page, base_url):
     width = page.execute_script("return [document.documentElement.scrollWidth, window.innerWidth]")
     assert width[0] <= width[1], f"the page scrolls sideways on a phone: {width}"
     page.execute_script("window.dispatchEvent(new Event('resize'))")
-    screenshot(page, "playground-phone.png", 1700)
+    screenshot(page, "playground-phone.png", 2600)
