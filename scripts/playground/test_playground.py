@@ -565,4 +565,4 @@ def test_screenshots_desktop_and_phone(page, base_url):
     width = page.execute_script("return [document.documentElement.scrollWidth, window.innerWidth]")
     assert width[0] <= width[1], f"the page scrolls sideways on a phone: {width}"
     page.execute_script("window.dispatchEvent(new Event('resize'))")
-    screenshot(page, "playground-phone.png", 2600)
+    screenshot(page, "playground-phone.png", 1800)
