@@ -129,7 +129,7 @@ def visible(driver, element_id):
 
 def test_served_files_and_links(page, base_url):
     assert page.title == "versor playground"
-    for href in ["/docs", "/openapi.yaml", "/conventions.md"]:
+    for href in ["/docs", "/openapi.yaml", "/docs/conventions.html"]:
         link = page.find_element(By.CSS_SELECTOR, f'a[href="{href}"]')
         assert link.is_displayed()
         with urllib.request.urlopen(base_url + href, timeout=10) as resp:

@@ -44,7 +44,7 @@ async fn root_is_the_page() {
     assert_eq!(header(&headers, header::CONTENT_TYPE), "text/html; charset=utf-8");
     assert!(header(&headers, header::CONTENT_SECURITY_POLICY).starts_with("default-src 'self'"));
     assert!(body.contains(r#"<script type="module" src="/play/main.js">"#), "{body}");
-    for link in ["/docs", "/openapi.yaml", "/conventions.md"] {
+    for link in ["/docs", "/openapi.yaml", "/docs/conventions.html"] {
         assert!(body.contains(&format!(r#"href="{link}""#)), "no link to {link}");
     }
 }
