@@ -19,7 +19,7 @@ const CSP: &str = "default-src 'none'; style-src 'unsafe-inline'; base-uri 'none
 
 const STYLE: &str = "body{font:16px/1.5 system-ui,sans-serif;max-width:52rem;margin:0 auto;\
 padding:0 1rem 3rem;color:#1b1b1b}nav{font-size:.9rem;padding:.6rem 0;border-bottom:1px solid \
-#ddd}nav a{margin-right:.7rem}code,pre{font:.9em ui-monospace,monospace;background:#f4f4f4}\
+#ddd}nav a,nav strong{margin-right:.7rem}code,pre{font:.9em ui-monospace,monospace;background:#f4f4f4}\
 pre{padding:.6rem;overflow-x:auto}table{border-collapse:collapse;display:block;overflow-x:auto}\
 td,th{border:1px solid #ccc;padding:.2rem .5rem;vertical-align:top}a{color:#0645ad}";
 
@@ -44,7 +44,7 @@ pub(super) fn routes() -> Router<AppState> {
 /// A page: the navigation (the API reference and every page), then the rendered body.
 fn page(name: &str, title: &str, body: &str) -> &'static str {
     let nav: String = std::iter::once(r#"<a href="/docs/">API (Swagger UI)</a>"#.to_owned())
-        .chain(std::iter::once(r#"<a href="/">playground</a>"#.to_owned()))
+        .chain(std::iter::once(r#"<a href="/">live playground</a>"#.to_owned()))
         .chain(PAGES.iter().map(|&(n, _, _)| {
             if n == name {
                 format!("<strong>{n}</strong>")
