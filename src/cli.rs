@@ -1,17 +1,39 @@
-//! The command line of `versor`: the clap types of every subcommand and its flags, and
-//! [`parse_cli`], which applies `serve --config FILE`.
+//! The command line of `versor`: the clap types of every subcommand and its flags, the one
+//! parser of a server address that every client flag uses ([`ServerAddr`]) and of a listen
+//! address ([`parse_listen_addr`]), and [`parse_cli`], which applies `serve --config FILE`.
 
-use std::net::SocketAddr;
+use std::fmt;
+use std::net::{Ipv6Addr, SocketAddr};
 
 use clap::{Args, Parser, Subcommand};
 
+/// With no command, `versor` serves, so `cargo run --release` starts the service; the serve
+/// flags are accepted at the top level for that, but only `versor serve --help` lists them all
+/// (the top-level help shows the two addresses), so the commands fit on a screen.
 #[derive(Parser)]
-#[command(name = "versor", version, about = "Quaternion and 3-D rotation math as a service")]
+#[command(
+    name = "versor",
+    version,
+    about = "Quaternion and 3-D rotation math as a service",
+    mut_args = top_level_serve_flag,
+    after_help = "With no command, versor serves (as `versor serve`); `versor serve --help` lists \
+                  the serving flags."
+)]
 pub(crate) struct Cli {
     #[command(subcommand)]
     pub(crate) command: Option<Command>,
     #[command(flatten)]
     pub(crate) serve: ServeArgs,
+}
+
+/// The serve flags at the top level: accepted, but hidden from `versor --help` except the two
+/// listen addresses.
+fn top_level_serve_flag(arg: clap::Arg) -> clap::Arg {
+    if matches!(arg.get_id().as_str(), "http_addr" | "grpc_addr") {
+        arg.help_heading("Serving (with no command)")
+    } else {
+        arg.hide(true)
+    }
 }
 
 // Parsed once at start, so the size of the `serve` variant costs nothing worth a Box.
@@ -22,8 +44,10 @@ pub(crate) enum Command {
     Serve(ServeArgs),
     /// Print the OpenAPI 3.1 document (YAML) to standard output.
     Openapi,
-    /// List the operations of the table: one line each, or with --json the whole registry
-    /// (fields and their kinds, arrays, gRPC messages and bytes twins) as JSON.
+    /// List the operations: one line each, or with --json the whole registry.
+    ///
+    /// With --json: the operation table as JSON (fields and their kinds, arrays, gRPC messages
+    /// and bytes twins).
     Ops(OpsArgs),
     /// Run the test-vector corpus against a running server and report per operation.
     Conformance(ConformanceArgs),
@@ -40,13 +64,14 @@ pub(crate) struct OpsArgs {
 
 #[derive(Args, Clone)]
 pub(crate) struct HealthArgs {
-    /// HTTP address to probe (`GET /healthz`, or `/readyz` with --ready), e.g. 127.0.0.1:8080.
-    #[arg(long, required_unless_present = "grpc")]
-    pub(crate) http: Option<String>,
-    /// gRPC address to probe (`grpc.health.v1.Health/Check` of the whole server), e.g.
-    /// 127.0.0.1:50051.
-    #[arg(long)]
-    pub(crate) grpc: Option<String>,
+    /// HTTP address to probe (`GET /healthz`, or `/readyz` with --ready): 127.0.0.1:8080 or
+    /// http://127.0.0.1:8080.
+    #[arg(long, required_unless_present = "grpc", value_parser = ServerAddr::parse_http)]
+    pub(crate) http: Option<ServerAddr>,
+    /// gRPC address to probe (`grpc.health.v1.Health/Check` of the whole server):
+    /// 127.0.0.1:50051, http://127.0.0.1:50051 or grpc://127.0.0.1:50051.
+    #[arg(long, value_parser = ServerAddr::parse_grpc)]
+    pub(crate) grpc: Option<ServerAddr>,
     /// Ask HTTP `/readyz` (503 while draining) instead of `/healthz`.
     #[arg(long, requires = "http")]
     pub(crate) ready: bool,
@@ -57,12 +82,13 @@ pub(crate) struct HealthArgs {
 
 #[derive(Args, Clone)]
 pub(crate) struct ConformanceArgs {
-    /// Base URL of the HTTP API under test, e.g. http://127.0.0.1:8080.
-    #[arg(long)]
-    pub(crate) http: Option<String>,
-    /// Address of the gRPC API under test, e.g. 127.0.0.1:50051.
-    #[arg(long)]
-    pub(crate) grpc: Option<String>,
+    /// Address of the HTTP API under test: 127.0.0.1:8080 or http://127.0.0.1:8080.
+    #[arg(long, value_parser = ServerAddr::parse_http)]
+    pub(crate) http: Option<ServerAddr>,
+    /// Address of the gRPC API under test: 127.0.0.1:50051, http://127.0.0.1:50051 or
+    /// grpc://127.0.0.1:50051.
+    #[arg(long, value_parser = ServerAddr::parse_grpc)]
+    pub(crate) grpc: Option<ServerAddr>,
     /// Command line of an in-process library's adapter (docs/conformance.md, section 3), split
     /// like a shell splits words; it speaks JSON lines on its stdin and stdout.
     #[arg(long)]
@@ -77,9 +103,12 @@ pub(crate) struct ConformanceArgs {
     /// Read the vectors from this directory instead of the copy built into the binary.
     #[arg(long)]
     pub(crate) vectors: Option<std::path::PathBuf>,
-    /// Only these operations (repeatable).
+    /// Only these operations (repeatable; `versor ops` lists them).
     #[arg(long = "op")]
     pub(crate) ops: Vec<String>,
+    /// List every skipped vector by id (without it, skips are counted by reason).
+    #[arg(long)]
+    pub(crate) verbose: bool,
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     pub(crate) format: Format,
@@ -100,11 +129,13 @@ pub(crate) enum Format {
 
 #[derive(Args, Clone)]
 pub(crate) struct ServeArgs {
-    /// Address of the HTTP JSON API.
-    #[arg(long, env = "VERSOR_HTTP_ADDR", default_value = "127.0.0.1:8080")]
+    /// Address of the HTTP JSON API (IP:port, or http://IP:port; port 0 picks a free one).
+    #[arg(long, env = "VERSOR_HTTP_ADDR", default_value = "127.0.0.1:8080",
+          value_parser = parse_listen_addr)]
     pub(crate) http_addr: SocketAddr,
     /// Address of the gRPC API (versor.v1.VersorService, health, reflection).
-    #[arg(long, env = "VERSOR_GRPC_ADDR", default_value = versor::grpc::DEFAULT_GRPC_ADDR)]
+    #[arg(long, env = "VERSOR_GRPC_ADDR", default_value = versor::grpc::DEFAULT_GRPC_ADDR,
+          value_parser = parse_listen_addr)]
     pub(crate) grpc_addr: SocketAddr,
     /// Largest request body in bytes.
     #[arg(long, env = "VERSOR_MAX_BODY_BYTES", default_value_t = 64 * 1024 * 1024)]
@@ -188,7 +219,7 @@ pub(crate) struct ServeArgs {
     pub(crate) config: Option<std::path::PathBuf>,
     /// Also serve `GET /metrics` on this address (a listener of its own, e.g. for a
     /// scrape-only network); `/metrics` on the HTTP address stays.
-    #[arg(long, env = "VERSOR_METRICS_ADDR")]
+    #[arg(long, env = "VERSOR_METRICS_ADDR", value_parser = parse_listen_addr)]
     pub(crate) metrics_addr: Option<SocketAddr>,
     /// Require `authorization: Bearer <token>` on both doors, with a token from this file (one
     /// per line, or `sha256:<hex>` of one). Health checks are exempt. Reloaded on SIGHUP and
@@ -204,9 +235,9 @@ pub(crate) struct ServeArgs {
           value_parser = versor::cors::parse_origin)]
     pub(crate) cors_allow_origin: Vec<String>,
     /// Export one OpenTelemetry span per request over OTLP/gRPC to this collector
-    /// (`http://collector:4317`). Off by default.
-    #[arg(long, env = "VERSOR_OTLP_ENDPOINT")]
-    pub(crate) otlp_endpoint: Option<String>,
+    /// (`collector:4317` or `http://collector:4317`). Off by default.
+    #[arg(long, env = "VERSOR_OTLP_ENDPOINT", value_parser = ServerAddr::parse_grpc)]
+    pub(crate) otlp_endpoint: Option<ServerAddr>,
     /// Compression of batch answers for clients that accept it: off (the default: faster on
     /// any fast link), fastest or default (gzip, zstd or brotli as the client prefers), zstd or
     /// br (that codec alone, at its fastest level). For slow links; docs/batch.md.
@@ -234,4 +265,240 @@ pub(crate) fn parse_cli() -> Cli {
             std::process::exit(2);
         });
     Cli::parse_from(std::env::args_os().chain(extra))
+}
+
+/// A server that a client flag names (`health --http`, `conformance --grpc`, `serve
+/// --otlp-endpoint`): `host:port`, or that as a URL, `http://host:port` (a trailing `/` allowed;
+/// for gRPC also `grpc://host:port`). Parsed once, by clap, so a bad address is refused before
+/// anything runs, and every subcommand takes the same forms. No path, user or query: the
+/// commands add the paths themselves. No `https://`: the clients are cleartext only (the binary
+/// has no TLS client), so TLS servers are probed with their own tools.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct ServerAddr {
+    /// `host:port`, an IPv6 host in brackets, as given.
+    authority: String,
+}
+
+impl ServerAddr {
+    /// An HTTP server: `host:port` or `http://host:port[/]`.
+    pub(crate) fn parse_http(s: &str) -> Result<ServerAddr, String> {
+        ServerAddr::parse(s, &["http"], "host:port or http://host:port[/]")
+    }
+
+    /// A gRPC server: `host:port`, `http://host:port[/]` or `grpc://host:port[/]`.
+    pub(crate) fn parse_grpc(s: &str) -> Result<ServerAddr, String> {
+        ServerAddr::parse(
+            s,
+            &["http", "grpc"],
+            "host:port, http://host:port[/] or grpc://host:port[/]",
+        )
+    }
+
+    fn parse(s: &str, schemes: &[&str], forms: &str) -> Result<ServerAddr, String> {
+        let refuse = |why: &str| format!("expected {forms}, got {s:?}{why}");
+        let rest = match s.split_once("://") {
+            None => s,
+            Some(("https", _)) => {
+                return Err(refuse(
+                    " (no https://: versor's clients speak cleartext only, without TLS)",
+                ));
+            }
+            Some((scheme, rest)) if schemes.contains(&scheme) => rest,
+            Some(_) => return Err(refuse("")),
+        };
+        let authority = rest.strip_suffix('/').unwrap_or(rest);
+        if authority.contains(['/', '?', '#', '@']) {
+            return Err(refuse(" (no path, query or user)"));
+        }
+        let (host, port) = match authority.strip_prefix('[') {
+            Some(v6) => {
+                let Some((ip, port)) = v6.split_once("]:") else { return Err(refuse("")) };
+                if ip.parse::<Ipv6Addr>().is_err() {
+                    return Err(refuse(" (not an IPv6 address in brackets)"));
+                }
+                (ip, port)
+            }
+            None => authority.rsplit_once(':').ok_or_else(|| refuse(" (no port)"))?,
+        };
+        let name_ok = |h: &str| {
+            !h.is_empty()
+                && h.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_'))
+        };
+        if !authority.starts_with('[') && !name_ok(host) {
+            return Err(refuse(if host.contains(':') {
+                " (an IPv6 host goes in brackets: [::1]:port)"
+            } else {
+                " (not a host name or IP address)"
+            }));
+        }
+        match port.parse::<u16>() {
+            Ok(p) if p > 0 => Ok(ServerAddr { authority: authority.to_owned() }),
+            _ => Err(refuse(" (the port is 1 to 65535)")),
+        }
+    }
+
+    /// `http://host:port`: the base URL of an HTTP server, and what tonic connects to.
+    pub(crate) fn url(&self) -> String {
+        format!("http://{}", self.authority)
+    }
+}
+
+/// `host:port`.
+impl fmt::Display for ServerAddr {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.authority)
+    }
+}
+
+/// An address to listen on (`--http-addr`, `--grpc-addr`, `--metrics-addr`): `IP:port`, or
+/// `http://IP:port[/]` as the client flags take it.
+pub(crate) fn parse_listen_addr(s: &str) -> Result<SocketAddr, String> {
+    let forms = "IP:port or http://IP:port[/] (127.0.0.1:8080, 0.0.0.0:8080, [::]:8080)";
+    let rest = s.strip_prefix("http://").unwrap_or(s);
+    let rest = rest.strip_suffix('/').unwrap_or(rest);
+    if s.starts_with("https://") {
+        return Err(format!("expected {forms}, got {s:?} (TLS is --tls-cert and --tls-key)"));
+    }
+    rest.parse::<SocketAddr>().map_err(|_| {
+        let name =
+            rest.rsplit_once(':').is_some_and(|(h, _)| h.parse::<std::net::IpAddr>().is_err());
+        let hint =
+            if name { " (an IP address, not a host name: 127.0.0.1 for localhost)" } else { "" };
+        format!("expected {forms}, got {s:?}{hint}")
+    })
+}
+
+/// The error of an `--op` that no vector has: the nearest names, or all of them.
+pub(crate) fn unknown_ops_message<'a>(
+    unknown: &[&str],
+    known: impl IntoIterator<Item = &'a str>,
+) -> String {
+    let known: std::collections::BTreeSet<&str> = known.into_iter().collect();
+    let mut out = String::new();
+    for op in unknown {
+        let near: Vec<&str> = known.iter().copied().filter(|k| is_near(op, k)).collect();
+        out += &format!("no vectors for --op {op}: no such operation");
+        if near.is_empty() {
+            out += "\n";
+        } else {
+            out += &format!("; did you mean {}?\n", near.join(", "));
+        }
+    }
+    if unknown.iter().any(|op| known.iter().all(|k| !is_near(op, k))) {
+        out += "the operations:\n";
+        let mut line = String::from(" ");
+        for k in &known {
+            if line.len() + k.len() > 90 {
+                out += &line;
+                out += "\n";
+                line = String::from(" ");
+            }
+            line += " ";
+            line += k;
+        }
+        out += &line;
+        out += "\n";
+    }
+    out += "(`versor ops` describes each)";
+    out
+}
+
+/// `typed` is a typo of `name`: a part of it, or a few edits away.
+fn is_near(typed: &str, name: &str) -> bool {
+    (typed.len() >= 3 && name.contains(typed))
+        || edit_distance(typed, name) <= (typed.len().min(9) / 3).max(1)
+}
+
+/// Levenshtein distance, by characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let next = (row[j + 1] + 1).min(row[j] + 1).min(diagonal + usize::from(ca != *cb));
+            diagonal = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_client_flag_takes_host_port_and_a_url() {
+        for s in ["127.0.0.1:8080", "http://127.0.0.1:8080", "http://127.0.0.1:8080/"] {
+            assert_eq!(ServerAddr::parse_http(s).unwrap().url(), "http://127.0.0.1:8080", "{s}");
+            assert_eq!(ServerAddr::parse_grpc(s).unwrap().to_string(), "127.0.0.1:8080", "{s}");
+        }
+        assert_eq!(
+            ServerAddr::parse_grpc("grpc://h-1.example:50051/").unwrap().url(),
+            "http://h-1.example:50051"
+        );
+        assert_eq!(ServerAddr::parse_http("[::1]:80").unwrap().url(), "http://[::1]:80");
+        assert_eq!(ServerAddr::parse_http("localhost:8080").unwrap().to_string(), "localhost:8080");
+    }
+
+    #[test]
+    fn a_bad_server_address_shows_the_accepted_forms() {
+        for s in [
+            "",
+            "127.0.0.1",
+            "http://127.0.0.1",
+            "http://",
+            "ftp://h:1",
+            "grpc://h:1",
+            "http://h:1/v1",
+            "h:0",
+            "h:99999",
+            "h:x",
+            "::1:80",
+            "[::1]",
+            "[nope]:1",
+            "u@h:1",
+            "http://http://h:1",
+            "two words:1",
+            "https://h:443",
+        ] {
+            let e = ServerAddr::parse_http(s).unwrap_err();
+            assert!(e.starts_with("expected host:port or http://host:port[/]"), "{s}: {e}");
+            assert!(e.contains(&format!("got {s:?}")), "{s}: {e}");
+        }
+        let e = ServerAddr::parse_grpc("https://h:443").unwrap_err();
+        assert!(e.contains("grpc://host:port[/]") && e.contains("TLS"), "{e}");
+    }
+
+    #[test]
+    fn a_listen_address_is_an_ip_and_port_or_its_url() {
+        for s in ["127.0.0.1:0", "http://127.0.0.1:0", "http://127.0.0.1:0/"] {
+            assert_eq!(parse_listen_addr(s).unwrap(), "127.0.0.1:0".parse().unwrap(), "{s}");
+        }
+        assert_eq!(parse_listen_addr("[::]:8080").unwrap(), "[::]:8080".parse().unwrap());
+        let e = parse_listen_addr("localhost:8080").unwrap_err();
+        assert!(e.starts_with("expected IP:port") && e.contains("host name"), "{e}");
+        assert!(parse_listen_addr("https://127.0.0.1:1").unwrap_err().contains("--tls-cert"));
+        assert!(parse_listen_addr("8080").is_err());
+    }
+
+    #[test]
+    fn an_unknown_op_names_the_nearest_or_all() {
+        let known = ["add", "angle_between", "slerp", "to_matrix", "from_matrix"];
+        let e = unknown_ops_message(&["ad"], known);
+        assert!(e.contains("--op ad") && e.contains("did you mean add?"), "{e}");
+        assert!(!e.contains("the operations:"), "{e}");
+        assert!(
+            unknown_ops_message(&["matrix"], known).contains("to_matrix, from_matrix")
+                || unknown_ops_message(&["matrix"], known).contains("from_matrix, to_matrix")
+        );
+        let e = unknown_ops_message(&["nonsense"], known);
+        assert!(
+            e.contains("the operations:\n  add angle_between from_matrix slerp to_matrix"),
+            "{e}"
+        );
+        assert!(e.ends_with("(`versor ops` describes each)"), "{e}");
+    }
 }

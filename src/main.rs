@@ -233,7 +233,7 @@ fn serve(args: &ServeArgs) -> ExitCode {
         let http = tokio::net::TcpListener::bind(args.http_addr).await?;
         let grpc = tokio::net::TcpListener::bind(args.grpc_addr).await?;
         if let Some(endpoint) = &args.otlp_endpoint {
-            versor::observe::otlp::install(endpoint).map_err(std::io::Error::other)?;
+            versor::observe::otlp::install(&endpoint.url()).map_err(std::io::Error::other)?;
         }
         if let Some(addr) = args.metrics_addr {
             let listener = tokio::net::TcpListener::bind(addr).await?;
@@ -286,7 +286,7 @@ fn conformance(args: &ConformanceArgs) -> ExitCode {
     };
     if args.http.is_none() && args.grpc.is_none() && args.exec.is_none() {
         eprintln!(
-            "versor conformance: name a server with --http URL and/or --grpc ADDR, or a \
+            "versor conformance: name a server with --http ADDR and/or --grpc ADDR, or a \
              library adapter with --exec CMD"
         );
         return ExitCode::from(2);
@@ -299,7 +299,8 @@ fn conformance(args: &ConformanceArgs) -> ExitCode {
         .map(String::as_str)
         .collect();
     if !unknown.is_empty() {
-        eprintln!("versor conformance: no vectors for --op {}", unknown.join(", "));
+        let known = cases.iter().map(|c| c.op.as_str());
+        eprintln!("versor conformance: {}", cli::unknown_ops_message(&unknown, known));
         return ExitCode::from(2);
     }
     let opts = Options {
@@ -321,22 +322,22 @@ fn conformance(args: &ConformanceArgs) -> ExitCode {
     };
     let mut reports = Vec::new();
     if let Some(http) = &args.http {
-        let transport = conformance::http_transport(http);
-        reports.push(runtime.block_on(conformance::run(http, cases.clone(), &opts, transport)));
+        let url = http.url();
+        let transport = conformance::http_transport(&url);
+        reports.push(runtime.block_on(conformance::run(&url, cases.clone(), &opts, transport)));
     }
     if let Some(grpc) = &args.grpc {
-        let target = format!("grpc://{grpc}");
-        match runtime.block_on(conformance::grpc_transport(grpc)) {
+        match runtime.block_on(conformance::grpc_transport(&grpc.url())) {
             Ok(transport) => {
                 reports.push(runtime.block_on(conformance::run(
-                    &target,
+                    &format!("grpc://{grpc}"),
                     cases.clone(),
                     &opts,
                     transport,
                 )));
             }
             Err(e) => {
-                eprintln!("versor conformance: cannot connect to {grpc}: {e}");
+                eprintln!("versor conformance: cannot connect to grpc://{grpc}: {e}");
                 return ExitCode::FAILURE;
             }
         }
@@ -354,14 +355,13 @@ fn conformance(args: &ConformanceArgs) -> ExitCode {
             }
         }
     }
-    for report in &reports {
-        let text = match args.format {
-            Format::Text => conformance::format_text(report),
-            Format::Json => conformance::format_json(report),
-            Format::Junit => conformance::format_junit(report),
-        };
-        print!("{text}");
-    }
+    let text = match args.format {
+        Format::Text => conformance::format_text_reports(&reports, args.verbose),
+        // One document per report, one after another (a JSON stream, as `jq` reads it).
+        Format::Json => reports.iter().map(conformance::format_json).collect(),
+        Format::Junit => reports.iter().map(conformance::format_junit).collect(),
+    };
+    print!("{text}");
     if reports.iter().all(conformance::Report::passed) {
         ExitCode::SUCCESS
     } else {
@@ -381,7 +381,7 @@ fn health(args: &HealthArgs) -> ExitCode {
     let mut healthy = true;
     if let Some(addr) = &args.http {
         let path = if args.ready { "/readyz" } else { "/healthz" };
-        let url = format!("http://{addr}{path}");
+        let url = format!("{}{path}", addr.url());
         match runtime.block_on(http_probe(&url, timeout)) {
             Ok(()) => println!("{url}: healthy"),
             Err(e) => {
@@ -391,7 +391,7 @@ fn health(args: &HealthArgs) -> ExitCode {
         }
     }
     if let Some(addr) = &args.grpc {
-        match runtime.block_on(grpc_probe(addr, timeout)) {
+        match runtime.block_on(grpc_probe(&addr.url(), timeout)) {
             Ok(()) => println!("grpc://{addr}: SERVING"),
             Err(e) => {
                 eprintln!("grpc://{addr}: {e}");
@@ -408,10 +408,10 @@ async fn http_probe(url: &str, timeout: Duration) -> Result<(), String> {
     if resp.status().is_success() { Ok(()) } else { Err(format!("HTTP {}", resp.status())) }
 }
 
-async fn grpc_probe(addr: &str, timeout: Duration) -> Result<(), String> {
+async fn grpc_probe(url: &str, timeout: Duration) -> Result<(), String> {
     use tonic_health::pb::health_check_response::ServingStatus;
     use tonic_health::pb::{HealthCheckRequest, health_client::HealthClient};
-    let endpoint = tonic::transport::Endpoint::from_shared(format!("http://{addr}"))
+    let endpoint = tonic::transport::Endpoint::from_shared(url.to_owned())
         .map_err(|e| e.to_string())?
         .connect_timeout(timeout)
         .timeout(timeout);

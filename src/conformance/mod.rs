@@ -136,6 +136,18 @@ impl Report {
         m
     }
 
+    /// How many vectors were skipped for each reason, the most frequent reason first.
+    #[must_use]
+    pub fn skipped_by_reason(&self) -> Vec<(&str, usize)> {
+        let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
+        for r in self.results.iter().filter(|r| r.outcome == Outcome::Skipped) {
+            *counts.entry(r.reason.as_str()).or_default() += 1;
+        }
+        let mut counts: Vec<(&str, usize)> = counts.into_iter().collect();
+        counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
+        counts
+    }
+
     /// The ids of every vector that did not pass.
     #[must_use]
     pub fn not_passed(&self) -> Vec<&str> {
@@ -364,10 +376,13 @@ fn truncate(s: &str) -> String {
     }
 }
 
-/// Human-readable summary: a line per operation, then every vector that did not pass.
+/// Human-readable report: a heading, a line per operation, every vector that failed or errored
+/// (always in full), the skipped vectors counted by reason (listed by id only when `verbose`),
+/// and the four counts as the last line.
 #[must_use]
-pub fn format_text(report: &Report) -> String {
-    let mut out = format!("versor conformance against {}\n", report.target);
+pub fn format_text(report: &Report, verbose: bool) -> String {
+    let heading = format!("versor conformance against {}", report.target);
+    let mut out = format!("{heading}\n{}\n", "=".repeat(heading.chars().count()));
     if let Some(about) = &report.about {
         out += &format!("{}\n", about_line(about));
     }
@@ -379,7 +394,7 @@ pub fn format_text(report: &Report) -> String {
     for (op, [p, f, e, s]) in report.by_op() {
         out += &format!("{op:<22} {p:>7} {f:>7} {e:>8} {s:>8}\n");
     }
-    let Summary { total, passed: p, failed: f, errored: e, skipped: s } = report.summary();
+    let Summary { passed: p, failed: f, errored: e, skipped: s, .. } = report.summary();
     out += &format!("{:<22} {p:>7} {f:>7} {e:>8} {s:>8}\n", "total");
     for r in
         report.results.iter().filter(|r| matches!(r.outcome, Outcome::Failed | Outcome::Errored))
@@ -390,12 +405,44 @@ pub fn format_text(report: &Report) -> String {
         );
     }
     if s > 0 {
-        out += "\n";
-        for r in report.results.iter().filter(|r| r.outcome == Outcome::Skipped) {
-            out += &format!("Skipped {}: {}\n", r.id, r.reason);
+        let hint = if verbose { "" } else { " (--verbose lists each)" };
+        out += &format!("\n{s} skipped, by reason{hint}:\n");
+        for (reason, n) in report.skipped_by_reason() {
+            out += &format!("{n:>7}  {reason}\n");
+        }
+        if verbose {
+            out += "\n";
+            for r in report.results.iter().filter(|r| r.outcome == Outcome::Skipped) {
+                out += &format!("Skipped {}: {}\n", r.id, r.reason);
+            }
         }
     }
-    out += &format!("\n{total} vectors: {p} passed, {f} failed, {e} errored, {s} skipped\n");
+    out += &format!("\n{}\n", summary_line(report));
+    out
+}
+
+/// `N vectors: P passed, F failed, E errored, S skipped`: the last line of [`format_text`].
+#[must_use]
+pub fn summary_line(report: &Report) -> String {
+    let Summary { total, passed, failed, errored, skipped } = report.summary();
+    format!(
+        "{total} vectors: {passed} passed, {failed} failed, {errored} errored, {skipped} skipped"
+    )
+}
+
+/// The reports of one run (one per door: `--http`, `--grpc`, `--exec`), each by
+/// [`format_text`] under its own heading, two blank lines between them; with more than one, a
+/// summary line per report at the end, so the doors' verdicts can be read side by side.
+#[must_use]
+pub fn format_text_reports(reports: &[Report], verbose: bool) -> String {
+    let mut out = reports.iter().map(|r| format_text(r, verbose)).collect::<Vec<_>>().join("\n\n");
+    if reports.len() > 1 {
+        let width = reports.iter().map(|r| r.target.chars().count()).max().unwrap_or(0);
+        out += "\n\nSummary:\n";
+        for r in reports {
+            out += &format!("  {:<width$}  {}\n", r.target, summary_line(r));
+        }
+    }
     out
 }
 

@@ -210,13 +210,22 @@ async fn skipped_vectors_are_counted_apart_from_passes() {
     assert_eq!(report.summary(), want);
     assert!(report.passed(), "nothing failed or errored");
 
-    let text = conformance::format_text(&report);
+    let text = conformance::format_text(&report, false);
     let last = format!(
         "{} vectors: {added} passed, 0 failed, 0 errored, {skipped} skipped",
         added + skipped
     );
     assert!(text.trim_end().ends_with(&last), "{text}");
-    assert_eq!(text.matches("\nSkipped conjugate/").count(), skipped, "{text}");
+    // Counted by reason, not listed; --verbose lists them.
+    let by_reason = format!(
+        "\n{skipped} skipped, by reason (--verbose lists each):\n{skipped:>7}  not on this wire\n"
+    );
+    assert!(text.contains(&by_reason), "{text}");
+    assert_eq!(text.matches("Skipped conjugate/").count(), 0, "{text}");
+    let verbose = conformance::format_text(&report, true);
+    assert!(verbose.trim_end().ends_with(&last), "{verbose}");
+    assert!(verbose.contains(&format!("\n{skipped} skipped, by reason:\n")), "{verbose}");
+    assert_eq!(verbose.matches("\nSkipped conjugate/").count(), skipped, "{verbose}");
     let json: Value = serde_json::from_str(&conformance::format_json(&report)).unwrap();
     assert_eq!(json["summary"]["passed"], added);
     assert_eq!(json["summary"]["skipped"], skipped);
@@ -234,7 +243,7 @@ async fn skipped_vectors_are_counted_apart_from_passes() {
     let opts = Options { ops: vec!["conjugate".into()], ..Options::default() };
     let report = conformance::run("double", cases, &opts, skip).await;
     assert_eq!((report.summary().passed, report.summary().skipped), (0, skipped));
-    assert!(conformance::format_text(&report).contains(" 0 passed, "));
+    assert!(conformance::format_text(&report, false).contains(" 0 passed, "));
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -274,5 +283,84 @@ async fn op_limits_the_run() {
         .await
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--op ad"));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("--op ad") && stderr.contains("did you mean add?"), "{stderr}");
+    assert!(stderr.contains("`versor ops`") && out.stdout.is_empty(), "{stderr}");
+
+    // Nothing near: every name is listed.
+    let out = tokio::process::Command::new(env!("CARGO_BIN_EXE_versor"))
+        .args(["conformance", "--http", &url, "--op", "slerp", "--op", "nonsense"])
+        .output()
+        .await
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("no vectors for --op nonsense: no such operation\n"), "{stderr}");
+    let listed = stderr.split_once("the operations:\n").map(|(_, l)| l).unwrap_or_default();
+    let names: BTreeSet<&str> = listed.split_whitespace().collect();
+    for case in &cases {
+        assert!(names.contains(case.op.as_str()), "{} not listed: {stderr}", case.op);
+    }
+}
+
+/// Both doors at once: each report under its own heading, the expected gRPC skips counted by
+/// reason (by id with --verbose), and a summary line per door at the end.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn both_doors_are_reported_apart() {
+    let server = common::server::Server::both(versor::server::ServerConfig::default()).await;
+    let (h, g) = (server.http_addr(), server.grpc_addr());
+    let run = |extra: &'static [&'static str]| {
+        let (h, g) = (h.to_string(), g.to_string());
+        async move {
+            let out = tokio::process::Command::new(env!("CARGO_BIN_EXE_versor"))
+                .args(["conformance", "--http", &h, "--grpc", &g, "--op", "from_mrp"])
+                .args(extra)
+                .output()
+                .await
+                .unwrap();
+            assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+            String::from_utf8(out.stdout).unwrap()
+        }
+    };
+    let cases = common::cases();
+    let total = ids_of(&cases, &["from_mrp"]).len();
+    let text = run(&[]).await;
+    let heading = |target: String| {
+        format!("versor conformance against {target}\n{}\n", "=".repeat(27 + target.len()))
+    };
+    let (http, grpc) = text.split_once("\n\n\n").expect("two reports, two blank lines apart");
+    assert!(http.starts_with(&heading(format!("http://{h}"))), "{text}");
+    assert!(grpc.starts_with(&heading(format!("grpc://{g}"))), "{text}");
+    let skipped =
+        grpc.lines().find_map(|l| l.strip_suffix(" skipped, by reason (--verbose lists each):"));
+    let skipped: usize = skipped.and_then(|n| n.parse().ok()).unwrap_or_else(|| panic!("{text}"));
+    assert!(skipped > 0 && skipped < total, "{text}");
+    assert!(
+        grpc.contains(&format!(
+            "\n{skipped:>7}  no protobuf form: the JSON reader refuses it (malformed_request)\n"
+        )),
+        "{text}"
+    );
+    assert!(!text.contains("Skipped "), "{text}");
+    let (ht, gt) = (format!("http://{h}"), format!("grpc://{g}"));
+    let w = ht.len().max(gt.len());
+    let summary = format!(
+        "\n\nSummary:\n  {ht:<w$}  {total} vectors: {total} passed, 0 failed, 0 errored, 0 skipped\n  \
+         {gt:<w$}  {total} vectors: {} passed, 0 failed, 0 errored, {skipped} skipped\n",
+        total - skipped
+    );
+    assert!(text.ends_with(&summary), "{text}");
+
+    let verbose = run(&["--verbose"]).await;
+    assert_eq!(verbose.matches("\nSkipped from_mrp/").count(), skipped, "{verbose}");
+
+    // JSON stays one document per door, in order, each as a single door's report.
+    let json = run(&["--format", "json"]).await;
+    let docs: Vec<Value> =
+        serde_json::Deserializer::from_str(&json).into_iter().map(Result::unwrap).collect();
+    assert_eq!(docs.len(), 2, "{json}");
+    assert_eq!(docs[0]["target"], format!("http://{h}"));
+    assert_eq!(docs[1]["target"], format!("grpc://{g}"));
+    assert_eq!(docs[1]["summary"]["skipped"], skipped);
+    server.stop().await;
 }

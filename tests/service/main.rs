@@ -22,6 +22,7 @@ mod common;
 
 mod batch_equivalence;
 mod binary;
+mod cli;
 mod conformance;
 mod conformance_exec;
 mod connections;
