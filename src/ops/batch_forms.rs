@@ -292,10 +292,11 @@ pub fn mean_batch(req: MeanBatchRequest, call: &mut Call<'_>) -> Result<MeanResp
 // identity: N identity rotations in the batch shape, for a client that builds a batch around
 // them (scipy's `Rotation.identity(num)`).
 
-/// The bytes one identity quaternion takes in an answer: four numbers of 8 bytes packed, and
-/// as JSON each number is `1.0` or `0.0` and its comma, 4 bytes. Exact, not a worst case,
-/// since every item is known before it is computed.
-const IDENTITY_BYTES: ItemBytes = ItemBytes { json: 4 * 4, packed: 4 * 8 };
+/// The bytes one identity quaternion takes in an answer: four numbers of 8 bytes packed; as
+/// JSON each number is `1.0` or `0.0` and its comma, 4 bytes, but it is counted as packed too,
+/// so that the largest `count` is one figure for every door and encoding (the corpus's
+/// `identity/count-above-response` relies on it).
+const IDENTITY_BYTES: ItemBytes = ItemBytes { json: 4 * 8, packed: 4 * 8 };
 
 #[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
