@@ -81,52 +81,12 @@ fn array(a: &BatchArray) -> Value {
 }
 
 /// An object schema's fields in declaration order: each name, whether it is required, and its
-/// kind (see [`kind`]).
+/// kind ([`crate::ops::schema::fields`]).
 fn fields(schema: &RefOr<Schema>) -> Value {
-    let RefOr::T(Schema::Object(o)) = schema else { return json!([]) };
-    o.properties
-        .iter()
-        .map(|(name, p)| {
-            let p = serde_json::to_value(p).unwrap_or(Value::Null);
-            json!({ "name": name, "required": o.required.contains(name), "kind": kind(&p) })
-        })
+    crate::ops::schema::fields(schema)
+        .into_iter()
+        .map(|f| json!({ "name": f.name, "required": f.required, "kind": f.kind }))
         .collect()
-}
-
-/// A field's kind, in the registry's own words: `quaternion`, `vector3`, `matrix3`, `number`,
-/// `bool`, `string`, `euler_sequence`, `layout`, `representation`, `frame`, `u64`, `integer`, or
-/// `list<…>` of one of them. Read off the schema the JSON door documents, so a kind cannot drift
-/// from what the door takes.
-fn kind(p: &Value) -> String {
-    if let Some(r) = p["$ref"].as_str() {
-        let name = r.rsplit('/').next().unwrap_or(r);
-        return match name {
-            "Quaternion" | "QuaternionResult" => "quaternion",
-            "Vector3" | "Vector3Result" => "vector3",
-            "Matrix3" | "Matrix3Result" => "matrix3",
-            "Number" => "number",
-            "EulerSequence" => "euler_sequence",
-            "WireLayout" => "layout",
-            "RepresentationName" => "representation",
-            "WireFrame" => "frame",
-            other => return format!("schema:{other}"),
-        }
-        .to_owned();
-    }
-    if let Some(items) = p["oneOf"].as_array() {
-        // An optional field of a response (`sensitivity`): the kind of the one that is not null.
-        let some = items.iter().find(|i| i["type"] != "null");
-        return some.map_or_else(|| "null".to_owned(), kind);
-    }
-    match (p["type"].as_str(), p["format"].as_str()) {
-        (Some("array"), _) => format!("list<{}>", kind(&p["items"])),
-        (Some("boolean"), _) => "bool".to_owned(),
-        (Some("number"), _) => "number".to_owned(),
-        (Some("integer"), Some("uint64")) => "u64".to_owned(),
-        (Some("integer"), _) => "integer".to_owned(),
-        (Some("string"), _) => "string".to_owned(),
-        _ => format!("unknown:{p}"),
-    }
 }
 
 /// The registry as text, one line an operation, for `versor ops` without `--json`.

@@ -95,7 +95,7 @@ pub(super) async fn handle<O: Operation>(
         move |ticket: &mut compute::Ticket| -> Result<(Vec<Bytes>, Vec<&'static str>, usize)> {
             let (req, options): (O::Request, binary::Options) = match body {
                 Received::Bytes(body) if kind == Kind::Json => {
-                    let req = ops::parse_json(&body)?;
+                    let req = ops::parse_request::<O>(&body)?;
                     // Only a binary answer needs the options (its shape may depend on `to`).
                     let options = if answer_kind == Kind::Json {
                         Vec::new()

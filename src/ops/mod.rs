@@ -40,7 +40,7 @@ pub use check::{Budget, Call, JSON_NUMBER_BYTES, Limits, QUATERNION_JSON_BYTES};
 pub use compare::*;
 pub use conversion::*;
 pub use davenport::*;
-pub use json::{RequestBody, ResponseBody, call_json, parse_json, to_json};
+pub use json::{RequestBody, ResponseBody, call_json, parse_json, parse_request, to_json};
 pub use motion::*;
 pub use rotation::*;
 pub use shapes::*;

@@ -5,6 +5,7 @@
 //! result. They live beside the types whose `ToSchema` derives name them, as a leaf of `ops`:
 //! the HTTP door's document (`http::openapi`) only collects them.
 
+use serde_json::Value;
 use utoipa::ToSchema;
 use utoipa::openapi::schema::{
     ArrayBuilder, ObjectBuilder, OneOfBuilder, Schema, SchemaFormat, Type,
@@ -174,4 +175,62 @@ pub(crate) fn schemas() -> Vec<(String, RefOr<Schema>)> {
         entry::<QuaternionResult>(),
         entry::<EulerSequence>(),
     ]
+}
+
+/// One field of a request or response type, as its schema documents it.
+pub(crate) struct FieldKind {
+    pub(crate) name: String,
+    pub(crate) required: bool,
+    /// In the registry's own words (see [`kind`]).
+    pub(crate) kind: String,
+}
+
+/// An object schema's fields in declaration order: each name, whether it is required, and its
+/// kind. `versor ops --json` (src/registry.rs) prints them, and the errors of a request that
+/// misses them (src/ops/json.rs) show them, so both say what the JSON door takes.
+pub(crate) fn fields(schema: &RefOr<Schema>) -> Vec<FieldKind> {
+    let RefOr::T(Schema::Object(o)) = schema else { return Vec::new() };
+    o.properties
+        .iter()
+        .map(|(name, p)| {
+            let p = serde_json::to_value(p).unwrap_or(Value::Null);
+            FieldKind { name: name.clone(), required: o.required.contains(name), kind: kind(&p) }
+        })
+        .collect()
+}
+
+/// A field's kind, in the registry's own words: `quaternion`, `vector3`, `matrix3`, `number`,
+/// `bool`, `string`, `euler_sequence`, `layout`, `representation`, `frame`, `u64`, `integer`, or
+/// `list<…>` of one of them. Read off the schema the JSON door documents, so a kind cannot drift
+/// from what the door takes.
+fn kind(p: &Value) -> String {
+    if let Some(r) = p["$ref"].as_str() {
+        let name = r.rsplit('/').next().unwrap_or(r);
+        return match name {
+            "Quaternion" | "QuaternionResult" => "quaternion",
+            "Vector3" | "Vector3Result" => "vector3",
+            "Matrix3" | "Matrix3Result" => "matrix3",
+            "Number" => "number",
+            "EulerSequence" => "euler_sequence",
+            "WireLayout" => "layout",
+            "RepresentationName" => "representation",
+            "WireFrame" => "frame",
+            other => return format!("schema:{other}"),
+        }
+        .to_owned();
+    }
+    if let Some(items) = p["oneOf"].as_array() {
+        // An optional field of a response (`sensitivity`): the kind of the one that is not null.
+        let some = items.iter().find(|i| i["type"] != "null");
+        return some.map_or_else(|| "null".to_owned(), kind);
+    }
+    match (p["type"].as_str(), p["format"].as_str()) {
+        (Some("array"), _) => format!("list<{}>", kind(&p["items"])),
+        (Some("boolean"), _) => "bool".to_owned(),
+        (Some("number"), _) => "number".to_owned(),
+        (Some("integer"), Some("uint64")) => "u64".to_owned(),
+        (Some("integer"), _) => "integer".to_owned(),
+        (Some("string"), _) => "string".to_owned(),
+        _ => format!("unknown:{p}"),
+    }
 }
