@@ -166,13 +166,15 @@ pub fn app(
     let cors = crate::cors::layer(&state.config.cors_allow_origins);
     let (ops, direct) = op_routes(state.config.batch_compression);
     let router = Router::new()
-        .merge(ops.method_not_allowed_fallback(method_not_allowed))
+        .merge(ops)
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
         .route("/metrics", get(metrics))
         .merge(openapi::routes().layer(compression()))
         .merge(playground::routes().layer(compression()))
         .fallback(not_found)
+        // After every route: it is given to each one registered before it (with axum's `Allow`).
+        .method_not_allowed_fallback(method_not_allowed)
         .with_state(state.clone());
     // Around the router rather than `Router::layer`, which would wrap, box and clone every
     // route separately.
@@ -198,32 +200,87 @@ fn only(layer: CompressionLayer, level: CompressionLevel) -> CompressionLayer<Si
     layer.no_gzip().no_deflate().quality(level).compress_when(SizeAbove::new(1024))
 }
 
+/// Any path without a route: 404 `not_found`, with the operations nearest to what was asked
+/// (`/v1/multipy`: `multiply`) and where the list of them is.
 async fn not_found(request: Request) -> Problem {
-    Problem::new(
-        StatusCode::NOT_FOUND,
-        "not_found",
-        "No such route",
-        format!("{} is not a versor route; operations are POST /v1/{{op}}", request.uri().path()),
-    )
+    let path = request.uri().path();
+    let mut detail = format!("{} {path} is not a versor route", request.method());
+    let asked = path.trim_matches('/');
+    let asked = asked.strip_prefix("v1/").unwrap_or(asked);
+    let near = nearest_ops(asked);
+    if !near.is_empty() {
+        let near: Vec<String> = near.iter().map(|op| format!("POST /v1/{op}")).collect();
+        detail += &format!("; did you mean {}?", near.join(" or "));
+    } else {
+        detail.push('.');
+    }
+    detail += " Operations are POST /v1/{op}: the list is at GET /docs (and /openapi.json), or \
+               run `versor ops`";
+    Problem::new(StatusCode::NOT_FOUND, "not_found", "No such route", detail)
 }
 
+/// The operations whose names are nearest to `asked` by edit distance, when near enough to be
+/// a typo (a third of the name's letters at most, one at least), else those whose names
+/// contain it (`euler`: `from_euler`, `to_euler`); three at most.
+fn nearest_ops(asked: &str) -> Vec<&'static str> {
+    let asked = asked.to_ascii_lowercase();
+    if asked.is_empty() || asked.len() > 64 {
+        return Vec::new();
+    }
+    let by_distance: Vec<(usize, &'static str)> =
+        ops::OPS.iter().map(|op| (edit_distance(&asked, op.name), op.name)).collect();
+    let best = by_distance.iter().map(|(d, _)| *d).min().unwrap_or(usize::MAX);
+    if best <= (asked.len() / 3).max(1) {
+        return by_distance.iter().filter(|(d, _)| *d == best).map(|(_, n)| *n).take(3).collect();
+    }
+    if asked.len() < 3 {
+        return Vec::new();
+    }
+    ops::OPS.iter().map(|op| op.name).filter(|n| n.contains(asked.as_str())).take(3).collect()
+}
+
+/// Levenshtein distance (insertions, deletions, substitutions), by bytes.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.iter().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let next = (row[j + 1] + 1).min(row[j] + 1).min(diagonal + usize::from(ca != cb));
+            diagonal = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}
+
+/// A route asked with a method it does not take: 405 `method_not_allowed`, on every route
+/// (axum adds the `Allow` header). The detail names the methods the route takes: POST for an
+/// operation, GET (and HEAD) for every other route.
 async fn method_not_allowed(request: Request) -> Problem {
+    let path = request.uri().path();
+    let allowed =
+        if ops::OPS.iter().any(|op| op.http_path == path) { "POST" } else { "GET or HEAD" };
     Problem::new(
         StatusCode::METHOD_NOT_ALLOWED,
         "method_not_allowed",
         "Method not allowed",
-        format!(
-            "{} {} is not served; operations take POST",
-            request.method(),
-            request.uri().path()
-        ),
+        format!("{} {path} is not served: {path} takes {allowed} (see Allow)", request.method()),
     )
 }
 
 /// Only `GET /metrics`, for `--metrics-addr`: a listener that serves nothing else (so no token
 /// is asked there; keep it on a network only the scraper reaches).
 pub fn metrics_only() -> Router {
-    Router::new().route("/metrics", get(metrics))
+    Router::new()
+        .route("/metrics", get(metrics))
+        .method_not_allowed_fallback(method_not_allowed)
+        .fallback(|request: Request| async move {
+            let detail =
+                format!("this listener serves only GET /metrics, not {}", request.uri().path());
+            Problem::new(StatusCode::NOT_FOUND, "not_found", "No such route", detail)
+        })
 }
 
 /// `GET /metrics`: the Prometheus text exposition ([`crate::observe`]).

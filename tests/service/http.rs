@@ -413,3 +413,158 @@ async fn slow_requests_time_out_and_excess_load_is_shed() {
     assert_eq!(retry.as_deref(), Some("1"));
     server.stop().await;
 }
+
+/// Issue 35's errors: each names its code, its field (or none, for the body as a whole or a
+/// route) and says what was expected.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn errors_say_what_was_expected() {
+    let server = Server::http(HttpConfig::default()).await;
+    let client = reqwest::Client::new();
+    let q = json!({"w": 1, "x": 0, "y": 0, "z": 0});
+    let i3 = json!([[1, 0, 0], [0, 1, 0], [0, 0, 1]]);
+    let json_body = |v: Value| serde_json::to_vec(&v).unwrap();
+    // (what, op, body, field, substrings of the detail)
+    let cases: Vec<(&str, &str, Vec<u8>, Option<&str>, Vec<&str>)> = vec![
+        (
+            "empty body",
+            "multiply",
+            Vec::new(),
+            None,
+            vec![
+                "the request body is empty",
+                r#"{"a": quaternion, "b": quaternion}"#,
+                "versor ops",
+            ],
+        ),
+        (
+            "blank body",
+            "convert",
+            b" \r\n".to_vec(),
+            None,
+            vec![
+                "the request body is empty",
+                r#""from": representation, "to": representation, "data": list<number>"#,
+                "optional: layout",
+            ],
+        ),
+        (
+            "nested matrices",
+            "convert",
+            json_body(json!({"from": "matrix", "to": "quaternion", "data": [i3, i3]})),
+            Some("data"),
+            vec!["`data` is a flat array of numbers: 9 per item for from \"matrix\"", "N×9"],
+        ),
+        (
+            "nested quaternions",
+            "rotate_vectors",
+            json_body(json!({"quaternions": [[1, 0, 0, 0]], "vectors": [1, 0, 0]})),
+            Some("quaternions"),
+            vec!["flat array of numbers: 4 per item", "quaternions[0] is an array"],
+        ),
+        (
+            "quaternion objects in a flat array",
+            "compose",
+            json_body(json!({"a": [q], "b": [1, 0, 0, 0]})),
+            Some("a"),
+            vec!["flat array of numbers: 4 per item", "a[0] is an object"],
+        ),
+        (
+            "missing field",
+            "multiply",
+            json_body(json!({"a": q})),
+            Some("b"),
+            vec!["missing field `b`", r#"the body is {"a": quaternion, "b": quaternion}"#],
+        ),
+        (
+            "missing field of a quaternion",
+            "multiply",
+            json_body(json!({"a": {"w": 1, "x": 0, "y": 0}, "b": q})),
+            Some("a.z"),
+            vec!["missing field `z`"],
+        ),
+        (
+            "unknown field",
+            "multiply",
+            json_body(json!({"a": q, "b": q, "c": 1})),
+            Some("c"),
+            vec!["unknown field `c`, expected `a` or `b`"],
+        ),
+        (
+            "wrong type",
+            "multiply",
+            json_body(json!({"a": "one", "b": q})),
+            Some("a"),
+            vec!["expected a quaternion object"],
+        ),
+        (
+            "wrong type, fast path's type",
+            "from_matrix",
+            json_body(json!({"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, "one"]]})),
+            Some("matrix[2][2]"),
+            vec!["expected a number"],
+        ),
+    ];
+    for (what, op, body, field, details) in cases {
+        let resp =
+            post_raw(&client, &server.url(&format!("/v1/{op}")), "application/json", body).await;
+        let (status, code, p) = problem(resp).await;
+        assert_eq!(
+            (status, code.as_str()),
+            (StatusCode::BAD_REQUEST, "malformed_request"),
+            "{what}: {p}"
+        );
+        assert_eq!(p.get("field").and_then(Value::as_str), field, "{what}: {p}");
+        let detail = p["detail"].as_str().unwrap();
+        for want in details {
+            assert!(detail.contains(want), "{what}: {want:?} not in {detail:?}");
+        }
+    }
+
+    // An unknown route: 404 with the nearest operations and where the list is.
+    for (method, path, near) in [
+        (reqwest::Method::POST, "/v1/multipy", Some("did you mean POST /v1/multiply?")),
+        (reqwest::Method::POST, "/v1/euler", Some("POST /v1/from_euler or POST /v1/to_euler")),
+        (reqwest::Method::POST, "/multiply", Some("did you mean POST /v1/multiply?")),
+        (reqwest::Method::GET, "/nope", None),
+    ] {
+        let resp = client.request(method.clone(), server.url(path)).send().await.unwrap();
+        let (status, code, p) = problem(resp).await;
+        assert_eq!((status, code.as_str()), (StatusCode::NOT_FOUND, "not_found"), "{path}: {p}");
+        assert!(p.get("field").is_none(), "{path}: {p}");
+        let detail = p["detail"].as_str().unwrap();
+        assert!(detail.contains(&format!("{method} {path} is not a versor route")), "{detail}");
+        assert!(detail.contains("GET /docs") && detail.contains("`versor ops`"), "{detail}");
+        match near {
+            Some(near) => assert!(detail.contains(near), "{path}: {detail}"),
+            None => assert!(!detail.contains("did you mean"), "{path}: {detail}"),
+        }
+    }
+
+    // Every route answers every method with problem+json, and says what it takes.
+    for (method, path, allow) in [
+        (reqwest::Method::POST, "/healthz", "GET,HEAD"),
+        (reqwest::Method::POST, "/readyz", "GET,HEAD"),
+        (reqwest::Method::POST, "/metrics", "GET,HEAD"),
+        (reqwest::Method::POST, "/openapi.json", "GET,HEAD"),
+        (reqwest::Method::DELETE, "/docs/", "GET,HEAD"),
+        (reqwest::Method::POST, "/", "GET,HEAD"),
+        (reqwest::Method::GET, "/v1/add", "POST"),
+        (reqwest::Method::PUT, "/v1/convert", "POST"),
+    ] {
+        let resp = client.request(method.clone(), server.url(path)).send().await.unwrap();
+        let allowed = resp.headers().get("allow").and_then(|v| v.to_str().ok()).map(str::to_owned);
+        let (status, code, p) = problem(resp).await;
+        assert_eq!(
+            (status, code.as_str()),
+            (StatusCode::METHOD_NOT_ALLOWED, "method_not_allowed"),
+            "{method} {path}: {p}"
+        );
+        assert_eq!(allowed.as_deref(), Some(allow), "{method} {path}");
+        assert!(p.get("field").is_none(), "{path}: {p}");
+        let detail = p["detail"].as_str().unwrap();
+        let takes = if allow == "POST" { "takes POST" } else { "takes GET or HEAD" };
+        assert!(detail.contains(&format!("{method} {path} is not served")), "{detail}");
+        assert!(detail.contains(takes), "{method} {path}: {detail}");
+    }
+    server.stop().await;
+}
