@@ -424,6 +424,15 @@ def c_convert():
         case("tolerance-zero", "tolerance 0",
              {"from": "matrix", "to": "quaternion", "data": I9, "tolerance": 0.0}, ["Malformed"],
              "malformed_request"),
+        # Last, so that the OpenAPI examples (the first vectors of each kind) stay as they were.
+        case("data-nested-batch", "data as two nested 3x3 matrices, shape (2, 3, 3), not 18 flat "
+             "numbers", {"from": "matrix", "to": "quaternion",
+                         "data": [[I9[0:3], I9[3:6], I9[6:9]]] * 2}, ["Malformed"],
+             "malformed_request"),
+        case("data-nested-quaternions", "data as rows [w, x, y, z], shape (2, 4), not 8 flat "
+             "numbers", {"from": "quaternion", "to": "matrix",
+                         "data": [[1.0, 0, 0, 0], [0.0, 1, 0, 0]]}, ["Malformed"],
+             "malformed_request"),
     ]
     return out
 
@@ -494,6 +503,12 @@ def c_rotate_vectors():
         case("objects", "quaternions as objects",
              {"quaternions": [{"w": 1.0, "x": 0.0, "y": 0.0, "z": 0.0}], "vectors": [1.0, 0, 0]},
              ["Malformed"], "malformed_request"),
+        case("vectors-nested", "vectors as rows [x, y, z], shape (2, 3), not 6 flat numbers",
+             {"quaternions": [1.0, 0, 0, 0], "vectors": [[1.0, 0, 0], [0.0, 1, 0]]},
+             ["Malformed"], "malformed_request"),
+        case("unknown-field", "a mistyped option 'layuot'",
+             {"quaternions": [1.0, 0, 0, 0], "vectors": [1.0, 0, 0], "layuot": "xyzw"},
+             ["Malformed"], "malformed_request"),
     ]
     return out
 
@@ -544,6 +559,12 @@ def c_compose():
         case("missing-b", "no b", {"a": [1.0, 0, 0, 0]}, ["Malformed"], "malformed_request"),
         case("bad-layout", "layout as a number", {"a": [1.0, 0, 0, 0], "b": [1.0, 0, 0, 0],
                                                   "layout": 1}, ["Malformed"],
+             "malformed_request"),
+        case("a-nested", "a as rows [w, x, y, z], shape (2, 4), not 8 flat numbers",
+             {"a": [[1.0, 0, 0, 0], [0.0, 1, 0, 0]], "b": [1.0, 0, 0, 0]}, ["Malformed"],
+             "malformed_request"),
+        case("unknown-field", "a mistyped option 'layuot'",
+             {"a": [1.0, 0, 0, 0], "b": [1.0, 0, 0, 0], "layuot": "xyzw"}, ["Malformed"],
              "malformed_request"),
     ]
     return out

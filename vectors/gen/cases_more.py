@@ -868,6 +868,11 @@ def _batch_invalid(op, base, fields, rot):
                                 ("one-more", list(base[f]) + [0.5], "one number too many")):
         out.append(_case(f"shape-{f}-{slug}", f"{f} is {text} of whole items",
                          dict(base, **{f: numbers}), ["ShapeMismatch"], "shape_mismatch"))
+    # A flat array sent as rows (numpy's (N, 4) as nested lists): the error names the array.
+    rows = [list(base[f][i:i + 4]) for i in range(0, len(base[f]), 4)]
+    out.append(_case(f"{f}-nested", f"{f} as rows [w, x, y, z], shape ({len(rows)}, 4), not "
+                     f"{len(base[f])} flat numbers", dict(base, **{f: rows}), ["Malformed"],
+                     "malformed_request"))
     return out
 
 
