@@ -414,6 +414,9 @@ async fn slow_requests_time_out_and_excess_load_is_shed() {
     server.stop().await;
 }
 
+/// (what, op, body, field, substrings of the detail).
+type BodyCase = (&'static str, &'static str, Vec<u8>, Option<&'static str>, Vec<&'static str>);
+
 /// Issue 35's errors: each names its code, its field (or none, for the body as a whole or a
 /// route) and says what was expected.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -423,8 +426,7 @@ async fn errors_say_what_was_expected() {
     let q = json!({"w": 1, "x": 0, "y": 0, "z": 0});
     let i3 = json!([[1, 0, 0], [0, 1, 0], [0, 0, 1]]);
     let json_body = |v: Value| serde_json::to_vec(&v).unwrap();
-    // (what, op, body, field, substrings of the detail)
-    let cases: Vec<(&str, &str, Vec<u8>, Option<&str>, Vec<&str>)> = vec![
+    let cases: Vec<BodyCase> = vec![
         (
             "empty body",
             "multiply",
