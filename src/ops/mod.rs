@@ -42,7 +42,7 @@ pub use check::{
 pub use compare::*;
 pub use conversion::*;
 pub use davenport::*;
-pub use json::{RequestBody, ResponseBody, call_json, parse_json, to_json};
+pub use json::{RequestBody, ResponseBody, call_json, parse_json, parse_request, to_json};
 pub use motion::*;
 pub use rotation::*;
 pub use shapes::*;
