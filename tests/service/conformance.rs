@@ -365,29 +365,14 @@ async fn both_doors_are_reported_apart() {
     server.stop().await;
 }
 
-/// README's conformance sample is a real run: every line it shows (its `...` elisions aside)
-/// is a line of `versor conformance` against both doors of a real server, in order, with the
-/// addresses and the underlines and padding that depend on their length evened out.
+/// The docs' conformance samples are real runs (README.md's of both doors, docs/conformance.md's
+/// of HTTP): every line a sample shows (its `...` elisions aside) is a line of the same
+/// `versor conformance` command against a real server, in order, with the addresses, and the
+/// underlines and padding that depend on their length, evened out.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn the_readme_sample_is_a_real_run() {
-    let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
-    let start =
-        readme.find("\n$ versor conformance --http").expect("README shows a conformance run");
-    let block = &readme[start + 1..];
-    let block = &block[..block.find("\n```").unwrap()];
-    let (command, shown) = block.split_once('\n').unwrap();
-    assert_eq!(command, "$ versor conformance --http 127.0.0.1:8080 --grpc 127.0.0.1:50051");
-
+async fn the_docs_samples_are_real_runs() {
     let server = common::server::Server::both(versor::server::ServerConfig::default()).await;
     let (h, g) = (server.http_addr().to_string(), server.grpc_addr().to_string());
-    let out = tokio::process::Command::new(env!("CARGO_BIN_EXE_versor"))
-        .args(["conformance", "--http", &h, "--grpc", &g])
-        .output()
-        .await
-        .unwrap();
-    let real = String::from_utf8(out.stdout).unwrap();
-    assert_eq!(out.status.code(), Some(0), "{real}{}", String::from_utf8_lossy(&out.stderr));
     let even = |line: &str, http: &str, grpc: &str| -> String {
         let line = line.replace(http, "HTTP").replace(grpc, "GRPC");
         if !line.is_empty() && line.chars().all(|c| c == '=') {
@@ -395,16 +380,36 @@ async fn the_readme_sample_is_a_real_run() {
         }
         line.split_whitespace().collect::<Vec<_>>().join(" ")
     };
-    let real: Vec<String> = real.lines().map(|l| even(l, &h, &g)).collect();
-    let mut at = 0;
-    for line in shown.lines().filter(|l| l.trim() != "...") {
-        let want = even(line, "127.0.0.1:8080", "127.0.0.1:50051");
-        match real[at..].iter().position(|l| *l == want) {
-            Some(i) => at += i + 1,
-            None => panic!(
-                "README shows {line:?}, which the run does not print (after line {at}):\n{}",
-                real.join("\n")
-            ),
+    for doc in ["README.md", "docs/conformance.md"] {
+        let text =
+            std::fs::read_to_string(format!("{}/{doc}", env!("CARGO_MANIFEST_DIR"))).unwrap();
+        let start = text.find("\n$ versor conformance --http").expect("a conformance run is shown");
+        let block = &text[start + 1..];
+        let block = &block[..block.find("\n```").unwrap()];
+        let (command, shown) = block.split_once('\n').unwrap();
+        let args: Vec<String> = command
+            .split_whitespace()
+            .skip(2)
+            .map(|a| a.replace("127.0.0.1:8080", &h).replace("127.0.0.1:50051", &g))
+            .collect();
+        let out = tokio::process::Command::new(env!("CARGO_BIN_EXE_versor"))
+            .args(&args)
+            .output()
+            .await
+            .unwrap();
+        let real = String::from_utf8(out.stdout).unwrap();
+        assert_eq!(out.status.code(), Some(0), "{doc}: {command}\n{real}");
+        let real: Vec<String> = real.lines().map(|l| even(l, &h, &g)).collect();
+        let mut at = 0;
+        for line in shown.lines().filter(|l| l.trim() != "...") {
+            let want = even(line, "127.0.0.1:8080", "127.0.0.1:50051");
+            match real[at..].iter().position(|l| *l == want) {
+                Some(i) => at += i + 1,
+                None => panic!(
+                    "{doc} shows {line:?}, which `{command}` does not print (after line {at}):\n{}",
+                    real.join("\n")
+                ),
+            }
         }
     }
     server.stop().await;
