@@ -376,7 +376,7 @@ pub(crate) fn unknown_ops_message<'a>(
     let known: std::collections::BTreeSet<&str> = known.into_iter().collect();
     let mut out = String::new();
     for op in unknown {
-        let near: Vec<&str> = known.iter().copied().filter(|k| is_near(op, k)).collect();
+        let near = versor::registry::nearest(op, known.iter().copied());
         out += &format!("no vectors for --op {op}: no such operation");
         if near.is_empty() {
             out += "\n";
@@ -384,7 +384,7 @@ pub(crate) fn unknown_ops_message<'a>(
             out += &format!("; did you mean {}?\n", near.join(", "));
         }
     }
-    if unknown.iter().any(|op| known.iter().all(|k| !is_near(op, k))) {
+    if unknown.iter().any(|op| versor::registry::nearest(op, known.iter().copied()).is_empty()) {
         out += "the operations:\n";
         let mut line = String::from(" ");
         for k in &known {
@@ -401,28 +401,6 @@ pub(crate) fn unknown_ops_message<'a>(
     }
     out += "(`versor ops` describes each)";
     out
-}
-
-/// `typed` is a typo of `name`: a part of it, or a few edits away.
-fn is_near(typed: &str, name: &str) -> bool {
-    (typed.len() >= 3 && name.contains(typed))
-        || edit_distance(typed, name) <= (typed.len().min(9) / 3).max(1)
-}
-
-/// Levenshtein distance, by characters.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut diagonal = row[0];
-        row[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let next = (row[j + 1] + 1).min(row[j] + 1).min(diagonal + usize::from(ca != *cb));
-            diagonal = row[j + 1];
-            row[j + 1] = next;
-        }
-    }
-    row[b.len()]
 }
 
 #[cfg(test)]

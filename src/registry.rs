@@ -12,6 +12,44 @@ use utoipa::openapi::{RefOr, Schema};
 use crate::grpc::{EachGrpcOp, GrpcOp, Packed, each_grpc_op};
 use crate::ops::{BatchArray, Family, Output, Width, Work};
 
+/// The names nearest to `asked` (a mistyped operation: a route, an `--op`): those fewest edits
+/// away when near enough to be a typo (a third of its letters at most, one at least), else
+/// those that contain it (`euler`: `from_euler`, `to_euler`); three at most, in `names`' order.
+#[must_use]
+pub fn nearest<'a>(asked: &str, names: impl IntoIterator<Item = &'a str>) -> Vec<&'a str> {
+    let asked = asked.to_ascii_lowercase();
+    if asked.is_empty() || asked.len() > 64 {
+        return Vec::new();
+    }
+    let names: Vec<&'a str> = names.into_iter().collect();
+    let by_distance: Vec<(usize, &'a str)> =
+        names.iter().map(|name| (edit_distance(&asked, name), *name)).collect();
+    let best = by_distance.iter().map(|(d, _)| *d).min().unwrap_or(usize::MAX);
+    if best <= (asked.len() / 3).max(1) {
+        return by_distance.iter().filter(|(d, _)| *d == best).map(|(_, n)| *n).take(3).collect();
+    }
+    if asked.len() < 3 {
+        return Vec::new();
+    }
+    names.into_iter().filter(|n| n.contains(asked.as_str())).take(3).collect()
+}
+
+/// Levenshtein distance (insertions, deletions, substitutions), by bytes.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.iter().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let next = (row[j + 1] + 1).min(row[j] + 1).min(diagonal + usize::from(ca != cb));
+            diagonal = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}
+
 /// Every operation of the table, in its order, as JSON (see the module doc; docs/architecture.md
 /// describes the fields).
 #[must_use]

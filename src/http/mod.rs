@@ -209,7 +209,7 @@ async fn not_found(request: Request) -> Problem {
     let mut detail = format!("{} {path} is not a versor route", request.method());
     let asked = path.trim_matches('/');
     let asked = asked.strip_prefix("v1/").unwrap_or(asked);
-    let near = nearest_ops(asked);
+    let near = crate::registry::nearest(asked, crate::ops::OPS.iter().map(|op| op.name));
     if !near.is_empty() {
         let near: Vec<String> = near.iter().map(|op| format!("POST /v1/{op}")).collect();
         detail += &format!("; did you mean {}?", near.join(" or "));
@@ -219,42 +219,6 @@ async fn not_found(request: Request) -> Problem {
     detail += " Operations are POST /v1/{op}: the list is at GET /docs (and /openapi.json), or \
                run `versor ops`";
     Problem::new(StatusCode::NOT_FOUND, "not_found", "No such route", detail)
-}
-
-/// The operations whose names are nearest to `asked` by edit distance, when near enough to be
-/// a typo (a third of the name's letters at most, one at least), else those whose names
-/// contain it (`euler`: `from_euler`, `to_euler`); three at most.
-fn nearest_ops(asked: &str) -> Vec<&'static str> {
-    let asked = asked.to_ascii_lowercase();
-    if asked.is_empty() || asked.len() > 64 {
-        return Vec::new();
-    }
-    let by_distance: Vec<(usize, &'static str)> =
-        ops::OPS.iter().map(|op| (edit_distance(&asked, op.name), op.name)).collect();
-    let best = by_distance.iter().map(|(d, _)| *d).min().unwrap_or(usize::MAX);
-    if best <= (asked.len() / 3).max(1) {
-        return by_distance.iter().filter(|(d, _)| *d == best).map(|(_, n)| *n).take(3).collect();
-    }
-    if asked.len() < 3 {
-        return Vec::new();
-    }
-    ops::OPS.iter().map(|op| op.name).filter(|n| n.contains(asked.as_str())).take(3).collect()
-}
-
-/// Levenshtein distance (insertions, deletions, substitutions), by bytes.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let (a, b) = (a.as_bytes(), b.as_bytes());
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.iter().enumerate() {
-        let mut diagonal = row[0];
-        row[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let next = (row[j + 1] + 1).min(row[j] + 1).min(diagonal + usize::from(ca != cb));
-            diagonal = row[j + 1];
-            row[j + 1] = next;
-        }
-    }
-    row[b.len()]
 }
 
 /// A route asked with a method it does not take: 405 `method_not_allowed`, on every route
