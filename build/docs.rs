@@ -12,8 +12,9 @@ use std::path::Path;
 
 use pulldown_cmark::{CowStr, Event, HeadingLevel, Options, Parser, Tag, TagEnd, html};
 
-/// Renders every page of `docs` into `out/docs/`, and writes `out/docs_pages.rs`: the list of
-/// (name, title, HTML) that src/http/pages.rs includes.
+/// Renders every page of `docs` into `out/docs/` as a whole HTML document (the navigation, then
+/// the page), and writes `out/docs_pages.rs`: the list of (name, HTML) that
+/// src/http/pages.rs includes.
 pub(crate) fn render(docs: &Path, out: &Path) -> Result<(), Box<dyn std::error::Error>> {
     println!("cargo:rerun-if-changed={}", docs.display());
     let mut names: Vec<String> = std::fs::read_dir(docs)?
@@ -26,14 +27,46 @@ pub(crate) fn render(docs: &Path, out: &Path) -> Result<(), Box<dyn std::error::
     for name in &names {
         let text = std::fs::read_to_string(docs.join(format!("{name}.md")))?;
         let (title, body) = page(&text, &names);
-        std::fs::write(out.join("docs").join(format!("{name}.html")), body)?;
+        let html = document(name, &title, &body, &names);
+        std::fs::write(out.join("docs").join(format!("{name}.html")), html)?;
         list.push_str(&format!(
-            "    ({name:?}, {title:?}, include_str!(concat!(env!(\"OUT_DIR\"), \"/docs/{name}.html\"))),\n"
+            "    ({name:?}, include_str!(concat!(env!(\"OUT_DIR\"), \"/docs/{name}.html\"))),\n"
         ));
     }
     list.push_str("]\n");
     std::fs::write(out.join("docs_pages.rs"), list)?;
     Ok(())
+}
+
+const STYLE: &str = "body{font:16px/1.5 system-ui,sans-serif;max-width:52rem;margin:0 auto;\
+padding:0 1rem 3rem;color:#1b1b1b}nav{font-size:.9rem;padding:.6rem 0;border-bottom:1px solid \
+#ddd}nav a,nav strong{margin-right:.7rem}code,pre{font:.9em ui-monospace,monospace;\
+background:#f4f4f4}pre{padding:.6rem;overflow-x:auto}table{border-collapse:collapse;\
+display:block;overflow-x:auto}td,th{border:1px solid #ccc;padding:.2rem .5rem;\
+vertical-align:top}a{color:#0645ad}";
+
+/// A page as served: the navigation (the API reference, the playground, every page), then its
+/// rendered body.
+fn document(name: &str, title: &str, body: &str, names: &[String]) -> String {
+    let mut nav = vec![
+        r#"<a href="/docs/">API (Swagger UI)</a>"#.to_owned(),
+        r#"<a href="/">live playground</a>"#.to_owned(),
+    ];
+    nav.extend(names.iter().map(|n| {
+        if n == name {
+            format!("<strong>{n}</strong>")
+        } else {
+            format!(r#"<a href="/docs/{n}.html">{n}</a>"#)
+        }
+    }));
+    let title = title.replace('&', "&amp;").replace('<', "&lt;");
+    format!(
+        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\
+         <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\
+         <title>{title} · versor</title><style>{STYLE}</style></head>\n<body><nav>{}</nav>\n\
+         {body}</body></html>\n",
+        nav.join(" ")
+    )
 }
 
 /// The page's title (its first heading) and its HTML body.

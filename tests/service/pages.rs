@@ -21,7 +21,7 @@ async fn every_page_and_every_link_on_it_is_served() {
     let server = Server::http(HttpConfig::default()).await;
     let client = reqwest::Client::new();
     let mut bodies = BTreeMap::new();
-    for &(name, _, _) in PAGES {
+    for &(name, _) in PAGES {
         let resp = client.get(server.url(&path_of(name))).send().await.unwrap();
         assert_eq!(resp.status(), StatusCode::OK, "{name}");
         assert_eq!(resp.headers()["content-type"], "text/html; charset=utf-8");
