@@ -34,10 +34,10 @@ impl Default for Limits {
 
 /// The most bytes one JSON number of an answer takes (`-2.2250738585072014e-308`) and its
 /// comma: answer sizes are estimated from this worst case, never from the numbers' values.
-pub const JSON_NUMBER_BYTES: usize = 25;
+const JSON_NUMBER_BYTES: usize = 25;
 
 /// The most JSON bytes of one `{"w":…,"x":…,"y":…,"z":…}` in an answer.
-pub const QUATERNION_JSON_BYTES: usize = 4 * JSON_NUMBER_BYTES + 20;
+const QUATERNION_JSON_BYTES: usize = 4 * JSON_NUMBER_BYTES + 20;
 
 /// How a call's answer will be sent, which decides how many bytes each number takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -36,9 +36,7 @@ pub(crate) mod wire;
 pub use algebra::*;
 pub use batch::*;
 pub use batch_forms::*;
-pub use check::{
-    Budget, Call, Encoding, ItemBytes, JSON_NUMBER_BYTES, Limits, QUATERNION_JSON_BYTES,
-};
+pub use check::{Budget, Call, Encoding, ItemBytes, Limits};
 pub use compare::*;
 pub use conversion::*;
 pub use davenport::*;
