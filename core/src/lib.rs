@@ -58,6 +58,7 @@ pub mod compare;
 pub mod davenport;
 pub mod error;
 pub mod euler;
+mod exact;
 mod lanes;
 mod linalg;
 pub mod matrix;

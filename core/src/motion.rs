@@ -66,11 +66,7 @@ pub fn angular_velocity(q0: Rotation, q1: Rotation, dt: f64, frame: Frame) -> Re
         )
         .at("dt"));
     }
-    let r = match frame {
-        Frame::Body => q0.relative(q1),
-        Frame::World => q1.compose(q0.inverse()),
-    };
-    let w = r.to_rotation_vector().map(|c| c / dt);
+    let w = q0.rotation_vector_to(q1, frame, dt);
     if w.iter().all(|c| c.is_finite()) { Ok(w) } else { Err(overflow("angular velocity")) }
 }
 

@@ -6,6 +6,7 @@
 //! finite → `overflow`), so no NaN or infinity ever leaves this module.
 
 use crate::error::{Error, ErrorCode, Result};
+use crate::exact::two_sum;
 use crate::lanes::{Lane, finite as finite_lanes};
 use crate::rotation::Rotation;
 use crate::scale::{exponent, ldexp};
@@ -684,13 +685,6 @@ fn sinc(x: f64) -> f64 {
     } else {
         x.sin() / x
     }
-}
-
-/// (x0 + x1) as an unevaluated sum, exactly (Knuth's TwoSum).
-fn two_sum(a: f64, b: f64) -> (f64, f64) {
-    let s = a + b;
-    let bb = s - a;
-    (s, (a - (s - bb)) + (b - bb))
 }
 
 /// ln|q| for a finite, non-zero q. Near |q| = 1 it is computed as ½·ln_1p(|q|² − 1), with

@@ -2,7 +2,9 @@
 //! vectors, v' = q v q* = R v; R(a·b) = R(a) R(b)).
 
 use crate::error::{Error, ErrorCode, Result};
+use crate::exact::{Halves, div2, sqrt2, sum_sq2, sum4, two_prod, two_sum};
 use crate::lanes::{Lane, finite};
+use crate::motion::Frame;
 use crate::quaternion::{Quaternion, direction, hamilton, norm_of, split};
 use crate::scale::{P1001, P1023, PM1000, ldexp, pow2_scale};
 
@@ -13,14 +15,30 @@ pub type Mat3 = [[f64; 3]; 3];
 
 /// A unit quaternion. The only way in is [`Rotation::new`] (or a constructor that produces a
 /// unit quaternion by construction), so every `Rotation` is finite and of norm 1 to rounding.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// Beside the unit quaternion it keeps the quaternion it was made from (times a power of two,
+/// which is exact), because normalising rounds: â = q/|q| is off by ~ε in each component, and
+/// where two rotations are nearly equal that ~ε is all of the small difference between them.
+/// [`Rotation::relative`] and everything built on it form the difference from these exact
+/// inputs. Two `Rotation`s are equal when their unit quaternions are.
+#[derive(Debug, Clone, Copy)]
 pub struct Rotation {
     q: Quaternion,
+    /// The rotation is `given`/|`given`|; its largest component is in [1/2, 2), so products of
+    /// two of them neither overflow nor underflow. The unit `q` itself for rotations that are
+    /// computed rather than given.
+    given: Quaternion,
+}
+
+impl PartialEq for Rotation {
+    fn eq(&self, other: &Rotation) -> bool {
+        self.q == other.q
+    }
 }
 
 impl Rotation {
     /// The rotation by 0: the quaternion 1.
-    pub const IDENTITY: Rotation = Rotation { q: Quaternion::IDENTITY };
+    pub const IDENTITY: Rotation = Rotation::unit(Quaternion::IDENTITY);
 
     /// Normalises q. Zero, subnormal-only and non-finite quaternions are `invalid_quaternion`:
     /// they have no direction worth trusting. The scaling by a power of two is exact, so
@@ -37,8 +55,14 @@ impl Rotation {
     /// # Ok::<(), versor_core::Error>(())
     /// ```
     pub fn new(q: Quaternion) -> Result<Rotation> {
-        let [w, x, y, z] = unit_lanes(Rotation::scaled(q)?.to_wxyz());
-        Ok(Rotation { q: Quaternion::from_wxyz(w, x, y, z) })
+        let given = Rotation::scaled(q)?;
+        let [w, x, y, z] = unit_lanes(given.to_wxyz());
+        Ok(Rotation { q: Quaternion::from_wxyz(w, x, y, z), given })
+    }
+
+    /// A rotation computed as a unit quaternion: it is its own `given`.
+    const fn unit(q: Quaternion) -> Rotation {
+        Rotation { q, given: q }
     }
 
     /// `new`'s checks, then q·2^-e with e = floor(log2 max|qᵢ|): exact, with the largest
@@ -67,7 +91,7 @@ impl Rotation {
     /// For constructors whose output is unit by construction (to rounding).
     #[must_use]
     pub(crate) const fn from_unit_unchecked(q: Quaternion) -> Rotation {
-        Rotation { q }
+        Rotation::unit(q)
     }
 
     /// The unit quaternion, for its components or for [`Quaternion`]'s algebra.
@@ -172,6 +196,173 @@ fn half_angle(q: Quaternion) -> f64 {
     f64::atan2(norm_of(q.vector()), q.w)
 }
 
+/// The rotation vector of q/|q| for any finite non-zero q (neither the angle nor the direction
+/// depends on |q|).
+fn rotation_vector_of(q: Quaternion) -> Vec3 {
+    let q = q.canonical();
+    match direction(q.vector()) {
+        None => [0.0; 3],
+        Some((u, _, _)) => {
+            let a = 2.0 * half_angle(q);
+            u.map(|c| c * a)
+        }
+    }
+}
+
+/// a⁻¹·b (body frame) or b·a⁻¹ (world frame) of unnormalised a, b (largest components in
+/// [1/2, 2)), unnormalised: the same scalar part a·b, and the vector part
+/// a_w·b_v − b_w·a_v ∓ a_v × b_v. Each component is a [`sum4`] of exact products, to twice the precision, so that
+/// its relative accuracy survives the cancellation when a ≈ ±b.
+#[inline(always)]
+fn difference2<const F: bool>(a: Quaternion, b: Quaternion, frame: Frame) -> [(f64, f64); 4] {
+    let (a, b) = (a.to_wxyz().map(Halves::new), b.to_wxyz().map(Halves::new));
+    let p = |i: usize, j: usize| a[i].times::<F>(b[j]);
+    let neg = |(h, l): (f64, f64)| (-h, -l);
+    // The cross product enters with − for a⁻¹·b, + for b·a⁻¹ (negation is exact).
+    let c = |t: (f64, f64)| match frame {
+        Frame::Body => neg(t),
+        Frame::World => t,
+    };
+    [
+        sum4([p(0, 0), p(1, 1), p(2, 2), p(3, 3)]),
+        sum4([p(0, 1), neg(p(1, 0)), c(p(2, 3)), c(neg(p(3, 2)))]),
+        sum4([p(0, 2), neg(p(2, 0)), c(p(3, 1)), c(neg(p(1, 3)))]),
+        sum4([p(0, 3), neg(p(3, 0)), c(p(1, 2)), c(neg(p(2, 1)))]),
+    ]
+}
+
+/// 2^-480.
+const PM480: f64 = f64::from_bits((1023 - 480) << 52);
+
+/// r in twice the precision (as [`difference2`] gives it) in polar form: the sign that makes
+/// it canonical (w > 0, else the first non-zero of x, y, z positive, as
+/// [`Quaternion::canonical`]), its vector part scaled by 2^-e (exact) so that squares neither
+/// under- nor overflow whatever the angle, and |v|·2^-e, both in twice the
+/// precision. `None` when the vector part is zero (hi = 0 implies lo = 0).
+struct Polar {
+    w: (f64, f64),
+    v: [(f64, f64); 3],
+    n: (f64, f64),
+    e: i32,
+}
+
+#[inline(always)]
+fn polar<const F: bool>(r: [(f64, f64); 4]) -> Option<Polar> {
+    let [w, x, y, z] = r;
+    let m = x.0.abs().max(y.0.abs()).max(z.0.abs());
+    if m == 0.0 {
+        return None;
+    }
+    // Squares of components above 2^-480 are normal: the scaling is needed only for angles
+    // below ~1e-144, and is skipped (e = 0) otherwise.
+    let e = if m >= PM480 { 0 } else { split([x.0, y.0, z.0])?.1 };
+    let negate =
+        if w.0 != 0.0 { w.0 < 0.0 } else { [x, y, z].iter().find(|c| c.0 != 0.0)?.0 < 0.0 };
+    let sign = if negate { -1.0 } else { 1.0 };
+    let v = if e == 0 {
+        [x, y, z].map(|(h, l)| (sign * h, sign * l))
+    } else {
+        [x, y, z].map(|(h, l)| (sign * ldexp(h, -e), sign * ldexp(l, -e)))
+    };
+    let n = sqrt2::<F>(sum_sq2::<F, 3>(v));
+    Some(Polar { w: (sign * w.0, sign * w.1), v, n, e })
+}
+
+impl Polar {
+    /// atan2(|v|, w) ∈ [0, π] in twice the precision: half the rotation angle.
+    #[inline(always)]
+    fn half_angle<const F: bool>(&self) -> (f64, f64) {
+        let (nh, nl) =
+            if self.e == 0 { self.n } else { (ldexp(self.n.0, self.e), ldexp(self.n.1, self.e)) };
+        let (wh, wl) = self.w;
+        if nh <= wh * (1.0 / 128.0) {
+            // Small angles, the case of nearly equal rotations: t = n/w to twice the precision,
+            // and atan t = t − t³/3 + t⁵/5 − … with the series in the low part (t ≤ 2⁻⁷: the
+            // terms left out are below ε² of t), so the answer is t rounded once.
+            let th = nh / wh;
+            let (p, pl) = two_prod::<F>(th, wh);
+            let tl = ((nh - p) - pl + nl - th * wl) / wh;
+            let t2 = th * th;
+            let series = th
+                * t2
+                * (-1.0 / 3.0
+                    + t2 * (1.0 / 5.0 + t2 * (-1.0 / 7.0 + t2 * (1.0 / 9.0 - t2 * (1.0 / 11.0)))));
+            two_sum(th, tl + series)
+        } else {
+            // atan2(n, w) = atan2(nh, wh) + (wh·nl − nh·wl)/(nh² + wh²) to first order: the one
+            // f64 atan2 is the only rounding of size ε.
+            let correction = (wh * nl - nh * wl) / (nh * nh + wh * wh);
+            two_sum(f64::atan2(nh, wh), correction)
+        }
+    }
+
+    /// The rotation vector divided by `dt` (finite, > 0): v·(θ/(|v|·dt)) with θ/(|v|·dt) and
+    /// each product to twice the precision, so each component is rounded once.
+    #[inline(always)]
+    fn rotation_vector<const F: bool>(&self, dt: f64) -> Vec3 {
+        let (h, l) = self.half_angle::<F>();
+        let (ah, al) = (2.0 * h, 2.0 * l);
+        // In the scaled frame v/|v| is unchanged, and |v|·dt cannot overflow (|v| < 4).
+        let (dh, dl) = two_prod::<F>(self.n.0, dt);
+        let dl = dl + self.n.1 * dt;
+        let (kh, kl) = div2::<F>((ah, al), (dh, dl));
+        self.v.map(|(vh, vl)| {
+            let (p, pl) = two_prod::<F>(vh, kh);
+            p + (pl + vh * kl + vl * kh)
+        })
+    }
+}
+
+/// The angle of a⁻¹·b in [0, π] for given quaternions a, b.
+#[inline(always)]
+pub(crate) fn angle_between<const F: bool>(a: Quaternion, b: Quaternion) -> f64 {
+    polar::<F>(difference2::<F>(a, b, Frame::Body)).map_or(0.0, |p| {
+        let (h, l) = p.half_angle::<F>();
+        2.0 * (h + l)
+    })
+}
+
+/// a⁻¹·b or b·a⁻¹ (by `frame`) for given quaternions a, b, normalised to twice the
+/// precision, so that each component, the small ones of nearly equal rotations included, is
+/// rounded once.
+#[inline(always)]
+pub(crate) fn relative_of<const F: bool>(a: Quaternion, b: Quaternion, frame: Frame) -> Rotation {
+    let r = difference2::<F>(a, b, frame);
+    // |r| = |a|·|b| ≥ 1/4 and each component is below 16: in range.
+    let n = sqrt2::<F>(sum_sq2::<F, 4>(r));
+    let inv = div2::<F>((1.0, 0.0), n);
+    let [w, x, y, z] = r.map(|(h, l)| {
+        let (p, pl) = two_prod::<F>(h, inv.0);
+        p + (pl + h * inv.1 + l * inv.0)
+    });
+    let (given, _) = scale_lanes(r.map(|c| c.0));
+    let given = Quaternion::from_wxyz(given[0], given[1], given[2], given[3]);
+    Rotation { q: Quaternion::from_wxyz(w, x, y, z), given }
+}
+
+/// The rotation vector of a⁻¹·b or b·a⁻¹ (by `frame`) over `dt`, for given a, b.
+#[inline(always)]
+pub(crate) fn rotation_vector_between<const F: bool>(
+    a: Quaternion,
+    b: Quaternion,
+    frame: Frame,
+    dt: f64,
+) -> Vec3 {
+    polar::<F>(difference2::<F>(a, b, frame)).map_or([0.0; 3], |p| p.rotation_vector::<F>(dt))
+}
+
+/// The exact products by the fused multiply-add where the CPU has it (the same bits, faster),
+/// else by Dekker's product; see [`crate::exact::two_prod`].
+macro_rules! fused_or_not {
+    ($name:ident($($arg:expr),*)) => {{
+        #[cfg(target_arch = "x86_64")]
+        if let Some(t) = crate::batch::fma() {
+            return crate::batch::fused::$name(t, $($arg),*);
+        }
+        $name::<false>($($arg),*)
+    }};
+}
+
 impl Rotation {
     /// The same rotation with the canonical sign ([`Quaternion::canonical`]).
     ///
@@ -186,7 +377,10 @@ impl Rotation {
     /// ```
     #[must_use]
     pub fn canonical(self) -> Rotation {
-        Rotation { q: self.q.canonical() }
+        let q = self.q.canonical();
+        // q ≠ 0, so the canonical form differs in value from q exactly when it negated q.
+        let given = if q == self.q { self.given } else { self.given.scale(-1.0) };
+        Rotation { q, given }
     }
 
     /// For a unit quaternion the inverse is the conjugate.
@@ -202,8 +396,8 @@ impl Rotation {
     /// ```
     #[must_use]
     pub fn inverse(self) -> Rotation {
-        let q = self.q;
-        Rotation { q: Quaternion::from_wxyz(q.w, -q.x, -q.y, -q.z) }
+        let conj = |q: Quaternion| Quaternion::from_wxyz(q.w, -q.x, -q.y, -q.z);
+        Rotation { q: conj(self.q), given: conj(self.given) }
     }
 
     /// self·b: b is applied first, R(self·b) = R(self) R(b). Not renormalised: the product of
@@ -223,7 +417,7 @@ impl Rotation {
     /// ```
     #[must_use]
     pub fn compose(self, b: Rotation) -> Rotation {
-        Rotation { q: hamilton(self.q, b.q) }
+        Rotation::unit(hamilton(self.q, b.q))
     }
 
     /// self⁻¹·b, the rotation taking frame self to frame b; the sign is left as computed.
@@ -237,9 +431,39 @@ impl Rotation {
     /// assert!(a.compose(a.relative(b)).angle_to(b) < 1e-15);
     /// # Ok::<(), versor_core::Error>(())
     /// ```
+    ///
+    /// Formed from the quaternions self and b were made from, with each component's four
+    /// products summed as if in twice the precision ([`crate::exact::dot4`]): where b is close
+    /// to self the small vector part keeps its relative accuracy, not just ε of absolute.
     #[must_use]
     pub fn relative(self, b: Rotation) -> Rotation {
-        self.inverse().compose(b)
+        fused_or_not!(relative_of(self.given, b.given, Frame::Body))
+    }
+
+    /// b·self⁻¹: the rotation taking self to b expressed in the world (fixed) frame rather
+    /// than in self's (the conjugate of [`Rotation::relative`] by self), formed as accurately.
+    ///
+    /// ```
+    /// use versor_core::Rotation;
+    ///
+    /// let a = Rotation::from_axis_angle([1.0, 0.0, 0.0], 0.4)?;
+    /// let b = Rotation::from_axis_angle([0.0, 1.0, 1.0], -1.3)?;
+    /// // (b·a⁻¹)·a = b.
+    /// assert!(a.relative_world(b).compose(a).angle_to(b) < 1e-15);
+    /// # Ok::<(), versor_core::Error>(())
+    /// ```
+    #[must_use]
+    pub fn relative_world(self, b: Rotation) -> Rotation {
+        fused_or_not!(relative_of(self.given, b.given, Frame::World))
+    }
+
+    /// The rotation vector of self⁻¹·b (`Frame::Body`) or b·self⁻¹ (`Frame::World`), divided
+    /// by `dt` (finite, > 0; 1 for the vector itself), from the unnormalised difference in twice
+    /// the precision: the angle and direction of a quaternion do not depend on its norm, so
+    /// nothing is rounded by normalising it first, and each component is rounded once.
+    #[must_use]
+    pub(crate) fn rotation_vector_to(self, b: Rotation, frame: Frame, dt: f64) -> Vec3 {
+        fused_or_not!(rotation_vector_between(self.given, b.given, frame, dt))
     }
 
     /// The rotation angle in [0, π]. |w| makes q and −q give the same angle.
@@ -273,7 +497,7 @@ impl Rotation {
     /// ```
     #[must_use]
     pub fn angle_to(self, b: Rotation) -> f64 {
-        self.relative(b).angle()
+        fused_or_not!(angle_between(self.given, b.given))
     }
 
     /// v' = q v q*, as v + w·t + u × t with t = 2 u × v (u the vector part): one cross product
@@ -333,7 +557,11 @@ impl Rotation {
             return Err(non_finite("t"));
         }
         let d = self.q.w * b.q.w + self.q.x * b.q.x + self.q.y * b.q.y + self.q.z * b.q.z;
-        let b = if shortest && d < 0.0 { Rotation { q: b.q.scale(-1.0) } } else { b };
+        let b = if shortest && d < 0.0 {
+            Rotation { q: b.q.scale(-1.0), given: b.given.scale(-1.0) }
+        } else {
+            b
+        };
         // The endpoints exactly, rather than to the rounding of self·(self⁻¹·b).
         if t == 0.0 {
             return Ok(self);
@@ -343,7 +571,7 @@ impl Rotation {
         }
         let r = self.relative(b).q;
         let p = r.powf(t).map_err(|e| e.at("t"))?;
-        Ok(self.compose(Rotation { q: p }))
+        Ok(self.compose(Rotation::unit(p)))
     }
 
     /// Exactly [cos(θ/2), sin(θ/2)·â], not canonicalised. The axis is normalised in the scaled
@@ -381,7 +609,7 @@ impl Rotation {
         }
         let (u, _, _) = direction(axis).ok_or_else(|| non_finite("axis"))?;
         let (s, c) = (0.5 * angle).sin_cos();
-        Ok(Rotation { q: Quaternion::from_wxyz(c, s * u[0], s * u[1], s * u[2]) })
+        Ok(Rotation::unit(Quaternion::from_wxyz(c, s * u[0], s * u[1], s * u[2])))
     }
 
     /// The axis and the angle θ ∈ [0, π]. The canonical sign is taken first (w ≥ 0, so θ ≤ π;
@@ -439,7 +667,7 @@ impl Rotation {
             let s = h.sin();
             v.map(|c| c / theta * s)
         };
-        Ok(Rotation { q: Quaternion::from_wxyz(h.cos(), x[0], x[1], x[2]) })
+        Ok(Rotation::unit(Quaternion::from_wxyz(h.cos(), x[0], x[1], x[2])))
     }
 
     /// axis·angle with angle ∈ [0, π] (see [`Rotation::to_axis_angle`]). The direction is taken
@@ -455,14 +683,7 @@ impl Rotation {
     /// ```
     #[must_use]
     pub fn to_rotation_vector(self) -> Vec3 {
-        let q = self.q.canonical();
-        match direction(q.vector()) {
-            None => [0.0; 3],
-            Some((u, _, _)) => {
-                let a = 2.0 * half_angle(q);
-                u.map(|c| c * a)
-            }
-        }
+        rotation_vector_of(self.q)
     }
 
     /// Modified Rodrigues parameters to a rotation: q = [1 − |p|², 2p]/(1 + |p|²), canonical.
@@ -497,7 +718,7 @@ impl Rotation {
             let k = 2.0 * r / d;
             Quaternion::from_wxyz(w, k * u[0], k * u[1], k * u[2])
         };
-        Ok(Rotation { q: q.canonical() })
+        Ok(Rotation::unit(q.canonical()))
     }
 
     /// p = v/(1 + w) after negating q when w < 0, so |p| ≤ 1 (tan(θ/4) with θ ≤ π), as scipy's
@@ -708,5 +929,64 @@ pub(crate) mod tests {
         // w < 0 is negated first, so |p| ≤ 1.
         let n = rot(-0.5f64.cos(), 0.0, -0.5f64.sin(), 0.0);
         assert_close(n.to_mrp(), [0.0, 0.25f64.tan(), 0.0], EPS);
+    }
+
+    /// Pairs b = a·Exp(δ) with |δ| from 1 down to 1e-15 and non-unit given quaternions: the
+    /// inputs where the exact products matter.
+    fn close_pairs() -> Vec<(Quaternion, Quaternion)> {
+        let (a, d) = (Rotation::random(3, 64), Rotation::random(4, 64));
+        let mut out = vec![];
+        for (k, (a, d)) in a.into_iter().zip(d).enumerate() {
+            let size = 10f64.powi(-((k % 16) as i32));
+            let delta = d.to_rotation_vector().map(|c| c * size);
+            let b = a.compose(Rotation::from_rotation_vector(delta).unwrap());
+            out.push((
+                a.quaternion().scale(0.3 + k as f64),
+                b.quaternion().scale(7.0 / (1.0 + k as f64)),
+            ));
+        }
+        out
+    }
+
+    #[test]
+    fn fused_and_dekker_products_give_the_same_bits() {
+        // Both find the exact error of a product, so every answer built on them is the same.
+        for (a, b) in close_pairs() {
+            let (ga, gb) = (Rotation::new(a).unwrap().given, Rotation::new(b).unwrap().given);
+            let bits = |x: f64| x.to_bits();
+            assert_eq!(bits(angle_between::<true>(ga, gb)), bits(angle_between::<false>(ga, gb)));
+            for frame in [Frame::Body, Frame::World] {
+                let (r, s) =
+                    (relative_of::<true>(ga, gb, frame), relative_of::<false>(ga, gb, frame));
+                assert_eq!(r.q.to_wxyz().map(bits), s.q.to_wxyz().map(bits));
+                assert_eq!(r.given.to_wxyz().map(bits), s.given.to_wxyz().map(bits));
+                let (u, v) = (
+                    rotation_vector_between::<true>(ga, gb, frame, 0.01),
+                    rotation_vector_between::<false>(ga, gb, frame, 0.01),
+                );
+                assert_eq!(u.map(bits), v.map(bits));
+            }
+            // The public methods are one of the two.
+            let (ra, rb) = (Rotation::new(a).unwrap(), Rotation::new(b).unwrap());
+            assert_eq!(bits(ra.angle_to(rb)), bits(angle_between::<false>(ga, gb)));
+        }
+    }
+
+    #[test]
+    fn the_given_quaternion_follows_sign_changes() {
+        let q = Quaternion::from_wxyz(-0.1, 0.7, -0.3, 0.2);
+        let (a, n) = (Rotation::new(q).unwrap(), Rotation::new(q.scale(-2.0)).unwrap());
+        // canonical and inverse negate or conjugate the given quaternion with the unit one,
+        // so the differences formed from it stay those of the unit quaternions.
+        for r in [a.canonical(), n.canonical(), n, a.inverse().inverse()] {
+            assert_eq!(r.angle_to(a), 0.0);
+            assert_eq!(r.relative(a).quaternion().vector().map(f64::abs), [0.0; 3]);
+        }
+        assert_eq!(a.inverse().relative(a.inverse().canonical()).angle(), 0.0);
+        // relative is normalised: of norm 1 to rounding, whatever the norms given.
+        for (a, b) in close_pairs() {
+            let r = Rotation::new(a).unwrap().relative(Rotation::new(b).unwrap()).quaternion();
+            assert!((r.norm().unwrap() - 1.0).abs() <= 2.0 * f64::EPSILON);
+        }
     }
 }

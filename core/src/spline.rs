@@ -273,7 +273,7 @@ impl Spline {
             return Err(overflow("time step").at("times"));
         }
         let r: Vec<Vec3> =
-            keys.windows(2).map(|w| w[0].relative(w[1]).to_rotation_vector()).collect();
+            keys.windows(2).map(|w| w[0].rotation_vector_to(w[1], Frame::Body, 1.0)).collect();
         // r/Δt, not r·(1/Δt): a zero step over a subnormal Δt is a zero rate, not 0·∞.
         let mean_rate = |k: usize| r[k].map(|c| c / dt[k]);
         let mut rates: Vec<Vec3> = Vec::with_capacity(n);

@@ -19,7 +19,7 @@ use crate::quaternion::Layout;
 
 use super::{ConvertOptions, Representation, SimdLevel, convert_items};
 
-pub(crate) use detect::{Avx2, Avx512, detected, tokens};
+pub(crate) use detect::{Avx2, Avx512, Fma, detected, fma, tokens};
 
 /// The detection and its tokens, in a module of their own: the tokens' private fields make
 /// them constructible here only.
@@ -42,7 +42,18 @@ mod detect {
         }
     }
 
+    /// Proof that the CPU has FMA (the fused multiply-add of [`crate::exact::two_prod`]).
+    #[derive(Clone, Copy, Debug)]
+    pub(crate) struct Fma(());
+
     static LEVEL: OnceLock<SimdLevel> = OnceLock::new();
+    static FMA: OnceLock<bool> = OnceLock::new();
+
+    /// The FMA token when this CPU has FMA, detected on the first call. Independent of the
+    /// SIMD level: it changes how an exact product is found, never its bits.
+    pub(crate) fn fma() -> Option<Fma> {
+        FMA.get_or_init(|| std::arch::is_x86_feature_detected!("fma")).then_some(Fma(()))
+    }
 
     /// The highest level this CPU runs, detected on the first call.
     pub(crate) fn detected() -> SimdLevel {
@@ -221,4 +232,46 @@ fn finish_lanes(
         }
     }
     Ok(())
+}
+
+/// The exact differences of two rotations ([`crate::rotation`]) compiled for FMA, so that each
+/// exact product is two instructions instead of Dekker's seventeen; the bits are the same.
+pub(crate) mod fused {
+    use super::Fma;
+    use crate::motion::Frame;
+    use crate::quaternion::Quaternion;
+    use crate::rotation::{self, Rotation, Vec3};
+
+    pub(crate) fn angle_between(_: Fma, a: Quaternion, b: Quaternion) -> f64 {
+        #[target_feature(enable = "fma")]
+        fn imp(a: Quaternion, b: Quaternion) -> f64 {
+            rotation::angle_between::<true>(a, b)
+        }
+        // SAFETY: the token proves FMA.
+        unsafe { imp(a, b) }
+    }
+
+    pub(crate) fn relative_of(_: Fma, a: Quaternion, b: Quaternion, frame: Frame) -> Rotation {
+        #[target_feature(enable = "fma")]
+        fn imp(a: Quaternion, b: Quaternion, frame: Frame) -> Rotation {
+            rotation::relative_of::<true>(a, b, frame)
+        }
+        // SAFETY: the token proves FMA.
+        unsafe { imp(a, b, frame) }
+    }
+
+    pub(crate) fn rotation_vector_between(
+        _: Fma,
+        a: Quaternion,
+        b: Quaternion,
+        frame: Frame,
+        dt: f64,
+    ) -> Vec3 {
+        #[target_feature(enable = "fma")]
+        fn imp(a: Quaternion, b: Quaternion, frame: Frame, dt: f64) -> Vec3 {
+            rotation::rotation_vector_between::<true>(a, b, frame, dt)
+        }
+        // SAFETY: the token proves FMA.
+        unsafe { imp(a, b, frame, dt) }
+    }
 }

@@ -1,0 +1,166 @@
+//! Error-free transformations: sums and products whose rounding error is kept as a second
+//! f64, so that a difference of nearly equal products is formed as if in twice the precision.
+//!
+//! Where two rotations are nearly equal, the vector part of a⁻¹·b is four products of size ~1
+//! that cancel to size ~θ. In plain f64 its absolute error is ~ε, so its relative error is
+//! ~ε/θ: at θ = 1e-12 an angle keeps four digits. Formed with [`dot4`] the error is ~ε·|result|
+//! plus a term of order ε², which is below an ulp of the result down to θ ≈ 1e-15.
+
+/// a + b = s + e exactly (Knuth's TwoSum; no condition on the order of |a| and |b|).
+#[inline(always)]
+pub(crate) fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
+/// a·b = p + e exactly, for |a|, |b| below 2^995 and e above the smallest normal (far under an
+/// ulp of anything the callers form from operands scaled to [1, 2)).
+///
+/// `FUSED` picks how e is found, never what it is (both are exact, so both give the same
+/// bits): with the fused multiply-add, one instruction in code compiled for FMA (see
+/// `crate::batch::fused`); without, Dekker's product, for the x86-64 baseline, where
+/// `mul_add` is a call into libm: splitting each factor into halves of 26 bits makes every
+/// partial product exact in plain f64 arithmetic.
+#[inline(always)]
+pub(crate) fn two_prod<const FUSED: bool>(a: f64, b: f64) -> (f64, f64) {
+    Halves::new(a).times::<FUSED>(Halves::new(b))
+}
+
+/// x = h + l with h of at most 26 significant bits and l of at most 27 (Veltkamp's split).
+#[inline(always)]
+fn split(x: f64) -> (f64, f64) {
+    let c = 134_217_729.0 * x; // 2^27 + 1
+    let h = c - (c - x);
+    (h, x - h)
+}
+
+/// A factor with its [`split`], for a factor of several products: the split is done once.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Halves {
+    x: f64,
+    h: f64,
+    l: f64,
+}
+
+impl Halves {
+    #[inline(always)]
+    pub(crate) fn new(x: f64) -> Halves {
+        let (h, l) = split(x);
+        Halves { x, h, l }
+    }
+
+    /// [`two_prod`] of the two factors (the halves are dead code when `FUSED`).
+    #[inline(always)]
+    pub(crate) fn times<const FUSED: bool>(self, b: Halves) -> (f64, f64) {
+        let p = self.x * b.x;
+        if FUSED {
+            (p, self.x.mul_add(b.x, -p))
+        } else {
+            (p, ((self.h * b.h - p) + self.h * b.l + self.l * b.h) + self.l * b.l)
+        }
+    }
+}
+
+/// Σ pᵢ for four exact products pᵢ = hiᵢ + loᵢ (from [`two_prod`]) as an unevaluated sum
+/// hi + lo with |lo| ≤ ulp(hi)/2, as accurate as if computed in twice the precision (Ogita,
+/// Rump and Oishi's Dot2, whose last addition is kept exact): |hi + lo − Σ| ≤ 9ε²·Σ|pᵢ|, so hi
+/// alone is Σ rounded once, to within that term.
+#[inline(always)]
+pub(crate) fn sum4(p: [(f64, f64); 4]) -> (f64, f64) {
+    let (mut hi, mut lo) = p[0];
+    for &(h, r) in &p[1..] {
+        let (sum, q) = two_sum(hi, h);
+        hi = sum;
+        lo += q + r;
+    }
+    two_sum(hi, lo)
+}
+
+/// √(x) for x = hi + lo > 0 (lo ≤ ulp(hi)/2) as an unevaluated sum, to ~ε² relative: one
+/// Newton step from the f64 root, whose residual hi − r² is exact with [`two_prod`].
+#[inline(always)]
+pub(crate) fn sqrt2<const FUSED: bool>((hi, lo): (f64, f64)) -> (f64, f64) {
+    let r = hi.sqrt();
+    let (sq, sq_lo) = two_prod::<FUSED>(r, r);
+    (r, ((hi - sq) - sq_lo + lo) / (2.0 * r))
+}
+
+/// a/b for a and b given as unevaluated sums (b ≠ 0), to ~ε² relative: the f64 quotient and
+/// its correction from the exact residual a − q·b.
+#[inline(always)]
+pub(crate) fn div2<const FUSED: bool>((ah, al): (f64, f64), (bh, bl): (f64, f64)) -> (f64, f64) {
+    let q = ah / bh;
+    let (p, pl) = two_prod::<FUSED>(q, bh);
+    (q, ((ah - p) - pl + al - q * bl) / bh)
+}
+
+/// Σ xᵢ² for x given as unevaluated sums, to ~ε² relative (the terms are all positive, so
+/// nothing cancels): the exact squares of the high parts, plus 2·hiᵢ·loᵢ.
+#[inline(always)]
+pub(crate) fn sum_sq2<const FUSED: bool, const N: usize>(x: [(f64, f64); N]) -> (f64, f64) {
+    let (mut hi, mut lo) = (0.0, 0.0);
+    for (h, l) in x {
+        let (sq, sq_lo) = two_prod::<FUSED>(h, h);
+        let (s, e) = two_sum(hi, sq);
+        hi = s;
+        lo += e + sq_lo + 2.0 * h * l;
+    }
+    two_sum(hi, lo)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_sum_and_two_prod_keep_what_rounding_drops() {
+        assert_eq!(two_sum(1.0, 1e-17), (1.0, 1e-17));
+        assert_eq!(two_sum(1e-17, 1.0), (1.0, 1e-17));
+        let third = 1.0 / 3.0;
+        let (p, e) = two_prod::<false>(third, 3.0);
+        // 3 · fl(1/3) = 1 − 2⁻⁵⁴ exactly: rounds to 1 and leaves −2⁻⁵⁴.
+        assert_eq!((p, e), (1.0, -(2f64.powi(-54))));
+        // The error term is the fused multiply-add's, which is exact.
+        for (a, b) in [(1.1, 1.3), (-0.7, 1.999_999_999_9), (1e-5, 3.3), (1.5, -0.123_456_789)] {
+            assert_eq!(two_prod::<false>(a, b), (a * b, a.mul_add(b, -(a * b))), "{a} {b}");
+            assert_eq!(two_prod::<true>(a, b), two_prod::<false>(a, b));
+            assert_eq!(Halves::new(a).times::<false>(Halves::new(b)), two_prod::<false>(a, b));
+        }
+    }
+
+    fn dot4(a: [f64; 4], b: [f64; 4]) -> (f64, f64) {
+        sum4([0, 1, 2, 3].map(|i| two_prod::<false>(a[i], b[i])))
+    }
+
+    #[test]
+    fn dot4_keeps_the_digits_of_a_cancelling_sum() {
+        // (1 + 2⁻³⁰)² − 1 − 2⁻²⁹ = 2⁻⁶⁰: every naive partial sum rounds the answer away.
+        let x = 1.0 + 2f64.powi(-30);
+        let terms = ([x, -1.0, -(2f64.powi(-29)), 0.0], [x, 1.0, 1.0, 0.0]);
+        let naive: f64 = (0..4).map(|i| terms.0[i] * terms.1[i]).sum();
+        assert_eq!(naive, 0.0);
+        assert_eq!(dot4(terms.0, terms.1), (2f64.powi(-60), 0.0));
+        // 1/3·3 − 1 = −2⁻⁵⁴ exactly, and 2⁻⁸⁰ beside it survives as the low part.
+        let (hi, lo) =
+            dot4([1.0 / 3.0, -1.0, 2f64.powi(-40), 0.0], [3.0, 1.0, 2f64.powi(-40), 0.0]);
+        assert_eq!((hi, lo), (-(2f64.powi(-54)) + 2f64.powi(-80), 0.0));
+    }
+
+    #[test]
+    fn sqrt2_and_sum_sq2_carry_the_low_part() {
+        // √2 to twice the precision: hi is the f64 root, lo its correction to within ε².
+        let (hi, lo) = sqrt2::<false>((2.0, 0.0));
+        assert_eq!(hi, 2f64.sqrt());
+        let (sq, sq_lo) = two_prod::<false>(hi, hi);
+        let residual = (sq - 2.0) + sq_lo + 2.0 * hi * lo;
+        assert!(residual.abs() < 1e-30, "{residual:e}");
+        // 3² + 4² + 12² = 13², with low parts that add 2·(3·2⁻⁶⁰ + 4·2⁻⁶⁰) exactly.
+        let e = 2f64.powi(-60);
+        assert_eq!(sum_sq2::<false, 3>([(3.0, e), (4.0, e), (12.0, 0.0)]), (169.0, 14.0 * e));
+        // 1/3 to twice the precision: hi·3 + lo·3 is 1 to within ε².
+        let (hi, lo) = div2::<false>((1.0, 0.0), (3.0, 0.0));
+        let (p, pl) = two_prod::<false>(hi, 3.0);
+        assert!(((p - 1.0) + pl + 3.0 * lo).abs() < 1e-31);
+    }
+}
