@@ -144,6 +144,7 @@ fn judge(rule: &str, tol: f64, case: &Case, exp: &Value, got: &Value) -> Result<
         "abs" => compare(exp, got, tol, "$"),
         "rel" => compare(exp, got, tol * scale(exp), "$"),
         "rotation" => rotation_rule(exp, got, tol),
+        "rel_parts" => rel_parts_rule(exp, got, tol),
         "euler" => euler_rule(case, exp, got, tol),
         "axis_angle" => axis_angle_rule(exp, got, tol),
         "align_single" => align_single_rule(case, exp, got, tol),
@@ -240,6 +241,32 @@ fn rotation_rule(exp: &Value, got: &Value, tol: f64) -> Result<(), String> {
     let e = exp.get("quaternion").ok_or("expected has no quaternion")?;
     let g = got.get("quaternion").ok_or("response has no quaternion")?;
     same_rotation(quat(e)?, quat(g)?, tol)
+}
+
+/// `rel` with S taken separately for the scalar part w and the vector part x, y, z of
+/// `quaternion` (each 1 when 0); every other field by `abs`.
+fn rel_parts_rule(exp: &Value, got: &Value, tol: f64) -> Result<(), String> {
+    compare(exp, got, f64::INFINITY, "$")?; // the structure, every number finite
+    let e = quat(exp.get("quaternion").ok_or("expected has no quaternion")?)?;
+    let g = quat(got.get("quaternion").ok_or("response has no quaternion")?)?;
+    let or_one = |s: f64| if s == 0.0 { 1.0 } else { s };
+    let sw = or_one(e[0].abs());
+    let sv = or_one(e[1].abs().max(e[2].abs()).max(e[3].abs()));
+    for (i, (k, s)) in [("w", sw), ("x", sv), ("y", sv), ("z", sv)].into_iter().enumerate() {
+        let d = (g[i] - e[i]).abs();
+        if !(d <= tol * s) {
+            let (g, e, t) = (g[i], e[i], tol * s);
+            return Err(format!("$.quaternion.{k}: |{g} − {e}| = {d:e} > {t:e}"));
+        }
+    }
+    let strip = |v: &Value| {
+        let mut v = v.clone();
+        if let Some(o) = v.as_object_mut() {
+            o.insert("quaternion".into(), Value::Null);
+        }
+        v
+    };
+    compare(&strip(exp), &strip(got), tol, "$")
 }
 
 fn hamilton(a: Q, b: Q) -> Q {
@@ -379,8 +406,10 @@ fn euler_items_rule(case: &Case, exp: &Value, got: &Value, tol: f64) -> Result<(
 fn axis_angle_rule(exp: &Value, got: &Value, tol: f64) -> Result<(), String> {
     let ea = exp.get("angle").and_then(Value::as_f64).ok_or("expected has no angle")?;
     let ga = got.get("angle").and_then(Value::as_f64).ok_or("response has no angle")?;
-    if (ea - ga).abs() > tol {
-        return Err(format!("angle {ga} instead of {ea}"));
+    // The angle relative to its size (1 when it is 0), the unit axis absolute.
+    let angle_tol = tol * if ea == 0.0 { 1.0 } else { ea.abs() };
+    if (ea - ga).abs() > angle_tol {
+        return Err(format!("angle {ga} instead of {ea} (|diff| > {angle_tol:e})"));
     }
     let e = vec3(exp.get("axis").ok_or("expected has no axis")?)?;
     let g = vec3(got.get("axis").ok_or("response has no axis")?)?;

@@ -9,7 +9,7 @@ import math
 
 RULES = ("abs", "rel", "rotation", "euler", "axis_angle", "align_single", "haar_statistics",
          "rotation_items", "euler_items")
-RULES = RULES + ("davenport",)
+RULES = RULES + ("davenport", "rel_parts")
 GIMBAL_THRESHOLD = 1e-7
 
 
@@ -89,6 +89,72 @@ def _keys(exp, got):
     if not isinstance(got, dict) or set(exp) != set(got):
         raise Mismatch(f"$: keys {sorted(got) if isinstance(got, dict) else got!r}, "
                        f"expected {sorted(exp)}")
+
+
+# ------------------------------------------------------------ the lint's tolerance check
+# (used by lint.py and by the generator; a runner does not need it)
+LINT_U = 2.0 ** -53
+LINT_FACTOR = 8 * LINT_U  # 4 eps: the largest absolute tolerance per unit of the answer's size
+TOL_MARK = "tolerance:"  # a vector whose comment contains it says why its tolerance is larger
+ABSOLUTE_RULES = ("abs", "rotation", "rotation_items", "axis_angle")
+# flat arrays of batch answers whose items are quaternions (groups of 4 numbers)
+_QUAT_ARRAYS = ("quaternions",)
+
+
+def _up2(x):
+    """Round up to two significant digits (as the generator rounds every tolerance)."""
+    if x <= 0:
+        return 0.0
+    if not 1e-300 < x < 1e300:
+        return x * 1.1  # beyond the range where 10 ** e is a normal double
+    e = math.floor(math.log10(x))
+    m = math.ceil(x / 10 ** (e - 1) - 1e-9)
+    return float(f"{m}e{e - 1}")
+
+
+def _norm(xs):
+    m = max((abs(c) for c in xs), default=0.0)
+    return m * math.sqrt(sum((c / m) ** 2 for c in xs)) if m else 0.0
+
+
+def _sizes(x, key, width):
+    if isinstance(x, dict):
+        if set(x) == set("wxyz") and all(_num(x[k]) for k in x):
+            yield _norm([x[k] for k in "wxyz"])
+            return
+        for k, v in x.items():
+            yield from _sizes(v, k, width)
+    elif isinstance(x, list):
+        if x and all(_num(v) for v in x):
+            w = 4 if key in _QUAT_ARRAYS else width if key == "data" else (
+                3 if len(x) == 3 else 1)
+            for i in range(0, len(x), w):
+                yield _norm(x[i:i + w])
+        else:
+            for v in x:
+                yield from _sizes(v, key, width)
+    elif _num(x):
+        yield abs(x)
+
+
+def answer_size(exp, inp):
+    """The size an absolute tolerance is measured against: the largest |number| of `expected`,
+    where a quaternion (an object w, x, y, z, or 4 numbers of a flat `quaternions` array, or of
+    convert's `data` when `to` is quaternion) and a 3-vector (also a matrix row, and 3 numbers of
+    convert's other `data`) count by their Euclidean norm; 1 when that is 0 (the `rel` rule's
+    S). So a unit quaternion's size is 1, an angle's its value."""
+    width = 4 if isinstance(inp, dict) and inp.get("to") == "quaternion" else 3
+    return max(_sizes(exp, None, width), default=0.0) or 1.0
+
+
+def lint_hit(rule, tol, exp, inp):
+    """True when a vector's absolute tolerance exceeds 4 eps (8u) times its answer's size
+    (rounded up to 2 digits, as every tolerance is). `rel` tolerances are relative already; in
+    `axis_angle` the angle is relative and the unit axis has size 1."""
+    if rule not in ABSOLUTE_RULES:
+        return False
+    size = 1.0 if rule == "axis_angle" else answer_size(exp, inp)
+    return tol > _up2(LINT_FACTOR * size)
 
 
 # ------------------------------------------------------------ f64 helpers for the runner
@@ -179,6 +245,19 @@ def _check(test, got):
         cmp_abs(exp, got, tol)
     elif rule == "rel":
         cmp_abs(exp, got, tol, rel_scale(exp))
+    elif rule == "rel_parts":
+        # as rel, with S taken separately for the scalar part w and the vector part x, y, z of
+        # `quaternion` (each 1 when 0): a small vector part must keep its own digits
+        _keys(exp, got)
+        list(same_structure(exp, got))
+        e, g = exp["quaternion"], got["quaternion"]
+        sw = abs(e["w"]) or 1.0
+        sv = max(abs(e[k]) for k in "xyz") or 1.0
+        for k, s in (("w", sw), ("x", sv), ("y", sv), ("z", sv)):
+            if not abs(g[k] - e[k]) <= tol * s:
+                raise Mismatch(f"$.quaternion.{k}: got {g[k]!r}, expected {e[k]!r}, |diff| "
+                               f"{abs(g[k] - e[k]):.3g} > {tol * s:.3g}")
+        cmp_rest(exp, got, tol, {"quaternion"})
     elif rule == "rotation":
         _keys(exp, got)
         cmp_quat_sign(exp["quaternion"], got["quaternion"], tol, "$.quaternion")
@@ -212,7 +291,8 @@ def _check(test, got):
         cmp_rest(exp, got, tol, {"angles", "gimbal_lock"})
     elif rule == "axis_angle":
         _keys(exp, got)
-        cmp_abs(exp["angle"], got["angle"], tol)
+        # the angle relative to its size (S = |angle|, or 1 when it is 0), the unit axis absolute
+        cmp_abs(exp["angle"], got["angle"], tol, abs(exp["angle"]) or 1.0)
         list(same_structure(exp["axis"], got["axis"], "$.axis"))
         half_turn = 180.0 if inp.get("degrees", False) else math.pi
         ga = got["axis"]
