@@ -599,7 +599,8 @@ def c_angular_distance():
                         {"a": base, "b": b}, ["SmallAngle" if ang < 1e-3 else "NearHalfTurn"]))
     for slug, a, b in (("deg-x90", ID, X90), ("deg-qa-qb", QA, QB),
                        ("deg-half-turn", ID, Q(0, 0, 1, 0)), ("deg-small", base, aa(OBL, 0.4 + 1e-9))):
-        out.append(case(slug, "degrees: true", {"a": a, "b": b, "degrees": True}, ["Degrees"]))
+        out.append(case(slug, "degrees: true", {"a": a, "b": b, "degrees": True},
+                        ["Degrees"] + (["SmallAngle"] if slug == "deg-small" else [])))
     out += invalid_generic("angular_distance", {"a": QA, "b": QB}, ["a", "b"])
     return out
 

@@ -170,17 +170,16 @@ def e_magnitude(p, flags):
     u = mpq.qunit(tuple(mpf(c) for c in p["q"]))
     ang = 2 * mp.atan2(mp.sqrt(sum(c * c for c in u[1:])), abs(u[0]))
     assert abs(ang - 2 * mp.acos(min(1, abs(u[0])))) < mpf(10) ** -20
-    tol = 8 * U
     if p.get("degrees", False):
         ang *= DEG
-        tol = 8 * U * 180
-    return {"angle": f64(ang)}, "abs", tol
+    return {"angle": f64(ang)}, "rel", 8 * U  # relative to the angle (issue 28)
 
 
 def e_approx_equal(p, flags):
     a = mpq.qunit(tuple(mpf(c) for c in p["a"]))
     b = mpq.qunit(tuple(mpf(c) for c in p["b"]))
-    r = mpq.qmul(mpq.qconj(a), b)
+    # the angle from the exact unnormalised product (scale-free; an exact 0 stays 0)
+    r = mpq.qmul(mpq.qconj(tuple(mpf(c) for c in p["a"])), tuple(mpf(c) for c in p["b"]))
     ang = 2 * mp.atan2(mp.sqrt(sum(c * c for c in r[1:])), abs(r[0]))
     # second formula: b a^-1 has the same angle
     r2 = mpq.qmul(b, mpq.qconj(a))
@@ -197,11 +196,9 @@ def e_approx_equal(p, flags):
         atol = mpf(f64(atol))  # the service compares with atol rounded to f64
     # the verdict must not depend on rounding: ~1e-15 of slack either way
     assert ang == 0 and atol == 0 or abs(ang - atol) > mpf(1e-13) * max(1, atol), (ang, atol)
-    tol = 8 * U
     out = ang * DEG if deg else ang
-    if deg:
-        tol = 8 * U * 180
-    return {"equal": bool(ang < atol), "angle": f64(out)}, "abs", tol
+    # rel: S is the angle (the only number); `equal` is compared exactly
+    return {"equal": bool(ang < atol), "angle": f64(out)}, "rel", 8 * U
 
 
 # ---------------------------------------------------------------- cases
@@ -500,10 +497,11 @@ def _gather(op, outs, layout, field):
     scaled by its item's size, so the bound is the single operation's, item by item."""
     vals, tol = [], 0.0
     for body, rule, t in outs:
-        assert rule in ("abs", "rel"), f"{op}: single rule {rule}: not a batch vector"
+        assert rule in ("abs", "rel", "rel_parts"), f"{op}: single rule {rule}: not a batch vector"
         nums = _qout(body["quaternion"], layout) if field == "quaternions" else [body["angle"]]
         # exactly the single `rel` rule's scale (rules.rel_scale): max |x|, or 1 when all are 0
-        scale = (max(abs(x) for x in nums) or 1.0) if rule == "rel" else 1.0
+        # (rel_parts, relative's rule, enters a batch normwise, as rel)
+        scale = (max(abs(x) for x in nums) or 1.0) if rule in ("rel", "rel_parts") else 1.0
         vals += nums
         tol = max(tol, float(t) * scale)
     return {field: vals}, "abs", tol
@@ -697,7 +695,7 @@ def _singles(op):
             out.append((c, None))
             continue
         body, rule, tol, _ = expect.expect(op, c["input"])
-        out.append((c, tol * (rules.rel_scale(body) if rule == "rel" else 1.0)))
+        out.append((c, tol * (rules.rel_scale(body) if rule in ("rel", "rel_parts") else 1.0)))
     return out
 
 

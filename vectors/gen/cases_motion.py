@@ -100,7 +100,11 @@ def e_angular_velocity(p, flags):
     if not dt > 0:
         raise mpq.Refused("invalid_times", "dt must be > 0")
     a, b = mpq.qunit(p["q0"]), mpq.qunit(p["q1"])
-    r = mpq.qmul(mpq.qconj(a), b) if f == "body" else mpq.qmul(b, mpq.qconj(a))
+    # the relative rotation from the exact product, divided by the exact norms once: a zero
+    # step (q1 a multiple of q0) stays exactly 0
+    A, B = tuple(mpf(c) for c in p["q0"]), tuple(mpf(c) for c in p["q1"])
+    r = mpq.qmul(mpq.qconj(A), B) if f == "body" else mpq.qmul(B, mpq.qconj(A))
+    r = mpq.qscale(r, 1 / (mpq.qnorm(A) * mpq.qnorm(B)))
     rv = rotvec_of(r)
     w = [c / dt for c in rv]
     for c in w:
@@ -110,7 +114,9 @@ def e_angular_velocity(p, flags):
     back = mpq.qmul(a, step) if f == "body" else mpq.qmul(step, a)
     assert mpq.qclose_up_to_sign(back, b) < mpq.EPS_CHECK, p
     flags.append(frame_flag(f))
-    return {"angular_velocity": ex.Vd(w)}, "abs", 64 * ex.U * math.pi / float(dt)
+    # normwise relative (issue 28): the rate of a small step is small; rotvec_of(r) is
+    # relatively accurate when r's vector part is, and dividing by the exact dt adds 0.5u
+    return {"angular_velocity": ex.Vd(w)}, "rel", 8 * ex.U
 
 
 def e_quaternion_derivative(p, flags):

@@ -13,6 +13,7 @@ import numpy as np
 from mpmath import mp, mpf
 
 import mpq
+import rules
 from mpq import Refused, f64
 from wire import parse, mp_q, mp_v
 
@@ -55,13 +56,66 @@ def vnorm(v):
     return mp.sqrt(sum(mpf(c) ** 2 for c in v))
 
 
+# Why an operation's absolute tolerance may exceed 4 eps times the answer's size (the lint's
+# limit, vectors/README.md "Tolerances"): appended to the comment of each vector it applies to.
+_BATCH = "the largest item tolerance of the single operation, whose own reason is: "
+TOL_WHY = {
+    "dot": "absolute 5u |a||b|, since the dot product may cancel to 0 and its rounding error is "
+           "relative to |a||b|, not to the dot",
+    "log": "absolute 8u max(1, |ln|q||): the scalar part ln|q| of a near-unit q carries an "
+           "absolute error ~u from the rounding of |q|, however small the answer",
+    "power": "8u max(1, |t|) on a unit answer: the angle t theta carries |t| times theta's "
+             "rounding",
+    "slerp": "8u max(1, |t|) on a unit answer: t outside [0, 1] scales the rounding of the arc",
+    "from_axis_angle": "8u max(1, |theta|) on a unit answer: the angle converted from degrees "
+                       "carries its rounding times |theta|",
+    "from_rotation_vector": "8u max(1, theta) on a unit answer: theta = |v| carries its rounding "
+                            "into cos and sin of theta / 2",
+    "from_euler": "8u max(1, max|angle|) on a unit answer: each angle's rounding enters the "
+                  "half-angle sines and cosines",
+    "from_davenport": "16u max(1, max|angle|) on a unit answer: three axis rotations, each "
+                      "angle's rounding in its half-angle sine and cosine",
+    "to_davenport": "32u / min(1, sin d) (d the distance from gimbal lock): the conditioning of "
+                    "the angles",
+    "align_vectors": "16u / g max(1, sqrt(sum w |b|^2)) (8u max(1, sqrt(w) (|a| + |b|)) for one "
+                     "pair): the conditioning g of Horn's eigenvector and the vectors' scale",
+    "mean": "8u / g, g = (l1 - l2) / l1 of sum w q q^T: the conditioning of its top eigenvector",
+    "from_matrix": "8u + 2 delta, delta = max|M^T M - I|: expected is the nearest rotation of a "
+                   "matrix delta from orthogonal (16u max(1, 1 / (1 - delta)) to orthonormalize)",
+    "to_matrix": "16u on entries of size <= 1: each entry is 1 - 2(y^2 + z^2) or 2(xy +- wz) of "
+                 "the normalised q, a rounding bound of a few products and sums",
+    "random": "16u on a unit answer: the f64 product 2 pi u of docs/api.md's procedure carries "
+              "1 ulp into cos and sin",
+    "convert": "the single conversions' absolute tolerances, the largest over the items (a chain "
+               "X -> Y: tol(to_Y) + 4 tol(from_X)); items are not checked relative to their own "
+               "size",
+    "integrate": "16u (1 + N + sum|w dt|) on unit answers: a few u per step, and each step angle "
+                 "carries the rounding of w dt",
+    "interpolate": "64u max(1, max|u|) on unit answers: the fraction u of its segment is "
+                   "rounded in f64, and extrapolation scales it",
+    "spline": "one absolute bound over the body, 512u max(1, |rates|, |accelerations|) max(1, "
+              "|u|)^3: rounding in the keys' logarithms and the rate system (a few ulps of the "
+              "rates), grown by the cubic beyond the keys; rates and accelerations are not "
+              "checked relative to their own size",
+}
+for _op in ("power", "slerp", "mean"):
+    TOL_WHY[_op + "_batch"] = _BATCH + TOL_WHY[_op]
+
+
 def expect(op, body):
     p = parse(op, body)
     flags = []
     fn = globals()["e_" + op]
     out = fn(p, flags)
     body_, rule, tol = out
-    return body_, rule, up2(tol) if tol else 0.0, flags
+    tol = up2(tol) if tol else 0.0
+    if rules.lint_hit(rule, tol, body_, body):
+        # an absolute tolerance above 4 eps times the answer's size: only with a stated reason,
+        # which build_test appends to the vector's comment (vectors/README.md, "Tolerances")
+        assert op in TOL_WHY, (f"{op}: absolute tolerance {tol} > 4 eps x the answer's size "
+                               f"{rules.answer_size(body_, body)} and no reason in TOL_WHY")
+        flags.append(rules.TOL_MARK + " " + TOL_WHY[op])
+    return body_, rule, tol, flags
 
 
 # ------------------------------------------------------------------ algebra
@@ -190,24 +244,31 @@ def e_rotate_vector(p, flags):
 
 
 def e_relative(p, flags):
-    a, b = mpq.qunit(mp_q(p["a"])), mpq.qunit(mp_q(p["b"]))
-    r = mpq.qmul(mpq.qconj(a), b)
+    # a* b from the exact (unnormalised) product, divided by the exact norms once: a part that
+    # is exactly 0 stays 0, as rel_parts needs
+    A, B = mp_q(p["a"]), mp_q(p["b"])
+    a, b = mpq.qunit(A), mpq.qunit(B)  # refuses a zero
+    r = mpq.qscale(mpq.qmul(mpq.qconj(A), B), 1 / (mpq.qnorm(A) * mpq.qnorm(B)))
     assert mpq.maxdiff(mpq.qmul(a, r), b) < mpq.EPS_CHECK
-    return qbody(r), "abs", 8 * U
+    # rel_parts (issue 28): the scalar part and the small vector part of a relative rotation
+    # between close rotations each relative to their own size
+    return qbody(r), "rel_parts", 8 * U
 
 
 def e_angular_distance(p, flags):
-    a, b = mpq.qunit(mp_q(p["a"])), mpq.qunit(mp_q(p["b"]))
-    r = mpq.qmul(mpq.qconj(a), b)
+    # the angle of a* b from the exact (unnormalised) product: atan2 is scale-free, and an exact
+    # 0 (b a multiple of a) stays 0, as a relative tolerance needs
+    r = mpq.qmul(mpq.qconj(mp_q(p["a"])), mp_q(p["b"]))
     ang = 2 * mp.atan2(vnorm(r[1:]), abs(r[0]))
+    a, b = mpq.qunit(mp_q(p["a"])), mpq.qunit(mp_q(p["b"]))
     ang2 = 2 * mp.acos(min(1, abs(mpq.qdot(a, b))))
     assert abs(ang - ang2) < mpf(10) ** -20  # acos is ill-conditioned near 0: loose on purpose
     deg = p.get("degrees", False)
-    tol = 8 * U
     if deg:
         ang *= DEG
-        tol = 8 * U * 180  # ulp(180) = 2.8e-14
-    return {"angle": f64(ang)}, "abs", tol
+    # relative to the angle (issue 28): a small angle of nearly equal rotations must keep its
+    # digits; the degree conversion adds at most 1u
+    return {"angle": f64(ang)}, "rel", 8 * U
 
 
 def e_slerp(p, flags):
@@ -414,11 +475,10 @@ def e_to_axis_angle(p, flags):
     u = mpq.qunit(mp_q(p["q"]))
     back = mpq.axis_angle_quat(axis, ang)
     assert mpq.qclose_up_to_sign(back, u) < mpq.EPS_CHECK
-    tol = 8 * U
     if p.get("degrees", False):
         ang *= DEG
-        tol = 8 * U * 180
-    return {"axis": Vd(axis), "angle": f64(ang)}, "axis_angle", tol
+    # rule axis_angle: the angle relative to its size, the (unit) axis absolute
+    return {"axis": Vd(axis), "angle": f64(ang)}, "axis_angle", 8 * U
 
 
 def e_from_rotation_vector(p, flags):
@@ -439,11 +499,10 @@ def e_to_rotation_vector(p, flags):
     u = mpq.qunit(mp_q(p["q"]))
     back = mpq.qexp((0,) + tuple(c / 2 for c in rv))
     assert mpq.qclose_up_to_sign(back, u) < mpq.EPS_CHECK
-    tol = 8 * U
     if p.get("degrees", False):
         rv = [c * DEG for c in rv]
-        tol = 8 * U * 180
-    return {"rotation_vector": Vd(rv)}, "abs", tol
+    # normwise relative: a rotation vector of a small angle is small
+    return {"rotation_vector": Vd(rv)}, "rel", 8 * U
 
 
 def _shepperd_f64(m):
@@ -559,7 +618,8 @@ def e_to_mrp(p, flags):
     axis, ang = mpq.to_axis_angle(u)
     m2 = [c * mp.tan(ang / 4) for c in axis]
     assert mpq.maxdiff(mrp, m2) < mpq.EPS_CHECK
-    return {"mrp": Vd(mrp)}, "abs", 8 * U
+    # normwise relative: the MRP of a small angle is small (|p| = tan(angle / 4))
+    return {"mrp": Vd(mrp)}, "rel", 8 * U
 
 
 # ------------------------------------------------------------------ batch (batch.py)

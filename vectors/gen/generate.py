@@ -104,6 +104,9 @@ cases_motion.install(cases, expect, FLAGS)
 import cases_spline  # noqa: E402
 
 cases_spline.install(cases, expect, FLAGS)
+import cases_close  # noqa: E402
+
+cases_close.install(cases, cases_more, FLAGS)
 # align_vectors' primary pair and sensitivity (cases_more.py) extend the base op's truth.
 expect.e_align_vectors = cases_more.align_vectors_with_extensions(expect.e_align_vectors)
 cases.c_align_vectors = cases_more.c_align_vectors_with_extensions(cases.c_align_vectors)
@@ -128,6 +131,29 @@ def floats(x, key=None):
     if isinstance(x, int) and not isinstance(x, bool) and key not in ("seed", "count", "primary", "order"):
         return float(x)
     return x
+
+
+# Flags of inputs whose answer is the difference of nearly equal rotations, where scipy's f64
+# relative rotation may miss a relative tolerance (scipy_check.REASONS["ScipyCancellation"]).
+CLOSE_HINTS = {"CloseRotations", "SmallAngle", "NearlyEqual", "TinyStep"}
+
+
+def small_step(op, inp, body):
+    """True when the answer is the (relative-tolerance) angle or rate of a step below 0.1 rad, or
+    a part of a relative rotation below 0.1."""
+    deg = math.pi / 180 if inp.get("degrees", False) else 1.0
+    if op in ("angular_distance", "approx_equal"):
+        angs = [body["angle"]]
+    elif op in ("angular_distance_batch", "approx_equal_batch"):
+        angs = body["angles"]
+    elif op == "angular_velocity":
+        angs = [math.sqrt(sum(c * c for c in body["angular_velocity"])) * inp["dt"]]
+    elif op == "relative":
+        q = body["quaternion"]
+        angs = [abs(q["w"]), max(abs(q[k]) for k in "xyz")]  # rel_parts: either part small
+    else:
+        return False
+    return any(0 < a * deg < 0.1 for a in angs)
 
 
 def build_test(op, c, tid):
@@ -155,11 +181,18 @@ def build_test(op, c, tid):
         body, rule, tol, extra = expect.expect(real_op, inp)
     except Refused as e:
         raise AssertionError(f"{tid}: refused with {e.code}: {e}") from None
-    flags += extra
+    # the generator's stated reason for an absolute tolerance the lint would refuse
+    why = [f for f in extra if f.startswith(rules.TOL_MARK)]
+    flags += [f for f in extra if f not in why]
+    if why:
+        t["comment"] = f"{c['comment']}; {why[0]}"
     if "lecture" in c:
         check_lecture(tid, real_op, inp, body, c["lecture"])
     t.update(flags=sorted(set(flags)), source=source, input=inp, result="valid", expected=body,
              rule=rule, tol=tol)
+    if set(t["flags"]) & CLOSE_HINTS or small_step(real_op, inp, body):
+        # a hint only: the vector keeps it where scipy really differs (below)
+        t["flags"] = sorted(set(t["flags"]) | {"ScipyCancellation"})
     probe = {"rule": rule, "tol": tol, "expected": body, "input": inp, "flags": t["flags"]}
     if rule != "haar_statistics":
         assert rules.check(probe, body) is None, (tid, rules.check(probe, body))

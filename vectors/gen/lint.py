@@ -5,7 +5,9 @@ Checks every vectors/*.json: valid against vectors/schema/versor-vectors-v1.sche
 Schema 2020-12); canonical formatting (byte-equal to the generator's rendering); ids unique across
 the corpus, prefixed by the op (lecture.json: "lecture/"); numberOfTests right; every flag defined
 in notes and every note used; input a well-formed request of its op for valid tests; expected of
-the op's response shape; rule and error names known. Exit 1 on any problem, naming the test id.
+the op's response shape; rule and error names known; no absolute tolerance above 4 eps (8u)
+times the answer's size (rules.lint_hit) unless the comment says why ("tolerance: ..."). Exit 1
+on any problem, naming the test id.
 """
 
 import glob
@@ -122,6 +124,12 @@ def lint(paths):
                     problems.append(f"{tid}: unknown rule {t.get('rule')!r}")
                 elif not check_expected(op, t["rule"], t.get("expected", {})):
                     problems.append(f"{tid}: expected is not a {op} response body")
+                elif (rules.lint_hit(t["rule"], t.get("tol", 0.0), t.get("expected"),
+                                     t["input"]) and rules.TOL_MARK not in t.get("comment", "")):
+                    size = rules.answer_size(t.get("expected"), t["input"])
+                    problems.append(f"{tid}: absolute tolerance {t.get('tol')} is more than 4 eps "
+                                    f"(8u) times the answer's size {size:.3g}, and the comment "
+                                    f"does not say why ('{rules.TOL_MARK} ...')")
                 if "GimbalThreshold" in t.get("flags", []) and t.get("rule") != "euler":
                     problems.append(f"{tid}: GimbalThreshold outside rule euler")
                 if t.get("scipy", {}).get("status") == "differ" and not any(

@@ -25,6 +25,11 @@ REASONS = {
                          "rejecting it",
     "ScipyRssd": "scipy's rssd comes from a cancelling formula (error ~sqrt(eps) when the fit is "
                  "exact); versor evaluates sqrt(sum w |a - R b|^2) directly",
+    "ScipyCancellation": "scipy forms the relative rotation from the normalised f64 "
+                         "quaternions, so a part of it that cancels (the angle, rate or vector "
+                         "part between nearly equal rotations, the scalar part between rotations "
+                         "nearly a half turn apart) keeps only the absolute accuracy of the "
+                         "inputs (~1e-16), not the relative one the tolerance asks",
     "ScipyHalfTurnAxis": "scipy picks another axis for a half turn that is not unique",
     "ScipySpline": "scipy's RotationSpline stops solving for the key rates after 10 iterations "
                    "or at a relative change of 1e-9, and below 1e-4 rad uses two-term series "
@@ -168,9 +173,11 @@ def compare(op, body, expected, rule, tol, flags):
                 got, bad = None, f"{type(e).__name__}: {e}"
     if got is None and bad is None:
         return {"status": "not_applicable"}, None
-    reason = [f for f in flags if f in REASONS]
+    reason = [f for f in flags if f in REASONS and f != "ScipyCancellation"]
     if not reason and extreme(body):
         reason = ["ScipyOverflow"]
+    if "ScipyCancellation" in flags:  # the generator's hint, named only when nothing else is
+        reason.append("ScipyCancellation")
     if bad is None and all(math.isfinite(x) for x in rules.numbers(got)):
         crule = rule
         if rule == "abs" and (op in CANONICAL_OPS or op in ("multiply", "divide_left",
