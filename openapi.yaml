@@ -170,7 +170,7 @@ paths:
               $ref: '#/components/schemas/AlignVectorsRequest'
             examples:
               1. align_vectors/pairs-2-0:
-                summary: 2 pairs, exact
+                summary: '2 pairs, exact; tolerance: 16u / g max(1, sqrt(sum w |b|^2)) (8u max(1, sqrt(w) (|a| + |b|)) for one pair): the conditioning g of Horn''s eigenvector and the vectors'' scale'
                 value:
                   a:
                   - - -0.8716596217513728
@@ -187,7 +187,7 @@ paths:
                     - 0.16089271124110605
                     - -0.3039075806763374
               2. align_vectors/pairs-2-1:
-                summary: 2 pairs, noisy
+                summary: '2 pairs, noisy; tolerance: 16u / g max(1, sqrt(sum w |b|^2)) (8u max(1, sqrt(w) (|a| + |b|)) for one pair): the conditioning g of Horn''s eigenvector and the vectors'' scale'
                 value:
                   a:
                   - - 2.223638968067098
@@ -237,7 +237,7 @@ paths:
                 $ref: '#/components/schemas/AlignVectorsResponse'
               examples:
                 1. align_vectors/pairs-2-0:
-                  summary: 2 pairs, exact
+                  summary: '2 pairs, exact; tolerance: 16u / g max(1, sqrt(sum w |b|^2)) (8u max(1, sqrt(w) (|a| + |b|)) for one pair): the conditioning g of Horn''s eigenvector and the vectors'' scale'
                   value:
                     quaternion:
                       w: 0.3200787564065317
@@ -246,7 +246,7 @@ paths:
                       z: 0.2981058746526189
                     rssd: 4.478438260015718e-16
                 2. align_vectors/pairs-2-1:
-                  summary: 2 pairs, noisy
+                  summary: '2 pairs, noisy; tolerance: 16u / g max(1, sqrt(sum w |b|^2)) (8u max(1, sqrt(w) (|a| + |b|)) for one pair): the conditioning g of Horn''s eigenvector and the vectors'' scale'
                   value:
                     quaternion:
                       w: 0.38576914153033454
@@ -674,7 +674,7 @@ paths:
                     - 1.9967565212138139
                     - 2.837595079166952
                     - 2.806633443780158
-                    - 3.0114969404650172e-52
+                    - 0.0
                 2. angular_distance_batch/degrees:
                   summary: in degrees
                   value:
@@ -685,7 +685,7 @@ paths:
                     - 114.40572138077596
                     - 162.58222200335706
                     - 160.80825096887085
-                    - 1.7254606470520564e-50
+                    - 0.0
             application/x-npy:
               schema:
                 type: string
@@ -1233,7 +1233,7 @@ paths:
                   summary: equal, negated, and two random pairs
                   value:
                     angles:
-                    - 8.352389719038111e-53
+                    - 0.0
                     - 0.0
                     - 1.772913990710357
                     - 1.791645426178687
@@ -1246,7 +1246,7 @@ paths:
                   summary: atol 2 rad
                   value:
                     angles:
-                    - 8.352389719038111e-53
+                    - 0.0
                     - 0.0
                     - 1.772913990710357
                     - 1.791645426178687
@@ -1757,7 +1757,7 @@ paths:
                   from: quaternion
                   to: quaternion
               2. convert/quaternion-to-matrix:
-                summary: quaternion -> matrix, 5 random rotations
+                summary: 'quaternion -> matrix, 5 random rotations; tolerance: the single conversions'' absolute tolerances, the largest over the items (a chain X -> Y: tol(to_Y) + 4 tol(from_X)); items are not checked relative to their own size'
                 value:
                   data:
                   - 0.3377863008790907
@@ -1858,7 +1858,7 @@ paths:
                     - 0.30542878961918674
                     - -0.5855899800571255
                 2. convert/quaternion-to-matrix:
-                  summary: quaternion -> matrix, 5 random rotations
+                  summary: 'quaternion -> matrix, 5 random rotations; tolerance: the single conversions'' absolute tolerances, the largest over the items (a chain X -> Y: tol(to_Y) + 4 tol(from_X)); items are not checked relative to their own size'
                   value:
                     data:
                     - -0.755586318382323
@@ -2529,7 +2529,7 @@ paths:
               $ref: '#/components/schemas/FromAxisAngleRequest'
             examples:
               1. lecture/x-90-degrees:
-                summary: rotation about x by 90 deg = [0.7071, 0.7071, 0, 0]
+                summary: 'rotation about x by 90 deg = [0.7071, 0.7071, 0, 0]; tolerance: 8u max(1, |theta|) on a unit answer: the angle converted from degrees carries its rounding times |theta|'
                 value:
                   angle: 90.0
                   axis:
@@ -2564,7 +2564,7 @@ paths:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
                 1. lecture/x-90-degrees:
-                  summary: rotation about x by 90 deg = [0.7071, 0.7071, 0, 0]
+                  summary: 'rotation about x by 90 deg = [0.7071, 0.7071, 0, 0]; tolerance: 8u max(1, |theta|) on a unit answer: the angle converted from degrees carries its rounding times |theta|'
                   value:
                     quaternion:
                       w: 0.7071067811865476
@@ -2650,7 +2650,7 @@ paths:
               $ref: '#/components/schemas/FromDavenportRequest'
             examples:
               1. from_davenport/xyz-extrinsic-a:
-                summary: extrinsic Davenport angles [0.3, -0.7, 1.9] about xyz axes
+                summary: 'extrinsic Davenport angles [0.3, -0.7, 1.9] about xyz axes; tolerance: 16u max(1, max|angle|) on a unit answer: three axis rotations, each angle''s rounding in its half-angle sine and cosine'
                 value:
                   angles:
                   - 0.3
@@ -2668,7 +2668,7 @@ paths:
                     - 1.0
                   order: extrinsic
               2. from_davenport/xyz-extrinsic-b:
-                summary: extrinsic Davenport angles [-2.8, 1.2, -0.4] about xyz axes
+                summary: 'extrinsic Davenport angles [-2.8, 1.2, -0.4] about xyz axes; tolerance: 16u max(1, max|angle|) on a unit answer: three axis rotations, each angle''s rounding in its half-angle sine and cosine'
                 value:
                   angles:
                   - -2.8
@@ -2731,7 +2731,7 @@ paths:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
                 1. from_davenport/xyz-extrinsic-a:
-                  summary: extrinsic Davenport angles [0.3, -0.7, 1.9] about xyz axes
+                  summary: 'extrinsic Davenport angles [0.3, -0.7, 1.9] about xyz axes; tolerance: 16u max(1, max|angle|) on a unit answer: three axis rotations, each angle''s rounding in its half-angle sine and cosine'
                   value:
                     quaternion:
                       w: 0.4986005015857463
@@ -2739,7 +2739,7 @@ paths:
                       y: -0.08303243304197462
                       z: 0.7853269158676521
                 2. from_davenport/xyz-extrinsic-b:
-                  summary: extrinsic Davenport angles [-2.8, 1.2, -0.4] about xyz axes
+                  summary: 'extrinsic Davenport angles [-2.8, 1.2, -0.4] about xyz axes; tolerance: 16u max(1, max|angle|) on a unit answer: three axis rotations, each angle''s rounding in its half-angle sine and cosine'
                   value:
                     quaternion:
                       w: 0.24802861182521294
@@ -2817,7 +2817,7 @@ paths:
               $ref: '#/components/schemas/FromEulerRequest'
             examples:
               1. from_euler/xyx-random:
-                summary: xyx, random angles
+                summary: 'xyx, random angles; tolerance: 8u max(1, max|angle|) on a unit answer: each angle''s rounding enters the half-angle sines and cosines'
                 value:
                   angles:
                   - 2.5643485311025866
@@ -2825,7 +2825,7 @@ paths:
                   - -1.4720507982136388
                   seq: xyx
               2. from_euler/xyx-gimbal:
-                summary: xyx at gimbal lock (middle 0)
+                summary: 'xyx at gimbal lock (middle 0); tolerance: 8u max(1, max|angle|) on a unit answer: each angle''s rounding enters the half-angle sines and cosines'
                 value:
                   angles:
                   - 0.4
@@ -2857,7 +2857,7 @@ paths:
                 $ref: '#/components/schemas/QuaternionResponse'
               examples:
                 1. from_euler/xyx-random:
-                  summary: xyx, random angles
+                  summary: 'xyx, random angles; tolerance: 8u max(1, max|angle|) on a unit answer: each angle''s rounding enters the half-angle sines and cosines'
                   value:
                     quaternion:
                       w: 0.8514385715301808
@@ -2865,7 +2865,7 @@ paths:
                       y: -0.0367730368174972
                       z: -0.07663340396252928
                 2. from_euler/xyx-gimbal:
-                  summary: xyx at gimbal lock (middle 0)
+                  summary: 'xyx at gimbal lock (middle 0); tolerance: 8u max(1, max|angle|) on a unit answer: each angle''s rounding enters the half-angle sines and cosines'
                   value:
                     quaternion:
                       w: 0.9393727128473789
@@ -3214,7 +3214,7 @@ paths:
                   - 0.0
                   - 0.0
               2. from_rotation_vector/x-pi:
-                summary: rotation vector x-pi
+                summary: 'rotation vector x-pi; tolerance: 8u max(1, theta) on a unit answer: theta = |v| carries its rounding into cos and sin of theta / 2'
                 value:
                   rotation_vector:
                   - 3.141592653589793
@@ -3245,7 +3245,7 @@ paths:
                       y: 0.0
                       z: 0.0
                 2. from_rotation_vector/x-pi:
-                  summary: rotation vector x-pi
+                  summary: 'rotation vector x-pi; tolerance: 8u max(1, theta) on a unit answer: theta = |v| carries its rounding into cos and sin of theta / 2'
                   value:
                     quaternion:
                       w: 6.123233995736766e-17
@@ -3462,7 +3462,7 @@ paths:
               $ref: '#/components/schemas/IntegrateRequest'
             examples:
               1. integrate/one-step-body:
-                summary: integrate one-step (1 steps, body)
+                summary: 'integrate one-step (1 steps, body); tolerance: 16u (1 + N + sum|w dt|) on unit answers: a few u per step, and each step angle carries the rounding of w dt'
                 value:
                   angular_velocities:
                   - - 0.0
@@ -3477,7 +3477,7 @@ paths:
                     y: 0.0
                     z: 0.0
               2. integrate/one-step-world:
-                summary: integrate one-step (1 steps, world)
+                summary: 'integrate one-step (1 steps, world); tolerance: 16u (1 + N + sum|w dt|) on unit answers: a few u per step, and each step angle carries the rounding of w dt'
                 value:
                   angular_velocities:
                   - - 0.0
@@ -3536,7 +3536,7 @@ paths:
                 $ref: '#/components/schemas/QuaternionsResponse'
               examples:
                 1. integrate/one-step-body:
-                  summary: integrate one-step (1 steps, body)
+                  summary: 'integrate one-step (1 steps, body); tolerance: 16u (1 + N + sum|w dt|) on unit answers: a few u per step, and each step angle carries the rounding of w dt'
                   value:
                     quaternions:
                     - w: 0.9689124217106447
@@ -3544,7 +3544,7 @@ paths:
                       y: 0.0
                       z: 0.24740395925452294
                 2. integrate/one-step-world:
-                  summary: integrate one-step (1 steps, world)
+                  summary: 'integrate one-step (1 steps, world); tolerance: 16u (1 + N + sum|w dt|) on unit answers: a few u per step, and each step angle carries the rounding of w dt'
                   value:
                     quaternions:
                     - w: 0.9689124217106447
@@ -3622,7 +3622,7 @@ paths:
               $ref: '#/components/schemas/InterpolateRequest'
             examples:
               1. interpolate/two-keys-mid:
-                summary: halfway between two keys
+                summary: 'halfway between two keys; tolerance: 64u max(1, max|u|) on unit answers: the fraction u of its segment is rounded in f64, and extrapolation scales it'
                 value:
                   quaternions:
                   - w: 1.0
@@ -3639,7 +3639,7 @@ paths:
                   - 0.0
                   - 1.0
               2. interpolate/two-keys-many:
-                summary: eleven queries across one segment
+                summary: 'eleven queries across one segment; tolerance: 64u max(1, max|u|) on unit answers: the fraction u of its segment is rounded in f64, and extrapolation scales it'
                 value:
                   quaternions:
                   - w: 1.0
@@ -3714,7 +3714,7 @@ paths:
                 $ref: '#/components/schemas/QuaternionsResponse'
               examples:
                 1. interpolate/two-keys-mid:
-                  summary: halfway between two keys
+                  summary: 'halfway between two keys; tolerance: 64u max(1, max|u|) on unit answers: the fraction u of its segment is rounded in f64, and extrapolation scales it'
                   value:
                     quaternions:
                     - w: 0.9689124217106447
@@ -3722,7 +3722,7 @@ paths:
                       y: 0.0
                       z: 0.2474039592545229
                 2. interpolate/two-keys-many:
-                  summary: eleven queries across one segment
+                  summary: 'eleven queries across one segment; tolerance: 64u max(1, max|u|) on unit answers: the fraction u of its segment is rounded in f64, and extrapolation scales it'
                   value:
                     quaternions:
                     - w: 1.0
@@ -4854,7 +4854,7 @@ paths:
               $ref: '#/components/schemas/MeanBatchRequest'
             examples:
               1. mean_batch/ten:
-                summary: ten members near each other
+                summary: 'ten members near each other; tolerance: the largest item tolerance of the single operation, whose own reason is: 8u / g, g = (l1 - l2) / l1 of sum w q q^T: the conditioning of its top eigenvector'
                 value:
                   quaternions:
                   - 0.9393727128473789
@@ -4898,7 +4898,7 @@ paths:
                   - -0.0020862863520694727
                   - 0.0024786048707179497
               2. mean_batch/signs:
-                summary: the same with every other member negated
+                summary: 'the same with every other member negated; tolerance: the largest item tolerance of the single operation, whose own reason is: 8u / g, g = (l1 - l2) / l1 of sum w q q^T: the conditioning of its top eigenvector'
                 value:
                   quaternions:
                   - -0.9393727128473789
@@ -4999,7 +4999,7 @@ paths:
                 $ref: '#/components/schemas/MeanResponse'
               examples:
                 1. mean_batch/ten:
-                  summary: ten members near each other
+                  summary: 'ten members near each other; tolerance: the largest item tolerance of the single operation, whose own reason is: 8u / g, g = (l1 - l2) / l1 of sum w q q^T: the conditioning of its top eigenvector'
                   value:
                     quaternion:
                       w: 0.998973992001266
@@ -5007,7 +5007,7 @@ paths:
                       y: 0.004702553628828139
                       z: 0.04495964968844155
                 2. mean_batch/signs:
-                  summary: the same with every other member negated
+                  summary: 'the same with every other member negated; tolerance: the largest item tolerance of the single operation, whose own reason is: 8u / g, g = (l1 - l2) / l1 of sum w q q^T: the conditioning of its top eigenvector'
                   value:
                     quaternion:
                       w: 0.998973992001266
@@ -5609,7 +5609,7 @@ paths:
               $ref: '#/components/schemas/PowerBatchRequest'
             examples:
               1. power_batch/six:
-                summary: six quaternions, six exponents
+                summary: 'six quaternions, six exponents; tolerance: the largest item tolerance of the single operation, whose own reason is: 8u max(1, |t|) on a unit answer: the angle t theta carries |t| times theta''s rounding'
                 value:
                   quaternions:
                   - 0.033753583359134684
@@ -5726,7 +5726,7 @@ paths:
                 $ref: '#/components/schemas/QuaternionsBatchResponse'
               examples:
                 1. power_batch/six:
-                  summary: six quaternions, six exponents
+                  summary: 'six quaternions, six exponents; tolerance: the largest item tolerance of the single operation, whose own reason is: 8u max(1, |t|) on a unit answer: the angle t theta carries |t| times theta''s rounding'
                   value:
                     quaternions:
                     - 0.718941438282401
@@ -6004,12 +6004,12 @@ paths:
               $ref: '#/components/schemas/RandomRequest'
             examples:
               1. random/seed-0-count-1:
-                summary: seed 0, count 1
+                summary: 'seed 0, count 1; tolerance: 16u on a unit answer: the f64 product 2 pi u of docs/api.md''s procedure carries 1 ulp into cos and sin'
                 value:
                   count: 1
                   seed: 0
               2. random/seed-0-count-2:
-                summary: seed 0, count 2
+                summary: 'seed 0, count 2; tolerance: 16u on a unit answer: the f64 product 2 pi u of docs/api.md''s procedure carries 1 ulp into cos and sin'
                 value:
                   count: 2
                   seed: 0
@@ -6032,7 +6032,7 @@ paths:
                 $ref: '#/components/schemas/QuaternionsResponse'
               examples:
                 1. random/seed-0-count-1:
-                  summary: seed 0, count 1
+                  summary: 'seed 0, count 1; tolerance: 16u on a unit answer: the f64 product 2 pi u of docs/api.md''s procedure carries 1 ulp into cos and sin'
                   value:
                     quaternions:
                     - w: 0.9269129557319766
@@ -6040,7 +6040,7 @@ paths:
                       y: -0.31046921848788345
                       z: 0.15538076042371954
                 2. random/seed-0-count-2:
-                  summary: seed 0, count 2
+                  summary: 'seed 0, count 2; tolerance: 16u on a unit answer: the f64 product 2 pi u of docs/api.md''s procedure carries 1 ulp into cos and sin'
                   value:
                     quaternions:
                     - w: 0.9269129557319766
@@ -7046,7 +7046,7 @@ paths:
               $ref: '#/components/schemas/SlerpBatchRequest'
             examples:
               1. slerp_batch/five:
-                summary: five pairs, a t each
+                summary: 'five pairs, a t each; tolerance: the largest item tolerance of the single operation, whose own reason is: 8u max(1, |t|) on a unit answer: t outside [0, 1] scales the rounding of the arc'
                 value:
                   q0:
                   - -0.5547227932677832
@@ -7097,7 +7097,7 @@ paths:
                   - 1.0
                   - 1.5
               2. slerp_batch/one-arc:
-                summary: one arc sampled at five t
+                summary: 'one arc sampled at five t; tolerance: the largest item tolerance of the single operation, whose own reason is: 8u max(1, |t|) on a unit answer: t outside [0, 1] scales the rounding of the arc'
                 value:
                   q0:
                   - -0.5547227932677832
@@ -7193,7 +7193,7 @@ paths:
                 $ref: '#/components/schemas/QuaternionsBatchResponse'
               examples:
                 1. slerp_batch/five:
-                  summary: five pairs, a t each
+                  summary: 'five pairs, a t each; tolerance: the largest item tolerance of the single operation, whose own reason is: 8u max(1, |t|) on a unit answer: t outside [0, 1] scales the rounding of the arc'
                   value:
                     quaternions:
                     - -0.5547227932677832
@@ -7217,7 +7217,7 @@ paths:
                     - -0.092390355674548
                     - -0.31615358001235394
                 2. slerp_batch/one-arc:
-                  summary: one arc sampled at five t
+                  summary: 'one arc sampled at five t; tolerance: the largest item tolerance of the single operation, whose own reason is: 8u max(1, |t|) on a unit answer: t outside [0, 1] scales the rounding of the arc'
                   value:
                     quaternions:
                     - -0.5547227932677832
@@ -7323,7 +7323,7 @@ paths:
               $ref: '#/components/schemas/SplineRequest'
             examples:
               1. spline/steady-turn:
-                summary: 'keys of a steady turn about z: the turn itself'
+                summary: 'keys of a steady turn about z: the turn itself; tolerance: one absolute bound over the body, 512u max(1, |rates|, |accelerations|) max(1, |u|)^3: rounding in the keys'' logarithms and the rate system (a few ulps of the rates), grown by the cubic beyond the keys; rates and accelerations are not checked relative to their own size'
                 value:
                   order: 2
                   quaternions:
@@ -7359,7 +7359,7 @@ paths:
                   - 3.0
                   - 4.0
               2. spline/steady-turn-world:
-                summary: the same, world frame
+                summary: 'the same, world frame; tolerance: one absolute bound over the body, 512u max(1, |rates|, |accelerations|) max(1, |u|)^3: rounding in the keys'' logarithms and the rate system (a few ulps of the rates), grown by the cubic beyond the keys; rates and accelerations are not checked relative to their own size'
                 value:
                   frame: world
                   order: 2
@@ -7451,7 +7451,7 @@ paths:
                 $ref: '#/components/schemas/SplineResponse'
               examples:
                 1. spline/steady-turn:
-                  summary: 'keys of a steady turn about z: the turn itself'
+                  summary: 'keys of a steady turn about z: the turn itself; tolerance: one absolute bound over the body, 512u max(1, |rates|, |accelerations|) max(1, |u|)^3: rounding in the keys'' logarithms and the rate system (a few ulps of the rates), grown by the cubic beyond the keys; rates and accelerations are not checked relative to their own size'
                   value:
                     angular_accelerations:
                     - - 0.0
@@ -7497,7 +7497,7 @@ paths:
                       y: 0.0
                       z: 0.7986207631988141
                 2. spline/steady-turn-world:
-                  summary: the same, world frame
+                  summary: 'the same, world frame; tolerance: one absolute bound over the body, 512u max(1, |rates|, |accelerations|) max(1, |u|)^3: rounding in the keys'' logarithms and the rate system (a few ulps of the rates), grown by the cubic beyond the keys; rates and accelerations are not checked relative to their own size'
                   value:
                     angular_accelerations:
                     - - 0.0
@@ -7868,7 +7868,7 @@ paths:
               $ref: '#/components/schemas/ToDavenportRequest'
             examples:
               1. to_davenport/xyz-extrinsic-random-0:
-                summary: extrinsic Davenport angles about xyz axes of a random rotation
+                summary: 'extrinsic Davenport angles about xyz axes of a random rotation; tolerance: 32u / min(1, sin d) (d the distance from gimbal lock): the conditioning of the angles'
                 value:
                   axes:
                   - - 1.0
@@ -7887,7 +7887,7 @@ paths:
                     y: -0.17422298446138573
                     z: -0.43766457261132463
               2. to_davenport/xyz-extrinsic-random-1:
-                summary: extrinsic Davenport angles about xyz axes of a random rotation
+                summary: 'extrinsic Davenport angles about xyz axes of a random rotation; tolerance: 32u / min(1, sin d) (d the distance from gimbal lock): the conditioning of the angles'
                 value:
                   axes:
                   - - 1.0
@@ -7953,7 +7953,7 @@ paths:
                 $ref: '#/components/schemas/EulerResponse'
               examples:
                 1. to_davenport/xyz-extrinsic-random-0:
-                  summary: extrinsic Davenport angles about xyz axes of a random rotation
+                  summary: 'extrinsic Davenport angles about xyz axes of a random rotation; tolerance: 32u / min(1, sin d) (d the distance from gimbal lock): the conditioning of the angles'
                   value:
                     angles:
                     - -2.0460970804963448
@@ -7961,7 +7961,7 @@ paths:
                     - 0.17926144550020934
                     gimbal_lock: false
                 2. to_davenport/xyz-extrinsic-random-1:
-                  summary: extrinsic Davenport angles about xyz axes of a random rotation
+                  summary: 'extrinsic Davenport angles about xyz axes of a random rotation; tolerance: 32u / min(1, sin d) (d the distance from gimbal lock): the conditioning of the angles'
                   value:
                     angles:
                     - -1.644147617750275
@@ -8166,7 +8166,7 @@ paths:
               $ref: '#/components/schemas/QuaternionRequest'
             examples:
               1. lecture/to-matrix-qb:
-                summary: 'the matrix of qb: -120 deg about y'
+                summary: 'the matrix of qb: -120 deg about y; tolerance: 16u on entries of size <= 1: each entry is 1 - 2(y^2 + z^2) or 2(xy +- wz) of the normalised q, a rounding bound of a few products and sums'
                 value:
                   q:
                     w: 2.0
@@ -8174,7 +8174,7 @@ paths:
                     y: -3.4641016151377544
                     z: 0.0
               2. to_matrix/identity:
-                summary: to_matrix of identity
+                summary: 'to_matrix of identity; tolerance: 16u on entries of size <= 1: each entry is 1 - 2(y^2 + z^2) or 2(xy +- wz) of the normalised q, a rounding bound of a few products and sums'
                 value:
                   q:
                     w: 1.0
@@ -8202,7 +8202,7 @@ paths:
                 $ref: '#/components/schemas/MatrixResponse'
               examples:
                 1. lecture/to-matrix-qb:
-                  summary: 'the matrix of qb: -120 deg about y'
+                  summary: 'the matrix of qb: -120 deg about y; tolerance: 16u on entries of size <= 1: each entry is 1 - 2(y^2 + z^2) or 2(xy +- wz) of the normalised q, a rounding bound of a few products and sums'
                   value:
                     matrix:
                     - - -0.49999999999999994
@@ -8215,7 +8215,7 @@ paths:
                       - 0.0
                       - -0.49999999999999994
                 2. to_matrix/identity:
-                  summary: to_matrix of identity
+                  summary: 'to_matrix of identity; tolerance: 16u on entries of size <= 1: each entry is 1 - 2(y^2 + z^2) or 2(xy +- wz) of the normalised q, a rounding bound of a few products and sums'
                   value:
                     matrix:
                     - - 1.0
