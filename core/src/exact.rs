@@ -77,6 +77,19 @@ pub(crate) fn sum4(p: [(f64, f64); 4]) -> (f64, f64) {
     two_sum(hi, lo)
 }
 
+/// Σ xᵢ rounded once but for a term of order ε³·Σ|xᵢ| (Ogita, Rump and Oishi's SumK with
+/// K = 3: two error-free passes of TwoSum, then the plain sum): for a sum that cancels to
+/// almost nothing, where twice the precision is not enough.
+pub(crate) fn sum3<const N: usize>(mut x: [f64; N]) -> f64 {
+    for _ in 0..2 {
+        for i in 1..N {
+            (x[i], x[i - 1]) = two_sum(x[i], x[i - 1]);
+        }
+    }
+    let last = x[N - 1];
+    x[..N - 1].iter().sum::<f64>() + last
+}
+
 /// √(x) for x = hi + lo > 0 (lo ≤ ulp(hi)/2) as an unevaluated sum, to ~ε² relative: one
 /// Newton step from the f64 root, whose residual hi − r² is exact with [`two_prod`].
 #[inline(always)]
@@ -145,6 +158,17 @@ mod tests {
         let (hi, lo) =
             dot4([1.0 / 3.0, -1.0, 2f64.powi(-40), 0.0], [3.0, 1.0, 2f64.powi(-40), 0.0]);
         assert_eq!((hi, lo), (-(2f64.powi(-54)) + 2f64.powi(-80), 0.0));
+    }
+
+    #[test]
+    fn sum3_rounds_once_where_twice_the_precision_is_not_enough() {
+        // 1 + 2⁻⁶⁰ + 2⁻¹²⁰ − 1 − 2⁻⁶⁰: the answer 2⁻¹²⁰ is below ε² of the terms.
+        let (a, b) = (2f64.powi(-60), 2f64.powi(-120));
+        assert_eq!(sum3([1.0, a, b, -1.0, -a]), b);
+        assert_eq!(sum3([1e300, -1e300, 3.0, 1e-300]), 3.0);
+        // fl(0.1) + fl(0.2) − fl(0.3) is exactly 2⁻⁵⁵; the plain sum says 2⁻⁵⁴.
+        assert_eq!(0.1 + 0.2 - 0.3, 2f64.powi(-54));
+        assert_eq!(sum3([0.1, 0.2, -0.3]), 2f64.powi(-55));
     }
 
     #[test]

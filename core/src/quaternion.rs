@@ -6,7 +6,7 @@
 //! finite → `overflow`), so no NaN or infinity ever leaves this module.
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::exact::two_sum;
+use crate::exact::{sum3, two_prod, two_sum};
 use crate::lanes::{Lane, finite as finite_lanes};
 use crate::rotation::Rotation;
 use crate::scale::{exponent, ldexp};
@@ -368,7 +368,9 @@ impl Quaternion {
         finite(ldexp_q(r, ea - eb), "quotient")
     }
 
-    /// The 4-D dot product, scaled like [`Quaternion::mul`].
+    /// The 4-D dot product, scaled like [`Quaternion::mul`], rounded once but for a term of
+    /// order ε³·|a||b| (the products are exact and summed to three times the precision), so
+    /// that it keeps its relative accuracy where it cancels (nearly orthogonal quaternions).
     ///
     /// ```
     /// use versor_core::Quaternion;
@@ -385,7 +387,9 @@ impl Quaternion {
         let (Some((pa, ea)), Some((pb, eb))) = (split_q(self), split_q(b)) else {
             return Ok(0.0);
         };
-        let d = pa.w * pb.w + pa.x * pb.x + pa.y * pb.y + pa.z * pb.z;
+        let (a, b) = (pa.to_wxyz(), pb.to_wxyz());
+        let p = [0, 1, 2, 3].map(|i| two_prod::<false>(a[i], b[i]));
+        let d = sum3([p[0].0, p[1].0, p[2].0, p[3].0, p[0].1, p[1].1, p[2].1, p[3].1]);
         let d = ldexp(d, ea + eb);
         if d.is_finite() { Ok(d) } else { Err(overflow("dot product")) }
     }

@@ -233,6 +233,8 @@ fn difference2<const F: bool>(a: Quaternion, b: Quaternion, frame: Frame) -> [(f
 
 /// 2^-480.
 const PM480: f64 = f64::from_bits((1023 - 480) << 52);
+/// 2^400: squares of components below it cannot overflow.
+const P400: f64 = f64::from_bits((1023 + 400) << 52);
 
 /// r in twice the precision (as [`difference2`] gives it) in polar form: the sign that makes
 /// it canonical (w > 0, else the first non-zero of x, y, z positive, as
@@ -636,7 +638,9 @@ impl Rotation {
 
     /// θ = |v|, q = [cos(θ/2), sin(θ/2)·v/θ]. Not canonicalised: θ > π gives w < 0, as scipy.
     /// For θ < 1 the vector part is v·(sin(θ/2)/θ), with the Taylor series of that factor near
-    /// 0 (no 0/0); for θ ≥ 1 it is (v/θ)·sin(θ/2), so that the factor is never subnormal.
+    /// 0 (no 0/0). For θ ≥ 1 the rounding of θ would matter (it is multiplied by θ/2 in cos and
+    /// sin), so θ is carried to twice the precision; beyond 2^400 the vector part is
+    /// (v/θ)·sin(θ/2), so that the factor is never subnormal.
     ///
     /// ```
     /// use std::f64::consts::FRAC_PI_2;
@@ -656,6 +660,18 @@ impl Rotation {
                 .at("rotation_vector"));
         }
         let h = 0.5 * theta;
+        if (1.0..P400).contains(&theta) {
+            // The rounding of θ itself, ε·θ/2 in the half angle, is an error of about θ/2 ulps
+            // in cos and sin (8 ε at θ = 20): θ is taken to twice the precision, and its low
+            // part enters to first order, cos(h + l) = cos h − l·sin h and likewise for sin.
+            let (th, tl) = sqrt2::<false>(sum_sq2::<false, 3>(v.map(|c| (c, 0.0))));
+            let (h, l) = (0.5 * th, 0.5 * tl);
+            let (sin, cos) = h.sin_cos();
+            let (sin, cos) = (sin + l * cos, cos - l * sin);
+            // sin/θ with θ = th·(1 + tl/th).
+            let k = sin / th * (1.0 - tl / th);
+            return Ok(Rotation::unit(Quaternion::from_wxyz(cos, k * v[0], k * v[1], k * v[2])));
+        }
         let x = if theta < 1e-4 {
             // sin(θ/2)/θ = ½ − θ²/48 + θ⁴/3840 − …; the next term is below 1e-28.
             let t2 = theta * theta;
