@@ -90,6 +90,19 @@ pub(crate) fn sum3<const N: usize>(mut x: [f64; N]) -> f64 {
     x[..N - 1].iter().sum::<f64>() + last
 }
 
+/// (cos(k·|v|), sin(k·|v|)/|v|) for k = 1 or ½ and 1 ≤ |v| < 2^400, with |v| carried to twice
+/// the precision: the rounding of |v| alone, ε·k·|v| in the argument, would be an error of
+/// about k·|v| ulps in cos and sin (8 ε at |v| = 20). The low part enters to first order,
+/// cos(h + l) = cos h − l·sin h, sin(h + l) = sin h + l·cos h.
+pub(crate) fn cos_sinc_of_norm(v: [f64; 3], k: f64) -> (f64, f64) {
+    let (nh, nl) = sqrt2::<false>(sum_sq2::<false, 3>(v.map(|c| (c, 0.0))));
+    let (h, l) = (k * nh, k * nl);
+    let (sin, cos) = h.sin_cos();
+    let (sin, cos) = (sin + l * cos, cos - l * sin);
+    // sin/|v| with |v| = nh·(1 + nl/nh).
+    (cos, sin / nh * (1.0 - nl / nh))
+}
+
 /// √(x) for x = hi + lo > 0 (lo ≤ ulp(hi)/2) as an unevaluated sum, to ~ε² relative: one
 /// Newton step from the f64 root, whose residual hi − r² is exact with [`two_prod`].
 #[inline(always)]

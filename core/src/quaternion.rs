@@ -6,10 +6,10 @@
 //! finite → `overflow`), so no NaN or infinity ever leaves this module.
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::exact::{sum3, two_prod, two_sum};
+use crate::exact::{Halves, cos_sinc_of_norm, sum3, sum4, two_prod, two_sum};
 use crate::lanes::{Lane, finite as finite_lanes};
 use crate::rotation::Rotation;
-use crate::scale::{exponent, ldexp};
+use crate::scale::{P400, exponent, ldexp};
 
 /// A quaternion with named components, so scalar-first / scalar-last order cannot be confused.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -395,8 +395,9 @@ impl Quaternion {
     }
 
     /// e^q = e^w [cos|v|, sin|v|·v/|v|]. For |v| < 1 the vector part is v·sinc|v| (v is exact,
-    /// sinc needs no division near 0); for |v| ≥ 1 it is (v/|v|)·sin|v|, which avoids forming
-    /// sin|v|/|v| when that would be subnormal (|v| near 1e308).
+    /// sinc needs no division near 0); for |v| ≥ 1, |v| is carried to twice the precision
+    /// (its rounding would be multiplied by |v| in cos and sin); beyond 2^400 the vector part is
+    /// (v/|v|)·sin|v|, which avoids forming sin|v|/|v| when that would be subnormal.
     ///
     /// ```
     /// use std::f64::consts::FRAC_PI_2;
@@ -419,6 +420,9 @@ impl Quaternion {
         let (c, s) = if n < 1.0 {
             let k = sinc(n);
             (n.cos(), v.map(|x| x * k))
+        } else if n < P400 {
+            let (c, k) = cos_sinc_of_norm(v, 1.0);
+            (c, v.map(|x| x * k))
         } else {
             let sn = n.sin();
             (n.cos(), v.map(|x| x / n * sn))
@@ -631,6 +635,23 @@ pub(crate) fn hamilton(a: Quaternion, b: Quaternion) -> Quaternion {
     Quaternion { w, x, y, z }
 }
 
+/// [`hamilton`] with each component's four products exact and summed to twice the precision,
+/// then rounded once: for a product that ends a computation (slerp's a·(a⁻¹b)^t), whose
+/// plain rounding would be the largest error left.
+#[must_use]
+pub(crate) fn hamilton_exact(a: Quaternion, b: Quaternion) -> Quaternion {
+    let (a, b) = (a.to_wxyz().map(Halves::new), b.to_wxyz().map(Halves::new));
+    let p = |i: usize, j: usize| a[i].times::<false>(b[j]);
+    let n = |(h, l): (f64, f64)| (-h, -l);
+    let c = |t: [(f64, f64); 4]| sum4(t).0;
+    Quaternion {
+        w: c([p(0, 0), n(p(1, 1)), n(p(2, 2)), n(p(3, 3))]),
+        x: c([p(0, 1), p(1, 0), p(2, 3), n(p(3, 2))]),
+        y: c([p(0, 2), n(p(1, 3)), p(2, 0), p(3, 1)]),
+        z: c([p(0, 3), p(1, 2), n(p(2, 1)), p(3, 0)]),
+    }
+}
+
 /// [`hamilton`] on lanes (w, x, y, z).
 #[inline(always)]
 pub(crate) fn hamilton_lanes<L: Lane>(a: [L; 4], b: [L; 4]) -> [L; 4] {
@@ -812,6 +833,21 @@ mod tests {
         assert_eq!(big.dot(big).unwrap_err().code, ErrorCode::Overflow);
         assert_eq!(q(1e-310, 0.0, 0.0, 0.0).norm().unwrap(), 1e-310);
         assert_eq!(Quaternion::ZERO.norm().unwrap(), 0.0);
+    }
+
+    #[test]
+    fn hamilton_exact_is_the_product_rounded_once() {
+        let a = Quaternion::from_wxyz(0.3, -1.1, 0.7, 2.0);
+        let b = Quaternion::from_wxyz(-0.9, 0.25, 1.5, -0.4);
+        let (e, p) = (hamilton_exact(a, b), hamilton(a, b));
+        // The same product to rounding; and exact where the plain sum cancels to nothing.
+        assert!(e.sub(p).unwrap().max_abs() < 1e-15);
+        let x = 1.0 + 2f64.powi(-30);
+        let (c, d) =
+            (Quaternion::from_wxyz(x, 1.0, 0.0, 0.0), Quaternion::from_wxyz(x, 1.0, 0.0, 0.0));
+        // w = x² − 1 = 2⁻²⁹ + 2⁻⁶⁰ exactly; the plain product loses the 2⁻⁶⁰.
+        assert_eq!(hamilton_exact(c, d).w, 2f64.powi(-29) + 2f64.powi(-60));
+        assert_eq!(hamilton(c, d).w, 2f64.powi(-29));
     }
 
     #[test]

@@ -2,11 +2,11 @@
 //! vectors, v' = q v q* = R v; R(a·b) = R(a) R(b)).
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::exact::{Halves, div2, sqrt2, sum_sq2, sum4, two_prod, two_sum};
+use crate::exact::{Halves, cos_sinc_of_norm, div2, sqrt2, sum_sq2, sum4, two_prod, two_sum};
 use crate::lanes::{Lane, finite};
 use crate::motion::Frame;
-use crate::quaternion::{Quaternion, direction, hamilton, norm_of, split};
-use crate::scale::{P1001, P1023, PM1000, ldexp, pow2_scale};
+use crate::quaternion::{Quaternion, direction, hamilton, hamilton_exact, norm_of, split};
+use crate::scale::{P400, P1001, P1023, PM1000, ldexp, pow2_scale};
 
 /// A 3-vector [x, y, z]: a vector to rotate, an axis, a rotation vector, MRPs, Euler angles.
 pub type Vec3 = [f64; 3];
@@ -233,8 +233,6 @@ fn difference2<const F: bool>(a: Quaternion, b: Quaternion, frame: Frame) -> [(f
 
 /// 2^-480.
 const PM480: f64 = f64::from_bits((1023 - 480) << 52);
-/// 2^400: squares of components below it cannot overflow.
-const P400: f64 = f64::from_bits((1023 + 400) << 52);
 
 /// r in twice the precision (as [`difference2`] gives it) in polar form: the sign that makes
 /// it canonical (w > 0, else the first non-zero of x, y, z positive, as
@@ -573,7 +571,7 @@ impl Rotation {
         }
         let r = self.relative(b).q;
         let p = r.powf(t).map_err(|e| e.at("t"))?;
-        Ok(self.compose(Rotation::unit(p)))
+        Ok(Rotation::unit(hamilton_exact(self.q, p)))
     }
 
     /// Exactly [cos(θ/2), sin(θ/2)·â], not canonicalised. The axis is normalised in the scaled
@@ -661,15 +659,7 @@ impl Rotation {
         }
         let h = 0.5 * theta;
         if (1.0..P400).contains(&theta) {
-            // The rounding of θ itself, ε·θ/2 in the half angle, is an error of about θ/2 ulps
-            // in cos and sin (8 ε at θ = 20): θ is taken to twice the precision, and its low
-            // part enters to first order, cos(h + l) = cos h − l·sin h and likewise for sin.
-            let (th, tl) = sqrt2::<false>(sum_sq2::<false, 3>(v.map(|c| (c, 0.0))));
-            let (h, l) = (0.5 * th, 0.5 * tl);
-            let (sin, cos) = h.sin_cos();
-            let (sin, cos) = (sin + l * cos, cos - l * sin);
-            // sin/θ with θ = th·(1 + tl/th).
-            let k = sin / th * (1.0 - tl / th);
+            let (cos, k) = cos_sinc_of_norm(v, 0.5);
             return Ok(Rotation::unit(Quaternion::from_wxyz(cos, k * v[0], k * v[1], k * v[2])));
         }
         let x = if theta < 1e-4 {

@@ -12,6 +12,8 @@ pub(crate) const P1023: f64 = f64::from_bits(2046 << 52);
 
 /// 2^1001 and 2^-1000: a normal m has floor(log2 m) in [-1000, 1000] iff 2^-1000 ≤ m < 2^1001,
 /// the range where [`ldexp`] takes a single step.
+/// 2^400: squares of numbers below it cannot overflow.
+pub(crate) const P400: f64 = f64::from_bits((1023 + 400) << 52);
 pub(crate) const P1001: f64 = f64::from_bits(2024 << 52);
 pub(crate) const PM1000: f64 = f64::from_bits(23 << 52);
 
