@@ -6,7 +6,7 @@
 //! finite → `overflow`), so no NaN or infinity ever leaves this module.
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::exact::{Halves, cos_sinc_of_norm, sum3, sum4, two_prod, two_sum};
+use crate::exact::{Halves, cos_sinc_of_norm, div2, sum_sq2, sum3, sum4, two_prod, two_sum};
 use crate::lanes::{Lane, finite as finite_lanes};
 use crate::rotation::Rotation;
 use crate::scale::{P400, exponent, ldexp};
@@ -337,9 +337,7 @@ impl Quaternion {
         let Some((pb, eb)) = split_q(b) else {
             return Ok(Quaternion::ZERO);
         };
-        let n2 = sum_sq(pa.to_wxyz());
-        let r = hamilton(conj(pa), pb).scale(1.0 / n2);
-        finite(ldexp_q(r, eb - ea), "quotient")
+        finite(ldexp_q(quotient(conj(pa), pb, pa), eb - ea), "quotient")
     }
 
     /// self·b⁻¹ = self·b* / |b|², scaled as [`Quaternion::divide_left`].
@@ -363,9 +361,7 @@ impl Quaternion {
         let Some((pa, ea)) = split_q(self) else {
             return Ok(Quaternion::ZERO);
         };
-        let n2 = sum_sq(pb.to_wxyz());
-        let r = hamilton(pa, conj(pb)).scale(1.0 / n2);
-        finite(ldexp_q(r, ea - eb), "quotient")
+        finite(ldexp_q(quotient(pa, conj(pb), pb), ea - eb), "quotient")
     }
 
     /// The 4-D dot product, scaled like [`Quaternion::mul`], rounded once but for a term of
@@ -635,21 +631,37 @@ pub(crate) fn hamilton(a: Quaternion, b: Quaternion) -> Quaternion {
     Quaternion { w, x, y, z }
 }
 
-/// [`hamilton`] with each component's four products exact and summed to twice the precision,
-/// then rounded once: for a product that ends a computation (slerp's a·(a⁻¹b)^t), whose
-/// plain rounding would be the largest error left.
-#[must_use]
-pub(crate) fn hamilton_exact(a: Quaternion, b: Quaternion) -> Quaternion {
+/// [`hamilton`] with each component's four products exact and summed to twice the precision
+/// (unevaluated sums hi + lo).
+fn hamilton2(a: Quaternion, b: Quaternion) -> [(f64, f64); 4] {
     let (a, b) = (a.to_wxyz().map(Halves::new), b.to_wxyz().map(Halves::new));
     let p = |i: usize, j: usize| a[i].times::<false>(b[j]);
     let n = |(h, l): (f64, f64)| (-h, -l);
-    let c = |t: [(f64, f64); 4]| sum4(t).0;
-    Quaternion {
-        w: c([p(0, 0), n(p(1, 1)), n(p(2, 2)), n(p(3, 3))]),
-        x: c([p(0, 1), p(1, 0), p(2, 3), n(p(3, 2))]),
-        y: c([p(0, 2), n(p(1, 3)), p(2, 0), p(3, 1)]),
-        z: c([p(0, 3), p(1, 2), n(p(2, 1)), p(3, 0)]),
-    }
+    [
+        sum4([p(0, 0), n(p(1, 1)), n(p(2, 2)), n(p(3, 3))]),
+        sum4([p(0, 1), p(1, 0), p(2, 3), n(p(3, 2))]),
+        sum4([p(0, 2), n(p(1, 3)), p(2, 0), p(3, 1)]),
+        sum4([p(0, 3), p(1, 2), n(p(2, 1)), p(3, 0)]),
+    ]
+}
+
+/// [`hamilton2`] rounded once: for a product that ends a computation (slerp's a·(a⁻¹b)^t),
+/// whose plain rounding would be the largest error left.
+#[must_use]
+pub(crate) fn hamilton_exact(a: Quaternion, b: Quaternion) -> Quaternion {
+    let [w, x, y, z] = hamilton2(a, b).map(|c| c.0);
+    Quaternion { w, x, y, z }
+}
+
+/// a·b / |n|² for the scaled quaternion n (one of a, b), to twice the precision and rounded
+/// once: the quotients a⁻¹·b and a·b⁻¹.
+fn quotient(a: Quaternion, b: Quaternion, n: Quaternion) -> Quaternion {
+    let n2 = sum_sq2::<false, 4>(n.to_wxyz().map(|c| (c, 0.0)));
+    let [w, x, y, z] = hamilton2(a, b).map(|c| {
+        let (h, l) = div2::<false>(c, n2);
+        h + l
+    });
+    Quaternion { w, x, y, z }
 }
 
 /// [`hamilton`] on lanes (w, x, y, z).
