@@ -64,6 +64,45 @@ pub struct VectorResult {
     pub received: Value,
     /// Why it failed or errored.
     pub reason: String,
+    /// A valid vector's answer (passed or failed): its error in units of ε = 2⁻⁵², normwise
+    /// relative over the numbers its rule compares ([`corpus::error_eps`]); `None` (null) for
+    /// an invalid vector, an error code, no answer, or nothing numeric to measure.
+    pub error_eps: Option<f64>,
+}
+
+/// The errors in ε ([`VectorResult::error_eps`]) of a set of vectors: how many were measured,
+/// the largest and the median (of an even count, the mean of the two middle ones), over the
+/// passed and failed vectors alike; and the largest over the passed ones only (a failed answer,
+/// say in another convention, is off by ~1e16 ε, which hides how exact the passing ones are).
+/// `None` where there is no such vector.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct ErrorStats {
+    pub measured: usize,
+    pub max: Option<f64>,
+    pub median: Option<f64>,
+    pub max_passed: Option<f64>,
+}
+
+impl ErrorStats {
+    /// The statistics of the measured errors among `results`.
+    pub fn of<'a>(results: impl IntoIterator<Item = &'a VectorResult>) -> ErrorStats {
+        let mut e = Vec::new();
+        let mut max_passed: Option<f64> = None;
+        for (r, x) in results.into_iter().filter_map(|r| Some((r, r.error_eps?))) {
+            e.push(x);
+            if r.outcome == Outcome::Passed {
+                max_passed = Some(max_passed.map_or(x, |m| m.max(x)));
+            }
+        }
+        e.sort_by(f64::total_cmp);
+        let n = e.len();
+        let median = match n {
+            0 => None,
+            _ if n % 2 == 1 => Some(e[n / 2]),
+            _ => Some(e[n / 2 - 1] / 2.0 + e[n / 2] / 2.0),
+        };
+        ErrorStats { measured: n, max: e.last().copied(), median, max_passed }
+    }
 }
 
 /// A transport's answer to one request.
@@ -134,6 +173,22 @@ impl Report {
             e[r.outcome.index()] += 1;
         }
         m
+    }
+
+    /// [`ErrorStats`] over every vector of the report.
+    #[must_use]
+    pub fn error_stats(&self) -> ErrorStats {
+        ErrorStats::of(&self.results)
+    }
+
+    /// [`ErrorStats`] per operation.
+    #[must_use]
+    pub fn error_stats_by_op(&self) -> BTreeMap<&str, ErrorStats> {
+        let mut by: BTreeMap<&str, Vec<&VectorResult>> = BTreeMap::new();
+        for r in &self.results {
+            by.entry(r.op.as_str()).or_default().push(r);
+        }
+        by.into_iter().map(|(op, rs)| (op, ErrorStats::of(rs))).collect()
     }
 
     /// How many vectors were skipped for each reason, the most frequent reason first.
@@ -207,6 +262,7 @@ fn judge(case: &Case, reply: Reply) -> VectorResult {
         expected: expected.clone(),
         received,
         reason,
+        error_eps: None,
     };
     match reply {
         Reply::Errored(why) => base(Outcome::Errored, Value::Null, why),
@@ -216,10 +272,12 @@ fn judge(case: &Case, reply: Reply) -> VectorResult {
                 Ok(body) => body.clone(),
                 Err(code) => Value::String(format!("error {code}")),
             };
-            match corpus::check(case, &answer) {
+            let mut r = match corpus::check(case, &answer) {
                 Ok(()) => base(Outcome::Passed, received, String::new()),
                 Err(why) => base(Outcome::Failed, received, why),
-            }
+            };
+            r.error_eps = answer.as_ref().ok().and_then(|body| corpus::error_eps(case, body));
+            r
         }
     }
 }
@@ -446,7 +504,8 @@ pub fn format_text_reports(reports: &[Report], verbose: bool) -> String {
     out
 }
 
-/// The report as JSON: the target, the [`Summary`], and every vector's result.
+/// The report as JSON: the target, the [`Summary`], the [`ErrorStats`] (of the whole run and
+/// per operation), and every vector's result.
 #[must_use]
 pub fn format_json(report: &Report) -> String {
     #[derive(Serialize)]
@@ -455,6 +514,7 @@ pub fn format_json(report: &Report) -> String {
         #[serde(skip_serializing_if = "Option::is_none")]
         about: Option<&'a Value>,
         summary: Summary,
+        error_eps: ErrorStats,
         by_op: BTreeMap<&'a str, OpCounts>,
         results: &'a [VectorResult],
     }
@@ -464,18 +524,22 @@ pub fn format_json(report: &Report) -> String {
         failed: usize,
         errored: usize,
         skipped: usize,
+        error_eps: ErrorStats,
     }
+    let errors = report.error_stats_by_op();
     let by_op = report
         .by_op()
         .into_iter()
         .map(|(op, [passed, failed, errored, skipped])| {
-            (op, OpCounts { passed, failed, errored, skipped })
+            let error_eps = errors.get(op).copied().unwrap_or_default();
+            (op, OpCounts { passed, failed, errored, skipped, error_eps })
         })
         .collect();
     let json = Json {
         target: &report.target,
         about: report.about.as_ref(),
         summary: report.summary(),
+        error_eps: report.error_stats(),
         by_op,
         results: &report.results,
     };
@@ -539,4 +603,71 @@ pub fn about_line(about: &Value) -> String {
         field("language"),
         field("adapter")
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use serde_json::json;
+
+    use super::*;
+
+    fn case(id: &str, result: &str) -> Case {
+        let test = serde_json::from_value(json!({
+            "id": id, "input": {}, "result": result, "expected": {"angle": 2.0},
+            "rule": "abs", "tol": 1e-15, "error": "invalid_quaternion",
+        }))
+        .unwrap();
+        Case { op: "magnitude".into(), test }
+    }
+
+    #[test]
+    fn passed_and_failed_valid_vectors_carry_their_error_and_the_rest_none() {
+        let valid = case("v", "valid");
+        let passed = judge(&valid, Reply::Answer(Ok(json!({"angle": 2.0 + 4.0 * f64::EPSILON}))));
+        assert_eq!((passed.outcome, passed.error_eps), (Outcome::Passed, Some(2.0)));
+        let failed = judge(&valid, Reply::Answer(Ok(json!({"angle": 2.5}))));
+        assert_eq!(failed.outcome, Outcome::Failed);
+        assert_eq!(failed.error_eps, Some(0.25 / f64::EPSILON));
+        let coded = judge(&valid, Reply::Answer(Err("invalid_quaternion".into())));
+        assert_eq!((coded.outcome, coded.error_eps), (Outcome::Failed, None));
+        let errored = judge(&valid, Reply::Errored("timeout".into()));
+        assert_eq!(errored.error_eps, None);
+        let invalid = judge(&case("i", "invalid"), Reply::Answer(Err("invalid_quaternion".into())));
+        assert_eq!((invalid.outcome, invalid.error_eps), (Outcome::Passed, None));
+
+        let report = Report {
+            target: "t".into(),
+            about: None,
+            results: vec![passed, failed, coded, errored, invalid],
+        };
+        let all = report.error_stats();
+        assert_eq!(all.measured, 2);
+        assert_eq!(all.max, Some(0.25 / f64::EPSILON));
+        assert_eq!(all.median, Some(1.0 + 0.125 / f64::EPSILON));
+        assert_eq!(all.max_passed, Some(2.0));
+        let json: Value = serde_json::from_str(&format_json(&report)).unwrap();
+        assert_eq!(json["error_eps"]["measured"], 2);
+        assert_eq!(json["by_op"]["magnitude"]["error_eps"]["max"], 0.25 / f64::EPSILON);
+        assert_eq!(json["results"][0]["error_eps"], 2.0);
+        assert_eq!(json["results"][2]["error_eps"], Value::Null);
+    }
+
+    #[test]
+    fn the_median_of_an_odd_count_is_the_middle_one() {
+        let r = |e: Option<f64>, outcome| {
+            let mut r = judge(&case("v", "valid"), Reply::Errored(String::new()));
+            (r.error_eps, r.outcome) = (e, outcome);
+            r
+        };
+        let rs = [
+            r(Some(9.0), Outcome::Failed),
+            r(None, Outcome::Failed),
+            r(Some(0.5), Outcome::Passed),
+            r(Some(1.0), Outcome::Passed),
+        ];
+        let want =
+            ErrorStats { measured: 3, max: Some(9.0), median: Some(1.0), max_passed: Some(1.0) };
+        assert_eq!(ErrorStats::of(&rs), want);
+        assert_eq!(ErrorStats::of(&rs[1..2]), ErrorStats::default());
+    }
 }
