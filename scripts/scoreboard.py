@@ -68,6 +68,37 @@ def label(report):
     return f"{a.get('library', '?')} {a.get('version', '')}".strip(), a.get("language", "?")
 
 
+def eps(x):
+    """An error in ε for a table cell: two significant digits, powers of ten past 1000."""
+    if x is None:
+        return "—"
+    if x == 0:
+        return "0"
+    if x == float("inf"):
+        return "∞"
+    if x < 10:
+        return f"{x:.2g}"
+    if x < 1000:
+        return f"{x:.0f}"
+    m, e = f"{x:.1e}".split("e")
+    return f"{m}e{int(e)}"
+
+
+def errors(stats):
+    """(measured, max, median, max over passed) of an `error_eps` summary of the report."""
+    stats = stats or {}
+    return stats.get("measured", 0), stats.get("max"), stats.get("median"), stats.get("max_passed")
+
+
+def max_cell(stats):
+    """The largest error; where a failed vector is what makes it larger than every passed one,
+    bold, with the passed vectors' largest beside it."""
+    _, worst, _, passed = errors(stats)
+    if worst is None or passed == worst:
+        return eps(worst)
+    return f"**{eps(worst)}** ({eps(passed)})"
+
+
 def cell(c):
     p, f, e, s = c["passed"], c["failed"], c["errored"], c["skipped"]
     if p + f + e == 0:
@@ -99,14 +130,31 @@ def main(outdir):
     w("A vector the library has no form of (no such operation, option or Euler sequence, or a")
     w("request malformed on the wire) is *skipped*, never counted as passed or failed.\n")
     w("## Libraries\n")
-    w("| library | language | passed | failed | errored | skipped | pass rate of the vectors it could take |")
-    w("|---|---|---:|---:|---:|---:|---:|")
+    w("Beside pass/fail, each answer to a valid vector is measured: its **error in ε**, where")
+    w("ε = 2⁻⁵² ≈ 2.2e-16 is the gap between 1 and the next double, so 1 ε is a difference in the")
+    w("last bit. It is the largest difference between the answer's numbers and the corpus's")
+    w("expected ones, divided by the largest expected number (the answer's size), over the numbers")
+    w("the vector's rule compares: a quaternion with the better of its two signs, Euler angles as")
+    w("the rotation they make; where the exact answer is 0, the difference itself. The expected")
+    w("numbers are mpmath's answers for the exact f64 inputs rounded to f64, so about 0.5 ε of any")
+    w("figure can be the rounding of the reference itself; everything beyond is the library's")
+    w("computation. `measured` counts the valid vectors it answered with numbers, passed or failed;")
+    w("error codes, crashes and answers with nothing numeric to compare are not measured. A failed")
+    w("answer (another convention, a wrong branch) is typically off by ~1e16 ε, so the last column")
+    w("gives the largest error over the passed vectors alone: how exact the answers within")
+    w("tolerance are; they are not all close to 0.5 ε, because many tolerances are absolute: an angle")
+    w("of 1.0001e-12 where the exact one is 1e-12 passes a tolerance of 1e-12, and is 4.5e11 ε off.\n")
+    w("| library | language | passed | failed | errored | skipped | pass rate of the vectors it could take "
+      "| measured | max error (ε) | median error (ε) | max error, passed only (ε) |")
+    w("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in reports:
         s = r["summary"]
         taken = s["passed"] + s["failed"] + s["errored"]
         rate = f"{100 * s['passed'] / taken:.1f} %" if taken else "–"
         name, lang = label(r)
-        w(f"| {name} | {lang} | {s['passed']} | {s['failed']} | {s['errored']} | {s['skipped']} | {rate} |")
+        n, worst, median, passed = errors(r.get("error_eps"))
+        w(f"| {name} | {lang} | {s['passed']} | {s['failed']} | {s['errored']} | {s['skipped']} | {rate} "
+          f"| {n} | {eps(worst)} | {eps(median)} | {eps(passed)} |")
     w("\n## Operations × libraries\n")
     w("Each cell is passed/failed (`+Ne` adds errored: no usable answer in time, a crash, garbage);")
     w("bold where anything did not pass; `·` where the library has no form of that operation.\n")
@@ -117,6 +165,20 @@ def main(outdir):
         for r in reports:
             c = r["by_op"].get(op)
             row.append(cell(c) if c else "·")
+        w(f"| {op} | " + " | ".join(row) + " |")
+
+    w("\n### Largest error per operation, in ε\n")
+    w("The same runs: each cell is the largest error in ε (as in the Libraries table) over the valid")
+    w("vectors of that operation the library answered, passed or failed; bold where a failed vector")
+    w("is the largest, with the largest over the passed ones in parentheses; `—` where none was")
+    w("measured (no form of the operation, or no answer with numbers). Operations where no library")
+    w("answered a number to compare are left out.\n")
+    measured_ops = [op for op in ops
+                    if any(errors(r["by_op"].get(op, {}).get("error_eps"))[0] for r in reports)]
+    w("| op | " + " | ".join(libs) + " |")
+    w("|---|" + "---:|" * len(libs))
+    for op in measured_ops:
+        row = [max_cell(r["by_op"].get(op, {}).get("error_eps")) for r in reports]
         w(f"| {op} | " + " | ".join(row) + " |")
 
     w("\n## Notable failure classes\n")

@@ -7,6 +7,8 @@
 #   bash scripts/scoreboard.sh                 # everything
 #   bash scripts/scoreboard.sh python/scipy    # only these adapters (plus versor's row)
 #   VERSOR=path/to/versor bash scripts/scoreboard.sh   # skip the build
+# A CARGO_TARGET_DIR is used for versor's build; the adapters' own setups (the Rust adapters
+# build into conformance/adapters/rust/target) run without it.
 # The vectors are this checkout's (vectors/), not the copy built into the binary.
 #   SCOREBOARD_OUT=dir ...                     # where the JSON reports go (default target/scoreboard)
 #   SCOREBOARD_PAGE=file ...                   # the page (default docs/scoreboard.md)
@@ -21,7 +23,7 @@ timeout=${EXEC_TIMEOUT_SECS:-60}
 if [ -z "${VERSOR:-}" ]; then
     echo "==> cargo build --release --bin versor"
     cargo build --release --locked --bin versor || exit 1
-    VERSOR=$root/target/release/versor
+    VERSOR=${CARGO_TARGET_DIR:-$root/target}/release/versor
 fi
 VERSOR=$(cd "$(dirname "$VERSOR")" && pwd)/$(basename "$VERSOR")
 rm -rf "$out" && mkdir -p "$out"
@@ -43,11 +45,11 @@ for dir in "${dirs[@]}"; do
     name="$lang-$lib"
     echo "==> $name"
     if [ -z "${lang_done[$lang]:-}" ] && [ -f "conformance/adapters/$lang/setup.sh" ]; then
-        (cd "conformance/adapters/$lang" && bash setup.sh) || { echo "setup of $lang failed"; status=1; continue; }
+        (cd "conformance/adapters/$lang" && env -u CARGO_TARGET_DIR bash setup.sh) || { echo "setup of $lang failed"; status=1; continue; }
     fi
     lang_done[$lang]=1
     if [ -f "$dir/setup.sh" ]; then
-        (cd "$dir" && bash setup.sh) > "$out/$name.setup.log" 2>&1 || {
+        (cd "$dir" && env -u CARGO_TARGET_DIR bash setup.sh) > "$out/$name.setup.log" 2>&1 || {
             echo "setup failed (see $out/$name.setup.log)"; tail -5 "$out/$name.setup.log"; status=1; continue; }
     fi
     cmd=$(head -n1 "$dir/command")
