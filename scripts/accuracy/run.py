@@ -121,7 +121,7 @@ def corpus_rows(cache, handled):
                 r = {"key": key, "exact": refs.to_json(ex), "rule": rule}
                 new.append(r)
                 known[key] = r
-            rows.append({"op": op, "id": f"{name[:-5]}/{t['id']}", "input": t["input"],
+            rows.append({"op": op, "id": t["id"], "input": t["input"],
                          "exact": refs.from_json(r["exact"]), "rule": r["rule"], "group": "corpus"})
     if new:
         with open(path, "a", encoding="utf-8") as f:
@@ -190,6 +190,11 @@ def fmt(x):
     return f"{x:.1e}"
 
 
+def cell(x):
+    """Text for a table cell: a | would end the cell."""
+    return str(x).replace("|", "\\|")
+
+
 def page(res, args, elapsed):
     n, seed = res.get("args", {}).get("n", args.n), res.get("args", {}).get("seed", args.seed)
     ref_min = res.get("ref_seconds", 0) / 60
@@ -225,8 +230,11 @@ def page(res, args, elapsed):
       "same branch; near gimbal lock they may split the angles differently (both reproduce the "
       "rotation), and then the error is that of the quaternion of the returned angles against the "
       "quaternion of the exact angles.")
+    a("- The corpus holds norms from 1e-150 to 1e300, where scipy overflows or underflows (the "
+      "corpus flags `ScipyOverflow`), and half turns where it takes the other arc: a corpus, "
+      "scipy figure of ~4.5e15 ε (an error as large as the answer) is one of those.")
     a("- **scipy** (`scipy.spatial.transform`) answers the same inputs where it has the operation "
-      "(without `degrees`; `power` only for unit quaternions with w ≥ 0, `slerp` for t in [0, 1]).")
+      "(without `degrees`; `power` only for w ≥ 0, where scipy's short arc is versor's principal branch; `slerp` for t in [0, 1]).")
     a("")
     a("### Reading the large numbers")
     a("")
@@ -277,14 +285,16 @@ def page(res, args, elapsed):
     a("")
     a("| operation | corpus | corpus, scipy | search | N | search, scipy | > 1 ε | > 2 ε | worst input (group) |")
     a("|---|---:|---:|---:|---:|---:|---:|---:|---|")
-    names = sorted(set(ops) | set(res["corpus"]), key=lambda o: (o not in inputs.OPS, o))
+    order = list(inputs.OPS)
+    names = sorted(set(ops) | set(res["corpus"]),
+                   key=lambda o: (o not in inputs.OPS, order.index(o) if o in order else 0, o))
     for op in names:
         s = ops.get(op)
         c = res["corpus"].get(op)
         worst = s["worst"]["group"] if s and s["worst"] else (c["worst"]["id"] if c and c["worst"] else "")
         a(f"| {op} | {fmt(c and c['max'])} | {fmt(c and c['scipy_max'])} | {fmt(s and s['max'])} | "
           f"{s['n'] if s else '–'} | {fmt(s and s['scipy_max'])} | {s['over1'] if s else '–'} | "
-          f"{s['over2'] if s else '–'} | {worst} |")
+          f"{s['over2'] if s else '–'} | {cell(worst)} |")
     a("")
     a("Not searched: " + "; ".join(f"`{k}` ({v})" for k, v in NOT_MEASURED.items())
       + "; `conjugate` (exact sign flips), `convert`, `compose`, `rotate_vectors`, `mean_batch`, "
@@ -307,9 +317,30 @@ def page(res, args, elapsed):
             continue
         cells = []
         for d in deltas + ["random", "equal"]:
-            s = g.get(d)
+            # spline's groups are named by the step between its keys (0.5: the random column)
+            s = g.get(d) or g.get(d.replace("delta", "key steps").replace("random", "key steps 0.5"))
             cells.append(f"{fmt(s and s['max'])} / {fmt(s and s['scipy_max'])}" if s else "–")
         a(f"| {op} | " + " | ".join(cells) + " |")
+    a("")
+    a("### Issue 28's figures, measured again")
+    a("")
+    a("Issue 28 quoted these (30 pairs per size, and 510 hidden high-precision cases); the same "
+      "quantity from this search, for a check of the harness:")
+    a("")
+    a("| figure | issue 28 | this search |")
+    a("|---|---:|---:|")
+    ad = res["groups"].get("angular_distance", {})
+    for d, quoted in ((1e-3, 9.6e-14), (1e-6, 9.9e-11), (1e-9, 1.5e-7), (1e-12, 1.7e-4)):
+        s = ad.get(f"delta {d:g}")
+        mine = f"{s['max'] * 2.0 ** -52:.1e}" if s and s["max"] is not None else "–"
+        a(f"| angular_distance at δ = {d:g}, relative error | {quoted:.1e} | {mine} |")
+    for op, quoted in (("rotate_vector", 4.1), ("to_euler", 5.2), ("power", 3.1), ("mean", 2.6),
+                       ("to_matrix", 1.7)):
+        s = ops.get(op)
+        rnd = res["groups"].get(op, {}).get("random") or \
+            res["groups"].get(op, {}).get("cluster spread 0.3")
+        mine = f"{fmt(s and s['max'])} (random group: {fmt(rnd and rnd['max'])})" if s else "–"
+        a(f"| {op}, max ε | {quoted} | {mine} |")
     a("")
     a("## Where versor is above 1 ε and 2 ε today")
     a("")
@@ -335,14 +366,17 @@ def page(res, args, elapsed):
     a("")
     a("### By input group")
     a("")
-    a("The largest error in ε per group of inputs (inputs.py), for the operations above 1 ε:")
+    a("The largest error in ε per group of inputs (inputs.py), for the operations above 1 ε "
+      "that do not form differences (those are in the table by angle difference):")
     a("")
     a("| operation | group: versor / scipy |")
     a("|---|---|")
     for op, s in over:
+        if op in inputs.DIFFERENCE_OPS:
+            continue  # in the table by angle difference above
         g = res["groups"][op]
         cells = [f"{name} {fmt(v['max'])} / {fmt(v['scipy_max'])}" for name, v in g.items()]
-        a(f"| {op} | " + "; ".join(cells) + " |")
+        a(f"| {op} | " + cell("; ".join(cells)) + " |")
     a("")
     if corpus_over:
         a("Above 2 ε on the corpus (vector id):")

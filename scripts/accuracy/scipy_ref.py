@@ -78,8 +78,7 @@ def _to_axis_angle(b):
 
 def _power(b):
     q = b["q"]
-    n = np.linalg.norm(_xyzw(q))
-    if q["w"] < 0 or abs(n - 1) > 1e-12:  # scipy: short arc, and a unit rotation (no norm)
+    if q["w"] < 0:  # scipy takes the short arc, versor the principal branch: they differ
         return None
     return {"quaternion": _q(_r(q) ** b["t"])}
 
