@@ -267,7 +267,9 @@ def page(res, args, elapsed):
     a(".venv/bin/python scripts/accuracy/test_metric.py   # the harness's own test, a second")
     a("```")
     a("")
-    a(f"At N = {n}, computing the exact answers (mpmath, one core) took {ref_min:.0f} minutes; "
+    a("`.venv` is the corpus generator's (vectors/README.md: `pip install -r "
+      "vectors/gen/requirements.txt`, i.e. mpmath, numpy, scipy); nothing else is needed. "
+      f"At N = {n}, computing the exact answers (mpmath, one core) took {ref_min:.0f} minutes; "
       "they are cached in `target/accuracy/` by operation, N and seed, and a run from the cache "
       f"(a new build of versor: the probe, scipy and the comparison) took {elapsed / 60:.0f} "
       "minutes. `--ops a,b` limits the run to some operations, `--n` sets the inputs per "
