@@ -248,10 +248,16 @@ def page(res, args, elapsed):
       "|δ| = 1e-3 and 10¹⁵ ε (no digit) at 1e-15. The *equal* group (b = a, both scaled by "
       "different factors and rounded, so the true angle is ~1e-16, not 0) is the limit of this. "
       "Compensated products can remove it (issue 28); this page measures it.")
+    a("- `relative`, `slerp`, `interpolate` stay near 2 ε *normwise* down to δ = 1e-15 because "
+      "their answer's largest component is w ≈ 1; the vector part of `relative` (size ~δ) has the "
+      "same ε/δ relative error as angular_distance, which a normwise metric of a quaternion "
+      "does not show. angular_distance and angular_velocity are where it shows.")
     a("- **Tiny answers by cancellation** elsewhere: `dot` of non-unit quaternions, the `rssd` "
       "of `align_vectors` with an almost perfect fit, a spline's angular accelerations on a "
       "steady turn (exactly 0.0 against an exact ~1e-17).")
-    a("- **Large arguments**: `power` with |t| up to 100 and `from_rotation_vector` with |v| up to "
+    a("- **Large arguments**: `power` with |t| up to 100 (and with w < 0, whose principal angle is "
+      "near π, so t·θ is large even for |t| ≤ 3; for w ≥ 0 versor is within scipy's error) "
+      "and `from_rotation_vector` with |v| up to "
       "20 take sines of arguments ~|t|·θ, whose rounding alone is |t|·θ·ε/2 absolute.")
     a("- **Euler angles near gimbal lock**: the first and third angles have condition ~1/d at "
       "a distance d from the singular middle angle (the rotation is still reproduced to ~1 ε).")
