@@ -33,21 +33,33 @@ def _no_round(x):
     return x
 
 
-for _m in (mpq, expect, batch, cases_more, cases_motion, cases_spline):
-    if hasattr(_m, "f64"):
-        _m.f64 = _no_round
+def _patch():
+    """Every generator module's f64 (they import it by name) becomes _no_round."""
+    gen = os.path.normpath(GEN)
+    for m in list(sys.modules.values()):
+        f = getattr(m, "__file__", None) or ""
+        if os.path.dirname(os.path.abspath(f)) == gen and hasattr(m, "f64"):
+            m.f64 = _no_round
+
+
+_patch()
 
 import cases  # noqa: E402
 
 cases_motion.install(cases, expect, {})
 cases_spline.install(cases, expect, {})
+_patch()  # modules imported by the installs
 
 assert mp.dps >= 40, mp.dps
 
 
 def exact(op, body):
-    """(exact body with mpf numbers, corpus rule) or raises Refused."""
-    out, rule, _tol, _flags = expect.expect(op, body)
+    """(exact body with mpf numbers, corpus rule) or raises Refused.
+
+    As expect.expect, without what only the corpus needs (its tolerance and the tolerance lint):
+    parse the request, then the op's evaluator with its own second-formula checks."""
+    p = wire.parse(op, body)
+    out, rule, _tol = getattr(expect, "e_" + op)(p, [])
     return out, rule
 
 
