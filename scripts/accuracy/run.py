@@ -242,16 +242,20 @@ def page(res, args, elapsed):
       "digit lost inside the computation, including where the answer is ill-conditioned and "
       "plain f64 arithmetic cannot avoid the loss:")
     a("")
-    a("- **Differences of nearly equal rotations** (angular_distance, angular_velocity, "
-      "approx_equal's angle at b ≈ a): the vector part of â⁻¹·b̂ is a sum of products of size ~1 "
-      "that cancel to size ~|δ|, so in f64 its relative error is ~ε/|δ|: about 10³ ε at "
-      "|δ| = 1e-3 and 10¹⁵ ε (no digit) at 1e-15. The *equal* group (b = a, both scaled by "
-      "different factors and rounded, so the true angle is ~1e-16, not 0) is the limit of this. "
-      "Compensated products can remove it (issue 28); this page measures it.")
-    a("- `relative`, `slerp`, `interpolate` stay near 2 ε *normwise* down to δ = 1e-15 because "
-      "their answer's largest component is w ≈ 1; the vector part of `relative` (size ~δ) has the "
-      "same ε/δ relative error as angular_distance, which a normwise metric of a quaternion "
-      "does not show. angular_distance and angular_velocity are where it shows.")
+    a("- **Differences of nearly equal rotations** (relative, angular_distance, approx_equal's "
+      "angle, angular_velocity, the spline's segments, slerp's relative rotation): in plain f64 "
+      "the vector part of â⁻¹·b̂ is a sum of products of size ~1 that cancel to size ~|δ|, so "
+      "its relative error is ~ε/|δ|: about 10³ ε at |δ| = 1e-3 and no digit at 1e-15 (scipy's "
+      "column shows it). versor forms a⁻¹·b from the quaternions *as given* (a rotation keeps "
+      "them beside its unit quaternion), with exact products and sums to twice the precision, "
+      "and carries the norm, the angle and the rotation vector to twice the precision before "
+      "rounding once (docs/architecture.md, \"Exact differences\"; the cost is in "
+      "docs/performance.md). What is left is the ε² term of twice the precision, which shows "
+      "only below |δ| ≈ 1e-15: the *equal* group (b = a, both scaled by different factors and "
+      "rounded, so the true angle is ~1e-16, not 0).")
+    a("- A normwise metric of a quaternion hides the relative error of its small components: "
+      "the vector part of `relative` (size ~δ) is rounded once as well, which the corpus checks "
+      "part by part (its rule `rel_parts`).")
     a("- **Tiny answers by cancellation** elsewhere: `dot` of non-unit quaternions, the `rssd` "
       "of `align_vectors` with an almost perfect fit, a spline's angular accelerations on a "
       "steady turn (exactly 0.0 against an exact ~1e-17).")
