@@ -142,8 +142,10 @@ def main(outdir):
     w("error codes, crashes and answers with nothing numeric to compare are not measured. A failed")
     w("answer (another convention, a wrong branch) is typically off by ~1e16 ε, so the last column")
     w("gives the largest error over the passed vectors alone: how exact the answers within")
-    w("tolerance are; they are not all close to 0.5 ε, because many tolerances are absolute: an angle")
-    w("of 1.0001e-12 where the exact one is 1e-12 passes a tolerance of 1e-12, and is 4.5e11 ε off.\n")
+    w("tolerance are. They are not all close to 0.5 ε: a tolerance is a rounding-error bound, and")
+    w("some are absolute by design (a dot product that cancels; `from_matrix` of a matrix that is")
+    w("not orthogonal, whose expected answer is the nearest rotation while any Shepperd-type")
+    w("formula lands within the orthogonality error of it: vectors/README.md, Tolerances).\n")
     w("| library | language | passed | failed | errored | skipped | pass rate of the vectors it could take "
       "| measured | max error (ε) | median error (ε) | max error, passed only (ε) |")
     w("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
