@@ -90,7 +90,7 @@ pub(crate) fn sum3<const N: usize>(mut x: [f64; N]) -> f64 {
     x[..N - 1].iter().sum::<f64>() + last
 }
 
-/// (cos(k·|v|), sin(k·|v|)/|v|) for k = 1 or ½ and 1 ≤ |v| < 2^400, with |v| carried to twice
+/// (cos(k·|v|), sin(k·|v|)/|v|) for k = 1 or ½ and 1 ≤ |v| < 2^20, with |v| carried to twice
 /// the precision: the rounding of |v| alone, ε·k·|v| in the argument, would be an error of
 /// about k·|v| ulps in cos and sin (8 ε at |v| = 20). The low part enters to first order,
 /// cos(h + l) = cos h − l·sin h, sin(h + l) = sin h + l·cos h.

@@ -9,7 +9,7 @@ use crate::error::{Error, ErrorCode, Result};
 use crate::exact::{Halves, cos_sinc_of_norm, div2, sum_sq2, sum3, sum4, two_prod, two_sum};
 use crate::lanes::{Lane, finite as finite_lanes};
 use crate::rotation::Rotation;
-use crate::scale::{P400, exponent, ldexp};
+use crate::scale::{P20, exponent, ldexp};
 
 /// A quaternion with named components, so scalar-first / scalar-last order cannot be confused.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -392,7 +392,7 @@ impl Quaternion {
 
     /// e^q = e^w [cos|v|, sin|v|·v/|v|]. For |v| < 1 the vector part is v·sinc|v| (v is exact,
     /// sinc needs no division near 0); for |v| ≥ 1, |v| is carried to twice the precision
-    /// (its rounding would be multiplied by |v| in cos and sin); beyond 2^400 the vector part is
+    /// (its rounding would be multiplied by |v| in cos and sin); beyond 2^20 the vector part is
     /// (v/|v|)·sin|v|, which avoids forming sin|v|/|v| when that would be subnormal.
     ///
     /// ```
@@ -416,7 +416,7 @@ impl Quaternion {
         let (c, s) = if n < 1.0 {
             let k = sinc(n);
             (n.cos(), v.map(|x| x * k))
-        } else if n < P400 {
+        } else if n < P20 {
             let (c, k) = cos_sinc_of_norm(v, 1.0);
             (c, v.map(|x| x * k))
         } else {

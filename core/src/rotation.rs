@@ -6,7 +6,7 @@ use crate::exact::{Halves, cos_sinc_of_norm, div2, sqrt2, sum_sq2, sum4, two_pro
 use crate::lanes::{Lane, finite};
 use crate::motion::Frame;
 use crate::quaternion::{Quaternion, direction, hamilton, hamilton_exact, norm_of, split};
-use crate::scale::{P400, P1001, P1023, PM1000, ldexp, pow2_scale};
+use crate::scale::{P20, P1001, P1023, PM1000, ldexp, pow2_scale};
 
 /// A 3-vector [x, y, z]: a vector to rotate, an axis, a rotation vector, MRPs, Euler angles.
 pub type Vec3 = [f64; 3];
@@ -637,8 +637,9 @@ impl Rotation {
     /// θ = |v|, q = [cos(θ/2), sin(θ/2)·v/θ]. Not canonicalised: θ > π gives w < 0, as scipy.
     /// For θ < 1 the vector part is v·(sin(θ/2)/θ), with the Taylor series of that factor near
     /// 0 (no 0/0). For θ ≥ 1 the rounding of θ would matter (it is multiplied by θ/2 in cos and
-    /// sin), so θ is carried to twice the precision; beyond 2^400 the vector part is
-    /// (v/θ)·sin(θ/2), so that the factor is never subnormal.
+    /// sin), so θ is carried to twice the precision; beyond 2^20 the vector part is
+    /// (v/θ)·sin(θ/2), so that the factor is never subnormal (and the rounding of θ is no longer a
+    /// small correction).
     ///
     /// ```
     /// use std::f64::consts::FRAC_PI_2;
@@ -658,7 +659,7 @@ impl Rotation {
                 .at("rotation_vector"));
         }
         let h = 0.5 * theta;
-        if (1.0..P400).contains(&theta) {
+        if (1.0..P20).contains(&theta) {
             let (cos, k) = cos_sinc_of_norm(v, 0.5);
             return Ok(Rotation::unit(Quaternion::from_wxyz(cos, k * v[0], k * v[1], k * v[2])));
         }
@@ -993,6 +994,18 @@ pub(crate) mod tests {
         for (a, b) in close_pairs() {
             let r = Rotation::new(a).unwrap().relative(Rotation::new(b).unwrap()).quaternion();
             assert!((r.norm().unwrap() - 1.0).abs() <= 2.0 * f64::EPSILON);
+        }
+    }
+
+    #[test]
+    fn large_rotation_vectors_stay_unit() {
+        // The twice-precise angle is a first-order correction only while its low part is small
+        // in absolute terms; for these the low part alone is ~1e124 (a proptest found it).
+        for v in [[1e140, 0.0, 3e139], [1e6, -2e6, 5e5], [3e5, 0.0, 0.0], [1.5, 2.0, 20.0]] {
+            let q = Rotation::from_rotation_vector(v).unwrap().quaternion();
+            assert!((q.norm().unwrap() - 1.0).abs() <= 2.0 * f64::EPSILON, "{v:?}: {q:?}");
+            let e = Quaternion::from_wxyz(0.0, v[0], v[1], v[2]).exp().unwrap();
+            assert!((e.norm().unwrap() - 1.0).abs() <= 2.0 * f64::EPSILON, "{v:?}: {e:?}");
         }
     }
 }

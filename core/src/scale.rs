@@ -12,8 +12,9 @@ pub(crate) const P1023: f64 = f64::from_bits(2046 << 52);
 
 /// 2^1001 and 2^-1000: a normal m has floor(log2 m) in [-1000, 1000] iff 2^-1000 ≤ m < 2^1001,
 /// the range where [`ldexp`] takes a single step.
-/// 2^400: squares of numbers below it cannot overflow.
-pub(crate) const P400: f64 = f64::from_bits((1023 + 400) << 52);
+/// 2^20: below it an angle's rounding error (≤ 2^-33) is small enough that its square is far
+/// under an ulp, so it can be carried as a first-order correction to cos and sin.
+pub(crate) const P20: f64 = f64::from_bits((1023 + 20) << 52);
 pub(crate) const P1001: f64 = f64::from_bits(2024 << 52);
 pub(crate) const PM1000: f64 = f64::from_bits(23 << 52);
 
