@@ -286,6 +286,16 @@ pub(crate) fn euler_angles<L: Lane>(q: [L; 4], seq: EulerSequence) -> ([L; 3], L
     } else {
         (w.sub(v[j]), v[i].add(vk), v[j].add(w), vk.sub(v[i]))
     };
+    // q and −q are one rotation, and −q negates all four: taking a ≥ 0 keeps the half sum
+    // atan2(b, a) in [−π/2, π/2], so an outer angle near 0 is never formed as a number near
+    // ±2π less 2π (at gimbal lock with w < 0 that cancellation cost up to 93 ε).
+    let negative = a.lt(w.splat(0.0));
+    let (a, b, c, d) = (
+        a.neg_where(negative),
+        b.neg_where(negative),
+        c.neg_where(negative),
+        d.neg_where(negative),
+    );
     let mut middle = w.splat(2.0).mul(atan2_sqrt(c.mul(c).add(d.mul(d)), a.mul(a).add(b.mul(b))));
     let zero = w.splat(0.0);
     let ab_undefined = L::and(a.eq(zero), b.eq(zero)); // middle angle exactly π (before the shift)
