@@ -17,6 +17,8 @@ import random
 
 from mpmath import mp, mpf
 
+import mpq
+
 SIZES = (("1e-3", "1e-3"), ("1e-6", "1e-6"), ("1e-9", "1e-9"), ("1e-12", "1e-12"),
          ("1e-15", "1e-15"))
 
@@ -38,24 +40,14 @@ def _unit(r, n):
             return [c / s for c in v]
 
 
-def _qmul(a, b):
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return [aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw]
-
-
 def _turn(q, n, d):
     """q Exp(d n / 2): q turned by the angle d about the unit axis n (body frame)."""
     h = mpf(d) / 2
-    return _qmul(q, [mp.cos(h)] + [mp.sin(h) * c for c in n])
+    return list(mpq.qmul(q, [mp.cos(h)] + [mp.sin(h) * c for c in n]))
 
 
 def _wire(q, s):
-    from mpq import f64
-    return {k: f64(mpf(s) * c) for k, c in zip("wxyz", q)}
+    return {k: mpq.f64(mpf(s) * c) for k, c in zip("wxyz", q)}
 
 
 def chain(name, d, n_keys=2, scales=(0.3, 7.0)):
