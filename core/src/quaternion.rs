@@ -632,16 +632,20 @@ pub(crate) fn hamilton(a: Quaternion, b: Quaternion) -> Quaternion {
 }
 
 /// [`hamilton`] with each component's four products exact and summed to twice the precision
-/// (unevaluated sums hi + lo).
-fn hamilton2(a: Quaternion, b: Quaternion) -> [(f64, f64); 4] {
+/// (unevaluated sums hi + lo); `F` as [`crate::exact::two_prod`]'s.
+#[inline(always)]
+pub(crate) fn hamilton2<const F: bool>(a: Quaternion, b: Quaternion) -> [(f64, f64); 4] {
     let (a, b) = (a.to_wxyz().map(Halves::new), b.to_wxyz().map(Halves::new));
-    let p = |i: usize, j: usize| a[i].times::<false>(b[j]);
+    let p = |i: usize, j: usize| a[i].times::<F>(b[j]);
     let n = |(h, l): (f64, f64)| (-h, -l);
+    // Each vector component sums a_w·b_v + a_v·b_w first, then the cross product's two terms:
+    // for a⁻¹·a (a conjugated) both pairs cancel exactly, so the difference of a rotation
+    // with itself is exactly the identity.
     [
         sum4([p(0, 0), n(p(1, 1)), n(p(2, 2)), n(p(3, 3))]),
         sum4([p(0, 1), p(1, 0), p(2, 3), n(p(3, 2))]),
-        sum4([p(0, 2), n(p(1, 3)), p(2, 0), p(3, 1)]),
-        sum4([p(0, 3), p(1, 2), n(p(2, 1)), p(3, 0)]),
+        sum4([p(0, 2), p(2, 0), p(3, 1), n(p(1, 3))]),
+        sum4([p(0, 3), p(3, 0), p(1, 2), n(p(2, 1))]),
     ]
 }
 
@@ -649,7 +653,7 @@ fn hamilton2(a: Quaternion, b: Quaternion) -> [(f64, f64); 4] {
 /// whose plain rounding would be the largest error left.
 #[must_use]
 pub(crate) fn hamilton_exact(a: Quaternion, b: Quaternion) -> Quaternion {
-    let [w, x, y, z] = hamilton2(a, b).map(|c| c.0);
+    let [w, x, y, z] = hamilton2::<false>(a, b).map(|c| c.0);
     Quaternion { w, x, y, z }
 }
 
@@ -657,7 +661,7 @@ pub(crate) fn hamilton_exact(a: Quaternion, b: Quaternion) -> Quaternion {
 /// once: the quotients a⁻¹·b and a·b⁻¹.
 fn quotient(a: Quaternion, b: Quaternion, n: Quaternion) -> Quaternion {
     let n2 = sum_sq2::<false, 4>(n.to_wxyz().map(|c| (c, 0.0)));
-    let [w, x, y, z] = hamilton2(a, b).map(|c| {
+    let [w, x, y, z] = hamilton2::<false>(a, b).map(|c| {
         let (h, l) = div2::<false>(c, n2);
         h + l
     });
@@ -750,7 +754,7 @@ fn ln_norm(q: Quaternion) -> f64 {
     0.5 * sum_sq(p.to_wxyz()).ln() + f64::from(e) * std::f64::consts::LN_2
 }
 
-fn conj(q: Quaternion) -> Quaternion {
+pub(crate) fn conj(q: Quaternion) -> Quaternion {
     Quaternion::from_wxyz(q.w, -q.x, -q.y, -q.z)
 }
 

@@ -2,10 +2,12 @@
 //! vectors, v' = q v q* = R v; R(a·b) = R(a) R(b)).
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::exact::{Halves, cos_sinc_of_norm, div2, sqrt2, sum_sq2, sum4, two_prod, two_sum};
+use crate::exact::{cos_sinc_of_norm, div2, sqrt2, sum_sq2, two_prod, two_sum};
 use crate::lanes::{Lane, finite};
 use crate::motion::Frame;
-use crate::quaternion::{Quaternion, direction, hamilton, hamilton_exact, norm_of, split};
+use crate::quaternion::{
+    Quaternion, conj, direction, hamilton, hamilton_exact, hamilton2, norm_of, split,
+};
 use crate::scale::{P20, P1001, P1023, PM1000, ldexp, pow2_scale};
 
 /// A 3-vector [x, y, z]: a vector to rotate, an axis, a rotation vector, MRPs, Euler angles.
@@ -210,25 +212,16 @@ fn rotation_vector_of(q: Quaternion) -> Vec3 {
 }
 
 /// a⁻¹·b (body frame) or b·a⁻¹ (world frame) of unnormalised a, b (largest components in
-/// [1/2, 2)), unnormalised: the same scalar part a·b, and the vector part
-/// a_w·b_v − b_w·a_v ∓ a_v × b_v. Each component is a [`sum4`] of exact products, to twice the precision, so that
-/// its relative accuracy survives the cancellation when a ≈ ±b.
+/// [1/2, 2)), unnormalised, as [`hamilton2`] of a's conjugate (negation is exact): each
+/// component to twice the precision, so that its relative accuracy survives the cancellation
+/// when a ≈ ±b.
 #[inline(always)]
 fn difference2<const F: bool>(a: Quaternion, b: Quaternion, frame: Frame) -> [(f64, f64); 4] {
-    let (a, b) = (a.to_wxyz().map(Halves::new), b.to_wxyz().map(Halves::new));
-    let p = |i: usize, j: usize| a[i].times::<F>(b[j]);
-    let neg = |(h, l): (f64, f64)| (-h, -l);
-    // The cross product enters with − for a⁻¹·b, + for b·a⁻¹ (negation is exact).
-    let c = |t: (f64, f64)| match frame {
-        Frame::Body => neg(t),
-        Frame::World => t,
-    };
-    [
-        sum4([p(0, 0), p(1, 1), p(2, 2), p(3, 3)]),
-        sum4([p(0, 1), neg(p(1, 0)), c(p(2, 3)), c(neg(p(3, 2)))]),
-        sum4([p(0, 2), neg(p(2, 0)), c(p(3, 1)), c(neg(p(1, 3)))]),
-        sum4([p(0, 3), neg(p(3, 0)), c(p(1, 2)), c(neg(p(2, 1)))]),
-    ]
+    let a = conj(a);
+    match frame {
+        Frame::Body => hamilton2::<F>(a, b),
+        Frame::World => hamilton2::<F>(b, a),
+    }
 }
 
 /// 2^-480.
@@ -396,7 +389,6 @@ impl Rotation {
     /// ```
     #[must_use]
     pub fn inverse(self) -> Rotation {
-        let conj = |q: Quaternion| Quaternion::from_wxyz(q.w, -q.x, -q.y, -q.z);
         Rotation { q: conj(self.q), given: conj(self.given) }
     }
 
