@@ -336,9 +336,9 @@ fn rel_parts_rule(exp: &Value, got: &Value, tol: f64, j: &mut Judging) -> Result
         }
         v
     };
-    // The other fields by `abs`, their pairs recorded above already.
-    let mut again = Judging { measuring: j.measuring, tol: j.tol, pairs: vec![] };
-    compare(&strip(exp), &strip(got), tol, "$", &mut again)
+    // The other fields by `abs` (recording their pairs twice changes no error figure: it is
+    // a maximum).
+    compare(&strip(exp), &strip(got), tol, "$", j)
 }
 
 fn hamilton(a: Q, b: Q) -> Q {
