@@ -80,14 +80,20 @@ pub(crate) fn sum4(p: [(f64, f64); 4]) -> (f64, f64) {
 /// Σ xᵢ rounded once but for a term of order ε³·Σ|xᵢ| (Ogita, Rump and Oishi's SumK with
 /// K = 3: two error-free passes of TwoSum, then the plain sum): for a sum that cancels to
 /// almost nothing, where twice the precision is not enough.
-pub(crate) fn sum3<const N: usize>(mut x: [f64; N]) -> f64 {
+pub(crate) fn sum3<const N: usize>(x: [f64; N]) -> f64 {
+    sum3_2(x).0
+}
+
+/// [`sum3`] as an unevaluated sum hi + lo (hi is [`sum3`]'s answer), for callers that go on
+/// in twice the precision.
+#[inline(always)]
+pub(crate) fn sum3_2<const N: usize>(mut x: [f64; N]) -> (f64, f64) {
     for _ in 0..2 {
         for i in 1..N {
             (x[i], x[i - 1]) = two_sum(x[i], x[i - 1]);
         }
     }
-    let last = x[N - 1];
-    x[..N - 1].iter().sum::<f64>() + last
+    two_sum(x[N - 1], x[..N - 1].iter().sum::<f64>())
 }
 
 /// (cos(k·|v|), sin(k·|v|)/|v|) for k = 1 or ½ and 1 ≤ |v| < 2^20, with |v| carried to twice

@@ -6,7 +6,9 @@
 //! finite → `overflow`), so no NaN or infinity ever leaves this module.
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::exact::{Halves, cos_sinc_of_norm, div2, sum_sq2, sum3, sum4, two_prod, two_sum};
+use crate::exact::{
+    Halves, cos_sinc_of_norm, div2, sum_sq2, sum3, sum3_2, sum4, two_prod, two_sum,
+};
 use crate::lanes::{Lane, finite as finite_lanes};
 use crate::rotation::Rotation;
 use crate::scale::{P20, exponent, ldexp};
@@ -468,8 +470,13 @@ impl Quaternion {
         finite(Quaternion::from_wxyz(lw, a * u[0], a * u[1], a * u[2]), "logarithm")
     }
 
-    /// q^t = exp(t·ln(q/|q|)). The scalar part of ln(q/|q|) is 0 exactly (|q/|q|| = 1), and is
-    /// set so: its rounding residue multiplied by a large t would otherwise scale the result.
+    /// q^t = exp(t·ln(q/|q|)) = [cos tφ, sin tφ · v/|v|] with φ = atan2(|v|, w) ∈ [0, π], the
+    /// principal branch (so the power of q and of −q differ unless t is an even integer). No
+    /// logarithm is rounded on the way: |v| and φ are carried to twice the precision, and tφ
+    /// too, so each component is off by the sine's or cosine's own rounding and by |t|·φ's
+    /// rounding of φ's last bit at most (the part of tφ's error that grows with |t|:
+    /// docs/accuracy.md). A negative real q has no axis; the i axis is used, as by
+    /// [`Quaternion::ln`].
     ///
     /// ```
     /// use std::f64::consts::FRAC_PI_8;
@@ -489,12 +496,9 @@ impl Quaternion {
         if self.max_abs() == 0.0 {
             return Err(zero_quaternion("q"));
         }
-        let l = self.ln()?;
-        let tv = Quaternion::from_wxyz(0.0, t * l.x, t * l.y, t * l.z);
-        if !tv.is_finite() {
-            return Err(overflow("angle t·θ"));
-        }
-        tv.exp()
+        // Scaling by a power of two changes neither φ nor the direction.
+        let p = Rotation::scaled(self).map_err(|e| e.at("q"))?;
+        crate::rotation::power(p, t).ok_or_else(|| overflow("angle t·θ"))
     }
 }
 
@@ -642,19 +646,29 @@ pub(crate) fn hamilton2<const F: bool>(a: Quaternion, b: Quaternion) -> [(f64, f
     // for a⁻¹·a (a conjugated) both pairs cancel exactly, so the difference of a rotation
     // with itself is exactly the identity.
     [
-        sum4([p(0, 0), n(p(1, 1)), n(p(2, 2)), n(p(3, 3))]),
-        sum4([p(0, 1), p(1, 0), p(2, 3), n(p(3, 2))]),
-        sum4([p(0, 2), p(2, 0), p(3, 1), n(p(1, 3))]),
-        sum4([p(0, 3), p(3, 0), p(1, 2), n(p(2, 1))]),
+        sum4_cancelling([p(0, 0), n(p(1, 1)), n(p(2, 2)), n(p(3, 3))]),
+        sum4_cancelling([p(0, 1), p(1, 0), p(2, 3), n(p(3, 2))]),
+        sum4_cancelling([p(0, 2), p(2, 0), p(3, 1), n(p(1, 3))]),
+        sum4_cancelling([p(0, 3), p(3, 0), p(1, 2), n(p(2, 1))]),
     ]
 }
 
-/// [`hamilton2`] rounded once: for a product that ends a computation (slerp's a·(a⁻¹b)^t),
-/// whose plain rounding would be the largest error left.
-#[must_use]
-pub(crate) fn hamilton_exact(a: Quaternion, b: Quaternion) -> Quaternion {
-    let [w, x, y, z] = hamilton2::<false>(a, b).map(|c| c.0);
-    Quaternion { w, x, y, z }
+/// 2^-40.
+const PM40: f64 = f64::from_bits((1023 - 40) << 52);
+
+/// [`sum4`], and where the sum has cancelled below 2^-40 of Σ|pᵢ| (rotations that differ by
+/// less than ~1e-12), [`sum3_2`] of the eight parts: Dot2's error term 9ε²·Σ|pᵢ| is then no
+/// longer far below an ulp of the sum (it is ~2 ε of a difference of 1e-16), SumK's ε³ is.
+/// The rare branch costs nothing on other inputs but the sum of four magnitudes.
+#[inline(always)]
+fn sum4_cancelling(p: [(f64, f64); 4]) -> (f64, f64) {
+    let s = sum4(p);
+    let size = p[0].0.abs() + p[1].0.abs() + p[2].0.abs() + p[3].0.abs();
+    if s.0.abs() >= size * PM40 {
+        return s;
+    }
+    // Pairs side by side, so that pairs which cancel exactly leave exact zeros behind.
+    sum3_2([p[0].0, p[1].0, p[0].1, p[1].1, p[2].0, p[3].0, p[2].1, p[3].1])
 }
 
 /// a·b / |n|² for the scaled quaternion n (one of a, b), to twice the precision and rounded
@@ -852,7 +866,11 @@ mod tests {
     }
 
     #[test]
-    fn hamilton_exact_is_the_product_rounded_once() {
+    fn hamilton2_is_the_product_rounded_once() {
+        let hamilton_exact = |a, b| {
+            let [w, x, y, z] = hamilton2::<false>(a, b).map(|c| c.0);
+            Quaternion { w, x, y, z }
+        };
         let a = Quaternion::from_wxyz(0.3, -1.1, 0.7, 2.0);
         let b = Quaternion::from_wxyz(-0.9, 0.25, 1.5, -0.4);
         let (e, p) = (hamilton_exact(a, b), hamilton(a, b));

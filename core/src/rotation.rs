@@ -6,7 +6,7 @@ use crate::exact::{cos_sinc_of_norm, div2, sqrt2, sum_sq2, two_prod, two_sum};
 use crate::lanes::{Lane, finite};
 use crate::motion::Frame;
 use crate::quaternion::{
-    Quaternion, conj, direction, hamilton, hamilton_exact, hamilton2, norm_of, split,
+    Quaternion, conj, direction, hamilton, hamilton2, norm_of, split,
 };
 use crate::scale::{P20, P1001, P1023, PM1000, ldexp, pow2_scale};
 
@@ -227,11 +227,12 @@ fn difference2<const F: bool>(a: Quaternion, b: Quaternion, frame: Frame) -> [(f
 /// 2^-480.
 const PM480: f64 = f64::from_bits((1023 - 480) << 52);
 
-/// r in twice the precision (as [`difference2`] gives it) in polar form: the sign that makes
-/// it canonical (w > 0, else the first non-zero of x, y, z positive, as
-/// [`Quaternion::canonical`]), its vector part scaled by 2^-e (exact) so that squares neither
-/// under- nor overflow whatever the angle, and |v|·2^-e, both in twice the
-/// precision. `None` when the vector part is zero (hi = 0 implies lo = 0).
+/// r in twice the precision (as [`difference2`] gives it) in polar form: with `canonical`,
+/// the sign that makes it canonical (w > 0, else the first non-zero of x, y, z positive, as
+/// [`Quaternion::canonical`]; without, r as it is, for the principal branch of a power), its
+/// vector part scaled by 2^-e (exact) so that squares neither under- nor overflow whatever the
+/// angle, and |v|·2^-e, both in twice the precision. `None` when the vector part is zero
+/// (hi = 0 implies lo = 0).
 struct Polar {
     w: (f64, f64),
     v: [(f64, f64); 3],
@@ -240,7 +241,7 @@ struct Polar {
 }
 
 #[inline(always)]
-fn polar<const F: bool>(r: [(f64, f64); 4]) -> Option<Polar> {
+fn polar<const F: bool>(r: [(f64, f64); 4], canonical: bool) -> Option<Polar> {
     let [w, x, y, z] = r;
     let m = x.0.abs().max(y.0.abs()).max(z.0.abs());
     if m == 0.0 {
@@ -249,8 +250,8 @@ fn polar<const F: bool>(r: [(f64, f64); 4]) -> Option<Polar> {
     // Squares of components above 2^-480 are normal: the scaling is needed only for angles
     // below ~1e-144, and is skipped (e = 0) otherwise.
     let e = if m >= PM480 { 0 } else { split([x.0, y.0, z.0])?.1 };
-    let negate =
-        if w.0 != 0.0 { w.0 < 0.0 } else { [x, y, z].iter().find(|c| c.0 != 0.0)?.0 < 0.0 };
+    let negate = canonical
+        && if w.0 != 0.0 { w.0 < 0.0 } else { [x, y, z].iter().find(|c| c.0 != 0.0)?.0 < 0.0 };
     let sign = if negate { -1.0 } else { 1.0 };
     let v = if e == 0 {
         [x, y, z].map(|(h, l)| (sign * h, sign * l))
@@ -262,7 +263,8 @@ fn polar<const F: bool>(r: [(f64, f64); 4]) -> Option<Polar> {
 }
 
 impl Polar {
-    /// atan2(|v|, w) ∈ [0, π] in twice the precision: half the rotation angle.
+    /// atan2(|v|, w) ∈ [0, π] in twice the precision: half the rotation angle (of r as it
+    /// is: above π/2 for w < 0 when the polar form is not canonical).
     #[inline(always)]
     fn half_angle<const F: bool>(&self) -> (f64, f64) {
         let (nh, nl) =
@@ -306,10 +308,97 @@ impl Polar {
     }
 }
 
+impl Polar {
+    /// r^t/|r|^t = [cos tφ, sin tφ · v/|v|] with φ = atan2(|v|, w) (the principal branch, as
+    /// [`Quaternion::powf`]), each component rounded once but for the sine's and cosine's own
+    /// rounding: tφ is carried to twice the precision, so a large |t| does not multiply the
+    /// rounding of φ. `None` when tφ overflows.
+    #[inline(always)]
+    fn power<const F: bool>(&self, t: f64) -> Option<Quaternion> {
+        let ((sh, sl), c) = sin_cos_of_product::<F>(t, self.half_angle::<F>())?;
+        // v/|v| is the same in the scaled frame.
+        let (kh, kl) = div2::<F>((sh, sl), self.n);
+        let [x, y, z] = self.v.map(|(vh, vl)| {
+            let (p, pl) = two_prod::<F>(vh, kh);
+            p + (pl + vh * kl + vl * kh)
+        });
+        Some(Quaternion::from_wxyz(c, x, y, z))
+    }
+}
+
+/// π's f64 and the rest of it, π − `PI`.
+const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
+
+/// (sin a as hi + lo, cos a) for a = t·(h + l), or `None` when a overflows. While |a| < 2^30
+/// it is carried to twice the precision and enters to first order, sin(a + d) = sin a + d·cos a
+/// (d < 2^-22, so d² is below ε² of the answer); beyond, the low part is not kept (an ulp of
+/// such an angle is a good part of a turn's 2^-22).
+#[inline(always)]
+fn sin_cos_of_product<const F: bool>(t: f64, (h, l): (f64, f64)) -> Option<((f64, f64), f64)> {
+    let a = t * h;
+    if !a.is_finite() {
+        return None;
+    }
+    if a.abs() >= P30 || t.abs() >= P900 {
+        let (s, c) = a.sin_cos();
+        return Some(((s, 0.0), c));
+    }
+    let (a, al) = two_prod::<F>(t, h);
+    let d = al + t * l;
+    let (s, c) = a.sin_cos();
+    Some(((s, d * c), c - d * s))
+}
+
+/// 2^30 and 2^900.
+const P30: f64 = f64::from_bits((1023 + 30) << 52);
+const P900: f64 = f64::from_bits((1023 + 900) << 52);
+
+/// q^t/|q|^t, the principal branch, for a finite q whose largest component is in [1/2, 2)
+/// (see [`Quaternion::powf`]); `None` when tφ overflows. A real q has no axis: a positive one
+/// gives the identity, a negative one (φ = π) the i axis, [cos tπ, sin tπ, 0, 0].
+#[inline(always)]
+pub(crate) fn power_of<const F: bool>(q: Quaternion, t: f64) -> Option<Quaternion> {
+    power_of_parts::<F>(q.to_wxyz().map(|c| (c, 0.0)), t)
+}
+
+#[inline(always)]
+fn power_of_parts<const F: bool>(r: [(f64, f64); 4], t: f64) -> Option<Quaternion> {
+    match polar::<F>(r, false) {
+        Some(p) => p.power::<F>(t),
+        None if r[0].0 > 0.0 => Some(Quaternion::from_wxyz(1.0, 0.0, 0.0, 0.0)),
+        None => {
+            let ((s, sl), c) = sin_cos_of_product::<F>(t, (std::f64::consts::PI, PI_LO))?;
+            Some(Quaternion::from_wxyz(c, s + sl, 0.0, 0.0))
+        }
+    }
+}
+
+/// a·(a⁻¹b)^t for given a, b (largest components in [1/2, 2)), normalised to twice the
+/// precision and rounded once: the difference a⁻¹b, its power and the final product all
+/// without the rounding of a unit quaternion. `None` when t·φ overflows.
+#[inline(always)]
+pub(crate) fn slerp_of<const F: bool>(a: Quaternion, b: Quaternion, t: f64) -> Option<Quaternion> {
+    let p = power_of_parts::<F>(difference2::<F>(a, b, Frame::Body), t)?;
+    Some(unit2::<F>(hamilton2::<F>(a, p)))
+}
+
+/// r/|r| for r in twice the precision (each component below 16, |r| ≥ 1/8), each component
+/// rounded once.
+#[inline(always)]
+fn unit2<const F: bool>(r: [(f64, f64); 4]) -> Quaternion {
+    let n = sqrt2::<F>(sum_sq2::<F, 4>(r));
+    let inv = div2::<F>((1.0, 0.0), n);
+    let [w, x, y, z] = r.map(|(h, l)| {
+        let (p, pl) = two_prod::<F>(h, inv.0);
+        p + (pl + h * inv.1 + l * inv.0)
+    });
+    Quaternion::from_wxyz(w, x, y, z)
+}
+
 /// The angle of a⁻¹·b in [0, π] for given quaternions a, b.
 #[inline(always)]
 pub(crate) fn angle_between<const F: bool>(a: Quaternion, b: Quaternion) -> f64 {
-    polar::<F>(difference2::<F>(a, b, Frame::Body)).map_or(0.0, |p| {
+    polar::<F>(difference2::<F>(a, b, Frame::Body), true).map_or(0.0, |p| {
         let (h, l) = p.half_angle::<F>();
         2.0 * (h + l)
     })
@@ -322,15 +411,10 @@ pub(crate) fn angle_between<const F: bool>(a: Quaternion, b: Quaternion) -> f64 
 pub(crate) fn relative_of<const F: bool>(a: Quaternion, b: Quaternion, frame: Frame) -> Rotation {
     let r = difference2::<F>(a, b, frame);
     // |r| = |a|·|b| ≥ 1/4 and each component is below 16: in range.
-    let n = sqrt2::<F>(sum_sq2::<F, 4>(r));
-    let inv = div2::<F>((1.0, 0.0), n);
-    let [w, x, y, z] = r.map(|(h, l)| {
-        let (p, pl) = two_prod::<F>(h, inv.0);
-        p + (pl + h * inv.1 + l * inv.0)
-    });
+    let q = unit2::<F>(r);
     let (given, _) = scale_lanes(r.map(|c| c.0));
     let given = Quaternion::from_wxyz(given[0], given[1], given[2], given[3]);
-    Rotation { q: Quaternion::from_wxyz(w, x, y, z), given }
+    Rotation { q, given }
 }
 
 /// The rotation vector of a⁻¹·b or b·a⁻¹ (by `frame`) over `dt`, for given a, b.
@@ -341,7 +425,7 @@ pub(crate) fn rotation_vector_between<const F: bool>(
     frame: Frame,
     dt: f64,
 ) -> Vec3 {
-    polar::<F>(difference2::<F>(a, b, frame)).map_or([0.0; 3], |p| p.rotation_vector::<F>(dt))
+    polar::<F>(difference2::<F>(a, b, frame), true).map_or([0.0; 3], |p| p.rotation_vector::<F>(dt))
 }
 
 /// The exact products by the fused multiply-add where the CPU has it (the same bits, faster),
@@ -349,11 +433,19 @@ pub(crate) fn rotation_vector_between<const F: bool>(
 macro_rules! fused_or_not {
     ($name:ident($($arg:expr),*)) => {{
         #[cfg(target_arch = "x86_64")]
-        if let Some(t) = crate::batch::fma() {
-            return crate::batch::fused::$name(t, $($arg),*);
-        }
-        $name::<false>($($arg),*)
+        let r = match crate::batch::fma() {
+            Some(t) => crate::batch::fused::$name(t, $($arg),*),
+            None => $name::<false>($($arg),*),
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let r = $name::<false>($($arg),*);
+        r
     }};
+}
+
+/// [`power_of`] with the products of the CPU (see [`fused_or_not`]).
+pub(crate) fn power(q: Quaternion, t: f64) -> Option<Quaternion> {
+    fused_or_not!(power_of(q, t))
 }
 
 impl Rotation {
@@ -561,9 +653,11 @@ impl Rotation {
         if t == 1.0 {
             return Ok(b);
         }
-        let r = self.relative(b).q;
-        let p = r.powf(t).map_err(|e| e.at("t"))?;
-        Ok(Rotation::unit(hamilton_exact(self.q, p)))
+        let q = fused_or_not!(slerp_of(self.given, b.given, t));
+        q.map(Rotation::unit).ok_or_else(|| {
+            Error::new(ErrorCode::Overflow, "the angle t·θ is not representable as a finite f64")
+                .at("t")
+        })
     }
 
     /// Exactly [cos(θ/2), sin(θ/2)·â], not canonicalised. The axis is normalised in the scaled

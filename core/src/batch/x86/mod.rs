@@ -274,4 +274,22 @@ pub(crate) mod fused {
         // SAFETY: the token proves FMA.
         unsafe { imp(a, b, frame, dt) }
     }
+
+    pub(crate) fn power_of(_: Fma, q: Quaternion, t: f64) -> Option<Quaternion> {
+        #[target_feature(enable = "fma")]
+        fn imp(q: Quaternion, t: f64) -> Option<Quaternion> {
+            rotation::power_of::<true>(q, t)
+        }
+        // SAFETY: the token proves FMA.
+        unsafe { imp(q, t) }
+    }
+
+    pub(crate) fn slerp_of(_: Fma, a: Quaternion, b: Quaternion, t: f64) -> Option<Quaternion> {
+        #[target_feature(enable = "fma")]
+        fn imp(a: Quaternion, b: Quaternion, t: f64) -> Option<Quaternion> {
+            rotation::slerp_of::<true>(a, b, t)
+        }
+        // SAFETY: the token proves FMA.
+        unsafe { imp(a, b, t) }
+    }
 }
