@@ -88,6 +88,23 @@ fn main() {
             |a, b| new(a).inverse().compose(new(b)).quaternion().x,
         ),
     ];
+    // slerp at t = 0.3 and the power q^2.7, against the same formulas in plain f64: the
+    // logarithm of the unit difference (or of q) scaled by t, its exponential, the product.
+    let powers: [(&str, Op, Op); 2] = [
+        (
+            "slerp, t = 0.3",
+            |a, b| a.slerp(b, 0.3, true).unwrap().quaternion().x,
+            |a, b| {
+                let p = plain_power(a.inverse().compose(b).quaternion(), 0.3);
+                a.quaternion().mul(p).unwrap().x
+            },
+        ),
+        (
+            "power, t = 2.7",
+            |a, _| a.quaternion().powf(2.7).unwrap().x,
+            |a, _| plain_power(a.quaternion(), 2.7).x,
+        ),
+    ];
     println!("operation                    compensated min / median   plain min / median   ratio");
     for (name, exact, plain) in cases {
         report(name, rounds, &pairs, exact, plain);
@@ -95,6 +112,15 @@ fn main() {
     for (name, exact, plain) in from_given {
         report(name, rounds, &given, exact, plain);
     }
+    for (name, exact, plain) in powers {
+        report(name, rounds, &pairs, exact, plain);
+    }
+}
+
+/// exp(t·ln q) of a unit q in plain f64, as versor computed q^t before.
+fn plain_power(q: Quaternion, t: f64) -> Quaternion {
+    let l = q.ln().unwrap();
+    Quaternion::from_wxyz(0.0, t * l.x, t * l.y, t * l.z).exp().unwrap()
 }
 
 fn report<T: Copy>(

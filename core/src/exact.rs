@@ -109,6 +109,74 @@ pub(crate) fn cos_sinc_of_norm(v: [f64; 3], k: f64) -> (f64, f64) {
     (cos, sin / nh * (1.0 - nl / nh))
 }
 
+/// atan(k/8) for k = 0 … 8 as hi + lo (mpmath at 60 digits, rounded to f64 twice).
+const ATAN_EIGHTHS: [(f64, f64); 9] = [
+    (0.0, 0.0),
+    (0.124_354_994_546_761_44, -3.125_324_142_453_938_3e-18),
+    (0.244_978_663_126_864_14, 1.069_875_561_873_445_1e-17),
+    (0.358_770_670_270_572_25, -2.462_381_558_263_863_5e-17),
+    (0.463_647_609_000_806_1, 2.269_877_745_296_168_7e-17),
+    (0.558_599_315_343_562_4, -5.455_630_548_591_626_4e-18),
+    (0.643_501_108_793_284_4, 1.583_478_505_144_428_6e-17),
+    (0.718_829_999_621_624_5, -2.147_838_844_445_698_3e-17),
+    (0.785_398_163_397_448_3, 3.061_616_997_868_383e-17),
+];
+
+/// π/2 and π as hi + lo.
+const HALF_PI: (f64, f64) = (std::f64::consts::FRAC_PI_2, 6.123_233_995_736_766e-17);
+pub(crate) const PI: (f64, f64) = (std::f64::consts::PI, 1.224_646_799_147_353_2e-16);
+
+/// atan2(y, x) ∈ [0, π] for y > 0 and any x, both unevaluated sums hi + lo, to 2^-70 of the
+/// answer (the f64 rounding of the series' s⁵ term; an f64 atan2 rounds by up to 2^-53): for an angle that is multiplied afterwards (a power's t·φ) the rounding of
+/// the angle would be multiplied too. No libm: by the octant, atan2 is kπ/2 ± atan r with
+/// r = min/max ≤ 1; atan r = atan c + atan s with c the nearest eighth and
+/// s = (r − c)/(1 + rc), |s| ≤ 1/16, whose series needs 12 terms in plain f64 beyond s itself.
+#[inline(always)]
+pub(crate) fn atan2_2<const FUSED: bool>(y: (f64, f64), x: (f64, f64)) -> (f64, f64) {
+    let negative = x.0 < 0.0;
+    let x = if negative { (-x.0, -x.1) } else { x };
+    let swap = y.0 > x.0;
+    let (r, rl) = if swap { div2::<FUSED>(x, y) } else { div2::<FUSED>(y, x) };
+    let k = (r * 8.0).round();
+    let c = k * 0.125;
+    // r − c is exact: c = 0, or r and c within a factor of two (Sterbenz).
+    let (nh, nl) = two_sum(r - c, rl);
+    let (p, pl) = two_prod::<FUSED>(r, c);
+    let (dh, dl) = two_sum(1.0, p);
+    let (sh, sl) = div2::<FUSED>((nh, nl), (dh, dl + pl + rl * c));
+    // atan s = s − s³/3 + s⁵·P(s²), P(u) = Σₘ (−1)ᵐ u^(m−2)/(2m + 1) for m = 2 … 12 (the
+    // terms left out are below 2^-104 of s); s³/3 to twice the precision (in plain f64 its
+    // rounding would be 2^-62 of the angle, s⁵'s is 2^-70).
+    let (s2, s2l) = two_prod::<FUSED>(sh, sh);
+    let (c, cl) = two_prod::<FUSED>(s2, sh);
+    let (third, third_l) = div2::<FUSED>((c, cl + s2l * sh), (3.0, 0.0));
+    let mut poly = 0.0;
+    for m in (2..=12).rev() {
+        let sign = if m % 2 == 0 { 1.0 } else { -1.0 };
+        poly = poly * s2 + sign / f64::from(2 * m + 1);
+    }
+    // The low part of s enters through atan's slope 1/(1 + s²) ≈ 1 − s².
+    let tail = sl * (1.0 - s2) - third_l + c * s2 * poly;
+    let a = ATAN_EIGHTHS[k as usize];
+    let (h, l) = two_sum(a.0, sh);
+    let (h, l2) = two_sum(h, -third);
+    let mut angle = two_sum(h, l + l2 + a.1 + tail);
+    if swap {
+        angle = sub2(HALF_PI, angle);
+    }
+    if negative {
+        angle = sub2(PI, angle);
+    }
+    angle
+}
+
+/// a − b for unevaluated sums, renormalised (no cancellation: here a > b ≥ 0).
+#[inline(always)]
+fn sub2(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    let (h, l) = two_sum(a.0, -b.0);
+    two_sum(h, l + a.1 - b.1)
+}
+
 /// √(x) for x = hi + lo > 0 (lo ≤ ulp(hi)/2) as an unevaluated sum, to ~ε² relative: one
 /// Newton step from the f64 root, whose residual hi − r² is exact with [`two_prod`].
 #[inline(always)]
@@ -177,6 +245,31 @@ mod tests {
         let (hi, lo) =
             dot4([1.0 / 3.0, -1.0, 2f64.powi(-40), 0.0], [3.0, 1.0, 2f64.powi(-40), 0.0]);
         assert_eq!((hi, lo), (-(2f64.powi(-54)) + 2f64.powi(-80), 0.0));
+    }
+
+    #[test]
+    fn atan2_2_is_mpmath_to_twice_the_precision() {
+        // (y, x, atan2(y, x) as hi + lo): mpmath at 60 digits from these exact f64 inputs.
+        let cases = [
+            (1.0, 1.0, 0.7853981633974483, 3.061616997868383e-17),
+            (1e-10, -1.0, 3.141592653489793, 1.3073871701100146e-16),
+            (3.0, -4.0, 2.498091544796509, -4.392407599224622e-18),
+            (0.7, 0.2, 1.2924966677897853, -9.972945404658236e-17),
+            (1.0, 0.0, 1.5707963267948966, 6.123233995736766e-17),
+            (0.3, 0.9999999999, 0.29145679450539, -6.7697746763174374e-18),
+            (0.0025, -0.6, 3.13742601103553, -1.4923197987996604e-16),
+            (1.9, 1.9000000000000001, 0.7853981633974483, -2.7816620791061254e-17),
+            (0.0625, 1.0, 0.06241880999595735, -1.5490756308295046e-18),
+        ];
+        for (y, x, hi, lo) in cases {
+            for (h, l) in
+                [atan2_2::<false>((y, 0.0), (x, 0.0)), atan2_2::<true>((y, 0.0), (x, 0.0))]
+            {
+                // The f64 part correctly rounded, the rest to 2^-70 of the angle.
+                assert_eq!(h, hi, "atan2({y}, {x})");
+                assert!((l - lo).abs() <= hi * 2f64.powi(-70), "atan2({y}, {x}): {l} vs {lo}");
+            }
+        }
     }
 
     #[test]

@@ -2,12 +2,10 @@
 //! vectors, v' = q v q* = R v; R(a·b) = R(a) R(b)).
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::exact::{cos_sinc_of_norm, div2, sqrt2, sum_sq2, two_prod, two_sum};
+use crate::exact::{PI, atan2_2, cos_sinc_of_norm, div2, sqrt2, sum_sq2, two_prod};
 use crate::lanes::{Lane, finite};
 use crate::motion::Frame;
-use crate::quaternion::{
-    Quaternion, conj, direction, hamilton, hamilton2, norm_of, split,
-};
+use crate::quaternion::{Quaternion, conj, direction, hamilton, hamilton2, norm_of, split};
 use crate::scale::{P20, P1001, P1023, PM1000, ldexp, pow2_scale};
 
 /// A 3-vector [x, y, z]: a vector to rotate, an axis, a rotation vector, MRPs, Euler angles.
@@ -267,28 +265,9 @@ impl Polar {
     /// is: above π/2 for w < 0 when the polar form is not canonical).
     #[inline(always)]
     fn half_angle<const F: bool>(&self) -> (f64, f64) {
-        let (nh, nl) =
+        let n =
             if self.e == 0 { self.n } else { (ldexp(self.n.0, self.e), ldexp(self.n.1, self.e)) };
-        let (wh, wl) = self.w;
-        if nh <= wh * (1.0 / 128.0) {
-            // Small angles, the case of nearly equal rotations: t = n/w to twice the precision,
-            // and atan t = t − t³/3 + t⁵/5 − … with the series in the low part (t ≤ 2⁻⁷: the
-            // terms left out are below ε² of t), so the answer is t rounded once.
-            let th = nh / wh;
-            let (p, pl) = two_prod::<F>(th, wh);
-            let tl = ((nh - p) - pl + nl - th * wl) / wh;
-            let t2 = th * th;
-            let series = th
-                * t2
-                * (-1.0 / 3.0
-                    + t2 * (1.0 / 5.0 + t2 * (-1.0 / 7.0 + t2 * (1.0 / 9.0 - t2 * (1.0 / 11.0)))));
-            two_sum(th, tl + series)
-        } else {
-            // atan2(n, w) = atan2(nh, wh) + (wh·nl − nh·wl)/(nh² + wh²) to first order: the one
-            // f64 atan2 is the only rounding of size ε.
-            let correction = (wh * nl - nh * wl) / (nh * nh + wh * wh);
-            two_sum(f64::atan2(nh, wh), correction)
-        }
+        atan2_2::<F>(n, self.w)
     }
 
     /// The rotation vector divided by `dt` (finite, > 0): v·(θ/(|v|·dt)) with θ/(|v|·dt) and
@@ -325,9 +304,6 @@ impl Polar {
         Some(Quaternion::from_wxyz(c, x, y, z))
     }
 }
-
-/// π's f64 and the rest of it, π − `PI`.
-const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
 
 /// (sin a as hi + lo, cos a) for a = t·(h + l), or `None` when a overflows. While |a| < 2^30
 /// it is carried to twice the precision and enters to first order, sin(a + d) = sin a + d·cos a
@@ -367,7 +343,7 @@ fn power_of_parts<const F: bool>(r: [(f64, f64); 4], t: f64) -> Option<Quaternio
         Some(p) => p.power::<F>(t),
         None if r[0].0 > 0.0 => Some(Quaternion::from_wxyz(1.0, 0.0, 0.0, 0.0)),
         None => {
-            let ((s, sl), c) = sin_cos_of_product::<F>(t, (std::f64::consts::PI, PI_LO))?;
+            let ((s, sl), c) = sin_cos_of_product::<F>(t, PI)?;
             Some(Quaternion::from_wxyz(c, s + sl, 0.0, 0.0))
         }
     }
