@@ -106,6 +106,7 @@ pub(crate) fn mul_abt(a: &Mat3, b: &Mat3) -> Mat3 {
     })
 }
 
+#[cfg(test)]
 #[must_use]
 pub(crate) fn mul_vec(m: &Mat3, v: &Vec3) -> Vec3 {
     std::array::from_fn(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])

@@ -3,7 +3,8 @@
 //! `Rotation.align_vectors`).
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::linalg::{det3, mul_abt, mul_vec, svd3, sym_eig4};
+use crate::exact::{div2, sqrt2, sum_sq2, sum4, two_prod, two_sum};
+use crate::linalg::{det3, mul_abt, svd3, sym_eig4};
 use crate::matrix::quaternion_from_matrix;
 use crate::quaternion::Quaternion;
 use crate::rotation::{Mat3, Rotation, Vec3};
@@ -215,7 +216,7 @@ impl Rotation {
             }
             (k.rotation, k.unique)
         };
-        let rssd = rssd(a, b, &w, weights, &rotation.to_matrix())?;
+        let rssd = rssd(a, b, &w, weights, rotation.quaternion())?;
         Ok(Alignment { rotation, rssd, unique, sensitivity })
     }
 }
@@ -442,17 +443,36 @@ fn about_primary(a: &[Vec3], b: &[Vec3], w: &[f64], k: usize) -> Result<(Rotatio
 /// √(Σ wᵢ‖aᵢ − R bᵢ‖²) from the residuals, with a and b scaled by one power of two and the
 /// weights by their maximum, both undone at the end; `overflow` if the figure itself is not a
 /// finite f64.
-fn rssd(a: &[Vec3], b: &[Vec3], w: &[f64], raw: Option<&[f64]>, r: &Mat3) -> Result<f64> {
+///
+/// A good fit's residuals are differences of nearly equal vectors (a condition number of
+/// |a|/rssd, 10⁴ for a fit to 1e-4), so each is formed to twice the precision, and so is the
+/// sum of their squares. The rotation is that of the returned quaternion q exactly,
+/// R(q/|q|) to twice the precision, not its rounded matrix: rssd is stationary at the optimum
+/// under a small rotation (q's own rounding costs ~ε² of rssd), but not under the rounding of
+/// nine matrix entries, which is no rotation (it cost ~ε·|b|/rssd, 10⁴ ε at a fit to 1e-4).
+fn rssd(a: &[Vec3], b: &[Vec3], w: &[f64], raw: Option<&[f64]>, q: Quaternion) -> Result<f64> {
     let max = a.iter().chain(b).flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
     let s = scale_for(max);
-    let mut sum = 0.0;
+    let r = rotation_matrix2(q);
+    let (mut hi, mut lo) = (0.0, 0.0);
     for ((ai, bi), wi) in a.iter().zip(b).zip(w) {
-        let rb = mul_vec(r, &bi.map(|x| x * s));
-        let e = [ai[0] * s - rb[0], ai[1] * s - rb[1], ai[2] * s - rb[2]];
-        sum += wi * dot(&e, &e);
+        let bs = bi.map(|x| x * s);
+        let e: [(f64, f64); 3] = std::array::from_fn(|k| {
+            let p = |j: usize| {
+                let ((h, l), rl) = (two_prod::<false>(r[k][j].0, bs[j]), r[k][j].1);
+                (-h, -l - rl * bs[j])
+            };
+            sum4([(ai[k] * s, 0.0), p(0), p(1), p(2)])
+        });
+        let (eh, el) = sum_sq2::<false, 3>(e);
+        let (ph, pl) = two_prod::<false>(eh, *wi);
+        let (h, l) = two_sum(hi, ph);
+        hi = h;
+        lo += l + pl + el * wi;
     }
+    let (h, l) = if hi > 0.0 { sqrt2::<false>(two_sum(hi, lo)) } else { (0.0, 0.0) };
     let wmax = raw.map_or(1.0, |ws| ws.iter().fold(0.0_f64, |m, &x| m.max(x)));
-    let out = sum.sqrt() * wmax.sqrt() / s;
+    let out = (h + l) * wmax.sqrt() / s;
     if out.is_finite() {
         Ok(out)
     } else {
@@ -460,9 +480,42 @@ fn rssd(a: &[Vec3], b: &[Vec3], w: &[f64], raw: Option<&[f64]>, r: &Mat3) -> Res
     }
 }
 
+/// R(q/|q|) for a unit (or nearly unit) q, each entry to twice the precision: the quadratic
+/// forms of q from exact products, divided by |q|² in twice the precision.
+fn rotation_matrix2(q: Quaternion) -> [[(f64, f64); 3]; 3] {
+    let [w, x, y, z] = q.to_wxyz();
+    let p = |a: f64, b: f64| two_prod::<false>(a, b);
+    let n = |(h, l): (f64, f64)| (-h, -l);
+    let n2 = sum4([p(w, w), p(x, x), p(y, y), p(z, z)]);
+    let twice = |(h, l): (f64, f64)| (2.0 * h, 2.0 * l);
+    let entry = |terms: [(f64, f64); 4], doubled: bool| {
+        let e = sum4(terms);
+        div2::<false>(if doubled { twice(e) } else { e }, n2)
+    };
+    let zero = (0.0, 0.0);
+    [
+        [
+            entry([p(w, w), p(x, x), n(p(y, y)), n(p(z, z))], false),
+            entry([p(x, y), n(p(w, z)), zero, zero], true),
+            entry([p(x, z), p(w, y), zero, zero], true),
+        ],
+        [
+            entry([p(x, y), p(w, z), zero, zero], true),
+            entry([p(w, w), n(p(x, x)), p(y, y), n(p(z, z))], false),
+            entry([p(y, z), n(p(w, x)), zero, zero], true),
+        ],
+        [
+            entry([p(x, z), n(p(w, y)), zero, zero], true),
+            entry([p(y, z), p(w, x), zero, zero], true),
+            entry([p(w, w), n(p(x, x)), n(p(y, y)), p(z, z)], false),
+        ],
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linalg::mul_vec;
 
     fn q(w: f64, x: f64, y: f64, z: f64) -> Quaternion {
         Quaternion::from_wxyz(w, x, y, z)

@@ -33,6 +33,23 @@ COST = {"spline": 50, "align_vectors": 10, "mean": 5, "from_matrix": 5, "relativ
         "angular_distance_batch": 8, "approx_equal_batch": 8, "slerp_batch": 8,
         "magnitude_batch": 8, "inverse_batch": 8, "power_batch": 8, "interpolate": 3}
 BATCH_ITEMS = 8
+# Why an operation may stay above 2 eps (issue 28): the page prints these for the operations
+# that do, and flags any other operation above 2 eps as a regression.
+EXCEPTIONS = {
+    "to_euler": "the batch engine runs the same lane code (bit for bit), whose atan2 is within "
+                "1 ulp and whose middle angle's atan2_sqrt is within 3 ulps, on Tait-Bryan sums "
+                "of two components that are rounded first; a correctly rounded lane atan2 is "
+                "issue 34's lane-generic transcendentals.",
+    "mean": "the eigenvector of M = Σ wᵢ qᵢqᵢᵀ by Jacobi rotations in f64: each member is "
+            "normalised (~1 ε) and each rotation of the iteration rounds; exact would need M "
+            "and the iteration in twice the precision (scipy's eigh is worse, 5.9 ε here).",
+    "integrate": "a product of N steps: each step's factor exp(½ωΔt) and each product is "
+                 "rounded once, so the error grows with N (4 steps here; ~0.6 ε per step); "
+                 "carrying the running product in twice the precision would leave the factors' "
+                 "own rounding.",
+    "align_vectors": "the rotation of a poorly conditioned fit: R's condition number is "
+                     "~1/(σ₂ + σ₃) of the fit's matrix B, and the SVD that gives it is in f64.",
+}
 NOT_MEASURED = {"random": "its bits are specified (SplitMix64 + Shoemake) and checked by the corpus",
                 "identity": "a constant"}
 
@@ -250,19 +267,22 @@ def page(res, args, elapsed):
       "them beside its unit quaternion), with exact products and sums to twice the precision, "
       "and carries the norm, the angle and the rotation vector to twice the precision before "
       "rounding once (docs/architecture.md, \"Exact differences\"; the cost is in "
-      "docs/performance.md). What is left is the ε² term of twice the precision, which shows "
-      "only below |δ| ≈ 1e-15: the *equal* group (b = a, both scaled by different factors and "
-      "rounded, so the true angle is ~1e-16, not 0).")
+      "docs/performance.md). Where even twice the precision is not enough (a component that "
+      "cancels below 2^-40 of its products: the *equal* group, b = a with both scaled by "
+      "different factors and rounded, so the true angle is ~1e-16, not 0), the sum is redone "
+      "with SumK (K = 3). The angle itself is an atan2 to twice the precision, not libm's.")
     a("- A normwise metric of a quaternion hides the relative error of its small components: "
       "the vector part of `relative` (size ~δ) is rounded once as well, which the corpus checks "
       "part by part (its rule `rel_parts`).")
-    a("- **Tiny answers by cancellation** elsewhere: `dot` of non-unit quaternions, the `rssd` "
-      "of `align_vectors` with an almost perfect fit, a spline's angular accelerations on a "
+    a("- **Tiny answers by cancellation** elsewhere: `dot` of non-unit quaternions (summed "
+      "with SumK), the `rssd` of `align_vectors` with an almost perfect fit (its residuals and "
+      "their squares summed to twice the precision), a spline's angular accelerations on a "
       "steady turn (exactly 0.0 against an exact ~1e-17).")
     a("- **Large arguments**: `power` with |t| up to 100 (and with w < 0, whose principal angle is "
-      "near π, so t·θ is large even for |t| ≤ 3; for w ≥ 0 versor is within scipy's error) "
-      "and `from_rotation_vector` with |v| up to "
-      "20 take sines of arguments ~|t|·θ, whose rounding alone is |t|·θ·ε/2 absolute.")
+      "near π, so t·θ is large even for |t| ≤ 3) and `from_rotation_vector` with |v| up to 20 "
+      "take sines of arguments ~|t|·θ, whose rounding alone would be |t|·θ·ε/2 absolute (scipy's "
+      "column shows it). versor carries θ (an atan2 to twice the precision), t·θ and |v| to "
+      "twice the precision, so only the sine's and cosine's own rounding is left.")
     a("- **Euler angles near gimbal lock**: the first and third angles have condition ~1/d at "
       "a distance d from the singular middle angle (the rotation is still reproduced to ~1 ε).")
     a("- **from_matrix on a non-orthogonal matrix** (corpus only): versor's contract is Shepperd on "
@@ -375,6 +395,21 @@ def page(res, args, elapsed):
             a(f"  `{text}` (a batch: the whole input is in `target/accuracy/results-n{n}.json`)")
         else:
             a(f"  `{text}`")
+    a("")
+    a("### The exceptions, and why")
+    a("")
+    a("Issue 28 asks for every operation within 2 ε on the search, or a reason. These are "
+      "the operations above 2 ε in this run, with the reason each is not closer; an operation "
+      "above 2 ε without a recorded reason is listed as a regression to look at.")
+    a("")
+    for op, s_ in over:
+        if s_["max"] <= 2:
+            continue
+        why = EXCEPTIONS.get(op)
+        a(f"- `{op}` ({fmt(s_['max'])} ε; {s_['over2']} of {s_['n']} inputs above 2 ε): "
+          + (why or "**no reason recorded: a regression to look at.**"))
+    if not [op for op, s_ in over if s_["max"] > 2]:
+        a("None: every operation is within 2 ε on every input of the search.")
     a("")
     a("### By input group")
     a("")
