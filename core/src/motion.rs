@@ -13,7 +13,7 @@
 
 use crate::error::{Error, ErrorCode, Result};
 use crate::quaternion::Quaternion;
-use crate::rotation::{Rotation, Vec3};
+use crate::rotation::{Product2, Rotation, Vec3};
 
 /// The frame an angular velocity is expressed in (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -97,10 +97,11 @@ pub fn quaternion_derivative(q: Rotation, omega: Vec3, frame: Frame) -> Result<Q
 /// turns by exp(½·ωₖ·Δtₖ) on the right (body frame) or on the left (world frame). This is the
 /// exact solution of q̇ = ½·q·ω for ω constant over each step, so the only error is rounding.
 ///
-/// `dt` has one step per sample, or a single step for all of them. Each step's product is
-/// renormalised (an exact power-of-two scaling and one division by the norm): without it the
-/// norm would random-walk by about √N ulps over N steps; with it, it stays within a few ulps
-/// of 1 however long the sequence. Time steps may be zero or negative (integrating backwards).
+/// `dt` has one step per sample, or a single step for all of them. The running product is
+/// kept in twice the precision and never rounded; each output is it normalised and rounded
+/// once, so the error does not grow by a unit quaternion's rounding per step, and each step's
+/// factor is formed from the exact product ω·Δt (`rotation::Product2`). Time steps may be zero
+/// or negative (integrating backwards).
 ///
 /// ```
 /// use versor_core::Rotation;
@@ -126,23 +127,16 @@ pub fn integrate(q0: Rotation, omega: &[Vec3], dt: &[f64], frame: Frame) -> Resu
             return Err(non_finite(&format!("dt[{i}]")));
         }
     }
-    let mut q = q0;
+    let mut q = Product2::new(q0);
     let mut out = Vec::with_capacity(omega.len());
     for (k, w) in omega.iter().enumerate() {
         check_vec(*w, &format!("angular_velocities[{k}]"))?;
         let h = if dt.len() == 1 { dt[0] } else { dt[k] };
-        let v = w.map(|c| c * h);
-        if !v.iter().all(|c| c.is_finite()) {
+        if !w.iter().all(|c| (c * h).is_finite()) {
             return Err(overflow("rotation angle ω·Δt").at(format!("angular_velocities[{k}]")));
         }
-        let step = Rotation::from_rotation_vector(v)
-            .map_err(|e| e.at(format!("angular_velocities[{k}]")))?;
-        let p = match frame {
-            Frame::Body => q.compose(step),
-            Frame::World => step.compose(q),
-        };
-        q = Rotation::new(p.quaternion())?;
-        out.push(q);
+        q.step(*w, h, frame).map_err(|e| e.at(format!("angular_velocities[{k}]")))?;
+        out.push(q.rotation());
     }
     Ok(out)
 }

@@ -2,7 +2,7 @@
 //! vectors, v' = q v q* = R v; R(a·b) = R(a) R(b)).
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::exact::{PI, atan2_2, cos_sinc_of_norm, div2, sqrt2, sum_sq2, two_prod};
+use crate::exact::{PI, atan2_2, cos_sinc_of_norm, div2, sqrt2, sum_sq2, two_prod, two_sum};
 use crate::lanes::{Lane, finite};
 use crate::motion::Frame;
 use crate::quaternion::{Quaternion, conj, direction, hamilton, hamilton2, norm_of, split};
@@ -369,6 +369,99 @@ fn unit2<const F: bool>(r: [(f64, f64); 4]) -> Quaternion {
         p + (pl + h * inv.1 + l * inv.0)
     });
     Quaternion::from_wxyz(w, x, y, z)
+}
+
+/// A running product of rotations in twice the precision, for `integrate`: the product is
+/// never rounded between steps, and each step's factor exp(½·ω·Δt) is formed from the exact
+/// ω·Δt, so N steps add up their factors' own roundings (the sine and cosine of a quarter of
+/// the step's angle, ~|ωΔt|·ε each) and not N roundings of a unit quaternion.
+pub(crate) struct Product2 {
+    p: [(f64, f64); 4],
+}
+
+impl Product2 {
+    /// Starts from `r`'s given quaternion (exact).
+    pub(crate) fn new(r: Rotation) -> Product2 {
+        Product2 { p: r.given.to_wxyz().map(|c| (c, 0.0)) }
+    }
+
+    /// Multiplies by exp(½·ω·h) on the right (`Body`) or the left (`World`); ω·h is finite.
+    pub(crate) fn step(&mut self, omega: Vec3, h: f64, frame: Frame) -> Result<()> {
+        let f = step_factor(omega, h)?;
+        self.p = match frame {
+            Frame::Body => hamilton22(self.p, f),
+            Frame::World => hamilton22(f, self.p),
+        };
+        Ok(())
+    }
+
+    /// The product so far, each unit component rounded once.
+    pub(crate) fn rotation(&self) -> Rotation {
+        let (given, _) = scale_lanes(self.p.map(|c| c.0));
+        Rotation {
+            q: unit2::<false>(self.p),
+            given: Quaternion::from_wxyz(given[0], given[1], given[2], given[3]),
+        }
+    }
+}
+
+/// 2^30, 2^-480 and 2^500.
+const STEP_END: f64 = f64::from_bits((1023 + 30) << 52);
+const STEP_MIN: f64 = f64::from_bits((1023 - 480) << 52);
+const FACTOR_END: f64 = f64::from_bits((1023 + 500) << 52);
+
+/// exp(½·v) for v = ω·h in twice the precision: [cos(θ/2), sin(θ/2)·v/θ], θ = |v|. The sine and
+/// cosine of θ/2 come from those of θ/4 (sin = 2·s·c, cos = 1 − 2s²), so that the cosine's
+/// error is ~θ²·ε rather than half an ulp of 1; the low part of θ enters to first order.
+fn step_factor(omega: Vec3, h: f64) -> Result<[(f64, f64); 4]> {
+    let exact = omega.iter().all(|c| c.abs() < FACTOR_END) && h.abs() < FACTOR_END;
+    let v: [(f64, f64); 3] =
+        omega.map(|c| if exact { two_prod::<false>(c, h) } else { (c * h, 0.0) });
+    let m = v.iter().fold(0.0_f64, |m, c| m.max(c.0.abs()));
+    if m == 0.0 {
+        return Ok([(1.0, 0.0), (0.0, 0.0), (0.0, 0.0), (0.0, 0.0)]);
+    }
+    if m < STEP_MIN {
+        // θ² is below 2^-958: cos(θ/2) = 1 and sin(θ/2)/θ = ½ to far beyond twice the precision.
+        return Ok([(1.0, 0.0), (v[0].0 * 0.5, 0.0), (v[1].0 * 0.5, 0.0), (v[2].0 * 0.5, 0.0)]);
+    }
+    if m >= STEP_END || !exact {
+        // An ulp of such an angle is a good part of a turn: nothing to carry.
+        let q = Rotation::from_rotation_vector(v.map(|c| c.0))?.quaternion().to_wxyz();
+        return Ok(q.map(|c| (c, 0.0)));
+    }
+    let n = sqrt2::<false>(sum_sq2::<false, 3>(v));
+    let (sq, cq) = (0.25 * n.0).sin_cos();
+    let (p, pl) = two_prod::<false>(sq, cq);
+    let (s2, s2l) = two_prod::<false>(sq, sq);
+    let (sin, sin_l) = (2.0 * p, 2.0 * pl);
+    let (c, cl) = two_sum(1.0, -2.0 * s2);
+    // θ/2 = n.0/2 + n.1/2: sin(x + d) = sin x + d·cos x, cos(x + d) = cos x − d·sin x.
+    let d = 0.5 * n.1;
+    let (sin, sin_l) = (sin, sin_l + d * c);
+    let cos = two_sum(c, cl - 2.0 * s2l - d * sin);
+    let (kh, kl) = div2::<false>((sin, sin_l), n);
+    let [x, y, z] = v.map(|(vh, vl)| {
+        let (q, ql) = two_prod::<false>(vh, kh);
+        (q, ql + vh * kl + vl * kh)
+    });
+    Ok([cos, x, y, z])
+}
+
+/// The Hamilton product of two quaternions in twice the precision: the products of the high
+/// parts exact and summed as [`hamilton2`]'s, the cross terms with the low parts added in f64.
+fn hamilton22(a: [(f64, f64); 4], b: [(f64, f64); 4]) -> [(f64, f64); 4] {
+    let ah = Quaternion::from_wxyz(a[0].0, a[1].0, a[2].0, a[3].0);
+    let bh = Quaternion::from_wxyz(b[0].0, b[1].0, b[2].0, b[3].0);
+    let al = Quaternion::from_wxyz(a[0].1, a[1].1, a[2].1, a[3].1);
+    let bl = Quaternion::from_wxyz(b[0].1, b[1].1, b[2].1, b[3].1);
+    let cross = hamilton(ah, bl).to_wxyz();
+    let cross2 = hamilton(al, bh).to_wxyz();
+    let mut r = hamilton2::<false>(ah, bh);
+    for ((c, x), y) in r.iter_mut().zip(cross).zip(cross2) {
+        *c = two_sum(c.0, c.1 + x + y);
+    }
+    r
 }
 
 /// The angle of a⁻¹·b in [0, π] for given quaternions a, b.
