@@ -195,6 +195,18 @@ pub(crate) fn div2<const FUSED: bool>((ah, al): (f64, f64), (bh, bl): (f64, f64)
     (q, ((ah - p) - pl + al - q * bl) / bh)
 }
 
+/// x/|x| for x given as four unevaluated sums (each component below 16, |x| ≥ 1/8), each
+/// component rounded once.
+#[inline(always)]
+pub(crate) fn unit2<const FUSED: bool>(x: [(f64, f64); 4]) -> [f64; 4] {
+    let n = sqrt2::<FUSED>(sum_sq2::<FUSED, 4>(x));
+    let inv = div2::<FUSED>((1.0, 0.0), n);
+    x.map(|(h, l)| {
+        let (p, pl) = two_prod::<FUSED>(h, inv.0);
+        p + (pl + h * inv.1 + l * inv.0)
+    })
+}
+
 /// Σ xᵢ² for x given as unevaluated sums, to ~ε² relative (the terms are all positive, so
 /// nothing cancels): the exact squares of the high parts, plus 2·hiᵢ·loᵢ.
 #[inline(always)]

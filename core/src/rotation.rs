@@ -358,16 +358,10 @@ pub(crate) fn slerp_of<const F: bool>(a: Quaternion, b: Quaternion, t: f64) -> O
     Some(unit2::<F>(hamilton2::<F>(a, p)))
 }
 
-/// r/|r| for r in twice the precision (each component below 16, |r| ≥ 1/8), each component
-/// rounded once.
+/// [`crate::exact::unit2`] as a quaternion.
 #[inline(always)]
 fn unit2<const F: bool>(r: [(f64, f64); 4]) -> Quaternion {
-    let n = sqrt2::<F>(sum_sq2::<F, 4>(r));
-    let inv = div2::<F>((1.0, 0.0), n);
-    let [w, x, y, z] = r.map(|(h, l)| {
-        let (p, pl) = two_prod::<F>(h, inv.0);
-        p + (pl + h * inv.1 + l * inv.0)
-    });
+    let [w, x, y, z] = crate::exact::unit2::<F>(r);
     Quaternion::from_wxyz(w, x, y, z)
 }
 

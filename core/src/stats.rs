@@ -3,7 +3,7 @@
 //! `Rotation.align_vectors`).
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::exact::{div2, sqrt2, sum_sq2, sum4, two_prod, two_sum};
+use crate::exact::{div2, sqrt2, sum_sq2, sum4, two_prod, two_sum, unit2};
 use crate::linalg::{det3, mul_abt, svd3, sym_eig4};
 use crate::matrix::quaternion_from_matrix;
 use crate::quaternion::Quaternion;
@@ -83,21 +83,18 @@ impl Rotation {
             .at("quaternions"));
         }
         let w = checked_weights(weights, quaternions.len(), "quaternions", false)?;
-        let mut m = [[0.0; 4]; 4];
-        for (i, (q, wi)) in quaternions.iter().zip(&w).enumerate() {
+        let mut given = Vec::with_capacity(quaternions.len());
+        for (i, q) in quaternions.iter().enumerate() {
             let field = format!("quaternions[{i}]");
-            let r = Rotation::new(*q)
-                .map_err(|e| Error::new(e.code, format!("{field}: {}", e.message)).at(field))?;
-            let v = r.quaternion().to_wxyz();
-            for (row, vr) in m.iter_mut().zip(v) {
-                for (cell, vc) in row.iter_mut().zip(v) {
-                    *cell += wi * vr * vc;
-                }
-            }
+            given
+                .push(Rotation::scaled(*q).map_err(|e| {
+                    Error::new(e.code, format!("{field}: {}", e.message)).at(field)
+                })?);
         }
-        let (vals, vecs) = sym_eig4(&m)?;
-        let top = Quaternion::from_wxyz(vecs[0][3], vecs[1][3], vecs[2][3], vecs[3][3]);
-        let rotation = canonical_rotation(top)?;
+        let m2 = mean_matrix(&given, &w);
+        let (vals, vecs) = sym_eig4(&m2.map(|row| row.map(|c| c.0)))?;
+        let top = refine_top(&m2, vals, vecs);
+        let rotation = Rotation::from_unit_unchecked(top.canonical());
         let unique = vals[3] - vals[2] > DEGENERACY * vals[3];
         Ok(Mean { rotation, unique })
     }
@@ -262,6 +259,79 @@ fn checked_weights(
         return Err(Error::new(ErrorCode::InvalidWeights, "the weights are all zero").at("weights"));
     }
     Ok(w.iter().map(|x| x / max).collect())
+}
+
+/// M = Σ wᵢ gᵢgᵢᵀ/|gᵢ|² of the given (scaled) members, each entry to twice the precision:
+/// normalising each member first would round it by ~ε, an error of the input to the
+/// eigenproblem that no solver can take back.
+fn mean_matrix(given: &[Quaternion], w: &[f64]) -> [[(f64, f64); 4]; 4] {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(t) = crate::batch::fma() {
+        return crate::batch::fused::mean_matrix(t, given, w);
+    }
+    mean_matrix_of::<false>(given, w)
+}
+
+#[inline(always)]
+pub(crate) fn mean_matrix_of<const F: bool>(
+    given: &[Quaternion],
+    w: &[f64],
+) -> [[(f64, f64); 4]; 4] {
+    let mut m = [[(0.0, 0.0); 4]; 4];
+    for (g, &wi) in given.iter().zip(w) {
+        let g = g.to_wxyz();
+        let inv = div2::<F>((1.0, 0.0), sum_sq2::<F, 4>(g.map(|c| (c, 0.0))));
+        let (sh, sl) = two_prod::<F>(inv.0, wi);
+        let sl = sl + inv.1 * wi;
+        for r in 0..4 {
+            for c in r..4 {
+                let (p, pl) = two_prod::<F>(g[r], g[c]);
+                let (e, el) = two_prod::<F>(p, sh);
+                let (h, l) = two_sum(m[r][c].0, e);
+                m[r][c] = (h, m[r][c].1 + l + el + p * sl + pl * sh);
+            }
+        }
+    }
+    for r in 0..4 {
+        for c in 0..r {
+            m[r][c] = m[c][r];
+        }
+    }
+    m
+}
+
+/// The top eigenvector of M (to twice the precision) from the f64 eigendecomposition of its
+/// high parts, by one step of refinement: with the residual r = M v − λ v formed to twice the
+/// precision, v + Σⱼ uⱼ·(uⱼᵀr)/(λ − λⱼ) over the other eigenvectors, then normalised and
+/// rounded once. The solver's own error (a few ε) is squared by the step; the gap λ − λⱼ is
+/// skipped where it is below 2^-20·λ (a mean that is not unique has no exact answer to
+/// approach).
+fn refine_top(m: &[[(f64, f64); 4]; 4], vals: [f64; 4], vecs: [[f64; 4]; 4]) -> Quaternion {
+    let v: [f64; 4] = std::array::from_fn(|i| vecs[i][3]);
+    let lambda = vals[3];
+    let r: [f64; 4] = std::array::from_fn(|i| {
+        let (mut h, mut l) = two_prod::<false>(-lambda, v[i]);
+        for (j, &vj) in v.iter().enumerate() {
+            let (p, pl) = two_prod::<false>(m[i][j].0, vj);
+            let (s, e) = two_sum(h, p);
+            h = s;
+            l += e + pl + m[i][j].1 * vj;
+        }
+        h + l
+    });
+    let mut d = [0.0; 4];
+    for k in 0..3 {
+        let gap = lambda - vals[k];
+        if gap <= lambda * 2f64.powi(-20) {
+            continue;
+        }
+        let c = (0..4).map(|i| vecs[i][k] * r[i]).sum::<f64>() / gap;
+        for (di, row) in d.iter_mut().zip(vecs) {
+            *di += c * row[k];
+        }
+    }
+    let u = unit2::<false>(std::array::from_fn(|i| two_sum(v[i], d[i])));
+    Quaternion::from_wxyz(u[0], u[1], u[2], u[3])
 }
 
 fn canonical_rotation(q: Quaternion) -> Result<Rotation> {

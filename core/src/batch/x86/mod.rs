@@ -275,6 +275,15 @@ pub(crate) mod fused {
         unsafe { imp(a, b, frame, dt) }
     }
 
+    pub(crate) fn mean_matrix(_: Fma, given: &[Quaternion], w: &[f64]) -> [[(f64, f64); 4]; 4] {
+        #[target_feature(enable = "fma")]
+        fn imp(given: &[Quaternion], w: &[f64]) -> [[(f64, f64); 4]; 4] {
+            crate::stats::mean_matrix_of::<true>(given, w)
+        }
+        // SAFETY: the token proves FMA.
+        unsafe { imp(given, w) }
+    }
+
     pub(crate) fn power_of(_: Fma, q: Quaternion, t: f64) -> Option<Quaternion> {
         #[target_feature(enable = "fma")]
         fn imp(q: Quaternion, t: f64) -> Option<Quaternion> {
