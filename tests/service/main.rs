@@ -29,6 +29,7 @@ mod connections;
 mod corpus_core;
 mod deploy;
 mod docs_examples;
+mod exact_cases;
 mod examples;
 mod grpc;
 mod grpc_bytes;
