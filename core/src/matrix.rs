@@ -4,6 +4,7 @@
 //! Matrices are row-major, `m[row][col]`, and act on column vectors: v' = R v.
 
 use crate::error::{Error, ErrorCode, Result};
+use crate::exact::{HalvesLanes, add2_lanes, mul2_round_lanes, recip2_lanes, sub2_lanes};
 use crate::lanes::Lane;
 use crate::linalg::{det3, mul_abt, svd3};
 use crate::quaternion::Quaternion;
@@ -152,13 +153,16 @@ pub(crate) fn unit_matrix_lanes<L: Lane>(q: [L; 4]) -> [L; 9] {
 }
 
 /// R of a finite non-zero quaternion q of any length (the `to_matrix` operation, and the batch
-/// engine's quaternion → matrix): with s = 2/|q|²,
-/// R = [[1 − s(y²+z²), s(xy−wz), s(xz+wy)], [s(xy+wz), 1 − s(x²+z²), s(yz−wx)],
-/// [s(xz−wy), s(yz+wx), 1 − s(x²+y²)]], the matrix of q/|q| without q/|q| itself: one division
-/// and no square root, where normalising first costs four divisions and a square root and
-/// rounds every unit component on the way. q is used as it is when |q|² is in
-/// [2^-200, 2^200); otherwise it is first scaled by a power of two (exact, and R does not
-/// depend on |q|), and a non-finite or zero q is `invalid_quaternion`, as for `Rotation::new`.
+/// engine's quaternion → matrix), as R = A(q)/|q|², the matrix of q/|q| without q/|q| itself:
+/// A = [[w²+x²−y²−z², 2(xy−wz), 2(xz+wy)], [2(xy+wz), w²−x²+y²−z², 2(yz−wx)],
+/// [2(xz−wy), 2(yz+wx), w²−x²−y²+z²]]. Every product of two components is exact (Dekker's),
+/// each numerator and |q|² is summed and 1/|q|² formed to twice the precision, and each entry
+/// is rounded once, at the end: within half an ulp of R's true entry but for a term of order
+/// ε², so max|error| ≤ ε/2 · max|R| (0.40 ε measured; the plain formula, with |q|² rounded
+/// and then divided into 2, reached 3.6 ε). No square root, one division. q is used as it is
+/// when |q|² is in [2^-200, 2^200); otherwise it is first scaled by a power of two (exact, and
+/// R does not depend on |q|), and a non-finite or zero q is `invalid_quaternion`, as for
+/// `Rotation::new`.
 ///
 /// ```
 /// use versor_core::matrix::matrix_of_quaternion;
@@ -182,34 +186,64 @@ pub fn matrix_of_quaternion(q: Quaternion) -> Result<Mat3> {
 }
 
 /// The range of |q|² that [`matrix_of_quaternion`] takes without scaling: no product it forms
-/// overflows, and none that could show in R's leading digits underflows.
+/// overflows (nor does Dekker's split of one), and none that could show in R's leading digits
+/// underflows.
 const N2_MIN: f64 = f64::from_bits((1023 - 200) << 52);
 const N2_END: f64 = f64::from_bits((1023 + 200) << 52);
+
+/// A(q) of [`matrix_of_quaternion`], row-major, and |q|², each an unevaluated sum hi + lo
+/// within a term of order ε²·|q|² of the exact value: the ten products of two components are
+/// exact, and only their sums round, into the low parts.
+#[inline(always)]
+pub(crate) fn quadratic_lanes<L: Lane>(q: [L; 4]) -> ([(L, L); 9], (L, L)) {
+    let [w, x, y, z] = q;
+    let (w, x, y, z) =
+        (HalvesLanes::new(w), HalvesLanes::new(x), HalvesLanes::new(y), HalvesLanes::new(z));
+    let (ww, xx, yy, zz) = (w.square(), x.square(), y.square(), z.square());
+    // The off-diagonal numerators' factor 2 goes into one factor of each product (exact).
+    let (w2, x2, y2) = (w.double(), x.double(), y.double());
+    let (xy, xz, yz) = (x2.times(y), x2.times(z), y2.times(z));
+    let (wx, wy, wz) = (w2.times(x), w2.times(y), w2.times(z));
+    // The diagonal as (a + b) − (c + d) rather than 1 − 2(c + d)/|q|²: the pairs are shared
+    // with |q|², and the entry is then one product like the others, rounded once.
+    let (wx_, yz_) = (add2_lanes(ww, xx), add2_lanes(yy, zz));
+    let (wy_, xz_) = (add2_lanes(ww, yy), add2_lanes(xx, zz));
+    let (wz_, xy_) = (add2_lanes(ww, zz), add2_lanes(xx, yy));
+    let a = [
+        sub2_lanes(wx_, yz_),
+        sub2_lanes(xy, wz),
+        add2_lanes(xz, wy),
+        add2_lanes(xy, wz),
+        sub2_lanes(wy_, xz_),
+        sub2_lanes(yz, wx),
+        sub2_lanes(xz, wy),
+        add2_lanes(yz, wx),
+        sub2_lanes(wz_, xy_),
+    ];
+    (a, add2_lanes(wx_, yz_))
+}
+
+/// 1/n for an unevaluated sum n, with its high part split for [`mul2_round_lanes`].
+#[inline(always)]
+pub(crate) fn recip_split_lanes<L: Lane>(n: (L, L)) -> (HalvesLanes<L>, L) {
+    let (rh, rl) = recip2_lanes(n);
+    (HalvesLanes::new(rh), rl)
+}
 
 /// [`matrix_of_quaternion`] on lanes: the nine row-major entries, and the mask of the lanes
 /// whose |q|² is in range (the scalar code redoes the others, scaled, or words their error).
 #[inline(always)]
 pub(crate) fn matrix_of_quaternion_lanes<L: Lane>(q: [L; 4]) -> ([L; 9], L::Mask) {
-    let [w, x, y, z] = q;
-    let (ww, xx, yy, zz) = (w.mul(w), x.mul(x), y.mul(y), z.mul(z));
-    let n2 = ww.add(xx).add(yy).add(zz);
+    let (a, n2) = quadratic_lanes(q);
+    let w = q[0];
     // A NaN |q|² fails both comparisons, an infinite one the second.
-    let ok = L::and(n2.ge(w.splat(N2_MIN)), n2.lt(w.splat(N2_END)));
-    let s = w.splat(2.0).div(n2);
-    let one = w.splat(1.0);
-    let (xy, xz, yz) = (x.mul(y), x.mul(z), y.mul(z));
-    let (wx, wy, wz) = (w.mul(x), w.mul(y), w.mul(z));
-    let m = [
-        one.sub(s.mul(yy.add(zz))),
-        s.mul(xy.sub(wz)),
-        s.mul(xz.add(wy)),
-        s.mul(xy.add(wz)),
-        one.sub(s.mul(xx.add(zz))),
-        s.mul(yz.sub(wx)),
-        s.mul(xz.sub(wy)),
-        s.mul(yz.add(wx)),
-        one.sub(s.mul(xx.add(yy))),
-    ];
+    let ok = L::and(n2.0.ge(w.splat(N2_MIN)), n2.0.lt(w.splat(N2_END)));
+    let r = recip_split_lanes(n2);
+    // (No closures in lane code: they are not `inline(always)`.)
+    let mut m = [w; 9];
+    for (m, a) in m.iter_mut().zip(a) {
+        *m = mul2_round_lanes(a, r);
+    }
     (m, ok)
 }
 
