@@ -2,8 +2,12 @@
 //! vectors, v' = q v q* = R v; R(a·b) = R(a) R(b)).
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::exact::{cos_sinc_of_norm, div2, sqrt2, sum_sq2, two_prod, two_sum};
+use crate::exact::{
+    HalvesLanes, add2_lanes, cos_sinc_of_norm, div2, mul2_round_lanes, sqrt2, sum_sq2, two_prod,
+    two_sum,
+};
 use crate::lanes::{Lane, finite};
+use crate::matrix::{quadratic_lanes, recip_split_lanes};
 use crate::motion::Frame;
 use crate::quaternion::{
     Quaternion, conj, direction, hamilton, hamilton_exact, hamilton2, norm_of, split,
@@ -142,31 +146,34 @@ pub(crate) fn normalize_lanes<L: Lane>(q: [L; 4]) -> ([L; 4], L::Mask) {
     (unit_lanes(p), ok)
 }
 
-/// The rotation of a scaled vector p by the unit q: p + w·t + u × t with t = 2 u × p (u the
-/// vector part), as [`Rotation::rotate`] forms it.
+/// The rotation of a scaled vector p by g/|g|, for a scaled quaternion g (largest component
+/// near 1, as [`Rotation`]'s `given`): A(g) p / |g|² with A and |g|² from
+/// [`quadratic_lanes`] (unevaluated sums to within ε² of the exact), each row's dot product
+/// with p formed from exact products and summed to twice the precision, and each component
+/// rounded once, at the end. g itself rather than the unit quaternion: g/|g| would round each
+/// component, and near a half turn that ~ε in u is doubled in u × (u × v) into several ulps
+/// of the answer.
 #[inline(always)]
-pub(crate) fn rotate_scaled_lanes<L: Lane>(q: [L; 4], p: [L; 3]) -> [L; 3] {
-    let [w, x, y, z] = q;
-    let u = [x, y, z];
-    let two = w.splat(2.0);
-    let t = [
-        two.mul(u[1].mul(p[2]).sub(u[2].mul(p[1]))),
-        two.mul(u[2].mul(p[0]).sub(u[0].mul(p[2]))),
-        two.mul(u[0].mul(p[1]).sub(u[1].mul(p[0]))),
-    ];
-    let ut = [
-        u[1].mul(t[2]).sub(u[2].mul(t[1])),
-        u[2].mul(t[0]).sub(u[0].mul(t[2])),
-        u[0].mul(t[1]).sub(u[1].mul(t[0])),
-    ];
-    [
-        p[0].add(w.mul(t[0])).add(ut[0]),
-        p[1].add(w.mul(t[1])).add(ut[1]),
-        p[2].add(w.mul(t[2])).add(ut[2]),
-    ]
+pub(crate) fn rotate_scaled_lanes<L: Lane>(g: [L; 4], p: [L; 3]) -> [L; 3] {
+    let (a, n2) = quadratic_lanes(g);
+    let r = recip_split_lanes(n2);
+    let v = [HalvesLanes::new(p[0]), HalvesLanes::new(p[1]), HalvesLanes::new(p[2])];
+    let mut out = p;
+    for (i, o) in out.iter_mut().enumerate() {
+        let mut acc = (p[0], p[0]);
+        for (j, vj) in v.iter().enumerate() {
+            let (ah, al) = a[3 * i + j];
+            let (ph, pl) = HalvesLanes::new(ah).times(*vj);
+            let term = (ph, pl.add(al.mul(vj.value())));
+            acc = if j == 0 { term } else { add2_lanes(acc, term) };
+        }
+        *o = mul2_round_lanes(acc, r);
+    }
+    out
 }
 
-/// [`Rotation::rotate`] on lanes, for unit q: v scaled by 2^-e (e = floor(log2 max|vᵢ|)),
+/// [`Rotation::rotate`] on lanes, for a scaled q (the `given` of [`Rotation::new`], that is
+/// [`scale_lanes`]'s): v scaled by 2^-e (e = floor(log2 max|vᵢ|)),
 /// rotated, scaled back; the mask of the lanes this is exact for (v finite, max|vᵢ| in
 /// [2^-1000, 2^1001), where each scaling is one step, and a finite result).
 #[inline(always)]
@@ -513,7 +520,7 @@ impl Rotation {
         let Some((p, e)) = split(v) else {
             return Ok(v);
         };
-        let r = rotate_scaled_lanes(self.q.to_wxyz(), p).map(|c| ldexp(c, e));
+        let r = rotate_scaled_lanes(self.given.to_wxyz(), p).map(|c| ldexp(c, e));
         if r.iter().all(|x| x.is_finite()) {
             Ok(r)
         } else {

@@ -14,7 +14,7 @@
 use crate::lanes::Lane;
 use crate::matrix::{shepperd_lanes, unit_matrix_lanes};
 use crate::quaternion::compose_lanes;
-use crate::rotation::{normalize_lanes, rotate_lanes};
+use crate::rotation::{normalize_lanes, rotate_lanes, scale_lanes};
 
 /// A kernel: `I` input components → `O` output components and the mask of the exact lanes.
 pub(super) trait Map<const I: usize, const O: usize> {
@@ -97,13 +97,14 @@ impl Map<4, 9> for UnitToMatrix {
     }
 }
 
-/// `rotate_vector`: w, x, y, z, v0, v1, v2 → R(q/|q|) v.
+/// `rotate_vector`: w, x, y, z, v0, v1, v2 → R(q/|q|) v, from the scaled (not normalised) q,
+/// as `Rotation::rotate` uses its `given`.
 pub(super) struct Rotate;
 
 impl Map<7, 3> for Rotate {
     #[inline(always)]
     fn lanes<L: Lane>(&self, x: [L; 7]) -> ([L; 3], L::Mask) {
-        let (q, ok_q) = normalize_lanes([x[0], x[1], x[2], x[3]]);
+        let (q, ok_q) = scale_lanes([x[0], x[1], x[2], x[3]]);
         let (r, ok) = rotate_lanes(q, [x[4], x[5], x[6]]);
         (r, L::and(ok_q, ok))
     }

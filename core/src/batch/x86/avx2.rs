@@ -394,7 +394,7 @@ pub(super) fn rotate(
     // A broadcast operand, in lanes once.
     let one_q = (nq == 1).then(|| {
         let c = layout.read([quaternions[0], quaternions[1], quaternions[2], quaternions[3]]);
-        normalize_lanes(c.to_wxyz().map(|x| F64x4(_mm256_set1_pd(x))))
+        scale_lanes(c.to_wxyz().map(|x| F64x4(_mm256_set1_pd(x))))
     });
     let one_v =
         (nv == 1).then(|| [vectors[0], vectors[1], vectors[2]].map(|x| F64x4(_mm256_set1_pd(x))));
@@ -402,9 +402,7 @@ pub(super) fn rotate(
         let i = 4 * k;
         let (q, okq) = match one_q {
             Some(q) => q,
-            None => {
-                normalize_lanes(load4(&quaternions[4 * (base + i)..4 * (base + i + 4)], layout))
-            }
+            None => scale_lanes(load4(&quaternions[4 * (base + i)..4 * (base + i + 4)], layout)),
         };
         let v = match one_v {
             Some(v) => v,
