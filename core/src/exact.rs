@@ -145,55 +145,6 @@ pub(crate) fn two_sum_lanes<L: Lane>(a: L, b: L) -> (L, L) {
     (s, a.sub(s.sub(bb)).add(b.sub(bb)))
 }
 
-/// [`Halves`] on lanes, always by Dekker's product: it needs only multiplications, additions
-/// and subtractions, which every [`Lane`] has, and an exact error term is one number however
-/// it is found, so a lane gives the bits of the scalar code (and of `two_prod::<true>`).
-/// The same conditions as [`two_prod`]: factors below 2^995, and an error above the smallest
-/// normal for the bits to be exact (below it the term is far under anything it is added to).
-#[derive(Clone, Copy)]
-pub(crate) struct HalvesLanes<L> {
-    x: L,
-    h: L,
-    l: L,
-}
-
-impl<L: Lane> HalvesLanes<L> {
-    #[inline(always)]
-    pub(crate) fn new(x: L) -> HalvesLanes<L> {
-        let c = x.splat(134_217_729.0).mul(x); // 2^27 + 1
-        let h = c.sub(c.sub(x));
-        HalvesLanes { x, h, l: x.sub(h) }
-    }
-
-    /// 2·x, split: the halves of x doubled, which is exact and is what splitting 2x gives.
-    #[inline(always)]
-    pub(crate) fn double(self) -> HalvesLanes<L> {
-        HalvesLanes { x: self.x.add(self.x), h: self.h.add(self.h), l: self.l.add(self.l) }
-    }
-
-    #[inline(always)]
-    pub(crate) fn value(self) -> L {
-        self.x
-    }
-
-    /// x·b = p + e exactly.
-    #[inline(always)]
-    pub(crate) fn times(self, b: HalvesLanes<L>) -> (L, L) {
-        let p = self.x.mul(b.x);
-        let e = self.h.mul(b.h).sub(p).add(self.h.mul(b.l)).add(self.l.mul(b.h));
-        (p, e.add(self.l.mul(b.l)))
-    }
-
-    /// x² = p + e exactly; Dekker's two cross terms are one, doubled (h·l is exact, and every
-    /// partial sum of Dekker's is exact, so the bits are those of [`HalvesLanes::times`]).
-    #[inline(always)]
-    pub(crate) fn square(self) -> (L, L) {
-        let p = self.x.mul(self.x);
-        let hl = self.h.mul(self.l);
-        (p, self.h.mul(self.h).sub(p).add(hl.add(hl)).add(self.l.mul(self.l)))
-    }
-}
-
 /// a + b for unevaluated sums (hi, lo) with |lo| of the order of an ulp of hi or less: the
 /// exact sum of the high parts, with the low parts added to its error. The result's low part
 /// is not renormalised (nothing downstream needs |lo| ≤ ulp(hi)/2); its rounding is of order
@@ -204,10 +155,12 @@ pub(crate) fn add2_lanes<L: Lane>((ah, al): (L, L), (bh, bl): (L, L)) -> (L, L) 
     (s, e.add(al.add(bl)))
 }
 
-/// a − b, as [`add2_lanes`].
+/// a − b, as [`add2_lanes`] (TwoSum of a and −b, with the negation folded in).
 #[inline(always)]
 pub(crate) fn sub2_lanes<L: Lane>((ah, al): (L, L), (bh, bl): (L, L)) -> (L, L) {
-    let (s, e) = two_sum_lanes(ah, bh.splat(0.0).sub(bh));
+    let s = ah.sub(bh);
+    let bb = s.sub(ah);
+    let e = ah.sub(s.sub(bb)).sub(bh.add(bb));
     (s, e.add(al.sub(bl)))
 }
 
@@ -217,18 +170,18 @@ pub(crate) fn sub2_lanes<L: Lane>((ah, al): (L, L), (bh, bl): (L, L)) -> (L, L) 
 pub(crate) fn recip2_lanes<L: Lane>((hi, lo): (L, L)) -> (L, L) {
     let one = hi.splat(1.0);
     let r = one.div(hi);
-    let (p, pl) = HalvesLanes::new(r).times(HalvesLanes::new(hi));
+    let (p, pl) = r.two_prod(hi);
     let delta = one.sub(p).sub(pl).sub(r.mul(lo));
     (r, r.mul(delta))
 }
 
-/// a·b rounded once but for a term of order ε² of |a·b|, for unevaluated sums a and b
-/// (b's high part given split): the exact product of the high parts, then the cross terms.
+/// a·b rounded once but for a term of order ε² of |a·b|, for unevaluated sums a and b: the
+/// exact product of the high parts, then the cross terms. Not a fused a.hi·b.hi + rest: the
+/// `f64` code has no single rounding of that to give the same bits.
 #[inline(always)]
-pub(crate) fn mul2_round_lanes<L: Lane>((ah, al): (L, L), b: (HalvesLanes<L>, L)) -> L {
-    let (bh, bl) = b;
-    let (p, e) = HalvesLanes::new(ah).times(bh);
-    p.add(e.add(ah.mul(bl)).add(al.mul(bh.value())))
+pub(crate) fn mul2_round_lanes<L: Lane>((ah, al): (L, L), (bh, bl): (L, L)) -> L {
+    let (p, e) = ah.two_prod(bh);
+    p.add(e.add(ah.mul(bl)).add(al.mul(bh)))
 }
 
 #[cfg(test)]

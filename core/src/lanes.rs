@@ -6,7 +6,9 @@
 //! fused multiply-adds, no reassociation: Rust never contracts, and the intrinsics are
 //! separate instructions — and decide with selects rather than branches, so every lane of a
 //! batch gives the single operation's answer to the last bit by construction, not by keeping
-//! two copies of the code in step.
+//! two copies of the code in step. The one fused multiply-add, in [`Lane::two_prod`], forms
+//! an exact number (a product's rounding error), which Dekker's product in the `f64` code
+//! forms too: an exact value has one set of bits however it is found.
 //!
 //! The SIMD lane types live beside their instruction set (`batch/x86/avx2.rs`,
 //! `batch/x86/avx512.rs`). Their safe methods are sound because no value of them exists
@@ -36,6 +38,10 @@ pub(crate) trait Lane: Copy {
     fn sub(self, b: Self) -> Self;
     fn mul(self, b: Self) -> Self;
     fn div(self, b: Self) -> Self;
+    /// self·b = p + e exactly, (p, e) (for |self|, |b| below 2^995 and e above the smallest
+    /// normal, as [`crate::exact::two_prod`]): the SIMD lanes by a fused multiply-subtract,
+    /// `f64` by Dekker's product, with the same bits.
+    fn two_prod(self, b: Self) -> (Self, Self);
     fn sqrt(self) -> Self;
     fn abs(self) -> Self;
     /// The smaller / larger of two numbers that are not NaN.
@@ -103,6 +109,10 @@ impl Lane for f64 {
     #[inline(always)]
     fn div(self, b: Self) -> Self {
         self / b
+    }
+    #[inline(always)]
+    fn two_prod(self, b: Self) -> (Self, Self) {
+        crate::exact::two_prod::<false>(self, b)
     }
     #[inline(always)]
     fn sqrt(self) -> Self {

@@ -4,7 +4,7 @@
 //! Matrices are row-major, `m[row][col]`, and act on column vectors: v' = R v.
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::exact::{HalvesLanes, add2_lanes, mul2_round_lanes, recip2_lanes, sub2_lanes};
+use crate::exact::{add2_lanes, mul2_round_lanes, recip2_lanes, sub2_lanes};
 use crate::lanes::Lane;
 use crate::linalg::{det3, mul_abt, svd3};
 use crate::quaternion::Quaternion;
@@ -158,7 +158,7 @@ pub(crate) fn unit_matrix_lanes<L: Lane>(q: [L; 4]) -> [L; 9] {
 /// [2(xz−wy), 2(yz+wx), w²−x²−y²+z²]]. Every product of two components is exact (Dekker's),
 /// each numerator and |q|² is summed and 1/|q|² formed to twice the precision, and each entry
 /// is rounded once, at the end: within half an ulp of R's true entry but for a term of order
-/// ε², so max|error| ≤ ε/2 · max|R| (0.40 ε measured; the plain formula, with |q|² rounded
+/// ε², so max|error| ≤ ε/2 · max|R| (0.36 ε measured on the accuracy search; the plain formula, with |q|² rounded
 /// and then divided into 2, reached 3.6 ε). No square root, one division. q is used as it is
 /// when |q|² is in [2^-200, 2^200); otherwise it is first scaled by a power of two (exact, and
 /// R does not depend on |q|), and a non-finite or zero q is `invalid_quaternion`, as for
@@ -186,7 +186,7 @@ pub fn matrix_of_quaternion(q: Quaternion) -> Result<Mat3> {
 }
 
 /// The range of |q|² that [`matrix_of_quaternion`] takes without scaling: no product it forms
-/// overflows (nor does Dekker's split of one), and none that could show in R's leading digits
+/// overflows (nor does the split of a factor in Dekker's product), and none that could show in R's leading digits
 /// underflows.
 const N2_MIN: f64 = f64::from_bits((1023 - 200) << 52);
 const N2_END: f64 = f64::from_bits((1023 + 200) << 52);
@@ -195,15 +195,13 @@ const N2_END: f64 = f64::from_bits((1023 + 200) << 52);
 /// within a term of order ε²·|q|² of the exact value: the ten products of two components are
 /// exact, and only their sums round, into the low parts.
 #[inline(always)]
-pub(crate) fn quadratic_lanes<L: Lane>(q: [L; 4]) -> ([(L, L); 9], (L, L)) {
+fn quadratic_lanes<L: Lane>(q: [L; 4]) -> ([(L, L); 9], (L, L)) {
     let [w, x, y, z] = q;
-    let (w, x, y, z) =
-        (HalvesLanes::new(w), HalvesLanes::new(x), HalvesLanes::new(y), HalvesLanes::new(z));
-    let (ww, xx, yy, zz) = (w.square(), x.square(), y.square(), z.square());
+    let (ww, xx, yy, zz) = (w.two_prod(w), x.two_prod(x), y.two_prod(y), z.two_prod(z));
     // The off-diagonal numerators' factor 2 goes into one factor of each product (exact).
-    let (w2, x2, y2) = (w.double(), x.double(), y.double());
-    let (xy, xz, yz) = (x2.times(y), x2.times(z), y2.times(z));
-    let (wx, wy, wz) = (w2.times(x), w2.times(y), w2.times(z));
+    let (w2, x2, y2) = (w.add(w), x.add(x), y.add(y));
+    let (xy, xz, yz) = (x2.two_prod(y), x2.two_prod(z), y2.two_prod(z));
+    let (wx, wy, wz) = (w2.two_prod(x), w2.two_prod(y), w2.two_prod(z));
     // The diagonal as (a + b) − (c + d) rather than 1 − 2(c + d)/|q|²: the pairs are shared
     // with |q|², and the entry is then one product like the others, rounded once.
     let (wx_, yz_) = (add2_lanes(ww, xx), add2_lanes(yy, zz));
@@ -223,13 +221,6 @@ pub(crate) fn quadratic_lanes<L: Lane>(q: [L; 4]) -> ([(L, L); 9], (L, L)) {
     (a, add2_lanes(wx_, yz_))
 }
 
-/// 1/n for an unevaluated sum n, with its high part split for [`mul2_round_lanes`].
-#[inline(always)]
-pub(crate) fn recip_split_lanes<L: Lane>(n: (L, L)) -> (HalvesLanes<L>, L) {
-    let (rh, rl) = recip2_lanes(n);
-    (HalvesLanes::new(rh), rl)
-}
-
 /// [`matrix_of_quaternion`] on lanes: the nine row-major entries, and the mask of the lanes
 /// whose |q|² is in range (the scalar code redoes the others, scaled, or words their error).
 #[inline(always)]
@@ -238,7 +229,7 @@ pub(crate) fn matrix_of_quaternion_lanes<L: Lane>(q: [L; 4]) -> ([L; 9], L::Mask
     let w = q[0];
     // A NaN |q|² fails both comparisons, an infinite one the second.
     let ok = L::and(n2.0.ge(w.splat(N2_MIN)), n2.0.lt(w.splat(N2_END)));
-    let r = recip_split_lanes(n2);
+    let r = recip2_lanes(n2);
     // (No closures in lane code: they are not `inline(always)`.)
     let mut m = [w; 9];
     for (m, a) in m.iter_mut().zip(a) {
@@ -424,7 +415,7 @@ fn fmt_figure(x: f64) -> String {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     fn rot(w: f64, x: f64, y: f64, z: f64) -> Rotation {
@@ -572,5 +563,56 @@ mod tests {
         let e = Rotation::from_matrix(&huge, MatrixOptions::default()).unwrap_err();
         assert_eq!(e.code, ErrorCode::NotARotation);
         assert!(!e.message.contains("NaN"), "{}", e.message);
+    }
+
+    /// An exact number as hi + lo (hi the rounded value).
+    pub(crate) type Exact = (f64, f64);
+
+    /// max|got − exact| / max|exact| in units of ε, for an exact answer given as hi + lo
+    /// (got − hi is exact where it matters: Sterbenz).
+    pub(crate) fn normwise_eps(got: &[f64], exact: &[Exact]) -> f64 {
+        let max = exact.iter().map(|e| e.0.abs()).fold(0.0, f64::max);
+        let err = got.iter().zip(exact).map(|(g, e)| ((g - e.0) - e.1).abs()).fold(0.0, f64::max);
+        err / max / f64::EPSILON
+    }
+
+    // Exact answers from mpmath at 50 digits, from these very f64 inputs, as hi + lo: the plain
+    // formula's worst input on the search (3.6 ε), one near a half turn, an ordinary one and
+    // one that is scaled first. Each entry is rounded once, so the bound is half an ulp of the
+    // largest entry, and a term of order ε².
+    #[test]
+    fn to_matrix_is_within_half_an_ulp_of_the_exact_matrix() {
+        #[rustfmt::skip]
+        let cases: [([f64; 4], [Exact; 9]); 4] = [
+            ([-18.530110595602746, 45.81498452499905, -20.24811664523385, -9.733786251090223],
+             [(0.6574727683202274, 4.683786840215675e-17), (-0.7519468566374604, -4.2669600665545265e-17),
+              (-0.04801545282905321, 3.573288620163602e-19), (-0.5071401174231528, 3.810702864520393e-17),
+              (-0.48875266563608794, -1.857141716374561e-17), (0.7098800836293756, -3.718872683316574e-17),
+              (-0.5572597780365701, 1.5237104017219433e-17), (-0.44237626137334823, 1.4744037396227003e-17),
+              (-0.7026839852707415, -4.899366597804962e-17)]),
+            ([8.35724276815418e-12, 0.0009347401649677692, 0.0010022715498458105, -0.0009567929931810322],
+             [(-0.37450221397546446, -3.9060275868269265e-18), (0.6706876031119472, 4.306152464565729e-17),
+              (-0.6402548170528876, -4.1352118967194944e-17), (0.6706875916632791, -8.21018975180436e-18),
+              (-0.2808578010347672, -3.1432063661226367e-18), (-0.6865107792211466, 5.5390026656071944e-17),
+              (-0.6402548290457372, 3.3283520648965215e-17), (-0.6865107680363551, -3.6091790648326595e-17),
+              (-0.3446399849897682, -3.973068509566111e-18)]),
+            ([0.1, -0.7, 0.3, 1.9e-05],
+             [(0.6949152532002298, -3.603104637391526e-17), (-0.7118708470220587, 2.1667221954846964e-17),
+              (0.10164983044627868, -6.379701619319759e-19), (-0.7118579656661344, -2.226157959857501e-17),
+              (-0.661016949359954, 1.5374597991912215e-17), (0.23730745748191867, 1.1668783481569102e-17),
+              (-0.10173999993774893, 2.83897514741943e-18), (-0.2372688134141457, -4.680885358174352e-18),
+              (-0.9661016937122666, 3.502177161373313e-17)]),
+            ([3e-170, 1e-170, -2e-170, 7e-171],
+             [(0.38026224982746726, 7.953363658654414e-18), (-0.5659075224292616, 3.2522297108247e-17),
+              (-0.7315389924085576, -4.532373058881848e-17), (0.01380262249827469, -4.707858271247448e-19),
+              (0.7943409247757074, 9.068220599476424e-18), (-0.6073153899240855, -4.181591558697469e-17),
+              (0.9247757073844031, -5.0375331639644816e-17), (0.22084195997239475, 1.116943511886997e-17),
+              (0.3098688750862664, 1.6645622175715924e-17)]),
+        ];
+        for (q, exact) in cases {
+            let m = matrix_of_quaternion(Quaternion::from_wxyz(q[0], q[1], q[2], q[3])).unwrap();
+            let e = normwise_eps(m.as_flattened(), &exact);
+            assert!(e <= 0.5 + 1e-9, "{q:?}: {e} ε from the exact matrix, got {m:?}");
+        }
     }
 }

@@ -3,11 +3,10 @@
 
 use crate::error::{Error, ErrorCode, Result};
 use crate::exact::{
-    HalvesLanes, add2_lanes, cos_sinc_of_norm, div2, mul2_round_lanes, sqrt2, sum_sq2, two_prod,
-    two_sum,
+    add2_lanes, cos_sinc_of_norm, div2, recip2_lanes, sqrt2, sub2_lanes, sum_sq2, two_prod,
+    two_sum, two_sum_lanes,
 };
 use crate::lanes::{Lane, finite};
-use crate::matrix::{quadratic_lanes, recip_split_lanes};
 use crate::motion::Frame;
 use crate::quaternion::{
     Quaternion, conj, direction, hamilton, hamilton_exact, hamilton2, norm_of, split,
@@ -146,28 +145,36 @@ pub(crate) fn normalize_lanes<L: Lane>(q: [L; 4]) -> ([L; 4], L::Mask) {
     (unit_lanes(p), ok)
 }
 
-/// The rotation of a scaled vector p by g/|g|, for a scaled quaternion g (largest component
-/// near 1, as [`Rotation`]'s `given`): A(g) p / |g|² with A and |g|² from
-/// [`quadratic_lanes`] (unevaluated sums to within ε² of the exact), each row's dot product
-/// with p formed from exact products and summed to twice the precision, and each component
-/// rounded once, at the end. g itself rather than the unit quaternion: g/|g| would round each
-/// component, and near a half turn that ~ε in u is doubled in u × (u × v) into several ulps
-/// of the answer.
+/// The rotation of a scaled vector p by g/|g|, for a scaled quaternion g = (w, u) (largest
+/// component near 1, as [`Rotation`]'s `given`): p + c, c = 2(w·a + u × a)/|g|² with
+/// a = u × p, the unit formula p + w·t + u × t (t = 2u × p) for a g of any length. a, c and
+/// |g|² are carried to twice the precision from exact products, and each component is rounded
+/// once, in the final p + c. From g rather than the unit quaternion: g/|g| would round each
+/// component, and near a half turn, where |c| ≈ 2|p|, that ~ε in u is several ulps of the
+/// answer.
 #[inline(always)]
 pub(crate) fn rotate_scaled_lanes<L: Lane>(g: [L; 4], p: [L; 3]) -> [L; 3] {
-    let (a, n2) = quadratic_lanes(g);
-    let r = recip_split_lanes(n2);
-    let v = [HalvesLanes::new(p[0]), HalvesLanes::new(p[1]), HalvesLanes::new(p[2])];
+    let [w, x, y, z] = g;
+    let u = [x, y, z];
+    let (ww, xx, yy, zz) = (w.two_prod(w), x.two_prod(x), y.two_prod(y), z.two_prod(z));
+    let (rh, rl) = recip2_lanes(add2_lanes(add2_lanes(ww, xx), add2_lanes(yy, zz)));
+    let (sh, sl) = (rh.add(rh), rl.add(rl));
+    let mut a = [(w, w); 3];
+    for (i, ai) in a.iter_mut().enumerate() {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        *ai = sub2_lanes(u[j].two_prod(p[k]), u[k].two_prod(p[j]));
+    }
     let mut out = p;
     for (i, o) in out.iter_mut().enumerate() {
-        let mut acc = (p[0], p[0]);
-        for (j, vj) in v.iter().enumerate() {
-            let (ah, al) = a[3 * i + j];
-            let (ph, pl) = HalvesLanes::new(ah).times(*vj);
-            let term = (ph, pl.add(al.mul(vj.value())));
-            acc = if j == 0 { term } else { add2_lanes(acc, term) };
-        }
-        *o = mul2_round_lanes(acc, r);
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        let uxa = sub2_lanes(u[j].two_prod(a[k].0), u[k].two_prod(a[j].0));
+        let (dh, dl) = add2_lanes(w.two_prod(a[i].0), uxa);
+        // The low parts of a enter once, to first order.
+        let dl = dl.add(w.mul(a[i].1).add(u[j].mul(a[k].1).sub(u[k].mul(a[j].1))));
+        let (ch, ce) = dh.two_prod(sh);
+        let cl = ce.add(dh.mul(sl).add(dl.mul(sh)));
+        let (t, te) = two_sum_lanes(p[i], ch);
+        *o = t.add(te.add(cl));
     }
     out
 }
@@ -499,10 +506,14 @@ impl Rotation {
         fused_or_not!(angle_between(self.given, b.given))
     }
 
-    /// v' = q v q*, as v + w·t + u × t with t = 2 u × v (u the vector part): one cross product
-    /// fewer than the sandwich and accurate to a few ulps of |v|. v is first brought to the
-    /// scaled frame, so 1e300 vectors do not overflow in 2 u × v and subnormal ones keep their
-    /// digits.
+    /// v' = q v q*, as v + w·t + u × t with t = 2 u × v (u the vector part), formed from the
+    /// quaternion as given (scaled by a power of two, not normalised) as v + 2(w·a + u × a)/|q|²
+    /// with a = u × v: the products exact, the sums, |q|² and its reciprocal to twice the
+    /// precision, and each component rounded once, at the end. Within half an ulp of the largest
+    /// component of the exact answer, but for a term of order ε² (0.50 ε measured on the
+    /// accuracy search, half turns included, where the unit-quaternion formula reached 6.1 ε).
+    /// v is first brought to the scaled frame, so 1e300 vectors do not overflow and subnormal
+    /// ones keep their digits.
     ///
     /// ```
     /// use versor_core::{ErrorCode, Rotation};
@@ -1005,6 +1016,34 @@ pub(crate) mod tests {
             assert!((q.norm().unwrap() - 1.0).abs() <= 2.0 * f64::EPSILON, "{v:?}: {q:?}");
             let e = Quaternion::from_wxyz(0.0, v[0], v[1], v[2]).exp().unwrap();
             assert!((e.norm().unwrap() - 1.0).abs() <= 2.0 * f64::EPSILON, "{v:?}: {e:?}");
+        }
+    }
+
+    // Exact answers from mpmath at 50 digits, from these very f64 inputs, as hi + lo: the old
+    // formula's worst input on the search (6.1 ε, 1e-7 from a half turn), an ordinary one, and
+    // one 1e-9 from a half turn with a component that is scaled with the vector. Each
+    // component is rounded once: half an ulp of the largest, and a term of order ε².
+    #[test]
+    fn rotate_is_within_half_an_ulp_of_the_exact_vector() {
+        use crate::matrix::tests::{Exact, normwise_eps};
+        #[rustfmt::skip]
+        let cases: [([f64; 4], Vec3, [Exact; 3]); 3] = [
+            ([-1.0745903485279601e-07, 19.761184832047416, -1.421505627089436, 8.32902531185908],
+             [23.613911368073065, -109.75205025451021, -303.2176616722676],
+             [(-186.43210695802225, 1.05621699991661e-14), (121.46424896112659, 2.896000571441649e-15),
+              (234.5923814079807, 5.215983493409802e-15)]),
+            ([0.3, -0.5, 0.7, 0.1], [0.001, 2.0, -3.0],
+             [(-2.9525714285714284, -1.3340235945381152e-16), (-0.8102857142857145, 2.3940600069276646e-17),
+              (1.9041428571428571, -1.9043015463835196e-17)]),
+            ([1e-09, 0.6, -0.8, 0.0], [5.0, 1e-300, 3.0],
+             [(-1.4000000048000005, 1.1045490194715014e-16), (-4.8000000036, 2.49374630487203e-16),
+              (-2.999999992, -2.118337575635898e-16)]),
+        ];
+        for (q, v, exact) in cases {
+            let r = Rotation::new(Quaternion::from_wxyz(q[0], q[1], q[2], q[3])).unwrap();
+            let got = r.rotate(v).unwrap();
+            let e = normwise_eps(&got, &exact);
+            assert!(e <= 0.5 + 1e-9, "{q:?} {v:?}: {e} ε from the exact vector, got {got:?}");
         }
     }
 }

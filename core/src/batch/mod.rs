@@ -132,7 +132,7 @@ fn shape(field: &str, len: usize, width: usize) -> Result<usize> {
 pub enum SimdLevel {
     /// Plain f64 code for the baseline target (the only level off x86-64).
     Portable,
-    /// Four lanes of AVX2.
+    /// Four lanes of AVX2 (with FMA, for exact products).
     Avx2,
     /// Eight lanes of AVX-512 F and DQ where a conversion has them, AVX2 elsewhere.
     Avx512,

@@ -4,11 +4,13 @@
 //! loaded and stored once.
 //!
 //! The arithmetic is not here: it is the lane-generic code of the single operations
-//! ([`shepperd_lanes`], [`matrix_of_quaternion_lanes`], [`normalize_lanes`], [`rotate_lanes`],
-//! [`euler_angles`]) run on [`F64x4`], so a lane gives the bits of the single operation. A lane
-//! left out of the mask (validation failed, non-finite, out-of-range magnitude) is recomputed,
-//! in item order, by the scalar code of [`super::super::item`], which also words the error;
-//! items past the last whole group of four are done there too.
+//! ([`shepperd_lanes`], [`matrix_of_quaternion_lanes`], [`normalize_lanes`], [`scale_lanes`],
+//! [`rotate_lanes`], [`euler_angles`]) run on [`F64x4`], so a lane gives the bits of the single
+//! operation; its exact products are fused multiply-subtracts (the functions here are compiled
+//! for AVX2 and FMA), the `f64` code's Dekker's, with the same bits. A lane left out of the
+//! mask (validation failed, non-finite, out-of-range magnitude) is recomputed, in item order,
+//! by the scalar code of [`super::super::item`], which also words the error; items past the
+//! last whole group of four are done there too.
 //!
 //! Used for validated matrix → quaternion, quaternion → matrix, quaternion → quaternion (both
 //! layouts), quaternion or validated matrix → Euler angles and rotate vectors; the chunked SoA
@@ -30,7 +32,7 @@ use super::{Avx2, finish_group};
 ///
 /// Its methods are safe because a value exists only on a CPU with AVX2: the field is private
 /// to this module, whose constructors either take the [`Avx2`] token (which only detection
-/// creates) or run inside `#[target_feature(enable = "avx2")]` functions (which cannot be
+/// creates) or run inside `#[target_feature(enable = "avx2,fma")]` functions (which cannot be
 /// entered without AVX2 but through `unsafe`).
 #[derive(Clone, Copy)]
 #[repr(transparent)]
@@ -100,6 +102,13 @@ impl Lane for F64x4 {
     fn mul(self, b: Self) -> Self {
         // SAFETY: `self` is an F64x4: the CPU has AVX2; no memory is accessed.
         F64x4(unsafe { _mm256_mul_pd(self.0, b.0) })
+    }
+    #[inline(always)]
+    fn two_prod(self, b: Self) -> (Self, Self) {
+        let p = self.mul(b);
+        // SAFETY: `self` is an F64x4: the CPU has AVX2 and FMA (the token's detection asks
+        // for both); no memory is accessed.
+        (p, F64x4(unsafe { _mm256_fmsub_pd(self.0, b.0, p.0) }))
     }
     #[inline(always)]
     fn div(self, b: Self) -> Self {
@@ -219,7 +228,7 @@ pub(super) const DEGREES: f64 = 180.0 / std::f64::consts::PI;
 /// Numbers `k`, `k + 1` of four items of `W` numbers each, as two lane vectors (items in lane
 /// order): a pair load per item, two unpacks.
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn load_pair<const W: usize>(p: &[f64], k: usize) -> (V, V) {
     assert!(p.len() >= 4 * W && k + 2 <= W);
     let p = p.as_ptr();
@@ -235,7 +244,7 @@ fn load_pair<const W: usize>(p: &[f64], k: usize) -> (V, V) {
 
 /// The inverse of [`load_pair`]: numbers `k`, `k + 1` of four items from two lane vectors.
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn store_pair<const W: usize>(p: &mut [f64], k: usize, a: V, b: V) {
     assert!(p.len() >= 4 * W && k + 2 <= W);
     let (ac, bd) = (_mm256_unpacklo_pd(a.0, b.0), _mm256_unpackhi_pd(a.0, b.0));
@@ -249,7 +258,7 @@ fn store_pair<const W: usize>(p: &mut [f64], k: usize, a: V, b: V) {
 
 /// Four interleaved matrices (36 numbers) → nine component vectors.
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn load9(p: &[f64]) -> [V; 9] {
     let (c0, c1) = load_pair::<9>(p, 0);
     let (c2, c3) = load_pair::<9>(p, 2);
@@ -261,7 +270,7 @@ fn load9(p: &[f64]) -> [V; 9] {
 
 /// Nine component vectors → four interleaved matrices (number 7 is written twice, the same).
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub(super) fn store9(p: &mut [f64], c: [V; 9]) {
     store_pair::<9>(p, 0, c[0], c[1]);
     store_pair::<9>(p, 2, c[2], c[3]);
@@ -272,7 +281,7 @@ pub(super) fn store9(p: &mut [f64], c: [V; 9]) {
 
 /// Three component vectors → four interleaved triples (number 1 is written twice, the same).
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub(super) fn store3(p: &mut [f64], c: [V; 3]) {
     store_pair::<3>(p, 0, c[0], c[1]);
     store_pair::<3>(p, 1, c[1], c[2]);
@@ -280,7 +289,7 @@ pub(super) fn store3(p: &mut [f64], c: [V; 3]) {
 
 /// Four interleaved quaternions in `layout` → w, x, y, z vectors.
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub(super) fn load4(p: &[f64], layout: Layout) -> [V; 4] {
     let (c0, c1) = load_pair::<4>(p, 0);
     let (c2, c3) = load_pair::<4>(p, 2);
@@ -292,7 +301,7 @@ pub(super) fn load4(p: &[f64], layout: Layout) -> [V; 4] {
 
 /// w, x, y, z vectors → four interleaved quaternions in `layout`.
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn store4(p: &mut [f64], q: [V; 4], layout: Layout) {
     let [w, x, y, z] = q;
     let c = match layout {
@@ -307,7 +316,7 @@ fn store4(p: &mut [f64], q: [V; 4], layout: Layout) {
 /// function the single operation runs ([`crate::euler::euler_angles`]), on lanes; the mask
 /// of the lanes in gimbal lock.
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn store_euler(out: &mut [f64], q: [V; 4], seq: EulerSequence, degrees: bool) -> V {
     let (angles, lock) = euler_angles(q, seq);
     let angles = if degrees { angles.map(|a| a.mul(a.splat(DEGREES))) } else { angles };
@@ -316,7 +325,7 @@ fn store_euler(out: &mut [f64], q: [V; 4], seq: EulerSequence, degrees: bool) ->
 }
 
 /// The fused four-lane loop of `convert` for a pair [`super::has`] accepts.
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 #[allow(clippy::too_many_arguments)]
 pub(super) fn convert(
     _: Avx2,
@@ -369,7 +378,7 @@ pub(super) fn convert(
 
 /// `rotate_block` on four lanes: N quaternions with N vectors, or one of either (broadcast)
 /// with N of the other.
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 #[allow(clippy::too_many_arguments)]
 pub(super) fn rotate(
     _: Avx2,

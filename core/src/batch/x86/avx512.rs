@@ -95,6 +95,13 @@ impl Lane for F64x8 {
         F64x8(unsafe { _mm512_mul_pd(self.0, b.0) })
     }
     #[inline(always)]
+    fn two_prod(self, b: Self) -> (Self, Self) {
+        let p = self.mul(b);
+        // SAFETY: `self` is an F64x8: the CPU has AVX-512 F (whose fused multiply-subtract
+        // this is) and DQ; no memory is accessed.
+        (p, F64x8(unsafe { _mm512_fmsub_pd(self.0, b.0, p.0) }))
+    }
+    #[inline(always)]
     fn div(self, b: Self) -> Self {
         // SAFETY: `self` is an F64x8: the CPU has AVX-512 F and DQ; no memory is accessed.
         F64x8(unsafe { _mm512_div_pd(self.0, b.0) })
@@ -397,7 +404,7 @@ pub(super) fn prefetch(data: &[f64], at: usize, len: usize) {
 /// Validated matrix → quaternion in `layout`, eight items at a time, with non-temporal stores
 /// when `stream`; returns how many items it did (whole groups of eight). The caller checked
 /// that the CPU has AVX-512 F and DQ.
-#[target_feature(enable = "avx2,avx512f,avx512dq")]
+#[target_feature(enable = "avx2,fma,avx512f,avx512dq")]
 #[allow(clippy::too_many_arguments)]
 pub(super) fn matrix_to_quaternion(
     _: Avx512,
@@ -447,7 +454,7 @@ pub(super) fn matrix_to_quaternion(
 /// of four is computed by the four-lane code into a buffer of 72 numbers in L1, which then goes
 /// out as whole lines. Returns how many items it did (whole groups of eight). The caller
 /// checked that the CPU has AVX-512 F and DQ.
-#[target_feature(enable = "avx2,avx512f,avx512dq")]
+#[target_feature(enable = "avx2,fma,avx512f,avx512dq")]
 pub(super) fn quaternion_to_matrix_streamed(
     _: Avx512,
     input: &[f64],
@@ -490,7 +497,7 @@ pub(super) fn quaternion_to_matrix_streamed(
 /// matrices are loaded as by `avx512::matrix_to_quaternion`, the quaternions by halves of four
 /// with the AVX2 code, then [`shepperd_lanes`] and [`euler_angles`] run on eight AVX-512 lanes.
 /// Returns how many items it did (whole groups of eight).
-#[target_feature(enable = "avx2,avx512f,avx512dq")]
+#[target_feature(enable = "avx2,fma,avx512f,avx512dq")]
 #[allow(clippy::too_many_arguments)]
 pub(super) fn euler(
     t: Avx512,

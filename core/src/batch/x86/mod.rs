@@ -28,7 +28,9 @@ mod detect {
 
     use super::SimdLevel;
 
-    /// Proof that the CPU has AVX2.
+    /// Proof that the CPU has AVX2 and FMA (the exact products of
+    /// [`crate::lanes::Lane::two_prod`] on four lanes). Every AVX2 CPU of Intel's and AMD's has
+    /// FMA; one without it runs the portable code.
     #[derive(Clone, Copy, Debug)]
     pub(crate) struct Avx2(());
 
@@ -58,7 +60,8 @@ mod detect {
     /// The highest level this CPU runs, detected on the first call.
     pub(crate) fn detected() -> SimdLevel {
         *LEVEL.get_or_init(|| {
-            let avx2 = std::arch::is_x86_feature_detected!("avx2");
+            let avx2 = std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma");
             let avx512 = std::arch::is_x86_feature_detected!("avx512f")
                 && std::arch::is_x86_feature_detected!("avx512dq");
             match (avx2, avx512) {
@@ -155,7 +158,7 @@ macro_rules! soa_on_avx2 {
     ($(fn $name:ident($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty;)*) => {$(
         #[allow(clippy::too_many_arguments)]
         pub(super) fn $name(t: Avx2, $($arg: $ty),*) -> $ret {
-            #[target_feature(enable = "avx2")]
+            #[target_feature(enable = "avx2,fma")]
             #[allow(clippy::too_many_arguments)]
             fn imp(t: Avx2, $($arg: $ty),*) -> $ret {
                 super::$name::<avx2::F64x4>(t, $($arg),*)
