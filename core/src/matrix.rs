@@ -153,16 +153,17 @@ pub(crate) fn unit_matrix_lanes<L: Lane>(q: [L; 4]) -> [L; 9] {
 }
 
 /// R of a finite non-zero quaternion q of any length (the `to_matrix` operation, and the batch
-/// engine's quaternion → matrix), as R = A(q)/|q|², the matrix of q/|q| without q/|q| itself:
-/// A = [[w²+x²−y²−z², 2(xy−wz), 2(xz+wy)], [2(xy+wz), w²−x²+y²−z², 2(yz−wx)],
-/// [2(xz−wy), 2(yz+wx), w²−x²−y²+z²]]. Every product of two components is exact (Dekker's),
-/// each numerator and |q|² is summed and 1/|q|² formed to twice the precision, and each entry
-/// is rounded once, at the end: within half an ulp of R's true entry but for a term of order
-/// ε², so max|error| ≤ ε/2 · max|R| (0.36 ε measured on the accuracy search; the plain formula, with |q|² rounded
-/// and then divided into 2, reached 3.6 ε). No square root, one division. q is used as it is
-/// when |q|² is in [2^-200, 2^200); otherwise it is first scaled by a power of two (exact, and
-/// R does not depend on |q|), and a non-finite or zero q is `invalid_quaternion`, as for
-/// `Rotation::new`.
+/// engine's quaternion → matrix): with s = 2/|q|²,
+/// R = [[1 − s(y²+z²), s(xy−wz), s(xz+wy)], [s(xy+wz), 1 − s(x²+z²), s(yz−wx)],
+/// [s(xz−wy), s(yz+wx), 1 − s(x²+y²)]], the matrix of q/|q| without q/|q| itself. Every
+/// product of two components is exact (a fused multiply-subtract on SIMD lanes, Dekker's
+/// product otherwise: the same bits), the sums, |q|² and s are carried to twice the precision,
+/// and each entry is rounded once, at the end: within half an ulp of R's true entry but for
+/// a term of order ε², so max|error| ≤ ε/2 · max|R| (0.36 ε measured on the accuracy search;
+/// the plain formula, with |q|² rounded and then divided into 2, reached 3.6 ε). No square
+/// root, one division. q is used as it is when |q|² is in [2^-200, 2^200); otherwise it is
+/// first scaled by a power of two (exact, and R does not depend on |q|), and a non-finite or
+/// zero q is `invalid_quaternion`, as for `Rotation::new`.
 ///
 /// ```
 /// use versor_core::matrix::matrix_of_quaternion;
@@ -191,51 +192,51 @@ pub fn matrix_of_quaternion(q: Quaternion) -> Result<Mat3> {
 const N2_MIN: f64 = f64::from_bits((1023 - 200) << 52);
 const N2_END: f64 = f64::from_bits((1023 + 200) << 52);
 
-/// A(q) of [`matrix_of_quaternion`], row-major, and |q|², each an unevaluated sum hi + lo
-/// within a term of order ε²·|q|² of the exact value: the ten products of two components are
-/// exact, and only their sums round, into the low parts.
-#[inline(always)]
-fn quadratic_lanes<L: Lane>(q: [L; 4]) -> ([(L, L); 9], (L, L)) {
-    let [w, x, y, z] = q;
-    let (ww, xx, yy, zz) = (w.two_prod(w), x.two_prod(x), y.two_prod(y), z.two_prod(z));
-    // The off-diagonal numerators' factor 2 goes into one factor of each product (exact).
-    let (w2, x2, y2) = (w.add(w), x.add(x), y.add(y));
-    let (xy, xz, yz) = (x2.two_prod(y), x2.two_prod(z), y2.two_prod(z));
-    let (wx, wy, wz) = (w2.two_prod(x), w2.two_prod(y), w2.two_prod(z));
-    // The diagonal as (a + b) − (c + d) rather than 1 − 2(c + d)/|q|²: the pairs are shared
-    // with |q|², and the entry is then one product like the others, rounded once.
-    let (wx_, yz_) = (add2_lanes(ww, xx), add2_lanes(yy, zz));
-    let (wy_, xz_) = (add2_lanes(ww, yy), add2_lanes(xx, zz));
-    let (wz_, xy_) = (add2_lanes(ww, zz), add2_lanes(xx, yy));
-    let a = [
-        sub2_lanes(wx_, yz_),
-        sub2_lanes(xy, wz),
-        add2_lanes(xz, wy),
-        add2_lanes(xy, wz),
-        sub2_lanes(wy_, xz_),
-        sub2_lanes(yz, wx),
-        sub2_lanes(xz, wy),
-        add2_lanes(yz, wx),
-        sub2_lanes(wz_, xy_),
-    ];
-    (a, add2_lanes(wx_, yz_))
-}
-
 /// [`matrix_of_quaternion`] on lanes: the nine row-major entries, and the mask of the lanes
 /// whose |q|² is in range (the scalar code redoes the others, scaled, or words their error).
 #[inline(always)]
 pub(crate) fn matrix_of_quaternion_lanes<L: Lane>(q: [L; 4]) -> ([L; 9], L::Mask) {
-    let (a, n2) = quadratic_lanes(q);
-    let w = q[0];
+    let [w, x, y, z] = q;
+    let (ww, xx, yy, zz) = (w.two_prod(w), x.two_prod(x), y.two_prod(y), z.two_prod(z));
+    let (yz_, xz_, xy_) = (add2_lanes(yy, zz), add2_lanes(xx, zz), add2_lanes(xx, yy));
+    let n2 = add2_lanes(add2_lanes(ww, xx), yz_);
     // A NaN |q|² fails both comparisons, an infinite one the second.
     let ok = L::and(n2.0.ge(w.splat(N2_MIN)), n2.0.lt(w.splat(N2_END)));
-    let r = recip2_lanes(n2);
-    // (No closures in lane code: they are not `inline(always)`.)
-    let mut m = [w; 9];
-    for (m, a) in m.iter_mut().zip(a) {
-        *m = mul2_round_lanes(a, r);
-    }
+    let (rh, rl) = recip2_lanes(n2);
+    let r = (rh, rl);
+    let s = (rh.add(rh), rl.add(rl));
+    // The off-diagonal numerators' factor 2 goes into one factor of each product (exact).
+    let (w2, x2, y2) = (w.add(w), x.add(x), y.add(y));
+    let (xy, xz, yz) = (x2.two_prod(y), x2.two_prod(z), y2.two_prod(z));
+    let (wx, wy, wz) = (w2.two_prod(x), w2.two_prod(y), w2.two_prod(z));
+    let m = [
+        one_minus_lanes(yz_, s),
+        mul2_round_lanes(sub2_lanes(xy, wz), r),
+        mul2_round_lanes(add2_lanes(xz, wy), r),
+        mul2_round_lanes(add2_lanes(xy, wz), r),
+        one_minus_lanes(xz_, s),
+        mul2_round_lanes(sub2_lanes(yz, wx), r),
+        mul2_round_lanes(sub2_lanes(xz, wy), r),
+        mul2_round_lanes(add2_lanes(yz, wx), r),
+        one_minus_lanes(xy_, s),
+    ];
     (m, ok)
+}
+
+/// 1 − a·s rounded once but for a term of order ε², for unevaluated sums a and s with a·s in
+/// [0, 2] (a diagonal entry, 1 − 2(y² + z²)/|q|²): 1 − p is either exact (p ≥ 1/2, Sterbenz)
+/// or of a p below 1, so Dekker's Fast2Sum (three operations, not TwoSum's six) finds its
+/// error. This rather than (w² + x² − y² − z²)/|q|² like the other entries: three sums of two
+/// squares fewer, and those are two-sums.
+#[inline(always)]
+fn one_minus_lanes<L: Lane>((ah, al): (L, L), (sh, sl): (L, L)) -> L {
+    let (p, e) = ah.two_prod(sh);
+    let c = e.add(ah.mul(sl).add(al.mul(sh)));
+    let one = p.splat(1.0);
+    let d = one.sub(p);
+    // 1 − p = d + err with err = −(p + (d − 1)), exactly.
+    let z = d.sub(one);
+    d.sub(p.add(z).add(c))
 }
 
 /// Validated matrix → canonical quaternion on lanes (`Rotation::from_matrix` without
