@@ -8,10 +8,10 @@
 //! straight down contiguous columns and vectorise; the result is transposed back into the
 //! interleaved output. Memory: the input, the output and O(CHUNK) per thread.
 //!
-//! On AVX2 CPUs the hot conversions (validated matrix ↔ quaternion, quaternion → quaternion,
-//! to Euler angles, rotate vectors) skip the chunk buffers: `x86` reads four or eight
-//! interleaved items, transposes them in registers, computes with the same arithmetic and
-//! writes them back (docs/performance.md). Which code runs is a [`SimdLevel`], detected once;
+//! On AVX2 CPUs (with FMA) the hot conversions (validated matrix ↔ quaternion, quaternion →
+//! quaternion, to Euler angles, rotate vectors) skip the chunk buffers: `x86` reads four or
+//! eight interleaved items, transposes them in registers, computes with the same arithmetic
+//! and writes them back (docs/performance.md). Which code runs is a [`SimdLevel`], detected once;
 //! every level gives the same bits.
 //!
 //! Every item gives exactly the answer of the single operation (`from_X`, `to_Y`, or
