@@ -6,6 +6,8 @@
 //! ~ε/θ: at θ = 1e-12 an angle keeps four digits. Formed with [`dot4`] the error is ~ε·|result|
 //! plus a term of order ε², which is below an ulp of the result down to θ ≈ 1e-15.
 
+use crate::lanes::Lane;
+
 /// a + b = s + e exactly (Knuth's TwoSum; no condition on the order of |a| and |b|).
 #[inline(always)]
 pub(crate) fn two_sum(a: f64, b: f64) -> (f64, f64) {
@@ -219,6 +221,53 @@ pub(crate) fn sum_sq2<const FUSED: bool, const N: usize>(x: [(f64, f64); N]) -> 
         lo += e + sq_lo + 2.0 * h * l;
     }
     two_sum(hi, lo)
+}
+
+/// [`two_sum`] on lanes.
+#[inline(always)]
+pub(crate) fn two_sum_lanes<L: Lane>(a: L, b: L) -> (L, L) {
+    let s = a.add(b);
+    let bb = s.sub(a);
+    (s, a.sub(s.sub(bb)).add(b.sub(bb)))
+}
+
+/// a + b for unevaluated sums (hi, lo) with |lo| of the order of an ulp of hi or less: the
+/// exact sum of the high parts, with the low parts added to its error. The result's low part
+/// is not renormalised (nothing downstream needs |lo| ≤ ulp(hi)/2); its rounding is of order
+/// ε² of the terms.
+#[inline(always)]
+pub(crate) fn add2_lanes<L: Lane>((ah, al): (L, L), (bh, bl): (L, L)) -> (L, L) {
+    let (s, e) = two_sum_lanes(ah, bh);
+    (s, e.add(al.add(bl)))
+}
+
+/// a − b, as [`add2_lanes`] (TwoSum of a and −b, with the negation folded in).
+#[inline(always)]
+pub(crate) fn sub2_lanes<L: Lane>((ah, al): (L, L), (bh, bl): (L, L)) -> (L, L) {
+    let s = ah.sub(bh);
+    let bb = s.sub(ah);
+    let e = ah.sub(s.sub(bb)).sub(bh.add(bb));
+    (s, e.add(al.sub(bl)))
+}
+
+/// 1/n for n = hi + lo > 0 as an unevaluated sum, to ~ε² relative: the f64 reciprocal r and
+/// r·δ, δ = 1 − r·n from the exact product r·hi (1 − r·hi is then exact: Sterbenz).
+#[inline(always)]
+pub(crate) fn recip2_lanes<L: Lane>((hi, lo): (L, L)) -> (L, L) {
+    let one = hi.splat(1.0);
+    let r = one.div(hi);
+    let (p, pl) = r.two_prod(hi);
+    let delta = one.sub(p).sub(pl).sub(r.mul(lo));
+    (r, r.mul(delta))
+}
+
+/// a·b rounded once but for a term of order ε² of |a·b|, for unevaluated sums a and b: the
+/// exact product of the high parts, then the cross terms. Not a fused a.hi·b.hi + rest: the
+/// `f64` code has no single rounding of that to give the same bits.
+#[inline(always)]
+pub(crate) fn mul2_round_lanes<L: Lane>((ah, al): (L, L), (bh, bl): (L, L)) -> L {
+    let (p, e) = ah.two_prod(bh);
+    p.add(e.add(ah.mul(bl)).add(al.mul(bh)))
 }
 
 #[cfg(test)]

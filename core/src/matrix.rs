@@ -4,6 +4,7 @@
 //! Matrices are row-major, `m[row][col]`, and act on column vectors: v' = R v.
 
 use crate::error::{Error, ErrorCode, Result};
+use crate::exact::{add2_lanes, mul2_round_lanes, recip2_lanes, sub2_lanes};
 use crate::lanes::Lane;
 use crate::linalg::{det3, mul_abt, svd3};
 use crate::quaternion::Quaternion;
@@ -154,11 +155,15 @@ pub(crate) fn unit_matrix_lanes<L: Lane>(q: [L; 4]) -> [L; 9] {
 /// R of a finite non-zero quaternion q of any length (the `to_matrix` operation, and the batch
 /// engine's quaternion → matrix): with s = 2/|q|²,
 /// R = [[1 − s(y²+z²), s(xy−wz), s(xz+wy)], [s(xy+wz), 1 − s(x²+z²), s(yz−wx)],
-/// [s(xz−wy), s(yz+wx), 1 − s(x²+y²)]], the matrix of q/|q| without q/|q| itself: one division
-/// and no square root, where normalising first costs four divisions and a square root and
-/// rounds every unit component on the way. q is used as it is when |q|² is in
-/// [2^-200, 2^200); otherwise it is first scaled by a power of two (exact, and R does not
-/// depend on |q|), and a non-finite or zero q is `invalid_quaternion`, as for `Rotation::new`.
+/// [s(xz−wy), s(yz+wx), 1 − s(x²+y²)]], the matrix of q/|q| without q/|q| itself. Every
+/// product of two components is exact (a fused multiply-subtract on SIMD lanes, Dekker's
+/// product otherwise: the same bits), the sums, |q|² and s are carried to twice the precision,
+/// and each entry is rounded once, at the end: within half an ulp of R's true entry but for
+/// a term of order ε², so max|error| ≤ ε/2 · max|R| (0.36 ε measured on the accuracy search;
+/// the plain formula, with |q|² rounded and then divided into 2, reached 3.6 ε). No square
+/// root, one division. q is used as it is when |q|² is in [2^-200, 2^200); otherwise it is
+/// first scaled by a power of two (exact, and R does not depend on |q|), and a non-finite or
+/// zero q is `invalid_quaternion`, as for `Rotation::new`.
 ///
 /// ```
 /// use versor_core::matrix::matrix_of_quaternion;
@@ -182,7 +187,8 @@ pub fn matrix_of_quaternion(q: Quaternion) -> Result<Mat3> {
 }
 
 /// The range of |q|² that [`matrix_of_quaternion`] takes without scaling: no product it forms
-/// overflows, and none that could show in R's leading digits underflows.
+/// overflows (nor does the split of a factor in Dekker's product), and none that could show in R's leading digits
+/// underflows.
 const N2_MIN: f64 = f64::from_bits((1023 - 200) << 52);
 const N2_END: f64 = f64::from_bits((1023 + 200) << 52);
 
@@ -191,26 +197,46 @@ const N2_END: f64 = f64::from_bits((1023 + 200) << 52);
 #[inline(always)]
 pub(crate) fn matrix_of_quaternion_lanes<L: Lane>(q: [L; 4]) -> ([L; 9], L::Mask) {
     let [w, x, y, z] = q;
-    let (ww, xx, yy, zz) = (w.mul(w), x.mul(x), y.mul(y), z.mul(z));
-    let n2 = ww.add(xx).add(yy).add(zz);
+    let (ww, xx, yy, zz) = (w.two_prod(w), x.two_prod(x), y.two_prod(y), z.two_prod(z));
+    let (yz_, xz_, xy_) = (add2_lanes(yy, zz), add2_lanes(xx, zz), add2_lanes(xx, yy));
+    let n2 = add2_lanes(add2_lanes(ww, xx), yz_);
     // A NaN |q|² fails both comparisons, an infinite one the second.
-    let ok = L::and(n2.ge(w.splat(N2_MIN)), n2.lt(w.splat(N2_END)));
-    let s = w.splat(2.0).div(n2);
-    let one = w.splat(1.0);
-    let (xy, xz, yz) = (x.mul(y), x.mul(z), y.mul(z));
-    let (wx, wy, wz) = (w.mul(x), w.mul(y), w.mul(z));
+    let ok = L::and(n2.0.ge(w.splat(N2_MIN)), n2.0.lt(w.splat(N2_END)));
+    let (rh, rl) = recip2_lanes(n2);
+    let r = (rh, rl);
+    let s = (rh.add(rh), rl.add(rl));
+    // The off-diagonal numerators' factor 2 goes into one factor of each product (exact).
+    let (w2, x2, y2) = (w.add(w), x.add(x), y.add(y));
+    let (xy, xz, yz) = (x2.two_prod(y), x2.two_prod(z), y2.two_prod(z));
+    let (wx, wy, wz) = (w2.two_prod(x), w2.two_prod(y), w2.two_prod(z));
     let m = [
-        one.sub(s.mul(yy.add(zz))),
-        s.mul(xy.sub(wz)),
-        s.mul(xz.add(wy)),
-        s.mul(xy.add(wz)),
-        one.sub(s.mul(xx.add(zz))),
-        s.mul(yz.sub(wx)),
-        s.mul(xz.sub(wy)),
-        s.mul(yz.add(wx)),
-        one.sub(s.mul(xx.add(yy))),
+        one_minus_lanes(yz_, s),
+        mul2_round_lanes(sub2_lanes(xy, wz), r),
+        mul2_round_lanes(add2_lanes(xz, wy), r),
+        mul2_round_lanes(add2_lanes(xy, wz), r),
+        one_minus_lanes(xz_, s),
+        mul2_round_lanes(sub2_lanes(yz, wx), r),
+        mul2_round_lanes(sub2_lanes(xz, wy), r),
+        mul2_round_lanes(add2_lanes(yz, wx), r),
+        one_minus_lanes(xy_, s),
     ];
     (m, ok)
+}
+
+/// 1 − a·s rounded once but for a term of order ε², for unevaluated sums a and s with a·s in
+/// [0, 2] (a diagonal entry, 1 − 2(y² + z²)/|q|²): 1 − p is either exact (p ≥ 1/2, Sterbenz)
+/// or of a p below 1, so Dekker's Fast2Sum (three operations, not TwoSum's six) finds its
+/// error. This rather than (w² + x² − y² − z²)/|q|² like the other entries: three sums of two
+/// squares fewer, and those are two-sums.
+#[inline(always)]
+fn one_minus_lanes<L: Lane>((ah, al): (L, L), (sh, sl): (L, L)) -> L {
+    let (p, e) = ah.two_prod(sh);
+    let c = e.add(ah.mul(sl).add(al.mul(sh)));
+    let one = p.splat(1.0);
+    let d = one.sub(p);
+    // 1 − p = d + err with err = −(p + (d − 1)), exactly.
+    let z = d.sub(one);
+    d.sub(p.add(z).add(c))
 }
 
 /// Validated matrix → canonical quaternion on lanes (`Rotation::from_matrix` without
@@ -390,7 +416,7 @@ fn fmt_figure(x: f64) -> String {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     fn rot(w: f64, x: f64, y: f64, z: f64) -> Rotation {
@@ -538,5 +564,56 @@ mod tests {
         let e = Rotation::from_matrix(&huge, MatrixOptions::default()).unwrap_err();
         assert_eq!(e.code, ErrorCode::NotARotation);
         assert!(!e.message.contains("NaN"), "{}", e.message);
+    }
+
+    /// An exact number as hi + lo (hi the rounded value).
+    pub(crate) type Exact = (f64, f64);
+
+    /// max|got − exact| / max|exact| in units of ε, for an exact answer given as hi + lo
+    /// (got − hi is exact where it matters: Sterbenz).
+    pub(crate) fn normwise_eps(got: &[f64], exact: &[Exact]) -> f64 {
+        let max = exact.iter().map(|e| e.0.abs()).fold(0.0, f64::max);
+        let err = got.iter().zip(exact).map(|(g, e)| ((g - e.0) - e.1).abs()).fold(0.0, f64::max);
+        err / max / f64::EPSILON
+    }
+
+    // Exact answers from mpmath at 50 digits, from these very f64 inputs, as hi + lo: the plain
+    // formula's worst input on the search (3.6 ε), one near a half turn, an ordinary one and
+    // one that is scaled first. Each entry is rounded once, so the bound is half an ulp of the
+    // largest entry, and a term of order ε².
+    #[test]
+    fn to_matrix_is_within_half_an_ulp_of_the_exact_matrix() {
+        #[rustfmt::skip]
+        let cases: [([f64; 4], [Exact; 9]); 4] = [
+            ([-18.530110595602746, 45.81498452499905, -20.24811664523385, -9.733786251090223],
+             [(0.6574727683202274, 4.683786840215675e-17), (-0.7519468566374604, -4.2669600665545265e-17),
+              (-0.04801545282905321, 3.573288620163602e-19), (-0.5071401174231528, 3.810702864520393e-17),
+              (-0.48875266563608794, -1.857141716374561e-17), (0.7098800836293756, -3.718872683316574e-17),
+              (-0.5572597780365701, 1.5237104017219433e-17), (-0.44237626137334823, 1.4744037396227003e-17),
+              (-0.7026839852707415, -4.899366597804962e-17)]),
+            ([8.35724276815418e-12, 0.0009347401649677692, 0.0010022715498458105, -0.0009567929931810322],
+             [(-0.37450221397546446, -3.9060275868269265e-18), (0.6706876031119472, 4.306152464565729e-17),
+              (-0.6402548170528876, -4.1352118967194944e-17), (0.6706875916632791, -8.21018975180436e-18),
+              (-0.2808578010347672, -3.1432063661226367e-18), (-0.6865107792211466, 5.5390026656071944e-17),
+              (-0.6402548290457372, 3.3283520648965215e-17), (-0.6865107680363551, -3.6091790648326595e-17),
+              (-0.3446399849897682, -3.973068509566111e-18)]),
+            ([0.1, -0.7, 0.3, 1.9e-05],
+             [(0.6949152532002298, -3.603104637391526e-17), (-0.7118708470220587, 2.1667221954846964e-17),
+              (0.10164983044627868, -6.379701619319759e-19), (-0.7118579656661344, -2.226157959857501e-17),
+              (-0.661016949359954, 1.5374597991912215e-17), (0.23730745748191867, 1.1668783481569102e-17),
+              (-0.10173999993774893, 2.83897514741943e-18), (-0.2372688134141457, -4.680885358174352e-18),
+              (-0.9661016937122666, 3.502177161373313e-17)]),
+            ([3e-170, 1e-170, -2e-170, 7e-171],
+             [(0.38026224982746726, 7.953363658654414e-18), (-0.5659075224292616, 3.2522297108247e-17),
+              (-0.7315389924085576, -4.532373058881848e-17), (0.01380262249827469, -4.707858271247448e-19),
+              (0.7943409247757074, 9.068220599476424e-18), (-0.6073153899240855, -4.181591558697469e-17),
+              (0.9247757073844031, -5.0375331639644816e-17), (0.22084195997239475, 1.116943511886997e-17),
+              (0.3098688750862664, 1.6645622175715924e-17)]),
+        ];
+        for (q, exact) in cases {
+            let m = matrix_of_quaternion(Quaternion::from_wxyz(q[0], q[1], q[2], q[3])).unwrap();
+            let e = normwise_eps(m.as_flattened(), &exact);
+            assert!(e <= 0.5 + 1e-9, "{q:?}: {e} ε from the exact matrix, got {m:?}");
+        }
     }
 }

@@ -57,7 +57,9 @@ fn parts(got: &Value, exact: &Value, batch: bool, out: &mut Vec<Part>) {
                 // A matrix: one part.
                 let mut part = Part::new();
                 for (row, erow) in items.iter().zip(ex) {
-                    part.extend(numbers(row.as_array().unwrap(), erow.as_array().unwrap()).unwrap());
+                    part.extend(
+                        numbers(row.as_array().unwrap(), erow.as_array().unwrap()).unwrap(),
+                    );
                 }
                 out.push(part);
             } else {
