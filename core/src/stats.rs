@@ -465,13 +465,70 @@ fn kabsch(a: &[Vec3], b: &[Vec3], w: &[f64]) -> Result<Kabsch> {
     }
     let r = mul_abt(&u, &v);
     let unique = s[1] + d * s[2] > DEGENERACY * s[0];
-    Ok(Kabsch {
-        rotation: quaternion_from_matrix(&r).map_err(not_found)?,
-        unique,
-        b: bm,
-        s: [s[0], s[1], d * s[2]],
-        scale: sa * sb * sm,
-    })
+    let mut rotation = quaternion_from_matrix(&r).map_err(not_found)?;
+    if unique {
+        rotation = refined(rotation, a, b, w, [sa, sb, sm])?;
+    }
+    Ok(Kabsch { rotation, unique, b: bm, s: [s[0], s[1], d * s[2]], scale: sa * sb * sm })
+}
+
+/// Kabsch's rotation made exact: the SVD in f64 leaves a few ε, though a well-conditioned
+/// fit determines R to the last bit. R(q) maximises Σ wᵢ aᵢᵀR(q)bᵢ = qᵀKq (Davenport's K,
+/// 4×4, whose entries are sums of entries of B = Σ wᵢ aᵢbᵢᵀ, read off the contract's matrix of
+/// q); with B and K to twice the precision, [`refine_top`] takes K's top eigenvector to the last
+/// bit. The sign is the SVD's.
+fn refined(r: Rotation, a: &[Vec3], b: &[Vec3], w: &[f64], scales: Vec3) -> Result<Rotation> {
+    let [sa, sb, sm] = scales;
+    let mut bm = [[(0.0, 0.0); 3]; 3];
+    for ((ai, bi), &wi) in a.iter().zip(b).zip(w) {
+        for (row, x) in bm.iter_mut().zip(ai) {
+            for (cell, y) in row.iter_mut().zip(bi) {
+                let (p, pl) = two_prod::<false>(x * sa, y * sb);
+                let (e, el) = two_prod::<false>(p, wi);
+                let (h, l) = two_sum(cell.0, e);
+                *cell = (h, cell.1 + l + el + pl * wi);
+            }
+        }
+    }
+    // a, b and B scaled by the powers of two the SVD's B was (exact), so that nothing
+    // overflows and K's high parts are in the range of the f64 eigensolver.
+    let bm = bm.map(|row| row.map(|(h, l)| (h * sm, l * sm)));
+    let sum = |terms: &[(f64, (f64, f64))]| {
+        let (mut h, mut l) = (0.0, 0.0);
+        for &(sign, (th, tl)) in terms {
+            let (s, e) = two_sum(h, sign * th);
+            h = s;
+            l += e + sign * tl;
+        }
+        two_sum(h, l)
+    };
+    let m = |i: usize, j: usize| bm[i][j];
+    let (p, n) = (1.0, -1.0);
+    let k_ww = sum(&[(p, m(0, 0)), (p, m(1, 1)), (p, m(2, 2))]);
+    let k_xx = sum(&[(p, m(0, 0)), (n, m(1, 1)), (n, m(2, 2))]);
+    let k_yy = sum(&[(n, m(0, 0)), (p, m(1, 1)), (n, m(2, 2))]);
+    let k_zz = sum(&[(n, m(0, 0)), (n, m(1, 1)), (p, m(2, 2))]);
+    let k_wx = sum(&[(p, m(2, 1)), (n, m(1, 2))]);
+    let k_wy = sum(&[(p, m(0, 2)), (n, m(2, 0))]);
+    let k_wz = sum(&[(p, m(1, 0)), (n, m(0, 1))]);
+    let k_xy = sum(&[(p, m(0, 1)), (p, m(1, 0))]);
+    let k_xz = sum(&[(p, m(0, 2)), (p, m(2, 0))]);
+    let k_yz = sum(&[(p, m(1, 2)), (p, m(2, 1))]);
+    let k = [
+        [k_ww, k_wx, k_wy, k_wz],
+        [k_wx, k_xx, k_xy, k_xz],
+        [k_wy, k_xy, k_yy, k_yz],
+        [k_wz, k_xz, k_yz, k_zz],
+    ];
+    let (vals, vecs) = sym_eig4(&k.map(|row| row.map(|c| c.0)))?;
+    let q = refine_top(&k, vals, vecs);
+    let svd = r.quaternion();
+    let agree = q.w * svd.w + q.x * svd.x + q.y * svd.y + q.z * svd.z;
+    // A unique fit has one top eigenvector: K's and the SVD's are the same rotation.
+    if agree.abs() < 0.5 {
+        return Ok(r);
+    }
+    Ok(Rotation::from_unit_unchecked(if agree < 0.0 { q.scale(-1.0) } else { q }))
 }
 
 /// The primary-pair fit (see [`Rotation::align_vectors_with`]): R₀ the shortest arc taking

@@ -40,15 +40,6 @@ EXCEPTIONS = {
                 "1 ulp and whose middle angle's atan2_sqrt is within 3 ulps, on Tait-Bryan sums "
                 "of two components that are rounded first; a correctly rounded lane atan2 is "
                 "issue 34's lane-generic transcendentals.",
-    "mean": "the eigenvector of M = Σ wᵢ qᵢqᵢᵀ by Jacobi rotations in f64: each member is "
-            "normalised (~1 ε) and each rotation of the iteration rounds; exact would need M "
-            "and the iteration in twice the precision (scipy's eigh is worse, 5.9 ε here).",
-    "integrate": "a product of N steps: each step's factor exp(½ωΔt) and each product is "
-                 "rounded once, so the error grows with N (4 steps here; ~0.6 ε per step); "
-                 "carrying the running product in twice the precision would leave the factors' "
-                 "own rounding.",
-    "align_vectors": "the rotation of a poorly conditioned fit: R's condition number is "
-                     "~1/(σ₂ + σ₃) of the fit's matrix B, and the SVD that gives it is in f64.",
 }
 NOT_MEASURED = {"random": "its bits are specified (SplitMix64 + Shoemake) and checked by the corpus",
                 "identity": "a constant"}
