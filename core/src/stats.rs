@@ -292,12 +292,7 @@ pub(crate) fn mean_matrix_of<const F: bool>(
             }
         }
     }
-    for r in 0..4 {
-        for c in 0..r {
-            m[r][c] = m[c][r];
-        }
-    }
-    m
+    std::array::from_fn(|r| std::array::from_fn(|c| m[r.min(c)][r.max(c)]))
 }
 
 /// The top eigenvector of M (to twice the precision) from the f64 eigendecomposition of its
