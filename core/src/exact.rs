@@ -201,11 +201,17 @@ pub(crate) fn div2<const FUSED: bool>((ah, al): (f64, f64), (bh, bl): (f64, f64)
 /// component rounded once.
 #[inline(always)]
 pub(crate) fn unit2<const FUSED: bool>(x: [(f64, f64); 4]) -> [f64; 4] {
+    unit2_parts::<FUSED>(x).map(|(h, l)| h + l)
+}
+
+/// [`unit2`] before the rounding: each component as an unevaluated sum.
+#[inline(always)]
+pub(crate) fn unit2_parts<const FUSED: bool>(x: [(f64, f64); 4]) -> [(f64, f64); 4] {
     let n = sqrt2::<FUSED>(sum_sq2::<FUSED, 4>(x));
     let inv = div2::<FUSED>((1.0, 0.0), n);
     x.map(|(h, l)| {
         let (p, pl) = two_prod::<FUSED>(h, inv.0);
-        p + (pl + h * inv.1 + l * inv.0)
+        (p, pl + h * inv.1 + l * inv.0)
     })
 }
 

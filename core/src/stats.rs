@@ -3,7 +3,7 @@
 //! `Rotation.align_vectors`).
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::exact::{div2, sqrt2, sum_sq2, sum4, two_prod, two_sum, unit2};
+use crate::exact::{div2, sqrt2, sum_sq2, sum4, two_prod, two_sum, unit2_parts};
 use crate::linalg::{det3, mul_abt, svd3, sym_eig4};
 use crate::matrix::quaternion_from_matrix;
 use crate::quaternion::Quaternion;
@@ -93,7 +93,7 @@ impl Rotation {
         }
         let m2 = mean_matrix(&given, &w);
         let (vals, vecs) = sym_eig4(&m2.map(|row| row.map(|c| c.0)))?;
-        let top = refine_top(&m2, vals, vecs);
+        let top = rounded(&refine_top(&m2, vals, vecs));
         let rotation = Rotation::from_unit_unchecked(top.canonical());
         let unique = vals[3] - vals[2] > DEGENERACY * vals[3];
         Ok(Mean { rotation, unique })
@@ -199,6 +199,7 @@ impl Rotation {
             }
         }
         let mut sensitivity = None;
+        let mut exact = None;
         let (rotation, unique) = if let Some(k) = opts.primary {
             let fit = about_primary(a, b, &w, k)?;
             // The primary pair is exact: it does not count in rssd (scipy zeroes its weight).
@@ -211,9 +212,15 @@ impl Rotation {
             if opts.sensitivity {
                 sensitivity = Some(k.sensitivity(&w)?);
             }
+            exact = k.exact;
             (k.rotation, k.unique)
         };
-        let rssd = rssd(a, b, &w, weights, rotation.quaternion())?;
+        let rssd = if opts.primary.is_none() && a.len() == 1 {
+            single_rssd(&a[0], &b[0], weights)?
+        } else {
+            let q = exact.unwrap_or_else(|| rotation.quaternion().to_wxyz().map(|c| (c, 0.0)));
+            rssd(a, b, &w, weights, &q)?
+        };
         Ok(Alignment { rotation, rssd, unique, sensitivity })
     }
 }
@@ -301,7 +308,7 @@ pub(crate) fn mean_matrix_of<const F: bool>(
 /// rounded once. The solver's own error (a few ε) is squared by the step; the gap λ − λⱼ is
 /// skipped where it is below 2^-20·λ (a mean that is not unique has no exact answer to
 /// approach).
-fn refine_top(m: &[[(f64, f64); 4]; 4], vals: [f64; 4], vecs: [[f64; 4]; 4]) -> Quaternion {
+fn refine_top(m: &[[(f64, f64); 4]; 4], vals: [f64; 4], vecs: [[f64; 4]; 4]) -> [(f64, f64); 4] {
     let v: [f64; 4] = std::array::from_fn(|i| vecs[i][3]);
     let lambda = vals[3];
     let r: [f64; 4] = std::array::from_fn(|i| {
@@ -325,8 +332,13 @@ fn refine_top(m: &[[(f64, f64); 4]; 4], vals: [f64; 4], vecs: [[f64; 4]; 4]) -> 
             *di += c * row[k];
         }
     }
-    let u = unit2::<false>(std::array::from_fn(|i| two_sum(v[i], d[i])));
-    Quaternion::from_wxyz(u[0], u[1], u[2], u[3])
+    unit2_parts::<false>(std::array::from_fn(|i| two_sum(v[i], d[i])))
+}
+
+/// A unit quaternion given as four unevaluated sums, each component rounded once.
+fn rounded(q: &[(f64, f64); 4]) -> Quaternion {
+    let [w, x, y, z] = q.map(|(h, l)| h + l);
+    Quaternion::from_wxyz(w, x, y, z)
 }
 
 fn canonical_rotation(q: Quaternion) -> Result<Rotation> {
@@ -390,6 +402,8 @@ fn shortest_arc(a: &Vec3, b: &Vec3) -> Result<(Rotation, bool)> {
 /// Kabsch's answer, with what scipy's sensitivity matrix is made of.
 struct Kabsch {
     rotation: Rotation,
+    /// The rotation's unit quaternion before its rounding, where the fit is unique.
+    exact: Option<[(f64, f64); 4]>,
     unique: bool,
     /// B = Σ wᵢ aᵢ bᵢᵀ scaled: B_scaled = B · c, with `scale` = sa·sb·sm and c = scale / max w.
     b: Mat3,
@@ -461,10 +475,11 @@ fn kabsch(a: &[Vec3], b: &[Vec3], w: &[f64]) -> Result<Kabsch> {
     let r = mul_abt(&u, &v);
     let unique = s[1] + d * s[2] > DEGENERACY * s[0];
     let mut rotation = quaternion_from_matrix(&r).map_err(not_found)?;
+    let mut exact = None;
     if unique {
-        rotation = refined(rotation, a, b, w, [sa, sb, sm])?;
+        (rotation, exact) = refined(rotation, a, b, w, [sa, sb, sm])?;
     }
-    Ok(Kabsch { rotation, unique, b: bm, s: [s[0], s[1], d * s[2]], scale: sa * sb * sm })
+    Ok(Kabsch { rotation, exact, unique, b: bm, s: [s[0], s[1], d * s[2]], scale: sa * sb * sm })
 }
 
 /// Kabsch's rotation made exact: the SVD in f64 leaves a few ε, though a well-conditioned
@@ -472,7 +487,13 @@ fn kabsch(a: &[Vec3], b: &[Vec3], w: &[f64]) -> Result<Kabsch> {
 /// 4×4, whose entries are sums of entries of B = Σ wᵢ aᵢbᵢᵀ, read off the contract's matrix of
 /// q); with B and K to twice the precision, [`refine_top`] takes K's top eigenvector to the last
 /// bit. The sign is the SVD's.
-fn refined(r: Rotation, a: &[Vec3], b: &[Vec3], w: &[f64], scales: Vec3) -> Result<Rotation> {
+fn refined(
+    r: Rotation,
+    a: &[Vec3],
+    b: &[Vec3],
+    w: &[f64],
+    scales: Vec3,
+) -> Result<(Rotation, Option<[(f64, f64); 4]>)> {
     let [sa, sb, sm] = scales;
     let mut bm = [[(0.0, 0.0); 3]; 3];
     for ((ai, bi), &wi) in a.iter().zip(b).zip(w) {
@@ -516,14 +537,22 @@ fn refined(r: Rotation, a: &[Vec3], b: &[Vec3], w: &[f64], scales: Vec3) -> Resu
         [k_wz, k_xz, k_yz, k_zz],
     ];
     let (vals, vecs) = sym_eig4(&k.map(|row| row.map(|c| c.0)))?;
-    let q = refine_top(&k, vals, vecs);
+    let mut parts = refine_top(&k, vals, vecs);
+    let q = rounded(&parts);
     let svd = r.quaternion();
     let agree = q.w * svd.w + q.x * svd.x + q.y * svd.y + q.z * svd.z;
     // A unique fit has one top eigenvector: K's and the SVD's are the same rotation.
     if agree.abs() < 0.5 {
-        return Ok(r);
+        return Ok((r, None));
     }
-    Ok(Rotation::from_unit_unchecked(if agree < 0.0 { q.scale(-1.0) } else { q }))
+    // The contract's canonical sign, which the SVD's answer has, decided on the rounded
+    // components (a w that rounds to ±0 leaves it to x, y, z).
+    let q = rounded(&parts);
+    let c = q.canonical();
+    if c != q {
+        parts = parts.map(|(h, l)| (-h, -l));
+    }
+    Ok((Rotation::from_unit_unchecked(c), Some(parts)))
 }
 
 /// The primary-pair fit (see [`Rotation::align_vectors_with`]): R₀ the shortest arc taking
@@ -572,7 +601,13 @@ fn about_primary(a: &[Vec3], b: &[Vec3], w: &[f64], k: usize) -> Result<(Rotatio
 /// R(q/|q|) to twice the precision, not its rounded matrix: rssd is stationary at the optimum
 /// under a small rotation (q's own rounding costs ~ε² of rssd), but not under the rounding of
 /// nine matrix entries, which is no rotation (it cost ~ε·|b|/rssd, 10⁴ ε at a fit to 1e-4).
-fn rssd(a: &[Vec3], b: &[Vec3], w: &[f64], raw: Option<&[f64]>, q: Quaternion) -> Result<f64> {
+fn rssd(
+    a: &[Vec3],
+    b: &[Vec3],
+    w: &[f64],
+    raw: Option<&[f64]>,
+    q: &[(f64, f64); 4],
+) -> Result<f64> {
     let max = a.iter().chain(b).flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
     let s = scale_for(max);
     let r = rotation_matrix2(q);
@@ -602,11 +637,34 @@ fn rssd(a: &[Vec3], b: &[Vec3], w: &[f64], raw: Option<&[f64]>, q: Quaternion) -
     }
 }
 
-/// R(q/|q|) for a unit (or nearly unit) q, each entry to twice the precision: the quadratic
-/// forms of q from exact products, divided by |q|² in twice the precision.
-fn rotation_matrix2(q: Quaternion) -> [[(f64, f64); 3]; 3] {
-    let [w, x, y, z] = q.to_wxyz();
-    let p = |a: f64, b: f64| two_prod::<false>(a, b);
+/// The rssd of one pair, √w·| |a| − |b| |: the shortest arc takes b̂ onto â exactly, so the
+/// residual is the difference of the lengths, here to twice the precision (as the residual of
+/// a rounded rotation it would be ~ε·|a| however equal the lengths).
+fn single_rssd(a: &Vec3, b: &Vec3, raw: Option<&[f64]>) -> Result<f64> {
+    let max = a.iter().chain(b).fold(0.0_f64, |m, x| m.max(x.abs()));
+    let s = scale_for(max);
+    let len = |v: &Vec3| sqrt2::<false>(sum_sq2::<false, 3>(v.map(|x| (x * s, 0.0))));
+    let (na, nb) = (len(a), len(b));
+    let (h, l) = two_sum(na.0, -nb.0);
+    let d = (h + (l + na.1 - nb.1)).abs();
+    let wmax = raw.map_or(1.0, |ws| ws[0]);
+    let out = d * wmax.sqrt() / s;
+    if out.is_finite() {
+        Ok(out)
+    } else {
+        Err(Error::new(ErrorCode::Overflow, "the rssd is too large for an f64").at("a"))
+    }
+}
+
+/// R(q/|q|) for a unit (or nearly unit) q given as unevaluated sums, each entry to twice the
+/// precision: the quadratic forms of q from exact products, divided by |q|² in twice the
+/// precision.
+fn rotation_matrix2(q: &[(f64, f64); 4]) -> [[(f64, f64); 3]; 3] {
+    let [w, x, y, z] = *q;
+    let p = |a: (f64, f64), b: (f64, f64)| {
+        let (h, l) = two_prod::<false>(a.0, b.0);
+        (h, l + a.0 * b.1 + a.1 * b.0)
+    };
     let n = |(h, l): (f64, f64)| (-h, -l);
     let n2 = sum4([p(w, w), p(x, x), p(y, y), p(z, z)]);
     let twice = |(h, l): (f64, f64)| (2.0 * h, 2.0 * l);
