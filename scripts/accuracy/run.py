@@ -35,6 +35,26 @@ COST = {"spline": 50, "align_vectors": 10, "mean": 5, "from_matrix": 5, "relativ
 BATCH_ITEMS = 8
 # Why an operation may stay above 2 eps (issue 28): the page prints these for the operations
 # that do, and flags any other operation above 2 eps as a regression.
+# Why a corpus vector may stay above 2 eps: the corpus holds edge cases on purpose, some where
+# the contract's answer is not the reference's exact one.
+CORPUS_NOTES = {
+    "align_vectors": "the fits with a primary pair (`primary-*`): their rotation is scipy's "
+                     "closed form about the primary axis in f64, and where the fit is exact the "
+                     "rssd (~1e-17) is the residual of that rounded rotation. The other fits "
+                     "refine the rotation against Davenport's K and take the rssd from it "
+                     "unrounded, and one pair's rssd is the difference of the lengths.",
+    "spline": "a steady turn's angular accelerations: exactly 0.0 against an exact ~1e-17, "
+              "an absolute error far below an ulp of the rates (the corpus bounds the body).",
+    "from_matrix": "matrices that are not orthogonal (up to the request's tolerance): versor's "
+                   "contract is Shepperd on the matrix as given, normalised; the reference is "
+                   "the nearest rotation (polar factor). They differ by about the orthogonality "
+                   "error, which the corpus tolerance allows (vectors/README.md).",
+    "convert": "the same non-orthogonal matrices as `from_matrix`, through the batch.",
+    "to_davenport": "at and near gimbal lock: at the lock the outer angles are split "
+                    "differently from the reference (the rotation is the same; the corpus rule "
+                    "`davenport` compares rotations, this page compares angles), and at a "
+                    "distance d from it their condition number is ~1/d (4e8 ε at d = 1e-9).",
+}
 EXCEPTIONS = {
     "to_euler": "the batch engine runs the same lane code (bit for bit), whose atan2 is within "
                 "1 ulp and whose middle angle's atan2_sqrt is within 3 ulps, on Tait-Bryan sums "
@@ -417,10 +437,13 @@ def page(res, args, elapsed):
         a(f"| {op} | " + cell("; ".join(cells)) + " |")
     a("")
     if corpus_over:
-        a("Above 2 ε on the corpus (vector id):")
+        a("Above 2 ε on the corpus (the worst vector's id, and why; an operation without a "
+          "recorded reason is a regression to look at):")
         a("")
         for op, c in sorted(corpus_over, key=lambda x: -x[1]["max"]):
-            a(f"- `{op}`: {fmt(c['max'])} ε, `{c['worst']['id']}`")
+            why = CORPUS_NOTES.get(op) or "**no reason recorded: a regression to look at.**"
+            a(f"- `{op}`: {fmt(c['max'])} ε, `{c['worst']['id']}` ({c['over2']} of {c['n']} "
+              f"vectors above 2 ε): {why}")
         a("")
     refused = [(op, s) for op, s in list(ops.items()) if s["refused"]]
     if refused:
