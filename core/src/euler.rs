@@ -8,7 +8,8 @@ use std::fmt;
 use std::str::FromStr;
 
 use crate::error::{Error, ErrorCode};
-use crate::lanes::{Lane, atan2, atan2_sqrt};
+use crate::exact::{add2_lanes, sub2_lanes, two_sum_lanes};
+use crate::lanes::{Lane, atan2};
 use crate::quaternion::{Quaternion, hamilton};
 use crate::rotation::{Rotation, Vec3};
 
@@ -263,12 +264,37 @@ pub fn quaternion_to_euler(q: Quaternion, seq: EulerSequence) -> crate::error::R
     Ok(EulerAngles { angles, gimbal_lock })
 }
 
-/// [`Rotation::to_euler`] of a quaternion (w, x, y, z), unit or scaled as above (w, x, y, z), on one number or on lanes: the
-/// angles in sequence order and whether they are in gimbal lock. The batch engine runs this
-/// very function on four AVX2 lanes, so its angles are the single operation's to the bit.
-/// Every decision is a select, and the middle angle is `atan2_sqrt(c² + d², a² + b²)`, not
-/// atan2 of two `hypot`s: the components (largest in [1, 2) or unit) cannot overflow, and only
-/// below 1e-154 would a square lose relative precision, in an angle below 1e-150.
+/// [`Rotation::to_euler`] of a quaternion (w, x, y, z), unit or scaled as above, on one number
+/// or on lanes: the angles in sequence order and whether they are in gimbal lock. The batch
+/// engine runs this very function on AVX2 and AVX-512 lanes, so its angles are the single
+/// operation's to the bit. Every decision is a select.
+///
+/// Bernardes and Viollet's a, b, c, d are sums of two components (Tait–Bryan), each rounded,
+/// and their half angles cancel where an angle is small; here each angle is instead one atan2
+/// of arguments expanded into products of the components, each argument formed in twice the
+/// precision from exact products and rounded once. With (i, j, k) the extrinsic axes and v_k
+/// negated for an odd permutation:
+///
+/// - an outer angle, atan2(b, a) ± atan2(d, c), is atan2(b·c ± a·d, a·c ∓ b·d) by the
+///   addition formula: for Tait–Bryan about the first extrinsic axis atan2(2(w·v_i + v_j·v_k),
+///   w² − v_i² − v_j² + v_k²), about the last atan2(2(w·v_k + v_i·v_j), w² + v_i² − v_j² − v_k²)
+///   (rotation matrix entries, up to |q|²); for proper ones atan2(v_i·v_j ∓ w·v_k,
+///   w·v_j ± v_i·v_k);
+/// - the Tait–Bryan middle angle 2·atan2(P, Q) − π/2, P² = c² + d², Q² = a² + b², which
+///   cancels where it is small, is 2·atan2(s, n + P·Q) (tan(x − π/4) = (tan x − 1)/(tan x + 1))
+///   with s = (P² − Q²)/2 = 2(w·v_j − v_i·v_k) and n = (P² + Q²)/2 = |q|²; the proper middle
+///   angle is atan2(2·P·Q, Q² − P²) with P² = v_j² + v_k², Q² = w² + v_i². P·Q is a square
+///   root with one Newton step, to twice the precision.
+///
+/// What is left is the lane atan2's error (within an ulp) and the rounding of its two
+/// arguments: on the accuracy search (20,002 inputs against mpmath) the normwise error of the
+/// three angles is at most about 1.3 ε. The components (largest in [1, 2) or unit) cannot
+/// overflow, and only below 1e-146 would a product's rounding error underflow.
+///
+/// At an exact singularity, where (a, b) or (c, d) is exactly zero and both outer angles'
+/// arguments vanish, only one combination of the outer angles is defined: the third angle (in
+/// sequence order) is 0 and the first is twice the defined half angle, atan2(b, a) with a ≥ 0
+/// (q and −q are one rotation) or ±atan2(d, c), as one atan2 of the double angle.
 #[inline(always)]
 pub(crate) fn euler_angles<L: Lane>(q: [L; 4], seq: EulerSequence) -> ([L; 3], L::Mask) {
     let [w, x, y, z] = q;
@@ -280,38 +306,71 @@ pub(crate) fn euler_angles<L: Lane>(q: [L; 4], seq: EulerSequence) -> ([L; 3], L
     // The parity of (i, j, k): cyclic or not.
     let odd = (j + 3 - i) % 3 != 1;
     let v = [x, y, z];
+    let (vi, vj) = (v[i], v[j]);
     let vk = v[k].neg_where(w.splat_mask(odd));
-    let (a, b, c, d) = if proper {
-        (w, v[i], v[j], vk)
+    let (wj, ik, ij, wk) = (w.two_prod(vj), vi.two_prod(vk), vi.two_prod(vj), w.two_prod(vk));
+    let (ww, ii, jj, kk) = (w.two_prod(w), vi.two_prod(vi), vj.two_prod(vj), vk.two_prod(vk));
+    // The (y, x) of the angles about the first and the last extrinsic axis, and the middle.
+    let (yx_i, yx_k, mut middle);
+    if proper {
+        yx_i = (round(sub2_lanes(ij, wk)), round(add2_lanes(wj, ik)));
+        yx_k = (round(add2_lanes(ij, wk)), round(sub2_lanes(wj, ik)));
+        let (p2, q2) = (add2_lanes(jj, kk), add2_lanes(ww, ii));
+        let pq = round(sqrt_of_product(p2, q2));
+        middle = atan2(pq.add(pq), round(sub2_lanes(q2, p2)));
     } else {
-        (w.sub(v[j]), v[i].add(vk), v[j].add(w), vk.sub(v[i]))
-    };
-    // q and −q are one rotation, and −q negates all four: taking a ≥ 0 keeps the half sum
-    // atan2(b, a) in [−π/2, π/2], so an outer angle near 0 is never formed as a number near
-    // ±2π less 2π (at gimbal lock with w < 0 that cancellation cost up to 93 ε).
-    let negative = a.lt(w.splat(0.0));
+        let (wi, jk) = (w.two_prod(vi), vj.two_prod(vk));
+        let (ww_jj, kk_ii) = (sub2_lanes(ww, jj), sub2_lanes(kk, ii));
+        yx_i = (round(twice(add2_lanes(wi, jk))), round(add2_lanes(ww_jj, kk_ii)));
+        yx_k = (round(twice(add2_lanes(ij, wk))), round(sub2_lanes(ww_jj, kk_ii)));
+        let n = add2_lanes(add2_lanes(ww, jj), add2_lanes(kk, ii));
+        let s = twice(sub2_lanes(wj, ik));
+        let pq = sqrt_of_product(add2_lanes(n, s), sub2_lanes(n, s));
+        let half = atan2(round(s), round(add2_lanes(n, pq)));
+        middle = half.add(half);
+    }
+    // The half angles' arguments, only for the exact singularities and their a ≥ 0 choice.
+    let (a, b, c, d) =
+        if proper { (w, vi, vj, vk) } else { (w.sub(vj), vi.add(vk), vj.add(w), vk.sub(vi)) };
+    let zero = w.splat(0.0);
+    let negative = a.lt(zero);
     let (a, b, c, d) = (
         a.neg_where(negative),
         b.neg_where(negative),
         c.neg_where(negative),
         d.neg_where(negative),
     );
-    let mut middle = w.splat(2.0).mul(atan2_sqrt(c.mul(c).add(d.mul(d)), a.mul(a).add(b.mul(b))));
-    let zero = w.splat(0.0);
     let ab_undefined = L::and(a.eq(zero), b.eq(zero)); // middle angle exactly π (before the shift)
     let cd_undefined = L::and(c.eq(zero), d.eq(zero)); // middle angle exactly 0
-    let half_sum = L::select(ab_undefined, zero, atan2(b, a));
-    let half_diff = L::select(cd_undefined, zero, atan2(d, c));
-    // At an exact singularity only one combination of the outer angles is defined: choose
-    // the undefined half angle so that the third angle (in sequence order) is 0.
-    let flip = w.splat_mask(extrinsic);
-    let half_diff = L::select(cd_undefined, half_sum.neg_where(flip), half_diff);
-    let half_sum = L::select(ab_undefined, half_diff.neg_where(flip), half_sum);
-    let about_i = half_sum.sub(half_diff);
-    let mut about_k = half_sum.add(half_diff);
+    let singular = L::or(ab_undefined, cd_undefined);
+    // There the angle that is not the third in sequence order (about the last extrinsic axis
+    // for an intrinsic sequence) is twice the defined half angle: atan2(2·c·d, c² − d²) of
+    // that half angle's (c, d), which at the singularity are exact (twice components). Not
+    // 2·atan2(d, c): near ±2π that doubled angle would be wrapped, losing the bits of 2π. A
+    // −0 for c would turn the angle ±π into ∓π, which 2·atan2(d, −0) is not.
+    let (c_s, d_s) = (L::select(cd_undefined, a, c).add(zero), L::select(cd_undefined, b, d));
+    let y_s = c_s.mul(d_s);
+    let x_s = round(sub2_lanes(c_s.two_prod(c_s), d_s.two_prod(d_s)));
+    // An outer angle of exactly ±π (a zero y, x < 0) takes the sign that atan2(b, a) ±
+    // atan2(d, c) would give it, as scipy's: the half difference's, d's (the half sum is
+    // within ±π/2). The sign of a zero y is otherwise an accident of the sums' order.
+    let signed_zero = zero.copysign(d);
+    let yx_i =
+        (L::select(yx_i.0.eq(zero), signed_zero.neg_where(w.splat_mask(true)), yx_i.0), yx_i.1);
+    let yx_k = (L::select(yx_k.0.eq(zero), signed_zero, yx_k.0), yx_k.1);
+    let (yx_first, yx_third) = if extrinsic { (yx_i, yx_k) } else { (yx_k, yx_i) };
+    let lead =
+        atan2(L::select(singular, y_s.add(y_s), yx_first.0), L::select(singular, x_s, yx_first.1));
+    let lead = lead.neg_where(L::and(ab_undefined, w.splat_mask(extrinsic)));
+    let trail = L::select(singular, zero, atan2(yx_third.0, yx_third.1));
+    let (about_i, mut about_k) = if extrinsic { (lead, trail) } else { (trail, lead) };
     if !proper {
         about_k = about_k.neg_where(w.splat_mask(odd));
-        middle = middle.sub(w.splat(FRAC_PI_2));
+        // |s| ≤ n ≤ n + P·Q, but their roundings could tip the ratio past 1; and at the exact
+        // singularities P² and Q², found from sums, need not come out exactly 0.
+        let (up, down) = (w.splat(FRAC_PI_2), w.splat(-FRAC_PI_2));
+        middle = middle.min(up).max(down);
+        middle = L::select(ab_undefined, up, L::select(cd_undefined, down, middle));
     }
     let t = w.splat(GIMBAL_THRESHOLD);
     let gimbal_lock = if proper {
@@ -321,6 +380,35 @@ pub(crate) fn euler_angles<L: Lane>(q: [L; 4], seq: EulerSequence) -> ([L; 3], L
     };
     let (first, last) = if extrinsic { (about_i, about_k) } else { (about_k, about_i) };
     ([wrap(first), middle.add(zero), wrap(last)], gimbal_lock)
+}
+
+/// hi + lo rounded (once but for the low part's own rounding, of order ε² of the sum).
+#[inline(always)]
+fn round<L: Lane>((hi, lo): (L, L)) -> L {
+    hi.add(lo)
+}
+
+/// 2·x for an unevaluated sum (exact).
+#[inline(always)]
+fn twice<L: Lane>((hi, lo): (L, L)) -> (L, L) {
+    (hi.add(hi), lo.add(lo))
+}
+
+/// √(p·q) for p, q ≥ 0 given as unevaluated sums, as an unevaluated sum to ~ε² relative: the
+/// root of the rounded product and one Newton step against the exact residual. p and q are
+/// renormalised first: a sum that cancelled may have a high part of the wrong sign, or none.
+#[inline(always)]
+fn sqrt_of_product<L: Lane>(p: (L, L), q: (L, L)) -> (L, L) {
+    let zero = p.0.splat(0.0);
+    let ((ph, pl), (qh, ql)) = (two_sum_lanes(p.0, p.1), two_sum_lanes(q.0, q.1));
+    let (ph, qh) = (ph.max(zero), qh.max(zero));
+    let (m, e) = ph.two_prod(qh);
+    let lo = e.add(ph.mul(ql)).add(pl.mul(qh));
+    let r = m.sqrt();
+    let (r2, r2_lo) = r.two_prod(r);
+    // m − r² is exact (Sterbenz); at r = 0 the step would be 0/0.
+    let step = m.sub(r2).sub(r2_lo).add(lo).div(r.add(r));
+    (r, L::select(r.eq(zero), zero, step))
 }
 
 /// Into [−π, π] (the input is within [−2π, 2π]). +0 for −0, so that outputs are unique.
@@ -479,6 +567,83 @@ mod tests {
             assert_eq!(e.gimbal_lock, s.is_proper());
             let err = Rotation::from_euler(s, [0.0, f64::NAN, 0.0]).unwrap_err();
             assert_eq!(err.code, ErrorCode::NonFiniteInput);
+        }
+    }
+
+    /// The search's old worst input (3.72 ε before the angles came from exact products) and
+    /// others near and away from gimbal lock, against mpmath at 50 digits from these exact
+    /// f64 inputs (scripts/accuracy/refs.py), each angle as hi + lo.
+    #[test]
+    fn angles_are_within_the_searched_bound_of_mpmath() {
+        type Case = ([f64; 4], &'static str, [(f64, f64); 3]);
+        let cases: [Case; 4] = [
+            (
+                [
+                    0.015_051_036_498_752_302,
+                    -0.001_414_590_095_989_548_6,
+                    -0.001_504_199_663_694_181_1,
+                    -0.000_324_581_701_141_559_47,
+                ],
+                "ZYX",
+                [
+                    (-0.024_379_518_254_169_16, 1.239_841_572_370_161_2e-18),
+                    (-0.201_434_306_811_974_55, 9.354_591_046_946_837e-20),
+                    (-0.184_957_992_007_845, -9.590_216_666_176_672e-19),
+                ],
+            ),
+            // Tait–Bryan, 1e-6 from gimbal lock.
+            (
+                [
+                    0.231_075_000_466_759_58,
+                    0.072_992_600_102_986_89,
+                    0.231_075_205_531_510_56,
+                    0.072_992_729_223_396_68,
+                ],
+                "zyx",
+                [
+                    (2.885_615_440_577_173_5, 1.496_692_898_400_567_5e-16),
+                    (1.570_795_326_794_896_6, -3.457_962_769_267_736_4e-17),
+                    (-2.273_687_864_260_259, -1.635_113_871_631_013e-16),
+                ],
+            ),
+            // Proper, 1e-6 from gimbal lock.
+            (
+                [
+                    -0.534_314_838_045_645_8,
+                    10.227_761_665_724_138,
+                    2.178_215_363_926_863e-6,
+                    -4.634_493_293_512_282e-6,
+                ],
+                "XZX",
+                [
+                    (-1.079_240_646_196_936_6, -4.625_526_581_617_219_5e-17),
+                    (1e-6, -3.193_503_809_731_763_5e-23),
+                    (-1.957_963_663_543_757_6, 4.025_408_407_985_769_4e-17),
+                ],
+            ),
+            (
+                [
+                    79.696_601_085_068_55,
+                    -31.060_219_744_295_434,
+                    35.426_920_675_310_875,
+                    -4.317_858_550_901_15,
+                ],
+                "XYX",
+                [
+                    (-0.492_904_920_666_327, -1.853_221_808_040_055_4e-17),
+                    (0.790_565_833_082_217_4, -1.316_714_002_869_352_2e-17),
+                    (-0.250_339_856_195_190_3, -4.800_022_975_828_056e-18),
+                ],
+            ),
+        ];
+        for ([w, x, y, z], s, exact) in cases {
+            let e = quaternion_to_euler(Quaternion::from_wxyz(w, x, y, z), seq(s)).unwrap();
+            // got − hi is exact (Sterbenz): the error to twice the precision.
+            let err = (0..3).map(|k| ((e.angles[k] - exact[k].0) - exact[k].1).abs());
+            let scale = exact.iter().map(|a| a.0.abs()).fold(0.0, f64::max);
+            let eps = err.fold(0.0, f64::max) / scale / f64::EPSILON;
+            println!("{s}: {eps:.3} ε");
+            assert!(eps <= 1.1, "{s}: {:?} is {eps} ε from mpmath's {exact:?}", e.angles);
         }
     }
 }

@@ -246,14 +246,6 @@ pub(crate) fn atan2<L: Lane>(y: L, x: L) -> L {
     atan_of_ratio(num, den, swap, Some(x.sign_bit())).copysign(y)
 }
 
-/// atan2(√p, √q) for finite p, q ≥ 0 (below 2^1000) with one square root instead of two:
-/// the ratio √p/√q is √(pq)/q, so √(pq) and max(p, q) stand in for the smaller and the larger
-/// argument. A square root is the dearest operation of a lane after a division.
-#[inline(always)]
-pub(crate) fn atan2_sqrt<L: Lane>(p: L, q: L) -> L {
-    atan_of_ratio(p.mul(q).sqrt(), p.max(q), p.gt(q), None)
-}
-
 /// The angle of the ratio num/den ∈ [0, 1], past the diagonal when `swap` (π/2 − atan) and
 /// in the left half-plane when `west` (π − atan; `None`: never): [0, π].
 #[inline(always)]
@@ -384,23 +376,6 @@ mod tests {
             }
         }
         assert!(worst >= 1, "the comparison saw no rounding at all");
-    }
-
-    // The reference is libm's atan2 of two rounded square roots, ours one root of a rounded
-    // product over a number: for small ratios, where the angle is the ratio, each side carries
-    // its own 1 to 1.25 ulps of rounding, so they may differ by up to 3 (measured: 3).
-    #[test]
-    fn atan2_sqrt_is_within_three_ulps_of_libm() {
-        let xs: Vec<f64> = numbers(400_000).map(f64::abs).collect();
-        for pair in xs.chunks_exact(2) {
-            let (p, q) = (pair[0], pair[1]);
-            for (p, q) in [(p, q), (q, p), (p, p), (p, 0.0), (0.0, q), (p, p * 0.47)] {
-                let want = p.sqrt().atan2(q.sqrt());
-                let d = ulps(atan2_sqrt(p, q), want);
-                assert!(d <= 3, "atan2_sqrt({p:e}, {q:e}): {} against {want}", atan2_sqrt(p, q));
-            }
-        }
-        assert_eq!(atan2_sqrt(0.0, 0.0).to_bits(), 0);
     }
 
     #[test]
