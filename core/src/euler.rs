@@ -8,7 +8,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use crate::error::{Error, ErrorCode};
-use crate::exact::{add2_lanes, sub2_lanes, two_sum_lanes};
+use crate::exact::{add2_lanes, mul2_round_lanes, sub2_lanes};
 use crate::lanes::{Lane, atan2};
 use crate::quaternion::{Quaternion, hamilton};
 use crate::rotation::{Rotation, Vec3};
@@ -283,8 +283,7 @@ pub fn quaternion_to_euler(q: Quaternion, seq: EulerSequence) -> crate::error::R
 /// - the Tait–Bryan middle angle 2·atan2(P, Q) − π/2, P² = c² + d², Q² = a² + b², which
 ///   cancels where it is small, is 2·atan2(s, n + P·Q) (tan(x − π/4) = (tan x − 1)/(tan x + 1))
 ///   with s = (P² − Q²)/2 = 2(w·v_j − v_i·v_k) and n = (P² + Q²)/2 = |q|²; the proper middle
-///   angle is atan2(2·P·Q, Q² − P²) with P² = v_j² + v_k², Q² = w² + v_i². P·Q is a square
-///   root with one Newton step, to twice the precision.
+///   angle is atan2(2·P·Q, Q² − P²) with P² = v_j² + v_k², Q² = w² + v_i².
 ///
 /// What is left is the lane atan2's error (within an ulp) and the rounding of its two
 /// arguments: on the accuracy search (20,002 inputs against mpmath) the normwise error of the
@@ -310,13 +309,14 @@ pub(crate) fn euler_angles<L: Lane>(q: [L; 4], seq: EulerSequence) -> ([L; 3], L
     let vk = v[k].neg_where(w.splat_mask(odd));
     let (wj, ik, ij, wk) = (w.two_prod(vj), vi.two_prod(vk), vi.two_prod(vj), w.two_prod(vk));
     let (ww, ii, jj, kk) = (w.two_prod(w), vi.two_prod(vi), vj.two_prod(vj), vk.two_prod(vk));
+    let zero = w.splat(0.0);
     // The (y, x) of the angles about the first and the last extrinsic axis, and the middle.
     let (yx_i, yx_k, mut middle);
     if proper {
         yx_i = (round(sub2_lanes(ij, wk)), round(add2_lanes(wj, ik)));
         yx_k = (round(add2_lanes(ij, wk)), round(sub2_lanes(wj, ik)));
         let (p2, q2) = (add2_lanes(jj, kk), add2_lanes(ww, ii));
-        let pq = round(sqrt_of_product(p2, q2));
+        let pq = sqrt_of_product(p2, q2);
         middle = atan2(pq.add(pq), round(sub2_lanes(q2, p2)));
     } else {
         let (wi, jk) = (w.two_prod(vi), vj.two_prod(vk));
@@ -326,13 +326,12 @@ pub(crate) fn euler_angles<L: Lane>(q: [L; 4], seq: EulerSequence) -> ([L; 3], L
         let n = add2_lanes(add2_lanes(ww, jj), add2_lanes(kk, ii));
         let s = twice(sub2_lanes(wj, ik));
         let pq = sqrt_of_product(add2_lanes(n, s), sub2_lanes(n, s));
-        let half = atan2(round(s), round(add2_lanes(n, pq)));
+        let half = atan2(round(s), round(add2_lanes(n, (pq, zero))));
         middle = half.add(half);
     }
     // The half angles' arguments, only for the exact singularities and their a ≥ 0 choice.
     let (a, b, c, d) =
         if proper { (w, vi, vj, vk) } else { (w.sub(vj), vi.add(vk), vj.add(w), vk.sub(vi)) };
-    let zero = w.splat(0.0);
     let negative = a.lt(zero);
     let (a, b, c, d) = (
         a.neg_where(negative),
@@ -345,7 +344,7 @@ pub(crate) fn euler_angles<L: Lane>(q: [L; 4], seq: EulerSequence) -> ([L; 3], L
     let singular = L::or(ab_undefined, cd_undefined);
     // There the angle that is not the third in sequence order (about the last extrinsic axis
     // for an intrinsic sequence) is twice the defined half angle: atan2(2·c·d, c² − d²) of
-    // that half angle's (c, d), which at the singularity are exact (twice components). Not
+    // that half angle's (c, d), which at the singularity are exact (components, or twice them). Not
     // 2·atan2(d, c): near ±2π that doubled angle would be wrapped, losing the bits of 2π. A
     // −0 for c would turn the angle ±π into ∓π, which 2·atan2(d, −0) is not.
     let (c_s, d_s) = (L::select(cd_undefined, a, c).add(zero), L::select(cd_undefined, b, d));
@@ -394,21 +393,14 @@ fn twice<L: Lane>((hi, lo): (L, L)) -> (L, L) {
     (hi.add(hi), lo.add(lo))
 }
 
-/// √(p·q) for p, q ≥ 0 given as unevaluated sums, as an unevaluated sum to ~ε² relative: the
-/// root of the rounded product and one Newton step against the exact residual. p and q are
-/// renormalised first: a sum that cancelled may have a high part of the wrong sign, or none.
+/// √(p·q) for p, q ≥ 0 given as unevaluated sums, rounded twice (the product, the root): a
+/// Newton step to twice the precision cost 5% of the batch and moved no error on the search,
+/// as P·Q enters the middle angle beside a term at least as large with its own rounding.
+/// Clamped at 0: where p or q cancelled to nothing the rounded product may be a little
+/// negative.
 #[inline(always)]
-fn sqrt_of_product<L: Lane>(p: (L, L), q: (L, L)) -> (L, L) {
-    let zero = p.0.splat(0.0);
-    let ((ph, pl), (qh, ql)) = (two_sum_lanes(p.0, p.1), two_sum_lanes(q.0, q.1));
-    let (ph, qh) = (ph.max(zero), qh.max(zero));
-    let (m, e) = ph.two_prod(qh);
-    let lo = e.add(ph.mul(ql)).add(pl.mul(qh));
-    let r = m.sqrt();
-    let (r2, r2_lo) = r.two_prod(r);
-    // m − r² is exact (Sterbenz); at r = 0 the step would be 0/0.
-    let step = m.sub(r2).sub(r2_lo).add(lo).div(r.add(r));
-    (r, L::select(r.eq(zero), zero, step))
+fn sqrt_of_product<L: Lane>(p: (L, L), q: (L, L)) -> L {
+    mul2_round_lanes(p, q).max(p.0.splat(0.0)).sqrt()
 }
 
 /// Into [−π, π] (the input is within [−2π, 2π]). +0 for −0, so that outputs are unique.
