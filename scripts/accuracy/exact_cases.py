@@ -19,7 +19,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
 OPS = ["power", "power_batch", "slerp", "slerp_batch", "interpolate", "integrate", "mean",
        "angular_distance", "angular_velocity", "approx_equal", "relative", "align_vectors",
-       "to_matrix", "rotate_vector"]
+       "to_matrix", "rotate_vector", "to_euler"]
 mp.dps = 60
 
 

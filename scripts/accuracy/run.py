@@ -55,11 +55,8 @@ CORPUS_NOTES = {
                     "`davenport` compares rotations, this page compares angles), and at a "
                     "distance d from it their condition number is ~1/d (4e8 ε at d = 1e-9).",
 }
-EXCEPTIONS = {
-    "to_euler": "the batch engine runs the same lane code (bit for bit), whose atan2 is within "
-                "1 ulp and whose middle angle's atan2_sqrt is within 3 ulps, on Tait-Bryan sums "
-                "of two components that are rounded first; a correctly rounded lane atan2 is "
-                "issue 34's lane-generic transcendentals.",
+EXCEPTIONS: dict = {
+    # op: "why it stays above 2 eps" (none since issue 28; the page flags any that appears)
 }
 NOT_MEASURED = {"random": "its bits are specified (SplitMix64 + Shoemake) and checked by the corpus",
                 "identity": "a constant"}
