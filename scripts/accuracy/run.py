@@ -43,8 +43,14 @@ CORPUS_NOTES = {
                      "rssd (~1e-17) is the residual of that rounded rotation. The other fits "
                      "refine the rotation against Davenport's K and take the rssd from it "
                      "unrounded, and one pair's rssd is the difference of the lengths.",
-    "spline": "a steady turn's angular accelerations: exactly 0.0 against an exact ~1e-17, "
-              "an absolute error far below an ulp of the rates (the corpus bounds the body).",
+    "spline": "the angular rates and accelerations come from the key rates' linear system "
+              "solved in f64 (as scipy's RotationSpline), accurate to a few ulps of the largest "
+              "rate: up to ~22 ε of a smaller rate, and a steady turn's accelerations are "
+              "exactly 0.0 against an exact ~1e-17; quaternions extrapolated past the keys "
+              "(`extrapolate-after`, 15 ε) carry that error times the cubic's growth. Within "
+              "the keys the search's quaternions are within 1.64 ε. The corpus bounds the "
+              "body absolutely (vectors/README.md). Solving the system in twice the precision "
+              "is left for later.",
     "from_matrix": "matrices that are not orthogonal (up to the request's tolerance): versor's "
                    "contract is Shepperd on the matrix as given, normalised; the reference is "
                    "the nearest rotation (polar factor). They differ by about the orthogonality "
