@@ -335,6 +335,9 @@ fn refine_top(m: &[[(f64, f64); 4]; 4], vals: [f64; 4], vecs: [[f64; 4]; 4]) -> 
     unit2_parts::<false>(std::array::from_fn(|i| two_sum(v[i], d[i])))
 }
 
+/// A quaternion's components as unevaluated sums hi + lo.
+type Parts = [(f64, f64); 4];
+
 /// A unit quaternion given as four unevaluated sums, each component rounded once.
 fn rounded(q: &[(f64, f64); 4]) -> Quaternion {
     let [w, x, y, z] = q.map(|(h, l)| h + l);
@@ -403,7 +406,7 @@ fn shortest_arc(a: &Vec3, b: &Vec3) -> Result<(Rotation, bool)> {
 struct Kabsch {
     rotation: Rotation,
     /// The rotation's unit quaternion before its rounding, where the fit is unique.
-    exact: Option<[(f64, f64); 4]>,
+    exact: Option<Parts>,
     unique: bool,
     /// B = Σ wᵢ aᵢ bᵢᵀ scaled: B_scaled = B · c, with `scale` = sa·sb·sm and c = scale / max w.
     b: Mat3,
@@ -493,7 +496,7 @@ fn refined(
     b: &[Vec3],
     w: &[f64],
     scales: Vec3,
-) -> Result<(Rotation, Option<[(f64, f64); 4]>)> {
+) -> Result<(Rotation, Option<Parts>)> {
     let [sa, sb, sm] = scales;
     let mut bm = [[(0.0, 0.0); 3]; 3];
     for ((ai, bi), &wi) in a.iter().zip(b).zip(w) {
