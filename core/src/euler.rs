@@ -8,7 +8,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use crate::error::{Error, ErrorCode};
-use crate::exact::{add2_lanes, mul2_round_lanes, sub2_lanes};
+use crate::exact::{add2_lanes, mul2_round_lanes, sub2_lanes, twice_lanes};
 use crate::lanes::{Lane, atan2};
 use crate::quaternion::{Quaternion, hamilton};
 use crate::rotation::{Rotation, Vec3};
@@ -321,10 +321,10 @@ pub(crate) fn euler_angles<L: Lane>(q: [L; 4], seq: EulerSequence) -> ([L; 3], L
     } else {
         let (wi, jk) = (w.two_prod(vi), vj.two_prod(vk));
         let (ww_jj, kk_ii) = (sub2_lanes(ww, jj), sub2_lanes(kk, ii));
-        yx_i = (round(twice(add2_lanes(wi, jk))), round(add2_lanes(ww_jj, kk_ii)));
-        yx_k = (round(twice(add2_lanes(ij, wk))), round(sub2_lanes(ww_jj, kk_ii)));
+        yx_i = (round(twice_lanes(add2_lanes(wi, jk))), round(add2_lanes(ww_jj, kk_ii)));
+        yx_k = (round(twice_lanes(add2_lanes(ij, wk))), round(sub2_lanes(ww_jj, kk_ii)));
         let n = add2_lanes(add2_lanes(ww, jj), add2_lanes(kk, ii));
-        let s = twice(sub2_lanes(wj, ik));
+        let s = twice_lanes(sub2_lanes(wj, ik));
         let pq = sqrt_of_product(add2_lanes(n, s), sub2_lanes(n, s));
         let half = atan2(round(s), round(add2_lanes(n, (pq, zero))));
         middle = half.add(half);
@@ -385,12 +385,6 @@ pub(crate) fn euler_angles<L: Lane>(q: [L; 4], seq: EulerSequence) -> ([L; 3], L
 #[inline(always)]
 fn round<L: Lane>((hi, lo): (L, L)) -> L {
     hi.add(lo)
-}
-
-/// 2·x for an unevaluated sum (exact).
-#[inline(always)]
-fn twice<L: Lane>((hi, lo): (L, L)) -> (L, L) {
-    (hi.add(hi), lo.add(lo))
 }
 
 /// √(p·q) for p, q ≥ 0 given as unevaluated sums, rounded twice (the product, the root): a

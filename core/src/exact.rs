@@ -129,8 +129,9 @@ const HALF_PI: (f64, f64) = (std::f64::consts::FRAC_PI_2, 6.123_233_995_736_766e
 pub(crate) const PI: (f64, f64) = (std::f64::consts::PI, 1.224_646_799_147_353_2e-16);
 
 /// atan2(y, x) ∈ [0, π] for y > 0 and any x, both unevaluated sums hi + lo, to 2^-70 of the
-/// answer (the f64 rounding of the series' s⁵ term; an f64 atan2 rounds by up to 2^-53): for an angle that is multiplied afterwards (a power's t·φ) the rounding of
-/// the angle would be multiplied too. No libm: by the octant, atan2 is kπ/2 ± atan r with
+/// answer (the f64 rounding of the series' s⁵ term; an f64 atan2 rounds by up to 2^-53): for
+/// an angle that is multiplied afterwards (a power's t·φ) the rounding of the angle would be
+/// multiplied too. No libm: by the octant, atan2 is kπ/2 ± atan r with
 /// r = min/max ≤ 1; atan r = atan c + atan s with c the nearest eighth and
 /// s = (r − c)/(1 + rc), |s| ≤ 1/16, whose series needs 12 terms in plain f64 beyond s itself.
 #[inline(always)]
@@ -235,6 +236,19 @@ pub(crate) fn two_sum_lanes<L: Lane>(a: L, b: L) -> (L, L) {
     let s = a.add(b);
     let bb = s.sub(a);
     (s, a.sub(s.sub(bb)).add(b.sub(bb)))
+}
+
+/// 2·x for an unevaluated sum on lanes (exact).
+#[inline(always)]
+pub(crate) fn twice_lanes<L: Lane>((hi, lo): (L, L)) -> (L, L) {
+    (hi.add(hi), lo.add(lo))
+}
+
+/// The exact squares of q's four components and |q|², their sum, as unevaluated sums on lanes.
+#[inline(always)]
+pub(crate) fn norm2_lanes<L: Lane>(q: [L; 4]) -> ([(L, L); 4], (L, L)) {
+    let [ww, xx, yy, zz] = q.map(|c| c.two_prod(c));
+    ([ww, xx, yy, zz], add2_lanes(add2_lanes(ww, xx), add2_lanes(yy, zz)))
 }
 
 /// a + b for unevaluated sums (hi, lo) with |lo| of the order of an ulp of hi or less: the

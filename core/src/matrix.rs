@@ -4,7 +4,9 @@
 //! Matrices are row-major, `m[row][col]`, and act on column vectors: v' = R v.
 
 use crate::error::{Error, ErrorCode, Result};
-use crate::exact::{add2_lanes, mul2_round_lanes, recip2_lanes, sub2_lanes};
+use crate::exact::{
+    add2_lanes, mul2_round_lanes, norm2_lanes, recip2_lanes, sub2_lanes, twice_lanes,
+};
 use crate::lanes::Lane;
 use crate::linalg::{det3, mul_abt, svd3};
 use crate::quaternion::Quaternion;
@@ -197,14 +199,12 @@ const N2_END: f64 = f64::from_bits((1023 + 200) << 52);
 #[inline(always)]
 pub(crate) fn matrix_of_quaternion_lanes<L: Lane>(q: [L; 4]) -> ([L; 9], L::Mask) {
     let [w, x, y, z] = q;
-    let (ww, xx, yy, zz) = (w.two_prod(w), x.two_prod(x), y.two_prod(y), z.two_prod(z));
+    let ([_, xx, yy, zz], n2) = norm2_lanes(q);
     let (yz_, xz_, xy_) = (add2_lanes(yy, zz), add2_lanes(xx, zz), add2_lanes(xx, yy));
-    let n2 = add2_lanes(add2_lanes(ww, xx), yz_);
     // A NaN |q|² fails both comparisons, an infinite one the second.
     let ok = L::and(n2.0.ge(w.splat(N2_MIN)), n2.0.lt(w.splat(N2_END)));
-    let (rh, rl) = recip2_lanes(n2);
-    let r = (rh, rl);
-    let s = (rh.add(rh), rl.add(rl));
+    let r = recip2_lanes(n2);
+    let s = twice_lanes(r);
     // The off-diagonal numerators' factor 2 goes into one factor of each product (exact).
     let (w2, x2, y2) = (w.add(w), x.add(x), y.add(y));
     let (xy, xz, yz) = (x2.two_prod(y), x2.two_prod(z), y2.two_prod(z));

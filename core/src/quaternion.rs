@@ -472,9 +472,9 @@ impl Quaternion {
 
     /// q^t = exp(t·ln(q/|q|)) = [cos tφ, sin tφ · v/|v|] with φ = atan2(|v|, w) ∈ [0, π], the
     /// principal branch (so the power of q and of −q differ unless t is an even integer). No
-    /// logarithm is rounded on the way: |v| and φ are carried to twice the precision, and tφ
-    /// too, so each component is off by the sine's or cosine's own rounding and by |t|·φ's
-    /// rounding of φ's last bit at most (the part of tφ's error that grows with |t|:
+    /// logarithm is rounded on the way: |v|, φ (an atan2 to twice the precision) and tφ are
+    /// carried in two parts, so a large |t| multiplies no rounding, and each component is off
+    /// by little more than the sine's or cosine's own rounding (0.81 ε up to |t| = 100:
     /// docs/accuracy.md). A negative real q has no axis; the i axis is used, as by
     /// [`Quaternion::ln`].
     ///

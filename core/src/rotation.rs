@@ -3,8 +3,8 @@
 
 use crate::error::{Error, ErrorCode, Result};
 use crate::exact::{
-    PI, add2_lanes, atan2_2, cos_sinc_of_norm, div2, recip2_lanes, sqrt2, sub2_lanes, sum_sq2,
-    two_prod, two_sum, two_sum_lanes,
+    PI, add2_lanes, atan2_2, cos_sinc_of_norm, div2, norm2_lanes, recip2_lanes, sqrt2, sub2_lanes,
+    sum_sq2, twice_lanes, two_prod, two_sum, two_sum_lanes,
 };
 use crate::lanes::{Lane, finite};
 use crate::motion::Frame;
@@ -154,9 +154,7 @@ pub(crate) fn normalize_lanes<L: Lane>(q: [L; 4]) -> ([L; 4], L::Mask) {
 pub(crate) fn rotate_scaled_lanes<L: Lane>(g: [L; 4], p: [L; 3]) -> [L; 3] {
     let [w, x, y, z] = g;
     let u = [x, y, z];
-    let (ww, xx, yy, zz) = (w.two_prod(w), x.two_prod(x), y.two_prod(y), z.two_prod(z));
-    let (rh, rl) = recip2_lanes(add2_lanes(add2_lanes(ww, xx), add2_lanes(yy, zz)));
-    let (sh, sl) = (rh.add(rh), rl.add(rl));
+    let (sh, sl) = twice_lanes(recip2_lanes(norm2_lanes(g).1));
     let mut a = [(w, w); 3];
     for (i, ai) in a.iter_mut().enumerate() {
         let (j, k) = ((i + 1) % 3, (i + 2) % 3);
@@ -299,9 +297,7 @@ impl Polar {
             p + (pl + vh * kl + vl * kh)
         })
     }
-}
 
-impl Polar {
     /// r^t/|r|^t = [cos tφ, sin tφ · v/|v|] with φ = atan2(|v|, w) (the principal branch, as
     /// [`Quaternion::powf`]), each component rounded once but for the sine's and cosine's own
     /// rounding: tφ is carried to twice the precision, so a large |t| does not multiply the
@@ -413,8 +409,7 @@ impl Product2 {
     }
 }
 
-/// 2^30, 2^-480 and 2^500.
-const STEP_END: f64 = f64::from_bits((1023 + 30) << 52);
+/// 2^-480 and 2^500.
 const STEP_MIN: f64 = f64::from_bits((1023 - 480) << 52);
 const FACTOR_END: f64 = f64::from_bits((1023 + 500) << 52);
 
@@ -433,7 +428,7 @@ fn step_factor(omega: Vec3, h: f64) -> Result<[(f64, f64); 4]> {
         // θ² is below 2^-958: cos(θ/2) = 1 and sin(θ/2)/θ = ½ to far beyond twice the precision.
         return Ok([(1.0, 0.0), (v[0].0 * 0.5, 0.0), (v[1].0 * 0.5, 0.0), (v[2].0 * 0.5, 0.0)]);
     }
-    if m >= STEP_END || !exact {
+    if m >= P30 || !exact {
         // An ulp of such an angle is a good part of a turn: nothing to carry.
         let q = Rotation::from_rotation_vector(v.map(|c| c.0))?.quaternion().to_wxyz();
         return Ok(q.map(|c| (c, 0.0)));

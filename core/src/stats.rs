@@ -292,14 +292,21 @@ pub(crate) fn mean_matrix_of<const F: bool>(
         let sl = sl + inv.1 * wi;
         for r in 0..4 {
             for c in r..4 {
-                let (p, pl) = two_prod::<F>(g[r], g[c]);
-                let (e, el) = two_prod::<F>(p, sh);
-                let (h, l) = two_sum(m[r][c].0, e);
-                m[r][c] = (h, m[r][c].1 + l + el + p * sl + pl * sh);
+                add_product::<F>(&mut m[r][c], g[r], g[c], (sh, sl));
             }
         }
     }
     std::array::from_fn(|r| std::array::from_fn(|c| m[r.min(c)][r.max(c)]))
+}
+
+/// cell += x·y·s in twice the precision, for a weight s = hi + lo: the products exact, the
+/// sum by TwoSum, the low parts to first order.
+#[inline(always)]
+fn add_product<const F: bool>(cell: &mut (f64, f64), x: f64, y: f64, (sh, sl): (f64, f64)) {
+    let (p, pl) = two_prod::<F>(x, y);
+    let (e, el) = two_prod::<F>(p, sh);
+    let (h, l) = two_sum(cell.0, e);
+    *cell = (h, cell.1 + l + el + p * sl + pl * sh);
 }
 
 /// The top eigenvector of M (to twice the precision) from the f64 eigendecomposition of its
@@ -502,10 +509,7 @@ fn refined(
     for ((ai, bi), &wi) in a.iter().zip(b).zip(w) {
         for (row, x) in bm.iter_mut().zip(ai) {
             for (cell, y) in row.iter_mut().zip(bi) {
-                let (p, pl) = two_prod::<false>(x * sa, y * sb);
-                let (e, el) = two_prod::<false>(p, wi);
-                let (h, l) = two_sum(cell.0, e);
-                *cell = (h, cell.1 + l + el + pl * wi);
+                add_product::<false>(cell, x * sa, y * sb, (wi, 0.0));
             }
         }
     }
