@@ -70,7 +70,7 @@ export function createSlerp(view, canvas, { current, onError, onOk }) {
   const tOut = document.getElementById('slerp-t-value');
   const result = document.getElementById('slerp-result');
   const play = document.getElementById('slerp-play');
-  const state = { busy: false, pending: false, playing: false, direction: 1, last: 0, epoch: 0 };
+  const state = { busy: false, pending: false, playing: false, direction: 1, last: 0, t: 0, epoch: 0 };
 
   const ends = () => ({
     q0: quat(rows.q0.inputs.map((i) => wireNumber(i.value))),
@@ -157,11 +157,15 @@ export function createSlerp(view, canvas, { current, onError, onOk }) {
     if (!state.playing) return;
     const dt = Math.min(0.05, (now - state.last) / 1000);
     state.last = now;
-    let t = Number(slider.value) + state.direction * dt * 0.5;
+    // The animation keeps its own t: the slider snaps to its 0.01 step, and at a high frame
+    // rate one frame's advance is under half a step, so reading t back from the slider would
+    // round every advance away and the animation would never move.
+    let t = state.t + state.direction * dt * 0.5;
     if (t >= 1 || t <= 0) {
       state.direction = -state.direction;
       t = Math.max(0, Math.min(1, t));
     }
+    state.t = t;
     slider.value = String(t);
     refreshT();
     requestAnimationFrame(step);
@@ -172,6 +176,7 @@ export function createSlerp(view, canvas, { current, onError, onOk }) {
     play.setAttribute('aria-pressed', String(state.playing));
     if (state.playing) {
       state.last = performance.now();
+      state.t = Number(slider.value);
       requestAnimationFrame(step);
     }
   });

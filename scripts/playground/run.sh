@@ -59,7 +59,10 @@ stop_server() {
         wait "$SERVER"
     fi
 }
-trap 'status=$?; stop_server || true; [ $status -eq 0 ] || cat "$LOG"; exit $status' EXIT
+PYTEST_OUT=$(mktemp -t versor-playground-pytest.XXXXXX.txt)
+# On failure: the server log's end, then pytest's own report last, so the tail of a CI log
+# (all a CI summary may show) names the failing test rather than the server's shutdown.
+trap 'status=$?; stop_server || true; if [ $status -ne 0 ]; then echo "-- server log (end of $LOG)"; tail -n 40 "$LOG"; echo "-- pytest"; tail -n 60 "$PYTEST_OUT"; fi; exit $status' EXIT
 for _ in $(seq 1 100); do
     if "$VENV/bin/python" -c "import urllib.request; urllib.request.urlopen('$VERSOR_PLAYGROUND_URL/readyz', timeout=1)" 2>/dev/null; then
         break
@@ -68,7 +71,7 @@ for _ in $(seq 1 100); do
 done
 
 step "browser suite (pytest scripts/playground)"
-"$VENV/bin/python" -m pytest -q -p no:cacheprovider scripts/playground
+"$VENV/bin/python" -m pytest -q -rfE -p no:cacheprovider scripts/playground 2>&1 | tee "$PYTEST_OUT"
 echo "screenshots in $VERSOR_PLAYGROUND_SHOTS"
 
 step "SIGTERM drains and stops the server"

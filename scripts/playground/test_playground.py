@@ -11,7 +11,6 @@ import json
 from urllib.parse import urlsplit
 import math
 import os
-import time
 import urllib.error
 import urllib.request
 from pathlib import Path
@@ -462,7 +461,10 @@ def test_slerp_slider_and_play(page, base_url):
     )
     play = page.find_element(By.ID, "slerp-play")
     play.click()
-    time.sleep(0.6)
+    # Wait for the animation to move the slider (an event, not a time), then pause it.
+    WebDriverWait(page, 10).until(
+        lambda d: abs(float(d.find_element(By.ID, "slerp-t").get_attribute("value")) - t) >= 0.05
+    )
     play.click()
     t2, shown = slerp_shown(page)
     assert t2 != t, "the animation did not move t"
@@ -561,7 +563,7 @@ def test_screenshots_desktop_and_phone(page, base_url):
     slerp_shown(page)
     screenshot(page, "playground-desktop.png", 1250)
     page.set_window_size(390, 844)
-    time.sleep(0.2)
+    WebDriverWait(page, 10).until(lambda d: d.execute_script("return window.innerWidth") <= 390)
     width = page.execute_script("return [document.documentElement.scrollWidth, window.innerWidth]")
     assert width[0] <= width[1], f"the page scrolls sideways on a phone: {width}"
     page.execute_script("window.dispatchEvent(new Event('resize'))")
