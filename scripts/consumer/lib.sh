@@ -44,7 +44,7 @@ print(*(s.getsockname()[1] for s in socks))')
     "$VERSOR_BIN" serve --http-addr "127.0.0.1:$HTTP_PORT" --grpc-addr "$GRPC_TARGET" \
         >"$SERVER_LOG" 2>&1 &
     SERVER_PID=$!
-    trap 'status=$?; stop_server; [ $status -eq 0 ] || cat "$SERVER_LOG"; rm -f "$SERVER_LOG"; exit $status' EXIT
+    trap 'status=$?; stop_server; [ $status -eq 0 ] || { echo "-- server log (its end)"; tail -n 60 "$SERVER_LOG"; }; rm -f "$SERVER_LOG"; exit $status' EXIT
     for _ in $(seq 1 100); do
         if curl -fsS -o /dev/null "$HTTP_URL/readyz" 2>/dev/null; then
             export HTTP_URL GRPC_TARGET
