@@ -23,6 +23,9 @@ pub mod config;
 pub mod conformance;
 pub mod corpus;
 pub mod cors;
+/// The fuzz targets' bodies, shared by fuzz/ and the replay test; not an API.
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod grpc;
 pub mod http;
 pub mod observe;

@@ -223,7 +223,7 @@ async fn exchange(run: &mut Running, request: &Value, timeout: Duration) -> Resu
 }
 
 /// What an answer line means: a body, an error code, or unsupported.
-fn reply_of(answer: Value) -> Reply {
+pub fn reply_of(answer: Value) -> Reply {
     if answer.get("unsupported").and_then(Value::as_bool) == Some(true) {
         let reason = answer.get("reason").and_then(Value::as_str).unwrap_or("no reason given");
         return Reply::Skipped(format!("unsupported: {reason}"));

@@ -23,7 +23,8 @@ use crate::corpus::{self, Case};
 mod exec;
 
 pub use exec::{
-    EXEC_MAX_LINE_BYTES, EXEC_MAX_RESTARTS, ExecAdapter, builtin_adapter, exec_transport, run_exec,
+    EXEC_MAX_LINE_BYTES, EXEC_MAX_RESTARTS, ExecAdapter, builtin_adapter, exec_transport, reply_of,
+    run_exec,
 };
 
 /// How one vector came out.
