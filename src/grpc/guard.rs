@@ -2,7 +2,8 @@
 //! server (every service: versor, health, reflection). Per call it settles the request id (the client's when sane,
 //! else a UUID v7) and sends it back as `x-request-id` metadata, reads the caller's
 //! `traceparent`, checks the bearer token when authentication is on, counts the bytes each
-//! way, and when the response body ends (or is dropped) reports the call to
+//! way, turns tonic's `INTERNAL` for request bytes it cannot read into `malformed_request`
+//! ([`UNREADABLE`]), and when the response body ends (or is dropped) reports the call to
 //! [`crate::observe::finish`] with the gRPC code and the error code of `google.rpc.ErrorInfo`.
 
 use std::future::Future;
@@ -126,30 +127,56 @@ fn code_name(code: Code) -> &'static str {
     }
 }
 
-/// tonic answers a request whose bytes are not its message's protobuf with INTERNAL and no
-/// details (gRPC's code for a peer's bad encoding). For versor that is the client's malformed
-/// request, and INTERNAL is kept for versor's own faults (the error-rate alert of
-/// docs/operations.md counts it): the status is rewritten in place as every other bad request
-/// is answered, INVALID_ARGUMENT with ErrorInfo `malformed_request`, for every service (Health
-/// and reflection included, whose codecs are tonic's own).
+/// tonic's own answers to a request whose bytes it cannot read as the method's messages, by the
+/// start of tonic's (or prost's) text, with what versor tells the client instead. tonic answers
+/// each INTERNAL with no details; for versor they are the client's malformed request, and
+/// INTERNAL is kept for versor's own faults (the error-rate alert of docs/operations.md counts
+/// it). Left INTERNAL, as the gRPC compression spec requires: a frame flagged compressed without
+/// a `grpc-encoding`.
+///
+/// Rewritten here, in the one layer around every service of the port, rather than in a codec of
+/// versor's (tonic-prost-build's `codec_path`): a codec sees only prost's decode error, while
+/// the frame errors (a body that ends inside a frame, a unary call with no message, a bad
+/// compressed flag) come from tonic's framing before any codec runs, and Health and both
+/// reflection services are tonic-health's and tonic-reflection's, generated with tonic's codec.
+/// A codec would cover one cause on one service of four; this covers them all. The test
+/// (tests/service/grpc.rs, every RPC of every service) fails if tonic or prost reword one.
+const UNREADABLE: &[(&str, &str)] = &[
+    ("failed to decode Protobuf message", "the request is not a valid protobuf message"),
+    ("Unexpected EOF decoding stream", "the request ends inside a gRPC message frame"),
+    ("Missing request message", "the request has no gRPC message"),
+    (
+        "protocol error: received message with invalid compression flag",
+        "the request's gRPC frame has a compressed flag other than 0 or 1",
+    ),
+];
+
+/// The `malformed_request` error that stands for `st` when `st` is tonic's INTERNAL for
+/// unreadable request bytes ([`UNREADABLE`]); `None` for every other status. `ConvertStream`
+/// asks it of each chunk, so its answer also names the chunk (`chunk_status`).
+pub(crate) fn unreadable(st: &tonic::Status) -> Option<Error> {
+    if st.code() != Code::Internal || st.get_details_error_info().is_some() {
+        return None;
+    }
+    let (_, ours) = UNREADABLE.iter().find(|(theirs, _)| st.message().starts_with(theirs))?;
+    Some(Error::new(ErrorCode::MalformedRequest, format!("{ours}: {}", st.message())))
+}
+
+/// Rewrites tonic's INTERNAL for unreadable request bytes ([`unreadable`]) in place as every
+/// other bad request is answered: INVALID_ARGUMENT with ErrorInfo `malformed_request`, before
+/// the call is counted.
 fn refuse_undecodable(headers: &mut HeaderMap) {
     // Every answer passes here: only an INTERNAL one is parsed any further.
     if headers.get("grpc-status").is_none_or(|v| v.as_bytes() != b"13") {
         return;
     }
-    let Some(st) = tonic::Status::from_header_map(headers) else { return };
-    if st.code() != Code::Internal
-        || !st.message().starts_with("failed to decode Protobuf message")
-        || st.get_details_error_info().is_some()
-    {
+    let Some(err) = tonic::Status::from_header_map(headers).as_ref().and_then(unreadable) else {
         return;
-    }
-    let message = format!("the request is not a valid protobuf message: {}", st.message());
-    let refused = crate::grpc::status(Error::new(ErrorCode::MalformedRequest, message));
+    };
     for name in ["grpc-status", "grpc-message", "grpc-status-details-bin"] {
         headers.remove(name);
     }
-    let _ = refused.add_header(headers);
+    let _ = crate::grpc::status(err).add_header(headers);
 }
 
 /// Health checks answer without a token, so that probes need no secret.

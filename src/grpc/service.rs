@@ -104,7 +104,10 @@ async fn convert_chunk(
             let err = Error::new(ErrorCode::BatchTooLarge, st.message().to_owned());
             return Some(Err(chunk_status(err, index)));
         }
-        Err(st) => return Some(Err(st)),
+        // Bytes that are not a chunk's protobuf: malformed_request, naming the chunk.
+        Err(st) => {
+            return Some(Err(super::guard::unreadable(&st).map_or(st, |e| chunk_status(e, index))));
+        }
     };
     let answer = run::<op::Convert>(chunk, limits, compute)
         .await

@@ -392,42 +392,147 @@ fn every_operation_has_its_rpc_with_request_and_response_messages() {
     }
 }
 
-/// Bytes that are not the message's protobuf are the client's malformed request, answered
-/// INVALID_ARGUMENT with ErrorInfo `malformed_request` as every other bad request is, never
-/// INTERNAL (which the error-rate alert counts as versor's fault); also for Health/Check,
-/// whose codec is tonic's own.
-#[tokio::test]
-async fn bytes_that_are_not_protobuf_are_malformed_requests() {
+/// One gRPC message frame by hand: the compressed flag, the length, then `payload`.
+fn grpc_frame(flag: u8, payload: &[u8]) -> Vec<u8> {
+    let mut frame = vec![flag];
+    frame.extend_from_slice(&u32::try_from(payload.len()).unwrap().to_be_bytes());
+    frame.extend_from_slice(payload);
+    frame
+}
+
+/// `body` (raw gRPC frames) sent to `path` over `channel`, and the status of the answer: its
+/// trailers', or its headers' for a trailers-only answer.
+async fn raw_grpc_call(
+    channel: &tonic::transport::Channel,
+    url: &str,
+    path: &str,
+    body: Vec<u8>,
+) -> tonic::Status {
     use http_body_util::BodyExt as _;
     use tower::ServiceExt as _;
+    let request = tonic::codegen::http::Request::builder()
+        .method("POST")
+        .uri(format!("{url}{path}"))
+        .header("content-type", "application/grpc")
+        .header("te", "trailers")
+        .body(tonic::body::Body::new(http_body_util::Full::new(bytes::Bytes::from(body))))
+        .unwrap();
+    let resp = channel.clone().oneshot(request).await.unwrap();
+    let headers = resp.headers().clone();
+    let trailers = resp.into_body().collect().await.unwrap().trailers().cloned();
+    tonic::Status::from_header_map(trailers.as_ref().unwrap_or(&headers))
+        .unwrap_or_else(|| panic!("{path}: no grpc-status"))
+}
 
-    let server = Server::grpc(GrpcConfig::default()).await;
-    for (path, payload) in [
-        ("/versor.v1.VersorService/Norm", vec![0x00]),
-        ("/versor.v1.VersorService/Convert", vec![0x0a, 0xff, 0xff]),
-        ("/grpc.health.v1.Health/Check", vec![0x00]),
+/// Every RPC the gRPC port serves, read off the descriptors the services are built from (the
+/// service's own, tonic-health's, both of tonic-reflection's), with whether its request is a
+/// stream.
+fn served_rpcs() -> Vec<(String, bool)> {
+    use prost::Message as _;
+    let mut rpcs = Vec::new();
+    for set in [
+        pb::FILE_DESCRIPTOR_SET,
+        tonic_health::pb::FILE_DESCRIPTOR_SET,
+        tonic_reflection::pb::v1::FILE_DESCRIPTOR_SET,
+        tonic_reflection::pb::v1alpha::FILE_DESCRIPTOR_SET,
     ] {
-        // One gRPC frame by hand: uncompressed, its length, then the bytes.
-        let len = u32::try_from(payload.len()).unwrap();
-        let mut frame = vec![0u8];
-        frame.extend_from_slice(&len.to_be_bytes());
-        frame.extend_from_slice(&payload);
-        let request = tonic::codegen::http::Request::builder()
-            .method("POST")
-            .uri(format!("{}{path}", server.grpc_url()))
-            .header("content-type", "application/grpc")
-            .header("te", "trailers")
-            .body(tonic::body::Body::new(http_body_util::Full::new(bytes::Bytes::from(frame))))
-            .unwrap();
-        let resp = server.channel().await.oneshot(request).await.unwrap();
-        let headers = resp.headers().clone();
-        let trailers = resp.into_body().collect().await.unwrap().trailers().cloned();
-        let st = tonic::Status::from_header_map(trailers.as_ref().unwrap_or(&headers))
-            .unwrap_or_else(|| panic!("{path}: no grpc-status"));
-        assert_eq!(st.code(), Code::InvalidArgument, "{path}: {st:?}");
-        let info = st.get_details_error_info().unwrap_or_else(|| panic!("{path}: no ErrorInfo"));
-        assert_eq!(info.reason, "malformed_request", "{path}");
-        assert!(st.message().contains("not a valid protobuf message"), "{path}: {}", st.message());
+        let fds = prost_types::FileDescriptorSet::decode(set).unwrap();
+        for file in &fds.file {
+            for service in &file.service {
+                for method in &service.method {
+                    let path = format!("/{}.{}/{}", file.package(), service.name(), method.name());
+                    rpcs.push((path, method.client_streaming()));
+                }
+            }
+        }
     }
+    rpcs.sort();
+    rpcs.dedup();
+    rpcs
+}
+
+/// Bytes that are not the message's protobuf, or not gRPC frames, are the client's malformed
+/// request: INVALID_ARGUMENT with ErrorInfo `malformed_request`, as every other bad request is,
+/// never tonic's INTERNAL (which the error-rate alert counts as versor's fault), on every RPC
+/// of the port (Health's too, whose codec is tonic's own), and counted so in the metrics.
+/// Reflection, whose server ends its stream without a status on bytes it cannot read, is the one
+/// known gap (docs/grpc.md): held to "not INTERNAL".
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bytes_that_are_not_protobuf_are_malformed_requests() {
+    use crate::operate::{requests, scrape};
+    use std::collections::BTreeMap;
+
+    let server = Server::both(versor::server::ServerConfig::default()).await;
+    let channel = server.channel().await;
+    let rpcs = served_rpcs();
+    let unary = rpcs.iter().filter(|(p, s)| p.starts_with("/versor.v1.") && !s).count();
+    assert_eq!(unary, versor::ops::OPS.len(), "every operation's RPC is in the descriptor");
+    for path in ["/versor.v1.VersorService/ConvertStream", "/grpc.health.v1.Health/Check"] {
+        assert!(rpcs.iter().any(|(p, _)| p == path), "{path} is served");
+    }
+    // Each kind of bytes tonic cannot read, one per entry of the guard's list.
+    let kinds: [(&str, Vec<u8>, bool); 5] = [
+        ("a zero tag", grpc_frame(0, &[0x00]), true),
+        ("a truncated varint", grpc_frame(0, &[0x08, 0xff]), true),
+        ("a frame cut short", grpc_frame(0, &[0x08, 0x01, 0x10])[..7].to_vec(), true),
+        ("a compressed flag of 2", grpc_frame(2, &[0x08, 0x01]), true),
+        // An empty stream is a stream of no messages; only a unary request needs one.
+        ("no message at all", Vec::new(), false),
+    ];
+
+    let before = scrape(&server).await;
+    let mut sent: BTreeMap<&'static str, f64> = BTreeMap::new();
+    for (path, streaming) in &rpcs {
+        let reflection = path.starts_with("/grpc.reflection.");
+        for (what, body, for_streams) in &kinds {
+            if *streaming && !for_streams {
+                continue;
+            }
+            let st = raw_grpc_call(&channel, &server.grpc_url(), path, body.clone()).await;
+            *sent.entry(versor::observe::grpc_op(path)).or_default() += 1.0;
+            if reflection {
+                assert_ne!(st.code(), Code::Internal, "{path}, {what}: {st:?}");
+                continue;
+            }
+            assert_eq!(st.code(), Code::InvalidArgument, "{path}, {what}: {st:?}");
+            let info =
+                st.get_details_error_info().unwrap_or_else(|| panic!("{path}: no ErrorInfo"));
+            assert_eq!(info.reason, "malformed_request", "{path}, {what}");
+            assert_eq!(info.domain, versor::grpc::ERROR_DOMAIN, "{path}, {what}");
+            assert!(st.message().contains(": the request"), "{path}, {what}: {st:?}");
+            if path.ends_with("/ConvertStream") {
+                assert_eq!(info.metadata.get("chunk").map(String::as_str), Some("0"), "{what}");
+            }
+        }
+    }
+
+    // Counted as the client's error, never as `internal`: the guard reports a call when its
+    // answer's body ends, which may be just after the client has read it, so the scrape is
+    // repeated until every call is in (or 10 s have passed).
+    let deadline = std::time::Instant::now() + Duration::from_secs(10);
+    let after = loop {
+        let after = scrape(&server).await;
+        let missing: Vec<_> = sent
+            .iter()
+            .filter(|(op, _)| **op != "reflection")
+            .filter(|(op, n)| {
+                let count = |t: &str| requests(t, "grpc", op, "malformed_request");
+                count(&after) < count(&before) + **n
+            })
+            .collect();
+        if missing.is_empty() {
+            break after;
+        }
+        assert!(
+            std::time::Instant::now() < deadline,
+            "not counted as malformed_request: {missing:?}"
+        );
+        tokio::task::yield_now().await;
+    };
+    for op in sent.keys() {
+        let internal = |t: &str| requests(t, "grpc", op, "internal");
+        assert_eq!(internal(&after), internal(&before), "{op} counted as internal");
+    }
+    assert!(sent.contains_key("health") && sent.contains_key("convert_stream"), "{sent:?}");
     server.stop().await;
 }

@@ -24,7 +24,7 @@ fn q(w: f64, x: f64, y: f64, z: f64) -> Option<pb::Quaternion> {
 
 /// One sample of a Prometheus text exposition: the value of `name` with exactly these labels
 /// among its own (others ignored), 0 when absent.
-fn sample(text: &str, name: &str, labels: &[(&str, &str)]) -> f64 {
+pub(crate) fn sample(text: &str, name: &str, labels: &[(&str, &str)]) -> f64 {
     for line in text.lines().filter(|l| !l.is_empty() && !l.starts_with('#')) {
         let (series, value) = line.rsplit_once(' ').unwrap();
         let (n, rest) = series.split_once('{').unwrap_or((series, "}"));
@@ -52,7 +52,7 @@ fn series_of(line: &str) -> &str {
     if line.starts_with('#') { line } else { line.rsplit_once(' ').map_or(line, |(s, _)| s) }
 }
 
-async fn scrape(server: &Server) -> String {
+pub(crate) async fn scrape(server: &Server) -> String {
     let resp = reqwest::get(server.url("/metrics")).await.unwrap();
     assert_eq!(resp.status(), 200);
     let ct = resp.headers()["content-type"].to_str().unwrap().to_owned();
@@ -60,7 +60,7 @@ async fn scrape(server: &Server) -> String {
     resp.text().await.unwrap()
 }
 
-fn requests(text: &str, door: &str, op: &str, code: &str) -> f64 {
+pub(crate) fn requests(text: &str, door: &str, op: &str, code: &str) -> f64 {
     sample(text, "versor_requests_total", &[("door", door), ("op", op), ("code", code)])
 }
 
