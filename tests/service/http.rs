@@ -570,3 +570,69 @@ async fn errors_say_what_was_expected() {
     }
     server.stop().await;
 }
+
+/// Every route the HTTP door serves, with the methods it takes (`Allow`): the operations of the
+/// table, and every `GET` route read off the lists they are built from (the documentation
+/// pages, the playground's files) beside the fixed ones.
+fn every_route() -> Vec<(String, &'static str)> {
+    let mut routes: Vec<(String, &'static str)> =
+        versor::ops::OPS.iter().map(|op| (op.http_path.to_owned(), "POST")).collect();
+    let fixed = ["/healthz", "/readyz", "/metrics", "/openapi.json", "/openapi.yaml"];
+    let swagger = ["/docs", "/docs/", "/docs/index.html", "/docs/swagger-ui.css"];
+    for path in fixed.into_iter().chain(swagger).chain(["/conventions.md"]) {
+        routes.push((path.to_owned(), "GET,HEAD"));
+    }
+    for (name, _) in versor::http::pages::PAGES {
+        routes.push((versor::http::pages::path_of(name), "GET,HEAD"));
+        routes.push((format!("/docs/{name}.md"), "GET,HEAD"));
+    }
+    for (path, _, _) in versor::http::playground::FILES {
+        routes.push(((*path).to_owned(), "GET,HEAD"));
+    }
+    routes
+}
+
+/// Every route answers every method it does not take with 405 problem+json (code
+/// `method_not_allowed`, the problem shape of every other error) and an `Allow` header naming
+/// what it takes; a path that is no route stays 404 problem+json whatever the method.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_route_answers_every_other_method_with_problem_json() {
+    use reqwest::Method;
+    let server = Server::http(HttpConfig::default()).await;
+    let client = reqwest::Client::new();
+    let routes = every_route();
+    assert!(routes.len() > versor::ops::OPS.len() + 20, "{} routes", routes.len());
+    for (path, allow) in &routes {
+        let others: &[Method] = if *allow == "POST" {
+            &[Method::GET, Method::PUT, Method::DELETE, Method::PATCH]
+        } else {
+            &[Method::POST, Method::PUT, Method::DELETE, Method::PATCH]
+        };
+        for method in others {
+            let resp = client.request(method.clone(), server.url(path)).send().await.unwrap();
+            let allowed =
+                resp.headers().get("allow").and_then(|v| v.to_str().ok()).map(str::to_owned);
+            let (status, code, p) = problem(resp).await;
+            assert_eq!(
+                (status, code.as_str()),
+                (StatusCode::METHOD_NOT_ALLOWED, "method_not_allowed"),
+                "{method} {path}: {p}"
+            );
+            assert_eq!(allowed.as_deref(), Some(*allow), "{method} {path}");
+            assert_eq!(p["type"], "urn:versor:problem:method_not_allowed", "{method} {path}");
+            assert_eq!(p["title"], "Method not allowed", "{method} {path}");
+            let detail = p["detail"].as_str().unwrap();
+            assert!(detail.starts_with(&format!("{method} {path} is not served")), "{detail}");
+        }
+        // And the method it takes is not refused as one it does not.
+        let method = if *allow == "POST" { Method::POST } else { Method::GET };
+        let resp = client.request(method.clone(), server.url(path)).send().await.unwrap();
+        assert_ne!(resp.status(), StatusCode::METHOD_NOT_ALLOWED, "{method} {path}");
+    }
+    for method in [Method::GET, Method::POST, Method::PUT, Method::DELETE, Method::PATCH] {
+        let resp = client.request(method.clone(), server.url("/no/such/route")).send().await;
+        let (status, code, _) = problem(resp.unwrap()).await;
+        assert_eq!((status, code.as_str()), (StatusCode::NOT_FOUND, "not_found"), "{method}");
+    }
+    server.stop().await;
+}
