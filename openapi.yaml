@@ -9256,7 +9256,7 @@ components:
           description: |-
             The machine-readable error code (the contract's codes, `internal` and `overloaded`,
             plus the transport's own: `not_found`, `method_not_allowed`, `unsupported_media_type`,
-            `timeout`).
+            `timeout`, `uri_too_long`, `too_many_headers`).
         field:
           type:
           - string

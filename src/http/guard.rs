@@ -8,6 +8,9 @@
 //!
 //! - `x-request-id`: kept when the client sends a sane one ([`crate::observe::sane_request_id`]),
 //!   otherwise a fresh UUID v7; echoed on the response and recorded in the request's span.
+//! - Limits hyper would otherwise answer with a bare status: a request target over
+//!   [`MAX_URI_BYTES`] is 414 `uri_too_long`, more than [`MAX_HEADERS`] header lines 431
+//!   `too_many_headers`, both problem+json.
 //! - Authentication, when it is on ([`crate::auth`]): a request without an accepted bearer
 //!   token is answered 401 `unauthenticated` before it reaches the routes.
 //! - Operations (`/v1/…`) beyond `max_concurrency` at once are refused at once with 503
@@ -232,6 +235,21 @@ where
         let start = Instant::now();
         // A draining instance's 503 is what load balancers are meant to see, not a failure.
         let quiet = req.uri().path() == "/readyz";
+        if let Some(refused) = over_limits(&req) {
+            return GuardFuture {
+                inner: None,
+                early: None,
+                shed: Some(Box::pin(refuse_unread(req, refused))),
+                quiet,
+                sleep: None,
+                deadline: None,
+                start,
+                slot: None,
+                id: Some(id),
+                seen: Some(seen),
+                span,
+            };
+        }
         if !authorized(&self.shared.auth, &req) {
             return GuardFuture {
                 inner: None,
@@ -381,6 +399,47 @@ where
         }
         Poll::Ready(Ok(resp))
     }
+}
+
+/// The most header lines a request may have (docs/operations.md): one more is 431
+/// `too_many_headers`, problem+json. hyper's own count ([`HYPER_MAX_HEADERS`]) is set a little
+/// higher, so that versor, not hyper, answers a request just over this one.
+pub(crate) const MAX_HEADERS: usize = 100;
+
+/// hyper's HTTP/1 header-line limit: above it hyper answers a bare 431 (no body) before any
+/// versor code runs. Any value set here makes hyper allocate its header index per request
+/// instead of using its inline 100 (a few KiB, well under a microsecond).
+pub(crate) const HYPER_MAX_HEADERS: usize = MAX_HEADERS + 28;
+
+/// The longest request target (path and query) a request may have, in bytes
+/// (docs/operations.md): longer is 414 `uri_too_long`, problem+json. hyper's own limit, a fixed
+/// 65,534 bytes, answers a bare 414 before versor sees the request.
+pub(crate) const MAX_URI_BYTES: usize = 8 * 1024;
+
+/// The refusal of a request over [`MAX_URI_BYTES`] or [`MAX_HEADERS`], where it is.
+fn over_limits<B>(req: &Request<B>) -> Option<Response<Body>> {
+    let uri = req.uri().path_and_query().map_or(0, |pq| pq.as_str().len());
+    if uri > MAX_URI_BYTES {
+        let detail = format!(
+            "the request target (path and query) is {uri} bytes; the server's limit is \
+             {MAX_URI_BYTES}"
+        );
+        let p = Problem::new(StatusCode::URI_TOO_LONG, "uri_too_long", "URI too long", detail);
+        return Some(p.into_response());
+    }
+    let headers = req.headers().len();
+    if headers > MAX_HEADERS {
+        let detail =
+            format!("the request has {headers} header lines; the server's limit is {MAX_HEADERS}");
+        let p = Problem::new(
+            StatusCode::REQUEST_HEADER_FIELDS_TOO_LARGE,
+            "too_many_headers",
+            "Too many header fields",
+            detail,
+        );
+        return Some(p.into_response());
+    }
+    None
 }
 
 fn overloaded() -> Response<Body> {

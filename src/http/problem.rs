@@ -22,7 +22,7 @@ pub(crate) struct Problem {
     pub detail: String,
     /// The machine-readable error code (the contract's codes, `internal` and `overloaded`,
     /// plus the transport's own: `not_found`, `method_not_allowed`, `unsupported_media_type`,
-    /// `timeout`).
+    /// `timeout`, `uri_too_long`, `too_many_headers`).
     pub code: String,
     /// The request field the error concerns, where there is one (`q`, `matrix[1]`, `weights[3]`).
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -46,7 +46,14 @@ pub async fn serve_door(
     let mut builder = hyper_util::server::conn::auto::Builder::new(TokioExecutor::new());
     // hyper's own header timeout would also be its idle timeout (it starts when the next
     // request is awaited); the registry keeps the two apart, so it is off here.
-    builder.http1().timer(TokioTimer::new()).header_read_timeout(None).keep_alive(true);
+    // Header lines are counted by the guard (problem+json 431); hyper's own bare 431 is a little
+    // above that, for requests far over it.
+    builder
+        .http1()
+        .timer(TokioTimer::new())
+        .header_read_timeout(None)
+        .keep_alive(true)
+        .max_headers(super::guard::HYPER_MAX_HEADERS);
     builder
         .http2()
         .timer(TokioTimer::new())

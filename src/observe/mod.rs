@@ -341,8 +341,15 @@ pub fn grpc_op(path: &str) -> &'static str {
 }
 
 /// The transport's own codes, besides the contract's ([`ErrorCode`]).
-const TRANSPORT_CODES: &[&str] =
-    &["not_found", "method_not_allowed", "unsupported_media_type", "overloaded", "timeout"];
+const TRANSPORT_CODES: &[&str] = &[
+    "not_found",
+    "method_not_allowed",
+    "unsupported_media_type",
+    "overloaded",
+    "timeout",
+    "uri_too_long",
+    "too_many_headers",
+];
 
 /// The `code` label of an error code as a string: itself when it is one of the service's codes,
 /// else `other`.
@@ -374,6 +381,8 @@ mod tests {
         assert_eq!(grpc_op("/grpc.health.v1.Health/Check"), "health");
         assert_eq!(code_label("invalid_quaternion"), "invalid_quaternion");
         assert_eq!(code_label("overloaded"), "overloaded");
+        assert_eq!(code_label("too_many_headers"), "too_many_headers");
+        assert_eq!(code_label("uri_too_long"), "uri_too_long");
         assert_eq!(code_label("made up"), "other");
     }
 }

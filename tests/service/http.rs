@@ -636,3 +636,82 @@ async fn every_route_answers_every_other_method_with_problem_json() {
     }
     server.stop().await;
 }
+
+/// One HTTP/1.1 request written by hand on a fresh connection (which it closes), and the
+/// answer: its status, its head (lowercase) and its body.
+async fn raw_http(addr: std::net::SocketAddr, request: String) -> (u16, String, String) {
+    use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
+    let mut stream = tokio::net::TcpStream::connect(addr).await.unwrap();
+    stream.write_all(request.as_bytes()).await.unwrap();
+    let mut answer = Vec::new();
+    tokio::time::timeout(std::time::Duration::from_secs(10), stream.read_to_end(&mut answer))
+        .await
+        .expect("the server closes the connection after its answer")
+        .unwrap();
+    let answer = String::from_utf8_lossy(&answer).into_owned();
+    let (head, body) = answer.split_once("\r\n\r\n").unwrap_or((&answer, ""));
+    let status = head.split(' ').nth(1).and_then(|s| s.parse().ok()).unwrap_or(0);
+    (status, head.to_ascii_lowercase(), body.to_owned())
+}
+
+/// A `GET path` with `lines` header lines in all (`host` and `connection: close` among them).
+fn get_with_headers(path: &str, lines: usize) -> String {
+    let mut request = format!("GET {path} HTTP/1.1\r\nhost: versor\r\nconnection: close\r\n");
+    for i in 2..lines {
+        request += &format!("x-filler-{i}: {i}\r\n");
+    }
+    request + "\r\n"
+}
+
+/// The header-count and URI-length limits are versor's own, answered problem+json (431
+/// `too_many_headers`, 414 `uri_too_long`) up to hyper's own limits a little above them, which
+/// still answer bare (docs/operations.md says so); exactly at the limits a request is served.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn too_many_headers_and_too_long_uris_are_problem_json() {
+    let server = Server::http(HttpConfig::default()).await;
+    let addr = server.http_addr();
+    let problem_of = |what: &str, (status, head, body): (u16, String, String)| {
+        assert!(head.contains("content-type: application/problem+json"), "{what}: {head}");
+        let p: Value =
+            serde_json::from_str(&body).unwrap_or_else(|e| panic!("{what}: {e}: {body}"));
+        assert_eq!(p["status"].as_u64(), Some(u64::from(status)), "{what}: {p}");
+        (status, p)
+    };
+
+    let (status, _, body) = raw_http(addr, get_with_headers("/healthz", 100)).await;
+    assert_eq!((status, body.as_str()), (200, "ok"), "100 header lines are served");
+    let (status, p) =
+        problem_of("101 lines", raw_http(addr, get_with_headers("/healthz", 101)).await);
+    assert_eq!((status, p["code"].as_str()), (431, Some("too_many_headers")), "{p}");
+    assert_eq!(p["type"], "urn:versor:problem:too_many_headers");
+    assert!(p["detail"].as_str().unwrap().contains("101 header lines"), "{p}");
+    // An operation is refused the same way, before its body is read.
+    let mut post = get_with_headers("/v1/norm", 120).replacen("GET", "POST", 1);
+    post.truncate(post.len() - 2);
+    post += "content-type: application/json\r\ncontent-length: 2\r\n\r\n{}";
+    let (status, p) = problem_of("POST, 122 lines", raw_http(addr, post).await);
+    assert_eq!((status, p["code"].as_str()), (431, Some("too_many_headers")), "{p}");
+    // Far over it, hyper answers first: a bare 431.
+    let (status, _, body) = raw_http(addr, get_with_headers("/healthz", 200)).await;
+    assert_eq!((status, body.as_str()), (431, ""), "hyper's own limit");
+
+    let target = |len: usize| format!("/healthz?{}", "q".repeat(len - "/healthz?".len()));
+    let request = |target: &str| {
+        format!("GET {target} HTTP/1.1\r\nhost: versor\r\nconnection: close\r\n\r\n")
+    };
+    let (status, _, body) = raw_http(addr, request(&target(8192))).await;
+    assert_eq!((status, body.as_str()), (200, "ok"), "an 8 KiB target is served");
+    let (status, p) = problem_of("8193 bytes", raw_http(addr, request(&target(8193))).await);
+    assert_eq!((status, p["code"].as_str()), (414, Some("uri_too_long")), "{p}");
+    assert!(p["detail"].as_str().unwrap().contains("8193 bytes"), "{p}");
+    let (status, _, body) = raw_http(addr, request(&target(70_000))).await;
+    assert_eq!((status, body.as_str()), (414, ""), "hyper's own limit");
+
+    // Both are counted under their own codes, as client errors.
+    let metrics = reqwest::get(server.url("/metrics")).await.unwrap().text().await.unwrap();
+    for code in ["too_many_headers", "uri_too_long"] {
+        let counted = crate::operate::sample(&metrics, "versor_requests_total", &[("code", code)]);
+        assert!(counted >= 1.0, "{code} not counted");
+    }
+    server.stop().await;
+}
