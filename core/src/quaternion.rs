@@ -828,6 +828,16 @@ mod tests {
     }
 
     #[test]
+    fn sums_and_differences_of_every_component() {
+        // No component zero, and a ± b, a·b, a/b all different in each one (exact in binary):
+        // a wrong operator on any component shows.
+        let (a, b) = (q(3.0, 2.0, 3.0, 4.0), q(0.5, -0.25, 8.0, -16.0));
+        assert_q(a.add(b).unwrap(), [3.5, 1.75, 11.0, -12.0], 0.0);
+        assert_q(a.sub(b).unwrap(), [2.5, 2.25, -5.0, 20.0], 0.0);
+        assert_q(b.sub(a).unwrap(), [-2.5, -2.25, 5.0, -20.0], 0.0);
+    }
+
+    #[test]
     fn hamilton_units() {
         let (i, j, k) = (q(0.0, 1.0, 0.0, 0.0), q(0.0, 0.0, 1.0, 0.0), q(0.0, 0.0, 0.0, 1.0));
         assert_q(i.mul(j).unwrap(), k.to_wxyz(), 0.0);
@@ -939,6 +949,35 @@ mod tests {
         let l = q(2.0, 1e-200, 0.0, 0.0).ln().unwrap();
         assert_close([l.x], [0.5e-200], 0.5e-200 * EPS);
         assert_q(q(0.0, 1e-200, 0.0, 0.0).exp().unwrap(), [1.0, 1e-200, 0.0, 0.0], 0.0);
+    }
+
+    #[test]
+    fn sinc_and_exp_below_the_series_switch() {
+        // sin(x)/x from mpmath at 50 digits, rounded to f64:
+        // `mp.dps = 50; float(mp.sin(mpf(x)) / mpf(x))` for each x.
+        for (x, want) in [
+            (1e-5, 0.999_999_999_983_333_3),
+            (5e-5, 0.999_999_999_583_333_3),
+            (9.9e-5, 0.999_999_998_366_5),
+            (-3e-5, 0.999_999_999_85),
+        ] {
+            assert_close([sinc(x)], [want], f64::EPSILON);
+        }
+        // e^[0, v] = [cos|v|, sin|v|·v/|v|] for |v| = 5.14e-5 (the series branch), mpmath at 50
+        // digits: `v = [mpf(3e-5), mpf(-4e-5), mpf(1.2e-5)]; n = mp.sqrt(sum(c*c for c in v));
+        // float(mp.cos(n)), [float(mp.sin(n)*c/n) for c in v]`.
+        let e = q(0.0, 3e-5, -4e-5, 1.2e-5).exp().unwrap();
+        let want = [
+            0.999_999_998_678,
+            2.999_999_998_678e-5,
+            -3.999_999_998_237_333_6e-5,
+            1.199_999_999_471_2e-5,
+        ];
+        for (got, want) in e.to_wxyz().iter().zip(want) {
+            assert!((got - want).abs() <= want.abs() * f64::EPSILON, "want {want:e}, got {e:?}");
+        }
+        // The branch's edge: e^0 = 1 (sin x / x would be 0/0 there).
+        assert_q(q(0.5, 0.0, 0.0, 0.0).exp().unwrap(), [0.5f64.exp(), 0.0, 0.0, 0.0], 0.0);
     }
 
     #[test]

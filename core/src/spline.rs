@@ -564,6 +564,39 @@ mod tests {
     }
 
     #[test]
+    fn matches_scipy_iterated_to_convergence() {
+        // scipy 1.17.1's RotationSpline on the keys() fixture, its fixed-point iteration run to
+        // f64 precision (MAX_ITER = 200, TOL = 1e-16; its own 10 iterations at 1e-9 are 2e-10
+        // off here): scripts/mutants/references.py. An independent implementation of the
+        // same definition, so the rate and acceleration are checked against something other
+        // than the spline's own formulas.
+        let (t, k) = keys();
+        let s = Spline::new(&t, &k).unwrap();
+        #[rustfmt::skip]
+        let want: [(f64, Vec3, Vec3, Vec3); 4] = [
+            (0.4, [0.019634421804950276, 0.4228836432657225, 0.5495492180717795],
+                [0.20340057765403358, -0.07825322504764765, 0.028108105062031923],
+                [0.2173347680013617, -0.03148866576354163, -0.007712997909814813]),
+            (1.7, [0.7838710198729902, -0.4987828327172009, 0.4625984982159561],
+                [-1.3330003458231703, -0.692147368846493, -1.1954972496121468],
+                [-1.2405705106573912, -0.5872889554783705, -1.3421058329567033]),
+            (2.75, [-2.268863140489324, -1.1814726791901238, -1.1197854848956235],
+                [0.42188527135884124, 1.3247525498257517, 0.9783921774946268],
+                [0.12811591786867615, 0.6784106889227429, 1.5535613931177834]),
+            (3.9, [0.6648184012586158, 0.902137242296614, 1.3384760346302451],
+                [-0.7635046906802175, -0.23664948598715996, -0.6923019594939392],
+                [-0.7754629206994202, -0.37439297518180104, -0.6137683225637128]),
+        ];
+        for (u, rate, acc, world) in want {
+            let p = s.at(u, 2, Frame::Body, false, 0).unwrap();
+            assert!(diff(&p.angular_rate, &rate) < 1e-13, "rate at {u}: {p:?} vs {rate:?}");
+            assert!(diff(&p.angular_acceleration, &acc) < 1e-12, "at {u}: {p:?} vs {acc:?}");
+            let p = s.at(u, 2, Frame::World, false, 0).unwrap();
+            assert!(diff(&p.angular_acceleration, &world) < 1e-12, "at {u}: {p:?} vs {world:?}");
+        }
+    }
+
+    #[test]
     fn series_meet_the_closed_forms_at_the_switch() {
         let t: f64 = SERIES_BELOW;
         let x = t * t;

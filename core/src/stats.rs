@@ -781,6 +781,47 @@ mod tests {
     }
 
     #[test]
+    fn align_takes_the_reflection_out_of_a_mirror_image() {
+        // b = the axes, a = 3 e_x, 2 e_y, −e_z: B = diag(3, 2, −1) has det < 0, so the best
+        // orthogonal fit (a reflection) is not allowed and Kabsch's d = det(U)·det(V) = −1
+        // flips the smallest singular value: R = I exactly, rssd = √(2² + 1² + 2²) = 3, and
+        // scipy's sensitivity (s = 3, 2, −1: ζ = 5·1·2, κ = 6 − 2 − 3) is diag(1, ½, ⅕).
+        // (scipy 1.17.1, Rotation.align_vectors(diag(3, 2, −1), eye(3),
+        // return_sensitivity=True), gives the same three answers.)
+        let b = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let mirror = [[3.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, -1.0]];
+        let opts = AlignOptions { primary: None, sensitivity: true };
+        let al = Rotation::align_vectors_with(&mirror, &b, None, opts).unwrap();
+        assert!(al.unique, "{al:?}");
+        assert_eq!(al.rotation, Rotation::IDENTITY, "{al:?}");
+        assert!((al.rssd - 3.0).abs() < 1e-15, "{al:?}");
+        let s = al.sensitivity.unwrap();
+        for (i, row) in s.iter().enumerate() {
+            for (j, x) in row.iter().enumerate() {
+                let want = if i == j { [1.0, 0.5, 0.2][i] } else { 0.0 };
+                assert!((x - want).abs() < 1e-15, "{s:?}");
+            }
+        }
+        // The same mirror image seen through a rotation R₀ (aᵢ = R₀ M bᵢ): the answer is R₀.
+        let r0 = Rotation::new(q(0.7, 0.2, -0.4, 0.5)).unwrap();
+        let a: Vec<Vec3> = mirror.iter().map(|v| r0.rotate(*v).unwrap()).collect();
+        let al = Rotation::align_vectors(&a, &b, None).unwrap();
+        assert!(al.unique, "{al:?}");
+        assert!(close(al.rotation.quaternion(), r0.quaternion().canonical(), 1e-15), "{al:?}");
+        assert!((al.rssd - 3.0).abs() < 1e-14, "{al:?}");
+        // diag(3, 1, −1): after the correction s = 3, 1, −1 and s₂ + d·s₃ = 0: every turn about
+        // x fits equally well (trace(Rᵀ B) = 3 + cos φ − cos φ), so R is not unique, and each
+        // of them leaves rssd = √(4 + (2 − 2 cos φ) + (2 + 2 cos φ)) = 2√2 (scipy: the same
+        // 2.8284271247461903 with its "not uniquely or poorly defined" warning).
+        let flat = [[3.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]];
+        let al = Rotation::align_vectors(&flat, &b, None).unwrap();
+        assert!(!al.unique, "{al:?}");
+        let r = al.rotation.quaternion();
+        assert!(r.y.abs() < 1e-15 && r.z.abs() < 1e-15, "not a turn about x: {al:?}");
+        assert!((al.rssd - 8f64.sqrt()).abs() < 1e-15, "{al:?}");
+    }
+
+    #[test]
     fn align_rssd_is_the_residual() {
         // b = e_x, e_y; a = 2 e_x, 2 e_y: R = I, residual 1 + 1.
         let al = Rotation::align_vectors(

@@ -191,6 +191,8 @@ pub fn mean(quaternions: &[f64], weights: Option<&[f64]>, layout: Layout) -> Res
 
 #[cfg(test)]
 mod tests {
+    use std::f64::consts::{FRAC_PI_2, PI};
+
     use super::*;
 
     const Q: [f64; 12] = [1.0, 2.0, -3.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.3, -0.1, 0.9, 0.2];
@@ -210,6 +212,51 @@ mod tests {
         );
         let e = relative(&Q[..4], &Q, Layout::Wxyz).unwrap_err();
         assert_eq!((e.item, e.field.as_deref()), (Some(1), Some("b")));
+    }
+
+    #[test]
+    fn angular_distance_per_item_in_both_layouts() {
+        // From the identity: to the half turn about z, π; to 90° about z (unnormalised), π/2;
+        // from 90° about x to the same rotation with the other sign and length, 0.
+        let a = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0];
+        let b = [0.0, 0.0, 0.0, 1.0, 2.0, 0.0, 0.0, 2.0, -3.0, -3.0, 0.0, 0.0];
+        let want = [PI, FRAC_PI_2, 0.0];
+        let out = angular_distance(&a, &b, Layout::Wxyz).unwrap();
+        assert_eq!(out.len(), 3);
+        for (x, w) in out.iter().zip(want) {
+            assert!((x - w).abs() <= 4.0 * f64::EPSILON, "{out:?}");
+        }
+        // The same in x, y, z, w order, with a broadcast from one identity.
+        let xyzw =
+            |v: &[f64]| v.chunks(4).flat_map(|c| [c[1], c[2], c[3], c[0]]).collect::<Vec<_>>();
+        let out = angular_distance(&xyzw(&a[..4]), &xyzw(&b[..8]), Layout::Xyzw).unwrap();
+        assert_eq!(out.len(), 2);
+        for (x, w) in out.iter().zip(want) {
+            assert!((x - w).abs() <= 4.0 * f64::EPSILON, "{out:?}");
+        }
+    }
+
+    #[test]
+    fn power_per_item_and_broadcast() {
+        // (half turn about z)^½ = 90° about z: [√½, 0, 0, √½], whatever |q|; (90° about x)² is
+        // the half turn about x; (any)^0 = 1.
+        let qs = [0.0, 0.0, 0.0, 2.0, 1.0, 1.0, 0.0, 0.0, 0.3, -0.1, 0.9, 0.2];
+        let out = power(&qs, &[0.5, 2.0, 0.0], Layout::Wxyz).unwrap();
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let want = [h, 0.0, 0.0, h, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+        assert_eq!(out.len(), 12);
+        for (x, w) in out.iter().zip(want) {
+            assert!((x - w).abs() <= 4.0 * f64::EPSILON, "{out:?}");
+        }
+        // One quaternion with three exponents: the half turn about z to the 1, 2 and 3.
+        let out = power(&qs[..4], &[1.0, 2.0, 3.0], Layout::Wxyz).unwrap();
+        let want = [0.0, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0];
+        assert_eq!(out.len(), 12);
+        for (x, w) in out.iter().zip(want) {
+            assert!((x - w).abs() <= 4.0 * f64::EPSILON, "{out:?}");
+        }
+        let e = power(&Q, &[0.5], Layout::Wxyz).unwrap_err();
+        assert_eq!((e.item, e.field.as_deref()), (Some(1), Some("quaternions")));
     }
 
     #[test]
