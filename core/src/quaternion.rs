@@ -952,14 +952,17 @@ mod tests {
     }
 
     #[test]
-    fn sinc_and_exp_below_the_series_switch() {
-        // sin(x)/x from mpmath at 50 digits, rounded to f64:
+    fn sinc_and_exp_on_both_sides_of_the_series_switch() {
+        // sin(x)/x from mpmath at 50 digits, rounded to f64 (scripts/mutants/references.py):
         // `mp.dps = 50; float(mp.sin(mpf(x)) / mpf(x))` for each x.
         for (x, want) in [
             (1e-5, 0.999_999_999_983_333_3),
             (5e-5, 0.999_999_999_583_333_3),
             (9.9e-5, 0.999_999_998_366_5),
             (-3e-5, 0.999_999_999_85),
+            // Above the switch, sin(x)/x itself.
+            (2e-4, 0.999_999_993_333_333_3),
+            (0.5, 0.958_851_077_208_406),
         ] {
             assert_close([sinc(x)], [want], f64::EPSILON);
         }

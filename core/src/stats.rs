@@ -802,6 +802,23 @@ mod tests {
                 assert!((x - want).abs() < 1e-15, "{s:?}");
             }
         }
+        // Twice the pairs, b a quarter as long: B = diag(1.5, 1, −0.5) after scalings of a,
+        // b and B by 1/2, 4 and 1/2 (which the matrix must undo), s = 1.5, 1, −0.5,
+        // ζ = 2.5·0.5·1, κ = 1.5 − 0.5 − 0.75: (κ I + B Bᵀ)/ζ = diag(2, 1, 0.4); rssd =
+        // √(2·(2.75² + 1.75² + 1.25²)) (scipy 1.17.1: the same diag(2, 1, 0.4), rssd
+        // 4.937104414532874; scripts/mutants/references.py).
+        let twice: Vec<Vec3> = mirror.iter().chain(&mirror).copied().collect();
+        let quarter: Vec<Vec3> = b.iter().chain(&b).map(|v| v.map(|x| 0.25 * x)).collect();
+        let al = Rotation::align_vectors_with(&twice, &quarter, None, opts).unwrap();
+        assert_eq!(al.rotation, Rotation::IDENTITY, "{al:?}");
+        assert!((al.rssd - 24.375f64.sqrt()).abs() < 1e-15, "{al:?}");
+        let s = al.sensitivity.unwrap();
+        for (i, row) in s.iter().enumerate() {
+            for (j, x) in row.iter().enumerate() {
+                let want = if i == j { [2.0, 1.0, 0.4][i] } else { 0.0 };
+                assert!((x - want).abs() < 1e-15, "{s:?}");
+            }
+        }
         // The same mirror image seen through a rotation R₀ (aᵢ = R₀ M bᵢ): the answer is R₀.
         let r0 = Rotation::new(q(0.7, 0.2, -0.4, 0.5)).unwrap();
         let a: Vec<Vec3> = mirror.iter().map(|v| r0.rotate(*v).unwrap()).collect();
@@ -849,6 +866,34 @@ mod tests {
         let v = mul_vec(&m, &[1.0, 0.0, 0.0]);
         assert!((v[2] - 1.0).abs() < 1e-15, "{v:?}");
         assert!(al.rssd < 1e-15);
+    }
+
+    #[test]
+    fn align_without_correlation_is_not_unique() {
+        // a = e_x, −e_x against b = e_y, e_y: B = Σ aᵢbᵢᵀ = 0, so every R fits equally well
+        // and leaves rssd = √(|e_x − R e_y|² + |−e_x − R e_y|²) = √(2 + 2) = 2. (scipy 1.17.1
+        // gives rssd 2.0 but no warning: its test s₂ + s₃ < 1e-16·s₁ is false when s₁ = 0.)
+        let al = Rotation::align_vectors(
+            &[[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]],
+            &[[0.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+            None,
+        )
+        .unwrap();
+        assert!(!al.unique, "{al:?}");
+        assert!((al.rssd - 2.0).abs() < 1e-15, "{al:?}");
+    }
+
+    #[test]
+    fn align_uniqueness_switches_at_its_tolerance() {
+        // B = diag(1.75, t, 0): σ₂ + d·σ₃ = t against the tolerance 1e-12·σ₁ = 1.75e-12,
+        // on either side of it (the vectors are already in [1, 2), so no scaling moves it).
+        let a = |t: f64| [[1.75, 0.0, 0.0], [0.0, t, 0.0]];
+        let b = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        let below = Rotation::align_vectors(&a(1e-12), &b, None).unwrap();
+        assert!(!below.unique, "{below:?}");
+        let above = Rotation::align_vectors(&a(3e-12), &b, None).unwrap();
+        assert!(above.unique, "{above:?}");
+        assert_eq!(above.rotation, Rotation::IDENTITY, "{above:?}");
     }
 
     #[test]

@@ -13,8 +13,8 @@ from scipy.spatial.transform import Rotation, RotationSpline
 
 mp.dps = 50
 
-print("== quaternion.rs sinc_and_exp_below_the_series_switch: sin(x)/x")
-for x in [1e-5, 5e-5, 9.9e-5, -3e-5]:
+print("== quaternion.rs sinc_and_exp_on_both_sides_of_the_series_switch: sin(x)/x")
+for x in [1e-5, 5e-5, 9.9e-5, -3e-5, 2e-4, 0.5]:
     print(x, repr(float(sin(mpf(x)) / mpf(x))))
 v = [mpf(3e-5), mpf(-4e-5), mpf(1.2e-5)]
 n = sqrt(sum(c * c for c in v))
@@ -28,6 +28,14 @@ with warnings.catch_warnings(record=True) as w:
     warnings.simplefilter("always")
     r, rssd = Rotation.align_vectors(np.diag([3.0, 1.0, -1.0]), b)
 print("diag(3, 1, -1): quaternion xyzw", r.as_quat(), "rssd", repr(rssd), [str(x.message) for x in w])
+a2, b4 = np.vstack([np.diag([3.0, 2.0, -1.0])] * 2), np.vstack([0.25 * np.eye(3)] * 2)
+r, rssd, sens = Rotation.align_vectors(a2, b4, return_sensitivity=True)
+print("twice, b / 4: quaternion xyzw", r.as_quat(), "rssd", repr(rssd), "sensitivity", sens.tolist())
+print("\n== stats.rs align_without_correlation_is_not_unique (scipy: no warning when s1 = 0)")
+with warnings.catch_warnings(record=True) as w:
+    warnings.simplefilter("always")
+    r, rssd = Rotation.align_vectors([[1.0, 0, 0], [-1.0, 0, 0]], [[0, 1.0, 0], [0, 1.0, 0]])
+print("quaternion xyzw", r.as_quat(), "rssd", rssd, [str(x.message) for x in w])
 
 
 print("\n== spline.rs matches_scipy_iterated_to_convergence")
