@@ -311,10 +311,13 @@ pub fn adapter_line(data: &[u8]) {
     }
 }
 
+/// A target's body: arbitrary bytes in, a panic when a promise breaks.
+pub type Target = fn(&[u8]);
+
 /// Every fuzz target: its name (the file `fuzz/fuzz_targets/{name}.rs`, the folders
 /// `fuzz/corpus/{name}/` and `fuzz/regressions/{name}/`) and its body. tests/fuzz_replay.rs
 /// checks that fuzz/ has exactly these.
-pub const TARGETS: &[(&str, fn(&[u8]))] = &[
+pub const TARGETS: &[(&str, Target)] = &[
     ("npy", npy),
     ("raw", raw),
     ("npz", npz),

@@ -31,7 +31,10 @@ fn committed_inputs_and_seeds_keep_every_promise() {
             let run = std::panic::catch_unwind(|| body(seed));
             assert!(run.is_ok(), "{target}: seed {i} broke a promise");
         }
-        replay(target, *body, &root.join("corpus").join(target));
+        // The fuzzer's kept inputs are committed for every target: none replayed means the
+        // folder moved, not that there is nothing to check.
+        let kept = replay(target, *body, &root.join("corpus").join(target));
+        assert!(kept > 0, "{target}: no committed inputs in fuzz/corpus/{target}/");
         replay(target, *body, &root.join("regressions").join(target));
     }
 }
