@@ -16,7 +16,7 @@ use crate::corpus::{self, Answer, Case};
 use crate::error::{Error, ErrorCode};
 use crate::grpc::{GrpcOp, Packed as _, WithGrpcOp, with_grpc_op};
 use crate::http::npy::{self, Array, Sink};
-use crate::ops::{self, Call, Encoding, Limits, OPS, Operation};
+use crate::ops::{self, Call, Limits, OPS, Operation};
 
 /// The limits of a fuzzed call: the server's, with fewer items, so that `random`'s `count` or a
 /// long list keeps one execution in microseconds. Every limit is still enforced, so a request
@@ -202,8 +202,8 @@ fn differential<O: GrpcOp>(body: &[u8]) {
             message.pack();
         }
         let wire = message.encode_to_vec();
-        let mut decoded = O::PbRequest::decode(wire.as_slice()).expect("our own message decodes");
-        let grpc = grpc_run::<O>(&mut decoded, &limits);
+        let decoded = O::PbRequest::decode(wire.as_slice()).expect("our own message decodes");
+        let grpc = grpc_run::<O>(decoded, &limits);
         match (&json, &grpc) {
             (Ok(a), Ok(b)) => assert!(a == b, "{}: HTTP {a} / gRPC {b}", O::INFO.name),
             (Err(a), Err(b)) => assert_eq!(a, b, "{}: the doors' codes differ", O::INFO.name),
@@ -212,18 +212,11 @@ fn differential<O: GrpcOp>(body: &[u8]) {
     }
 }
 
-/// The gRPC door's path for a decoded message (as src/grpc/service.rs runs it, without the
-/// scheduling): the bytes twins unpacked, the message to the request, the operation answered
-/// as packed doubles, the answer's message encoded, decoded and read back.
-fn grpc_run<O: GrpcOp>(message: &mut O::PbRequest, limits: &Limits) -> Outcome {
-    let mut run = || -> crate::Result<O::Response> {
-        let as_bytes = message.unpack()?;
-        let req: O::Request = std::mem::take(message).try_into()?;
-        let mut call = Call::new(limits).answered_as(Encoding::Packed);
-        let mut answer = O::PbResponse::from(O::run(req, &mut call)?);
-        if as_bytes {
-            answer.pack();
-        }
+/// The gRPC door's path for a decoded message (`grpc::answer`, what the service runs, without
+/// the scheduling), then the answer's message encoded, decoded and read back as a client would.
+fn grpc_run<O: GrpcOp>(message: O::PbRequest, limits: &Limits) -> Outcome {
+    let run = || -> crate::Result<O::Response> {
+        let (answer, _) = crate::grpc::answer::<O>(message, Call::new(limits))?;
         let mut back = O::PbResponse::decode(answer.encode_to_vec().as_slice())
             .expect("our own answer decodes");
         back.unpack()?;
@@ -241,8 +234,8 @@ pub fn op_protobuf(data: &[u8]) {
         type Output = ();
         fn visit<O: GrpcOp>(self) {
             // tonic answers a message that does not decode before the service sees it.
-            if let Ok(mut message) = O::PbRequest::decode(self.0) {
-                let _ = grpc_run::<O>(&mut message, &limits());
+            if let Ok(message) = O::PbRequest::decode(self.0) {
+                let _ = grpc_run::<O>(message, &limits());
             }
         }
     }

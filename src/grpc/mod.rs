@@ -37,6 +37,7 @@ pub mod client;
 pub use error::{ERROR_DOMAIN, chunk_status, grpc_code, status};
 pub use packed::Packed;
 pub use service::Versor;
+pub(crate) use service::answer;
 pub use table::{EachGrpcOp, GrpcOp, WithGrpcOp, each_grpc_op, with_grpc_op};
 
 use crate::error::{Error, ErrorCode};

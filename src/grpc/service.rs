@@ -58,30 +58,39 @@ impl Versor {
 /// encoded size, and the response estimate is added by the operation before it computes. The
 /// ticket is given back when the response message is handed to tonic to encode.
 async fn run<O: GrpcOp>(
-    mut message: O::PbRequest,
+    message: O::PbRequest,
     limits: Limits,
     compute: &Compute,
 ) -> crate::Result<O::PbResponse> {
     let size = message.encoded_len();
     let ticket = compute.admit(size)?;
     let work = move |ticket: &mut crate::serving::compute::Ticket| {
-        // Arrays sent as bytes (`data_le`, …) become the repeated fields the mapping reads,
-        // and the answer goes back in the form the request came in.
-        let as_bytes = message.unpack()?;
-        let req: O::Request = message.try_into()?;
-        // Every gRPC answer is protobuf: packed doubles, not JSON text.
-        let mut call = Call::charged(&limits, ticket).answered_as(Encoding::Packed);
-        let mut answer = O::run(req, &mut call).map(O::PbResponse::from)?;
-        if as_bytes {
-            answer.pack();
-        }
-        Ok((answer, call.items()))
+        answer::<O>(message, Call::charged(&limits, ticket))
     };
     let ((resp, items), _ticket) = compute.run(ticket, &O::INFO, size, work).await?;
     if items > 0 {
         crate::observe::batch_items(crate::observe::Door::Grpc, O::INFO.name, items);
     }
     Ok(resp)
+}
+
+/// The door's work on one decoded message, within `call`'s limits and budget: the answer's
+/// message and its item count. The fuzz targets (`crate::fuzzing`) run exactly this.
+pub(crate) fn answer<O: GrpcOp>(
+    mut message: O::PbRequest,
+    call: Call<'_>,
+) -> crate::Result<(O::PbResponse, usize)> {
+    // Arrays sent as bytes (`data_le`, …) become the repeated fields the mapping reads, and
+    // the answer goes back in the form the request came in.
+    let as_bytes = message.unpack()?;
+    let req: O::Request = message.try_into()?;
+    // Every gRPC answer is protobuf: packed doubles, not JSON text.
+    let mut call = call.answered_as(Encoding::Packed);
+    let mut answer = O::run(req, &mut call).map(O::PbResponse::from)?;
+    if as_bytes {
+        answer.pack();
+    }
+    Ok((answer, call.items()))
 }
 
 /// One chunk of a `ConvertStream`: exactly a `Convert` call, or the status that ends the stream.

@@ -236,34 +236,12 @@ where
         // A draining instance's 503 is what load balancers are meant to see, not a failure.
         let quiet = req.uri().path() == "/readyz";
         if let Some(refused) = over_limits(&req) {
-            return GuardFuture {
-                inner: None,
-                early: None,
-                shed: Some(Box::pin(refuse_unread(req, refused))),
-                quiet,
-                sleep: None,
-                deadline: None,
-                start,
-                slot: None,
-                id: Some(id),
-                seen: Some(seen),
-                span,
-            };
+            let shed = Box::pin(refuse_unread(req, refused));
+            return GuardFuture::refused(Refusal::AfterBody(shed), quiet, start, id, seen, span);
         }
         if !authorized(&self.shared.auth, &req) {
-            return GuardFuture {
-                inner: None,
-                early: Some(unauthenticated()),
-                shed: None,
-                quiet,
-                sleep: None,
-                deadline: None,
-                start,
-                slot: None,
-                id: Some(id),
-                seen: Some(seen),
-                span,
-            };
+            let answer = Refusal::Now(unauthenticated());
+            return GuardFuture::refused(answer, quiet, start, id, seen, span);
         }
         let (slot, deadline) = if limited(req.uri().path()) {
             let before = self.shared.in_flight.fetch_add(1, Ordering::Acquire);
@@ -272,19 +250,15 @@ where
                 // Refused: the slot is given back as the future is built, and the inner service
                 // never sees the request.
                 drop(slot);
-                return GuardFuture {
-                    inner: None,
-                    early: None,
-                    shed: Some(Box::pin(refuse_unread(req, overloaded()))),
+                let shed = Box::pin(refuse_unread(req, overloaded()));
+                return GuardFuture::refused(
+                    Refusal::AfterBody(shed),
                     quiet,
-                    sleep: None,
-                    deadline: None,
                     start,
-                    slot: None,
-                    id: Some(id),
-                    seen: Some(seen),
+                    id,
+                    seen,
                     span,
-                };
+                );
             }
             (Some(slot), start.checked_add(self.shared.timeout))
         } else {
@@ -331,6 +305,43 @@ pin_project_lite::pin_project! {
         id: Option<HeaderValue>,
         seen: Option<Seen>,
         span: Span,
+    }
+}
+
+/// Why a request never reaches the inner service: answered at once, or answered once its body
+/// has been read (`refuse_unread`).
+enum Refusal {
+    Now(Response<Body>),
+    AfterBody(Pin<Box<dyn Future<Output = Response<Body>> + Send>>),
+}
+
+impl<F> GuardFuture<F> {
+    /// The future of a request refused before the inner service: no slot, no deadline.
+    fn refused(
+        refusal: Refusal,
+        quiet: bool,
+        start: Instant,
+        id: HeaderValue,
+        seen: Seen,
+        span: Span,
+    ) -> Self {
+        let (early, shed) = match refusal {
+            Refusal::Now(answer) => (Some(answer), None),
+            Refusal::AfterBody(shed) => (None, Some(shed)),
+        };
+        GuardFuture {
+            inner: None,
+            early,
+            shed,
+            quiet,
+            sleep: None,
+            deadline: None,
+            start,
+            slot: None,
+            id: Some(id),
+            seen: Some(seen),
+            span,
+        }
     }
 }
 
