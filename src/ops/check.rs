@@ -257,7 +257,10 @@ pub(crate) fn at_if(e: Error, code: ErrorCode, field: &str) -> Error {
     if e.code == code { e.at(field) } else { e }
 }
 
+/// An empty list of weights means none (equal weights) on both doors: proto3 cannot tell an
+/// empty repeated field from a missing one, so the JSON door may not tell them apart either.
 pub(crate) fn weights_of(weights: Option<Vec<f64>>, n: usize) -> Result<Option<Vec<f64>>> {
+    let weights = weights.filter(|w| !w.is_empty());
     if let Some(w) = &weights {
         if w.len() != n {
             return Err(Error::new(

@@ -705,6 +705,8 @@ def c_mean():
              "weights": [0.0, -0.0]}, ["BadWeights"], "invalid_weights"),
         case("weight-negative-tiny", "a weight of -1e-300", {"quaternions": [QA, QB],
              "weights": [1.0, -1e-300]}, ["BadWeights"], "invalid_weights"),
+        case("weights-empty", "an empty list of weights: equal weights, as if absent",
+             {"quaternions": [QA, QB], "weights": []}, ["EmptyWeights"]),
     ]
     return out
 
@@ -759,6 +761,8 @@ def c_align_vectors():
              "shape_mismatch"),
         case("weights-length", "3 weights for 2 pairs", dict(base, weights=[1.0, 1.0, 1.0]),
              ["ShapeMismatch"], "shape_mismatch"),
+        case("weights-empty", "an empty list of weights: equal weights, as if absent",
+             dict(base, weights=[]), ["EmptyWeights"]),
         case("weight-negative", "a negative weight", dict(base, weights=[1.0, -1.0]), ["BadWeights"],
              "invalid_weights"),
         case("weights-zero", "all weights zero", dict(base, weights=[0.0, 0.0]), ["BadWeights"],

@@ -1146,7 +1146,7 @@ def _align_primary(p, flags):
         raise Refused("shape_mismatch", "primary out of range")
     if p.get("return_sensitivity"):
         raise Refused("malformed_request", "sensitivity with a primary pair")
-    ws = [mpf(w) for w in p["weights"]] if "weights" in p else [mpf(1)] * n
+    ws = [mpf(w) for w in p["weights"]] if p.get("weights") else [mpf(1)] * n
     if len(ws) != n:
         raise Refused("shape_mismatch", "weights")
     if any(w < 0 for w in ws):

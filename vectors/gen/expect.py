@@ -279,7 +279,7 @@ def e_slerp(p, flags):
 
 def e_mean(p, flags):
     qs = [mp_q(q) for q in p["quaternions"]]
-    ws = [mpf(w) for w in p["weights"]] if "weights" in p else [mpf(1)] * len(qs)
+    ws = [mpf(w) for w in p["weights"]] if p.get("weights") else [mpf(1)] * len(qs)
     if not qs:
         raise Refused("shape_mismatch", "empty")
     if len(ws) != len(qs):
@@ -307,7 +307,7 @@ def e_align_vectors(p, flags):
     B = [mp_v(v) for v in p["b"]]
     if not A or len(A) != len(B):
         raise Refused("shape_mismatch", "a, b")
-    ws = [mpf(w) for w in p["weights"]] if "weights" in p else [mpf(1)] * len(A)
+    ws = [mpf(w) for w in p["weights"]] if p.get("weights") else [mpf(1)] * len(A)
     if len(ws) != len(A):
         raise Refused("shape_mismatch", "weights")
     if any(w < 0 for w in ws) or all(w == 0 for w in ws):

@@ -54,6 +54,8 @@ FLAGS = {
     "SignFlip": "mean with members given as -q: the mean is invariant to each member's sign.",
     "Weighted": "Uneven weights.",
     "ZeroWeight": "Some weights are 0: those members or pairs do not count.",
+    "EmptyWeights": "An empty list of weights means equal weights, as a missing one: proto3 "
+                    "cannot tell an empty repeated field from an absent one, so neither door does.",
     "SinglePair": "align_vectors with one pair: the shortest arc taking b/|b| to a/|a| (as scipy).",
     "NonUniqueAlignment": "align_vectors whose answer is not unique (one anti-parallel pair): rule "
                           "align_single, warning rotation_not_unique.",

@@ -99,14 +99,14 @@ def scipy_body(op, p, expected):
         return {"quaternion": qd((a * (a.inv() * b) ** p["t"]).as_quat())}
     if op == "mean":
         rs = R.from_quat([xyzw(q) for q in p["quaternions"]])
-        body = {"quaternion": qd(rs.mean(weights=p.get("weights")).as_quat())}
+        body = {"quaternion": qd(rs.mean(weights=p.get("weights") or None).as_quat())}
         if "warnings" in expected:
             body["warnings"] = expected["warnings"]
         return body
     if op == "align_vectors" and ("primary" in p or p.get("return_sensitivity")):
         return cases_more.scipy_align(p, expected)  # the extensions' cases (cases_more.py)
     if op == "align_vectors":
-        r, rssd = R.align_vectors(p["a"], p["b"], weights=p.get("weights"))
+        r, rssd = R.align_vectors(p["a"], p["b"], weights=p.get("weights") or None)
         body = {"quaternion": qd(r.as_quat()), "rssd": float(rssd)}
         if "warnings" in expected:
             body["warnings"] = expected["warnings"]
