@@ -69,6 +69,16 @@ pub struct VectorResult {
     /// relative over the numbers its rule compares ([`corpus::error_eps`]); `None` (null) for
     /// an invalid vector, an error code, no answer, or nothing numeric to measure.
     pub error_eps: Option<f64>,
+    /// How many times the request was sent again because the server or a proxy refused it
+    /// before taking it up (GOAWAY, `REFUSED_STREAM`, a connection closed before the request
+    /// was answered at all); left out of the JSON when 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub retries: u32,
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if passes a reference
+fn is_zero(n: &u32) -> bool {
+    *n == 0
 }
 
 /// The errors in ε ([`VectorResult::error_eps`]) of a set of vectors: how many were measured,
@@ -115,6 +125,17 @@ pub enum Reply {
     Errored(String),
     /// The vector cannot be expressed on this transport: why.
     Skipped(String),
+    /// `reply`, after the request was sent `retries` more times (the transport's retry of a
+    /// refused request).
+    Retried { retries: u32, reply: Box<Reply> },
+}
+
+impl Reply {
+    /// `reply`, noting `retries` if there were any.
+    #[must_use]
+    pub fn after(retries: u32, reply: Reply) -> Reply {
+        if retries == 0 { reply } else { Reply::Retried { retries, reply: Box::new(reply) } }
+    }
 }
 
 /// A transport: sends one case, returns its reply.
@@ -137,6 +158,8 @@ pub struct Summary {
     pub failed: usize,
     pub errored: usize,
     pub skipped: usize,
+    /// Requests sent again over all vectors ([`VectorResult::retries`]).
+    pub retries: u64,
 }
 
 impl Summary {
@@ -162,7 +185,8 @@ impl Report {
             counts[r.outcome.index()] += 1;
         }
         let [passed, failed, errored, skipped] = counts;
-        Summary { total: self.results.len(), passed, failed, errored, skipped }
+        let retries = self.results.iter().map(|r| u64::from(r.retries)).sum();
+        Summary { total: self.results.len(), passed, failed, errored, skipped, retries }
     }
 
     /// Per operation: (passed, failed, errored, skipped).
@@ -264,8 +288,14 @@ fn judge(case: &Case, reply: Reply) -> VectorResult {
         received,
         reason,
         error_eps: None,
+        retries: 0,
     };
     match reply {
+        Reply::Retried { retries, reply } => {
+            let mut r = judge(case, *reply);
+            r.retries += retries;
+            r
+        }
         Reply::Errored(why) => base(Outcome::Errored, Value::Null, why),
         Reply::Skipped(why) => base(Outcome::Skipped, Value::Null, why),
         Reply::Answer(answer) => {
@@ -365,6 +395,14 @@ fn task_failure(e: tokio::task::JoinError) -> String {
 }
 
 /// The HTTP transport: `POST {base}/v1/{op}` with the vector's input as the body.
+///
+/// A request that got no byte of an answer because its connection closed under it is sent
+/// again on a new connection, up to [`crate::grpc::client::MAX_ATTEMPTS`] times in all: a
+/// keep-alive connection the server (or a proxy) closed just as the request went out, which
+/// HTTP/1.1 cannot tell apart from a request the server read and then dropped. Every versor
+/// operation is a pure function of its body, so sending it twice is harmless (RFC 9112 §9.3.1
+/// allows the retry for idempotent requests, which these are in effect). An answer cut short
+/// after its status line, a timeout or a 5xx is reported as it came.
 pub fn http_transport(base: &str) -> impl Fn(Case) -> BoxReply + Send + Sync + 'static {
     let base = base.trim_end_matches('/').to_string();
     let client = reqwest::Client::new();
@@ -372,32 +410,73 @@ pub fn http_transport(base: &str) -> impl Fn(Case) -> BoxReply + Send + Sync + '
         let url = format!("{base}/v1/{}", case.op);
         let client = client.clone();
         Box::pin(async move {
-            let resp = match client.post(&url).json(&case.test.input).send().await {
-                Ok(r) => r,
-                Err(e) => return Reply::Errored(e.to_string()),
-            };
-            let status = resp.status();
-            let text = match resp.text().await {
-                Ok(t) => t,
-                Err(e) => return Reply::Errored(e.to_string()),
-            };
-            let Ok(body) = serde_json::from_str::<Value>(&text) else {
-                return Reply::Errored(format!("HTTP {status}: not JSON: {}", truncate(&text)));
-            };
-            if status.is_success() {
-                Reply::Answer(Ok(body))
-            } else if status.is_client_error() {
-                match body.get("code").and_then(Value::as_str) {
-                    Some(code) => Reply::Answer(Err(code.to_string())),
-                    None => Reply::Errored(format!(
-                        "HTTP {status} without a problem+json code: {}",
-                        truncate(&text)
-                    )),
+            let mut retries = 0;
+            let resp = loop {
+                match client.post(&url).json(&case.test.input).send().await {
+                    Ok(r) => break r,
+                    Err(e)
+                        if retries + 1 < crate::grpc::client::MAX_ATTEMPTS
+                            && closed_before_answer(&e) =>
+                    {
+                        retries += 1;
+                    }
+                    Err(e) => return Reply::after(retries, Reply::Errored(e.to_string())),
                 }
-            } else {
-                Reply::Errored(format!("HTTP {status}: {}", truncate(&text)))
-            }
+            };
+            Reply::after(retries, http_reply(resp).await)
         })
+    }
+}
+
+/// Whether a request failed because its connection closed (or could not be made) before any
+/// byte of an answer: hyper's "canceled" (never written) and "incomplete message" (closed before
+/// the response head), or a reset or broken pipe while the request was being written.
+fn closed_before_answer(e: &reqwest::Error) -> bool {
+    use std::error::Error as _;
+    if e.is_connect() {
+        return true;
+    }
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        if let Some(h) = c.downcast_ref::<hyper::Error>()
+            && (h.is_canceled() || h.is_incomplete_message())
+        {
+            return true;
+        }
+        if let Some(io) = c.downcast_ref::<std::io::Error>()
+            && matches!(
+                io.kind(),
+                std::io::ErrorKind::ConnectionReset | std::io::ErrorKind::BrokenPipe
+            )
+        {
+            return true;
+        }
+        cause = c.source();
+    }
+    false
+}
+
+async fn http_reply(resp: reqwest::Response) -> Reply {
+    let status = resp.status();
+    let text = match resp.text().await {
+        Ok(t) => t,
+        Err(e) => return Reply::Errored(e.to_string()),
+    };
+    let Ok(body) = serde_json::from_str::<Value>(&text) else {
+        return Reply::Errored(format!("HTTP {status}: not JSON: {}", truncate(&text)));
+    };
+    if status.is_success() {
+        Reply::Answer(Ok(body))
+    } else if status.is_client_error() {
+        match body.get("code").and_then(Value::as_str) {
+            Some(code) => Reply::Answer(Err(code.to_string())),
+            None => Reply::Errored(format!(
+                "HTTP {status} without a problem+json code: {}",
+                truncate(&text)
+            )),
+        }
+    } else {
+        Reply::Errored(format!("HTTP {status}: {}", truncate(&text)))
     }
 }
 
@@ -406,19 +485,23 @@ pub fn http_transport(base: &str) -> impl Fn(Case) -> BoxReply + Send + Sync + '
 pub async fn grpc_transport(
     addr: &str,
 ) -> Result<impl Fn(Case) -> BoxReply + Send + Sync + 'static, String> {
-    use crate::grpc::client::{GrpcAnswer, call, connect};
+    use crate::grpc::client::{GrpcAnswer, call_counted, connect};
     let url = if addr.contains("://") { addr.to_string() } else { format!("http://{addr}") };
     let client = connect(url.clone()).await.map_err(|e| format!("{url}: {e}"))?;
     Ok(move |case: Case| -> BoxReply {
         let mut client = client.clone();
         Box::pin(async move {
-            match call(&mut client, &case.op, &case.test.input).await {
-                GrpcAnswer::Answer(a) => Reply::Answer(a),
-                GrpcAnswer::Broken(why) => Reply::Errored(why),
-                GrpcAnswer::JsonOnly(code) => {
-                    Reply::Skipped(format!("no protobuf form: the JSON reader refuses it ({code})"))
-                }
-            }
+            let (answer, retries) = call_counted(&mut client, &case.op, &case.test.input).await;
+            Reply::after(
+                retries,
+                match answer {
+                    GrpcAnswer::Answer(a) => Reply::Answer(a),
+                    GrpcAnswer::Broken(why) => Reply::Errored(why),
+                    GrpcAnswer::JsonOnly(code) => Reply::Skipped(format!(
+                        "no protobuf form: the JSON reader refuses it ({code})"
+                    )),
+                },
+            )
         })
     })
 }
@@ -480,12 +563,15 @@ pub fn format_text(report: &Report, verbose: bool) -> String {
     out
 }
 
-/// `N vectors: P passed, F failed, E errored, S skipped`: the last line of [`format_text`].
+/// `N vectors: P passed, F failed, E errored, S skipped`: the last line of [`format_text`],
+/// with `; R retries` when a request had to be sent again.
 #[must_use]
 pub fn summary_line(report: &Report) -> String {
-    let Summary { total, passed, failed, errored, skipped } = report.summary();
+    let Summary { total, passed, failed, errored, skipped, retries } = report.summary();
+    let retried = if retries > 0 { format!("; {retries} retries") } else { String::new() };
     format!(
-        "{total} vectors: {passed} passed, {failed} failed, {errored} errored, {skipped} skipped"
+        "{total} vectors: {passed} passed, {failed} failed, {errored} errored, {skipped} \
+         skipped{retried}"
     )
 }
 

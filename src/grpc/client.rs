@@ -2,9 +2,23 @@
 //! request type exactly as the HTTP door reads it, converted to the protobuf message, sent, and
 //! the answer converted back to the core's response type and then to JSON. Used by the gRPC
 //! contract test and by `versor conformance --grpc`, so both speak to the server the same way.
+//!
+//! A call the server provably never took up is sent again, at most [`MAX_ATTEMPTS`] times in
+//! all: a stream the server refused by GOAWAY (its id above the last one the server says it
+//! processed) or by `RST_STREAM(REFUSED_STREAM)`, and a request the connection closed on before
+//! it was written (hyper's "canceled"). Those are what a proxy's connection limits produce
+//! (nginx sends GOAWAY after `keepalive_requests`), and what grpcio and grpc-go retry unasked.
+//! A call that may have reached the service is not retried: the connection broke with the
+//! stream in flight (h2 reports that alike whether or not the answer had begun), a reset with
+//! another reason, a timeout. Every operation is a pure function of its request, so a second
+//! run would be harmless, but a lost answer is a fault of the server or of the path to it, and
+//! a conformance run must show it, not hide a server that dies on one input behind a retry
+//! that happens to reach another instance (docs/conformance.md, "Retries").
 
+use std::error::Error as _;
 use std::future::Future;
 use std::pin::Pin;
+use std::time::Duration;
 
 use serde_json::Value;
 use tonic::codegen::http::uri::PathAndQuery;
@@ -50,6 +64,45 @@ fn json_answer<T: serde::Serialize>(resp: T) -> GrpcAnswer {
     }
 }
 
+/// The most times one call is sent: the first attempt and up to three retries.
+pub const MAX_ATTEMPTS: u32 = 4;
+
+/// Why a failed call is known never to have reached the service, or `None` if it may have:
+/// the error chain under the status holds h2's or hyper's own account of the failure.
+#[must_use]
+pub fn never_processed(st: &tonic::Status) -> Option<&'static str> {
+    let mut cause: Option<&(dyn std::error::Error + 'static)> = st.source();
+    while let Some(e) = cause {
+        if let Some(h2) = e.downcast_ref::<h2::Error>() {
+            // h2 gives a remote GOAWAY's error only to the streams above its last stream id
+            // (and to streams opened after it). With NO_ERROR, the graceful shutdown a proxy
+            // sends, the streams at or below it go on to their answers; a GOAWAY with an error
+            // code may end those too, with the same error, so it is not taken as a refusal.
+            if h2.is_go_away() && h2.is_remote() && h2.reason() == Some(h2::Reason::NO_ERROR) {
+                return Some("GOAWAY");
+            }
+            if h2.is_reset() && h2.is_remote() && h2.reason() == Some(h2::Reason::REFUSED_STREAM) {
+                return Some("REFUSED_STREAM");
+            }
+        }
+        if e.downcast_ref::<hyper::Error>().is_some_and(hyper::Error::is_canceled) {
+            return Some("connection closed before the request was sent");
+        }
+        cause = e.source();
+    }
+    None
+}
+
+/// The pause before retry number `n` (1-based): none for the first, as a GOAWAY's refused
+/// streams go straight to a new connection; then 10 and 40 ms, for a server that refuses
+/// streams because it is busy.
+fn backoff(n: u32) -> Duration {
+    match n {
+        0 | 1 => Duration::ZERO,
+        n => Duration::from_millis(10 << (2 * (n - 2)).min(8)),
+    }
+}
+
 /// Connects to a gRPC server at `url` (`http://host:port`).
 ///
 /// # Errors
@@ -59,40 +112,62 @@ pub async fn connect(url: String) -> Result<Client, tonic::transport::Error> {
     Ok(tonic::client::Grpc::new(channel))
 }
 
-/// Sends `input`, the JSON body of operation `op`, as the op's RPC.
+/// Sends `input`, the JSON body of operation `op`, as the op's RPC (retrying a refused call,
+/// as the module says).
 pub async fn call(client: &mut Client, op: &str, input: &Value) -> GrpcAnswer {
+    call_counted(client, op, input).await.0
+}
+
+/// [`call`], and how many times the call was sent again.
+pub async fn call_counted(client: &mut Client, op: &str, input: &Value) -> (GrpcAnswer, u32) {
     struct Call<'a> {
         client: &'a mut Client,
         input: &'a Value,
     }
     impl<'a> WithGrpcOp for Call<'a> {
-        type Output = Pin<Box<dyn Future<Output = GrpcAnswer> + Send + 'a>>;
+        type Output = Pin<Box<dyn Future<Output = (GrpcAnswer, u32)> + Send + 'a>>;
         fn visit<O: GrpcOp>(self) -> Self::Output {
             Box::pin(call_op::<O>(self.client, self.input))
         }
     }
     match with_grpc_op(op, Call { client, input }) {
         Some(answer) => answer.await,
-        None => GrpcAnswer::Broken(format!("no operation {op:?}")),
+        None => (GrpcAnswer::Broken(format!("no operation {op:?}")), 0),
     }
 }
 
 /// One unary call of operation `O`, through the same JSON reader as the HTTP door.
-async fn call_op<O: GrpcOp>(client: &mut Client, input: &Value) -> GrpcAnswer {
+async fn call_op<O: GrpcOp>(client: &mut Client, input: &Value) -> (GrpcAnswer, u32) {
     let req: O::Request = match ops::json::from_value(input) {
         Ok(req) => req,
-        Err(e) => return GrpcAnswer::JsonOnly(e.code.as_str().to_string()),
+        Err(e) => return (GrpcAnswer::JsonOnly(e.code.as_str().to_string()), 0),
     };
-    if let Err(e) = client.ready().await {
-        return GrpcAnswer::Broken(format!("the channel is not ready: {e}"));
-    }
-    let path = PathAndQuery::from_static(O::INFO.grpc_path);
-    let codec = tonic_prost::ProstCodec::<O::PbRequest, O::PbResponse>::default();
-    match client.unary(tonic::Request::new(O::PbRequest::from(req)), path, codec).await {
-        Ok(resp) => match TryInto::<O::Response>::try_into(resp.into_inner()) {
-            Ok(r) => json_answer(r),
-            Err(e) => GrpcAnswer::Broken(format!("bad response message: {e:?}")),
-        },
-        Err(st) => status_answer(&st),
+    let message = O::PbRequest::from(req);
+    let mut retries = 0;
+    loop {
+        let last = retries + 1 >= MAX_ATTEMPTS;
+        tokio::time::sleep(backoff(retries)).await;
+        if let Err(e) = client.ready().await {
+            // Not ready is before anything was sent: a new connection may be.
+            if !last {
+                retries += 1;
+                continue;
+            }
+            return (GrpcAnswer::Broken(format!("the channel is not ready: {e}")), retries);
+        }
+        let path = PathAndQuery::from_static(O::INFO.grpc_path);
+        let codec = tonic_prost::ProstCodec::<O::PbRequest, O::PbResponse>::default();
+        let answer = match client.unary(tonic::Request::new(message.clone()), path, codec).await {
+            Ok(resp) => match TryInto::<O::Response>::try_into(resp.into_inner()) {
+                Ok(r) => json_answer(r),
+                Err(e) => GrpcAnswer::Broken(format!("bad response message: {e:?}")),
+            },
+            Err(st) if !last && never_processed(&st).is_some() => {
+                retries += 1;
+                continue;
+            }
+            Err(st) => status_answer(&st),
+        };
+        return (answer, retries);
     }
 }

@@ -16,6 +16,7 @@ use crate::ops::{Operation, op};
 pub trait GrpcOp: Operation {
     type PbRequest: prost::Message
         + Default
+        + Clone
         + From<Self::Request>
         + TryInto<Self::Request, Error = Error>
         + Packed

@@ -206,7 +206,14 @@ async fn skipped_vectors_are_counted_apart_from_passes() {
     let report = conformance::run("double", cases.clone(), &opts, skip).await;
     let (added, skipped) = (ids_of(&cases, &["add"]).len(), ids_of(&cases, &["conjugate"]).len());
     assert!(added > 0 && skipped > 0);
-    let want = Summary { total: added + skipped, passed: added, failed: 0, errored: 0, skipped };
+    let want = Summary {
+        total: added + skipped,
+        passed: added,
+        failed: 0,
+        errored: 0,
+        skipped,
+        retries: 0,
+    };
     assert_eq!(report.summary(), want);
     assert!(report.passed(), "nothing failed or errored");
 

@@ -42,4 +42,5 @@ mod operate;
 mod pages;
 mod playground;
 mod props_doors;
+mod retry;
 mod tls;
