@@ -35,9 +35,9 @@ say() { printf '\n-- %s\n' "$*"; }
 PY=$VENV/bin/python
 
 rm -rf "$OUT" && mkdir -p "$OUT"/{body,proxy,fastcgi,uwsgi,scgi}
-read -r NH NG H1 H2 H3 G1 G2 G3 < <("$PY" -c '
+read -r NH NG DH DG H1 H2 H3 G1 G2 G3 < <("$PY" -c '
 import socket
-ss = [socket.socket() for _ in range(8)]
+ss = [socket.socket() for _ in range(10)]
 for s in ss: s.bind(("127.0.0.1", 0))
 print(*[s.getsockname()[1] for s in ss])')
 HTTP=(0 "$H1" "$H2" "$H3")
@@ -72,7 +72,7 @@ now() { date +%s.%N; }
 secs() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", b - a }'; }
 
 for i in 1 2 3; do start "$i"; done
-sed -e "s|@DIR@|$OUT|g" -e "s|@NH@|$NH|" -e "s|@NG@|$NG|" \
+sed -e "s|@DIR@|$OUT|g" -e "s|@NH@|$NH|" -e "s|@NG@|$NG|" -e "s|@DH@|$DH|" -e "s|@DG@|$DG|" \
     -e "s|@H1@|$H1|" -e "s|@H2@|$H2|" -e "s|@H3@|$H3|" \
     -e "s|@G1@|$G1|" -e "s|@G2@|$G2|" -e "s|@G3@|$G3|" deploy/nginx.conf.in >"$OUT/nginx.conf"
 nginx -p "$OUT" -c "$OUT/nginx.conf" -g 'daemon off;' 2>>"$OUT/error.log" &
@@ -83,8 +83,10 @@ for _ in $(seq 50); do
 done
 RR_TARGET="ipv4:127.0.0.1:$G1,127.0.0.1:$G2,127.0.0.1:$G3"
 
-say "1. conformance through nginx (HTTP :$NH, gRPC :$NG)"
-if ! "$BIN" conformance --http "http://127.0.0.1:$NH" --grpc "127.0.0.1:$NG" \
+# nginx's defaults (keepalive_requests 1000): the gRPC run gets a GOAWAY every 1000 calls, and
+# the runner must retry what they refuse; "errored" must still be 0 (the exit status says so).
+say "1. conformance through nginx with its defaults (HTTP :$DH, gRPC :$DG)"
+if ! "$BIN" conformance --http "http://127.0.0.1:$DH" --grpc "127.0.0.1:$DG" \
     >"$OUT/conformance.txt" 2>&1; then
     grep -v '^ *ok\|^PASS\|^  *[0-9]* passed' "$OUT/conformance.txt" | head -n 60
     echo "scale-out: 0 passed, 1 failed (conformance through nginx)"

@@ -51,7 +51,7 @@ while (( used < budget )); do
     used=$(python3 -c "print(int($used + $u + $s))")
     e=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
     execs=$((execs + ${e:-0}))
-    last=$(grep -E '^#[0-9]+ +(DONE|pulse|NEW|REDUCE)' "$log" | tail -n 1 || true)
+    last=$(grep -E '^#[0-9]+[[:space:]]+(DONE|pulse|NEW|REDUCE)' "$log" | tail -n 1 || true)
     echo "$target slice $n: cpu $used/$budget s, $execs executions; $last"
 done
 cov=$(sed -n 's/.*cov: \([0-9]*\) ft: \([0-9]*\).*/\1 \/ \2/p' <<<"$last")
