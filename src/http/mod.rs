@@ -170,6 +170,7 @@ pub fn app(
         .merge(ops)
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
+        .route("/limits", get(limits))
         .route("/metrics", get(metrics))
         .merge(openapi::routes().layer(compression()))
         .merge(playground::routes().layer(compression()))
@@ -261,6 +262,20 @@ async fn metrics() -> Response {
 
 async fn healthz() -> &'static str {
     "ok"
+}
+
+/// `GET /limits`: the limits this server refuses requests over, for a client to split its
+/// batches under them instead of guessing (or hard-coding the defaults). Asks for the token
+/// when the API does: it describes the API, not the process.
+async fn limits(State(state): State<AppState>) -> Response {
+    let c = &state.config;
+    let body = serde_json::json!({
+        "max_items": c.limits.max_items,
+        "max_body_bytes": c.max_body_bytes,
+        "max_response_bytes": c.limits.max_response_bytes,
+        "max_concurrency": c.max_concurrency,
+    });
+    axum::Json(body).into_response()
 }
 
 async fn readyz(State(state): State<AppState>) -> Response {

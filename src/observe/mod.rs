@@ -317,6 +317,7 @@ pub fn http_route(path: &str) -> (&'static str, Option<&'static str>) {
     match path {
         "/healthz" => ("healthz", Some("/healthz")),
         "/readyz" => ("readyz", Some("/readyz")),
+        "/limits" => ("limits", Some("/limits")),
         "/metrics" => ("metrics", Some("/metrics")),
         _ => ("other", None),
     }

@@ -237,6 +237,28 @@ async fn bad_input_is_a_typed_4xx_and_the_server_stays_up() {
     server.stop().await;
 }
 
+/// `GET /limits` reports the limits the server was started with, so a client can split its
+/// batches under them; and a batch over `max_items` is refused as that says.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn limits_route_reports_the_configured_limits() {
+    let limits = versor::ops::Limits { max_items: 7, max_response_bytes: 123_456 };
+    let config =
+        HttpConfig { max_body_bytes: 98_765, max_concurrency: 5, limits, ..HttpConfig::default() };
+    let server = Server::http(config).await;
+    let client = reqwest::Client::new();
+    let resp = client.get(server.url("/limits")).send().await.unwrap();
+    assert_eq!(resp.status(), StatusCode::OK);
+    let got: serde_json::Value = resp.json().await.unwrap();
+    let want = json!({"max_items": 7, "max_body_bytes": 98_765, "max_response_bytes": 123_456,
+                      "max_concurrency": 5});
+    assert_eq!(got, want);
+    let data = [1.0, 0.0, 0.0, 0.0].repeat(8);
+    let eight = json!({"from": "quaternion", "to": "matrix", "data": data});
+    let resp = client.post(server.url("/v1/convert")).json(&eight).send().await.unwrap();
+    assert_eq!(problem(resp).await.1, "batch_too_large");
+    server.stop().await;
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn lecture_multiply_and_service_routes() {
     let server = Server::http(HttpConfig::default()).await;
@@ -577,7 +599,7 @@ async fn errors_say_what_was_expected() {
 fn every_route() -> Vec<(String, &'static str)> {
     let mut routes: Vec<(String, &'static str)> =
         versor::ops::OPS.iter().map(|op| (op.http_path.to_owned(), "POST")).collect();
-    let fixed = ["/healthz", "/readyz", "/metrics", "/openapi.json", "/openapi.yaml"];
+    let fixed = ["/healthz", "/readyz", "/limits", "/metrics", "/openapi.json", "/openapi.yaml"];
     let swagger = ["/docs", "/docs/", "/docs/index.html", "/docs/swagger-ui.css"];
     for path in fixed.into_iter().chain(swagger).chain(["/conventions.md"]) {
         routes.push((path.to_owned(), "GET,HEAD"));
