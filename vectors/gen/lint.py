@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Lint the versor corpus: python vectors/gen/lint.py [files...]
 
-Checks every vectors/*.json: valid against vectors/schema/versor-vectors-v1.schema.json (JSON
+Checks every vectors/*.json: valid against vectors/schema/versor-vectors-v2.schema.json (JSON
 Schema 2020-12); canonical formatting (byte-equal to the generator's rendering); ids unique across
 the corpus, prefixed by the op (lecture.json: "lecture/"); numberOfTests right; every flag defined
 in notes and every note used; input a well-formed request of its op for valid tests; expected of
@@ -25,7 +25,7 @@ from mpq import Refused  # noqa: E402
 from wire import OPS, parse  # noqa: E402
 
 VECTORS = os.path.dirname(HERE)
-SCHEMA = os.path.join(VECTORS, "schema", "versor-vectors-v1.schema.json")
+SCHEMA = os.path.join(VECTORS, "schema", "versor-vectors-v2.schema.json")
 
 
 def shape_ok(t, v):
@@ -145,6 +145,14 @@ def lint(paths):
                         problems.append(f"{tid}: input fails as {e.code}, not {t['error']}")
         for f in set(notes) - used:
             problems.append(f"{name}: note {f} is not used by any test")
+    if len(paths) > 1:  # the whole corpus: the release rules (vectors/CHANGELOG.md)
+        import releases
+        all_tests = [t for p in paths for t in json.load(open(p)).get("tests", [])]
+        problems += releases.check(all_tests)
+        versions = {json.load(open(p)).get("version") for p in paths}
+        if versions != {releases.version()}:
+            problems.append(f"versions {sorted(map(str, versions))} in the files, "
+                            f"{releases.version()} in CHANGELOG.md")
     for p in problems:
         print(p)
     print(f"lint: {len(paths)} files, {total} tests, {len(problems)} problems")
