@@ -116,7 +116,16 @@ cases.c_align_vectors = cases_more.c_align_vectors_with_extensions(cases.c_align
 FLAGS.update(cases_more.FLAGS)
 
 # Upstream reports behind a flag: {"project": "owner/name", "issue": number, "url": ...}.
-LINKS = {}
+def _gh(project, issue):
+    return {"project": project, "issue": issue,
+            "url": f"https://github.com/{project}/issues/{issue}"}
+
+
+LINKS = {
+    "BugNalgebra180": [_gh("dimforge/nalgebra", 1078), _gh("dimforge/nalgebra", 1512)],
+    "BugSlerpNaN": [_gh("dfki-ric/pytransform3d", 45), _gh("mosra/magnum", 117),
+                    _gh("playcanvas/engine", 39)],
+}
 
 HEADERS = {
     "algebra": "Quaternion algebra: the quaternion is just four numbers; nothing is normalised.",
