@@ -588,3 +588,19 @@ fn canonical_sign_survives_a_component_rounded_to_zero() {
     assert_eq!(bits(&convert(m, q, &data, &ConvertOptions::default()).unwrap().data), bits(&want));
     assert_eq!(bits(&four_lanes(m, q, &data).unwrap()), bits(&want));
 }
+
+/// The levels a CPU runs are those up to the one it has: the portable code everywhere, the
+/// detected level itself, nothing above it. (core/tests/simd_levels.rs skips a level this says
+/// is not available, so a wrong answer here would silently skip every SIMD check.)
+#[test]
+fn the_available_levels_are_those_up_to_the_detected_one() {
+    let top = SimdLevel::detected();
+    assert!(SimdLevel::Portable.is_available());
+    assert!(top.is_available());
+    for level in SimdLevel::ALL {
+        assert_eq!(level.is_available(), level <= top, "{level:?} on a {top:?} CPU");
+    }
+    if top < SimdLevel::Avx512 {
+        assert!(!SimdLevel::Avx512.is_available(), "AVX-512 on a {top:?} CPU");
+    }
+}
