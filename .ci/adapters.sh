@@ -3,7 +3,9 @@
 # `versor conformance --exec` (via scripts/scoreboard.sh, on the release binary CI built), then
 # checks each report: the library said who it is, nothing errored (no hang, crash or garbage),
 # and it passed vectors of every op it maps. Failures of the library itself are expected (they
-# are the scoreboard's findings) and do not fail CI. The full scoreboard stays outside CI.
+# are the scoreboard's findings): each adapter's committed expected.txt lists them, and
+# scripts/scoreboard.sh fails when one of them passes or another vector fails (a ratchet).
+# The full scoreboard stays outside CI.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 adapters=(python/scipy)

@@ -12,6 +12,7 @@
 # The vectors are this checkout's (vectors/), not the copy built into the binary.
 #   SCOREBOARD_OUT=dir ...                     # where the JSON reports go (default target/scoreboard)
 #   SCOREBOARD_PAGE=file ...                   # the page (default docs/scoreboard.md)
+#   SCOREBOARD_UPDATE_EXPECTED=1 ...           # rewrite each adapter's expected.txt from its run
 set -uo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -67,6 +68,13 @@ r = json.load(open(sys.argv[1])); a = r.get("about") or {}; s = r["summary"]
 print(f"    {a.get('library')} {a.get('version')} ({a.get('language')}): {s['passed']} passed, "
       f"{s['failed']} failed, {s['errored']} errored, {s['skipped']} skipped ({sys.argv[2]} s)")
 PY
+    # The adapter's committed expected results (scripts/expected_results.py): checked, or
+    # rewritten with SCOREBOARD_UPDATE_EXPECTED=1 (after a change of the corpus or a library).
+    if [ "${SCOREBOARD_UPDATE_EXPECTED:-0}" = 1 ]; then
+        python3 scripts/expected_results.py update "$out/$name.json" "$dir/expected.txt"
+    else
+        python3 scripts/expected_results.py check "$out/$name.json" "$dir/expected.txt" || status=1
+    fi
 done
 
 echo "==> versor (built-in adapter around versor-core)"
