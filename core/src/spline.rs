@@ -23,6 +23,7 @@
 use crate::error::{Error, ErrorCode, Result};
 use crate::motion::{Frame, check_keys, locate};
 use crate::rotation::{Mat3, Rotation, Vec3};
+use crate::scale::scale_for;
 
 /// (1 − (θ/2)·cot(θ/2))/θ² = Σ (−1)ⁿ⁺¹ B₂ₙ θ²ⁿ⁻²/(2n)!, n ≥ 1
 const A_K: [f64; 13] = [
@@ -195,14 +196,20 @@ fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
 /// The inverse of a 3×3 by cofactors; the diagonal blocks of the spline's system are strictly
 /// diagonally dominant (4(1/Δtₖ₋₁ + 1/Δtₖ) against at most 2/Δtₖ₋₁ + π/Δtₖ off the diagonal),
 /// so they are far from singular.
+///
+/// The matrix is scaled by a power of two first (and the inverse by the same after), so the
+/// determinant, a product of three entries, neither overflows nor underflows for entries far
+/// from 1. The scaling is exact, so where nothing over- or underflowed it changes no bit.
 fn inverse3(m: &Mat3) -> Mat3 {
-    let c = |i: usize, j: usize| {
+    let c = scale_for(m.iter().flatten().fold(0.0_f64, |a, x| a.max(x.abs())));
+    let m = &m.map(|row| row.map(|x| x * c));
+    let cof = |i: usize, j: usize| {
         let (r0, r1) = ((i + 1) % 3, (i + 2) % 3);
         let (c0, c1) = ((j + 1) % 3, (j + 2) % 3);
         m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
     };
-    let det = m[0][0] * c(0, 0) + m[0][1] * c(0, 1) + m[0][2] * c(0, 2);
-    std::array::from_fn(|i| std::array::from_fn(|j| c(j, i) / det))
+    let det = m[0][0] * cof(0, 0) + m[0][1] * cof(0, 1) + m[0][2] * cof(0, 2);
+    std::array::from_fn(|i| std::array::from_fn(|j| cof(j, i) / det * c))
 }
 
 /// One segment's cubic in u = τ/Δt ∈ [0, 1]: θ(u) = ((a₃u + a₂)u + a₁)u. Written in u, not τ,
@@ -286,7 +293,22 @@ impl Spline {
             return Err(overflow("angular rate").at("times"));
         }
         if n > 2 {
-            solve_inner_rates(&dt, &r, &mut rates)?;
+            // The system in a unit of time whose longest step is in [1, 2): its coefficients
+            // (1/Δt, 6/Δt², a 3×3 determinant of 1/Δt³) then overflow or underflow only for
+            // steps very unequal in length, not for steps that are all tiny or all huge (1e-153
+            // gave zero rates, 1e-160 overflow). The unit is a power of two, so the scaled steps
+            // are exact and the rates convert back exactly: ω per second = ω per unit · s.
+            let longest = dt.iter().fold(0.0_f64, |a, &h| a.max(h));
+            let s = scale_for(longest);
+            let dts: Vec<f64> = dt.iter().map(|h| h * s).collect();
+            let mut per_unit: Vec<Vec3> = rates.iter().map(|w| w.map(|c| c / s)).collect();
+            solve_inner_rates(&dts, &r, &mut per_unit)?;
+            for (w, u) in rates.iter_mut().zip(&per_unit).skip(1).take(n - 2) {
+                *w = u.map(|c| c * s);
+            }
+            if rates.iter().any(|w| !finite3(w)) {
+                return Err(overflow("angular rate").at("times"));
+            }
         }
         let segments = (0..n - 1)
             .map(|k| {
@@ -497,6 +519,36 @@ mod tests {
             vec![0.0, 1.0, 2.5, 3.0, 4.2],
             vec![Rotation::IDENTITY, k1, k2, r([0.0, 1.0, 1.0], -0.6), k1],
         )
+    }
+
+    /// A spline's key rates are rates per unit of time: with every time multiplied by s, the
+    /// same keys give the rates divided by s. For s a power of two that is exact to the bit
+    /// (the rates solve a system whose coefficients all scale by powers of s), at any s
+    /// within rounding. Tiny or huge steps used to break it: 1e-153 solved every inner rate to
+    /// zero (the 3×3 determinant of 1/Δt³ overflowed and its inverse came out 0) and 1e-160
+    /// was refused as overflow.
+    #[test]
+    fn key_rates_scale_with_the_unit_of_time() {
+        let (times, ks) = keys();
+        let base = Spline::new(&times, &ks).unwrap();
+        for e in [-1000, -600, -508, -200, -2, 3, 200, 600, 1000] {
+            let s = crate::scale::ldexp(1.0, e);
+            let t: Vec<f64> = times.iter().map(|x| x * s).collect();
+            let got = Spline::new(&t, &ks).unwrap();
+            for (w, b) in got.key_rates().iter().zip(base.key_rates()) {
+                let want = b.map(|c| c / s);
+                assert_eq!(w.map(f64::to_bits), want.map(f64::to_bits), "times × 2^{e}");
+            }
+        }
+        for s in [1e-153, 1e-160, 1e-300, 1e150, 1e300] {
+            let t: Vec<f64> = times.iter().map(|x| x * s).collect();
+            let got = Spline::new(&t, &ks).unwrap();
+            for (w, b) in got.key_rates().iter().zip(base.key_rates()) {
+                let want = b.map(|c| c / s);
+                let size = want.iter().fold(0.0_f64, |a, c| a.max(c.abs()));
+                assert!(diff(w, &want) <= 1e-14 * size, "times × {s:e}: {w:?}, want {want:?}");
+            }
+        }
     }
 
     fn diff(a: &Vec3, b: &Vec3) -> f64 {

@@ -340,6 +340,11 @@ def c_spline():
         [z(0.0), z(1.0), aa(OBL, -2.0)], [5e-7, 2e-6], ["LargeDt"])
     add("slow-keys", "steps of 1000 s (small rates)", [0.0, 1e3, 3e3], k4[:3], [500.0, 2500.0],
         ["LargeDt"], order=2)
+    for unit in (1e-153, 1e150):
+        add(f"unit-of-time-{unit:g}".replace("+", ""), f"the four keys with every time x {unit:g}: the same "
+            f"motion, rates / {unit:g} (order 1: one absolute tolerance over rotations "
+            f"and rates)", [t * unit for t in (0.0, 1.0, 2.5, 3.0)], k4,
+            [t * unit for t in (0.1, 1.0, 1.6, 2.9)], ["LargeDt"], order=1)
     add("non-unit-keys", "keys of norm 4, 1e-150 and 1e150", [0.0, 1.0, 2.0],
         [c.scale(z(0.0), 4.0), c.scale(aa(OBL, 1.0), 1e-150), c.scale(z(-2.0), 1e150)],
         [0.5, 1.5], ["NonUnit", "TinyNorm", "LargeNorm"], order=1)
