@@ -25,6 +25,10 @@ from grpc_health.v1 import health_pb2, health_pb2_grpc
 from grpc_tools import protoc
 
 REPO = Path(__file__).resolve().parents[2]
+
+# The versor-client package beside this suite (pyproject.toml, src/versor, tests/) has its own
+# suite and venv (scripts/python-client/ci.sh): not collected here.
+collect_ignore = ["tests", "src", "examples", "gen.py"]
 PROTO_DIR = REPO / "proto"
 
 

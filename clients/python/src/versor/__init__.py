@@ -51,13 +51,16 @@ class Client(_SyncOps):
     """A blocking client of one versor server.
 
     `Client(base_url=None, *, token=None, timeout=60.0, retries=3, backoff=0.1,
-    backoff_max=2.0, max_connections=16, transport=None)`: `base_url` defaults to
+    backoff_max=2.0, max_connections=16, transport=None, limits=None)`: `base_url` defaults to
     `$VERSOR_URL`, else http://127.0.0.1:8080; `token` to `$VERSOR_TOKEN` (sent as
     `Authorization: Bearer`). A connection failure, a connection closed before the answer, and
     a 503 (`overloaded`, `timeout`) are retried up to `retries` times with exponential backoff
     and jitter (at least the server's `Retry-After`, at most `backoff_max` seconds a wait): the
     operations are pure functions, so sending one again is safe. `timeout` is httpx's (seconds,
-    or an `httpx.Timeout`). Use it as a context manager, or call `close()`.
+    or an `httpx.Timeout`). `limits` overrides what the server advertises at `GET /limits`
+    (read once, on the first batch call; `versor serve`'s defaults when the server has no such
+    route). `transport` is httpx's (a proxy, a mock, TLS settings through
+    `httpx.HTTPTransport(verify=…)`). Use it as a context manager, or call `close()`.
     """
 
 

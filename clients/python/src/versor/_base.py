@@ -329,12 +329,13 @@ class _SyncBase:
     def __init__(self, base_url: str | None = None, *, token: str | None = None,
                  timeout: float | httpx.Timeout = 60.0, retries: int = 3,
                  backoff: float = 0.1, backoff_max: float = 2.0, max_connections: int = 16,
-                 transport: httpx.BaseTransport | None = None) -> None:
+                 transport: httpx.BaseTransport | None = None,
+                 limits: Limits | None = None) -> None:
         self._cfg = _Config(base_url, token, retries, backoff, backoff_max)
         self._http = httpx.Client(base_url=self._cfg.base_url, headers=self._cfg.headers,
                                   timeout=timeout, limits=_http_limits(max_connections),
                                   transport=transport)
-        self._limits: Limits | None = None
+        self._limits: Limits | None = limits
 
     @property
     def base_url(self) -> str:
@@ -444,12 +445,12 @@ class _AsyncBase:
                  timeout: float | httpx.Timeout = 60.0, retries: int = 3,
                  backoff: float = 0.1, backoff_max: float = 2.0, max_connections: int = 16,
                  transport: httpx.AsyncBaseTransport | None = None,
-                 chunk_concurrency: int = 4) -> None:
+                 chunk_concurrency: int = 4, limits: Limits | None = None) -> None:
         self._cfg = _Config(base_url, token, retries, backoff, backoff_max)
         self._http = httpx.AsyncClient(base_url=self._cfg.base_url, headers=self._cfg.headers,
                                        timeout=timeout, limits=_http_limits(max_connections),
                                        transport=transport)
-        self._limits: Limits | None = None
+        self._limits: Limits | None = limits
         self._chunk_concurrency = max(1, chunk_concurrency)
 
     @property

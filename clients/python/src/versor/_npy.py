@@ -27,7 +27,7 @@ def _npy_header(a: npt.NDArray[Any]) -> bytes:
 
 def npy_parts(a: npt.NDArray[Any]) -> Parts:
     """np.save's bytes of a C-contiguous array: its header, then a view of its memory."""
-    return [_npy_header(a), memoryview(a).cast("B")]
+    return [_npy_header(a), a.data.cast("B")]
 
 
 def npz_parts(arrays: dict[str, npt.NDArray[Any]]) -> Parts:
@@ -43,7 +43,7 @@ def npz_parts(arrays: dict[str, npt.NDArray[Any]]) -> Parts:
     for name, a in arrays.items():
         fname = f"{name}.npy".encode()
         head = _npy_header(a)
-        data = memoryview(a).cast("B")
+        data = a.data.cast("B")
         crc = zlib.crc32(data, zlib.crc32(head))
         size = len(head) + len(data)
         # local file header: version 2.0, no flags, stored, no time, crc, sizes, name
@@ -96,7 +96,7 @@ class NpyReader:
         if header["fortran_order"]:
             raise ValueError("a Fortran-order .npy answer")
         self._array = np.empty(header["shape"], dtype=np.dtype(header["descr"]))
-        self._view = memoryview(self._array).cast("B") if self._array.size else memoryview(b"")
+        self._view = self._array.data.cast("B") if self._array.size else memoryview(b"")
         rest = bytes(h[start + n:])
         self._head = bytearray()
         if rest:
