@@ -82,10 +82,12 @@ _REPR_SHAPE: dict[str, tuple[int, ...]] = {
     "euler": (3,), "mrp": (3,),
 }
 
-#: Rough JSON bytes per answer number, as the server estimates an answer before computing it
-#: (docs/conventions.md: "25 per number of a batch answer"), with a margin.
-_RESPONSE_BYTES_PER_NUMBER = 28
-_BODY_MARGIN = 64 * 1024
+#: Bytes per answer number, as the server estimates a binary answer before computing it against
+#: --max-response-bytes ("about N bytes as packed doubles": 8 per number and 1024 for the
+#: headers; a JSON answer is estimated at 25 per number, docs/conventions.md). This client
+#: always asks for a binary answer.
+_RESPONSE_BYTES_PER_NUMBER = 8
+_BODY_MARGIN = 4 * 1024
 
 
 def _item_shape(spec: ArraySpec, params: Mapping[str, Any]) -> tuple[int, ...]:
@@ -165,7 +167,7 @@ def chunk_bounds(plan: _Plan, limits: Limits) -> list[tuple[int, int]]:
     fixed_body = sum(a.nbytes for k, a in plan.arrays.items() if k in plan.broadcast)
     per_item_answer = sum(
         int(np.prod(_item_shape(a, plan.params))) for a in plan.spec.answer_arrays
-        if a.width != "single4")
+        if a.width != "single4" and a.field != "gimbal_lock")  # indices of a few items
     size = limits.max_items
     if per_item_body:
         size = min(size, max(1, (limits.max_body_bytes - _BODY_MARGIN - fixed_body)
