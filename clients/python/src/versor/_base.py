@@ -453,6 +453,7 @@ class _AsyncBase:
                                        timeout=timeout, limits=_http_limits(max_connections),
                                        transport=transport)
         self._limits: Limits | None = limits
+        self._limits_lock: asyncio.Lock | None = None  # one GET /limits for concurrent calls
         self._chunk_concurrency = max(1, chunk_concurrency)
 
     @property
@@ -515,9 +516,13 @@ class _AsyncBase:
     async def limits(self) -> Limits:
         """The server's limits (`GET /limits`, once per client; the defaults if it has none)."""
         if self._limits is None:
-            async def reader(r: httpx.Response) -> Limits:
-                return _limits_from(r, await r.aread())
-            self._limits = await self._send("GET", "/limits", reader, ok_404=True)
+            if self._limits_lock is None:
+                self._limits_lock = asyncio.Lock()
+            async with self._limits_lock:
+                if self._limits is None:
+                    async def reader(r: httpx.Response) -> Limits:
+                        return _limits_from(r, await r.aread())
+                    self._limits = await self._send("GET", "/limits", reader, ok_404=True)
         assert self._limits is not None
         return self._limits
 
