@@ -24,20 +24,43 @@ def _ids(cases: list[tuple[str, str, dict[str, Any]]]) -> list[str]:
     return [c[0] for c in cases]
 
 
-@pytest.mark.parametrize(("vid", "op", "test"), CORPUS, ids=_ids(CORPUS))
-def test_vector_through_call(client: versor.Client, vid: str, op: str,
-                             test: dict[str, Any]) -> None:
+def _by_file(cases: list[tuple[str, str, dict[str, Any]]]) -> dict[str, list[Any]]:
+    """The cases grouped by corpus file (one pytest item each: 4,000 items cost more in
+    pytest's bookkeeping than in HTTP calls); a failure lists every failing test id."""
+    out: dict[str, list[Any]] = {}
+    for c in cases:
+        out.setdefault(c[0].split("/")[0], []).append(c)
+    return out
+
+
+def _call_failure(client: versor.Client, op: str, test: dict[str, Any]) -> str | None:
     if test["result"] == "valid":
-        got = client.call(op, test["input"])
-        why = rules.check(test, got)
-        assert why is None, f"{vid}: {why}"
-    else:
-        with pytest.raises(versor.VersorError) as info:
-            client.call(op, test["input"])
-        e = info.value
-        assert e.code == test["error"], f"{vid}: {e!r}"
-        assert type(e) is versor.ERRORS[test["error"]], f"{vid}: {type(e).__name__}"
-        assert 400 <= e.status < 500
+        return rules.check(test, client.call(op, test["input"]))
+    try:
+        client.call(op, test["input"])
+    except versor.VersorError as e:
+        if e.code != test["error"]:
+            return f"expected {test['error']}, got {e!r}"
+        if type(e) is not versor.ERRORS[test["error"]]:
+            return f"raised {type(e).__name__}, not versor.ERRORS[{test['error']!r}]"
+        if not 400 <= e.status < 500:
+            return f"status {e.status}"
+        return None
+    return f"expected {test['error']}, got an answer"
+
+
+CALL = _by_file(CORPUS)
+
+
+@pytest.mark.parametrize("name", sorted(CALL))
+def test_vectors_through_call(client: versor.Client, name: str) -> None:
+    failures = [f"{vid}: {why}" for vid, op, test in CALL[name]
+                if (why := _call_failure(client, op, test))]
+    assert not failures, "\n".join(failures)
+
+
+def test_every_vector_is_run() -> None:
+    assert sum(len(v) for v in CALL.values()) == len(CORPUS) > 4000
 
 
 def _pyname(name: str) -> str:
@@ -70,17 +93,28 @@ def _typed_body(op: dict[str, Any], result: Any) -> dict[str, Any]:
     return body
 
 
+# The typed methods take every valid vector of the single operations, except (a named gap,
+# not a silent one) the two `haar_statistics` vectors of `random`: 10^5 quaternions each, judged
+# through `call` above; the typed `random` is checked by its other 42 vectors.
+TYPED_EXCLUDED = {"haar_statistics"}
 TYPED = [c for c in CORPUS if c[2]["result"] == "valid" and isinstance(c[2]["input"], dict)
-         and not versor.OPS[c[1]].binary]
+         and not versor.OPS[c[1]].binary and c[2]["rule"] not in TYPED_EXCLUDED]
 
 
-@pytest.mark.parametrize(("vid", "op", "test"), TYPED, ids=_ids(TYPED))
-def test_valid_vector_through_typed_method(client: versor.Client, ops_table: dict[str, Any],
-                                           vid: str, op: str, test: dict[str, Any]) -> None:
-    kwargs = {_pyname(k): v for k, v in test["input"].items()}
-    result = getattr(client, op)(**kwargs)
-    why = rules.check(test, _typed_body(ops_table[op], result))
-    assert why is None, f"{vid}: {why}"
+TYPED_BY_FILE = _by_file(TYPED)
+
+
+@pytest.mark.parametrize("name", sorted(TYPED_BY_FILE))
+def test_valid_vectors_through_typed_methods(client: versor.Client, ops_table: dict[str, Any],
+                                             name: str) -> None:
+    failures = []
+    for vid, op, test in TYPED_BY_FILE[name]:
+        kwargs = {_pyname(k): v for k, v in test["input"].items()}
+        result = getattr(client, op)(**kwargs)
+        why = rules.check(test, _typed_body(ops_table[op], result))
+        if why:
+            failures.append(f"{vid}: {why}")
+    assert not failures, "\n".join(failures)
 
 
 LECTURE = [c for c in CORPUS if c[0].startswith("lecture/")]
