@@ -29,7 +29,7 @@ SECONDS=0
 
 step "wheel: a fresh build venv (hatchling), pip wheel --no-build-isolation"
 "$PYTHON" -m venv "$WORK/build"
-"$WORK/build/bin/pip" install "${PIP[@]}" -r "$PKG/requirements-build.txt"
+"$WORK/build/bin/pip" install "${PIP[@]}" --no-compile -r "$PKG/requirements-build.txt"
 "$WORK/build/bin/pip" wheel "${PIP[@]}" --no-deps --no-build-isolation -w "$WORK/dist" "$PKG"
 WHEEL=$(ls "$WORK"/dist/versor_client-*.whl)
 "$WORK/build/bin/python" - "$WHEEL" <<'PY'
@@ -43,7 +43,7 @@ PY
 
 step "a fresh test venv: the wheel and the pinned test dependencies"
 "$PYTHON" -m venv "$WORK/test"
-"$WORK/test/bin/pip" install "${PIP[@]}" "$WHEEL" -r "$PKG/requirements-test.txt"
+"$WORK/test/bin/pip" install "${PIP[@]}" --no-compile "$WHEEL" -r "$PKG/requirements-test.txt"
 
 step "mypy --strict: the package, and the examples against the installed wheel"
 (cd "$PKG" && "$WORK/test/bin/mypy" --strict --cache-dir "$WORK/mypy" src/versor)
