@@ -26,9 +26,9 @@ from grpc_tools import protoc
 
 REPO = Path(__file__).resolve().parents[2]
 
-# The versor-client package beside this suite (pyproject.toml, src/versor, tests/) has its own
+# The versor-client package beside this suite (pyproject.toml, src/versor, suite/) has its own
 # suite and venv (scripts/python-client/ci.sh): not collected here.
-collect_ignore = ["tests", "src", "examples", "gen.py"]
+collect_ignore = ["suite", "src", "examples", "gen.py"]
 PROTO_DIR = REPO / "proto"
 
 

@@ -8,7 +8,7 @@ come from) says each operation's request and response fields, their kinds, and, 
 operations, the arrays of their binary bodies and the width of one item. This script turns it
 into one method per operation for `versor.Client` and one for `versor.AsyncClient`, and a
 result dataclass where an answer has more than one field. `--check` fails (exit 1) when the
-committed file differs from what it would write (tests/test_generated.py runs it).
+committed file differs from what it would write (suite/test_generated.py runs it).
 Standard library only.
 """
 

@@ -2,7 +2,7 @@
 # The versor-client package (clients/python, issue 33), for .ci/run: build its wheel in a fresh
 # venv, install the wheel into another fresh venv with the test dependencies, then
 # `mypy --strict` on the package and on its examples (these against the installed wheel, so its
-# py.typed is what is checked), and the pytest suite (clients/python/tests) against the release
+# py.typed is what is checked), and the pytest suite (clients/python/suite) against the release
 # binary, which starts its own servers on free loopback ports.
 #
 # Environment:
@@ -37,7 +37,7 @@ import sys, zipfile
 names = set(zipfile.ZipFile(sys.argv[1]).namelist())
 need = {"versor/__init__.py", "versor/_ops.py", "versor/py.typed"}
 assert need <= names, f"the wheel lacks {sorted(need - names)}"
-assert not any(n.startswith(("tests/", "versor/tests")) or "test_grpc" in n for n in names), names
+assert not any(n.startswith(("suite/", "versor/suite", "tests/")) or "test_grpc" in n for n in names), names
 print(f"{sys.argv[1].rsplit('/', 1)[1]}: {len(names)} files")
 PY
 
@@ -49,7 +49,7 @@ step "mypy --strict: the package, and the examples against the installed wheel"
 (cd "$PKG" && "$WORK/test/bin/mypy" --strict --cache-dir "$WORK/mypy" src/versor)
 (cd "$PKG/examples" && "$WORK/test/bin/mypy" --strict --cache-dir "$WORK/mypy" .)
 
-step "pytest clients/python/tests against $VERSOR_BIN"
-(cd "$PKG/tests" && "$WORK/test/bin/python" -m pytest -q)
+step "pytest clients/python/suite against $VERSOR_BIN"
+(cd "$PKG/suite" && "$WORK/test/bin/python" -m pytest -q)
 
 step "versor-client checks passed"

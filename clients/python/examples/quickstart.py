@@ -1,4 +1,4 @@
-"""The quickstart of clients/python/README.md (tests/test_readme.py runs it, compares its output)."""
+"""The quickstart of clients/python/README.md (suite/test_readme.py runs it, compares its output)."""
 
 import numpy as np
 
