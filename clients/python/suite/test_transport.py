@@ -64,6 +64,18 @@ def test_retries_are_bounded() -> None:
     assert t.handler.calls == 3 and info.value.status == 0  # type: ignore[attr-defined]
 
 
+def test_a_request_timeout_is_not_retried() -> None:
+    def handler(request: httpx.Request) -> httpx.Response:
+        handler.calls += 1  # type: ignore[attr-defined]
+        return httpx.Response(503, headers={"retry-after": "1"},
+                              json={"code": "timeout", "detail": "took longer than 30 s"})
+    handler.calls = 0  # type: ignore[attr-defined]
+    with versor.Client("http://versor.test", transport=httpx.MockTransport(handler),
+                       backoff=0.001) as c, pytest.raises(versor.Timeout):
+        c.norm(q=[1, 0, 0, 0])
+    assert handler.calls == 1  # type: ignore[attr-defined]
+
+
 def test_errors_of_the_request_are_not_retried() -> None:
     t = _flaky([422])
     with versor.Client("http://versor.test", transport=t, backoff=0.001) as c:

@@ -54,7 +54,7 @@ class Client(_SyncOps):
     backoff_max=2.0, max_connections=16, transport=None, limits=None)`: `base_url` defaults to
     `$VERSOR_URL`, else http://127.0.0.1:8080; `token` to `$VERSOR_TOKEN` (sent as
     `Authorization: Bearer`). A connection failure, a connection closed before the answer, and
-    a 503 (`overloaded`, `timeout`) are retried up to `retries` times with exponential backoff
+    a 503 (`overloaded`, or one not from versor) are retried up to `retries` times with exponential backoff
     and jitter (at least the server's `Retry-After`, at most `backoff_max` seconds a wait): the
     operations are pure functions, so sending one again is safe. `timeout` is httpx's (seconds,
     or an `httpx.Timeout`). `limits` overrides what the server advertises at `GET /limits`

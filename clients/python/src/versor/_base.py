@@ -321,8 +321,11 @@ def _limits_from(resp: httpx.Response, body: bytes) -> Limits:
                      ("max_items", "max_body_bytes", "max_response_bytes", "max_concurrency")})
 
 
-def _json_answer(resp: httpx.Response, body: bytes) -> Any:
-    return json.loads(body)
+def _retryable_503(resp: httpx.Response, body: bytes) -> bool:
+    """A 503 worth sending again: `overloaded` (load shed), or one not from versor (a proxy with
+    no instance ready). Not versor's `timeout`: that request took longer than
+    --request-timeout-secs, and sending it again would most likely take as long."""
+    return from_problem(503, body, resp.headers.get("content-type", "")).code != "timeout"
 
 
 class _SyncBase:
@@ -371,8 +374,9 @@ class _SyncBase:
                                                content=content)
                 resp = self._http.send(req, stream=True)
                 try:
-                    if resp.status_code == 503 and attempt < self._cfg.retries:
-                        resp.read()
+                    if resp.status_code == 503 and attempt < self._cfg.retries \
+                            and _retryable_503(resp, resp.read()):
+                        pass
                     elif resp.status_code >= 400 and not (ok_404 and resp.status_code == 404):
                         body = resp.read()
                         raise from_problem(resp.status_code, body,
@@ -488,8 +492,9 @@ class _AsyncBase:
                                                content=content)
                 resp = await self._http.send(req, stream=True)
                 try:
-                    if resp.status_code == 503 and attempt < self._cfg.retries:
-                        await resp.aread()
+                    if resp.status_code == 503 and attempt < self._cfg.retries \
+                            and _retryable_503(resp, await resp.aread()):
+                        pass
                     elif resp.status_code >= 400 and not (ok_404 and resp.status_code == 404):
                         body = await resp.aread()
                         raise from_problem(resp.status_code, body,
