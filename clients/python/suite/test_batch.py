@@ -183,3 +183,64 @@ def test_gimbal_lock_indices(client: versor.Client) -> None:
     back = client.convert(from_="quaternion", to="euler", seq="ZYX", data=q)
     assert back.gimbal_lock.tolist() == [1, 3]
     assert back.data.shape == (4, 3)
+
+
+def test_omitted_arrays_are_fetched_again_as_npz() -> None:
+    # an .npy answer that names arrays it left out (Versor-Omitted-Arrays) is asked again as
+    # .npz, so no answer array is lost; here a stand-in server answers convert to a quaternion
+    # with a gimbal_lock the client did not expect
+    import io
+
+    import httpx
+
+    accepts: list[str] = []
+
+    def handler(request: httpx.Request) -> httpx.Response:
+        accepts.append(request.headers["accept"])
+        data = np.array([[1.0, 0.0, 0.0, 0.0]])
+        buf = io.BytesIO()
+        if request.headers["accept"] == "application/x-npy":
+            np.save(buf, data)
+            return httpx.Response(200, content=buf.getvalue(), headers={
+                "content-type": "application/x-npy", "versor-omitted-arrays": "gimbal_lock"})
+        np.savez(buf, data=data, gimbal_lock=np.array([0], dtype="<i8"))
+        return httpx.Response(200, content=buf.getvalue(),
+                              headers={"content-type": "application/x-npz"})
+
+    with versor.Client("http://versor.test", transport=httpx.MockTransport(handler),
+                       limits=versor.DEFAULT_LIMITS) as c:
+        got = c.convert(from_="matrix", to="quaternion", data=np.eye(3)[None])
+    assert accepts == ["application/x-npy", "application/x-npz"]
+    assert got.data.tolist() == [[1.0, 0.0, 0.0, 0.0]] and got.gimbal_lock.tolist() == [0]
+
+
+def test_compressed_answers(server: Any) -> None:
+    # a server started with --batch-compression fastest gzips batch answers for a client that
+    # offers gzip (httpx does by default): the arrays are the same bits
+    from conftest import start_server
+    gz = start_server("--batch-compression", "fastest")
+    q = quats(5000)
+    try:
+        with versor.Client(gz.url) as c, versor.Client(server.url) as plain:
+            for op, kw in [("inverse_batch", {"quaternions": q}),
+                           ("approx_equal_batch", {"a": q, "b": q})]:
+                got, ref = getattr(c, op)(**kw), getattr(plain, op)(**kw)
+                if op == "inverse_batch":
+                    assert (bits(got) == bits(ref)).all()
+                else:
+                    assert (bits(got.angles) == bits(ref.angles)).all()
+            r = httpx_post_encoding(gz.url, q)
+            assert r == "gzip"  # the premise: this server did compress
+    finally:
+        gz.stop()
+
+
+def httpx_post_encoding(url: str, q: npt.NDArray[np.float64]) -> str | None:
+    import io
+
+    import httpx
+    buf = io.BytesIO()
+    np.save(buf, q)
+    r = httpx.post(f"{url}/v1/inverse_batch", content=buf.getvalue(),
+                   headers={"content-type": "application/x-npy", "accept-encoding": "gzip"})
+    return r.headers.get("content-encoding")

@@ -420,7 +420,7 @@ class _SyncBase:
             ct = r.headers.get("content-type", "")
             if ct.startswith(NPY):
                 npy = _npy.NpyReader()
-                for chunk in r.iter_raw():
+                for chunk in r.iter_bytes():  # decoded, if the server compressed it
                     npy.feed(chunk)
                 return ct, npy.result(), omitted(r)
             return ct, r.read(), False
@@ -548,7 +548,7 @@ class _AsyncBase:
             ct = r.headers.get("content-type", "")
             if ct.startswith(NPY):
                 npy = _npy.NpyReader()
-                async for chunk in r.aiter_raw():
+                async for chunk in r.aiter_bytes():
                     npy.feed(chunk)
                 return ct, npy.result(), omitted(r)
             return ct, await r.aread(), False
