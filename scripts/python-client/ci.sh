@@ -38,7 +38,14 @@ names = set(zipfile.ZipFile(sys.argv[1]).namelist())
 need = {"versor/__init__.py", "versor/_ops.py", "versor/py.typed"}
 assert need <= names, f"the wheel lacks {sorted(need - names)}"
 assert not any(n.startswith(("suite/", "versor/suite", "tests/")) or "test_grpc" in n for n in names), names
-print(f"{sys.argv[1].rsplit('/', 1)[1]}: {len(names)} files")
+meta = next(n for n in names if n.endswith(".dist-info/METADATA"))
+requires = [line.split(":", 1)[1].strip() for line in
+            zipfile.ZipFile(sys.argv[1]).read(meta).decode().splitlines()
+            if line.startswith("Requires-Dist:")]
+required = sorted(r.split(">")[0].split("=")[0].split("<")[0].strip() for r in requires
+                  if "extra ==" not in r)
+assert required == ["httpx", "numpy"], f"required dependencies: {required}"
+print(f"{sys.argv[1].rsplit('/', 1)[1]}: {len(names)} files, requires {', '.join(required)}")
 PY
 
 step "a fresh test venv: the wheel and the pinned test dependencies"
