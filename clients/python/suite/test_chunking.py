@@ -1,9 +1,11 @@
 """Batches larger than the server's item limit are sent in chunks and reassembled.
 
 `small_server` runs with `--max-items 7`. The client reads the limit at `GET /limits`; a server
-without that route (404) is taken to have `versor serve`'s defaults. So that the chunking is
-tested whichever the binary is, `Advertising` answers `GET /limits` itself when the server does
-not (and passes everything else through to the real server, counting the operation calls).
+without that route (404) is taken to have `versor serve`'s defaults (tested with a mock). The
+binary under test has the route (test_limits_read_from_the_server fails otherwise); so that the
+rest of the chunking tests still test chunking against an older binary, `Advertising` answers
+`GET /limits` itself when the server does not, and passes everything else through to the real
+server, counting the operation calls.
 """
 
 from __future__ import annotations
@@ -64,9 +66,8 @@ def test_without_chunks_the_server_refuses(small_server: Server) -> None:
 def test_limits_read_from_the_server(small_server: Server) -> None:
     t = Advertising()
     with versor.Client(small_server.url, transport=t) as c:
-        assert c.limits().max_items == MAX  # natively or through the stand-in route
-        again = c.limits()
-    assert again.max_items == MAX
+        assert c.limits() == versor.Limits(MAX, 64 << 20, 64 << 20, 512)
+    assert t.native_limits, "GET /limits answered 404: a binary older than the route"
 
 
 def test_limits_fall_back_to_the_documented_defaults_on_404() -> None:
@@ -186,11 +187,14 @@ def test_chunks_also_fit_the_answer_limit(small_answers_server: Server, server: 
     # number and 1 KiB) against a limit of 40 kB: refused whole, answered in chunks
     q = RNG.normal(size=(1000, 4))
     lim = versor.Limits(max_response_bytes=40000)
-    with pytest.raises(versor.BatchTooLarge):
-        versor.Client(small_answers_server.url).convert(from_="quaternion", to="matrix", data=q)
-    t = Advertising()
-    with versor.Client(small_answers_server.url, transport=t, limits=lim) as c:
-        got = c.convert(from_="quaternion", to="matrix", data=q).data
+    with pytest.raises(versor.BatchTooLarge):  # sent whole (the client told 64 MiB)
+        versor.Client(small_answers_server.url, limits=versor.Limits()).convert(
+            from_="quaternion", to="matrix", data=q)
     ref = versor.Client(server.url).convert(from_="quaternion", to="matrix", data=q).data
-    assert got.shape == (1000, 3, 3) and (bits(got) == bits(ref)).all()
-    assert 2 <= t.posts <= 3  # 73 kB over 40 kB: at least two, a margin for the headers
+    for given in (lim, None):  # the limit given to the client, and read from GET /limits
+        t = Advertising()
+        with versor.Client(small_answers_server.url, transport=t, limits=given) as c:
+            got = c.convert(from_="quaternion", to="matrix", data=q).data
+            assert c.limits().max_response_bytes == 40000
+        assert got.shape == (1000, 3, 3) and (bits(got) == bits(ref)).all()
+        assert 2 <= t.posts <= 3  # 73 kB over 40 kB: at least two, a margin for the headers
