@@ -191,6 +191,13 @@ fn count(len: usize, call: &mut Call<'_>, field: &str) -> Result<()> {
     call.check(len / 4, field)
 }
 
+/// The answer checked against `--max-response-bytes` (and the memory budget) before anything is
+/// computed: as many items as the longest operand, since an operand of one item is used for
+/// every item, each of `per_item` bytes; named after `field`, the first operand.
+fn answer(call: &mut Call<'_>, items: usize, per_item: ItemBytes, field: &str) -> Result<()> {
+    call.check_response(items, per_item, field)
+}
+
 fn degrees_out(mut v: Vec<f64>, degrees: bool) -> Vec<f64> {
     if degrees {
         v.iter_mut().for_each(|x| *x = angle_out(*x, true));
@@ -203,6 +210,7 @@ pub fn inverse_batch(
     call: &mut Call<'_>,
 ) -> Result<QuaternionsBatchResponse> {
     count(req.quaternions.len(), call, "quaternions")?;
+    answer(call, req.quaternions.len() / 4, ItemBytes::numbers(4), "quaternions")?;
     let quaternions = kernels::inverse(&req.quaternions, req.layout.into())?;
     finished(QuaternionsBatchResponse { quaternions })
 }
@@ -213,6 +221,7 @@ pub fn relative_batch(
 ) -> Result<QuaternionsBatchResponse> {
     count(req.a.len(), call, "a")?;
     count(req.b.len(), call, "b")?;
+    answer(call, req.a.len().max(req.b.len()) / 4, ItemBytes::numbers(4), "a")?;
     let quaternions = kernels::relative(&req.a, &req.b, req.layout.into())?;
     finished(QuaternionsBatchResponse { quaternions })
 }
@@ -223,6 +232,7 @@ pub fn angular_distance_batch(
 ) -> Result<AnglesBatchResponse> {
     count(req.a.len(), call, "a")?;
     count(req.b.len(), call, "b")?;
+    answer(call, req.a.len().max(req.b.len()) / 4, ItemBytes::numbers(1), "a")?;
     let angles = kernels::angular_distance(&req.a, &req.b, req.layout.into())?;
     finished(AnglesBatchResponse { angles: degrees_out(angles, req.degrees) })
 }
@@ -232,6 +242,7 @@ pub fn magnitude_batch(
     call: &mut Call<'_>,
 ) -> Result<AnglesBatchResponse> {
     count(req.quaternions.len(), call, "quaternions")?;
+    answer(call, req.quaternions.len() / 4, ItemBytes::numbers(1), "quaternions")?;
     let angles = kernels::magnitude(&req.quaternions, req.layout.into())?;
     finished(AnglesBatchResponse { angles: degrees_out(angles, req.degrees) })
 }
@@ -242,6 +253,8 @@ pub fn approx_equal_batch(
 ) -> Result<ApproxEqualBatchResponse> {
     count(req.a.len(), call, "a")?;
     count(req.b.len(), call, "b")?;
+    let per_pair = ItemBytes::BOOL.and(ItemBytes::numbers(1));
+    answer(call, req.a.len().max(req.b.len()) / 4, per_pair, "a")?;
     let atol = atol_of(req.atol, req.degrees)?;
     let (equal, angles) = kernels::approx_equal(&req.a, &req.b, req.layout.into(), atol)?;
     finished(ApproxEqualBatchResponse { equal, angles: degrees_out(angles, req.degrees) })
@@ -253,6 +266,8 @@ pub fn power_batch(
 ) -> Result<QuaternionsBatchResponse> {
     count(req.quaternions.len(), call, "quaternions")?;
     call.check(req.t.len(), "t")?;
+    let items = (req.quaternions.len() / 4).max(req.t.len());
+    answer(call, items, ItemBytes::numbers(4), "quaternions")?;
     let quaternions = kernels::power(&req.quaternions, &req.t, req.layout.into())?;
     finished(QuaternionsBatchResponse { quaternions })
 }
@@ -264,6 +279,8 @@ pub fn slerp_batch(
     count(req.q0.len(), call, "q0")?;
     count(req.q1.len(), call, "q1")?;
     call.check(req.t.len(), "t")?;
+    let items = (req.q0.len().max(req.q1.len()) / 4).max(req.t.len());
+    answer(call, items, ItemBytes::numbers(4), "q0")?;
     let quaternions = kernels::slerp(&req.q0, &req.q1, &req.t, req.layout.into(), req.shortest)?;
     finished(QuaternionsBatchResponse { quaternions })
 }

@@ -78,6 +78,10 @@ impl ItemBytes {
     /// `.npy` int64.
     pub const INDEX: Self = ItemBytes { json: 12, packed: 10 };
 
+    /// A boolean of a flat array (`approx_equal_batch`'s `equal`): `false,` in JSON, one byte
+    /// packed (a protobuf packed bool, an `.npy` bool).
+    pub const BOOL: Self = ItemBytes { json: 6, packed: 1 };
+
     /// Both together.
     #[must_use]
     pub const fn and(self, other: ItemBytes) -> Self {

@@ -259,6 +259,55 @@ async fn limits_route_reports_the_configured_limits() {
     server.stop().await;
 }
 
+/// Every `_batch` form sizes its answer before computing it, as `convert` does: over
+/// `--max-response-bytes` it is `batch_too_large` naming the first operand, under it an answer.
+/// (They used to check only the item count, and answered any size.)
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn batch_forms_refuse_answers_over_the_response_limit() {
+    let limits = versor::ops::Limits { max_items: 1_000_000, max_response_bytes: 4096 };
+    let server = Server::http(HttpConfig { limits, ..HttpConfig::default() }).await;
+    let client = reqwest::Client::new();
+    let body = |op: &str, n: usize| {
+        let q: Vec<f64> = [0.5, 0.5, 0.5, 0.5].repeat(n);
+        let t = vec![0.25; n];
+        match op {
+            "relative_batch" | "angular_distance_batch" | "approx_equal_batch" => {
+                json!({"a": q, "b": q})
+            }
+            "power_batch" => json!({"quaternions": q, "t": t}),
+            "slerp_batch" => json!({"q0": q, "q1": q, "t": t}),
+            _ => json!({"quaternions": q}),
+        }
+    };
+    let first = |op: &str| match op {
+        "relative_batch" | "angular_distance_batch" | "approx_equal_batch" => "a",
+        "slerp_batch" => "q0",
+        _ => "quaternions",
+    };
+    for op in [
+        "inverse_batch",
+        "relative_batch",
+        "angular_distance_batch",
+        "magnitude_batch",
+        "approx_equal_batch",
+        "power_batch",
+        "slerp_batch",
+    ] {
+        let url = server.url(&format!("/v1/{op}"));
+        let small = client.post(&url).json(&body(op, 10)).send().await.unwrap();
+        assert_eq!(small.status(), StatusCode::OK, "{op} of 10 items");
+        let resp = client.post(&url).json(&body(op, 1000)).send().await.unwrap();
+        let (status, code, problem) = problem(resp).await;
+        assert_eq!(
+            (status, code.as_str()),
+            (StatusCode::PAYLOAD_TOO_LARGE, "batch_too_large"),
+            "{op}"
+        );
+        assert_eq!(problem["field"], first(op), "{op}: {problem}");
+    }
+    server.stop().await;
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn lecture_multiply_and_service_routes() {
     let server = Server::http(HttpConfig::default()).await;

@@ -1,8 +1,9 @@
 """Comparison rules of the versor corpus (vectors/README.md, "Rules", says the same in prose).
 
 `check(test, got)` returns None when the response body `got` satisfies the test, else a string
-saying why not. Pure Python, no third-party packages: a runner in another language reimplements
-exactly this.
+saying why not. Pure Python, no third-party packages, except that the `davenport` rule builds
+the two rotations it compares with mpmath (cases_more.rotation_of): a runner in another language
+reimplements exactly this.
 """
 
 import math
