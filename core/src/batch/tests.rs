@@ -604,3 +604,62 @@ fn the_available_levels_are_those_up_to_the_detected_one() {
         assert!(!SimdLevel::Avx512.is_available(), "AVX-512 on a {top:?} CPU");
     }
 }
+
+/// A bad item is named by its index in the whole batch, whichever chunk of 256 and whichever
+/// level's path it falls in (the SoA path numbers its chunks' items from the chunk's start).
+#[test]
+fn a_bad_item_is_named_by_its_index_in_the_whole_batch() {
+    let wxyz = Representation::Quaternion(Layout::Wxyz);
+    let seq: crate::EulerSequence = "ZYX".parse().unwrap();
+    let n = 3 * CHUNK + 5;
+    for bad in [0, CHUNK - 1, CHUNK, 2 * CHUNK + 7, n - 1] {
+        let mut q: Vec<f64> = [0.5, -0.5, 0.5, 0.5].repeat(n);
+        q[4 * bad..4 * bad + 4].fill(0.0);
+        for to in [
+            wxyz,
+            Representation::Matrix,
+            Representation::RotationVector,
+            Representation::Euler(seq),
+        ] {
+            for level in SimdLevel::ALL.into_iter().filter(|l| l.is_available()) {
+                let mut out = vec![0.0; n * to.width()];
+                let e = convert_into_at(
+                    level,
+                    wxyz,
+                    to,
+                    &q,
+                    &mut out,
+                    &ConvertOptions::default(),
+                    false,
+                )
+                .unwrap_err();
+                assert_eq!(
+                    e.item,
+                    Some(bad),
+                    "{level:?}, quaternion → {to:?}, zero item {bad}: {e:?}"
+                );
+            }
+        }
+    }
+}
+
+/// `tolerance` is a finite number above 0: 0, a negative, infinity and NaN are refused before
+/// anything is converted.
+#[test]
+fn convert_refuses_a_tolerance_that_is_not_finite_and_positive() {
+    let m = Representation::Matrix;
+    let data = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    for tolerance in [0.0, -0.0, -1e-9, f64::INFINITY, f64::NAN] {
+        let mut opts = ConvertOptions::default();
+        opts.matrix.tolerance = tolerance;
+        let e = convert(m, Representation::Quaternion(Layout::Wxyz), &data, &opts).unwrap_err();
+        assert_eq!(
+            (e.code, e.field.as_deref()),
+            (ErrorCode::MalformedRequest, Some("tolerance")),
+            "{tolerance}"
+        );
+    }
+    let mut opts = ConvertOptions::default();
+    opts.matrix.tolerance = 1e-300;
+    assert!(convert(m, Representation::Quaternion(Layout::Wxyz), &data, &opts).is_ok());
+}
